@@ -1,0 +1,56 @@
+cmake_minimum_required(VERSION 3.25)
+project(asperity VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Rough implicit surfaces after Hart 1995: fields, tracing, export, comparison")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(ASPERITY_BUILD_TESTS "Build the unit and integration tests" ON)
+option(ASPERITY_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+include(GNUInstallDirs)
+list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+
+find_package(tomlplusplus REQUIRED)
+find_package(OpenImageIO REQUIRED)
+# Debian's OpenImageIO package lists /usr/include/opencv4 among its include directories
+# without depending on OpenCV; drop directories that do not exist rather than pull it in.
+get_target_property(_oiio_includes OpenImageIO::OpenImageIO INTERFACE_INCLUDE_DIRECTORIES)
+list(FILTER _oiio_includes EXCLUDE REGEX "opencv4")
+set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_oiio_includes}")
+find_package(TBB REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+# The exact evaluator must round like POV-Ray's function VM: no FMA contraction anywhere
+# in the library, and no fast-math.
+add_compile_options(-Wall -Wextra -ffp-contract=off -fno-fast-math)
+
+add_subdirectory(core)
+add_subdirectory(harness)
+
+if(ASPERITY_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(ASPERITY_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# ---- the CMake package: find_package(asperity) ----------------------------------------------
+include(CMakePackageConfigHelpers)
+install(EXPORT asperityTargets NAMESPACE asperity::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/asperity)
+configure_package_config_file(cmake/asperityConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/asperityConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/asperity)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/asperityConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/asperityConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/asperityConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/asperity)

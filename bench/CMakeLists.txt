@@ -1,0 +1,3 @@
+find_package(benchmark REQUIRED)
+add_executable(noise_lipschitz_search noise_lipschitz_search.cpp)
+target_include_directories(noise_lipschitz_search PRIVATE ${PROJECT_SOURCE_DIR}/core)

@@ -1,0 +1,29 @@
+# libasperity: fields, evaluation, noise, scene files, rendering.
+add_library(asperity SHARED
+  math/vec.cpp
+  field/field.cpp
+  field/shapes.cpp
+  noise/fbm.cpp
+  eval/tape.cpp
+  eval/evaluator.cpp
+  eval/lipschitz.cpp
+  scene/expr.cpp
+  scene/builtins.cpp
+  scene/scene.cpp
+  render/image.cpp
+  render/plot.cpp
+)
+add_library(asperity::asperity ALIAS asperity)
+set_target_properties(asperity PROPERTIES OUTPUT_NAME asperity VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR})
+target_include_directories(asperity PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/asperity>)
+target_link_libraries(asperity PRIVATE tomlplusplus::tomlplusplus OpenImageIO::OpenImageIO TBB::tbb)
+
+install(TARGETS asperity EXPORT asperityTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/asperity
+  FILES_MATCHING PATTERN "*.h")

@@ -1,0 +1,210 @@
+#include "eval/evaluator.h"
+
+#include <algorithm>
+#include <cstring>
+#include <type_traits>
+
+#include "field/blend.h"
+#include "field/semantics.h"
+#include "noise/noise.h"
+
+namespace asperity {
+
+namespace noise_detail {
+template <> struct ValueOf<Dual> {
+  using type = double;
+  static double get(const Dual& v) { return v.v; }
+};
+}  // namespace noise_detail
+
+namespace {
+
+BlendParams blend_params(const Instr& ins) { return {ins.imm[0], ins.imm[1], ins.imm[2]}; }
+
+// ---- interval rules that the generic semantics cannot express ------------------------------
+
+Interval noise_interval(Interval x, Interval y, Interval z) {
+  // The value at the centre plus the Lipschitz bound times the half-diagonal, clipped to the
+  // noise's range.
+  const double cx = x.mid(), cy = y.mid(), cz = z.mid();
+  const double half_diagonal = 0.5 * std::sqrt(x.width() * x.width() + y.width() * y.width() +
+                                               z.width() * z.width());
+  if (!std::isfinite(half_diagonal)) return {-kNoiseRange, kNoiseRange};
+  const double c = gradient_noise(cx, cy, cz);
+  const Interval r = widen({c - kNoiseLipschitz * half_diagonal, c + kNoiseLipschitz * half_diagonal});
+  return {std::max(r.lo, -kNoiseRange), std::min(r.hi, kNoiseRange)};
+}
+
+Interval influence_interval(Interval f, double r) {
+  return max(Interval(1.0) - f * Interval(1.0 / r), Interval(0.0));
+}
+
+// f_AB = R·(1 − N) with R a weighted mean of r_A and r_B (so R ∈ [min r, max r]) and
+// N = (g_A^p + g_B^p)^(1/p) increasing in both g.
+Interval blend_interval(Interval fa, Interval fb, const BlendParams& b) {
+  const Interval ga = influence_interval(fa, b.ra), gb = influence_interval(fb, b.rb);
+  const auto norm = [&](double a, double c) {
+    return std::pow(blend_power(a, b.p) + blend_power(c, b.p), 1.0 / b.p);
+  };
+  const Interval n = widen({norm(ga.lo, gb.lo), norm(ga.hi, gb.hi)});
+  Interval result = Interval(std::min(b.ra, b.rb), std::max(b.ra, b.rb)) * (Interval(1.0) - n);
+  result = widen(result);
+  // Points outside both radii of influence take min(f_A, f_B).
+  if (ga.lo <= 0 && gb.lo <= 0) result = hull(result, min(fa, fb));
+  return result;
+}
+
+// ---- the interpreter, one template for double, Dual and Interval ---------------------------
+
+template <class T> void run(const Tape& tape, std::vector<T>& r) {
+  for (const Instr& ins : tape.code) {
+    const auto& in = ins.in;
+    T value;
+    switch (ins.op) {
+      case Op::Const: value = T(ins.imm[0]); break;
+      case Op::Select:
+        if constexpr (std::is_same_v<T, Interval>) {
+          const Interval c = r[in[0]];
+          value = c.hi < 0 ? r[in[1]] : c.lo >= 0 ? r[in[2]] : hull(r[in[1]], r[in[2]]);
+        } else {
+          value = semantics::select(r[in[0]], r[in[1]], r[in[2]]);
+        }
+        break;
+      case Op::Length:
+        if constexpr (std::is_same_v<T, Interval>) {
+          Interval s = square(r[in[0]]) + square(r[in[1]]);
+          if (ins.arity == 3) s = s + square(r[in[2]]);
+          value = sqrt(s);
+        } else {
+          value = ins.arity == 2 ? semantics::length(r[in[0]], r[in[1]])
+                                 : semantics::length(r[in[0]], r[in[1]], r[in[2]]);
+        }
+        break;
+      case Op::Noise:
+        if constexpr (std::is_same_v<T, Interval>) value = noise_interval(r[in[0]], r[in[1]], r[in[2]]);
+        else value = gradient_noise(r[in[0]], r[in[1]], r[in[2]]);
+        break;
+      case Op::Blend:
+        if constexpr (std::is_same_v<T, Interval>) value = blend_interval(r[in[0]], r[in[1]], blend_params(ins));
+        else value = superelliptic_blend(r[in[0]], r[in[1]], blend_params(ins));
+        break;
+      case Op::BlendUnion:
+        if constexpr (std::is_same_v<T, Interval>)
+          value = min(min(r[in[0]], r[in[1]]), blend_interval(r[in[0]], r[in[1]], blend_params(ins)));
+        else value = blended_union(r[in[0]], r[in[1]], blend_params(ins));
+        break;
+      case Op::LipschitzHint: value = r[in[0]]; break;
+      default:
+        if constexpr (std::is_same_v<T, Interval>) {
+          if (ins.op == Op::Square) { value = square(r[in[0]]); break; }
+          if (ins.op == Op::Min) { value = min(r[in[0]], r[in[1]]); break; }
+          if (ins.op == Op::Max) { value = max(r[in[0]], r[in[1]]); break; }
+        }
+        value = semantics::is_unary(ins.op) ? semantics::unary(ins.op, r[in[0]])
+                                            : semantics::binary(ins.op, r[in[0]], r[in[1]]);
+        break;
+    }
+    r[ins.out] = value;
+  }
+}
+
+}  // namespace
+
+// ---- PointEvaluator -----------------------------------------------------------------------
+
+PointEvaluator::PointEvaluator(Tape tape)
+    : tape_(std::move(tape)),
+      values_(tape_.registers),
+      duals_(tape_.registers),
+      intervals_(tape_.registers) {}
+
+double PointEvaluator::value(Vec3 p) {
+  values_[0] = p.x, values_[1] = p.y, values_[2] = p.z;
+  run(tape_, values_);
+  return values_[tape_.result];
+}
+
+Dual PointEvaluator::gradient(Vec3 p) {
+  duals_[0] = Dual(p.x, {1, 0, 0});
+  duals_[1] = Dual(p.y, {0, 1, 0});
+  duals_[2] = Dual(p.z, {0, 0, 1});
+  run(tape_, duals_);
+  return duals_[tape_.result];
+}
+
+const std::vector<Interval>& PointEvaluator::interval_registers(const Box& box) {
+  intervals_[0] = {box.lo.x, box.hi.x};
+  intervals_[1] = {box.lo.y, box.hi.y};
+  intervals_[2] = {box.lo.z, box.hi.z};
+  run(tape_, intervals_);
+  return intervals_;
+}
+
+Interval PointEvaluator::interval(const Box& box) { return interval_registers(box)[tape_.result]; }
+
+// ---- BatchEvaluator -----------------------------------------------------------------------
+
+BatchEvaluator::BatchEvaluator(Tape tape)
+    : tape_(std::move(tape)), registers_(std::size_t(tape_.registers) * kBatch) {}
+
+void BatchEvaluator::values(const float* x, const float* y, const float* z, float* out,
+                            std::size_t n) {
+  for (std::size_t start = 0; start < n; start += kBatch)
+    run_batch(x + start, y + start, z + start, out + start, std::min(kBatch, n - start));
+}
+
+void BatchEvaluator::run_batch(const float* x, const float* y, const float* z, float* out,
+                               std::size_t n) {
+  float* regs = registers_.data();
+  const auto reg = [&](std::uint32_t i) { return regs + std::size_t(i) * kBatch; };
+  std::memcpy(reg(0), x, n * sizeof(float));
+  std::memcpy(reg(1), y, n * sizeof(float));
+  std::memcpy(reg(2), z, n * sizeof(float));
+  // One switch per instruction, then a tight loop over the lanes that the compiler vectorizes.
+  for (const Instr& ins : tape_.code) {
+    float* o = reg(ins.out);  // may alias an operand: lanes are independent
+    const float* a = reg(ins.in[0]);
+    const float* b = reg(ins.in[1]);
+    const float* c = reg(ins.in[2]);
+    switch (ins.op) {
+      case Op::Const: std::fill(o, o + n, static_cast<float>(ins.imm[0])); break;
+      case Op::Neg: for (std::size_t i = 0; i < n; ++i) o[i] = -a[i]; break;
+      case Op::Abs: for (std::size_t i = 0; i < n; ++i) o[i] = std::abs(a[i]); break;
+      case Op::Sqrt: for (std::size_t i = 0; i < n; ++i) o[i] = std::sqrt(a[i]); break;
+      case Op::Square: for (std::size_t i = 0; i < n; ++i) o[i] = a[i] * a[i]; break;
+      case Op::Add: for (std::size_t i = 0; i < n; ++i) o[i] = a[i] + b[i]; break;
+      case Op::Sub: for (std::size_t i = 0; i < n; ++i) o[i] = a[i] - b[i]; break;
+      case Op::Mul: for (std::size_t i = 0; i < n; ++i) o[i] = a[i] * b[i]; break;
+      case Op::Div: for (std::size_t i = 0; i < n; ++i) o[i] = a[i] / b[i]; break;
+      case Op::Min: for (std::size_t i = 0; i < n; ++i) o[i] = semantics::min(a[i], b[i]); break;
+      case Op::Max: for (std::size_t i = 0; i < n; ++i) o[i] = semantics::max(a[i], b[i]); break;
+      case Op::Select:
+        for (std::size_t i = 0; i < n; ++i) o[i] = semantics::select(a[i], b[i], c[i]);
+        break;
+      case Op::Length:
+        if (ins.arity == 2)
+          for (std::size_t i = 0; i < n; ++i) o[i] = semantics::length(a[i], b[i]);
+        else
+          for (std::size_t i = 0; i < n; ++i) o[i] = semantics::length(a[i], b[i], c[i]);
+        break;
+      case Op::Noise:
+        for (std::size_t i = 0; i < n; ++i) o[i] = gradient_noise(a[i], b[i], c[i]);
+        break;
+      case Op::Blend:
+        for (std::size_t i = 0; i < n; ++i) o[i] = superelliptic_blend(a[i], b[i], blend_params(ins));
+        break;
+      case Op::BlendUnion:
+        for (std::size_t i = 0; i < n; ++i) o[i] = blended_union(a[i], b[i], blend_params(ins));
+        break;
+      default:
+        if (semantics::is_unary(ins.op))
+          for (std::size_t i = 0; i < n; ++i) o[i] = semantics::unary(ins.op, a[i]);
+        else
+          for (std::size_t i = 0; i < n; ++i) o[i] = semantics::binary(ins.op, a[i], b[i]);
+        break;
+    }
+  }
+  std::memcpy(out, reg(tape_.result), n * sizeof(float));
+}
+
+}  // namespace asperity

@@ -1,0 +1,58 @@
+// Evaluators over a compiled tape. Each holds its own scratch registers: make one per
+// thread. All of them read the same tape, so they compute the same function:
+//   PointEvaluator  exact double values, forward-mode gradients, interval bounds over boxes
+//   BatchEvaluator  float values over arrays of points (structure of arrays), the fast path
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "eval/dual.h"
+#include "eval/interval.h"
+#include "eval/tape.h"
+#include "math/vec.h"
+
+namespace asperity {
+
+class PointEvaluator {
+ public:
+  explicit PointEvaluator(Tape tape);
+
+  // Exact: double arithmetic in tape order, no FMA contraction (the library is built with
+  // -ffp-contract=off), matching the POV-Ray export bit for bit.
+  double value(Vec3 p);
+  // Value and gradient by forward-mode differentiation.
+  Dual gradient(Vec3 p);
+  // An interval containing every value over the box.
+  Interval interval(const Box& box);
+  // The interval of every register (SSA tapes: of every subexpression) over the box.
+  const std::vector<Interval>& interval_registers(const Box& box);
+
+  const Tape& tape() const { return tape_; }
+
+ private:
+  Tape tape_;
+  std::vector<double> values_;
+  std::vector<Dual> duals_;
+  std::vector<Interval> intervals_;
+};
+
+class BatchEvaluator {
+ public:
+  static constexpr std::size_t kBatch = 256;
+
+  explicit BatchEvaluator(Tape tape);
+
+  // out[i] = f(x[i], y[i], z[i]) for i < n, in float.
+  void values(const float* x, const float* y, const float* z, float* out, std::size_t n);
+
+  const Tape& tape() const { return tape_; }
+
+ private:
+  void run_batch(const float* x, const float* y, const float* z, float* out, std::size_t n);
+
+  Tape tape_;
+  std::vector<float> registers_;  // registers × kBatch
+};
+
+}  // namespace asperity

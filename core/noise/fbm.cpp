@@ -1,0 +1,48 @@
+#include "noise/fbm.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "field/shapes.h"
+
+namespace asperity {
+
+Field noise(double frequency, int seed) {
+  const Field n = Field::make(Op::Noise, {});
+  // Offsets far from lattice-aligned values, so that seeds give unrelated patterns.
+  const Vec3 offset = Vec3{37.31, 71.17, 13.93} * double(seed);
+  return remap(n, Field::x() * frequency + offset.x, Field::y() * frequency + offset.y,
+               Field::z() * frequency + offset.z);
+}
+
+Field fbm(const FbmParams& p) {
+  Field sum = 0.0;
+  const double gain = std::pow(p.lacunarity, -p.H);
+  double amplitude = p.amplitude, frequency = p.frequency;
+  for (int i = 0; i < p.octaves; ++i) {
+    sum = sum + noise(frequency, p.seed) * amplitude;
+    amplitude *= gain;
+    frequency *= p.lacunarity;
+  }
+  return sum;
+}
+
+Field bark(const BarkParams& p) {
+  // Around the y axis: angle in the xz plane.
+  const Field theta = atan2(Field::z(), Field::x());
+  const Field r = length(Field::x(), Field::z());
+  const Field fade = min(r * (1.0 / p.inner_radius), 1.0);
+  Field ridges = 0.0;
+  double amplitude = p.amplitude, bound = 0;
+  double frequency = p.frequency;
+  for (int i = 0; i < p.octaves; ++i) {
+    ridges = ridges + sin(theta * frequency) * amplitude;
+    // |∇(a·sin(fθ)·min(r/r0, 1))| ≤ a·max(f, 1)/r0 (radial and angular parts, PAPER.md §6)
+    bound += std::abs(amplitude) * std::max(frequency, 1.0) / p.inner_radius;
+    amplitude *= p.gain;
+    frequency *= 2;
+  }
+  return orient(lipschitz_hint(ridges * fade, bound), p.axis, p.center);
+}
+
+}  // namespace asperity

@@ -1,0 +1,81 @@
+// Gradient noise that POV-Ray's function language can compute to the same bits (POVRAY.md):
+// Perlin's 2002 gradient set (12 cube-edge directions padded to 16), quintic fade, trilinear
+// blend, and a lattice hash from the permutation polynomial P(a) = (34a + 1)·a mod 289 on
+// integer-valued floats. Every intermediate integer stays below 2^24, so the hash is exact
+// in float as well as double.
+//
+// The template runs on double (the exact evaluator), float (the batch evaluator) and on dual
+// numbers (forward-mode gradients): the lattice part is computed on plain values, the smooth
+// part on V.
+#pragma once
+
+#include <cmath>
+
+namespace asperity {
+
+// Bound of the noise's gradient magnitude per unit of input frequency. PAPER.md §4.2 quotes
+// 3.75 for this gradient set and fade over every possible choice of corner gradients; this
+// hash realises only some of them. The noise repeats every 289 units, and a search over
+// all 289³ cells of that period (bench/noise_lipschitz_search: a grid in every cell, then
+// hill-climbing) found no gradient above 3.2414, so 3.4 keeps a 5 % margin and stays
+// within 1.1× of the true maximum, as tests/noise checks by sampling.
+inline constexpr double kNoiseLipschitz = 3.4;
+// |noise| ≤ 2 everywhere: a convex combination of corner terms g·d with |g·d| ≤ |d_u| + |d_v| ≤ 2.
+inline constexpr double kNoiseRange = 2.0;
+
+namespace noise_detail {
+
+template <class V> struct ValueOf {
+  using type = V;
+  static V get(V v) { return v; }
+};
+
+template <class S> S mod289(S a) {
+  return std::fmod(std::fmod(a, S(289)) + S(289), S(289));
+}
+template <class S> S permute(S a) { return std::fmod((S(34) * a + S(1)) * a, S(289)); }
+
+// Perlin 2002's grad(): gradient h·(dx, dy, dz) for h in 0..15, as selects on h so that the
+// POV-Ray twin is a few select() calls.
+template <class V, class S> V grad(S h, V dx, V dy, V dz) {
+  const V u = h < S(8) ? dx : dy;
+  const V v = h < S(4) ? dy : ((h == S(12) || h == S(14)) ? dx : dz);
+  const S bit0 = std::fmod(h, S(2));
+  const S bit1 = std::fmod(std::floor(h * S(0.5)), S(2));
+  return (bit0 == S(0) ? u : -u) + (bit1 == S(0) ? v : -v);
+}
+
+template <class V> V fade(V t) { return t * t * t * (t * (t * 6 - 15) + 10); }
+template <class V> V lerp(V t, V a, V b) { return a + t * (b - a); }
+
+}  // namespace noise_detail
+
+template <class V> V gradient_noise(V x, V y, V z) {
+  using namespace noise_detail;
+  using S = typename ValueOf<V>::type;
+  const S ix = std::floor(ValueOf<V>::get(x));
+  const S iy = std::floor(ValueOf<V>::get(y));
+  const S iz = std::floor(ValueOf<V>::get(z));
+  const V fx = x - ix, fy = y - iy, fz = z - iz;
+  const S x0 = mod289(ix), x1 = mod289(ix + S(1));
+  const S y0 = mod289(iy), y1 = mod289(iy + S(1));
+  const S z0 = mod289(iz), z1 = mod289(iz + S(1));
+  const S px0 = permute(x0), px1 = permute(x1);
+  const S p00 = permute(px0 + y0), p01 = permute(px0 + y1);
+  const S p10 = permute(px1 + y0), p11 = permute(px1 + y1);
+  auto corner = [&](S pxy, S zc, V dx, V dy, V dz) {
+    return grad(std::fmod(permute(pxy + zc), S(16)), dx, dy, dz);
+  };
+  const V gx = fx - S(1), gy = fy - S(1), gz = fz - S(1);
+  const V n000 = corner(p00, z0, fx, fy, fz), n100 = corner(p10, z0, gx, fy, fz);
+  const V n010 = corner(p01, z0, fx, gy, fz), n110 = corner(p11, z0, gx, gy, fz);
+  const V n001 = corner(p00, z1, fx, fy, gz), n101 = corner(p10, z1, gx, fy, gz);
+  const V n011 = corner(p01, z1, fx, gy, gz), n111 = corner(p11, z1, gx, gy, gz);
+  const V u = fade(fx), v = fade(fy), w = fade(fz);
+  const V nx00 = lerp(u, n000, n100), nx10 = lerp(u, n010, n110);
+  const V nx01 = lerp(u, n001, n101), nx11 = lerp(u, n011, n111);
+  const V nxy0 = lerp(v, nx00, nx10), nxy1 = lerp(v, nx01, nx11);
+  return lerp(w, nxy0, nxy1);
+}
+
+}  // namespace asperity

@@ -1,0 +1,349 @@
+#include "scene/scene.h"
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#define TOML_EXCEPTIONS 1
+#include <toml++/toml.h>
+
+#include "scene/expr.h"
+
+namespace asperity {
+
+namespace {
+
+std::vector<std::string> split_lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    lines.push_back(line);
+  }
+  return lines;
+}
+
+class Loader {
+ public:
+  Loader(const std::string& text, const std::string& path) : path_(path), lines_(split_lines(text)) {
+    try {
+      root_ = toml::parse(text, path);
+    } catch (const toml::parse_error& e) {
+      const auto& b = e.source().begin;
+      fail_at(int(b.line), int(b.column), std::string(e.description()));
+    }
+  }
+
+  Scene load() {
+    Scene s;
+    s.path = path_;
+    check_keys(root_, "", {"title", "description", "fields", "render", "camera", "light", "material", "bounds", "plot"});
+    s.title = get_string(root_, "title", "");
+    s.description = get_string(root_, "description", "");
+    load_fields(s);
+    if (auto* t = table(root_, "bounds")) load_bounds(*t, s.bounds);
+    if (auto* t = table(root_, "camera")) load_camera(*t, s.camera);
+    if (auto* t = table(root_, "light")) load_light(*t, s.light);
+    if (auto* t = table(root_, "material")) {
+      check_keys(*t, "material", {"color"});
+      s.material.color = get_vector(*t, "color", s.material.color);
+    }
+    const toml::table* render = table(root_, "render");
+    if (render) load_render(*render, s.render);
+    if (auto* t = table(root_, "plot")) s.plot = load_plot(*t, s);
+    const toml::node* field_key = render ? render->get("field") : nullptr;
+    if (auto it = s.fields.find(s.render.field); it != s.fields.end()) {
+      s.surface = it->second;
+    } else if (field_key || !s.plot) {
+      std::vector<std::string> names(s.field_order);
+      const std::string near = closest_name(s.render.field, names);
+      fail(field_key ? *field_key : static_cast<const toml::node&>(root_),
+           "no field named '" + s.render.field + "' to render",
+           near.empty() ? "name one of [fields] in render.field" : "did you mean '" + near + "'?");
+    }
+    return s;
+  }
+
+ private:
+  // ---- errors -----------------------------------------------------------------------------
+  [[noreturn]] void fail_at(int line, int column, const std::string& message, const std::string& hint = {}) const {
+    const std::string src = (line >= 1 && line <= int(lines_.size())) ? lines_[line - 1] : "";
+    throw SceneError({path_, line, column}, message, hint, src);
+  }
+  [[noreturn]] void fail(const toml::node& n, const std::string& message, const std::string& hint = {}) const {
+    fail_at(int(n.source().begin.line), int(n.source().begin.column), message, hint);
+  }
+
+  void check_keys(const toml::table& t, const std::string& where, std::initializer_list<const char*> allowed) const {
+    std::vector<std::string> names(allowed.begin(), allowed.end());
+    for (const auto& [key, node] : t) {
+      const std::string k(key.str());
+      if (std::find(names.begin(), names.end(), k) != names.end()) continue;
+      const std::string near = closest_name(k, names);
+      const auto& b = key.source().begin;
+      fail_at(int(b.line), int(b.column),
+              "unknown key '" + k + "'" + (where.empty() ? "" : " in [" + where + "]"),
+              near.empty() ? "allowed keys: " + join(names) : "did you mean '" + near + "'?");
+    }
+  }
+  static std::string join(const std::vector<std::string>& v) {
+    std::string s;
+    for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+    return s;
+  }
+
+  // ---- typed getters ----------------------------------------------------------------------
+  const toml::table* table(const toml::table& t, const char* key) const {
+    const toml::node* n = t.get(key);
+    if (!n) return nullptr;
+    if (!n->is_table()) fail(*n, std::string("'") + key + "' must be a table: [" + key + "]");
+    return n->as_table();
+  }
+  std::string get_string(const toml::table& t, const char* key, std::string fallback) const {
+    const toml::node* n = t.get(key);
+    if (!n) return fallback;
+    if (!n->is_string()) fail(*n, std::string("'") + key + "' must be a string");
+    return n->as_string()->get();
+  }
+  double number_of(const toml::node& n, const char* key) const {
+    double v;
+    if (n.is_integer()) v = double(n.as_integer()->get());
+    else if (n.is_floating_point()) v = n.as_floating_point()->get();
+    else fail(n, std::string("'") + key + "' must be a number");
+    if (!std::isfinite(v)) fail(n, std::string("'") + key + "' must be finite, got " + (std::isnan(v) ? "nan" : "inf"));
+    return v;
+  }
+  double get_number(const toml::table& t, const char* key, double fallback) const {
+    const toml::node* n = t.get(key);
+    return n ? number_of(*n, key) : fallback;
+  }
+  double get_positive(const toml::table& t, const char* key, double fallback) const {
+    const double v = get_number(t, key, fallback);
+    if (!(v > 0)) fail(*t.get(key), std::string("'") + key + "' must be > 0");
+    return v;
+  }
+  int get_int(const toml::table& t, const char* key, int fallback, int lo, int hi) const {
+    const toml::node* n = t.get(key);
+    if (!n) return fallback;
+    if (!n->is_integer()) fail(*n, std::string("'") + key + "' must be an integer");
+    const auto v = n->as_integer()->get();
+    if (v < lo || v > hi)
+      fail(*n, std::string("'") + key + "' must be from " + std::to_string(lo) + " to " + std::to_string(hi) +
+                   ", got " + std::to_string(v));
+    return int(v);
+  }
+  bool get_bool(const toml::table& t, const char* key, bool fallback) const {
+    const toml::node* n = t.get(key);
+    if (!n) return fallback;
+    if (!n->is_boolean()) fail(*n, std::string("'") + key + "' must be true or false");
+    return n->as_boolean()->get();
+  }
+  std::vector<double> get_numbers(const toml::table& t, const char* key, std::size_t count) const {
+    const toml::node* n = t.get(key);
+    if (!n->is_array() || n->as_array()->size() != count)
+      fail(*n, std::string("'") + key + "' must be an array of " + std::to_string(count) + " numbers");
+    std::vector<double> v;
+    for (const toml::node& e : *n->as_array()) v.push_back(number_of(e, key));
+    return v;
+  }
+  Vec3 get_vector(const toml::table& t, const char* key, Vec3 fallback) const {
+    if (!t.get(key)) return fallback;
+    const auto v = get_numbers(t, key, 3);
+    return {v[0], v[1], v[2]};
+  }
+  void get_size(const toml::table& t, int& w, int& h) const {
+    if (!t.get("size")) return;
+    const auto v = get_numbers(t, "size", 2);
+    for (double d : v)
+      if (d != std::floor(d) || d < 1 || d > kMaxImageSide)
+        fail(*t.get("size"), "'size' must be two integers from 1 to " + std::to_string(kMaxImageSide),
+             "larger images need an explicit limit on the command line");
+    w = int(v[0]), h = int(v[1]);
+  }
+  std::string get_choice(const toml::table& t, const char* key, std::string fallback,
+                         const std::vector<std::string>& choices) const {
+    const std::string v = get_string(t, key, fallback);
+    if (std::find(choices.begin(), choices.end(), v) == choices.end())
+      fail(*t.get(key), std::string("'") + key + "' must be one of: " + join(choices) + "; got '" + v + "'");
+    return v;
+  }
+
+  // ---- sections ---------------------------------------------------------------------------
+  void load_fields(Scene& s) {
+    const toml::table* fields = table(root_, "fields");
+    if (!fields) return;
+    fields_ = fields;
+    for (const auto& [key, node] : *fields) {
+      const std::string name(key.str());
+      if (name == "x" || name == "y" || name == "z" || name == "pi" || is_builtin(name)) {
+        const auto& b = key.source().begin;
+        fail_at(int(b.line), int(b.column), "the field name '" + name + "' is reserved",
+                "x, y, z, pi and function names cannot name fields");
+      }
+      s.field_order.push_back(name);
+    }
+    for (const std::string& name : s.field_order) s.fields[name] = resolve(name);
+  }
+
+  // Where each character of a string value sits in the file: walk the raw source from the
+  // value's opening quote, so that positions inside an expression are exact.
+  ExprSource source_of(const toml::node& n, const std::string& text) const {
+    const auto begin = n.source().begin;
+    std::vector<std::pair<int, int>> pos;  // (line, column) of each character of the value
+    int line = int(begin.line), col = int(begin.column);
+    const auto raw = [&](int l, int c) -> char {
+      if (l < 1 || l > int(lines_.size())) return '\0';
+      const std::string& s = lines_[l - 1];
+      return c >= 1 && c <= int(s.size()) ? s[c - 1] : '\n';
+    };
+    const char quote = raw(line, col);
+    const bool multiline = raw(line, col + 1) == quote && raw(line, col + 2) == quote;
+    col += multiline ? 3 : 1;
+    if (multiline && raw(line, col) == '\n') { ++line; col = 1; }  // TOML trims that newline
+    for (std::size_t i = 0; i < text.size(); ++i) {
+      pos.emplace_back(line, col);
+      if (text[i] == '\n') { ++line; col = 1; continue; }
+      if (quote == '"' && raw(line, col) == '\\') col += 2;  // an escape: close enough
+      else ++col;
+    }
+    pos.emplace_back(line, col);
+    ExprSource src;
+    src.text = text;
+    src.locate = [this, pos](std::size_t offset) {
+      const auto& p = pos[std::min(offset, pos.size() - 1)];
+      return SourcePos{path_, p.first, p.second};
+    };
+    src.source_line = [this](int l) { return (l >= 1 && l <= int(lines_.size())) ? lines_[l - 1] : std::string(); };
+    return src;
+  }
+
+  Field resolve(const std::string& name) {
+    if (auto it = done_.find(name); it != done_.end()) return it->second;
+    const toml::node* n = fields_->get(name);
+    if (!n->is_string()) {
+      if (n->is_integer() || n->is_floating_point()) {
+        done_[name] = Field(number_of(*n, name.c_str()));
+        return done_[name];
+      }
+      fail(*n, "field '" + name + "' must be an expression in a string", "e.g. " + name + " = \"sphere(radius = 1)\"");
+    }
+    const ExprSource src = source_of(*n, n->as_string()->get());
+    active_.push_back(name);
+    const NameResolver resolver = [&](const std::string& ref, std::size_t offset) -> std::optional<Field> {
+      if (!fields_->get(ref)) return std::nullopt;
+      if (std::find(active_.begin(), active_.end(), ref) != active_.end()) {
+        std::string cycle;
+        for (auto it = std::find(active_.begin(), active_.end(), ref); it != active_.end(); ++it) cycle += *it + " -> ";
+        const SourcePos p = src.locate(offset);
+        throw SceneError(p, "fields refer to each other in a cycle: " + cycle + ref,
+                         "a field cannot depend on itself", src.source_line(p.line));
+      }
+      return resolve(ref);
+    };
+    const Value v = evaluate_expression(src, resolver);
+    active_.pop_back();
+    if (!v.is_field()) {
+      const SourcePos p = src.locate(0);
+      throw SceneError(p, "field '" + name + "' is a vector, not a field", "", src.source_line(p.line));
+    }
+    done_[name] = v.field();
+    return v.field();
+  }
+
+  void load_bounds(const toml::table& t, Box& b) {
+    check_keys(t, "bounds", {"min", "max"});
+    b.lo = get_vector(t, "min", b.lo);
+    b.hi = get_vector(t, "max", b.hi);
+    if (!(b.lo.x < b.hi.x && b.lo.y < b.hi.y && b.lo.z < b.hi.z))
+      fail(t.get("max") ? *t.get("max") : static_cast<const toml::node&>(t), "bounds: max must exceed min on every axis");
+  }
+
+  void load_camera(const toml::table& t, Camera& c) {
+    check_keys(t, "camera", {"eye", "look_at", "up", "fov", "projection", "width"});
+    c.eye = get_vector(t, "eye", c.eye);
+    c.look_at = get_vector(t, "look_at", c.look_at);
+    c.up = get_vector(t, "up", c.up);
+    c.fov_degrees = get_number(t, "fov", c.fov_degrees);
+    if (!(c.fov_degrees > 0 && c.fov_degrees < 180)) fail(*t.get("fov"), "'fov' must be between 0 and 180 degrees");
+    c.orthographic = get_choice(t, "projection", "perspective", {"perspective", "orthographic"}) == "orthographic";
+    c.ortho_width = get_positive(t, "width", c.ortho_width);
+    const Vec3 d = c.look_at - c.eye;
+    if (length(d) == 0) fail(t.get("look_at") ? *t.get("look_at") : static_cast<const toml::node&>(t), "camera: look_at equals eye");
+    if (length(cross(d, c.up)) < 1e-9 * length(d) * length(c.up))
+      fail(t.get("up") ? *t.get("up") : static_cast<const toml::node&>(t), "camera: 'up' is parallel to the view direction");
+  }
+
+  void load_light(const toml::table& t, Light& l) {
+    check_keys(t, "light", {"direction", "position", "intensity", "ambient", "shadows"});
+    if (t.get("direction") && t.get("position")) fail(*t.get("position"), "a light has a direction or a position, not both");
+    if (t.get("position")) {
+      l.directional = false;
+      l.position = get_vector(t, "position", l.position);
+    }
+    l.direction = get_vector(t, "direction", l.direction);
+    if (length(l.direction) == 0) fail(*t.get("direction"), "light direction must not be the zero vector");
+    l.intensity = get_number(t, "intensity", l.intensity);
+    l.ambient = get_number(t, "ambient", l.ambient);
+    l.shadows = get_bool(t, "shadows", l.shadows);
+  }
+
+  void load_render(const toml::table& t, RenderSettings& r) {
+    check_keys(t, "render", {"field", "size", "tracer", "hit_tolerance", "max_steps", "spp"});
+    r.field = get_string(t, "field", r.field);
+    get_size(t, r.width, r.height);
+    r.tracer = get_choice(t, "tracer", r.tracer, {"sphere", "march", "pov"});
+    r.hit_tolerance = get_positive(t, "hit_tolerance", r.hit_tolerance);
+    r.max_steps = get_int(t, "max_steps", r.max_steps, 1, 1 << 20);
+    r.spp = get_int(t, "spp", r.spp, 1, 256);
+  }
+
+  PlotSettings load_plot(const toml::table& t, const Scene& s) {
+    check_keys(t, "plot", {"fields", "plane", "slice", "min", "max", "size", "contour_spacing"});
+    PlotSettings p;
+    if (const toml::node* f = t.get("fields")) {
+      if (!f->is_array() || f->as_array()->empty()) fail(*f, "'fields' must be a non-empty array of field names");
+      for (const toml::node& e : *f->as_array()) {
+        if (!e.is_string()) fail(e, "'fields' entries must be strings");
+        const std::string name = e.as_string()->get();
+        if (!s.fields.count(name)) {
+          const std::string near = closest_name(name, s.field_order);
+          fail(e, "no field named '" + name + "'", near.empty() ? "" : "did you mean '" + near + "'?");
+        }
+        p.fields.push_back(name);
+      }
+    } else {
+      p.fields = {s.render.field};
+    }
+    p.plane = get_choice(t, "plane", p.plane, {"xy", "xz", "yz"});
+    p.slice = get_number(t, "slice", p.slice);
+    if (t.get("min")) { auto v = get_numbers(t, "min", 2); p.min[0] = v[0], p.min[1] = v[1]; }
+    if (t.get("max")) { auto v = get_numbers(t, "max", 2); p.max[0] = v[0], p.max[1] = v[1]; }
+    if (!(p.min[0] < p.max[0] && p.min[1] < p.max[1]))
+      fail(t.get("max") ? *t.get("max") : static_cast<const toml::node&>(t), "plot: max must exceed min on both axes");
+    get_size(t, p.width, p.height);
+    p.contour_spacing = get_positive(t, "contour_spacing", p.contour_spacing);
+    return p;
+  }
+
+  std::string path_;
+  std::vector<std::string> lines_;
+  toml::table root_;
+  const toml::table* fields_ = nullptr;
+  std::map<std::string, Field> done_;
+  std::vector<std::string> active_;
+};
+
+}  // namespace
+
+Scene parse_scene(const std::string& text, const std::string& path) { return Loader(text, path).load(); }
+
+Scene load_scene(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SceneError({path, 0, 0}, "cannot open the scene file", "check the path");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_scene(ss.str(), path);
+}
+
+}  // namespace asperity

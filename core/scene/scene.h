@@ -1,0 +1,88 @@
+// Scene files: TOML with named fields in the expression language (scene/expr.h), plus the
+// camera, light, material, bounds, render and plot settings. Every key is checked: unknown
+// keys, wrong types and out-of-range values are errors with file:line:column.
+//
+//   title = "Hypertexture sphere"
+//   [fields]
+//   body    = "sphere(radius = 1)"
+//   surface = "body + fbm(octaves = 4, H = 0.5, frequency = 4, amplitude = 0.08)"
+//   [render]                     # field = "surface" by default
+//   [camera]
+//   eye = [0, 0, 4]
+//   look_at = [0, 0, 0]
+//   fov = 40                     # full horizontal field of view, degrees
+//   [bounds]
+//   min = [-1.5, -1.5, -1.5]
+//   max = [1.5, 1.5, 1.5]
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "field/field.h"
+#include "math/vec.h"
+#include "scene/error.h"
+
+namespace asperity {
+
+struct Camera {
+  Vec3 eye{0, 0, 4}, look_at{0, 0, 0}, up{0, 1, 0};
+  double fov_degrees = 40;    // full horizontal field of view (POV-Ray's angle)
+  bool orthographic = false;
+  double ortho_width = 2;     // horizontal extent of an orthographic view
+};
+
+struct Light {
+  bool directional = true;
+  Vec3 direction{-1, -1, -1};  // travel direction of a directional light
+  Vec3 position{4, 4, 4};      // of a point light
+  double intensity = 1;
+  double ambient = 0.1;
+  bool shadows = false;
+};
+
+struct Material {
+  Vec3 color{0.8, 0.8, 0.8};
+};
+
+struct RenderSettings {
+  std::string field = "surface";
+  int width = 256, height = 256;
+  std::string tracer = "sphere";  // sphere | march | pov
+  double hit_tolerance = 1e-5;
+  int max_steps = 2048;
+  int spp = 1;
+};
+
+struct PlotSettings {
+  std::vector<std::string> fields;  // panels, side by side
+  std::string plane = "xy";         // the two world axes of the slice: xy, xz or yz
+  double slice = 0;                 // the third coordinate
+  double min[2] = {-2, -2}, max[2] = {2, 2};
+  int width = 256, height = 256;    // of one panel
+  double contour_spacing = 0.1;
+};
+
+struct Scene {
+  std::string path, title, description;
+  std::map<std::string, Field> fields;  // every named field
+  std::vector<std::string> field_order;  // sorted by name (TOML tables are unordered)
+  std::optional<Field> surface;          // render.field, if the scene has one
+  Box bounds{{-2, -2, -2}, {2, 2, 2}};
+  Camera camera;
+  Light light;
+  Material material;
+  RenderSettings render;
+  std::optional<PlotSettings> plot;
+};
+
+// Throws SceneError for anything wrong with the file.
+Scene load_scene(const std::string& path);
+Scene parse_scene(const std::string& text, const std::string& path);
+
+// Default limits that protect the machine; a scene cannot exceed them.
+inline constexpr int kMaxImageSide = 16384;
+
+}  // namespace asperity

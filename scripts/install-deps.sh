@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Installs every system dependency of asperity from Debian packages.
+# Idempotent and non-interactive: packages already present are skipped, so a second run
+# costs one dpkg query. Run as root (or with sudo available).
+set -euo pipefail
+
+packages=(
+  # build
+  cmake ninja-build g++ pkg-config
+  # libraries (BLENDER.md: OpenVDB's headers need Boost, find_package(OpenVDB) needs iostreams)
+  libopenimageio-dev openimageio-tools
+  libopenvdb-dev libboost-dev libboost-iostreams-dev
+  libtbb-dev
+  libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  # the renderers under comparison
+  povray blender python3-openvdb
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed'; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}"
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -q
+$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"

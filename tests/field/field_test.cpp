@@ -1,0 +1,3 @@
+#include <gtest/gtest.h>
+#include "field/field.h"
+TEST(Field, Dedup) { EXPECT_EQ(asperity::Field::x() + 1.0, asperity::Field::x() + 1.0); }
