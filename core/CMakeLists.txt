@@ -18,6 +18,8 @@ set_target_properties(asperity PROPERTIES OUTPUT_NAME asperity VERSION ${PROJECT
   SOVERSION ${PROJECT_VERSION_MAJOR})
 target_include_directories(asperity PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  # Consumers write <asperity/field/field.h>; the headers include each other as "field/...".
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/asperity>)
 target_link_libraries(asperity PRIVATE tomlplusplus::tomlplusplus OpenImageIO::OpenImageIO TBB::tbb)
 

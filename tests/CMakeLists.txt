@@ -1,8 +1,27 @@
 find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test executable; files mirror the source tree (tests/eval tests core/eval, ...).
 add_executable(asperity_tests
   field/field_test.cpp
+  field/blend_test.cpp
+  eval/nodes_test.cpp
+  eval/values_test.cpp
+  eval/scenes_lipschitz_test.cpp
+  noise/noise_test.cpp
+  scene/scene_test.cpp
 )
+target_include_directories(asperity_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(asperity_tests PRIVATE asperity GTest::gtest_main)
 target_compile_definitions(asperity_tests PRIVATE ASPERITY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-include(GoogleTest)
 gtest_discover_tests(asperity_tests DISCOVERY_TIMEOUT 60)
+
+# The command line: bad input exits 2 with file:line:column and writes nothing; the main
+# subcommands work on every bundled scene.
+add_test(NAME cli.bad_input COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input.sh $<TARGET_FILE:asperity_cli>)
+add_test(NAME cli.bundled_scenes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bundled_scenes.sh
+         $<TARGET_FILE:asperity_cli> ${PROJECT_SOURCE_DIR}/scenes)
+# cmake --install gives a package that find_package(asperity) finds and links.
+add_test(NAME install.find_package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh
+         ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer)
+set_tests_properties(install.find_package PROPERTIES TIMEOUT 300)

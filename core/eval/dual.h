@@ -32,8 +32,10 @@ inline bool operator==(Dual a, Dual b) { return a.v == b.v; }
 inline Dual abs(Dual a) { return a.v < 0 ? -a : a; }
 inline Dual square(Dual a) { return a * a; }
 inline Dual sqrt(Dual a) {
+  // At 0 (a length of the zero vector, inside a box) the derivative is undefined; take 0,
+  // the subgradient that keeps sums finite.
   const double s = std::sqrt(a.v);
-  return {s, a.d * (0.5 / s)};
+  return {s, a.d * (s > 0 ? 0.5 / s : 0.0)};
 }
 inline Dual sin(Dual a) { return {std::sin(a.v), a.d * std::cos(a.v)}; }
 inline Dual cos(Dual a) { return {std::cos(a.v), a.d * -std::sin(a.v)}; }

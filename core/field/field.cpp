@@ -198,14 +198,43 @@ Field length(const Field& a, const Field& b, const Field& c) {
   return Field::make(Op::Length, {a, b, c});
 }
 
+namespace {
+
+// Affine combinations of the coordinates: what coordinate maps are made of.
+bool is_affine_expression(const Field& f, int depth = 0) {
+  if (depth > 16) return false;
+  switch (f.op()) {
+    case Op::X: case Op::Y: case Op::Z: case Op::Const: return true;
+    case Op::Neg: return is_affine_expression(f.child(0), depth + 1);
+    case Op::Add: case Op::Sub:
+      return is_affine_expression(f.child(0), depth + 1) && is_affine_expression(f.child(1), depth + 1);
+    case Op::Mul:
+      return (f.child(1).is_const() && is_affine_expression(f.child(0), depth + 1)) ||
+             (f.child(0).is_const() && is_affine_expression(f.child(1), depth + 1));
+    default: return false;
+  }
+}
+
+}  // namespace
+
 Field remap(const Field& f, const Field& u, const Field& v, const Field& w) {
-  // Remapping a leaf or a constant is substitution; remapping a remap composes the maps.
+  // Remapping a leaf, a constant or an affine expression is substitution (so composed
+  // transforms stay one affine map); remapping a remap composes the maps.
   switch (f.op()) {
     case Op::Const: return f;
     case Op::X: return u;
     case Op::Y: return v;
     case Op::Z: return w;
     default: break;
+  }
+  if (is_affine_expression(f)) {
+    const auto sub = [&](const Field& c) { return remap(c, u, v, w); };
+    switch (f.op()) {
+      case Op::Neg: return -sub(f.child(0));
+      case Op::Add: return sub(f.child(0)) + sub(f.child(1));
+      case Op::Sub: return sub(f.child(0)) - sub(f.child(1));
+      default: return sub(f.child(0)) * sub(f.child(1));
+    }
   }
   if (u.op() == Op::X && v.op() == Op::Y && w.op() == Op::Z) return f;
   if (f.op() == Op::Remap)

@@ -1,3 +1,66 @@
-#include <gtest/gtest.h>
+// The field graph: deduplication and the builder's rewrites (which the POV-Ray exporter
+// relies on to write text that rounds like the exact evaluator).
 #include "field/field.h"
-TEST(Field, Dedup) { EXPECT_EQ(asperity::Field::x() + 1.0, asperity::Field::x() + 1.0); }
+
+#include <gtest/gtest.h>
+
+#include "field/shapes.h"
+
+namespace asperity {
+namespace {
+
+const Field X = Field::x(), Y = Field::y(), Z = Field::z();
+
+TEST(FieldGraph, EqualExpressionsAreOneNode) {
+  EXPECT_EQ(sin(X * 2.0) + Y, sin(X * 2.0) + Y);
+  EXPECT_FALSE(sin(X * 2.0) + Y == sin(X * 3.0) + Y);
+  // A shared subexpression is stored once: 2 uses, 1 node.
+  const Field s = sphere(1.0);
+  EXPECT_EQ((s * s).node_count(), s.node_count() + 1);
+}
+
+TEST(FieldGraph, ZeroAndNegativeZeroStayDistinct) {
+  EXPECT_FALSE(Field(0.0) == Field(-0.0));
+}
+
+TEST(FieldGraph, ConstantsFoldWithTheEvaluatorsArithmetic) {
+  const Field f = Field(0.1) + Field(0.2);
+  ASSERT_TRUE(f.is_const());
+  EXPECT_EQ(f.value(), 0.1 + 0.2);
+  EXPECT_EQ(sqrt(Field(2.0)).value(), std::sqrt(2.0));
+}
+
+TEST(FieldGraph, DivisionByAConstantBecomesMultiplicationByItsReciprocal) {
+  const Field f = X / 3.0;
+  ASSERT_EQ(f.op(), Op::Mul);
+  EXPECT_EQ(f.child(1).value(), 1.0 / 3.0);
+}
+
+TEST(FieldGraph, RunsOfConstantsMergeAsPovRayFoldsThem) {
+  const Field f = (X + 0.1) + 0.2;  // POV-Ray compiles q+0.1+0.2 as q+0.30000000000000004
+  ASSERT_EQ(f.op(), Op::Add);
+  EXPECT_EQ(f.child(0), X);
+  EXPECT_EQ(f.child(1).value(), 0.1 + 0.2);
+  EXPECT_EQ(((X * 2.0) * 3.0).child(1).value(), 6.0);
+}
+
+TEST(FieldGraph, ConstantsGoRightAndIdentitiesVanish) {
+  EXPECT_EQ(Field(2.0) * X, X * 2.0);
+  EXPECT_EQ(X + 0.0, X);
+  EXPECT_EQ(X * 1.0, X);
+  EXPECT_EQ(-(-X), X);
+  EXPECT_EQ(min(X, X), X);
+}
+
+TEST(FieldGraph, RemapSubstitutesLeavesAndComposes) {
+  EXPECT_EQ(remap(X, Y, Z, X), Y);
+  EXPECT_EQ(remap(sin(X), X, Y, Z), sin(X));
+  const Field inner = remap(sin(X), X + 1.0, Y, Z);
+  const Field outer = remap(inner, X * 2.0, Y, Z);
+  ASSERT_EQ(outer.op(), Op::Remap);
+  EXPECT_EQ(outer.child(0), sin(X));        // one remap, not two
+  EXPECT_EQ(outer.child(1), X * 2.0 + 1.0);
+}
+
+}  // namespace
+}  // namespace asperity

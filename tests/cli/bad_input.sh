@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Bad input: exit status 2, a file:line:column message, and no output file left behind.
+set -u
+asperity=$1
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+fail=0
+pass=0
+
+expect() {  # name, expected status, message pattern, command...
+  local name=$1 status=$2 pattern=$3
+  shift 3
+  "$@" >"$work/stdout" 2>"$work/stderr"
+  local got=$?
+  if [ "$got" -ne "$status" ] || ! grep -qE -- "$pattern" "$work/stderr"; then
+    echo "FAIL $name: status $got (want $status), stderr:"; sed 's/^/  /' "$work/stderr"; fail=$((fail + 1))
+  elif ls "$work"/out* >/dev/null 2>&1; then
+    echo "FAIL $name: left output behind: $(ls "$work"/out*)"; fail=$((fail + 1))
+  else
+    pass=$((pass + 1))
+  fi
+  rm -f "$work"/out*
+}
+
+printf '[fields]\nsurface = "sphere(radius = -2)"\n' >"$work/neg.toml"
+printf '[fields\n' >"$work/syntax.toml"
+printf '[fields]\nsurface = "x"\n[plot]\nfields = ["nope"]\n' >"$work/plotfield.toml"
+printf '[fields]\nsurface = "sphere(radius = 1)"\n' >"$work/good.toml"
+
+expect negative_radius 2 "neg.toml:2:28: error: sphere: radius must be > 0" "$asperity" plot "$work/neg.toml" -o "$work/out.png"
+expect toml_syntax 2 "syntax.toml:1:8: error" "$asperity" info "$work/syntax.toml"
+expect plot_field 2 "plotfield.toml:4:11: error: no field named 'nope'" "$asperity" plot "$work/plotfield.toml" -o "$work/out.png"
+expect missing_file 2 "cannot open the scene file" "$asperity" info "$work/missing.toml"
+expect bad_flag 2 "" "$asperity" plot "$work/neg.toml" --frobnicate
+expect bad_size 2 "--size" "$asperity" plot "$work/good.toml" --size 0 10 -o "$work/out.png"
+expect unknown_field 2 "no field named .nope." "$asperity" plot "$work/good.toml" --field nope -o "$work/out.png"
+expect bad_format 1 "unknown image format" "$asperity" plot "$work/good.toml" -o "$work/out.jpg"
+
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]

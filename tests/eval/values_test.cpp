@@ -1,0 +1,112 @@
+// Pinned exact values and the batch evaluator's measured difference from them.
+//
+// tests/eval/pinned_values.txt holds the bits of 400 exact values (noise, fBm, the blend
+// and every bundled scene's fields). Any change to the arithmetic, its order or the
+// compiler flags (FMA contraction) shows up here before it breaks POV-Ray's agreement.
+// After an intended change, regenerate with ASPERITY_WRITE_PINNED=1 and say why in the commit.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "field/shapes.h"
+#include "noise/fbm.h"
+#include "scene/scene.h"
+#include "support.h"
+
+namespace asperity {
+namespace {
+
+std::vector<std::pair<std::string, Field>> pinned_fields() {
+  std::vector<std::pair<std::string, Field>> f = {
+      {"noise", noise()},
+      {"fbm8", fbm({8, 0.5, 2, 1.3, 0.7, 3})},
+      {"blend", blended_union(sphere(1.0), box({1.5, 0.3, 1.5}, {0, -0.8, 0}), {0.4, 0.3, 4})},
+      {"bark", bark({0.05, 16, 3, 0.5, 1.0, {0, 1, 0}, {}})},
+  };
+  for (const std::string& path : test::bundled_scenes()) {
+    const Scene s = load_scene(path);
+    const std::string stem = std::filesystem::path(path).stem().string();
+    if (s.surface) f.emplace_back(stem, *s.surface);
+  }
+  return f;
+}
+
+TEST(ExactEvaluator, PinnedValuesAreBitIdentical) {
+  const std::string file = test::source_path("tests/eval/pinned_values.txt");
+  const bool write = std::getenv("ASPERITY_WRITE_PINNED") != nullptr;
+  std::ostringstream out;
+  std::map<std::string, std::string> want;
+  if (!write) {
+    std::ifstream in(file);
+    ASSERT_TRUE(in) << file << " missing: run with ASPERITY_WRITE_PINNED=1";
+    for (std::string line; std::getline(in, line);) {
+      if (line.empty() || line[0] == '#') continue;
+      const auto cut = line.rfind(' ');
+      want[line.substr(0, cut)] = line.substr(cut + 1);
+    }
+  }
+  std::size_t count = 0;
+  for (const auto& [name, field] : pinned_fields()) {
+    PointEvaluator ev(compile(field));
+    test::Random rng(std::hash<std::string>{}(name) & 0xffff);
+    for (int i = 0; i < 40; ++i) {
+      const Vec3 p = rng.in_box({{-1.7, -1.7, -1.7}, {1.7, 1.7, 1.7}});
+      char key[160], value[40];
+      std::snprintf(key, sizeof key, "%s %a %a %a", name.c_str(), p.x, p.y, p.z);
+      std::snprintf(value, sizeof value, "%a", ev.value(p));
+      ++count;
+      if (write) out << key << ' ' << value << '\n';
+      else EXPECT_EQ(want[key], value) << key;
+    }
+  }
+  EXPECT_GE(count, 300u);
+  if (write) {
+    std::ofstream(file) << "# field x y z value, all as C99 hex floats (see values_test.cpp)\n" << out.str();
+    GTEST_SKIP() << "wrote " << count << " values to " << file;
+  }
+}
+
+TEST(BatchEvaluator, FloatDifferenceFromExactIsMeasured) {
+  // The batch evaluator runs in float: its error grows with the field's magnitude and, for
+  // noise, with the frequency (the lattice coordinate loses bits). The thresholds are the
+  // measured errors with a 4x margin; the numbers are printed for the record.
+  for (const auto& [name, field] : pinned_fields()) {
+    const Tape tape = compile(field);
+    PointEvaluator exact(tape);
+    BatchEvaluator batch(tape);
+    test::Random rng(12);
+    const std::size_t n = 4096;
+    std::vector<float> x(n), y(n), z(n), out(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 p = rng.in_box({{-1.7, -1.7, -1.7}, {1.7, 1.7, 1.7}});
+      x[i] = float(p.x), y[i] = float(p.y), z[i] = float(p.z);
+    }
+    batch.values(x.data(), y.data(), z.data(), out.data(), n);
+    double worst = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double e = exact.value({x[i], y[i], z[i]});
+      if (std::isfinite(e)) worst = std::max(worst, std::abs(double(out[i]) - e));
+    }
+    std::printf("batch vs exact, %-28s max |float - double| = %.2e\n", name.c_str(), worst);
+    EXPECT_LT(worst, 2e-5) << name;
+  }
+}
+
+TEST(BatchEvaluator, HandlesPartialBatchesAndLongArrays) {
+  const Field f = sphere(1.0) + fbm({3, 0.5, 2, 2, 0.1, 0});
+  const Tape tape = compile(f);
+  PointEvaluator exact(tape);
+  BatchEvaluator batch(tape);
+  for (std::size_t n : {1u, 7u, 255u, 256u, 257u, 1000u}) {
+    std::vector<float> x(n), y(n), z(n), out(n);
+    for (std::size_t i = 0; i < n; ++i) x[i] = float(i) * 0.01f, y[i] = 0.3f, z[i] = -0.2f;
+    batch.values(x.data(), y.data(), z.data(), out.data(), n);
+    for (std::size_t i = 0; i < n; ++i) EXPECT_NEAR(out[i], exact.value({x[i], y[i], z[i]}), 1e-5) << n << " " << i;
+  }
+}
+
+}  // namespace
+}  // namespace asperity

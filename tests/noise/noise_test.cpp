@@ -1,0 +1,101 @@
+// Gradient noise: its range and period, float/double agreement of the lattice hash, and
+// the Lipschitz constant against the largest gradient a search can find.
+#include "noise/noise.h"
+
+#include <gtest/gtest.h>
+
+#include "eval/lipschitz.h"
+#include "noise/fbm.h"
+#include "support.h"
+
+namespace asperity {
+namespace {
+
+using test::Random;
+
+// Hill-climb |∇n| from the best of many random starts (analytic gradients).
+double largest_sampled_gradient(PointEvaluator& ev, int starts, std::uint64_t seed) {
+  Random rng(seed);
+  const Box period{{0, 0, 0}, {289, 289, 289}};
+  std::vector<std::pair<double, Vec3>> best;
+  for (int i = 0; i < 100000; ++i) {
+    const Vec3 p = rng.in_box(period);
+    best.emplace_back(length(ev.gradient(p).d), p);
+  }
+  std::sort(best.begin(), best.end(), [](auto& a, auto& b) { return a.first > b.first; });
+  double top = 0;
+  for (int s = 0; s < starts; ++s) {
+    auto [g, p] = best[s];
+    for (double step = 0.05; step > 1e-6;) {
+      const Vec3 q = p + rng.direction() * step;
+      const double gq = length(ev.gradient(q).d);
+      if (gq > g) { g = gq; p = q; } else step *= 0.9;
+    }
+    top = std::max(top, g);
+  }
+  return top;
+}
+
+TEST(Noise, SingleOctaveBoundIsSoundAndWithinTenPercent) {
+  PointEvaluator ev(compile(noise()));
+  const double sampled = largest_sampled_gradient(ev, 200, 11);
+  EXPECT_LE(sampled, kNoiseLipschitz);
+  // The tightness requirement: bound ≤ 1.1 × the largest gradient found.
+  EXPECT_LE(kNoiseLipschitz, 1.1 * sampled) << "sampled max " << sampled;
+  RecordProperty("sampled_max_gradient", std::to_string(sampled));
+  std::printf("noise: bound %.4f, largest sampled gradient %.4f, ratio %.3f\n", kNoiseLipschitz, sampled,
+              kNoiseLipschitz / sampled);
+}
+
+TEST(Noise, FbmBoundOverSampledMaximum) {
+  // For fBm the octave sum is looser (the octaves' peaks rarely align): report the ratio.
+  for (int octaves : {4, 8}) {
+    const Field f = fbm({octaves, 0.5, 2, 1, 1, 0});
+    const Box d{{0, 0, 0}, {8, 8, 8}};
+    const double bound = lipschitz_bound(f, d);
+    PointEvaluator ev(compile(f));
+    Random rng(5);
+    double sampled = 0;
+    for (int i = 0; i < 200000; ++i) sampled = std::max(sampled, length(ev.gradient(rng.in_box(d)).d));
+    EXPECT_LE(sampled, bound);
+    std::printf("fbm %d octaves: bound %.3f, sampled max %.3f, bound/sampled %.2f\n", octaves, bound, sampled,
+                bound / sampled);
+  }
+}
+
+TEST(Noise, RangeAndZerosAtLatticePoints) {
+  Random rng(6);
+  double peak = 0;
+  for (int i = 0; i < 200000; ++i) {
+    const Vec3 p = rng.in_box({{-100, -100, -100}, {100, 100, 100}});
+    peak = std::max(peak, std::abs(gradient_noise(p.x, p.y, p.z)));
+  }
+  EXPECT_LE(peak, kNoiseRange);
+  EXPECT_GT(peak, 0.5);  // not degenerate
+  EXPECT_EQ(gradient_noise(3.0, -7.0, 12.0), 0.0);  // gradient noise vanishes on the lattice
+}
+
+TEST(Noise, PeriodIs289) {
+  Random rng(7);
+  for (int i = 0; i < 1000; ++i) {
+    const double x = std::floor(rng.uniform(-50, 50)) + 0.25, y = rng.uniform(-50, 50), z = rng.uniform(-50, 50);
+    // fx is exact for x = k + 0.25, so the two values agree to rounding of y and z only.
+    EXPECT_NEAR(gradient_noise(x, y, z), gradient_noise(x + 289, y, z), 1e-12);
+  }
+}
+
+TEST(Noise, FloatAndDoubleAgreeToFloatPrecision) {
+  // The hash is exact in float (integers below 2^24): the two differ only by rounding.
+  Random rng(8);
+  double worst = 0;
+  for (int i = 0; i < 100000; ++i) {
+    const Vec3 p = rng.in_box({{-20, -20, -20}, {20, 20, 20}});
+    const float fx = float(p.x), fy = float(p.y), fz = float(p.z);
+    const double exact = gradient_noise(double(fx), double(fy), double(fz));
+    worst = std::max(worst, std::abs(double(gradient_noise(fx, fy, fz)) - exact));
+  }
+  EXPECT_LT(worst, 1e-5);
+}
+
+}  // namespace
+}  // namespace asperity

@@ -1,0 +1,84 @@
+// Scene files: the bundled scenes load; bad input is an error that points at the problem.
+#include "scene/scene.h"
+
+#include <gtest/gtest.h>
+
+#include "eval/evaluator.h"
+#include "support.h"
+
+namespace asperity {
+namespace {
+
+TEST(Scene, BundledScenesLoad) {
+  const auto scenes = test::bundled_scenes();
+  ASSERT_GE(scenes.size(), 5u);
+  for (const std::string& path : scenes) {
+    const Scene s = load_scene(path);
+    EXPECT_FALSE(s.title.empty()) << path;
+    EXPECT_TRUE(s.surface || s.plot) << path;
+  }
+}
+
+TEST(Scene, ExpressionsBuildTheExpectedField) {
+  const Scene s = parse_scene(R"TOML(
+[fields]
+r = "0.5 * 2"
+ball = "sphere(radius = r, center = [1, 0, 0])"
+surface = "translate(ball, [0, 1, 0]) + 0 * x"
+)TOML", "t.toml");
+  PointEvaluator ev(compile(*s.surface));
+  EXPECT_NEAR(ev.value({1, 1, 0}), -1, 1e-15);
+  EXPECT_NEAR(ev.value({3, 1, 0}), 1, 1e-15);
+  EXPECT_EQ(s.render.field, "surface");
+}
+
+struct BadScene {
+  std::string name, text;
+  int line, column;
+  std::string message;  // a part of the message
+};
+
+class BadSceneTest : public ::testing::TestWithParam<BadScene> {};
+
+TEST_P(BadSceneTest, ErrorPointsAtTheProblem) {
+  const BadScene& c = GetParam();
+  try {
+    parse_scene(c.text, "bad.toml");
+    FAIL() << c.name << ": no error";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.pos().file, "bad.toml");
+    EXPECT_EQ(e.pos().line, c.line) << e.what();
+    EXPECT_EQ(e.pos().column, c.column) << e.what();
+    EXPECT_NE(std::string(e.what()).find(c.message), std::string::npos) << e.what();
+    // The display names the file position first, as compilers do.
+    EXPECT_EQ(std::string(e.what()).rfind("bad.toml:" + std::to_string(c.line) + ":", 0), 0u) << e.what();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Catalogue, BadSceneTest, ::testing::Values(
+    BadScene{"toml_syntax", "[fields\nsurface = \"x\"\n", 1, 8, ""},
+    BadScene{"unknown_top_key", "titel = \"a\"\n[fields]\nsurface = \"x\"\n", 1, 1, "unknown key 'titel'"},
+    BadScene{"unknown_camera_key", "[fields]\nsurface = \"x\"\n[camera]\nfvo = 40\n", 4, 1, "unknown key 'fvo' in [camera]"},
+    BadScene{"wrong_type", "[fields]\nsurface = \"x\"\n[camera]\nfov = \"wide\"\n", 4, 7, "'fov' must be a number"},
+    BadScene{"unknown_name", "[fields]\nsurface = \"sphere(1) + bump\"\n", 2, 24, "unknown name 'bump'"},
+    BadScene{"unknown_function", "[fields]\nsurface = \"sphre(radius = 1)\"\n", 2, 12, "did you mean"},
+    BadScene{"unknown_argument", "[fields]\nsurface = \"sphere(raduis = 1)\"\n", 2, 19, "no parameter 'raduis'"},
+    BadScene{"negative_radius", "[fields]\nsurface = \"sphere(radius = -1)\"\n", 2, 28, "radius must be > 0"},
+    BadScene{"blend_degree", "[fields]\nsurface = \"blend(x, y, ra = 1, rb = 1, p = 0)\"\n", 2, 44, "degree p must be > 0"},
+    BadScene{"octaves", "[fields]\nsurface = \"fbm(octaves = 25)\"\n", 2, 26, "octaves must be from 1 to 24"},
+    BadScene{"cycle", "[fields]\na = \"b + 1\"\nb = \"sin(a)\"\nsurface = \"a\"\n", 3, 10, "cycle"},
+    BadScene{"syntax_in_expression", "[fields]\nsurface = \"sphere(1) +\"\n", 2, 23, "expected a value"},
+    BadScene{"vector_size", "[fields]\nsurface = \"translate(x, [1, 2])\"\n", 2, 25, "3 components"},
+    BadScene{"field_as_number", "[fields]\nsurface = \"sphere(radius = x)\"\n", 2, 28, "must be a constant number"},
+    BadScene{"missing_surface", "[fields]\nbody = \"x\"\n[render]\nfield = \"bod\"\n", 4, 9, "no field named 'bod'"},
+    BadScene{"image_too_big", "[fields]\nsurface = \"x\"\n[render]\nsize = [100000, 10]\n", 4, 8, "'size' must be two integers"},
+    BadScene{"nan_number", "[fields]\nsurface = \"x\"\n[camera]\nfov = nan\n", 4, 7, "must be finite"},
+    BadScene{"bad_bounds", "[fields]\nsurface = \"x\"\n[bounds]\nmin = [1, 1, 1]\nmax = [0, 2, 2]\n", 5, 7, "max must exceed min"},
+    BadScene{"deep_nesting", "[fields]\nsurface = \"" + std::string(300, '(') + "x" + std::string(300, ')') + "\"\n", 2, 212, "nested deeper"},
+    BadScene{"multiline_position", "[fields]\nsurface = \"\"\"\nsphere(1)\n  + oops\"\"\"\n", 4, 5, "unknown name 'oops'"},
+    BadScene{"reserved_name", "[fields]\nsin = \"x\"\nsurface = \"x\"\n", 2, 1, "reserved"},
+    BadScene{"tracer_choice", "[fields]\nsurface = \"x\"\n[render]\ntracer = \"magic\"\n", 4, 10, "must be one of"}),
+    [](const auto& info) { return info.param.name; });
+
+}  // namespace
+}  // namespace asperity

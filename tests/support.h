@@ -1,0 +1,66 @@
+// Shared test helpers: seeded random points and boxes, the bundled scenes, and a high-order
+// finite difference for checking gradients.
+#pragma once
+
+#include <filesystem>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "eval/evaluator.h"
+#include "math/vec.h"
+
+namespace asperity::test {
+
+inline std::string source_path(const std::string& rel) { return std::string(ASPERITY_SOURCE_DIR) + "/" + rel; }
+
+inline std::vector<std::string> bundled_scenes() {
+  std::vector<std::string> out;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(source_path("scenes")))
+    if (e.path().extension() == ".toml") out.push_back(e.path().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+class Random {
+ public:
+  explicit Random(std::uint64_t seed) : rng_(seed) {}
+  double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng_); }
+  Vec3 in_box(const Box& b) { return {uniform(b.lo.x, b.hi.x), uniform(b.lo.y, b.hi.y), uniform(b.lo.z, b.hi.z)}; }
+  Vec3 direction() {
+    for (;;) {
+      const Vec3 v{uniform(-1, 1), uniform(-1, 1), uniform(-1, 1)};
+      const double l = length(v);
+      if (l > 1e-3 && l <= 1) return v * (1 / l);
+    }
+  }
+  // A random sub-box of b whose edges are up to max_edge long.
+  Box sub_box(const Box& b, double max_edge) {
+    Box r;
+    for (int i = 0; i < 3; ++i) {
+      const double e = uniform(0, max_edge);
+      r.lo[i] = uniform(b.lo[i], b.hi[i] - e);
+      r.hi[i] = r.lo[i] + e;
+    }
+    return r;
+  }
+
+ private:
+  std::mt19937_64 rng_;
+};
+
+// Sixth-order central difference of the exact evaluator.
+inline Vec3 finite_difference_gradient(PointEvaluator& ev, Vec3 p, double h = 1e-3) {
+  Vec3 g;
+  for (int i = 0; i < 3; ++i) {
+    auto at = [&](double s) {
+      Vec3 q = p;
+      q[i] += s * h;
+      return ev.value(q);
+    };
+    g[i] = (45 * (at(1) - at(-1)) - 9 * (at(2) - at(-2)) + (at(3) - at(-3))) / (60 * h);
+  }
+  return g;
+}
+
+}  // namespace asperity::test
