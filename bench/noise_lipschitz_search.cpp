@@ -2,7 +2,7 @@
 //
 // The noise is periodic with period 289 on every axis (its lattice hash works mod 289), so
 // its 289³ lattice cells are all the noise there is. For every cell this samples the
-// analytic gradient on a 5×5×5 grid, keeps the best cells and refines each by a local
+// analytic gradient on a 6×6×6 grid, keeps the best cells and refines each by a local
 // search. The result backs kNoiseLipschitz (core/noise/noise.h). Takes a few minutes:
 //   build/bench/noise_lipschitz_search
 #include <algorithm>
@@ -82,17 +82,17 @@ int main() {
     int i, j, k;
     bool operator>(const Best& o) const { return g > o.g; }
   };
-  std::priority_queue<Best, std::vector<Best>, std::greater<>> top;  // the best 20000 cells
+  std::priority_queue<Best, std::vector<Best>, std::greater<>> top;  // the best 100000 cells
   for (int i = 0; i < 289; ++i) {
     for (int j = 0; j < 289; ++j)
       for (int k = 0; k < 289; ++k) {
         const auto c = cell(i, j, k);
         double m = 0;
-        for (int a = 0; a < 5; ++a)
-          for (int b = 0; b < 5; ++b)
-            for (int e = 0; e < 5; ++e)
-              m = std::max(m, gradient_magnitude(c, (a + 0.5) / 5, (b + 0.5) / 5, (e + 0.5) / 5));
-        if (top.size() < 20000) top.push({m, i, j, k});
+        for (int a = 0; a < 6; ++a)
+          for (int b = 0; b < 6; ++b)
+            for (int e = 0; e < 6; ++e)
+              m = std::max(m, gradient_magnitude(c, (a + 0.5) / 6, (b + 0.5) / 6, (e + 0.5) / 6));
+        if (top.size() < 100000) top.push({m, i, j, k});
         else if (m > top.top().g) { top.pop(); top.push({m, i, j, k}); }
       }
     if (i % 32 == 0) std::fprintf(stderr, "\rcells: %d/289 planes", i);
@@ -105,7 +105,7 @@ int main() {
     const Best b = top.top();
     top.pop();
     const auto c = cell(b.i, b.j, b.k);
-    for (int start = 0; start < 8; ++start) {
+    for (int start = 0; start < 4; ++start) {
       double p[3] = {unit(rng), unit(rng), unit(rng)};
       double g = gradient_magnitude(c, p[0], p[1], p[2]);
       for (double step = 0.1; step > 1e-7;) {

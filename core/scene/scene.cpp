@@ -322,6 +322,8 @@ class Loader {
     if (!(p.min[0] < p.max[0] && p.min[1] < p.max[1]))
       fail(t.get("max") ? *t.get("max") : static_cast<const toml::node&>(t), "plot: max must exceed min on both axes");
     get_size(t, p.width, p.height);
+    if (!t.get("size"))  // square pixels: the height follows the region's aspect
+      p.height = std::clamp(int(std::lround(p.width * (p.max[1] - p.min[1]) / (p.max[0] - p.min[0]))), 1, kMaxImageSide);
     p.contour_spacing = get_positive(t, "contour_spacing", p.contour_spacing);
     return p;
   }

@@ -61,7 +61,7 @@ struct PlotSettings {
   std::string plane = "xy";         // the two world axes of the slice: xy, xz or yz
   double slice = 0;                 // the third coordinate
   double min[2] = {-2, -2}, max[2] = {2, 2};
-  int width = 256, height = 256;    // of one panel
+  int width = 256, height = 256;    // of one panel; without `size`, height keeps pixels square
   double contour_spacing = 0.1;
 };
 

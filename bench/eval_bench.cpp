@@ -1,0 +1,79 @@
+// Evaluation throughput: the exact (double, one point at a time) evaluator next to the
+// batch (float, structure of arrays) evaluator, for noise and 4- and 8-octave fBm.
+// Single-threaded, so items/s are points per second per core.
+//   build/bench/eval_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+#include "eval/evaluator.h"
+#include "field/shapes.h"
+#include "noise/fbm.h"
+
+namespace {
+
+using namespace asperity;
+
+Field field_for(int which) {
+  switch (which) {
+    case 0: return noise();
+    case 1: return fbm({4, 0.5, 2, 1, 1, 0});
+    case 2: return fbm({8, 0.5, 2, 1, 1, 0});
+    default: return sphere(1.0) + fbm({4, 0.5, 2, 3, 0.12, 0});
+  }
+}
+const char* kNames[] = {"noise", "fbm4", "fbm8", "hypertexture4"};
+
+constexpr std::size_t kPoints = 1 << 14;
+
+struct Points {
+  std::vector<float> x, y, z;
+  Points() : x(kPoints), y(kPoints), z(kPoints) {
+    std::mt19937 rng(1);
+    std::uniform_real_distribution<float> u(-4, 4);
+    for (std::size_t i = 0; i < kPoints; ++i) x[i] = u(rng), y[i] = u(rng), z[i] = u(rng);
+  }
+};
+
+void BM_Exact(benchmark::State& state) {
+  const Points pts;
+  PointEvaluator ev(compile(field_for(int(state.range(0)))));
+  double sink = 0;
+  for (auto _ : state)
+    for (std::size_t i = 0; i < kPoints; ++i) sink += ev.value({pts.x[i], pts.y[i], pts.z[i]});
+  benchmark::DoNotOptimize(sink);
+  state.SetItemsProcessed(state.iterations() * kPoints);
+  state.SetLabel(kNames[state.range(0)]);
+}
+
+void BM_Batch(benchmark::State& state) {
+  const Points pts;
+  BatchEvaluator ev(compile(field_for(int(state.range(0)))));
+  std::vector<float> out(kPoints);
+  for (auto _ : state) {
+    ev.values(pts.x.data(), pts.y.data(), pts.z.data(), out.data(), kPoints);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetItemsProcessed(state.iterations() * kPoints);
+  state.SetLabel(kNames[state.range(0)]);
+}
+
+void BM_Interval(benchmark::State& state) {
+  PointEvaluator ev(compile(field_for(int(state.range(0)))));
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(-4, 4);
+  for (auto _ : state) {
+    const Vec3 c{u(rng), u(rng), u(rng)};
+    benchmark::DoNotOptimize(ev.interval({c, c + Vec3{0.05, 0.05, 0.05}}));
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.SetLabel(kNames[state.range(0)]);
+}
+
+BENCHMARK(BM_Exact)->DenseRange(0, 3);
+BENCHMARK(BM_Batch)->DenseRange(0, 3);
+BENCHMARK(BM_Interval)->DenseRange(0, 3);
+
+}  // namespace
+
+BENCHMARK_MAIN();
