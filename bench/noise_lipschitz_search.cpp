@@ -26,7 +26,7 @@ struct Corner {
 };
 
 // The gradient vector that grad(h, ...) dots with the offset.
-Corner gradient_of(double h) {
+Corner gradient_of(int h) {
   Corner c{};
   for (int axis = 0; axis < 3; ++axis) {
     double d[3] = {0, 0, 0};
@@ -67,9 +67,9 @@ double gradient_magnitude(const std::array<Corner, 8>& c, double fx, double fy, 
 std::array<Corner, 8> cell(int i, int j, int k) {
   std::array<Corner, 8> c;
   for (int n = 0; n < 8; ++n) {
-    const double cx = mod289(double(i + (n & 1))), cy = mod289(double(j + ((n >> 1) & 1))),
-                 cz = mod289(double(k + ((n >> 2) & 1)));
-    c[n] = gradient_of(std::fmod(permute(permute(permute(cx) + cy) + cz), 16.0));
+    const int cx = mod289(double(i + (n & 1))), cy = mod289(double(j + ((n >> 1) & 1))),
+              cz = mod289(double(k + ((n >> 2) & 1)));
+    c[n] = gradient_of(permute(permute(permute(cx) + cy) + cz) % 16);
   }
   return c;
 }

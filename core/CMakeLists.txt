@@ -12,6 +12,9 @@ add_library(asperity SHARED
   scene/scene.cpp
   render/image.cpp
   render/plot.cpp
+  render/camera.cpp
+  render/tracer.cpp
+  render/renderer.cpp
 )
 add_library(asperity::asperity ALIAS asperity)
 set_target_properties(asperity PROPERTIES OUTPUT_NAME asperity VERSION ${PROJECT_VERSION}

@@ -1,13 +1,16 @@
 // asperity: rough implicit surfaces after Hart 1995.
 //
-//   asperity info scene.toml             the fields: size, Lipschitz bound, range over bounds
-//   asperity plot scene.toml -o out.png  2-D slices with contour lines (Figure 1)
+//   asperity info scene.toml               the fields: size, Lipschitz bound, range over bounds
+//   asperity plot scene.toml -o out.png    2-D slices with contour lines (Figure 1), rays
+//                                          with their sphere-tracing steps (Figure 3)
+//   asperity render scene.toml -o out.exr  asperity's own tracer: every AOV in one EXR
 //
 // Exit status: 0 on success, 2 for bad input (the message says file:line:column), 1 when a
 // run fails for another reason.
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -17,6 +20,7 @@
 #include "eval/tape.h"
 #include "render/image.h"
 #include "render/plot.h"
+#include "render/renderer.h"
 #include "scene/scene.h"
 
 namespace {
@@ -66,33 +70,85 @@ int info(const std::string& path, bool as_json) {
   return 0;
 }
 
+void check_size(const std::vector<int>& size) {
+  if (!size.empty() &&
+      (size.size() != 2 || size[0] < 1 || size[1] < 1 || size[0] > kMaxImageSide || size[1] > kMaxImageSide))
+    throw UsageError("--size takes a width and a height from 1 to " + std::to_string(kMaxImageSide));
+}
+
+const Field& named_field(const Scene& scene, const std::string& name) {
+  auto it = scene.fields.find(name);
+  if (it == scene.fields.end()) throw UsageError("--field: the scene has no field named '" + name + "'");
+  return it->second;
+}
+
 int plot(const std::string& path, std::string out, const std::vector<std::string>& field_names,
-         const std::vector<int>& size) {
+         const std::vector<int>& size, const std::vector<double>& rays) {
   const Scene scene = load_scene(path);
   PlotSettings settings = scene.plot.value_or(PlotSettings{{scene.render.field}});
-  if (!field_names.empty()) {
-    for (const std::string& n : field_names)
-      if (!scene.fields.count(n)) throw UsageError("--field: the scene has no field named '" + n + "'");
-    settings.fields = field_names;
-  }
-  if (!size.empty()) {
-    if (size.size() != 2 || size[0] < 1 || size[1] < 1 || size[0] > kMaxImageSide || size[1] > kMaxImageSide)
-      throw UsageError("--size takes a width and a height from 1 to " + std::to_string(kMaxImageSide));
-    settings.width = size[0], settings.height = size[1];
-  }
+  if (!field_names.empty()) settings.fields = field_names;
+  check_size(size);
+  if (!size.empty()) settings.width = size[0], settings.height = size[1];
+  for (std::size_t i = 0; i + 3 < rays.size(); i += 4) settings.rays.push_back({rays[i], rays[i + 1], rays[i + 2], rays[i + 3]});
   std::vector<Field> fields;
-  for (const std::string& n : settings.fields) fields.push_back(scene.fields.at(n));
+  for (const std::string& n : settings.fields) fields.push_back(named_field(scene, n));
   if (out.empty()) out = std::filesystem::path(path).stem().string() + ".png";
-  write_image(plot_fields(fields, settings), out);
+  write_image(plot_fields(fields, settings, scene.bounds), out);
   std::fprintf(stderr, "plot: %s (%zu panel%s, %dx%d each)\n", out.c_str(), fields.size(),
                fields.size() == 1 ? "" : "s", settings.width, settings.height);
+  return 0;
+}
+
+struct RenderArgs {
+  std::string field, tracer, aov;
+  std::vector<int> size;
+  int spp = 0;
+  bool quiet = false;
+};
+
+int render_cmd(const std::string& path, std::string out, const RenderArgs& a) {
+  const Scene scene = load_scene(path);
+  const std::string field_name = a.field.empty() ? scene.render.field : a.field;
+  if (a.field.empty() && !scene.surface) throw UsageError("the scene has no surface to render; name one with --field");
+  const Field& surface = named_field(scene, field_name);
+  RenderOptions o = render_options(scene, surface);
+  check_size(a.size);
+  if (!a.size.empty()) o.width = a.size[0], o.height = a.size[1];
+  try {
+    if (!a.tracer.empty()) o.tracer.kind = parse_tracer_kind(a.tracer);
+    if (!a.aov.empty()) o.display = parse_aov(a.aov);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  if (a.spp) {
+    const int n = int(std::lround(std::sqrt(double(a.spp))));
+    if (n * n != a.spp || a.spp > 256) throw UsageError("--spp must be a square number from 1 to 256");
+    o.spp = a.spp;
+  }
+  if (o.tracer.kind == TracerKind::Sphere && !std::isfinite(o.tracer.lipschitz))
+    throw UsageError("field '" + field_name + "' has no finite Lipschitz bound over the scene bounds, so it cannot be "
+                     "sphere traced; use --tracer march or --tracer pov");
+  o.progress = !a.quiet;
+  if (out.empty()) out = std::filesystem::path(path).stem().string() + ".exr";
+  const RenderResult r = render(scene, surface, o);
+  write_image(r.image, out);
+  const long pixels = long(o.width) * o.height;
+  std::fprintf(stderr,
+               "render: %s, %dx%d, %s tracer, lambda %.4g, %.2f s on %d threads, %ld rays, %.1f evaluations/pixel, "
+               "%ld hit pixels, %ld step-cap pixels -> %s\n",
+               path.c_str(), o.width, o.height, tracer_name(o.tracer.kind), r.stats.lipschitz, r.stats.seconds,
+               r.stats.threads, r.stats.rays, r.stats.evaluations_per_pixel(pixels), r.stats.hits,
+               r.stats.step_cap_pixels, out.c_str());
+  if (r.stats.step_cap_pixels > 0)
+    std::fprintf(stderr, "render: warning: %ld pixels reached the step cap (%d steps; drawn magenta, status 2)\n",
+                 r.stats.step_cap_pixels, o.tracer.max_steps);
   return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"asperity: rough implicit surfaces (Hart 1995) - evaluate, plot and inspect fields"};
+  CLI::App app{"asperity: rough implicit surfaces (Hart 1995) - evaluate, plot, inspect and render fields"};
   app.require_subcommand(1);
 
   std::string scene_path, out;
@@ -109,6 +165,22 @@ int main(int argc, char** argv) {
   plot_cmd->add_option("-o,--output", out, "image to write (.png or .exr; default: <scene>.png)");
   plot_cmd->add_option("--field", fields, "field(s) to plot, one panel each (default: the scene's [plot] fields)");
   plot_cmd->add_option("--size", size, "panel size in pixels: W H")->expected(2);
+  std::vector<double> rays;
+  plot_cmd->add_option("--ray", rays, "sphere trace a ray across the slice and draw its steps: X Y DX DY "
+                                      "(plot coordinates; repeatable)")->expected(4)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+
+  RenderArgs ra;
+  auto* render_sub = app.add_subcommand("render", "render the scene's surface with asperity's own tracer");
+  render_sub->add_option("scene", scene_path, "scene file (.toml)")->required();
+  render_sub->add_option("-o,--output", out, ".exr: every AOV (R G B A N.X N.Y N.Z Z evals status); .png: 16-bit "
+                                             "linear RGBA (default: <scene>.exr)");
+  render_sub->add_option("--field", ra.field, "field to render (default: the scene's render.field)");
+  render_sub->add_option("--size", ra.size, "image size in pixels: W H")->expected(2);
+  render_sub->add_option("--tracer", ra.tracer, "sphere (Lipschitz sphere tracing), march (fixed step), "
+                                                "pov (POV-Ray's root finder)");
+  render_sub->add_option("--aov", ra.aov, "what R G B show: shaded (default), normal, depth, evals, status");
+  render_sub->add_option("--spp", ra.spp, "samples per pixel, a square number (antialiasing)");
+  render_sub->add_flag("-q,--quiet", ra.quiet, "no progress line");
 
   try {
     app.parse(argc, argv);
@@ -117,7 +189,8 @@ int main(int argc, char** argv) {
   }
   try {
     if (*info_cmd) return info(scene_path, as_json);
-    if (*plot_cmd) return plot(scene_path, out, fields, size);
+    if (*plot_cmd) return plot(scene_path, out, fields, size, rays);
+    if (*render_sub) return render_cmd(scene_path, out, ra);
   } catch (const SceneError& e) {
     std::cerr << e.what() << '\n';
     return 2;

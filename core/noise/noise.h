@@ -30,19 +30,36 @@ template <class V> struct ValueOf {
   static V get(V v) { return v; }
 };
 
-template <class S> S mod289(S a) {
-  return std::fmod(std::fmod(a, S(289)) + S(289), S(289));
-}
-template <class S> S permute(S a) { return std::fmod((S(34) * a + S(1)) * a, S(289)); }
+// The lattice hash works on integers below 2^24, which doubles (the POV-Ray twin's
+// mod() arithmetic) and int32 represent exactly, so computing it in integers gives the same
+// gradient indices bit for bit, far faster than fmod.
 
-// Perlin 2002's grad(): gradient h·(dx, dy, dz) for h in 0..15, as selects on h so that the
-// POV-Ray twin is a few select() calls.
-template <class V, class S> V grad(S h, V dx, V dy, V dz) {
-  const V u = h < S(8) ? dx : dy;
-  const V v = h < S(4) ? dy : ((h == S(12) || h == S(14)) ? dx : dz);
-  const S bit0 = std::fmod(h, S(2));
-  const S bit1 = std::fmod(std::floor(h * S(0.5)), S(2));
-  return (bit0 == S(0) ? u : -u) + (bit1 == S(0) ? v : -v);
+// M(a) = mod(mod(a, 289) + 289, 289) of an integer-valued lattice coordinate.
+template <class S> int mod289(S a) {
+  if (std::abs(a) < S(4e15)) {
+    const long long r = static_cast<long long>(a) % 289;
+    return int(r < 0 ? r + 289 : r);
+  }
+  return int(std::fmod(std::fmod(double(a), 289.0) + 289.0, 289.0));  // huge: exact fmod
+}
+// P(a) = mod((34a + 1)·a, 289) for 0 ≤ a < 578 (the sum of two reduced values).
+inline int permute(int a) { return ((34 * a + 1) * a) % 289; }
+
+// floor(a), bit for bit (−0 included), without the libm call that baseline x86-64 (no
+// SSE4.1 round instruction) makes for std::floor.
+template <class S> S floor_exact(S a) {
+  if (!(std::abs(a) < S(4e15))) return std::floor(a);  // huge, infinite or NaN
+  const S t = static_cast<S>(static_cast<long long>(a));  // truncation toward zero
+  const S f = t > a ? t - S(1) : t;
+  return f == S(0) ? std::copysign(S(0), a) : f;
+}
+
+// Perlin 2002's grad(): gradient h·(dx, dy, dz) for h = hash mod 16, as selects on h so
+// that the POV-Ray twin is a few select() calls.
+template <class V> V grad(int h, V dx, V dy, V dz) {
+  const V u = h < 8 ? dx : dy;
+  const V v = h < 4 ? dy : ((h == 12 || h == 14) ? dx : dz);
+  return ((h & 1) == 0 ? u : -u) + ((h & 2) == 0 ? v : -v);
 }
 
 template <class V> V fade(V t) { return t * t * t * (t * (t * 6 - 15) + 10); }
@@ -53,19 +70,17 @@ template <class V> V lerp(V t, V a, V b) { return a + t * (b - a); }
 template <class V> V gradient_noise(V x, V y, V z) {
   using namespace noise_detail;
   using S = typename ValueOf<V>::type;
-  const S ix = std::floor(ValueOf<V>::get(x));
-  const S iy = std::floor(ValueOf<V>::get(y));
-  const S iz = std::floor(ValueOf<V>::get(z));
+  const S ix = floor_exact(ValueOf<V>::get(x));
+  const S iy = floor_exact(ValueOf<V>::get(y));
+  const S iz = floor_exact(ValueOf<V>::get(z));
   const V fx = x - ix, fy = y - iy, fz = z - iz;
-  const S x0 = mod289(ix), x1 = mod289(ix + S(1));
-  const S y0 = mod289(iy), y1 = mod289(iy + S(1));
-  const S z0 = mod289(iz), z1 = mod289(iz + S(1));
-  const S px0 = permute(x0), px1 = permute(x1);
-  const S p00 = permute(px0 + y0), p01 = permute(px0 + y1);
-  const S p10 = permute(px1 + y0), p11 = permute(px1 + y1);
-  auto corner = [&](S pxy, S zc, V dx, V dy, V dz) {
-    return grad(std::fmod(permute(pxy + zc), S(16)), dx, dy, dz);
-  };
+  const int x0 = mod289(ix), x1 = mod289(ix + S(1));
+  const int y0 = mod289(iy), y1 = mod289(iy + S(1));
+  const int z0 = mod289(iz), z1 = mod289(iz + S(1));
+  const int px0 = permute(x0), px1 = permute(x1);
+  const int p00 = permute(px0 + y0), p01 = permute(px0 + y1);
+  const int p10 = permute(px1 + y0), p11 = permute(px1 + y1);
+  auto corner = [&](int pxy, int zc, V dx, V dy, V dz) { return grad(permute(pxy + zc) % 16, dx, dy, dz); };
   const V gx = fx - S(1), gy = fy - S(1), gz = fz - S(1);
   const V n000 = corner(p00, z0, fx, fy, fz), n100 = corner(p10, z0, gx, fy, fz);
   const V n010 = corner(p01, z0, fx, gy, fz), n110 = corner(p11, z0, gx, gy, fz);

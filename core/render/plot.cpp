@@ -5,6 +5,8 @@
 #include <cmath>
 
 #include "eval/evaluator.h"
+#include "eval/lipschitz.h"
+#include "render/tracer.h"
 
 namespace asperity {
 
@@ -12,13 +14,84 @@ namespace {
 
 constexpr int kGap = 8;  // pixels between panels
 
+// The world axes of the slice: a and b span it, c is fixed at the slice coordinate.
+struct SliceAxes {
+  int a, b, c;
+  explicit SliceAxes(const PlotSettings& s)
+      : a(s.plane == "yz" ? 1 : 0), b(s.plane == "xy" ? 1 : 2), c(3 - a - b) {}
+};
+
+// ---- a tiny rasteriser for the overlays ---------------------------------------------------
+
+struct Canvas {
+  Image& img;
+  int x0, width, height;
+
+  void dot(double x, double y, Vec3 colour) {
+    const int i = int(std::floor(x)), j = int(std::floor(y));
+    if (i < 0 || j < 0 || i >= width || j >= height) return;
+    float* px = img.at(x0 + i, j);
+    px[0] = float(colour.x), px[1] = float(colour.y), px[2] = float(colour.z);
+  }
+  void line(double xa, double ya, double xb, double yb, Vec3 colour) {
+    const int n = int(std::ceil(std::max(std::abs(xb - xa), std::abs(yb - ya)))) + 1;
+    for (int k = 0; k <= n; ++k) dot(xa + (xb - xa) * k / n, ya + (yb - ya) * k / n, colour);
+  }
+  void circle(double cx, double cy, double r, Vec3 colour) {
+    const int n = std::max(16, int(2 * 3.14159265 * r * 1.5));
+    for (int k = 0; k < n; ++k) {
+      const double a = 2 * 3.14159265358979 * k / n;
+      dot(cx + r * std::cos(a), cy + r * std::sin(a), colour);
+    }
+  }
+  void disc(double cx, double cy, double r, Vec3 colour) {
+    for (double y = -r; y <= r; y += 0.5)
+      for (double x = -r; x <= r; x += 0.5)
+        if (x * x + y * y <= r * r) dot(cx + x, cy + y, colour);
+  }
+};
+
+void draw_rays(const Field& f, const PlotSettings& s, const Box& bounds, Canvas canvas) {
+  if (s.rays.empty()) return;
+  const SliceAxes ax(s);
+  TracerSettings ts;
+  ts.lipschitz = lipschitz_bound(f, bounds);
+  if (!std::isfinite(ts.lipschitz)) return;  // nothing to sphere trace with
+  ts.hit_tolerance = 1e-4;
+  const Tape tape = compile(f);
+  auto tracer = make_tracer(tape, ts, bounds);
+  const double sx = s.width / (s.max[0] - s.min[0]), sy = s.height / (s.max[1] - s.min[1]);
+  const auto px = [&](Vec3 p) { return std::pair{(p[ax.a] - s.min[0]) * sx, (s.max[1] - p[ax.b]) * sy}; };
+  for (const auto& r : s.rays) {
+    Vec3 o, d;
+    o[ax.a] = r[0], o[ax.b] = r[1], o[ax.c] = s.slice;
+    d[ax.a] = r[2], d[ax.b] = r[3];
+    const Ray ray{o, normalize(d)};
+    std::vector<TraceStep> steps;
+    const TraceResult hit = tracer->trace(ray, &steps);
+    const Span span = clip(ray, bounds);
+    const double t_end = hit.status == HitStatus::Hit ? hit.t : span.empty() ? 0 : span.exit;
+    const Vec3 ray_colour = hit.status == HitStatus::Hit ? Vec3{0.1, 0.5, 0.1} : Vec3{0.7, 0.1, 0.1};
+    for (const TraceStep& st : steps) {
+      const auto [cx, cy] = px(ray.at(st.t));
+      canvas.circle(cx, cy, st.radius * sx, {0.25, 0.25, 0.25});
+    }
+    const auto [xa, ya] = px(ray.origin);
+    const auto [xb, yb] = px(ray.at(t_end));
+    canvas.line(xa, ya, xb, yb, ray_colour);
+    for (const TraceStep& st : steps) {
+      const auto [cx, cy] = px(ray.at(st.t));
+      canvas.disc(cx, cy, 1.5, ray_colour);
+    }
+    if (hit.status == HitStatus::Hit) canvas.disc(xb, yb, 3, {0.9, 0.9, 0.1});
+  }
+}
+
 // Field values on the panel's pixel centres, row 0 at the top (largest second coordinate).
 std::vector<double> sample(const Field& f, const PlotSettings& s) {
   const Tape tape = compile(f);
   std::vector<double> v(std::size_t(s.width) * s.height);
-  const int a = s.plane == "yz" ? 1 : 0;
-  const int b = s.plane == "xy" ? 1 : 2;
-  const int c = 3 - a - b;
+  const auto [a, b, c] = SliceAxes(s);
   tbb::parallel_for(0, s.height, [&](int row) {
     PointEvaluator ev(tape);
     for (int col = 0; col < s.width; ++col) {
@@ -66,11 +139,14 @@ void draw_panel(const std::vector<double>& v, const PlotSettings& s, Image& img,
 
 }  // namespace
 
-Image plot_fields(const std::vector<Field>& fields, const PlotSettings& s) {
+Image plot_fields(const std::vector<Field>& fields, const PlotSettings& s, const Box& bounds) {
   const int n = int(fields.size());
   Image img(n * s.width + (n - 1) * kGap, s.height, {"R", "G", "B"});
   std::fill(img.pixels.begin(), img.pixels.end(), 1.0f);
-  for (int i = 0; i < n; ++i) draw_panel(sample(fields[i], s), s, img, i * (s.width + kGap));
+  for (int i = 0; i < n; ++i) {
+    draw_panel(sample(fields[i], s), s, img, i * (s.width + kGap));
+    draw_rays(fields[i], s, bounds, {img, i * (s.width + kGap), s.width, s.height});
+  }
   return img;
 }
 

@@ -9,6 +9,8 @@
 namespace asperity {
 
 // One panel per field, at the settings' slice plane, region and size; a gap between panels.
-Image plot_fields(const std::vector<Field>& fields, const PlotSettings& settings);
+// The settings' rays are sphere traced within `bounds` and drawn with their steps: the
+// unbounding circle of radius f/λ at each step, the ray, and the hit (Figure 3).
+Image plot_fields(const std::vector<Field>& fields, const PlotSettings& settings, const Box& bounds);
 
 }  // namespace asperity

@@ -289,17 +289,26 @@ class Loader {
   }
 
   void load_render(const toml::table& t, RenderSettings& r) {
-    check_keys(t, "render", {"field", "size", "tracer", "hit_tolerance", "max_steps", "spp"});
+    check_keys(t, "render", {"field", "size", "tracer", "hit_tolerance", "max_steps", "relaxation", "march_step",
+                             "accuracy", "max_gradient", "spp"});
     r.field = get_string(t, "field", r.field);
     get_size(t, r.width, r.height);
     r.tracer = get_choice(t, "tracer", r.tracer, {"sphere", "march", "pov"});
     r.hit_tolerance = get_positive(t, "hit_tolerance", r.hit_tolerance);
     r.max_steps = get_int(t, "max_steps", r.max_steps, 1, 1 << 20);
+    r.relaxation = get_number(t, "relaxation", r.relaxation);
+    if (!(r.relaxation >= 1 && r.relaxation < 2)) fail(*t.get("relaxation"), "'relaxation' must be in [1, 2)");
+    r.march_step = get_positive(t, "march_step", r.march_step);
+    r.accuracy = get_positive(t, "accuracy", r.accuracy);
+    r.max_gradient = get_number(t, "max_gradient", r.max_gradient);
+    if (r.max_gradient < 0) fail(*t.get("max_gradient"), "'max_gradient' must be >= 0 (0: the Lipschitz bound)");
     r.spp = get_int(t, "spp", r.spp, 1, 256);
+    const int root = int(std::lround(std::sqrt(double(r.spp))));
+    if (root * root != r.spp) fail(*t.get("spp"), "'spp' must be a square number (1, 4, 9, 16, ...)");
   }
 
   PlotSettings load_plot(const toml::table& t, const Scene& s) {
-    check_keys(t, "plot", {"fields", "plane", "slice", "min", "max", "size", "contour_spacing"});
+    check_keys(t, "plot", {"fields", "plane", "slice", "min", "max", "size", "contour_spacing", "rays"});
     PlotSettings p;
     if (const toml::node* f = t.get("fields")) {
       if (!f->is_array() || f->as_array()->empty()) fail(*f, "'fields' must be a non-empty array of field names");
@@ -325,6 +334,16 @@ class Loader {
     if (!t.get("size"))  // square pixels: the height follows the region's aspect
       p.height = std::clamp(int(std::lround(p.width * (p.max[1] - p.min[1]) / (p.max[0] - p.min[0]))), 1, kMaxImageSide);
     p.contour_spacing = get_positive(t, "contour_spacing", p.contour_spacing);
+    if (const toml::node* rays = t.get("rays")) {
+      if (!rays->is_array()) fail(*rays, "'rays' must be an array of [x, y, dx, dy]");
+      for (const toml::node& r : *rays->as_array()) {
+        if (!r.is_array() || r.as_array()->size() != 4) fail(r, "each ray is [x, y, dx, dy]");
+        std::array<double, 4> v;
+        for (int i = 0; i < 4; ++i) v[i] = number_of(*r.as_array()->get(i), "rays");
+        if (v[2] == 0 && v[3] == 0) fail(r, "a ray's direction must not be zero");
+        p.rays.push_back(v);
+      }
+    }
     return p;
   }
 

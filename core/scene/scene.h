@@ -16,6 +16,7 @@
 //   max = [1.5, 1.5, 1.5]
 #pragma once
 
+#include <array>
 #include <map>
 #include <optional>
 #include <string>
@@ -51,9 +52,13 @@ struct RenderSettings {
   std::string field = "surface";
   int width = 256, height = 256;
   std::string tracer = "sphere";  // sphere | march | pov
-  double hit_tolerance = 1e-5;
-  int max_steps = 2048;
-  int spp = 1;
+  double hit_tolerance = 1e-5;    // sphere: f/λ below this is the surface
+  int max_steps = 2048;           // sphere: steps per ray before it counts as step-capped
+  double relaxation = 1;          // sphere: over-relaxation ω in [1, 2)
+  double march_step = 1e-3;       // march: step length
+  double accuracy = 1e-3;         // pov: POV-Ray's isosurface accuracy
+  double max_gradient = 0;        // pov: POV-Ray's max_gradient; 0 = the Lipschitz bound
+  int spp = 1;                    // samples per pixel: a square number
 };
 
 struct PlotSettings {
@@ -63,6 +68,9 @@ struct PlotSettings {
   double min[2] = {-2, -2}, max[2] = {2, 2};
   int width = 256, height = 256;    // of one panel; without `size`, height keeps pixels square
   double contour_spacing = 0.1;
+  // Rays to sphere trace across the slice, drawn with their steps (Figure 3): origin and
+  // direction in the plot's two coordinates.
+  std::vector<std::array<double, 4>> rays;
 };
 
 struct Scene {

@@ -1,0 +1,210 @@
+#include "render/renderer.h"
+
+#include <tbb/blocked_range2d.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/info.h>
+#include <tbb/parallel_for.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+#include "eval/lipschitz.h"
+
+namespace asperity {
+
+Aov parse_aov(const std::string& name) {
+  if (name == "shaded") return Aov::Shaded;
+  if (name == "normal") return Aov::Normal;
+  if (name == "depth") return Aov::Depth;
+  if (name == "evals") return Aov::Evals;
+  if (name == "status") return Aov::Status;
+  throw std::invalid_argument("unknown AOV '" + name + "' (shaded, normal, depth, evals or status)");
+}
+
+RenderOptions render_options(const Scene& scene, const Field& surface) {
+  RenderOptions o;
+  o.width = scene.render.width, o.height = scene.render.height, o.spp = scene.render.spp;
+  o.tracer.kind = parse_tracer_kind(scene.render.tracer);
+  o.tracer.lipschitz = lipschitz_bound(surface, scene.bounds);
+  o.tracer.hit_tolerance = scene.render.hit_tolerance;
+  o.tracer.max_steps = scene.render.max_steps;
+  o.tracer.relaxation = scene.render.relaxation;
+  o.tracer.march_step = scene.render.march_step;
+  o.tracer.accuracy = scene.render.accuracy;
+  o.tracer.max_gradient = scene.render.max_gradient;
+  return o;
+}
+
+namespace {
+
+enum Channel { R, G, B, A, NX, NY, NZ, Z, EVALS, STATUS, kChannels };
+
+constexpr int kTile = 16;
+
+// Progress on stderr once a render has run for a second, updated twice a second.
+class Progress {
+ public:
+  Progress(bool enabled, long total) : total_(total) {
+    if (enabled) thread_ = std::thread([this] { run(); });
+  }
+  ~Progress() {
+    {
+      std::lock_guard lock(m_);
+      done_flag_ = true;
+    }
+    cv_.notify_all();
+    if (thread_.joinable()) thread_.join();
+  }
+  void advance() { ++done_; }
+
+ private:
+  void run() {
+    const auto start = std::chrono::steady_clock::now();
+    bool printed = false;
+    std::unique_lock lock(m_);
+    while (!cv_.wait_for(lock, std::chrono::milliseconds(500), [this] { return done_flag_; })) {
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      if (s < 1) continue;
+      std::fprintf(stderr, "\rrender: %3ld%% of %ld tiles, %.1f s", done_.load() * 100 / total_, total_, s);
+      printed = true;
+    }
+    if (printed) std::fprintf(stderr, "\r%60s\r", "");
+  }
+
+  long total_;
+  std::atomic<long> done_{0};
+  std::mutex m_;
+  std::condition_variable cv_;
+  bool done_flag_ = false;
+  std::thread thread_;
+};
+
+}  // namespace
+
+RenderResult render(const Scene& scene, const Field& surface, const RenderOptions& o) {
+  const int n = int(std::lround(std::sqrt(double(o.spp))));
+  if (n * n != o.spp || n < 1) throw std::invalid_argument("spp must be a square number (1, 4, 9, 16, ...)");
+  const auto start = std::chrono::steady_clock::now();
+  const Tape tape = compile(surface);
+  const PinholeCamera camera(scene.camera, o.width, o.height);
+  const Light& light = scene.light;
+  const Vec3 albedo = scene.material.color;
+
+  tbb::enumerable_thread_specific<std::unique_ptr<Tracer>> tracers(
+      [&] { return make_tracer(tape, o.tracer, scene.bounds); });
+  struct Counts {
+    long rays = 0, hits = 0, caps = 0, evals = 0;
+  };
+  tbb::enumerable_thread_specific<Counts> counts;
+
+  RenderResult result;
+  result.image = Image(o.width, o.height, {"R", "G", "B", "A", "N.X", "N.Y", "N.Z", "Z", "evals", "status"});
+  Image& img = result.image;
+  const long tiles = long((o.width + kTile - 1) / kTile) * ((o.height + kTile - 1) / kTile);
+  {
+    Progress progress(o.progress, tiles);
+    tbb::parallel_for(
+        tbb::blocked_range2d<int>(0, o.height, kTile, 0, o.width, kTile),
+        [&](const tbb::blocked_range2d<int>& tile) {
+          Tracer& tracer = *tracers.local();
+          Counts& c = counts.local();
+          for (int j = tile.rows().begin(); j < tile.rows().end(); ++j)
+            for (int i = tile.cols().begin(); i < tile.cols().end(); ++i) {
+              float* px = img.at(i, j);
+              Vec3 colour, normal_sum;
+              double depth_sum = 0;
+              int hits = 0, evals = 0, status = 0;
+              for (int sy = 0; sy < n; ++sy)
+                for (int sx = 0; sx < n; ++sx) {
+                  const Ray ray = camera.ray(i + (sx + 0.5) / n, j + (sy + 0.5) / n);
+                  const TraceResult hit = tracer.trace(ray);
+                  ++c.rays;
+                  evals += hit.evaluations;
+                  if (hit.status == HitStatus::StepCap) {
+                    status = 2;
+                    colour = colour + Vec3{1, 0, 1};  // magenta: never silently a miss
+                    continue;
+                  }
+                  if (hit.status != HitStatus::Hit) continue;
+                  ++hits;
+                  status = std::max(status, 1);
+                  const Vec3 p = ray.at(hit.t);
+                  normal_sum = normal_sum + hit.normal;
+                  depth_sum += hit.t;
+                  Vec3 to_light = light.directional ? -normalize(light.direction) : normalize(light.position - p);
+                  double lit = std::max(0.0, dot(hit.normal, to_light));
+                  if (lit > 0 && light.shadows) {
+                    // Start the shadow ray off the surface by a few tolerances.
+                    const Ray shadow{p + hit.normal * (20 * o.tracer.hit_tolerance + 4 * o.tracer.accuracy), to_light};
+                    const TraceResult blocker = tracer.trace(shadow);
+                    evals += blocker.evaluations;
+                    const double light_t = light.directional ? INFINITY : length(light.position - p);
+                    if (blocker.status != HitStatus::Miss && blocker.t < light_t) lit = 0;
+                  }
+                  colour = colour + albedo * (light.ambient + light.intensity * lit);
+                }
+              const double inv = 1.0 / o.spp;
+              px[R] = float(colour.x * inv), px[G] = float(colour.y * inv), px[B] = float(colour.z * inv);
+              const int covered = hits + (status == 2 ? 1 : 0);
+              px[A] = float(std::min(1.0, covered * inv));
+              if (hits > 0) {
+                const double len = length(normal_sum);
+                const Vec3 nrm = len > 0 ? normal_sum * (1 / len) : Vec3{};
+                px[NX] = float(nrm.x), px[NY] = float(nrm.y), px[NZ] = float(nrm.z);
+                px[Z] = float(depth_sum / hits);
+                ++c.hits;
+              }
+              if (status == 2) ++c.caps;
+              px[EVALS] = float(evals);
+              px[STATUS] = float(status);
+              c.evals += evals;
+            }
+          progress.advance();
+        });
+  }
+
+  // Flat display modes replace R G B (the shaded colour stays available in the EXR only as
+  // the default mode; the other AOVs are always there).
+  if (o.display != Aov::Shaded) {
+    double zmin = INFINITY, zmax = 0, emax = 1;
+    for (int j = 0; j < o.height; ++j)
+      for (int i = 0; i < o.width; ++i) {
+        const float* px = img.at(i, j);
+        if (px[STATUS] == 1) zmin = std::min(zmin, double(px[Z])), zmax = std::max(zmax, double(px[Z]));
+        emax = std::max(emax, double(px[EVALS]));
+      }
+    for (int j = 0; j < o.height; ++j)
+      for (int i = 0; i < o.width; ++i) {
+        float* px = img.at(i, j);
+        float v[3] = {0, 0, 0};
+        switch (o.display) {
+          case Aov::Normal:
+            if (px[STATUS] == 1) for (int k = 0; k < 3; ++k) v[k] = px[NX + k] * 0.5f + 0.5f;
+            break;
+          case Aov::Depth:  // near is bright, far is dark
+            if (px[STATUS] == 1) v[0] = v[1] = v[2] = float(1 - 0.8 * (px[Z] - zmin) / std::max(zmax - zmin, 1e-12));
+            break;
+          case Aov::Evals: v[0] = v[1] = v[2] = float(px[EVALS] / emax); break;
+          default: v[0] = px[STATUS] == 2 ? 1.f : 0.f, v[1] = px[STATUS] == 1 ? 1.f : 0.f, v[2] = px[STATUS] == 2 ? 1.f : 0.f; break;
+        }
+        if (px[STATUS] == 2 && o.display != Aov::Status && o.display != Aov::Evals) v[0] = 1, v[1] = 0, v[2] = 1;
+        px[R] = v[0], px[G] = v[1], px[B] = v[2];
+        if (o.display == Aov::Evals || o.display == Aov::Status) px[A] = 1;
+      }
+  }
+
+  RenderStats& st = result.stats;
+  for (const Counts& c : counts) st.rays += c.rays, st.hits += c.hits, st.step_cap_pixels += c.caps, st.evaluations += c.evals;
+  st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  st.lipschitz = o.tracer.lipschitz;
+  st.threads = tbb::info::default_concurrency();
+  return result;
+}
+
+}  // namespace asperity

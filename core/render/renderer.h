@@ -1,0 +1,45 @@
+// Renders a scene's surface with one of the tracers: tiles over all cores, Lambert shading
+// with one light and optional hard shadows, flat normal and depth modes, supersampling, and
+// every AOV in one image: R G B A, N.X N.Y N.Z (world normal), Z (ray distance), evals
+// (field evaluations for the pixel), status (0 miss, 1 hit, 2 step cap).
+#pragma once
+
+#include <string>
+
+#include "render/image.h"
+#include "render/tracer.h"
+#include "scene/scene.h"
+
+namespace asperity {
+
+enum class Aov { Shaded, Normal, Depth, Evals, Status };
+Aov parse_aov(const std::string& name);  // throws std::invalid_argument
+
+struct RenderOptions {
+  int width = 256, height = 256;
+  int spp = 1;                 // a square number: an n×n grid of subpixel samples
+  TracerSettings tracer;
+  Aov display = Aov::Shaded;   // what R G B show
+  bool progress = false;       // a progress line on stderr for renders longer than a second
+};
+
+struct RenderStats {
+  double seconds = 0;
+  long rays = 0, hits = 0, step_cap_pixels = 0;
+  long evaluations = 0;
+  double lipschitz = 0;
+  int threads = 0;
+  double evaluations_per_pixel(long pixels) const { return pixels ? double(evaluations) / pixels : 0; }
+};
+
+struct RenderResult {
+  Image image;
+  RenderStats stats;
+};
+
+// The tracer settings a scene asks for (its Lipschitz bound computed over its bounds).
+RenderOptions render_options(const Scene& scene, const Field& surface);
+
+RenderResult render(const Scene& scene, const Field& surface, const RenderOptions& options);
+
+}  // namespace asperity

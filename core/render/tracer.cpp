@@ -1,0 +1,217 @@
+#include "render/tracer.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace asperity {
+
+TracerKind parse_tracer_kind(const std::string& name) {
+  if (name == "sphere") return TracerKind::Sphere;
+  if (name == "march") return TracerKind::March;
+  if (name == "pov") return TracerKind::Pov;
+  throw std::invalid_argument("unknown tracer '" + name + "' (sphere, march or pov)");
+}
+
+const char* tracer_name(TracerKind k) {
+  switch (k) {
+    case TracerKind::Sphere: return "sphere";
+    case TracerKind::March: return "march";
+    case TracerKind::Pov: return "pov";
+  }
+  return "?";
+}
+
+namespace {
+
+// Shared by the tracers: counted evaluation, root bisection and the gradient normal.
+class TracerBase : public Tracer {
+ public:
+  TracerBase(const Tape& tape, const TracerSettings& s, const Box& bounds) : ev_(tape), s_(s), bounds_(bounds) {}
+
+
+ protected:
+  double f(const Ray& r, double t) {
+    ++evals_;
+    return ev_.value(r.at(t));
+  }
+
+  // A root of f in [lo, hi] with f(lo) ≥ 0 > f(hi): bisection to 1e-9 of the ray length;
+  // returns the end point where f < 0 (just inside, as POV-Ray's hits are).
+  double bisect(const Ray& r, double lo, double hi) {
+    while (hi - lo > 1e-9) {
+      const double mid = 0.5 * (lo + hi);
+      (f(r, mid) < 0 ? hi : lo) = mid;
+    }
+    return hi;
+  }
+
+  TraceResult hit_with_gradient_normal(const Ray& r, double t) {
+    ++evals_;
+    const Dual g = ev_.gradient(r.at(t));
+    const double len = length(g.d);
+    TraceResult res{HitStatus::Hit, t, len > 0 ? g.d * (1 / len) : -r.dir, 0};
+    return res;
+  }
+
+  TraceResult finish(TraceResult r) {
+    r.evaluations = evals_;
+    return r;
+  }
+
+  PointEvaluator ev_;
+  TracerSettings s_;
+  Box bounds_;
+  int evals_ = 0;
+};
+
+class SphereTracer final : public TracerBase {
+ public:
+  using TracerBase::TracerBase;
+
+  TraceResult trace(const Ray& r, std::vector<TraceStep>* steps) override {
+    evals_ = 0;
+    const Span span = clip(r, bounds_);
+    if (span.empty()) return finish({});
+    const double inv_lambda = 1 / s_.lipschitz, tol = s_.hit_tolerance;
+    double t = span.enter, ft = f(r, t);
+    if (ft < 0) return finish(hit_with_gradient_normal(r, t));  // inside at the bounds
+    double omega = s_.relaxation, prev_radius = 0, prev_step = 0;
+    for (int n = 0; n < s_.max_steps; ++n) {
+      const double radius = ft * inv_lambda;
+      if (steps) steps->push_back({t, ft, radius});
+      // Keinert et al.: a relaxed step is safe only if the new unbounding sphere overlaps
+      // the previous one; otherwise go back and take the plain step, and stop relaxing.
+      if (omega > 1 && prev_step > prev_radius + radius) {
+        t -= prev_step - prev_radius;
+        omega = 1;
+        ft = f(r, t);
+        prev_step = 0;
+        continue;
+      }
+      if (radius < tol) {
+        const double t2 = t + 2 * tol;
+        const double f2 = f(r, t2);
+        if (f2 < 0) return finish(hit_with_gradient_normal(r, bisect(r, t, t2)));
+        // A grazing pass: no crossing yet; move on by the minimum step.
+        t = t2, ft = f2, prev_step = 0;
+        if (t > span.exit) return finish({});
+        continue;
+      }
+      const double step = omega * radius;
+      prev_radius = radius, prev_step = step;
+      t += step;
+      if (t > span.exit) {
+        if (omega > 1 && step > radius) {  // a relaxed step left the bounds: retry it plain
+          t -= step - radius;
+          omega = 1;
+          prev_step = 0;
+          ft = f(r, t);
+          continue;
+        }
+        return finish({});
+      }
+      ft = f(r, t);
+    }
+    return finish({HitStatus::StepCap, t, {}, 0});
+  }
+};
+
+class MarchTracer final : public TracerBase {
+ public:
+  MarchTracer(const Tape& tape, const TracerSettings& s, const Box& bounds)
+      : TracerBase(tape, s, bounds), batch_(tape) {}
+
+  TraceResult trace(const Ray& r, std::vector<TraceStep>*) override {
+    evals_ = 0;
+    const Span span = clip(r, bounds_);
+    if (span.empty()) return finish({});
+    const double h = s_.march_step;
+    const long total = long(std::ceil((span.exit - span.enter) / h));
+    if (f(r, span.enter) < 0) return finish(hit_with_gradient_normal(r, span.enter));
+    for (long first = 1; first <= total; first += kChunk) {
+      const long count = std::min<long>(kChunk, total - first + 1);
+      const double ta = span.enter + (first - 1) * h, tb = std::min(span.enter + (first + count - 1) * h, span.exit);
+      // Interval culling: if f > 0 over the chunk's box, none of its samples can be a hit.
+      const Vec3 a = r.at(ta), b = r.at(tb);
+      const Box box{{std::min(a.x, b.x), std::min(a.y, b.y), std::min(a.z, b.z)},
+                    {std::max(a.x, b.x), std::max(a.y, b.y), std::max(a.z, b.z)}};
+      ++evals_;
+      if (ev_.interval(box).lo > 0) continue;
+      for (long i = 0; i < count; ++i) {
+        const double t = std::min(span.enter + (first + i) * h, span.exit);
+        xs_[i] = float(r.origin.x + r.dir.x * t), ys_[i] = float(r.origin.y + r.dir.y * t),
+        zs_[i] = float(r.origin.z + r.dir.z * t);
+      }
+      batch_.values(xs_, ys_, zs_, out_, std::size_t(count));
+      evals_ += int(count);
+      for (long i = 0; i < count; ++i) {
+        if (out_[i] < 0) {
+          const double t = std::min(span.enter + (first + i) * h, span.exit);
+          // Confirm and refine in double between the previous sample and this one.
+          const double lo = std::max(span.enter, t - h);
+          if (f(r, t) >= 0) continue;  // float said inside, double disagrees: keep going
+          return finish(hit_with_gradient_normal(r, f(r, lo) < 0 ? lo : bisect(r, lo, t)));
+        }
+      }
+    }
+    return finish({});
+  }
+
+ private:
+  static constexpr long kChunk = 256;
+  BatchEvaluator batch_;
+  float xs_[kChunk], ys_[kChunk], zs_[kChunk], out_[kChunk];
+};
+
+class PovTracer final : public TracerBase {
+ public:
+  using TracerBase::TracerBase;
+
+  TraceResult trace(const Ray& r, std::vector<TraceStep>*) override {
+    evals_ = 0;
+    const Span span = clip(r, bounds_);
+    if (span.empty()) return finish({});
+    gradient_ = s_.max_gradient > 0 ? s_.max_gradient : s_.lipschitz;
+    const double f1 = f(r, span.enter);
+    if (f1 < 0) return finish(hit(r, span.enter));
+    const double f2 = f(r, span.exit);
+    double t;
+    if (solve(r, span.enter, f1, span.exit, f2, 0, t)) return finish(hit(r, t));
+    return finish({});
+  }
+
+ private:
+  bool solve(const Ray& r, double t1, double f1, double t2, double f2, int depth, double& hit_t) {
+    if (f1 + f2 - gradient_ * (t2 - t1) >= 0) return false;  // cannot reach zero in between
+    if (t2 - t1 < s_.accuracy || depth > 60) {
+      if (f2 < 0) { hit_t = t2; return true; }
+      return false;
+    }
+    const double tm = 0.5 * (t1 + t2), fm = f(r, tm);
+    return solve(r, t1, f1, tm, fm, depth + 1, hit_t) || solve(r, tm, fm, t2, f2, depth + 1, hit_t);
+  }
+
+  TraceResult hit(const Ray& r, double t) {
+    const Vec3 p = r.at(t);
+    const double a = s_.accuracy, f0 = ev_.value(p);
+    const Vec3 g{ev_.value(p + Vec3{a, 0, 0}) - f0, ev_.value(p + Vec3{0, a, 0}) - f0, ev_.value(p + Vec3{0, 0, a}) - f0};
+    evals_ += 4;
+    const double len = length(g);
+    return {HitStatus::Hit, t, len > 0 ? g * (1 / len) : -r.dir, 0};
+  }
+
+  double gradient_ = 1;
+};
+
+}  // namespace
+
+std::unique_ptr<Tracer> make_tracer(const Tape& tape, const TracerSettings& s, const Box& bounds) {
+  switch (s.kind) {
+    case TracerKind::Sphere: return std::make_unique<SphereTracer>(tape, s, bounds);
+    case TracerKind::March: return std::make_unique<MarchTracer>(tape, s, bounds);
+    case TracerKind::Pov: return std::make_unique<PovTracer>(tape, s, bounds);
+  }
+  return nullptr;
+}
+
+}  // namespace asperity

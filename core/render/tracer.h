@@ -1,0 +1,72 @@
+// Ray–surface intersection for f = 0, three ways (chosen per scene or on the command line):
+//
+//   sphere  sphere tracing (Hart 1996; PAPER.md Eq. 19) with the global Lipschitz bound:
+//           t += f/λ never oversteps. A hit needs f/λ < hit_tolerance and a sign change
+//           within 2·tolerance further on (so grazing near-misses stay misses); the root is
+//           then bisected. Optional over-relaxation t += ω·f/λ with the safe fallback of
+//           Keinert et al. 2014 (step back when the unbounding spheres do not overlap).
+//   march   fixed-step ray marching with root refinement (Perlin & Hoffert's baseline).
+//           Chunks of steps that interval arithmetic proves free of the surface are skipped,
+//           which changes no result, only the cost.
+//   pov     POV-Ray's isosurface root finder as POVRAY.md describes it: the container is
+//           the scene bounds; f < 0 at the entry is a hit on the container; otherwise
+//           recursive bisection of [t1, t2], discarding an interval when
+//           f1 + f2 − max_gradient·(t2 − t1) ≥ 0; the hit is the right end of the first
+//           interval shorter than `accuracy` where f < 0; the normal is a forward difference
+//           with step `accuracy`.
+//
+// A ray that runs out of steps is reported as StepCap, never as a miss.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "eval/evaluator.h"
+#include "render/camera.h"
+
+namespace asperity {
+
+enum class TracerKind { Sphere, March, Pov };
+TracerKind parse_tracer_kind(const std::string& name);  // throws std::invalid_argument
+const char* tracer_name(TracerKind k);
+
+struct TracerSettings {
+  TracerKind kind = TracerKind::Sphere;
+  double lipschitz = 1;        // global bound over the scene bounds
+  double hit_tolerance = 1e-5; // sphere: distance (f/λ) that counts as reaching the surface
+  int max_steps = 2048;        // sphere: steps along one ray before StepCap (a march always
+                               // ends after (exit − entry)/march_step steps)
+  double relaxation = 1;       // sphere: ω in [1, 2); 1 = plain sphere tracing
+  double march_step = 1e-3;    // march: step length
+  double accuracy = 1e-3;      // pov: POV-Ray's accuracy
+  double max_gradient = 0;     // pov: POV-Ray's max_gradient; 0 = the Lipschitz bound
+};
+
+enum class HitStatus : std::uint8_t { Miss = 0, Hit = 1, StepCap = 2 };
+
+struct TraceResult {
+  HitStatus status = HitStatus::Miss;
+  double t = 0;        // ray distance to the hit
+  Vec3 normal;         // unit, outward (toward increasing f)
+  int evaluations = 0; // field evaluations spent on this ray (values and gradients)
+};
+
+// One sphere-tracing step, for the Figure 3 picture: the point at t, f there and the radius
+// of the sphere that f/λ proves empty.
+struct TraceStep {
+  double t, f, radius;
+};
+
+class Tracer {
+ public:
+  virtual ~Tracer() = default;
+  // Intersects within the bounds. `steps`, if given, receives each step (sphere tracing).
+  virtual TraceResult trace(const Ray& ray, std::vector<TraceStep>* steps = nullptr) = 0;
+};
+
+// A tracer owns evaluators with scratch space: make one per thread.
+std::unique_ptr<Tracer> make_tracer(const Tape& tape, const TracerSettings& settings, const Box& bounds);
+
+}  // namespace asperity
