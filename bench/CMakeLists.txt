@@ -6,3 +6,7 @@ target_link_libraries(eval_bench PRIVATE asperity benchmark::benchmark)
 # The search behind kNoiseLipschitz (a few minutes; not part of the tests).
 add_executable(noise_lipschitz_search noise_lipschitz_search.cpp)
 target_include_directories(noise_lipschitz_search PRIVATE ${PROJECT_SOURCE_DIR}/core)
+
+add_executable(render_bench render_bench.cpp)
+target_link_libraries(render_bench PRIVATE asperity benchmark::benchmark)
+target_compile_definitions(render_bench PRIVATE ASPERITY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

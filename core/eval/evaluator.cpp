@@ -20,17 +20,18 @@ template <> struct ValueOf<Dual> {
 namespace {
 
 BlendParams blend_params(const Instr& ins) { return {ins.imm[0], ins.imm[1], ins.imm[2]}; }
+LatticeShift lattice_shift(const Instr& ins) { return {int(ins.imm[0]), int(ins.imm[1]), int(ins.imm[2])}; }
 
 // ---- interval rules that the generic semantics cannot express ------------------------------
 
-Interval noise_interval(Interval x, Interval y, Interval z) {
+Interval noise_interval(Interval x, Interval y, Interval z, LatticeShift shift) {
   // The value at the centre plus the Lipschitz bound times the half-diagonal, clipped to the
   // noise's range.
   const double cx = x.mid(), cy = y.mid(), cz = z.mid();
   const double half_diagonal = 0.5 * std::sqrt(x.width() * x.width() + y.width() * y.width() +
                                                z.width() * z.width());
   if (!std::isfinite(half_diagonal)) return {-kNoiseRange, kNoiseRange};
-  const double c = gradient_noise(cx, cy, cz);
+  const double c = gradient_noise(cx, cy, cz, shift);
   const Interval r = widen({c - kNoiseLipschitz * half_diagonal, c + kNoiseLipschitz * half_diagonal});
   return {std::max(r.lo, -kNoiseRange), std::min(r.hi, kNoiseRange)};
 }
@@ -81,8 +82,8 @@ template <class T> void run(const Tape& tape, std::vector<T>& r) {
         }
         break;
       case Op::Noise:
-        if constexpr (std::is_same_v<T, Interval>) value = noise_interval(r[in[0]], r[in[1]], r[in[2]]);
-        else value = gradient_noise(r[in[0]], r[in[1]], r[in[2]]);
+        if constexpr (std::is_same_v<T, Interval>) value = noise_interval(r[in[0]], r[in[1]], r[in[2]], lattice_shift(ins));
+        else value = gradient_noise(r[in[0]], r[in[1]], r[in[2]], lattice_shift(ins));
         break;
       case Op::Blend:
         if constexpr (std::is_same_v<T, Interval>) value = blend_interval(r[in[0]], r[in[1]], blend_params(ins));
@@ -188,7 +189,7 @@ void BatchEvaluator::run_batch(const float* x, const float* y, const float* z, f
           for (std::size_t i = 0; i < n; ++i) o[i] = semantics::length(a[i], b[i], c[i]);
         break;
       case Op::Noise:
-        for (std::size_t i = 0; i < n; ++i) o[i] = gradient_noise(a[i], b[i], c[i]);
+        for (std::size_t i = 0; i < n; ++i) o[i] = gradient_noise(a[i], b[i], c[i], lattice_shift(ins));
         break;
       case Op::Blend:
         for (std::size_t i = 0; i < n; ++i) o[i] = superelliptic_blend(a[i], b[i], blend_params(ins));

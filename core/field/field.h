@@ -26,7 +26,8 @@ enum class Op : unsigned char {
   Length,
   // children (f, u, v, w): f evaluated at the coordinates (u, v, w)
   Remap,
-  // gradient noise at the current coordinates (core/noise)
+  // gradient noise at the current coordinates (core/noise); params: the lattice shift of
+  // its seed (integers in [0, 289))
   Noise,
   // superelliptic blend f_AB of (f_A, f_B); params r_A, r_B, p (PAPER.md §5, Eq. 22)
   Blend,

@@ -8,11 +8,11 @@
 namespace asperity {
 
 Field noise(double frequency, int seed) {
-  const Field n = Field::make(Op::Noise, {});
-  // Offsets far from lattice-aligned values, so that seeds give unrelated patterns.
-  const Vec3 offset = Vec3{37.31, 71.17, 13.93} * double(seed);
-  return remap(n, Field::x() * frequency + offset.x, Field::y() * frequency + offset.y,
-               Field::z() * frequency + offset.z);
+  // A seed shifts the lattice hash by whole cells (an unrelated-looking pattern: the hash
+  // has no structure at that scale) and keeps the coordinates small.
+  const auto shift = [&](long long k) { return double(((seed * k) % 289 + 289) % 289); };
+  const Field n = Field::make(Op::Noise, {}, {shift(37), shift(71), shift(13)});
+  return remap(n, Field::x() * frequency, Field::y() * frequency, Field::z() * frequency);
 }
 
 Field fbm(const FbmParams& p) {

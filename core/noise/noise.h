@@ -17,8 +17,8 @@ namespace asperity {
 // 3.75 for this gradient set and fade over every possible choice of corner gradients; this
 // hash realises only some of them. The noise repeats every 289 units, and a search over
 // all 289³ cells of that period (bench/noise_lipschitz_search: a grid in every cell, then
-// hill-climbing) found no gradient above 3.2414, so 3.4 keeps a 5 % margin and stays
-// within 1.1× of the true maximum, as tests/noise checks by sampling.
+// hill-climbing the best 10⁵ cells) found no gradient above 3.3015, so 3.4 keeps a 3 %
+// margin and stays within 1.1× of the true maximum, as tests/noise checks by sampling.
 inline constexpr double kNoiseLipschitz = 3.4;
 // |noise| ≤ 2 everywhere: a convex combination of corner terms g·d with |g·d| ≤ |d_u| + |d_v| ≤ 2.
 inline constexpr double kNoiseRange = 2.0;
@@ -67,16 +67,24 @@ template <class V> V lerp(V t, V a, V b) { return a + t * (b - a); }
 
 }  // namespace noise_detail
 
-template <class V> V gradient_noise(V x, V y, V z) {
+// A whole-cell shift of the lattice hash: noise(p) with the pattern of noise(p + shift),
+// without adding large offsets to the coordinates (which would cost float precision).
+// Seeds are shifts. Components in [0, 289).
+struct LatticeShift {
+  int x = 0, y = 0, z = 0;
+};
+
+template <class V> V gradient_noise(V x, V y, V z, LatticeShift shift = {}) {
   using namespace noise_detail;
   using S = typename ValueOf<V>::type;
   const S ix = floor_exact(ValueOf<V>::get(x));
   const S iy = floor_exact(ValueOf<V>::get(y));
   const S iz = floor_exact(ValueOf<V>::get(z));
   const V fx = x - ix, fy = y - iy, fz = z - iz;
-  const int x0 = mod289(ix), x1 = mod289(ix + S(1));
-  const int y0 = mod289(iy), y1 = mod289(iy + S(1));
-  const int z0 = mod289(iz), z1 = mod289(iz + S(1));
+  // M(i + shift) = (M(i) + shift) mod 289: the same integers the POV-Ray twin computes.
+  const int x0 = (mod289(ix) + shift.x) % 289, x1 = (mod289(ix + S(1)) + shift.x) % 289;
+  const int y0 = (mod289(iy) + shift.y) % 289, y1 = (mod289(iy + S(1)) + shift.y) % 289;
+  const int z0 = (mod289(iz) + shift.z) % 289, z1 = (mod289(iz + S(1)) + shift.z) % 289;
   const int px0 = permute(x0), px1 = permute(x1);
   const int p00 = permute(px0 + y0), p01 = permute(px0 + y1);
   const int p10 = permute(px1 + y0), p11 = permute(px1 + y1);

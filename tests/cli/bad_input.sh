@@ -34,7 +34,18 @@ expect missing_file 2 "cannot open the scene file" "$asperity" info "$work/missi
 expect bad_flag 2 "" "$asperity" plot "$work/neg.toml" --frobnicate
 expect bad_size 2 "--size" "$asperity" plot "$work/good.toml" --size 0 10 -o "$work/out.png"
 expect unknown_field 2 "no field named .nope." "$asperity" plot "$work/good.toml" --field nope -o "$work/out.png"
+expect render_bad_tracer 2 "unknown tracer 'magic'" "$asperity" render "$work/good.toml" --tracer magic -o "$work/out.exr"
+expect render_bad_spp 2 "--spp must be a square" "$asperity" render "$work/good.toml" --spp 3 -o "$work/out.exr"
+expect render_bad_aov 2 "unknown AOV" "$asperity" render "$work/good.toml" --aov colour -o "$work/out.exr"
 expect bad_format 1 "unknown image format" "$asperity" plot "$work/good.toml" -o "$work/out.jpg"
+
+# A good render writes the EXR with every AOV and reports its summary.
+if "$asperity" render "$work/good.toml" --size 32 24 -q -o "$work/good.exr" 2>"$work/stderr" &&
+   grep -q "render: .*32x24, sphere tracer" "$work/stderr" && [ -s "$work/good.exr" ]; then
+  pass=$((pass + 1))
+else
+  echo "FAIL good_render:"; cat "$work/stderr"; fail=$((fail + 1))
+fi
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -1,7 +1,7 @@
 // Pinned exact values and the batch evaluator's measured difference from them.
 //
-// tests/eval/pinned_values.txt holds the bits of 400 exact values (noise, fBm, the blend
-// and every bundled scene's fields). Any change to the arithmetic, its order or the
+// tests/eval/pinned_values.txt holds the bits of 480 exact values of fields that cover every
+// node kind (defined here, not read from scenes/, so that editing a scene moves no pin). Any change to the arithmetic, its order or the
 // compiler flags (FMA contraction) shows up here before it breaks POV-Ray's agreement.
 // After an intended change, regenerate with ASPERITY_WRITE_PINNED=1 and say why in the commit.
 #include <gtest/gtest.h>
@@ -20,18 +20,25 @@ namespace asperity {
 namespace {
 
 std::vector<std::pair<std::string, Field>> pinned_fields() {
-  std::vector<std::pair<std::string, Field>> f = {
+  const Field X = Field::x(), Y = Field::y(), Z = Field::z();
+  const Field trunk = capped_cylinder(0.45, {0, -1.8, 0}, {0, 1.8, 0});
+  const Field branch = capped_cylinder(0.3, {0, -0.2, 0}, {1.3, 1.3, 0});
+  return {
       {"noise", noise()},
+      {"noise_seeded", noise(2.5, 7)},
+      {"fbm4", fbm({4, 0.5, 2, 3, 0.12, 0})},
       {"fbm8", fbm({8, 0.5, 2, 1.3, 0.7, 3})},
-      {"blend", blended_union(sphere(1.0), box({1.5, 0.3, 1.5}, {0, -0.8, 0}), {0.4, 0.3, 4})},
+      {"hypertexture", sphere(1.0) + fbm({4, 0.5, 2, 3, 0.12, 0})},
+      {"blend_union", blended_union(sphere(1.0), box({1.5, 0.3, 1.5}, {0, -0.8, 0}), {0.4, 0.3, 4})},
+      {"blend_term", blend_term(sphere(1.0), plane({0, 1, 0}, -0.5), {0.5, 2, 2.5})},
       {"bark", bark({0.05, 16, 3, 0.5, 1.0, {0, 1, 0}, {}})},
+      {"ramiform", blended_union(trunk + stretch(fbm({4, 0.6, 2, 6, 0.05, 0}), {0, 1, 0}, 6),
+                                 branch + stretch(fbm({4, 0.6, 2, 6, 0.05, 1}), {1, 1, 0}, 6), {0.5, 0.5, 4})},
+      {"torus_rotated", rotate(rotate(torus(0.8, 0.3), {1, 0, 0}, 0.87), {0, 0, 1}, 0.35)},
+      {"capsule", capsule({-1, 0, 0}, {1, 0.5, 0.2}, 0.3)},
+      {"closed_forms", select(X, sin(Y * 3.0) * exp(Z * 0.5), cos(atan2(Y, X + 3.0))) + sqrt(abs(X * Y) + 1.0) -
+                           log(square(Z) + 2.0) / (floor(X * 2.0) + 5.0) + min(X, max(Y, Z))},
   };
-  for (const std::string& path : test::bundled_scenes()) {
-    const Scene s = load_scene(path);
-    const std::string stem = std::filesystem::path(path).stem().string();
-    if (s.surface) f.emplace_back(stem, *s.surface);
-  }
-  return f;
 }
 
 TEST(ExactEvaluator, PinnedValuesAreBitIdentical) {
@@ -70,9 +77,10 @@ TEST(ExactEvaluator, PinnedValuesAreBitIdentical) {
 }
 
 TEST(BatchEvaluator, FloatDifferenceFromExactIsMeasured) {
-  // The batch evaluator runs in float: its error grows with the field's magnitude and, for
-  // noise, with the frequency (the lattice coordinate loses bits). The thresholds are the
-  // measured errors with a 4x margin; the numbers are printed for the record.
+  // The batch evaluator runs in float: its error grows with the coordinates' magnitude times
+  // the field's slope (float keeps 24 bits of the lattice coordinate: at octave 7 of fbm8 the
+  // coordinates reach ~280, where a float step is 3e-5). Measured worst here: 4.1e-6 (fbm8),
+  // the others below 1.5e-6; the threshold keeps a 5x margin. The numbers are printed.
   for (const auto& [name, field] : pinned_fields()) {
     const Tape tape = compile(field);
     PointEvaluator exact(tape);

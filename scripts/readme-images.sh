@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Regenerates the pictures in docs/images that the README shows (8-bit PNG, via oiiotool).
+# Usage: scripts/readme-images.sh   (after building into build/)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+a=build/harness/asperity
+img=docs/images
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+small() { oiiotool "$1" -d uint8 -o "$2"; }  # 16-bit linear PNG -> 8-bit for the web
+
+for s in figure1-circle-distances blend-degree-study figure3-sphere-tracing; do
+  $a plot scenes/$s.toml -o "$tmp/$s.png" && small "$tmp/$s.png" "$img/$s-plot.png"
+done
+$a plot scenes/figure5-ramiform.toml --size 200 276 -o "$tmp/f5.png" && small "$tmp/f5.png" "$img/figure5-ramiform-slice.png"
+
+$a render scenes/hypertexture-sphere.toml --size 384 384 -q -o "$tmp/ht.png"
+$a render scenes/figure5-ramiform.toml --field smooth --size 384 384 -q -o "$tmp/f5s.png"
+$a render scenes/figure5-ramiform.toml --size 384 384 -q -o "$tmp/f5b.png"
+oiiotool "$tmp/ht.png" "$tmp/f5s.png" "$tmp/f5b.png" --mosaic 3x1 -d uint8 -o "$img/renders-hypertexture-figure5.png"
+for f in smooth bark1 bark2 surface; do
+  $a render scenes/figure6-fir-branch.toml --field $f --size 256 256 -q -o "$tmp/f6-$f.png"
+done
+oiiotool "$tmp"/f6-smooth.png "$tmp"/f6-bark1.png "$tmp"/f6-bark2.png "$tmp"/f6-surface.png --mosaic 4x1 -d uint8 \
+  -o "$img/renders-figure6.png"
+$a render scenes/blend-degree-study.toml -q -o "$tmp/blend.png" && small "$tmp/blend.png" "$img/renders-blend-degree-study.png"
+ls -l "$img"

@@ -1,0 +1,393 @@
+// asperity's tracers against exact answers: the camera's primary rays, analytic
+// intersections of transformed shapes, and the fine fixed-step march on the rough scenes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "eval/lipschitz.h"
+#include "field/shapes.h"
+#include "render/renderer.h"
+#include "support.h"
+
+namespace asperity {
+namespace {
+
+enum Channel { R, G, B, A, NX, NY, NZ, Z, EVALS, STATUS };
+
+Scene scene_with(const Field& f, Camera cam, Box bounds) {
+  Scene s;
+  s.fields["surface"] = f;
+  s.field_order = {"surface"};
+  s.surface = f;
+  s.camera = cam;
+  s.bounds = bounds;
+  return s;
+}
+
+TEST(Camera, PixelRayHitsATinySphereAtExactlyThatPixel) {
+  Camera cam;
+  cam.eye = {0.3, 0.7, 4.2};
+  cam.look_at = {-0.1, 0.2, 0};
+  cam.fov_degrees = 50;
+  const int w = 64, h = 48;
+  const PinholeCamera pc(cam, w, h);
+  for (auto [i, j] : {std::pair{5, 7}, std::pair{40, 30}, std::pair{63, 0}, std::pair{0, 47}}) {
+    // A sphere far smaller than a pixel's footprint, centred on the pixel's ray.
+    const Vec3 c = pc.pixel_ray(i, j).at(4.0);
+    const Scene s = scene_with(sphere(0.004, c), cam, {c - Vec3{0.01, 0.01, 0.01}, c + Vec3{0.01, 0.01, 0.01}});
+    RenderOptions o = render_options(s, *s.surface);
+    o.width = w, o.height = h;
+    const RenderResult r = render(s, *s.surface, o);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        EXPECT_EQ(r.image.at(x, y)[STATUS], (x == i && y == j) ? 1.0f : 0.0f) << "pixel " << x << "," << y;
+  }
+}
+
+TEST(Camera, RightHandedImageIsNotMirrored) {
+  // Looking down −z with y up, +x must be on the right of the image.
+  Camera cam;
+  cam.eye = {0, 0, 5};
+  cam.look_at = {0, 0, 0};
+  const PinholeCamera pc(cam, 100, 100);
+  EXPECT_GT(pc.pixel_ray(90, 50).dir.x, 0);
+  EXPECT_GT(pc.pixel_ray(50, 10).dir.y, 0);
+}
+
+// ---- analytic intersections ---------------------------------------------------------------
+
+// Exact first hits in a shape's own frame; the renders place the shapes by a transform
+// (rotation and translation), so the test inverts it to get there.
+struct Placed {
+  Mat3 rot;
+  Vec3 offset;
+  Ray to_local(const Ray& r) const {
+    const Mat3 inv = transpose(rot);
+    return {inv * (r.origin - offset), inv * r.dir};
+  }
+  Vec3 normal_to_world(Vec3 n) const { return rot * n; }
+};
+
+struct Exact {
+  bool hit = false;
+  double t = 0;
+  Vec3 normal;
+};
+
+Exact sphere_hit(const Ray& r, double radius) {
+  const double b = dot(r.origin, r.dir), c = dot(r.origin, r.origin) - radius * radius;
+  const double disc = b * b - c;
+  if (disc < 0) return {};
+  const double t = -b - std::sqrt(disc);
+  if (t < 0) return {};
+  return {true, t, normalize(r.at(t))};
+}
+
+Exact box_hit(const Ray& r, Vec3 half) {
+  double enter = 0, exit = INFINITY;
+  int axis = 0;
+  for (int a = 0; a < 3; ++a) {
+    double t0 = (-half[a] - r.origin[a]) / r.dir[a], t1 = (half[a] - r.origin[a]) / r.dir[a];
+    if (t0 > t1) std::swap(t0, t1);
+    if (t0 > enter) enter = t0, axis = a;
+    exit = std::min(exit, t1);
+  }
+  if (enter > exit) return {};
+  Vec3 n;
+  n[axis] = r.dir[axis] > 0 ? -1 : 1;
+  return {true, enter, n};
+}
+
+Exact plane_hit(const Ray& r, Vec3 n, double offset) {
+  const double denom = dot(n, r.dir);
+  if (denom == 0) return {};
+  const double t = (offset - dot(n, r.origin)) / denom;
+  if (t < 0) return {};
+  return {true, t, n};
+}
+
+// The torus (around y) as the quartic q(t) = (|p|² + R² − r²)² − 4R²(x² + z²), in long
+// double and independent of the SDF code: over the ray's span inside the bounding sphere of
+// radius R + r, a grid of q finds sign changes (then bisection) and local minima, which a
+// ternary search probes for a dip below zero (grazing rays whose crossings the grid skips).
+Exact torus_hit(const Ray& r, double R, double rr) {
+  using LD = long double;
+  const auto q = [&](LD t) {
+    const LD x = r.origin.x + t * r.dir.x, y = r.origin.y + t * r.dir.y, z = r.origin.z + t * r.dir.z;
+    const LD s = x * x + y * y + z * z + R * R - rr * rr;
+    return s * s - 4 * R * R * (x * x + z * z);
+  };
+  const Exact sphere = sphere_hit(r, R + rr);
+  if (!sphere.hit) return {};
+  const LD t0 = sphere.t, t1 = -dot(r.origin, r.dir) + (-dot(r.origin, r.dir) - sphere.t) + 1e-9;
+  const auto finish = [&](LD lo, LD hi) {  // q(lo) > 0 ≥ q(hi)
+    for (int k = 0; k < 100; ++k) {
+      const LD mid = 0.5L * (lo + hi);
+      (q(mid) > 0 ? lo : hi) = mid;
+    }
+    const Vec3 p = r.at(double(hi));
+    const double rho = std::hypot(p.x, p.z);
+    return Exact{true, double(hi), normalize(p - Vec3{p.x / rho * R, 0, p.z / rho * R})};
+  };
+  const int n = 400;
+  const LD h = (t1 - t0) / n;
+  LD before = q(t0 - h), prev = q(t0);
+  for (int k = 1; k <= n; ++k) {
+    const LD t = t0 + k * h, cur = q(t);
+    if (prev > 0 && cur <= 0) return finish(t - h, t);
+    if (prev < before && prev <= cur) {  // a local minimum near t − h
+      LD lo = t - 2 * h, hi = t;
+      for (int it = 0; it < 200; ++it) {
+        const LD m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;
+        (q(m1) < q(m2) ? hi : lo) = (q(m1) < q(m2) ? m2 : m1);
+      }
+      if (q(lo) <= 0) return finish(t - 2 * h, lo);
+    }
+    before = prev, prev = cur;
+  }
+  return {};
+}
+
+struct AnalyticCase {
+  std::string name;
+  Field field;
+  Placed place;
+  std::function<Exact(const Ray&)> exact;  // in the local frame
+};
+
+class AnalyticTest : public ::testing::TestWithParam<AnalyticCase> {};
+
+TEST_P(AnalyticTest, HitsAndNormalsMatchTheExactIntersection) {
+  const AnalyticCase& c = GetParam();
+  Camera cam;
+  cam.eye = {0.4, 0.9, 4.5};
+  cam.look_at = {0, 0, 0};
+  cam.fov_degrees = 40;
+  const Scene s = scene_with(c.field, cam, {{-2, -2, -2}, {2, 2, 2}});
+  RenderOptions o = render_options(s, *s.surface);
+  o.width = o.height = 512;
+  const RenderResult res = render(s, *s.surface, o);
+  const PinholeCamera pc(cam, o.width, o.height);
+  long covered = 0, coverage_mismatch = 0;
+  double worst_t = 0, worst_angle = 0;
+  for (int j = 0; j < o.height; ++j)
+    for (int i = 0; i < o.width; ++i) {
+      const Ray world = pc.pixel_ray(i, j);
+      const Span span = clip(world, s.bounds);
+      const Ray local = c.place.to_local(world);
+      Exact e = c.exact(local);
+      if (e.hit && (span.empty() || e.t < span.enter || e.t > span.exit)) e.hit = false;
+      const float* px = res.image.at(i, j);
+      ASSERT_NE(px[STATUS], 2.0f) << c.name << ": step cap at " << i << "," << j;
+      if (e.hit != (px[STATUS] == 1)) { ++coverage_mismatch; continue; }
+      if (!e.hit) continue;
+      ++covered;
+      worst_t = std::max(worst_t, std::abs(double(px[Z]) - e.t));
+      const Vec3 n = c.place.normal_to_world(e.normal);
+      const Vec3 got{px[NX], px[NY], px[NZ]};
+      worst_angle = std::max(worst_angle, std::acos(std::clamp(dot(n, got) / length(got), -1.0, 1.0)) * 180 / std::numbers::pi);
+    }
+  EXPECT_EQ(coverage_mismatch, 0) << c.name;
+  EXPECT_GT(covered, 1000) << c.name;
+  // Issue thresholds: hit distance within 1e-5 (Z is stored as float: ~5e-7 at t ≈ 5), normals within 0.01°.
+  EXPECT_LE(worst_t, 1e-5) << c.name;
+  EXPECT_LE(worst_angle, 0.01) << c.name;
+  std::printf("%-8s covered %ld px, worst |t - exact| %.2e, worst normal %.2e deg\n", c.name.c_str(), covered, worst_t,
+              worst_angle);
+}
+
+std::vector<AnalyticCase> analytic_cases() {
+  const Mat3 rot = rotation({1, 2, 0.5}, 0.6);
+  const Vec3 off{0.15, -0.1, 0.2};
+  const Placed placed{rot, off}, identity{Mat3{}, {}};
+  return {
+      {"sphere", translate(sphere(1.0), off), {Mat3{}, off}, [](const Ray& r) { return sphere_hit(r, 1.0); }},
+      {"box", transform(box({1.2, 0.8, 1.0}), rot, off), placed, [](const Ray& r) { return box_hit(r, {0.6, 0.4, 0.5}); }},
+      {"torus", transform(torus(0.8, 0.3), rot, off), placed, [](const Ray& r) { return torus_hit(r, 0.8, 0.3); }},
+      {"plane", rotate(plane({0, 1, 0}, -0.3), {1, 0, 0.3}, 0.4), {rotation({1, 0, 0.3}, 0.4), {}},
+       [](const Ray& r) { return plane_hit(r, {0, 1, 0}, -0.3); }},
+  };
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, AnalyticTest, ::testing::ValuesIn(analytic_cases()),
+                         [](const auto& info) { return info.param.name; });
+
+// ---- rough scenes: sphere tracing against the fine march -----------------------------------
+
+class RoughSceneTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(RoughSceneTest, NoStepCapAndCoverageAgreesWithFineMarch) {
+  const Scene s = load_scene(test::source_path("scenes/" + GetParam() + ".toml"));
+  RenderOptions o = render_options(s, *s.surface);
+  o.width = o.height = 96;  // small: the 1e-4 march is the slow side
+  const RenderResult sphere = render(s, *s.surface, o);
+  EXPECT_EQ(sphere.stats.step_cap_pixels, 0) << "default settings must not cap";
+  RenderOptions m = o;
+  m.tracer.kind = TracerKind::March;
+  m.tracer.march_step = 1e-4;
+  const RenderResult march = render(s, *s.surface, m);
+  long differ = 0, covered = 0;
+  for (int j = 0; j < o.height; ++j)
+    for (int i = 0; i < o.width; ++i) {
+      const bool a = sphere.image.at(i, j)[STATUS] == 1, b = march.image.at(i, j)[STATUS] == 1;
+      differ += a != b;
+      covered += a;
+    }
+  const double agree = 1 - double(differ) / (o.width * o.height);
+  std::printf("%s: coverage agreement %.5f (%ld of %d px differ, %ld covered); %.1f vs %.1f evaluations/pixel\n",
+              GetParam().c_str(), agree, differ, o.width * o.height, covered,
+              sphere.stats.evaluations_per_pixel(o.width * o.height), march.stats.evaluations_per_pixel(o.width * o.height));
+  EXPECT_GE(agree, 0.999);  // the issue's threshold
+  EXPECT_GT(covered, 500);
+}
+
+INSTANTIATE_TEST_SUITE_P(Bundled, RoughSceneTest,
+                         ::testing::Values("hypertexture-sphere", "figure5-ramiform", "figure6-fir-branch"),
+                         [](const auto& info) {
+                           std::string n = info.param;
+                           for (char& ch : n) if (ch == '-') ch = '_';
+                           return n;
+                         });
+
+TEST(PovTracer, AgreesWithSphereTracingOnASphereWithinItsAccuracy) {
+  Camera cam;
+  const Scene s = scene_with(sphere(1.0), cam, {{-1.5, -1.5, -1.5}, {1.5, 1.5, 1.5}});
+  RenderOptions o = render_options(s, *s.surface);
+  o.width = o.height = 64;
+  const RenderResult a = render(s, *s.surface, o);
+  o.tracer.kind = TracerKind::Pov;
+  const RenderResult b = render(s, *s.surface, o);
+  for (int j = 0; j < 64; ++j)
+    for (int i = 0; i < 64; ++i) {
+      const float *pa = a.image.at(i, j), *pb = b.image.at(i, j);
+      ASSERT_EQ(pa[STATUS], pb[STATUS]) << i << "," << j;
+      if (pa[STATUS] != 1) continue;
+      // POV-Ray's hits lie up to `accuracy` past the surface along the ray.
+      EXPECT_GE(pb[Z], pa[Z] - 1e-6);
+      EXPECT_LE(pb[Z], pa[Z] + o.tracer.accuracy + 1e-6);
+    }
+}
+
+TEST(SphereTracer, OverRelaxationKeepsTheImageAndSavesSteps) {
+  const Scene s = load_scene(test::source_path("scenes/hypertexture-sphere.toml"));
+  RenderOptions o = render_options(s, *s.surface);
+  o.width = o.height = 64;
+  const RenderResult plain = render(s, *s.surface, o);
+  o.tracer.relaxation = 1.6;
+  const RenderResult relaxed = render(s, *s.surface, o);
+  long differ = 0;
+  for (int j = 0; j < 64; ++j)
+    for (int i = 0; i < 64; ++i) differ += plain.image.at(i, j)[STATUS] != relaxed.image.at(i, j)[STATUS];
+  EXPECT_LE(differ, 4);  // the safe fallback never oversteps; a few grazing pixels may flip
+  EXPECT_LT(relaxed.stats.evaluations, plain.stats.evaluations);
+}
+
+TEST(SphereTracer, StepCapIsReportedNotDrawnAsAMiss) {
+  const Scene s = load_scene(test::source_path("scenes/hypertexture-sphere.toml"));
+  RenderOptions o = render_options(s, *s.surface);
+  o.width = o.height = 32;
+  o.tracer.max_steps = 3;  // far too few
+  const RenderResult r = render(s, *s.surface, o);
+  EXPECT_GT(r.stats.step_cap_pixels, 0);
+  long magenta = 0;
+  for (int j = 0; j < 32; ++j)
+    for (int i = 0; i < 32; ++i) {
+      const float* px = r.image.at(i, j);
+      if (px[STATUS] == 2) magenta += px[R] > 0.9f && px[G] < 0.1f && px[B] > 0.9f && px[A] == 1.0f;
+    }
+  EXPECT_EQ(magenta, r.stats.step_cap_pixels);
+}
+
+}  // namespace
+}  // namespace asperity
+
+namespace asperity {
+namespace {
+
+TEST(Camera, OrthographicRaysAreParallelAndSpanTheWidth) {
+  Camera cam;
+  cam.orthographic = true;
+  cam.ortho_width = 4;
+  cam.eye = {0, 0, 5};
+  const Scene s = scene_with(sphere(1.0), cam, {{-1.5, -1.5, -1.5}, {1.5, 1.5, 1.5}});
+  RenderOptions o = render_options(s, *s.surface);
+  o.width = o.height = 200;
+  const RenderResult r = render(s, *s.surface, o);
+  // The unit sphere covers π·1² of the 4×4 view: π/16 of the pixels, up to its rim.
+  long hits = 0;
+  for (int j = 0; j < 200; ++j)
+    for (int i = 0; i < 200; ++i) hits += r.image.at(i, j)[STATUS] == 1;
+  EXPECT_NEAR(double(hits) / (200 * 200), std::numbers::pi / 16, 0.003);
+  // A hit at image-plane point (x, y) lies at depth eye.z − sqrt(1 − x² − y²) along −z;
+  // pixel (100, 100)'s centre is at (0.01, −0.01).
+  const float* px = r.image.at(100, 100);
+  const double x = 0.01, y = -0.01, zs = std::sqrt(1 - x * x - y * y);
+  EXPECT_NEAR(px[Z], 5 - zs, 1e-6);
+  EXPECT_NEAR(px[NX], x, 1e-6);
+  EXPECT_NEAR(px[NZ], zs, 1e-6);
+}
+
+TEST(Shading, ShadowRaysDarkenWhatTheyShouldAndNothingElse) {
+  Camera cam;
+  cam.eye = {0, 3, 4};
+  cam.look_at = {0, 0, 0};
+  Scene s = scene_with(csg_union(sphere(0.5, {0, 0.8, 0}), plane({0, 1, 0}, 0)), cam, {{-3, -0.5, -3}, {3, 2, 3}});
+  s.light.direction = {0, -1, 0};  // straight down: the shadow is the disc under the ball
+  RenderOptions o = render_options(s, *s.surface);
+  o.width = o.height = 96;
+  const RenderResult lit = render(s, *s.surface, o);
+  s.light.shadows = true;
+  const RenderResult shadowed = render(s, *s.surface, o);
+  const PinholeCamera pc(cam, 96, 96);
+  long darkened = 0, wrong = 0;
+  for (int j = 0; j < 96; ++j)
+    for (int i = 0; i < 96; ++i) {
+      const float a = lit.image.at(i, j)[R], b = shadowed.image.at(i, j)[R];
+      const Ray ray = pc.pixel_ray(i, j);
+      const Vec3 p = ray.at(shadowed.image.at(i, j)[Z]);
+      const bool under_ball = shadowed.image.at(i, j)[STATUS] == 1 && p.y < 0.01 && std::hypot(p.x, p.z) < 0.49;
+      if (b < a - 1e-6) ++darkened;
+      if ((b < a - 1e-6) != under_ball && std::abs(std::hypot(p.x, p.z) - 0.5) > 0.02) ++wrong;
+    }
+  EXPECT_GT(darkened, 20);
+  EXPECT_EQ(wrong, 0);
+}
+
+TEST(Shading, SupersamplingGivesFractionalCoverageOnlyAtEdges) {
+  Camera cam;
+  const Scene s = scene_with(sphere(1.0), cam, {{-1.5, -1.5, -1.5}, {1.5, 1.5, 1.5}});
+  RenderOptions o = render_options(s, *s.surface);
+  o.width = o.height = 64;
+  o.spp = 9;
+  const RenderResult r = render(s, *s.surface, o);
+  EXPECT_EQ(r.stats.rays, 64L * 64 * 9);
+  long partial = 0;
+  for (int j = 0; j < 64; ++j)
+    for (int i = 0; i < 64; ++i) {
+      const float a = r.image.at(i, j)[A];
+      if (a > 0 && a < 1) {
+        ++partial;
+        const Ray ray = PinholeCamera(cam, 64, 64).pixel_ray(i, j);
+        const double miss_distance = length(cross(ray.dir, -ray.origin));  // ray to the centre
+        EXPECT_NEAR(miss_distance, 1.0, 0.06) << i << "," << j;  // within a pixel of the rim
+      }
+    }
+  EXPECT_GT(partial, 50);
+}
+
+TEST(Render, DisplayModesShowTheirAov) {
+  Camera cam;
+  const Scene s = scene_with(sphere(1.0), cam, {{-1.5, -1.5, -1.5}, {1.5, 1.5, 1.5}});
+  RenderOptions o = render_options(s, *s.surface);
+  o.width = o.height = 32;
+  o.display = Aov::Normal;
+  const RenderResult r = render(s, *s.surface, o);
+  const float* c = r.image.at(16, 16);
+  EXPECT_NEAR(c[R], c[NX] * 0.5f + 0.5f, 1e-6);
+  EXPECT_NEAR(c[B], c[NZ] * 0.5f + 0.5f, 1e-6);
+  EXPECT_GT(c[B], 0.95f);  // facing the camera
+}
+
+}  // namespace
+}  // namespace asperity
