@@ -25,6 +25,15 @@ Scene scene_with(const Field& f, Camera cam, Box bounds) {
   return s;
 }
 
+// The unit sphere seen by the default camera, rendered at size² with adjusted options.
+RenderResult render_unit_sphere(int size, const std::function<void(RenderOptions&)>& adjust = {}) {
+  const Scene s = scene_with(sphere(1.0), Camera{}, {{-1.5, -1.5, -1.5}, {1.5, 1.5, 1.5}});
+  RenderOptions o = render_options(s, *s.surface);
+  o.width = o.height = size;
+  if (adjust) adjust(o);
+  return render(s, *s.surface, o);
+}
+
 TEST(Camera, PixelRayHitsATinySphereAtExactlyThatPixel) {
   Camera cam;
   cam.eye = {0.3, 0.7, 4.2};
@@ -251,13 +260,9 @@ INSTANTIATE_TEST_SUITE_P(Bundled, RoughSceneTest,
                          });
 
 TEST(PovTracer, AgreesWithSphereTracingOnASphereWithinItsAccuracy) {
-  Camera cam;
-  const Scene s = scene_with(sphere(1.0), cam, {{-1.5, -1.5, -1.5}, {1.5, 1.5, 1.5}});
-  RenderOptions o = render_options(s, *s.surface);
-  o.width = o.height = 64;
-  const RenderResult a = render(s, *s.surface, o);
-  o.tracer.kind = TracerKind::Pov;
-  const RenderResult b = render(s, *s.surface, o);
+  const RenderResult a = render_unit_sphere(64);
+  const RenderResult b = render_unit_sphere(64, [](RenderOptions& o) { o.tracer.kind = TracerKind::Pov; });
+  const double accuracy = TracerSettings{}.accuracy;
   for (int j = 0; j < 64; ++j)
     for (int i = 0; i < 64; ++i) {
       const float *pa = a.image.at(i, j), *pb = b.image.at(i, j);
@@ -265,7 +270,7 @@ TEST(PovTracer, AgreesWithSphereTracingOnASphereWithinItsAccuracy) {
       if (pa[STATUS] != 1) continue;
       // POV-Ray's hits lie up to `accuracy` past the surface along the ray.
       EXPECT_GE(pb[Z], pa[Z] - 1e-6);
-      EXPECT_LE(pb[Z], pa[Z] + o.tracer.accuracy + 1e-6);
+      EXPECT_LE(pb[Z], pa[Z] + accuracy + 1e-6);
     }
 }
 
@@ -355,12 +360,7 @@ TEST(Shading, ShadowRaysDarkenWhatTheyShouldAndNothingElse) {
 }
 
 TEST(Shading, SupersamplingGivesFractionalCoverageOnlyAtEdges) {
-  Camera cam;
-  const Scene s = scene_with(sphere(1.0), cam, {{-1.5, -1.5, -1.5}, {1.5, 1.5, 1.5}});
-  RenderOptions o = render_options(s, *s.surface);
-  o.width = o.height = 64;
-  o.spp = 9;
-  const RenderResult r = render(s, *s.surface, o);
+  const RenderResult r = render_unit_sphere(64, [](RenderOptions& o) { o.spp = 9; });
   EXPECT_EQ(r.stats.rays, 64L * 64 * 9);
   long partial = 0;
   for (int j = 0; j < 64; ++j)
@@ -368,7 +368,7 @@ TEST(Shading, SupersamplingGivesFractionalCoverageOnlyAtEdges) {
       const float a = r.image.at(i, j)[A];
       if (a > 0 && a < 1) {
         ++partial;
-        const Ray ray = PinholeCamera(cam, 64, 64).pixel_ray(i, j);
+        const Ray ray = PinholeCamera(Camera{}, 64, 64).pixel_ray(i, j);
         const double miss_distance = length(cross(ray.dir, -ray.origin));  // ray to the centre
         EXPECT_NEAR(miss_distance, 1.0, 0.06) << i << "," << j;  // within a pixel of the rim
       }
@@ -377,12 +377,7 @@ TEST(Shading, SupersamplingGivesFractionalCoverageOnlyAtEdges) {
 }
 
 TEST(Render, DisplayModesShowTheirAov) {
-  Camera cam;
-  const Scene s = scene_with(sphere(1.0), cam, {{-1.5, -1.5, -1.5}, {1.5, 1.5, 1.5}});
-  RenderOptions o = render_options(s, *s.surface);
-  o.width = o.height = 32;
-  o.display = Aov::Normal;
-  const RenderResult r = render(s, *s.surface, o);
+  const RenderResult r = render_unit_sphere(32, [](RenderOptions& o) { o.display = Aov::Normal; });
   const float* c = r.image.at(16, 16);
   EXPECT_NEAR(c[R], c[NX] * 0.5f + 0.5f, 1e-6);
   EXPECT_NEAR(c[B], c[NZ] * 0.5f + 0.5f, 1e-6);
