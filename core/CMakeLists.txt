@@ -4,6 +4,8 @@ add_library(asperity SHARED
   field/field.cpp
   field/shapes.cpp
   noise/fbm.cpp
+  fractal/rifs.cpp
+  fractal/fields.cpp
   eval/tape.cpp
   eval/evaluator.cpp
   eval/lipschitz.cpp

@@ -6,6 +6,7 @@
 
 #include "field/blend.h"
 #include "field/semantics.h"
+#include "fractal/rifs.h"
 #include "noise/noise.h"
 
 namespace asperity {
@@ -55,6 +56,57 @@ Interval blend_interval(Interval fa, Interval fb, const BlendParams& b) {
   return result;
 }
 
+// ---- fractal leaves (core/fractal) --------------------------------------------------------
+
+double fractal_value(const Instr& ins, Vec3 p) {
+  if (ins.op == Op::Escape) return escape_time(*ins.system, p, int(ins.imm[0]), ins.imm[1] != 0).value;
+  return ifs_distance(*ins.system, p, ins.imm[0], int(ins.imm[1])).value;
+}
+
+// Gradients: the search runs on values; the winning branch is then re-evaluated on duals.
+Dual fractal_dual(const Instr& ins, Dual x, Dual y, Dual z) {
+  const Rifs& s = *ins.system;
+  const Vec3 p{x.v, y.v, z.v};
+  const Vec3 c = s.bound().center;
+  if (ins.op == Op::IfsDistance) {
+    const DistanceResult d = ifs_distance(s, p, ins.imm[0], int(ins.imm[1]));
+    return semantics::length(x - d.ball.center.x, y - d.ball.center.y, z - d.ball.center.z) - d.ball.radius;
+  }
+  const int depth = int(ins.imm[0]);
+  const EscapeResult e = escape_time(s, p, depth, ins.imm[1] != 0);
+  if (ins.imm[1] == 0 || e.discrete == 0 || e.exit_map < 0) return Dual(e.value);  // piecewise constant here
+  const auto apply = [](const AffineMap& w, Dual (&v)[3]) {
+    Dual r[3];
+    for (int row = 0; row < 3; ++row) r[row] = v[0] * w.m(row, 0) + v[1] * w.m(row, 1) + v[2] * w.m(row, 2) + w.t[row];
+    for (int k = 0; k < 3; ++k) v[k] = r[k];
+  };
+  Dual v[3] = {x, y, z};
+  for (int i : e.path) apply(s.inverse(i), v);
+  const Dual ry = semantics::length(v[0] - c.x, v[1] - c.y, v[2] - c.z);
+  apply(s.inverse(e.exit_map), v);
+  const Dual rz = semantics::length(v[0] - c.x, v[1] - c.y, v[2] - c.z);
+  const Dual res = (Dual(std::log(s.bound().radius)) - log(ry)) / (log(rz) - log(ry));
+  if (!(res.v > 0 && res.v < 1)) return Dual(e.value);  // clamped
+  return Dual(double(e.discrete)) + res;
+}
+
+Interval fractal_interval(const Instr& ins, Interval x, Interval y, Interval z) {
+  const Rifs& s = *ins.system;
+  const Ball& B = s.bound();
+  if (ins.op == Op::IfsDistance) {
+    // 1-Lipschitz: the value at the centre ± the half-diagonal.
+    const double h = 0.5 * std::sqrt(x.width() * x.width() + y.width() * y.width() + z.width() * z.width());
+    if (!std::isfinite(h)) return Interval::everything();
+    const double c = ifs_distance(s, {x.mid(), y.mid(), z.mid()}, ins.imm[0], int(ins.imm[1])).value;
+    return widen({c - h, c + h});
+  }
+  // Escape time: 0 wherever the box misses B, otherwise anything up to the cap.
+  const auto gap = [](Interval a, double c) { return std::max({a.lo - c, c - a.hi, 0.0}); };
+  const double dx = gap(x, B.center.x), dy = gap(y, B.center.y), dz = gap(z, B.center.z);
+  if (std::sqrt(dx * dx + dy * dy + dz * dz) > B.radius) return {0, 0};
+  return {0, ins.imm[0] + 2};
+}
+
 // ---- the interpreter, one template for double, Dual and Interval ---------------------------
 
 template <class T> void run(const Tape& tape, std::vector<T>& r) {
@@ -95,6 +147,12 @@ template <class T> void run(const Tape& tape, std::vector<T>& r) {
         else value = blended_union(r[in[0]], r[in[1]], blend_params(ins));
         break;
       case Op::LipschitzHint: value = r[in[0]]; break;
+      case Op::Escape:
+      case Op::IfsDistance:
+        if constexpr (std::is_same_v<T, Interval>) value = fractal_interval(ins, r[in[0]], r[in[1]], r[in[2]]);
+        else if constexpr (std::is_same_v<T, Dual>) value = fractal_dual(ins, r[in[0]], r[in[1]], r[in[2]]);
+        else value = fractal_value(ins, {r[in[0]], r[in[1]], r[in[2]]});
+        break;
       default:
         if constexpr (std::is_same_v<T, Interval>) {
           if (ins.op == Op::Square) { value = square(r[in[0]]); break; }
@@ -196,6 +254,10 @@ void BatchEvaluator::run_batch(const float* x, const float* y, const float* z, f
         break;
       case Op::BlendUnion:
         for (std::size_t i = 0; i < n; ++i) o[i] = blended_union(a[i], b[i], blend_params(ins));
+        break;
+      case Op::Escape:
+      case Op::IfsDistance:  // an algorithm, not arithmetic: the exact one, lane by lane
+        for (std::size_t i = 0; i < n; ++i) o[i] = float(fractal_value(ins, {a[i], b[i], c[i]}));
         break;
       default:
         if (semantics::is_unary(ins.op))

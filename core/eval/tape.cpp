@@ -31,10 +31,16 @@ class Compiler {
                                                compile(f.child(3), ctx)};
       r = compile(f.child(0), inner);
     } else {
-      Instr ins{f.op(), 0, 0, {0, 0, 0, 0}, f.params()};
-      if (f.op() == Op::Noise) {
+      Instr ins{f.op(), 0, 0, {0, 0, 0, 0}, f.params(), nullptr};
+      if (f.op() == Op::Noise || f.op() == Op::Escape || f.op() == Op::IfsDistance) {
+        // Leaves that read the coordinates.
         ins.arity = 3;
         ins.in = {ctx[0], ctx[1], ctx[2], 0};
+        if (f.system()) {
+          ins.system = f.system().get();
+          if (std::find(tape.systems.begin(), tape.systems.end(), f.system()) == tape.systems.end())
+            tape.systems.push_back(f.system());
+        }
       } else if (f.op() == Op::LipschitzHint) {
         ins.arity = 4;
         ins.in = {compile(f.child(0), ctx), ctx[0], ctx[1], ctx[2]};
@@ -63,7 +69,7 @@ class Compiler {
   std::uint32_t constant(double v) {
     const auto bits = std::bit_cast<std::uint64_t>(v);
     if (auto it = constants_.find(bits); it != constants_.end()) return it->second;
-    const std::uint32_t r = emit(Instr{Op::Const, 0, 0, {0, 0, 0, 0}, {v, 0, 0}});
+    const std::uint32_t r = emit(Instr{Op::Const, 0, 0, {0, 0, 0, 0}, {v, 0, 0}, nullptr});
     constants_.emplace(bits, r);
     return r;
   }
@@ -97,6 +103,7 @@ Tape allocate_registers(const Tape& ssa) {
   }
 
   Tape tape;
+  tape.systems = ssa.systems;
   std::vector<std::uint32_t> slot(ssa.registers, 0);
   for (std::uint32_t i = 0; i < 3; ++i) slot[i] = i;
   std::vector<std::uint32_t> free_slots;

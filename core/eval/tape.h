@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,7 @@ struct Instr {
   std::uint32_t out;
   std::array<std::uint32_t, 4> in;   // operand registers
   std::array<double, 3> imm;         // Const: value; Blend*: r_A, r_B, p; LipschitzHint: bound
+  const Rifs* system = nullptr;      // Escape, IfsDistance (kept alive by Tape::systems)
 };
 
 struct Tape {
@@ -31,6 +33,7 @@ struct Tape {
   // instructions remain (operands: the hinted value and the coordinate registers at the
   // hint); the Lipschitz analysis reads this form. Evaluation tapes reuse registers.
   bool ssa = false;
+  std::vector<std::shared_ptr<const Rifs>> systems;  // the fractal systems the code refers to
 
   std::string listing() const;
 };

@@ -40,6 +40,8 @@ std::string_view op_name(Op op) {
     case Op::Blend: return "blend";
     case Op::BlendUnion: return "blend_union";
     case Op::LipschitzHint: return "lipschitz_hint";
+    case Op::Escape: return "escape";
+    case Op::IfsDistance: return "ifs_distance";
   }
   return "?";
 }
@@ -53,12 +55,12 @@ std::size_t mix(std::size_t h, std::size_t v) {
 }
 
 std::size_t hash_of(Op op, double value, const std::array<double, 3>& params,
-                    const std::vector<Field>& children) {
+                    const std::vector<Field>& children, const void* system) {
   std::size_t h = std::hash<int>{}(static_cast<int>(op));
   h = mix(h, std::bit_cast<std::uint64_t>(value));
   for (double p : params) h = mix(h, std::bit_cast<std::uint64_t>(p));
   for (const Field& c : children) h = mix(h, std::hash<const void*>{}(c.id()));
-  return h;
+  return mix(h, std::hash<const void*>{}(system));
 }
 
 // Doubles compare by bit pattern so that -0 and 0 stay distinct nodes and NaN equals itself.
@@ -70,10 +72,10 @@ bool same_bits(double a, double b) {
 
 class NodeTable {
  public:
-  static Field intern(Op op, double value, std::array<double, 3> params,
-                      std::vector<Field> children) {
+  static Field intern(Op op, double value, std::array<double, 3> params, std::vector<Field> children,
+                      std::shared_ptr<const Rifs> system = nullptr) {
     static NodeTable table;
-    const std::size_t h = hash_of(op, value, params, children);
+    const std::size_t h = hash_of(op, value, params, children, system.get());
     std::lock_guard lock(table.mutex_);
     auto [first, last] = table.nodes_.equal_range(h);
     for (auto it = first; it != last; ++it) {
@@ -81,10 +83,11 @@ class NodeTable {
       if (!existing) continue;
       if (existing->op == op && same_bits(existing->value, value) &&
           same_bits(existing->params[0], params[0]) && same_bits(existing->params[1], params[1]) &&
-          same_bits(existing->params[2], params[2]) && existing->children == children)
+          same_bits(existing->params[2], params[2]) && existing->children == children &&
+          existing->system == system)
         return Field(std::move(existing));
     }
-    auto node = std::make_shared<Node>(Node{op, value, params, std::move(children), h});
+    auto node = std::make_shared<Node>(Node{op, value, params, std::move(children), std::move(system), h});
     table.nodes_.emplace(h, node);
     // Drop entries of nodes that died, amortised over insertions.
     if (table.nodes_.size() > 2 * table.live_after_purge_ + 1024) {
@@ -104,14 +107,16 @@ Field::Field(double constant) : Field(NodeTable::intern(Op::Const, constant, {},
 Field Field::x() { return NodeTable::intern(Op::X, 0, {}, {}); }
 Field Field::y() { return NodeTable::intern(Op::Y, 0, {}, {}); }
 Field Field::z() { return NodeTable::intern(Op::Z, 0, {}, {}); }
-Field Field::make(Op op, std::vector<Field> children, std::array<double, 3> params) {
-  return NodeTable::intern(op, 0, params, std::move(children));
+Field Field::make(Op op, std::vector<Field> children, std::array<double, 3> params,
+                  std::shared_ptr<const Rifs> system) {
+  return NodeTable::intern(op, 0, params, std::move(children), std::move(system));
 }
 
 Op Field::op() const { return node_->op; }
 double Field::value() const { return node_->value; }
 const std::array<double, 3>& Field::params() const { return node_->params; }
 const std::vector<Field>& Field::children() const { return node_->children; }
+const std::shared_ptr<const Rifs>& Field::system() const { return node_->system; }
 
 std::size_t Field::node_count() const {
   std::unordered_set<const Node*> seen;

@@ -36,11 +36,17 @@ enum class Op : unsigned char {
   // identity in value; params[0] is a proven Lipschitz bound of the child in the
   // coordinates where the hint sits (used by shapes whose exact distance the rules overrate)
   LipschitzHint,
+  // linear fractals at the current coordinates (core/fractal), with the node's system:
+  // continuous or discrete escape time, params (depth, continuous 0/1)
+  Escape,
+  // distance to the attractor by branch and bound, params (epsilon, max_depth)
+  IfsDistance,
 };
 
 std::string_view op_name(Op op);
 
 class Node;
+class Rifs;
 
 class Field {
  public:
@@ -50,12 +56,14 @@ class Field {
   static Field x();
   static Field y();
   static Field z();
-  static Field make(Op op, std::vector<Field> children, std::array<double, 3> params = {});
+  static Field make(Op op, std::vector<Field> children, std::array<double, 3> params = {},
+                    std::shared_ptr<const Rifs> system = nullptr);
 
   Op op() const;
   double value() const;  // of a Const
   const std::array<double, 3>& params() const;
   const std::vector<Field>& children() const;
+  const std::shared_ptr<const Rifs>& system() const;  // of Escape and IfsDistance
   const Field& child(std::size_t i) const { return children()[i]; }
   bool is_const() const { return op() == Op::Const; }
   bool is_const(double v) const { return is_const() && value() == v; }
@@ -79,6 +87,7 @@ class Node {
   double value;
   std::array<double, 3> params;
   std::vector<Field> children;
+  std::shared_ptr<const Rifs> system;
   std::size_t hash;
 };
 

@@ -6,6 +6,7 @@
 
 #include "eval/evaluator.h"
 #include "eval/lipschitz.h"
+#include "fractal/fields.h"
 #include "render/tracer.h"
 
 namespace asperity {
@@ -87,6 +88,20 @@ void draw_rays(const Field& f, const PlotSettings& s, const Box& bounds, Canvas 
   }
 }
 
+void draw_membership(const Field& f, const PlotSettings& s, Canvas canvas) {
+  const Rifs* system = fractal_system_of(f);
+  if (!s.membership || !system) return;
+  const SliceAxes ax(s);
+  Vec3 x;
+  x[ax.a] = (*s.membership)[0], x[ax.b] = (*s.membership)[1], x[ax.c] = s.slice;
+  const double sx = s.width / (s.max[0] - s.min[0]), sy = s.height / (s.max[1] - s.min[1]);
+  membership(*system, x, s.membership_depth, [&](const Ball& b, int, bool inside) {
+    canvas.circle((b.center[ax.a] - s.min[0]) * sx, (s.max[1] - b.center[ax.b]) * sy, b.radius * sx,
+                  inside ? Vec3{0.05, 0.55, 0.1} : Vec3{0.75, 0.1, 0.1});
+  });
+  canvas.disc(((*s.membership)[0] - s.min[0]) * sx, (s.max[1] - (*s.membership)[1]) * sy, 3, {0.9, 0.9, 0.1});
+}
+
 // Field values on the panel's pixel centres, row 0 at the top (largest second coordinate).
 std::vector<double> sample(const Field& f, const PlotSettings& s) {
   const Tape tape = compile(f);
@@ -146,6 +161,7 @@ Image plot_fields(const std::vector<Field>& fields, const PlotSettings& s, const
   for (int i = 0; i < n; ++i) {
     draw_panel(sample(fields[i], s), s, img, i * (s.width + kGap));
     draw_rays(fields[i], s, bounds, {img, i * (s.width + kGap), s.width, s.height});
+    draw_membership(fields[i], s, {img, i * (s.width + kGap), s.width, s.height});
   }
   return img;
 }

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "eval/lipschitz.h"
+#include "fractal/fields.h"
 
 namespace asperity {
 
@@ -38,6 +39,8 @@ RenderOptions render_options(const Scene& scene, const Field& surface) {
   o.tracer.march_step = scene.render.march_step;
   o.tracer.accuracy = scene.render.accuracy;
   o.tracer.max_gradient = scene.render.max_gradient;
+  // The hierarchy tracer reads the fractal system of a surface ifs_distance(...) − c.
+  o.tracer.system = fractal_system_of(surface);
   return o;
 }
 
@@ -93,11 +96,19 @@ RenderResult render(const Scene& scene, const Field& surface, const RenderOption
   const auto start = std::chrono::steady_clock::now();
   const Tape tape = compile(surface);
   const PinholeCamera camera(scene.camera, o.width, o.height);
+  TracerSettings tracer_settings = o.tracer;
+  if (tracer_settings.kind == TracerKind::Hierarchy && tracer_settings.footprint_at_1 == 0 &&
+      tracer_settings.footprint_at_0 == 0) {
+    // Stop at balls the size of a pixel where they are seen.
+    const double pixel = scene.camera.orthographic ? scene.camera.ortho_width / o.width
+                                                   : 2 * std::tan(scene.camera.fov_degrees * M_PI / 360) / o.width;
+    (scene.camera.orthographic ? tracer_settings.footprint_at_0 : tracer_settings.footprint_at_1) = 0.5 * pixel;
+  }
   const Light& light = scene.light;
   const Vec3 albedo = scene.material.color;
 
   tbb::enumerable_thread_specific<std::unique_ptr<Tracer>> tracers(
-      [&] { return make_tracer(tape, o.tracer, scene.bounds); });
+      [&] { return make_tracer(tape, tracer_settings, scene.bounds); });
   struct Counts {
     long rays = 0, hits = 0, caps = 0, evals = 0;
   };

@@ -3,13 +3,16 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "fractal/rifs.h"
+
 namespace asperity {
 
 TracerKind parse_tracer_kind(const std::string& name) {
   if (name == "sphere") return TracerKind::Sphere;
   if (name == "march") return TracerKind::March;
   if (name == "pov") return TracerKind::Pov;
-  throw std::invalid_argument("unknown tracer '" + name + "' (sphere, march or pov)");
+  if (name == "hierarchy") return TracerKind::Hierarchy;
+  throw std::invalid_argument("unknown tracer '" + name + "' (sphere, march, pov or hierarchy)");
 }
 
 const char* tracer_name(TracerKind k) {
@@ -17,6 +20,7 @@ const char* tracer_name(TracerKind k) {
     case TracerKind::Sphere: return "sphere";
     case TracerKind::March: return "march";
     case TracerKind::Pov: return "pov";
+    case TracerKind::Hierarchy: return "hierarchy";
   }
   return "?";
 }
@@ -203,6 +207,31 @@ class PovTracer final : public TracerBase {
   double gradient_ = 1;
 };
 
+class HierarchyTracer final : public Tracer {
+ public:
+  HierarchyTracer(const TracerSettings& s, const Box& bounds) : s_(s), bounds_(bounds) {
+    if (!s.system) throw std::invalid_argument("the hierarchy tracer needs a surface that is ifs_distance(...)");
+  }
+
+  TraceResult trace(const Ray& r, std::vector<TraceStep>*) override {
+    const Span span = clip(r, bounds_);
+    if (span.empty()) return {};
+    const HierarchyHit h = hierarchy_hit(*s_.system, r.origin, r.dir, span.enter, span.exit, s_.footprint_at_1,
+                                         s_.footprint_at_0);
+    TraceResult res;
+    res.evaluations = int(std::min<long>(h.visited, 1 << 30));  // balls tested stand in for evaluations
+    if (!h.hit) return res;
+    res.status = HitStatus::Hit;
+    res.t = h.t;
+    res.normal = h.normal;
+    return res;
+  }
+
+ private:
+  TracerSettings s_;
+  Box bounds_;
+};
+
 }  // namespace
 
 std::unique_ptr<Tracer> make_tracer(const Tape& tape, const TracerSettings& s, const Box& bounds) {
@@ -210,6 +239,7 @@ std::unique_ptr<Tracer> make_tracer(const Tape& tape, const TracerSettings& s, c
     case TracerKind::Sphere: return std::make_unique<SphereTracer>(tape, s, bounds);
     case TracerKind::March: return std::make_unique<MarchTracer>(tape, s, bounds);
     case TracerKind::Pov: return std::make_unique<PovTracer>(tape, s, bounds);
+    case TracerKind::Hierarchy: return std::make_unique<HierarchyTracer>(s, bounds);
   }
   return nullptr;
 }

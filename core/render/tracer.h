@@ -8,6 +8,10 @@
 //   march   fixed-step ray marching with root refinement (Perlin & Hoffert's baseline).
 //           Chunks of steps that interval arithmetic proves free of the surface are skipped,
 //           which changes no result, only the cost.
+//   hierarchy  for a surface that is a linear fractal's distance field: the first hit with
+//           the attractor by depth-first search of its ball hierarchy in order of entry
+//           distance, stopping at a ball no larger than the pixel footprint there (Hart &
+//           DeFanti 1991); it never evaluates the field.
 //   pov     POV-Ray's isosurface root finder as POVRAY.md describes it: the container is
 //           the scene bounds; f < 0 at the entry is a hit on the container; otherwise
 //           recursive bisection of [t1, t2], discarding an interval when
@@ -28,7 +32,9 @@
 
 namespace asperity {
 
-enum class TracerKind { Sphere, March, Pov };
+class Rifs;
+
+enum class TracerKind { Sphere, March, Pov, Hierarchy };
 TracerKind parse_tracer_kind(const std::string& name);  // throws std::invalid_argument
 const char* tracer_name(TracerKind k);
 
@@ -42,6 +48,9 @@ struct TracerSettings {
   double march_step = 1e-3;    // march: step length
   double accuracy = 1e-3;      // pov: POV-Ray's accuracy
   double max_gradient = 0;     // pov: POV-Ray's max_gradient; 0 = the Lipschitz bound
+  // hierarchy: the system, and the stopping radius footprint_at_1·t + footprint_at_0
+  const Rifs* system = nullptr;
+  double footprint_at_1 = 0, footprint_at_0 = 0;
 };
 
 enum class HitStatus : std::uint8_t { Miss = 0, Hit = 1, StepCap = 2 };

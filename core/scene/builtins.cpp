@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "field/shapes.h"
+#include "fractal/fields.h"
 #include "noise/fbm.h"
 #include "scene/expr.h"
 
@@ -13,7 +14,11 @@ namespace asperity {
 
 namespace {
 
-enum class Kind { Field, Number, Integer, Vector, NumberOrVector };
+// Deeper hierarchies cost exponentially in overlapping systems, and levels past 64 are
+// finer than double precision for any contraction below 0.57.
+constexpr int kMaxFractalDepth = 64;
+
+enum class Kind { Field, Number, Integer, Vector, NumberOrVector, System };
 
 const char* kind_name(Kind k) {
   switch (k) {
@@ -22,6 +27,7 @@ const char* kind_name(Kind k) {
     case Kind::Integer: return "an integer";
     case Kind::Vector: return "a vector [x, y, z]";
     case Kind::NumberOrVector: return "a number or a vector";
+    case Kind::System: return "a fractal system (the name of an [ifs.NAME] table)";
   }
   return "?";
 }
@@ -42,6 +48,7 @@ class Args {
   int integer(std::size_t i) const { return static_cast<int>(number(i)); }
   Vec3 vector(std::size_t i) const { return values_[i]->vector(); }
   bool is_vector(std::size_t i) const { return values_[i]->is_vector(); }
+  const std::shared_ptr<const Rifs>& system(std::size_t i) const { return values_[i]->system(); }
   std::size_t size() const { return values_.size(); }
 
   // Range checks that point at the offending argument.
@@ -196,6 +203,20 @@ const std::map<std::string, Builtin>& table() {
                    return bark({a.number(0), a.integer(1), a.integer(2), a.number(3),
                                 a.positive(4, "inner_radius"), a.nonzero_vector(5, "axis"), a.vector(6)});
                  }};
+    // ---- linear fractals ------------------------------------------------------------------
+    m["escape"] = {{{"system", K::System}, {"depth", K::Integer, 12.0}, {"continuous", K::Integer, 1.0}},
+                   [](const Args& a) {
+                     a.require(a.integer(1) >= 1 && a.integer(1) <= kMaxFractalDepth, 1,
+                               "depth must be from 1 to " + std::to_string(kMaxFractalDepth));
+                     a.require(a.integer(2) == 0 || a.integer(2) == 1, 2, "continuous must be 0 or 1");
+                     return escape_field(a.system(0), a.integer(1), a.integer(2) == 1);
+                   }};
+    m["ifs_distance"] = {{{"system", K::System}, {"epsilon", K::Number, 0.01}, {"max_depth", K::Integer, 40.0}},
+                         [](const Args& a) {
+                           a.require(a.integer(2) >= 1 && a.integer(2) <= kMaxFractalDepth, 2,
+                                     "max_depth must be from 1 to " + std::to_string(kMaxFractalDepth));
+                           return distance_field(a.system(0), a.positive(1, "epsilon"), a.integer(2));
+                         }};
     return m;
   }();
   return t;
@@ -210,6 +231,7 @@ bool fits(const Value& v, Kind k) {
              std::abs(v.field().value()) < 1e9;
     case Kind::Vector: return v.is_vector();
     case Kind::NumberOrVector: return v.is_vector() || (v.is_field() && v.field().is_const());
+    case Kind::System: return v.is_system();
   }
   return false;
 }
@@ -239,7 +261,7 @@ Value call_builtin(const CallContext& ctx, const std::vector<CallArg>& args) {
     std::vector<std::size_t> offsets;
     for (const CallArg& a : args) {
       if (!a.name.empty()) ctx.fail(a.name_offset, ctx.function + " takes no named arguments");
-      if (!a.value.is_field()) ctx.fail(a.value.offset, ctx.function + ": expected a field, got a vector");
+      if (!a.value.is_field()) ctx.fail(a.value.offset, ctx.function + ": expected a field");
       values.push_back(a.value);
       offsets.push_back(a.value.offset);
     }

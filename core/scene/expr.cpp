@@ -88,6 +88,9 @@ class Parser {
   };
 
   Field as_field(const Value& v, const char* role) {
+    if (v.is_system())
+      fail(v.offset, std::string("a fractal system cannot be ") + role,
+           "make a field of it with escape(system) or ifs_distance(system)");
     if (!v.is_field()) fail(v.offset, std::string("a vector cannot be ") + role,
                             "vectors are arguments of functions such as translate(f, [x, y, z])");
     return v.field();
@@ -222,7 +225,10 @@ class Parser {
     if (id == "y") return {Field::y(), at};
     if (id == "z") return {Field::z(), at};
     if (id == "pi") return {Field(std::numbers::pi), at};
-    if (auto f = resolve_(id, at)) return {*f, at};
+    if (auto v = resolve_(id, at)) {
+      v->offset = at;
+      return *v;
+    }
     if (is_builtin(id)) fail(at, "'" + id + "' is a function", "call it: " + id + "(...)");
     fail(at, "unknown name '" + id + "'", "names are x, y, z, pi and the fields of [fields]");
   }

@@ -7,11 +7,13 @@
 //   primary := number | name | name '(' args ')' | '(' expr ')' | '[' expr (',' expr)* ']'
 //   args    := (arg (',' arg)*)?      arg := name '=' expr | expr
 //
-// Names are x, y, z, pi, the scene's named fields and the functions of builtins.cpp.
+// Names are x, y, z, pi, the scene's named fields and fractal systems ([ifs.NAME]) and the
+// functions of builtins.cpp.
 // Parsing evaluates as it goes: the result is a Field (or a vector, for literals).
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -24,14 +26,18 @@
 
 namespace asperity {
 
+class Rifs;
+
 struct Value {
-  std::variant<Field, Vec3> v;
+  std::variant<Field, Vec3, std::shared_ptr<const Rifs>> v;
   std::size_t offset = 0;  // where it starts in the expression text, for errors
 
   bool is_field() const { return std::holds_alternative<Field>(v); }
   bool is_vector() const { return std::holds_alternative<Vec3>(v); }
+  bool is_system() const { return std::holds_alternative<std::shared_ptr<const Rifs>>(v); }
   const Field& field() const { return std::get<Field>(v); }
   Vec3 vector() const { return std::get<Vec3>(v); }
+  const std::shared_ptr<const Rifs>& system() const { return std::get<std::shared_ptr<const Rifs>>(v); }
 };
 
 // Where the expression text comes from: maps an offset in it to a file position.
@@ -41,9 +47,9 @@ struct ExprSource {
   std::function<std::string(int line)> source_line;  // for the caret display
 };
 
-// Resolves a name that is not built in (a named field); nullopt if unknown. May throw
-// SceneError itself (a cycle, or an error inside the referenced field).
-using NameResolver = std::function<std::optional<Field>(const std::string& name, std::size_t offset)>;
+// Resolves a name that is not built in (a named field or fractal system); nullopt if
+// unknown. May throw SceneError itself (a cycle, or an error inside the referenced field).
+using NameResolver = std::function<std::optional<Value>(const std::string& name, std::size_t offset)>;
 
 Value evaluate_expression(const ExprSource& source, const NameResolver& resolve);
 

@@ -8,6 +8,7 @@
 #define TOML_EXCEPTIONS 1
 #include <toml++/toml.h>
 
+#include "fractal/rifs.h"
 #include "scene/expr.h"
 
 namespace asperity {
@@ -38,9 +39,11 @@ class Loader {
   Scene load() {
     Scene s;
     s.path = path_;
-    check_keys(root_, "", {"title", "description", "fields", "render", "camera", "light", "material", "bounds", "plot"});
+    check_keys(root_, "", {"title", "description", "ifs", "fields", "render", "camera", "light", "material", "bounds",
+                           "plot"});
     s.title = get_string(root_, "title", "");
     s.description = get_string(root_, "description", "");
+    if (auto* t = table(root_, "ifs")) load_systems(*t, s);
     load_fields(s);
     if (auto* t = table(root_, "bounds")) load_bounds(*t, s.bounds);
     if (auto* t = table(root_, "camera")) load_camera(*t, s.camera);
@@ -176,6 +179,10 @@ class Loader {
     fields_ = fields;
     for (const auto& [key, node] : *fields) {
       const std::string name(key.str());
+      if (systems_.count(name)) {
+        const auto& b = key.source().begin;
+        fail_at(int(b.line), int(b.column), "'" + name + "' already names a fractal system in [ifs]");
+      }
       if (name == "x" || name == "y" || name == "z" || name == "pi" || is_builtin(name)) {
         const auto& b = key.source().begin;
         fail_at(int(b.line), int(b.column), "the field name '" + name + "' is reserved",
@@ -184,6 +191,71 @@ class Loader {
       s.field_order.push_back(name);
     }
     for (const std::string& name : s.field_order) s.fields[name] = resolve(name);
+  }
+
+  // [ifs.NAME]: maps as rows of the paper's a b c d e f (2-D) or 12 numbers m00 m01 m02 tx
+  // m10 m11 m12 ty m20 m21 m22 tz (3-D); edges [i, j] (A_i feeds A_j), all pairs if absent.
+  void load_systems(const toml::table& ifs, Scene& s) {
+    for (const auto& [key, node] : ifs) {
+      const std::string name(key.str());
+      if (!node.is_table()) fail(node, "[ifs." + name + "] must be a table with 'maps'");
+      const toml::table& t = *node.as_table();
+      check_keys(t, "ifs." + name, {"maps", "edges"});
+      const toml::node* maps = t.get("maps");
+      if (!maps || !maps->is_array() || maps->as_array()->empty())
+        fail(maps ? *maps : static_cast<const toml::node&>(t), "[ifs." + name + "] needs 'maps': an array of rows",
+             "2-D rows are the paper's [a, b, c, d, e, f]");
+      std::vector<AffineMap> list;
+      int dimension = 0;
+      for (const toml::node& row : *maps->as_array()) {
+        if (!row.is_array()) fail(row, "each map is an array of 6 (2-D) or 12 (3-D) numbers");
+        const auto& arr = *row.as_array();
+        std::vector<double> v;
+        for (const toml::node& e : arr) v.push_back(number_of(e, "maps"));
+        const int dim = v.size() == 6 ? 2 : v.size() == 12 ? 3 : 0;
+        if (!dim) fail(row, "a map has 6 numbers (2-D: a b c d e f) or 12 (3-D: a 3x4 matrix by rows), this one " +
+                                std::to_string(v.size()));
+        if (dimension && dim != dimension) fail(row, "all maps of a system have the same dimension");
+        dimension = dim;
+        if (dim == 2) {
+          list.push_back(affine_2d(v[0], v[1], v[2], v[3], v[4], v[5]));
+        } else {
+          AffineMap w;
+          for (int r = 0; r < 3; ++r) {
+            for (int c = 0; c < 3; ++c) w.m(r, c) = v[r * 4 + c];
+            w.t[r] = v[r * 4 + 3];
+          }
+          list.push_back(w);
+        }
+      }
+      std::vector<std::pair<int, int>> edges;
+      if (const toml::node* e = t.get("edges")) {
+        if (!e->is_array() || e->as_array()->empty()) fail(*e, "'edges' must be a non-empty array of [i, j] pairs",
+                                                           "leave it out for a plain IFS (every map follows every map)");
+        for (const toml::node& pair : *e->as_array()) {
+          if (!pair.is_array() || pair.as_array()->size() != 2 || !pair.as_array()->get(0)->is_integer() ||
+              !pair.as_array()->get(1)->is_integer())
+            fail(pair, "an edge is a pair of map indices [i, j]: A_i feeds A_j");
+          edges.emplace_back(int(pair.as_array()->get(0)->as_integer()->get()),
+                             int(pair.as_array()->get(1)->as_integer()->get()));
+        }
+      }
+      try {
+        s.systems[name] = std::make_shared<const Rifs>(name, dimension, std::move(list), std::move(edges));
+      } catch (const std::invalid_argument& err) {
+        // Point at the map the message names, if it names one.
+        const std::string msg = err.what();
+        const toml::node* at = maps;
+        if (msg.rfind("map ", 0) == 0) {
+          const std::size_t index = std::stoul(msg.substr(4));
+          if (index < maps->as_array()->size()) at = maps->as_array()->get(index);
+        } else if (msg.rfind("edge", 0) == 0 && t.get("edges")) {
+          at = t.get("edges");
+        }
+        fail(*at, "[ifs." + name + "] " + msg);
+      }
+      systems_[name] = s.systems[name];
+    }
   }
 
   // Where each character of a string value sits in the file: walk the raw source from the
@@ -230,7 +302,8 @@ class Loader {
     }
     const ExprSource src = source_of(*n, n->as_string()->get());
     active_.push_back(name);
-    const NameResolver resolver = [&](const std::string& ref, std::size_t offset) -> std::optional<Field> {
+    const NameResolver resolver = [&](const std::string& ref, std::size_t offset) -> std::optional<Value> {
+      if (auto sys = systems_.find(ref); sys != systems_.end()) return Value{sys->second, offset};
       if (!fields_->get(ref)) return std::nullopt;
       if (std::find(active_.begin(), active_.end(), ref) != active_.end()) {
         std::string cycle;
@@ -239,7 +312,7 @@ class Loader {
         throw SceneError(p, "fields refer to each other in a cycle: " + cycle + ref,
                          "a field cannot depend on itself", src.source_line(p.line));
       }
-      return resolve(ref);
+      return Value{resolve(ref), offset};
     };
     const Value v = evaluate_expression(src, resolver);
     active_.pop_back();
@@ -293,7 +366,7 @@ class Loader {
                              "accuracy", "max_gradient", "spp"});
     r.field = get_string(t, "field", r.field);
     get_size(t, r.width, r.height);
-    r.tracer = get_choice(t, "tracer", r.tracer, {"sphere", "march", "pov"});
+    r.tracer = get_choice(t, "tracer", r.tracer, {"sphere", "march", "pov", "hierarchy"});
     r.hit_tolerance = get_positive(t, "hit_tolerance", r.hit_tolerance);
     r.max_steps = get_int(t, "max_steps", r.max_steps, 1, 1 << 20);
     r.relaxation = get_number(t, "relaxation", r.relaxation);
@@ -308,7 +381,8 @@ class Loader {
   }
 
   PlotSettings load_plot(const toml::table& t, const Scene& s) {
-    check_keys(t, "plot", {"fields", "plane", "slice", "min", "max", "size", "contour_spacing", "rays"});
+    check_keys(t, "plot", {"fields", "plane", "slice", "min", "max", "size", "contour_spacing", "rays", "membership",
+                           "membership_depth"});
     PlotSettings p;
     if (const toml::node* f = t.get("fields")) {
       if (!f->is_array() || f->as_array()->empty()) fail(*f, "'fields' must be a non-empty array of field names");
@@ -334,6 +408,11 @@ class Loader {
     if (!t.get("size"))  // square pixels: the height follows the region's aspect
       p.height = std::clamp(int(std::lround(p.width * (p.max[1] - p.min[1]) / (p.max[0] - p.min[0]))), 1, kMaxImageSide);
     p.contour_spacing = get_positive(t, "contour_spacing", p.contour_spacing);
+    if (t.get("membership")) {
+      const auto v = get_numbers(t, "membership", 2);
+      p.membership = std::array<double, 2>{v[0], v[1]};
+    }
+    p.membership_depth = get_int(t, "membership_depth", p.membership_depth, 1, 12);
     if (const toml::node* rays = t.get("rays")) {
       if (!rays->is_array()) fail(*rays, "'rays' must be an array of [x, y, dx, dy]");
       for (const toml::node& r : *rays->as_array()) {
@@ -352,6 +431,7 @@ class Loader {
   toml::table root_;
   const toml::table* fields_ = nullptr;
   std::map<std::string, Field> done_;
+  std::map<std::string, std::shared_ptr<const Rifs>> systems_;
   std::vector<std::string> active_;
 };
 

@@ -18,6 +18,7 @@
 
 #include <array>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -51,7 +52,7 @@ struct Material {
 struct RenderSettings {
   std::string field = "surface";
   int width = 256, height = 256;
-  std::string tracer = "sphere";  // sphere | march | pov
+  std::string tracer = "sphere";  // sphere | march | pov | hierarchy
   double hit_tolerance = 1e-5;    // sphere: f/λ below this is the surface
   int max_steps = 2048;           // sphere: steps per ray before it counts as step-capped
   double relaxation = 1;          // sphere: over-relaxation ω in [1, 2)
@@ -71,10 +72,17 @@ struct PlotSettings {
   // Rays to sphere trace across the slice, drawn with their steps (Figure 3): origin and
   // direction in the plot's two coordinates.
   std::vector<std::array<double, 4>> rays;
+  // A point whose membership test against a fractal panel's ball hierarchy is drawn: every
+  // ball the depth-first search examines, green if it holds the point (Figure 2).
+  std::optional<std::array<double, 2>> membership;
+  int membership_depth = 5;
 };
+
+class Rifs;
 
 struct Scene {
   std::string path, title, description;
+  std::map<std::string, std::shared_ptr<const Rifs>> systems;  // [ifs.NAME]
   std::map<std::string, Field> fields;  // every named field
   std::vector<std::string> field_order;  // sorted by name (TOML tables are unordered)
   std::optional<Field> surface;          // render.field, if the scene has one

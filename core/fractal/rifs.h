@@ -1,0 +1,117 @@
+// Recurrent iterated function systems (PAPER.md §2): contractive affine maps w_j and a
+// digraph G over them. The attractor is A = ∪ A_j with A_j = w_j(∪_{⟨i,j⟩∈G} A_i); a plain
+// IFS is the complete digraph. 2-D systems (the paper's a b c d e f rows) are embedded in
+// 3-D with z scaled by each map's own contraction, so that their attractor is A × {0}
+// and one 3-D code path serves both.
+//
+// Everything here is built on a bounding ball B (centre c, radius R) that every map takes
+// into itself (Rice's bound), so the images of B under allowed compositions form a
+// hierarchy of nested balls: level n holds the points of escape time > n.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "math/vec.h"
+
+namespace asperity {
+
+struct AffineMap {
+  Mat3 m;
+  Vec3 t;
+  Vec3 apply(Vec3 p) const { return m * p + t; }
+};
+
+// The paper's 2-D map w(x, y) = (a·x + b·y + c, d·x + e·y + f), embedded in 3-D with z
+// scaled by the map's contraction (its attractor is the planar one, at z = 0).
+AffineMap affine_2d(double a, double b, double c, double d, double e, double f);
+
+struct Ball {
+  Vec3 center;
+  double radius;
+};
+
+class Rifs {
+ public:
+  // Throws std::invalid_argument naming the map (by index) and its norm when a map is not
+  // contractive or not invertible, or the vertex that has no incoming edge.
+  // edges: pairs (i, j) meaning A_i feeds A_j (w_j is applied to A_i); empty = complete.
+  Rifs(std::string name, int dimension, std::vector<AffineMap> maps,
+       std::vector<std::pair<int, int>> edges = {});
+
+  const std::string& name() const { return name_; }
+  int dimension() const { return dimension_; }
+  std::size_t size() const { return maps_.size(); }
+  const AffineMap& map(std::size_t j) const { return maps_[j]; }
+  const AffineMap& inverse(std::size_t j) const { return inverses_[j]; }
+  double contraction(std::size_t j) const { return contraction_[j]; }  // operator 2-norm
+  const std::vector<int>& predecessors(std::size_t j) const { return in_[j]; }  // i with ⟨i,j⟩
+  bool complete() const { return complete_; }
+
+  // B ⊇ A with w_j(B) ⊆ B for every j, and per vertex w_j(B) ⊇ A_j.
+  const Ball& bound() const { return bound_; }
+  Ball vertex_bound(std::size_t j) const { return {maps_[j].apply(bound_.center), contraction_[j] * bound_.radius}; }
+  // A point of A_j for each vertex (the end of a chaos game that respects the digraph).
+  Vec3 attractor_point(std::size_t j) const { return attractor_points_[j]; }
+
+  // n points on the attractor by the chaos game (respecting the digraph), deterministic.
+  std::vector<Vec3> chaos_game(std::size_t n, std::uint64_t seed = 1) const;
+
+ private:
+  std::string name_;
+  int dimension_;
+  std::vector<AffineMap> maps_, inverses_;
+  std::vector<double> contraction_;
+  std::vector<std::vector<int>> in_;
+  bool complete_;
+  Ball bound_;
+  std::vector<Vec3> attractor_points_;
+};
+
+// ---- the fields of §2.2–2.3 ---------------------------------------------------------------
+
+// Escape time: the smallest n with x ∉ wⁿ(B) (0 outside B), capped at depth + 1 on the
+// attractor. The continuous version adds Eq. 14's fractional residual of the deepest point
+// that stays in B (x_{n−1}), maximised over the candidates: it rises from n at the edge of
+// level n to n + 1 where the next level begins.
+struct EscapeResult {
+  double value;
+  int discrete;
+  // The inverse maps (outermost first) that lead to the winning x_{n−1}, for gradients.
+  std::vector<int> path;
+  int exit_map;  // the map whose inverse pushes x_{n−1} out of B furthest-inside (for res)
+};
+EscapeResult escape_time(const Rifs& s, Vec3 x, int depth, bool continuous);
+
+// Geometric distance (Hepting, Prusinkiewicz & Saupe): branch and bound over the ball
+// hierarchy. The ε-frontier is the fixed set of cells whose balls first have radius ≤ ε/2
+// along each branch (or reach `max_depth`); the result is min over that frontier of
+// ‖x − c‖ − r, which is 1-Lipschitz, lies in [d(x, A) − ε, d(x, A)] outside the balls and in
+// [−ε/2, 0] on the attractor. Subtrees whose ball is already farther than the best are pruned.
+struct DistanceResult {
+  double value;
+  Ball ball;        // the frontier ball that attains it: value = ‖x − centre‖ − radius
+  long visited;     // cells examined
+};
+DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth = 40);
+
+// Point membership by depth-first search through the hierarchy (Figure 2): calls `visit`
+// for every ball examined, with its level and whether x is inside it; returns the deepest
+// level whose ball contains x (−1 outside B), capped at depth.
+int membership(const Rifs& s, Vec3 x, int depth, const std::function<void(const Ball&, int level, bool inside)>& visit);
+
+// First hit of a ray with the attractor by depth-first search ordered by entry distance,
+// stopping at a ball smaller than the pixel footprint there (Hart & DeFanti 1991):
+// footprint(t) = footprint_at_1 · t + footprint_at_0.
+struct HierarchyHit {
+  bool hit = false;
+  double t = 0;
+  Vec3 normal;       // from the stopping ball's centre
+  long visited = 0;  // balls intersected
+};
+HierarchyHit hierarchy_hit(const Rifs& s, Vec3 origin, Vec3 dir, double t_min, double t_max,
+                           double footprint_at_1, double footprint_at_0 = 0, int max_depth = 40);
+
+}  // namespace asperity
