@@ -11,6 +11,7 @@ add_executable(asperity_tests
   noise/noise_test.cpp
   scene/scene_test.cpp
   render/tracer_test.cpp
+  fractal/rifs_test.cpp
 )
 target_include_directories(asperity_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(asperity_tests PRIVATE asperity GTest::gtest_main)

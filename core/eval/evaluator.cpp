@@ -87,7 +87,7 @@ Dual fractal_dual(const Instr& ins, Dual x, Dual y, Dual z) {
   const Dual rz = semantics::length(v[0] - c.x, v[1] - c.y, v[2] - c.z);
   const Dual res = (Dual(std::log(s.bound().radius)) - log(ry)) / (log(rz) - log(ry));
   if (!(res.v > 0 && res.v < 1)) return Dual(e.value);  // clamped
-  return Dual(double(e.discrete)) + res;
+  return Dual(double(e.discrete - 1)) + res;
 }
 
 Interval fractal_interval(const Instr& ins, Interval x, Interval y, Interval z) {

@@ -192,7 +192,9 @@ EscapeResult escape_time(const Rifs& s, Vec3 x, int depth, bool continuous) {
   if (!search.inside(x)) return {0, 0, {}, -1};
   search.visit(x, 0, -1);
   const int discrete = search.best_level + 1;  // smallest n with x ∉ wⁿ(B)
-  const double value = discrete + (continuous && search.best_level < depth ? search.best_res : 0.0);
+  // Continuous: (n − 1) + res, which is 0 on the boundary of B (continuous with the 0
+  // outside) and reaches each next integer where the next level begins.
+  const double value = continuous ? search.best_level + (search.best_level < depth ? search.best_res : 0.0) : discrete;
   return {value, discrete, search.best_path, search.best_exit};
 }
 

@@ -73,9 +73,10 @@ class Rifs {
 // ---- the fields of §2.2–2.3 ---------------------------------------------------------------
 
 // Escape time: the smallest n with x ∉ wⁿ(B) (0 outside B), capped at depth + 1 on the
-// attractor. The continuous version adds Eq. 14's fractional residual of the deepest point
-// that stays in B (x_{n−1}), maximised over the candidates: it rises from n at the edge of
-// level n to n + 1 where the next level begins.
+// attractor. The continuous version is (n − 1) + res with Eq. 14's fractional residual of
+// the deepest point that stays in B (x_{n−1}), maximised over the candidates: 0 on the
+// boundary of B, rising through each integer where the next level begins, and `depth` on
+// the attractor, so that 1/e is 0 on the attractor and rises to ∞ at the boundary of B.
 struct EscapeResult {
   double value;
   int discrete;

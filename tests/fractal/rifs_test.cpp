@@ -1,0 +1,233 @@
+// Linear fractals: validation, the escape time and distance fields against points whose
+// answers are known, and the hierarchy tracer against sphere tracing of the distance.
+#include "fractal/rifs.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "eval/evaluator.h"
+#include "fractal/fields.h"
+#include "render/renderer.h"
+#include "scene/scene.h"
+#include "support.h"
+
+namespace asperity {
+namespace {
+
+std::shared_ptr<const Rifs> system_of(const std::string& scene, const std::string& name) {
+  return load_scene(test::source_path("scenes/" + scene + ".toml")).systems.at(name);
+}
+
+std::shared_ptr<const Rifs> cantor_dust() {  // the middle-thirds Cantor set on [0, 1] × {0}
+  return std::make_shared<Rifs>("cantor", 2, std::vector{affine_2d(1.0 / 3, 0, 0, 0, 1.0 / 3, 0),
+                                                         affine_2d(1.0 / 3, 0, 2.0 / 3, 0, 1.0 / 3, 0)});
+}
+
+// Distance from t to the Cantor set, by its own recursion (not the IFS code).
+double cantor_distance_1d(double t, int depth = 40) {
+  double lo = 0, hi = 1;
+  for (int k = 0; k < depth; ++k) {
+    if (t <= lo) return lo - t;
+    if (t >= hi) return t - hi;
+    const double a = lo + (hi - lo) / 3, b = hi - (hi - lo) / 3;
+    if (t > a && t < b) return std::min(t - a, b - t);
+    if (t <= a) hi = a; else lo = b;
+  }
+  return 0;
+}
+
+TEST(Rifs, RejectsNonContractiveSingularAndUnfedMaps) {
+  const auto expect_error = [](auto make, const std::string& part) {
+    try {
+      make();
+      FAIL() << "no error for " << part;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+    }
+  };
+  expect_error([] { Rifs("s", 2, {affine_2d(0.5, 0, 0, 0, 0.5, 0), affine_2d(1.2, 0, 0, 0, 0.3, 0)}); },
+               "map 1 is not contractive: its operator 2-norm is 1.2");
+  expect_error([] { Rifs("s", 2, {affine_2d(0.5, 0.5, 0, 0.5, 0.5, 0)}); }, "map 0 is not invertible");
+  expect_error([] { Rifs("s", 2, {affine_2d(0.5, 0, 0, 0, 0.5, 0), affine_2d(0.5, 0, 1, 0, 0.5, 0)}, {{0, 0}, {0, 0}}); },
+               "map 1 has no incoming edge");
+  expect_error([] { Rifs("s", 2, {affine_2d(0.5, 0, 0, 0, 0.5, 0)}, {{0, 3}}); }, "does not exist");
+}
+
+TEST(Rifs, BoundingBallHoldsEveryImageAndTheAttractor) {
+  for (const auto& [scene, name] : {std::pair{"figure4-leaf-stem", "leaf"}, std::pair{"figure2-gasket", "gasket"},
+                                    std::pair{"menger-sponge", "sponge"}, std::pair{"rifs-two-components", "pair"}}) {
+    const auto s = system_of(scene, name);
+    const Ball& B = s->bound();
+    for (std::size_t j = 0; j < s->size(); ++j) {
+      const Ball b = s->vertex_bound(j);
+      EXPECT_LE(length(b.center - B.center) + b.radius, B.radius * (1 + 1e-9)) << name << " map " << j;
+    }
+    for (const Vec3& p : s->chaos_game(2000)) EXPECT_LE(length(p - B.center), B.radius) << name;
+  }
+}
+
+TEST(Rifs, ChaosGamePointsEscapeAtTheCapAndLieWithinEpsilon) {
+  const double eps = 0.01;
+  const int depth = 10;
+  for (const auto& [scene, name] : {std::pair{"figure4-leaf-stem", "leaf"}, std::pair{"figure4-leaf-stem", "stem"},
+                                    std::pair{"figure2-gasket", "gasket"}, std::pair{"sierpinski-tetrahedron", "tetrahedron"},
+                                    std::pair{"menger-sponge", "sponge"}, std::pair{"rifs-two-components", "pair"}}) {
+    const auto s = system_of(scene, name);
+    const auto points = s->chaos_game(name == std::string("sponge") ? 20000 : 100000, 3);
+    int off = 0;
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      const Vec3& p = points[k];
+      if (escape_time(*s, p, depth, false).discrete != depth + 1) ++off;
+      // The distance costs more: every 10th point (10⁴ per system).
+      if (k % 10 == 0) {
+        const double d = ifs_distance(*s, p, eps).value;
+        EXPECT_LE(std::abs(d), eps) << name;
+      }
+    }
+    EXPECT_EQ(off, 0) << name << ": chaos-game points below the depth cap";
+  }
+}
+
+TEST(Rifs, DistanceToKnownAttractorsWithinEpsilon) {
+  const double eps = 1e-3;
+  test::Random rng(21);
+  // The stem: the segment from (0, -0.5) to (0, 0).
+  const auto stem = system_of("figure4-leaf-stem", "stem");
+  for (int i = 0; i < 2000; ++i) {
+    const Vec3 p{rng.uniform(-1, 1), rng.uniform(-1.2, 0.7), rng.uniform(-0.5, 0.5)};
+    const double along = std::clamp(p.y, -0.5, 0.0);
+    const double exact = length(p - Vec3{0, along, 0});
+    const double d = ifs_distance(*stem, p, eps).value;
+    EXPECT_LE(d, exact + 1e-12);
+    EXPECT_GE(d, exact - eps);
+  }
+  // Cantor dust.
+  const auto cantor = cantor_dust();
+  for (int i = 0; i < 2000; ++i) {
+    const Vec3 p{rng.uniform(-0.5, 1.5), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3)};
+    // The set lies on the x axis: its nearest point is the nearest on the line.
+    const double along = cantor_distance_1d(p.x);
+    const double exact = std::sqrt(along * along + p.y * p.y + p.z * p.z);
+    const double d = ifs_distance(*cantor, p, eps).value;
+    EXPECT_LE(d, exact + 1e-12);
+    EXPECT_GE(d, exact - eps);
+  }
+  // The gasket's corners: beyond a corner, in its normal cone, the corner is nearest.
+  const auto gasket = system_of("figure2-gasket", "gasket");
+  const Vec3 apex{0, 0.8660254037844386, 0}, left{-1, -0.8660254037844386, 0};
+  for (double r : {0.05, 0.2, 0.6}) {
+    EXPECT_NEAR(ifs_distance(*gasket, apex + Vec3{0, r, 0}, eps).value, r, eps);
+    EXPECT_NEAR(ifs_distance(*gasket, left + normalize(Vec3{-1, -0.6, 0}) * r, eps).value, r, eps);
+    EXPECT_NEAR(ifs_distance(*gasket, apex + Vec3{0, 0, r}, eps).value, r, eps);  // off the plane
+  }
+}
+
+// The continuous escape time climbs through each level without jumps: between samples 2e-5
+// apart along the line below its largest change is 0.030 (where it is steepest, near the
+// attractor), against 1 for the discrete count at every level. A bound of 0.1 would catch
+// any real jump (a discontinuity does not shrink with the spacing).
+constexpr double kEscapeJumpBound = 0.1;
+
+TEST(Rifs, ContinuousEscapeTimeHasNoJumpAboveItsBound) {
+  const auto leaf = system_of("figure4-leaf-stem", "leaf");
+  const int depth = 8;
+  double worst = 0, worst_discrete = 0;
+  double prev = escape_time(*leaf, {-0.9, 0.3, 0}, depth, true).value;
+  double prev_d = escape_time(*leaf, {-0.9, 0.3, 0}, depth, false).value;
+  for (double x = -0.9; x <= 0.9; x += 2e-5) {
+    const double e = escape_time(*leaf, {x, 0.3, 0}, depth, true).value;
+    const double d = escape_time(*leaf, {x, 0.3, 0}, depth, false).value;
+    if (e < depth && prev < depth) worst = std::max(worst, std::abs(e - prev));  // off the attractor
+    worst_discrete = std::max(worst_discrete, std::abs(d - prev_d));
+    prev = e, prev_d = d;
+  }
+  std::printf("continuous escape time: largest step %.3f (discrete: %.0f)\n", worst, worst_discrete);
+  EXPECT_LE(worst, kEscapeJumpBound);
+  EXPECT_GE(worst_discrete, 1.0);  // the line does cross levels
+}
+
+TEST(Rifs, EscapeGradientMatchesFiniteDifference) {
+  const auto leaf = system_of("figure4-leaf-stem", "leaf");
+  PointEvaluator ev(compile(escape_field(leaf, 8, true)));
+  test::Random rng(22);
+  int checked = 0;
+  for (int i = 0; i < 3000 && checked < 300; ++i) {
+    const Vec3 p{rng.uniform(-0.8, 0.8), rng.uniform(-0.3, 1.1), 0};
+    const Vec3 fd = test::finite_difference_gradient(ev, p, 1e-7);
+    const Vec3 fd2 = test::finite_difference_gradient(ev, p, 5e-8);
+    const double v = ev.value(p);
+    if (v >= 8 || length(fd - fd2) > 1e-4 * (1 + length(fd))) continue;  // at a switch or on the attractor
+    ++checked;
+    EXPECT_LT(length(ev.gradient(p).d - fd), 1e-4 * (1 + length(fd))) << p.x << "," << p.y;
+  }
+  EXPECT_GT(checked, 100);
+}
+
+// Renders the distance field of a system by sphere tracing and by the hierarchy tracer,
+// both stopping at the same ε-frontier of balls, and compares their coverage.
+double hierarchy_agreement(const std::string& scene, const std::string& name, double eps) {
+  Scene s = load_scene(test::source_path("scenes/" + scene + ".toml"));
+  const Field f = distance_field(s.systems.at(name), eps);
+  RenderOptions o = render_options(s, f);
+  o.width = o.height = 256;
+  const RenderResult traced = render(s, f, o);
+  o.tracer.kind = TracerKind::Hierarchy;
+  o.tracer.footprint_at_0 = eps / 2;  // the frontier: stop at balls of radius ≤ ε/2
+  o.tracer.footprint_at_1 = 1e-300;
+  const RenderResult walked = render(s, f, o);
+  long differ = 0, covered = 0;
+  for (int j = 0; j < 256; ++j)
+    for (int i = 0; i < 256; ++i) {
+      const bool a = traced.image.at(i, j)[9] == 1, b = walked.image.at(i, j)[9] == 1;
+      differ += a != b;
+      covered += a;
+    }
+  std::printf("%s: hierarchy vs sphere tracing, %ld of 65536 px differ (%ld covered); %.1f evaluations vs %.1f balls "
+              "per pixel\n", name.c_str(), differ, covered, traced.stats.evaluations_per_pixel(65536),
+              walked.stats.evaluations_per_pixel(65536));
+  EXPECT_GT(covered, 5000);
+  return 1 - differ / 65536.0;
+}
+
+TEST(HierarchyTracer, AgreesWithSphereTracingOnTheTetrahedron) {
+  EXPECT_GE(hierarchy_agreement("sierpinski-tetrahedron", "tetrahedron", 0.004), 0.995);
+}
+
+TEST(HierarchyTracer, AgreesWithSphereTracingOnTheSponge) {
+  EXPECT_GE(hierarchy_agreement("menger-sponge", "sponge", 0.006), 0.995);
+}
+
+}  // namespace
+}  // namespace asperity
+
+namespace asperity {
+namespace {
+
+TEST(FractalNodes, IntervalsContainSampledValuesAndDistanceGradientIsExact) {
+  const auto leaf = system_of("figure4-leaf-stem", "leaf");
+  for (const Field& f : {escape_field(leaf, 6, true), escape_field(leaf, 6, false), distance_field(leaf, 0.01)}) {
+    PointEvaluator ev(compile(f));
+    test::Random rng(23);
+    const Box domain{{-1, -0.6, -0.3}, {1, 1.4, 0.3}};
+    for (int i = 0; i < 10000; ++i) {
+      const Box box = rng.sub_box(domain, i % 2 ? 0.05 : 0.8);
+      const Interval iv = ev.interval(box);
+      for (int k = 0; k < 4; ++k) {
+        const double v = ev.value(rng.in_box(box));
+        ASSERT_TRUE(iv.contains(v)) << v << " outside [" << iv.lo << ", " << iv.hi << "]";
+      }
+    }
+  }
+  PointEvaluator ev(compile(distance_field(leaf, 0.01)));
+  test::Random rng(24);
+  for (int i = 0; i < 500; ++i) {
+    const Vec3 p{rng.uniform(-1, 1), rng.uniform(-0.6, 1.4), rng.uniform(-0.3, 0.3)};
+    const Vec3 fd = test::finite_difference_gradient(ev, p, 1e-6);
+    if (length(fd - test::finite_difference_gradient(ev, p, 5e-7)) > 1e-6) continue;  // where the nearest ball changes
+    EXPECT_LT(length(ev.gradient(p).d - fd), 1e-6);
+  }
+}
+
+}  // namespace
+}  // namespace asperity
