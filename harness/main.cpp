@@ -83,12 +83,17 @@ const Field& named_field(const Scene& scene, const std::string& name) {
 }
 
 int plot(const std::string& path, std::string out, const std::vector<std::string>& field_names,
-         const std::vector<int>& size, const std::vector<double>& rays) {
+         const std::vector<int>& size, const std::vector<double>& rays, const std::vector<double>& region) {
   const Scene scene = load_scene(path);
   PlotSettings settings = scene.plot.value_or(PlotSettings{{scene.render.field}});
   if (!field_names.empty()) settings.fields = field_names;
   check_size(size);
   if (!size.empty()) settings.width = size[0], settings.height = size[1];
+  if (!region.empty()) {
+    if (!(region[0] < region[2] && region[1] < region[3]))
+      throw UsageError("--region takes X0 Y0 X1 Y1 with X0 < X1 and Y0 < Y1");
+    settings.min[0] = region[0], settings.min[1] = region[1], settings.max[0] = region[2], settings.max[1] = region[3];
+  }
   for (std::size_t i = 0; i + 3 < rays.size(); i += 4) settings.rays.push_back({rays[i], rays[i + 1], rays[i + 2], rays[i + 3]});
   std::vector<Field> fields;
   for (const std::string& n : settings.fields) fields.push_back(named_field(scene, n));
@@ -167,7 +172,8 @@ int main(int argc, char** argv) {
   plot_cmd->add_option("-o,--output", out, "image to write (.png or .exr; default: <scene>.png)");
   plot_cmd->add_option("--field", fields, "field(s) to plot, one panel each (default: the scene's [plot] fields)");
   plot_cmd->add_option("--size", size, "panel size in pixels: W H")->expected(2);
-  std::vector<double> rays;
+  std::vector<double> rays, region;
+  plot_cmd->add_option("--region", region, "the slice's region instead of the scene's: X0 Y0 X1 Y1 (a blow-up)")->expected(4);
   plot_cmd->add_option("--ray", rays, "sphere trace a ray across the slice and draw its steps: X Y DX DY "
                                       "(plot coordinates; repeatable)")->expected(4)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
 
@@ -191,7 +197,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*info_cmd) return info(scene_path, as_json);
-    if (*plot_cmd) return plot(scene_path, out, fields, size, rays);
+    if (*plot_cmd) return plot(scene_path, out, fields, size, rays, region);
     if (*render_sub) return render_cmd(scene_path, out, ra);
   } catch (const SceneError& e) {
     std::cerr << e.what() << '\n';

@@ -9,9 +9,12 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 small() { oiiotool "$1" -d uint8 -o "$2"; }  # 16-bit linear PNG -> 8-bit for the web
 
-for s in figure1-circle-distances blend-degree-study figure3-sphere-tracing; do
+for s in figure1-circle-distances blend-degree-study figure3-sphere-tracing figure2-gasket figure4-leaf-stem; do
   $a plot scenes/$s.toml -o "$tmp/$s.png" && small "$tmp/$s.png" "$img/$s-plot.png"
 done
+# Figure 4's blow-up: the blend where the leaf meets the stem.
+$a plot scenes/figure4-leaf-stem.toml --field blended --region -0.15 -0.15 0.15 0.15 --size 300 300 -o "$tmp/f4z.png" &&
+  small "$tmp/f4z.png" "$img/figure4-blend-blowup.png"
 $a plot scenes/figure5-ramiform.toml --size 200 276 -o "$tmp/f5.png" && small "$tmp/f5.png" "$img/figure5-ramiform-slice.png"
 
 $a render scenes/hypertexture-sphere.toml --size 384 384 -q -o "$tmp/ht.png"
@@ -24,4 +27,9 @@ done
 oiiotool "$tmp"/f6-smooth.png "$tmp"/f6-bark1.png "$tmp"/f6-bark2.png "$tmp"/f6-surface.png --mosaic 4x1 -d uint8 \
   -o "$img/renders-figure6.png"
 $a render scenes/blend-degree-study.toml -q -o "$tmp/blend.png" && small "$tmp/blend.png" "$img/renders-blend-degree-study.png"
+for s in figure4-leaf-stem sierpinski-tetrahedron menger-sponge; do
+  $a render scenes/$s.toml --size 256 256 -q -o "$tmp/$s.png"
+done
+oiiotool "$tmp/figure4-leaf-stem.png" "$tmp/sierpinski-tetrahedron.png" "$tmp/menger-sponge.png" --mosaic 3x1 -d uint8 \
+  -o "$img/renders-linear-fractals.png"
 ls -l "$img"

@@ -11,9 +11,17 @@ Field distance_field(std::shared_ptr<const Rifs> system, double epsilon, int max
 }
 
 const Rifs* fractal_system_of(const Field& field) {
+  // Peel arithmetic with constants: d − c, 8.5 − e, 1/e − c, 2·d, −d.
   const Field* f = &field;
-  if (f->op() == Op::Sub && f->child(1).is_const()) f = &f->child(0);
-  if (f->op() == Op::Add && f->child(1).is_const()) f = &f->child(0);
+  for (;;) {
+    const Op op = f->op();
+    if (op == Op::Neg) { f = &f->child(0); continue; }
+    if (op == Op::Add || op == Op::Sub || op == Op::Mul || op == Op::Div) {
+      if (f->child(1).is_const()) { f = &f->child(0); continue; }
+      if (f->child(0).is_const()) { f = &f->child(1); continue; }
+    }
+    break;
+  }
   return (f->op() == Op::IfsDistance || f->op() == Op::Escape) ? f->system().get() : nullptr;
 }
 

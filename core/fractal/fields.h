@@ -16,8 +16,8 @@ Field escape_field(std::shared_ptr<const Rifs> system, int depth, bool continuou
 // be sphere traced and blended; subtract a thickness to fatten it.
 Field distance_field(std::shared_ptr<const Rifs> system, double epsilon, int max_depth = 40);
 
-// The system of a field that is escape(...) or ifs_distance(...), possibly minus a constant
-// (a fattened attractor); nullptr for any other field.
+// The system of a field that is escape(...) or ifs_distance(...) up to arithmetic with
+// constants (d − c, 8.5 − e, 1/e − c); nullptr for any other field.
 const Rifs* fractal_system_of(const Field& f);
 
 }  // namespace asperity
