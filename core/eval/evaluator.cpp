@@ -6,6 +6,7 @@
 
 #include "field/blend.h"
 #include "field/semantics.h"
+#include "fractal/julia.h"
 #include "fractal/rifs.h"
 #include "noise/noise.h"
 
@@ -59,12 +60,14 @@ Interval blend_interval(Interval fa, Interval fb, const BlendParams& b) {
 // ---- fractal leaves (core/fractal) --------------------------------------------------------
 
 double fractal_value(const Instr& ins, Vec3 p) {
+  if (ins.op == Op::JuliaEscape) return julia_escape(p.x, p.y, ins.imm[0], ins.imm[1], ins.imm[2]);
   if (ins.op == Op::Escape) return escape_time(*ins.system, p, int(ins.imm[0]), ins.imm[1] != 0).value;
   return ifs_distance(*ins.system, p, ins.imm[0], int(ins.imm[1])).value;
 }
 
 // Gradients: the search runs on values; the winning branch is then re-evaluated on duals.
 Dual fractal_dual(const Instr& ins, Dual x, Dual y, Dual z) {
+  if (ins.op == Op::JuliaEscape) return Dual(fractal_value(ins, {x.v, y.v, z.v}));  // a step function
   const Rifs& s = *ins.system;
   const Vec3 p{x.v, y.v, z.v};
   const Vec3 c = s.bound().center;
@@ -91,6 +94,7 @@ Dual fractal_dual(const Instr& ins, Dual x, Dual y, Dual z) {
 }
 
 Interval fractal_interval(const Instr& ins, Interval x, Interval y, Interval z) {
+  if (ins.op == Op::JuliaEscape) return {0, double(kJuliaDepth)};
   const Rifs& s = *ins.system;
   const Ball& B = s.bound();
   if (ins.op == Op::IfsDistance) {
@@ -149,6 +153,7 @@ template <class T> void run(const Tape& tape, std::vector<T>& r) {
       case Op::LipschitzHint: value = r[in[0]]; break;
       case Op::Escape:
       case Op::IfsDistance:
+      case Op::JuliaEscape:
         if constexpr (std::is_same_v<T, Interval>) value = fractal_interval(ins, r[in[0]], r[in[1]], r[in[2]]);
         else if constexpr (std::is_same_v<T, Dual>) value = fractal_dual(ins, r[in[0]], r[in[1]], r[in[2]]);
         else value = fractal_value(ins, {r[in[0]], r[in[1]], r[in[2]]});
@@ -256,6 +261,7 @@ void BatchEvaluator::run_batch(const float* x, const float* y, const float* z, f
         for (std::size_t i = 0; i < n; ++i) o[i] = blended_union(a[i], b[i], blend_params(ins));
         break;
       case Op::Escape:
+      case Op::JuliaEscape:
       case Op::IfsDistance:  // an algorithm, not arithmetic: the exact one, lane by lane
         for (std::size_t i = 0; i < n; ++i) o[i] = float(fractal_value(ins, {a[i], b[i], c[i]}));
         break;

@@ -151,7 +151,8 @@ double lipschitz_bound(const Field& f, const Box& domain) {
       case Op::IfsDistance:  // a min of distances to balls: 1-Lipschitz in its coordinates
         s = Slope::bound(vector_lipschitz({a, b, slope[ins.in[2]]}));
         break;
-      case Op::Escape: s = Slope::bound(kInf); break;  // counts levels: it jumps
+      case Op::Escape:
+      case Op::JuliaEscape: s = Slope::bound(kInf); break;  // counts levels: it jumps
       case Op::Blend:
       case Op::BlendUnion:
         s = Slope::bound(blend_lipschitz({ins.imm[0], ins.imm[1], ins.imm[2]}, a.lambda, b.lambda,

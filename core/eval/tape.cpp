@@ -32,7 +32,7 @@ class Compiler {
       r = compile(f.child(0), inner);
     } else {
       Instr ins{f.op(), 0, 0, {0, 0, 0, 0}, f.params(), nullptr};
-      if (f.op() == Op::Noise || f.op() == Op::Escape || f.op() == Op::IfsDistance) {
+      if (f.op() == Op::Noise || f.op() == Op::Escape || f.op() == Op::IfsDistance || f.op() == Op::JuliaEscape) {
         // Leaves that read the coordinates.
         ins.arity = 3;
         ins.in = {ctx[0], ctx[1], ctx[2], 0};

@@ -42,6 +42,7 @@ std::string_view op_name(Op op) {
     case Op::LipschitzHint: return "lipschitz_hint";
     case Op::Escape: return "escape";
     case Op::IfsDistance: return "ifs_distance";
+    case Op::JuliaEscape: return "julia_escape";
   }
   return "?";
 }

@@ -41,6 +41,9 @@ enum class Op : unsigned char {
   Escape,
   // distance to the attractor by branch and bound, params (epsilon, max_depth)
   IfsDistance,
+  // iterative escape count of q(z) = z² + c in the (x, y) plane, params (c_re, c_im, ε):
+  // see fractal/julia.h
+  JuliaEscape,
 };
 
 std::string_view op_name(Op op);

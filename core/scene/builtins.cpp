@@ -7,6 +7,7 @@
 
 #include "field/shapes.h"
 #include "fractal/fields.h"
+#include "fractal/julia.h"
 #include "noise/fbm.h"
 #include "scene/expr.h"
 
@@ -211,6 +212,11 @@ const std::map<std::string, Builtin>& table() {
                      a.require(a.integer(2) == 0 || a.integer(2) == 1, 2, "continuous must be 0 or 1");
                      return escape_field(a.system(0), a.integer(1), a.integer(2) == 1);
                    }};
+    m["julia_escape"] = {{{"c", K::Vector, Vec3{}}, {"epsilon", K::Number, 1e-4}}, [](const Args& a) {
+                           a.require(a.number(1) > 0 && a.number(1) < 1, 1, "epsilon must be in (0, 1)");
+                           a.require(a.vector(0).z == 0, 0, "c is a complex number [re, im, 0]");
+                           return julia_escape_field(a.vector(0).x, a.vector(0).y, a.number(1));
+                         }};
     m["ifs_distance"] = {{{"system", K::System}, {"epsilon", K::Number, 0.01}, {"max_depth", K::Integer, 40.0}},
                          [](const Args& a) {
                            a.require(a.integer(2) >= 1 && a.integer(2) <= kMaxFractalDepth, 2,

@@ -231,3 +231,27 @@ TEST(FractalNodes, IntervalsContainSampledValuesAndDistanceGradientIsExact) {
 
 }  // namespace
 }  // namespace asperity
+
+#include "fractal/julia.h"
+
+namespace asperity {
+namespace {
+
+TEST(JuliaEscape, CountOfSquaringIsTheClosedFormIterativeDistanceToTheCircle) {
+  // |qⁿ(z)| = |z|^(2ⁿ), so the count is floor(log2(log(1/ε)/|log|z||)) + 1 (PAPER.md §1).
+  const Scene s = load_scene(test::source_path("scenes/figure1-circle-distances.toml"));
+  PointEvaluator iterated(compile(s.fields.at("iterated"))), closed(compile(s.fields.at("iterative")));
+  test::Random rng(25);
+  int compared = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const Vec3 p{rng.uniform(-2, 2), rng.uniform(-2, 2), 0};
+    const double level = std::log2(std::log(1e4) / std::abs(std::log(length(p))));
+    if (std::abs(level - std::round(level)) < 1e-6) continue;  // on a level's edge rounding decides
+    ++compared;
+    EXPECT_EQ(iterated.value(p), closed.value(p)) << p.x << "," << p.y;
+  }
+  EXPECT_GT(compared, 19000);
+}
+
+}  // namespace
+}  // namespace asperity
