@@ -32,6 +32,7 @@ find_package(nlohmann_json REQUIRED)
 add_compile_options(-Wall -Wextra -ffp-contract=off -fno-fast-math)
 
 add_subdirectory(core)
+add_subdirectory(exporters)
 add_subdirectory(harness)
 
 if(ASPERITY_BUILD_TESTS)

@@ -13,11 +13,14 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include "eval/evaluator.h"
 #include "eval/lipschitz.h"
 #include "eval/tape.h"
+#include "povray/pov_runner.h"
+#include "povray/pov_writer.h"
 #include "render/image.h"
 #include "render/plot.h"
 #include "render/renderer.h"
@@ -152,6 +155,58 @@ int render_cmd(const std::string& path, std::string out, const RenderArgs& a) {
   return 0;
 }
 
+struct ExportArgs {
+  std::string field, mode = "shaded";
+  std::vector<int> size;
+  bool render = false;
+};
+
+// Writes text to path through a temporary file in the same folder, renamed into place.
+void write_file_atomically(const std::filesystem::path& path, const std::string& text) {
+  const std::filesystem::path tmp = path.parent_path() / ("." + path.filename().string() + ".tmp");
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+int export_pov(const std::string& path, std::string out_dir, const ExportArgs& a) {
+  const Scene scene = load_scene(path);
+  const std::string field_name = a.field.empty() ? scene.render.field : a.field;
+  named_field(scene, field_name);
+  PovExportOptions o;
+  try {
+    o.mode = parse_pov_mode(a.mode);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--mode: ") + e.what());
+  }
+  check_size(a.size);
+  o.width = a.size.empty() ? scene.render.width : a.size[0];
+  o.height = a.size.empty() ? scene.render.height : a.size[1];
+  std::string text;
+  try {
+    text = export_pov_scene(scene, field_name, o);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(path + ": cannot export field '" + field_name + "': " + e.what());
+  }
+  if (out_dir.empty()) out_dir = ".";
+  std::filesystem::create_directories(out_dir);
+  const std::string stem = std::filesystem::path(path).stem().string();
+  const std::filesystem::path pov = std::filesystem::path(out_dir) / (stem + ".pov");
+  write_file_atomically(pov, text);
+  std::fprintf(stderr, "export: %s (%s mode, %dx%d)\n", pov.c_str(), a.mode.c_str(), o.width, o.height);
+  if (a.render) {
+    const std::filesystem::path png = std::filesystem::path(out_dir) / (stem + ".png");
+    const PovRun run = run_povray(pov.string(), png.string(), o.width, o.height);
+    std::fprintf(stderr, "povray: %s, trace %.2f s, %.2f CPU-s on %d threads, %ld function VM calls%s\n", png.c_str(),
+                 run.stats.trace_seconds, run.stats.cpu_seconds, run.stats.threads, run.stats.function_vm_calls,
+                 run.stats.holes_warning ? "; WARNING: POV-Ray says the isosurface may contain holes" : "");
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -190,6 +245,18 @@ int main(int argc, char** argv) {
   render_sub->add_option("--spp", ra.spp, "samples per pixel, a square number (antialiasing)");
   render_sub->add_flag("-q,--quiet", ra.quiet, "no progress line");
 
+  ExportArgs ea;
+  auto* export_cmd = app.add_subcommand("export", "write the scene for another renderer");
+  export_cmd->require_subcommand(1);
+  auto* export_pov_cmd = export_cmd->add_subcommand("pov", "a POV-Ray 3.7 scene whose isosurface functions compute "
+                                                           "asperity's values bit for bit");
+  export_pov_cmd->add_option("scene", scene_path, "scene file (.toml)")->required();
+  export_pov_cmd->add_option("-o,--output", out, "folder to write <scene>.pov into (default: .)");
+  export_pov_cmd->add_option("--field", ea.field, "field to export as the surface (default: render.field)");
+  export_pov_cmd->add_option("--mode", ea.mode, "shaded (light and material), normal or depth (flat, for comparison)");
+  export_pov_cmd->add_option("--size", ea.size, "image size the export is set up for: W H")->expected(2);
+  export_pov_cmd->add_flag("--render", ea.render, "also run POV-Ray on it (writes <scene>.png next to it)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -199,12 +266,16 @@ int main(int argc, char** argv) {
     if (*info_cmd) return info(scene_path, as_json);
     if (*plot_cmd) return plot(scene_path, out, fields, size, rays, region);
     if (*render_sub) return render_cmd(scene_path, out, ra);
+    if (*export_pov_cmd) return export_pov(scene_path, out, ea);
   } catch (const SceneError& e) {
     std::cerr << e.what() << '\n';
     return 2;
   } catch (const UsageError& e) {
     std::cerr << "asperity: error: " << e.what() << '\n';
     return 2;
+  } catch (const PovError& e) {
+    std::cerr << "asperity: povray: " << e.what() << '\n';
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "asperity: error: " << e.what() << '\n';
     return 1;

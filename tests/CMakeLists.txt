@@ -12,6 +12,7 @@ add_executable(asperity_tests
   scene/scene_test.cpp
   render/tracer_test.cpp
   fractal/rifs_test.cpp
+  exporters/povray_test.cpp
 )
 target_include_directories(asperity_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(asperity_tests PRIVATE asperity GTest::gtest_main)

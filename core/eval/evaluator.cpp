@@ -47,7 +47,7 @@ Interval influence_interval(Interval f, double r) {
 Interval blend_interval(Interval fa, Interval fb, const BlendParams& b) {
   const Interval ga = influence_interval(fa, b.ra), gb = influence_interval(fb, b.rb);
   const auto norm = [&](double a, double c) {
-    return std::pow(blend_power(a, b.p) + blend_power(c, b.p), 1.0 / b.p);
+    return blend_root(blend_power(a, b.p) + blend_power(c, b.p), b.p);
   };
   const Interval n = widen({norm(ga.lo, gb.lo), norm(ga.hi, gb.hi)});
   Interval result = Interval(std::min(b.ra, b.rb), std::max(b.ra, b.rb)) * (Interval(1.0) - n);

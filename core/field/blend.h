@@ -34,13 +34,21 @@ template <class T> T influence(T f, double r) {
   return semantics::max(T(1) - f * static_cast<T>(1.0 / r), T(0));
 }
 
+// s^(1/p): a product too when 1/p is an integer from 2 to 8, which POV-Ray's compiler
+// would otherwise rewrite into products in an order of its own.
+template <class T> T blend_root(T s, double p) {
+  const double inv = 1.0 / p;
+  if (inv == std::floor(inv) && inv >= 2 && inv <= 8) return blend_power(s, inv);
+  using std::pow;
+  return pow(s, static_cast<T>(inv));
+}
+
 template <class T> T superelliptic_blend(T fa, T fb, const BlendParams& b) {
   const T ga = influence(fa, b.ra), gb = influence(fb, b.rb);
   const T gsum = ga + gb;
   if (!(gsum > T(0))) return semantics::min(fa, fb);
   const T radius = (static_cast<T>(b.ra) * ga + static_cast<T>(b.rb) * gb) / gsum;
-  using std::pow;
-  const T norm = pow(blend_power(ga, b.p) + blend_power(gb, b.p), static_cast<T>(1.0 / b.p));
+  const T norm = blend_root(blend_power(ga, b.p) + blend_power(gb, b.p), b.p);
   return radius * (T(1) - norm);
 }
 

@@ -1,0 +1,345 @@
+#include "povray/pov_writer.h"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <numbers>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "eval/evaluator.h"
+#include "eval/lipschitz.h"
+#include "field/blend.h"
+
+namespace asperity {
+
+PovMode parse_pov_mode(const std::string& name) {
+  if (name == "shaded") return PovMode::Shaded;
+  if (name == "normal") return PovMode::Normal;
+  if (name == "depth") return PovMode::Depth;
+  throw std::invalid_argument("unknown mode '" + name + "' (shaded, normal or depth)");
+}
+
+std::string pov_number(double v) {
+  if (!std::isfinite(v)) throw std::invalid_argument("a constant is not finite: POV-Ray functions cannot hold it");
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return v < 0 || std::signbit(v) ? "(" + std::string(buf) + ")" : buf;
+}
+
+std::string pov_identifier(const std::string& name) {
+  std::string id = "F_";
+  for (char c : name) id += (std::isalnum(static_cast<unsigned char>(c)) ? c : '_');
+  return id;
+}
+
+namespace {
+
+// The helpers every export may use: operands evaluated once, ties and NaN as in semantics.h,
+// and the noise twin of core/noise/noise.h (same operations in the same order).
+const char* kLibrary = R"SDL(// ---- asperity's function library: the twins of core/field/semantics.h and core/noise ----
+#declare asp_sq = function(p0) { (p0*p0) }
+#declare asp_min = function(p0, p1) { select((p0 - p1), p0, p1) }
+#declare asp_max = function(p0, p1) { select((p1 - p0), p0, p1) }
+#declare asp_len2 = function(p0, p1) { sqrt(((p0*p0) + (p1*p1))) }
+#declare asp_len3 = function(p0, p1, p2) { sqrt((((p0*p0) + (p1*p1)) + (p2*p2))) }
+// gradient noise: mod-289 permutation hash, Perlin 2002 gradients, quintic fade
+#declare asp_m289 = function(p0) { mod((mod(p0, 289) + 289), 289) }
+#declare asp_wrap = function(p0, p1) { mod((p0 + p1), 289) }
+#declare asp_perm = function(p0) { mod((((34*p0) + 1)*p0), 289) }
+#declare asp_fade = function(p0) { (((p0*p0)*p0)*((p0*((p0*6) - 15)) + 10)) }
+#declare asp_lerp = function(p0, p1, p2) { (p1 + (p0*(p2 - p1))) }
+#declare asp_grad_v = function(p_h, p_dx, p_dy, p_dz) { select((p_h - 4), p_dy, select(((p_h - 12)*(p_h - 14)), p_dz, p_dx, p_dz)) }
+#declare asp_grad = function(p_h, p_dx, p_dy, p_dz) {
+  (select((mod(p_h, 2) - 0.5), select((p_h - 8), p_dx, p_dy), (-select((p_h - 8), p_dx, p_dy)))
+   + select((mod(floor((p_h*0.5)), 2) - 0.5), asp_grad_v(p_h, p_dx, p_dy, p_dz), (-asp_grad_v(p_h, p_dx, p_dy, p_dz))))
+}
+#declare asp_noise3 = function(p_u, p_v, p_w, p_000, p_100, p_010, p_110, p_001, p_101, p_011, p_111) {
+  asp_lerp(p_w, asp_lerp(p_v, asp_lerp(p_u, p_000, p_100), asp_lerp(p_u, p_010, p_110)),
+                asp_lerp(p_v, asp_lerp(p_u, p_001, p_101), asp_lerp(p_u, p_011, p_111)))
+}
+#declare asp_noise2 = function(p_fx, p_fy, p_fz, p_00, p_01, p_10, p_11, p_z0, p_z1) {
+  asp_noise3(asp_fade(p_fx), asp_fade(p_fy), asp_fade(p_fz),
+    asp_grad(mod(asp_perm((p_00 + p_z0)), 16), p_fx, p_fy, p_fz),
+    asp_grad(mod(asp_perm((p_10 + p_z0)), 16), (p_fx - 1), p_fy, p_fz),
+    asp_grad(mod(asp_perm((p_01 + p_z0)), 16), p_fx, (p_fy - 1), p_fz),
+    asp_grad(mod(asp_perm((p_11 + p_z0)), 16), (p_fx - 1), (p_fy - 1), p_fz),
+    asp_grad(mod(asp_perm((p_00 + p_z1)), 16), p_fx, p_fy, (p_fz - 1)),
+    asp_grad(mod(asp_perm((p_10 + p_z1)), 16), (p_fx - 1), p_fy, (p_fz - 1)),
+    asp_grad(mod(asp_perm((p_01 + p_z1)), 16), p_fx, (p_fy - 1), (p_fz - 1)),
+    asp_grad(mod(asp_perm((p_11 + p_z1)), 16), (p_fx - 1), (p_fy - 1), (p_fz - 1)))
+}
+#declare asp_noise1 = function(p_fx, p_fy, p_fz, p_x0, p_x1, p_y0, p_y1, p_z0, p_z1) {
+  asp_noise2(p_fx, p_fy, p_fz, asp_perm((asp_perm(p_x0) + p_y0)), asp_perm((asp_perm(p_x0) + p_y1)),
+             asp_perm((asp_perm(p_x1) + p_y0)), asp_perm((asp_perm(p_x1) + p_y1)), p_z0, p_z1)
+}
+#declare asp_noise = function(x, y, z, p_sx, p_sy, p_sz) {
+  asp_noise1((x - floor(x)), (y - floor(y)), (z - floor(z)),
+             asp_wrap(asp_m289(floor(x)), p_sx), asp_wrap(asp_m289((floor(x) + 1)), p_sx),
+             asp_wrap(asp_m289(floor(y)), p_sy), asp_wrap(asp_m289((floor(y) + 1)), p_sy),
+             asp_wrap(asp_m289(floor(z)), p_sz), asp_wrap(asp_m289((floor(z) + 1)), p_sz))
+}
+)SDL";
+
+// g^p as blend_power computes it (field/blend.h).
+std::string power_text(const std::string& g, double p) {
+  if (p == std::floor(p) && p >= 1 && p <= 16) {
+    std::string r = g;
+    for (int i = 1; i < int(p); ++i) r = "(" + r + "*" + g + ")";
+    return r;
+  }
+  return "pow(" + g + ", " + pov_number(p) + ")";
+}
+
+std::string root_text(const std::string& s, double p) {
+  const double inv = 1.0 / p;
+  if (inv == std::floor(inv) && inv >= 2 && inv <= 8) return power_text(s, inv);
+  return "pow(" + s + ", " + pov_number(inv) + ")";
+}
+
+}  // namespace
+
+void PovFunctionWriter::count_parents(const Field& f) {
+  if (parents_[f.id()]++ > 0) return;  // children counted on the first visit only
+  for (const Field& c : f.children()) count_parents(c);
+}
+
+void PovFunctionWriter::name(const Field& f, const std::string& identifier) { names_.emplace(f.id(), identifier); }
+void PovFunctionWriter::count(const Field& root) { count_parents(root); }
+
+std::string PovFunctionWriter::declare(const Field& f) {
+  if (auto it = declared_.find(f.id()); it != declared_.end()) return it->second;
+  const auto named = names_.find(f.id());
+  const std::string name = named != names_.end() ? named->second : "asp_f" + std::to_string(next_id_++);
+  declared_[f.id()] = name;
+  const Node* saved = defining_;
+  defining_ = f.id();
+  const std::string body = expr(f);
+  defining_ = saved;
+  declarations_.push_back("#declare " + name + " = function(x, y, z) { " + body + " }\n");
+  return name;
+}
+
+std::string PovFunctionWriter::function_of(const Field& f) { return declare(f); }
+
+std::string PovFunctionWriter::blend_helper(const Field& f) {
+  if (auto it = blend_helpers_.find(f.id()); it != blend_helpers_.end()) return it->second;
+  uses_library_ = true;
+  const BlendParams b{f.params()[0], f.params()[1], f.params()[2]};
+  const std::string id = "asp_blend" + std::to_string(next_id_++);
+  std::ostringstream os;
+  os << "#declare " << id << "_g = function(p_a, p_b, p_ga, p_gb) { select((-(p_ga + p_gb)), "
+     << "((((" << pov_number(b.ra) << "*p_ga) + (" << pov_number(b.rb) << "*p_gb)) / (p_ga + p_gb))*(1 - "
+     << root_text("(" + power_text("p_ga", b.p) + " + " + power_text("p_gb", b.p) + ")", b.p)
+     << ")), asp_min(p_a, p_b)) }\n";
+  os << "#declare " << id << " = function(p_a, p_b) { " << id << "_g(p_a, p_b, asp_max((1 - (p_a*"
+     << pov_number(1.0 / b.ra) << ")), 0), asp_max((1 - (p_b*" << pov_number(1.0 / b.rb) << ")), 0)) }\n";
+  if (f.op() == Op::BlendUnion)
+    os << "#declare " << id << "_u = function(p_a, p_b) { asp_min(asp_min(p_a, p_b), " << id << "(p_a, p_b)) }\n";
+  declarations_.push_back(os.str());
+  const std::string name = f.op() == Op::BlendUnion ? id + "_u" : id;
+  blend_helpers_[f.id()] = name;
+  return name;
+}
+
+std::string PovFunctionWriter::expr(const Field& f) {
+  // Shared subgraphs (and named fields) are functions of their own.
+  const bool trivial = f.op() == Op::X || f.op() == Op::Y || f.op() == Op::Z || f.op() == Op::Const;
+  if (!trivial && f.id() != defining_ && (declared_.count(f.id()) || names_.count(f.id()) || parents_[f.id()] > 1))
+    return function_of(f) + "(x, y, z)";
+  const auto c = [&](std::size_t i) { return expr(f.child(i)); };
+  const auto call = [&](const char* fn, std::initializer_list<std::size_t> kids) {
+    std::string s = std::string(fn) + "(";
+    bool first = true;
+    for (std::size_t k : kids) s += (first ? "" : ", ") + c(k), first = false;
+    return s + ")";
+  };
+  switch (f.op()) {
+    case Op::X: return "x";
+    case Op::Y: return "y";
+    case Op::Z: return "z";
+    case Op::Const: return pov_number(f.value());
+    case Op::Neg: return "(-" + c(0) + ")";
+    case Op::Abs: return call("abs", {0});
+    case Op::Sqrt: return call("sqrt", {0});
+    case Op::Sin: return call("sin", {0});
+    case Op::Cos: return call("cos", {0});
+    case Op::Exp: return call("exp", {0});
+    case Op::Log: return call("ln", {0});  // POV-Ray's log is base 10
+    case Op::Floor: return call("floor", {0});
+    case Op::Square: uses_library_ = true; return call("asp_sq", {0});
+    case Op::Add: return "(" + c(0) + " + " + c(1) + ")";
+    case Op::Sub: return "(" + c(0) + " - " + c(1) + ")";
+    case Op::Mul: return "(" + c(0) + "*" + c(1) + ")";
+    case Op::Div: return "(" + c(0) + " / " + c(1) + ")";
+    case Op::Min: uses_library_ = true; return call("asp_min", {0, 1});
+    case Op::Max: uses_library_ = true; return call("asp_max", {0, 1});
+    case Op::Atan2: return call("atan2", {0, 1});
+    case Op::Select: return call("select", {0, 1, 2});
+    case Op::Length:
+      uses_library_ = true;
+      return f.children().size() == 2 ? call("asp_len2", {0, 1}) : call("asp_len3", {0, 1, 2});
+    case Op::Remap: return function_of(f.child(0)) + "(" + c(1) + ", " + c(2) + ", " + c(3) + ")";
+    case Op::Noise:
+      uses_library_ = true;
+      return "asp_noise(x, y, z, " + pov_number(f.params()[0]) + ", " + pov_number(f.params()[1]) + ", " +
+             pov_number(f.params()[2]) + ")";
+    case Op::Blend:
+    case Op::BlendUnion: {
+      const std::string helper = blend_helper(f);
+      return helper + "(" + c(0) + ", " + c(1) + ")";
+    }
+    case Op::LipschitzHint: return c(0);
+    default:
+      throw std::invalid_argument(std::string("the ") + std::string(op_name(f.op())) +
+                                  " node has no POV-Ray function yet; export it sampled (--sampled)");
+  }
+}
+
+std::string PovFunctionWriter::text() const {
+  std::string s = uses_library_ ? kLibrary : "";
+  if (!declarations_.empty()) s += "// ---- the scene's fields ----\n";
+  for (const std::string& d : declarations_) s += d;
+  return s;
+}
+
+// ---- the scene ----------------------------------------------------------------------------
+
+namespace {
+
+std::string vec(Vec3 v) { return "<" + pov_number(v.x) + ", " + pov_number(v.y) + ", " + pov_number(v.z) + ">"; }
+
+// A comment line: no newlines or control characters can leave it.
+std::string comment(const std::string& text) {
+  std::string s = "// ";
+  for (char c : text) s += (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) ? ' ' : c;
+  return s + "\n";
+}
+
+}  // namespace
+
+double pov_depth_scale(const Scene& scene) {
+  // Farther than any point of the bounds from the eye, so that t / scale < 1.
+  double far = 0;
+  for (int k = 0; k < 8; ++k) {
+    const Vec3 corner{k & 1 ? scene.bounds.hi.x : scene.bounds.lo.x, k & 2 ? scene.bounds.hi.y : scene.bounds.lo.y,
+                      k & 4 ? scene.bounds.hi.z : scene.bounds.lo.z};
+    far = std::max(far, length(corner - scene.camera.eye));
+  }
+  return std::ceil(far * 1.01 + 1e-9);
+}
+
+double decode_pov_depth(float r, float g, double scale) {
+  // R holds floor(q)/65535 and G frac(q), q = t/scale · 65536, each as 16 bits.
+  const double hi = std::round(double(r) * 65535), lo = std::round(double(g) * 65535) / 65535;
+  return (hi + lo) / 65536 * scale;
+}
+
+Vec3 decode_pov_normal(float r, float g, float b) {
+  const auto dec = [](float v) { return std::sin((2 * double(v) - 1) * std::numbers::pi / 2); };
+  return {dec(r), dec(g), dec(b)};
+}
+
+std::string export_pov_scene(const Scene& scene, const std::string& surface_name, const PovExportOptions& o) {
+  const Field& surface = scene.fields.at(surface_name);
+  // Named fields become named functions where the surface needs them (fields it does not
+  // reach are not written); the surface's own name last.
+  PovFunctionWriter functions;
+  for (const std::string& name : scene.field_order)
+    if (name != surface_name) functions.name(scene.fields.at(name), pov_identifier(name));
+  functions.name(surface, pov_identifier(surface_name));
+  functions.count(surface);
+  const std::string surface_id = functions.declare(surface);
+
+  const double lambda = lipschitz_bound(surface, scene.bounds);
+  const double max_gradient = o.max_gradient > 0 ? o.max_gradient : lambda;
+  if (!std::isfinite(max_gradient))
+    throw std::invalid_argument("field '" + surface_name + "' has no finite Lipschitz bound: give a max_gradient");
+  const double accuracy = o.accuracy > 0 ? o.accuracy : scene.render.accuracy;
+  // How tight the bound is: the largest gradient found at random points of the bounds.
+  double sampled = 0;
+  {
+    PointEvaluator ev(compile(surface));
+    std::uint64_t state = 12345;
+    const auto uniform = [&] {
+      state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+      return double(state >> 11) / double(1ULL << 53);
+    };
+    for (int i = 0; i < 20000; ++i) {
+      const Vec3 p{scene.bounds.lo.x + uniform() * scene.bounds.size().x, scene.bounds.lo.y + uniform() * scene.bounds.size().y,
+                   scene.bounds.lo.z + uniform() * scene.bounds.size().z};
+      const double g = length(ev.gradient(p).d);
+      if (std::isfinite(g)) sampled = std::max(sampled, g);
+    }
+  }
+
+  std::ostringstream os;
+  os << comment("Generated by asperity from " + scene.path + ", field '" + surface_name + "'.");
+  if (!scene.title.empty()) os << comment(scene.title);
+  os << comment("Render: povray +I<this file> +O<out>.png +W" + std::to_string(o.width) + " +H" +
+                std::to_string(o.height) + " -D -A +FN16 File_Gamma=1.0 +UA");
+  os << "#version 3.7;\nglobal_settings { assumed_gamma 1.0 ambient_light 1 }\n\n";
+  os << functions.text() << "\n";
+
+  const Camera& c = scene.camera;
+  const double aspect = double(o.width) / o.height;
+  os << "// asperity's primary rays: a right-handed scene needs the negated right vector\n";
+  if (c.orthographic) {
+    os << "camera { orthographic location " << vec(c.eye) << " right -x*" << pov_number(c.ortho_width) << " up y*"
+       << pov_number(c.ortho_width / aspect) << " sky " << vec(c.up) << " look_at " << vec(c.look_at) << " }\n";
+  } else {
+    os << "camera { perspective location " << vec(c.eye) << " right -x*" << pov_number(aspect) << " up y sky "
+       << vec(c.up) << " angle " << pov_number(c.fov_degrees) << " look_at " << vec(c.look_at) << " }\n";
+  }
+  const Light& l = scene.light;
+  if (o.mode == PovMode::Shaded) {
+    if (l.directional)
+      os << "light_source { " << vec(c.look_at - normalize(l.direction) * 100) << " color rgb " << pov_number(l.intensity)
+         << " parallel point_at " << vec(c.look_at) << (l.shadows ? "" : " shadowless") << " }\n";
+    else
+      os << "light_source { " << vec(l.position) << " color rgb " << pov_number(l.intensity)
+         << (l.shadows ? "" : " shadowless") << " }\n";
+  }
+  os << "\nisosurface {\n  function { " << surface_id << "(x, y, z) }\n";
+  os << "  contained_by { box { " << vec(scene.bounds.lo) << ", " << vec(scene.bounds.hi) << " } }\n";
+  os << "  threshold 0\n";
+  char tight[160];
+  std::snprintf(tight, sizeof tight, "  // asperity's Lipschitz bound %.6g; largest gradient at 20000 random points %.6g (bound/sampled %.3g)\n",
+                lambda, sampled, sampled > 0 ? lambda / sampled : 0.0);
+  os << tight;
+  os << "  max_gradient " << pov_number(max_gradient) << "\n  accuracy " << pov_number(accuracy) << "\n";
+  switch (o.mode) {
+    case PovMode::Shaded:
+      os << "  texture { pigment { rgb " << vec(scene.material.color) << " } finish { ambient " << pov_number(l.ambient)
+         << " diffuse 1 } }\n";
+      break;
+    case PovMode::Normal:
+      // slope { axis } is (asin(n·axis)/(π/2) + 1)/2; the average divides by 3.
+      os << "  texture { pigment { average pigment_map {\n"
+            "    [1 slope { x } color_map { [0 rgb 0] [1 rgb <3, 0, 0>] }]\n"
+            "    [1 slope { y } color_map { [0 rgb 0] [1 rgb <0, 3, 0>] }]\n"
+            "    [1 slope { z } color_map { [0 rgb 0] [1 rgb <0, 0, 3>] }] } }\n"
+            "    finish { ambient 0 emission 1 diffuse 0 } }\n";
+      break;
+    case PovMode::Depth: {
+      // Ray distance t from the eye, as q = t/scale·65536 split into floor(q)/65535 (red)
+      // and frac(q) (green); the average divides by 2.
+      const double scale = pov_depth_scale(scene);
+      const std::string dist = "sqrt(((((x - " + pov_number(c.eye.x) + ")*(x - " + pov_number(c.eye.x) + ")) + ((y - " +
+                               pov_number(c.eye.y) + ")*(y - " + pov_number(c.eye.y) + "))) + ((z - " +
+                               pov_number(c.eye.z) + ")*(z - " + pov_number(c.eye.z) + "))))";
+      const std::string q = "((" + dist + "*" + pov_number(65536.0 / scale) + "))";
+      os << "  // depth scale " << pov_number(scale) << "\n";
+      os << "  texture { pigment { average pigment_map {\n"
+         << "    [1 function { (floor(" << q << ") / 65535) } color_map { [0 rgb 0] [1 rgb <2, 0, 0>] }]\n"
+         << "    [1 function { (" << q << " - floor(" << q << ")) } color_map { [0 rgb 0] [1 rgb <0, 2, 0>] }] } }\n"
+         << "    finish { ambient 0 emission 1 diffuse 0 } }\n";
+      break;
+    }
+  }
+  os << "}\n";
+  return os.str();
+}
+
+}  // namespace asperity

@@ -1,0 +1,79 @@
+// Field graph → POV-Ray 3.7 SDL: isosurface functions that compute the exact evaluator's
+// numbers bit for bit, and a scene (camera, light, material, container) that renders them
+// with asperity's primary rays. See POVRAY.md for the rules this follows:
+//   - every binary operation parenthesised; constants printed with 17 significant digits
+//     (the builder already folded them, merged runs and turned division by a constant into
+//     multiplication by its reciprocal, as POV-Ray's compiler would);
+//   - min, max, square, length and the blend as small helper functions, so that operands
+//     are evaluated once (arguments are POV-Ray's only local variables) and ties and NaN
+//     resolve as in core/field/semantics.h;
+//   - gradient noise as the twin of core/noise/noise.h, emitted once per file;
+//   - named fields of the scene as named functions, shared subgraphs declared once, and a
+//     remapped child as a function called at the remapped coordinates.
+// Strings from the scene reach the file only as sanitised comments and identifiers.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "field/field.h"
+#include "scene/scene.h"
+
+namespace asperity {
+
+enum class PovMode { Shaded, Normal, Depth };
+PovMode parse_pov_mode(const std::string& name);  // throws std::invalid_argument
+
+struct PovExportOptions {
+  PovMode mode = PovMode::Shaded;
+  int width = 256, height = 256;
+  double max_gradient = 0;  // 0: the Lipschitz bound over the scene bounds
+  double accuracy = 0;      // 0: the scene's render.accuracy
+};
+
+class PovFunctionWriter {
+ public:
+  // Names a node: wherever it is needed it becomes a function of that name (an SDL
+  // identifier). Call for every named field before declaring anything.
+  void name(const Field& f, const std::string& identifier);
+  // Declares f as a function of (x, y, z), with everything it needs declared before it (and
+  // with the roots' sharing known up front: pass every root to count first). Returns its
+  // identifier. Throws std::invalid_argument for a node that cannot be exported.
+  void count(const Field& root);
+  std::string declare(const Field& f);
+  // The SDL text so far: the helper library (if used) and the declarations, in order.
+  std::string text() const;
+
+ private:
+  std::string expr(const Field& f);
+  std::string function_of(const Field& f);  // the identifier of f's declared function
+  void count_parents(const Field& f);
+  std::string blend_helper(const Field& f);
+
+  std::map<const Node*, int> parents_;
+  std::map<const Node*, std::string> names_;
+  std::map<const Node*, std::string> declared_;
+  std::map<const Node*, std::string> blend_helpers_;
+  std::vector<std::string> declarations_;
+  bool uses_library_ = false;
+  int next_id_ = 0;
+  const Node* defining_ = nullptr;
+};
+
+// A legal SDL identifier for a scene's field name (prefix F_, other characters → _).
+std::string pov_identifier(const std::string& name);
+// A double as SDL text that parses to the same double.
+std::string pov_number(double v);
+
+// The whole .pov file for a scene's surface (named fields become functions).
+std::string export_pov_scene(const Scene& scene, const std::string& surface_name, const PovExportOptions& options);
+
+// Depth in the PNG's R and G channels (PovMode::Depth): v = t / depth_scale split into a
+// high and a low 16-bit part; decode_pov_depth inverts it.
+double pov_depth_scale(const Scene& scene);
+double decode_pov_depth(float r, float g, double depth_scale);
+// The normal from the three slope channels (PovMode::Normal).
+Vec3 decode_pov_normal(float r, float g, float b);
+
+}  // namespace asperity

@@ -1,0 +1,180 @@
+// The POV-Ray export against the real POV-Ray 3.7: the exported functions compute the exact
+// evaluator's values bit for bit, and POV-Ray's renders match asperity's POV-compatible
+// tracer (and nearly its sphere tracer) pixel for pixel.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "eval/evaluator.h"
+#include "eval/lipschitz.h"
+#include "povray/pov_runner.h"
+#include "povray/pov_writer.h"
+#include "render/renderer.h"
+#include "support.h"
+
+namespace asperity {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("asperity-pov-" + name + "-" + std::to_string(getpid()));
+  fs::create_directories(d);
+  return d;
+}
+
+std::string stem(const std::string& path) { return fs::path(path).stem().string(); }
+
+// The scenes whose surfaces POV-Ray functions can express (the linear fractals are not yet).
+std::vector<std::string> exportable_scenes() {
+  std::vector<std::string> out;
+  for (const std::string& path : test::bundled_scenes()) {
+    const Scene s = load_scene(path);
+    if (!s.surface) continue;
+    PovFunctionWriter w;
+    w.count(*s.surface);
+    try {
+      w.declare(*s.surface);
+      out.push_back(path);
+    } catch (const std::invalid_argument&) {
+    }
+  }
+  return out;
+}
+
+class PovValues : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(PovValues, ParseTimeValuesEqualTheExactEvaluatorBitForBit) {
+  const Scene s = load_scene(GetParam());
+  PovFunctionWriter w;
+  w.name(*s.surface, "F_surface");
+  w.count(*s.surface);
+  w.declare(*s.surface);
+  PointEvaluator ev(compile(*s.surface));
+  test::Random rng(31);
+  std::ostringstream pov;
+  pov << "#version 3.7;\n" << w.text() << "#fopen Out \"values.txt\" write\n#declare Bad = 0;\n";
+  int checked = 0;
+  for (int i = 0; i < 1000; ++i) {
+    const Vec3 p = rng.in_box(s.bounds);
+    const double v = ev.value(p);
+    if (!std::isfinite(v)) continue;
+    ++checked;
+    // POV-Ray's '!=' is exact; the literals parse to the same doubles (17 digits).
+    pov << "#if (F_surface(" << pov_number(p.x) << ", " << pov_number(p.y) << ", " << pov_number(p.z) << ") != "
+        << pov_number(v) << ") #declare Bad = Bad + 1; #write (Out, \"" << i << " \", str(F_surface("
+        << pov_number(p.x) << ", " << pov_number(p.y) << ", " << pov_number(p.z) << "), 0, 20), \"\\n\") #end\n";
+  }
+  pov << "#write (Out, \"mismatches \", str(Bad, 0, 0), \"\\n\")\n#fclose Out\n"
+         "camera { location <0, 0, -1> look_at <0, 0, 0> }\n";
+  const fs::path dir = temp_dir("values-" + stem(GetParam()));
+  std::ofstream(dir / "values.pov") << pov.str();
+  run_povray((dir / "values.pov").string(), (dir / "values.png").string(), 1, 1, 300);
+  std::ifstream in(dir / "values.txt");
+  std::stringstream got;
+  got << in.rdbuf();
+  EXPECT_NE(got.str().find("mismatches 0\n"), std::string::npos) << GetParam() << ":\n" << got.str();
+  EXPECT_GE(checked, 900);
+  fs::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(Bundled, PovValues, ::testing::ValuesIn(exportable_scenes()), [](const auto& info) {
+  std::string n = stem(info.param);
+  for (char& c : n) if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return n;
+});
+
+class PovRender : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(PovRender, PovRayMatchesThePovCompatibleTracer) {
+  const Scene s = load_scene(GetParam());
+  const int n = 128;
+  PovExportOptions o;
+  o.mode = PovMode::Depth;
+  o.width = o.height = n;
+  const fs::path dir = temp_dir("render-" + stem(GetParam()));
+  std::ofstream(dir / "scene.pov") << export_pov_scene(s, s.render.field, o);
+  const PovRun pov = run_povray((dir / "scene.pov").string(), (dir / "scene.png").string(), n, n, 600);
+  EXPECT_FALSE(pov.stats.holes_warning) << "POV-Ray says the isosurface may contain holes";
+
+  RenderOptions ro = render_options(s, *s.surface);
+  ro.width = ro.height = n;
+  ro.tracer.kind = TracerKind::Pov;
+  const RenderResult ours = render(s, *s.surface, ro);
+  ro.tracer.kind = TracerKind::Sphere;
+  const RenderResult sphere = render(s, *s.surface, ro);
+
+  const double scale = pov_depth_scale(s);
+  long coverage_vs_pov = 0, coverage_vs_sphere = 0, both = 0;
+  double worst_depth = 0;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const float* p = pov.image.at(i, j);
+      const bool pov_hit = p[3] > 0.5f;
+      const bool our_hit = ours.image.at(i, j)[9] == 1, sphere_hit = sphere.image.at(i, j)[9] == 1;
+      coverage_vs_pov += pov_hit != our_hit;
+      coverage_vs_sphere += pov_hit != sphere_hit;
+      if (pov_hit && our_hit) {
+        ++both;
+        worst_depth = std::max(worst_depth, std::abs(decode_pov_depth(p[0], p[1], scale) - ours.image.at(i, j)[7]));
+      }
+    }
+  const double px = n * n;
+  std::printf("%-26s POV-Ray %.2f s trace: coverage differs on %ld px vs pov tracer, %ld vs sphere tracer; "
+              "worst depth difference %.2e over %ld px\n", stem(GetParam()).c_str(), pov.stats.trace_seconds,
+              coverage_vs_pov, coverage_vs_sphere, worst_depth, both);
+  EXPECT_LE(coverage_vs_pov / px, 0.001);    // the thresholds
+  EXPECT_LE(coverage_vs_sphere / px, 0.005);
+  // Our Z is stored as float (2⁻²⁴ relative ≈ 3e-7 at t ≈ 5); POV-Ray's depth is decoded from
+  // 32 bits of a [0, scale) range (≈ 2e-9): together well inside the 1e-6 asked for.
+  EXPECT_LE(worst_depth, 1e-6);
+  EXPECT_GT(both, 500);
+  fs::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(Bundled, PovRender, ::testing::ValuesIn(exportable_scenes()), [](const auto& info) {
+  std::string n = stem(info.param);
+  for (char& c : n) if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return n;
+});
+
+TEST(PovRunner, MissingPovRayIsAClearError) {
+  const fs::path dir = temp_dir("missing");
+  std::ofstream(dir / "a.pov") << "camera { location <0,0,-1> look_at 0 }\n";
+  try {
+    run_povray((dir / "a.pov").string(), (dir / "a.png").string(), 1, 1, 10, "povray-that-does-not-exist");
+    FAIL();
+  } catch (const PovError& e) {
+    EXPECT_NE(std::string(e.what()).find("not installed"), std::string::npos) << e.what();
+  }
+  std::ofstream(dir / "bad.pov") << "camera { locatoin <0,0,-1> }\n";
+  try {
+    run_povray((dir / "bad.pov").string(), (dir / "bad.png").string(), 1, 1, 30);
+    FAIL();
+  } catch (const PovError& e) {
+    EXPECT_NE(std::string(e.what()).find("POV-Ray failed"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+TEST(PovRunner, ParsesWrappedStatistics) {
+  const PovStats s = parse_pov_stats("Function VM calls:           12345\nIsosurface roots:     77\n"
+                                     "Trace Time:       0 hours  0 minutes  1 seconds (1.234 seconds)\n"
+                                     "              using 2 thread(s) with 2.400 CPU-seconds total\n"
+                                     "Warning: The maximum gradient found was 3.500, but max_gradient of\nthe isosurface "
+                                     "was set to 2.000. The isosurface may contain holes!\n");
+  EXPECT_EQ(s.function_vm_calls, 12345);
+  EXPECT_EQ(s.isosurface_roots, 77);
+  EXPECT_DOUBLE_EQ(s.trace_seconds, 1.234);
+  EXPECT_EQ(s.threads, 2);
+  EXPECT_DOUBLE_EQ(s.cpu_seconds, 2.4);
+  EXPECT_TRUE(s.holes_warning);
+  EXPECT_DOUBLE_EQ(s.found_gradient, 3.5);
+  EXPECT_DOUBLE_EQ(s.set_gradient, 2.0);
+}
+
+}  // namespace
+}  // namespace asperity
