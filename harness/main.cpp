@@ -19,6 +19,7 @@
 #include "eval/evaluator.h"
 #include "eval/lipschitz.h"
 #include "eval/tape.h"
+#include "povray/df3.h"
 #include "povray/pov_runner.h"
 #include "povray/pov_writer.h"
 #include "render/image.h"
@@ -159,6 +160,7 @@ struct ExportArgs {
   std::string field, mode = "shaded";
   std::vector<int> size;
   bool render = false;
+  int sampled = 0;
 };
 
 // Writes text to path through a temporary file in the same folder, renamed into place.
@@ -185,16 +187,26 @@ int export_pov(const std::string& path, std::string out_dir, const ExportArgs& a
   check_size(a.size);
   o.width = a.size.empty() ? scene.render.width : a.size[0];
   o.height = a.size.empty() ? scene.render.height : a.size[1];
+  std::string stem;
+  for (char c : std::filesystem::path(path).stem().string())
+    stem += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
+  o.sampled_resolution = a.sampled;
+  o.df3_file = stem + ".df3";
   std::string text;
+  DensityGrid grid;
   try {
-    text = export_pov_scene(scene, field_name, o);
+    text = export_pov_scene(scene, field_name, o, &grid);
   } catch (const std::invalid_argument& e) {
     throw UsageError(path + ": cannot export field '" + field_name + "': " + e.what());
   }
   if (out_dir.empty()) out_dir = ".";
   std::filesystem::create_directories(out_dir);
-  const std::string stem = std::filesystem::path(path).stem().string();
   const std::filesystem::path pov = std::filesystem::path(out_dir) / (stem + ".pov");
+  if (a.sampled) {
+    write_df3(grid, (std::filesystem::path(out_dir) / o.df3_file).string());
+    std::fprintf(stderr, "export: %s (%dx%dx%d samples, %ld evaluated)\n", o.df3_file.c_str(), grid.nx, grid.ny, grid.nz,
+                 grid.evaluated);
+  }
   write_file_atomically(pov, text);
   std::fprintf(stderr, "export: %s (%s mode, %dx%d)\n", pov.c_str(), a.mode.c_str(), o.width, o.height);
   if (a.render) {
@@ -256,6 +268,9 @@ int main(int argc, char** argv) {
   export_pov_cmd->add_option("--mode", ea.mode, "shaded (light and material), normal or depth (flat, for comparison)");
   export_pov_cmd->add_option("--size", ea.size, "image size the export is set up for: W H")->expected(2);
   export_pov_cmd->add_flag("--render", ea.render, "also run POV-Ray on it (writes <scene>.png next to it)");
+  export_pov_cmd->add_option("--sampled", ea.sampled, "sample the field into <scene>.df3 with N samples along the "
+                                                      "longest side instead of writing functions (any field, "
+                                                      "fractals included)")->check(CLI::Range(8, 1024));
 
   try {
     app.parse(argc, argv);

@@ -11,6 +11,7 @@
 #include "eval/evaluator.h"
 #include "eval/lipschitz.h"
 #include "field/blend.h"
+#include "povray/df3.h"
 
 namespace asperity {
 
@@ -241,25 +242,42 @@ Vec3 decode_pov_normal(float r, float g, float b) {
   return {dec(r), dec(g), dec(b)};
 }
 
-std::string export_pov_scene(const Scene& scene, const std::string& surface_name, const PovExportOptions& o) {
+std::string export_pov_scene(const Scene& scene, const std::string& surface_name, const PovExportOptions& o,
+                             DensityGrid* grid) {
   const Field& surface = scene.fields.at(surface_name);
-  // Named fields become named functions where the surface needs them (fields it does not
-  // reach are not written); the surface's own name last.
-  PovFunctionWriter functions;
-  for (const std::string& name : scene.field_order)
-    if (name != surface_name) functions.name(scene.fields.at(name), pov_identifier(name));
-  functions.name(surface, pov_identifier(surface_name));
-  functions.count(surface);
-  const std::string surface_id = functions.declare(surface);
-
   const double lambda = lipschitz_bound(surface, scene.bounds);
-  const double max_gradient = o.max_gradient > 0 ? o.max_gradient : lambda;
+  std::string function_text, surface_id;
+  double sampled_gradient = 0;
+  if (o.sampled_resolution > 0) {
+    if (!grid) throw std::invalid_argument("a sampled export needs a grid to write");
+    for (char ch : o.df3_file)
+      if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.'))
+        throw std::invalid_argument("the df3 file name may hold only letters, digits, '_', '-' and '.'");
+    *grid = sample_density(surface, scene.bounds, o.sampled_resolution);
+    function_text = df3_isosurface_function(*grid, o.df3_file);
+    surface_id = "F_sampled";
+    // Neighbouring samples differ by at most λ·h/(2·band) = 1/6 (1 where λ is unknown), so
+    // the trilinear interpolant's slope is at most √3 times that per sample spacing.
+    sampled_gradient = 1.05 * std::sqrt(3.0) * (std::isfinite(lambda) ? 1.0 / 6 : 1.0) / grid->spacing;
+  } else {
+    // Named fields become named functions where the surface needs them (fields it does not
+    // reach are not written); the surface's own name last.
+    PovFunctionWriter functions;
+    for (const std::string& name : scene.field_order)
+      if (name != surface_name) functions.name(scene.fields.at(name), pov_identifier(name));
+    functions.name(surface, pov_identifier(surface_name));
+    functions.count(surface);
+    surface_id = functions.declare(surface);
+    function_text = functions.text();
+  }
+
+  const double max_gradient = o.max_gradient > 0 ? o.max_gradient : sampled_gradient > 0 ? sampled_gradient : lambda;
   if (!std::isfinite(max_gradient))
     throw std::invalid_argument("field '" + surface_name + "' has no finite Lipschitz bound: give a max_gradient");
   const double accuracy = o.accuracy > 0 ? o.accuracy : scene.render.accuracy;
   // How tight the bound is: the largest gradient found at random points of the bounds.
   double sampled = 0;
-  {
+  if (o.sampled_resolution == 0) {
     PointEvaluator ev(compile(surface));
     std::uint64_t state = 12345;
     const auto uniform = [&] {
@@ -280,7 +298,10 @@ std::string export_pov_scene(const Scene& scene, const std::string& surface_name
   os << comment("Render: povray +I<this file> +O<out>.png +W" + std::to_string(o.width) + " +H" +
                 std::to_string(o.height) + " -D -A +FN16 File_Gamma=1.0 +UA");
   os << "#version 3.7;\nglobal_settings { assumed_gamma 1.0 ambient_light 1 }\n\n";
-  os << functions.text() << "\n";
+  if (o.sampled_resolution > 0)
+    os << "// sampled: " << grid->nx << "x" << grid->ny << "x" << grid->nz << " samples " << pov_number(grid->spacing)
+       << " apart in " << o.df3_file << ", density 0.5 at the surface\n";
+  os << function_text << "\n";
 
   const Camera& c = scene.camera;
   const double aspect = double(o.width) / o.height;
@@ -304,9 +325,12 @@ std::string export_pov_scene(const Scene& scene, const std::string& surface_name
   os << "\nisosurface {\n  function { " << surface_id << "(x, y, z) }\n";
   os << "  contained_by { box { " << vec(scene.bounds.lo) << ", " << vec(scene.bounds.hi) << " } }\n";
   os << "  threshold 0\n";
-  char tight[160];
-  std::snprintf(tight, sizeof tight, "  // asperity's Lipschitz bound %.6g; largest gradient at 20000 random points %.6g (bound/sampled %.3g)\n",
-                lambda, sampled, sampled > 0 ? lambda / sampled : 0.0);
+  char tight[200];
+  if (o.sampled_resolution > 0)
+    std::snprintf(tight, sizeof tight, "  // the interpolated density's slope bound (the field's Lipschitz bound is %.6g)\n", lambda);
+  else
+    std::snprintf(tight, sizeof tight, "  // asperity's Lipschitz bound %.6g; largest gradient at 20000 random points %.6g (bound/sampled %.3g)\n",
+                  lambda, sampled, sampled > 0 ? lambda / sampled : 0.0);
   os << tight;
   os << "  max_gradient " << pov_number(max_gradient) << "\n  accuracy " << pov_number(accuracy) << "\n";
   switch (o.mode) {

@@ -30,7 +30,14 @@ struct PovExportOptions {
   int width = 256, height = 256;
   double max_gradient = 0;  // 0: the Lipschitz bound over the scene bounds
   double accuracy = 0;      // 0: the scene's render.accuracy
+  // Sampled export (povray/df3.h): the field on a grid of this many samples along the
+  // bounds' longest side, read back by POV-Ray from `df3_file` (a plain file name, written
+  // next to the .pov). 0: export the field as functions.
+  int sampled_resolution = 0;
+  std::string df3_file;
 };
+
+struct DensityGrid;
 
 class PovFunctionWriter {
  public:
@@ -66,8 +73,10 @@ std::string pov_identifier(const std::string& name);
 // A double as SDL text that parses to the same double.
 std::string pov_number(double v);
 
-// The whole .pov file for a scene's surface (named fields become functions).
-std::string export_pov_scene(const Scene& scene, const std::string& surface_name, const PovExportOptions& options);
+// The whole .pov file for a scene's surface (named fields become functions). For a sampled
+// export, `grid` receives the samples that the caller writes to options.df3_file.
+std::string export_pov_scene(const Scene& scene, const std::string& surface_name, const PovExportOptions& options,
+                             DensityGrid* grid = nullptr);
 
 // Depth in the PNG's R and G channels (PovMode::Depth): v = t / depth_scale split into a
 // high and a low 16-bit part; decode_pov_depth inverts it.

@@ -178,3 +178,61 @@ TEST(PovRunner, ParsesWrappedStatistics) {
 
 }  // namespace
 }  // namespace asperity
+
+#include "fractal/fields.h"
+#include "povray/df3.h"
+
+namespace asperity {
+namespace {
+
+// A sampled export: POV-Ray renders the df3 density; coverage follows the field up to the
+// sampling (features smaller than the grid spacing are lost, so the fields are chosen smooth
+// at that scale).
+double sampled_agreement(const Scene& s, const Field& f, int resolution, int size) {
+  Scene scene = s;
+  scene.fields["tested"] = f;
+  scene.field_order.push_back("tested");
+  PovExportOptions o;
+  o.width = o.height = size;
+  o.mode = PovMode::Depth;
+  o.sampled_resolution = resolution;
+  o.df3_file = "grid.df3";
+  DensityGrid grid;
+  const fs::path dir = temp_dir("sampled");
+  std::ofstream(dir / "scene.pov") << export_pov_scene(scene, "tested", o, &grid);
+  write_df3(grid, (dir / "grid.df3").string());
+  // The file is what was sampled: sizes and values round-trip, the border is outside.
+  const DensityGrid back = read_df3((dir / "grid.df3").string());
+  EXPECT_EQ(back.nx, grid.nx);
+  EXPECT_EQ(back.values, grid.values);
+  EXPECT_EQ(fs::file_size(dir / "grid.df3"), 6 + 2 * grid.values.size());
+  EXPECT_EQ(back.values.front(), 0);
+  const PovRun pov = run_povray((dir / "scene.pov").string(), (dir / "scene.png").string(), size, size, 300);
+  RenderOptions ro = render_options(scene, f);
+  ro.width = ro.height = size;
+  const RenderResult ours = render(scene, f, ro);
+  long differ = 0;
+  for (int j = 0; j < size; ++j)
+    for (int i = 0; i < size; ++i) differ += (pov.image.at(i, j)[3] > 0.5f) != (ours.image.at(i, j)[9] == 1);
+  fs::remove_all(dir);
+  const double agreement = 1 - double(differ) / (size * size);
+  std::printf("sampled export at %d samples: coverage agrees on %.4f of %dx%d px (%ld of %zu samples evaluated)\n",
+              resolution, agreement, size, size, grid.evaluated, grid.values.size());
+  return agreement;
+}
+
+TEST(PovSampled, HypertextureRendersFromItsDensityFile) {
+  const Scene s = load_scene(test::source_path("scenes/hypertexture-sphere.toml"));
+  // 128 samples over 3.2 units: 0.025 apart, against noise features of about 1/24: about
+  // 1 % of the silhouette's pixels flip.
+  EXPECT_GE(sampled_agreement(s, *s.surface, 128, 96), 0.98);
+}
+
+TEST(PovSampled, FractalsExportSampled) {
+  const Scene s = load_scene(test::source_path("scenes/sierpinski-tetrahedron.toml"));
+  const Field fat = distance_field(s.systems.at("tetrahedron"), 0.01) - 0.03;  // thicker than a sample
+  EXPECT_GE(sampled_agreement(s, fat, 96, 96), 0.98);
+}
+
+}  // namespace
+}  // namespace asperity
