@@ -134,7 +134,8 @@ struct EscapeSearch {
   std::vector<int> path, best_path;
   int best_exit = -1;
 
-  bool inside(Vec3 y) const { return length(y - s.bound().center) <= s.bound().radius; }
+  // "− R < 0", as the exported SDL's select() tests it.
+  bool inside(Vec3 y) const { return length(y - s.bound().center) - s.bound().radius < 0; }
 
   // Eq. 14's residual of y = x_{n−1}: max over the allowed next inverse maps.
   std::pair<double, int> residual(Vec3 y, const std::vector<int>& next) const {

@@ -11,6 +11,7 @@
 #include "eval/evaluator.h"
 #include "eval/lipschitz.h"
 #include "field/blend.h"
+#include "fractal/rifs.h"
 #include "povray/df3.h"
 
 namespace asperity {
@@ -45,6 +46,7 @@ const char* kLibrary = R"SDL(// ---- asperity's function library: the twins of c
 #declare asp_max = function(p0, p1) { select((p1 - p0), p0, p1) }
 #declare asp_len2 = function(p0, p1) { sqrt(((p0*p0) + (p1*p1))) }
 #declare asp_len3 = function(p0, p1, p2) { sqrt((((p0*p0) + (p1*p1)) + (p2*p2))) }
+#declare asp_pick = function(p_m, p_r) { select(p_m, p_r, p_m) }
 // gradient noise: mod-289 permutation hash, Perlin 2002 gradients, quintic fade
 #declare asp_m289 = function(p0) { mod((mod(p0, 289) + 289), 289) }
 #declare asp_wrap = function(p0, p1) { mod((p0 + p1), 289) }
@@ -144,6 +146,105 @@ std::string PovFunctionWriter::blend_helper(const Field& f) {
   return name;
 }
 
+// Escape time as chains of functions (fractal/rifs.cpp's search, level by level): for each
+// map j and remaining depth k, E_j_k is the deepest level reached below a point that lies in
+// w_j's part of the hierarchy. Children are tried through select() on the bounding ball, so
+// a point outside a ball skips its subtree (POV-Ray's select is lazy). The continuous
+// version adds Eq. 14's residual at the deepest points: max over leaves of level + res.
+std::string PovFunctionWriter::escape_chain(const Field& f) {
+  if (auto it = escape_chains_.find(f.id()); it != escape_chains_.end()) return it->second;
+  uses_library_ = true;
+  const Rifs& s = *f.system();
+  const int depth = int(f.params()[0]);
+  const bool continuous = f.params()[1] != 0;
+  // POV-Ray aborts on call chains deeper than about 1024; each level nests about 4 calls.
+  if (depth * 4 + 16 > 900)
+    throw std::invalid_argument("escape depth " + std::to_string(depth) + " would exceed POV-Ray's call-depth limit");
+  const std::string id = "asp_esc" + std::to_string(next_id_++);
+  const Vec3 c = s.bound().center;
+  const std::string R = pov_number(s.bound().radius);
+  const auto affine = [&](const AffineMap& w, int row) {
+    return "((((" + pov_number(w.m(row, 0)) + "*x) + (" + pov_number(w.m(row, 1)) + "*y)) + (" + pov_number(w.m(row, 2)) +
+           "*z)) + " + pov_number(w.t[row]) + ")";
+  };
+  const auto mapped = [&](int i) {
+    const AffineMap& w = s.inverse(i);
+    return affine(w, 0) + ", " + affine(w, 1) + ", " + affine(w, 2);
+  };
+  const auto radius_at = [&](const std::string& args) {  // ‖p − c‖ of the point (args)
+    return "asp_len3_at(" + args + ", " + pov_number(c.x) + ", " + pov_number(c.y) + ", " + pov_number(c.z) + ")";
+  };
+  std::ostringstream os;
+  os << "#declare asp_len3_at = function(x, y, z, p_cx, p_cy, p_cz) { asp_len3((x - p_cx), (y - p_cy), (z - p_cz)) }\n";
+  const int n = int(s.size());
+  const auto next_of = [&](int j) {
+    std::vector<int> v;
+    if (j < 0) for (int i = 0; i < n; ++i) v.push_back(i);
+    else v = s.predecessors(j);
+    return v;
+  };
+  // Residual of the point (x, y, z) whose next inverse maps all leave B (rifs.cpp: residual).
+  const auto residual_name = [&](int j) { return id + "_res" + std::to_string(j < 0 ? n : j); };
+  if (continuous) {
+    for (int j = -1; j < n; ++j) {
+      const std::vector<int> next = next_of(j);
+      std::string args = "p_ry", call = residual_name(j) + "_v(" + radius_at("x, y, z");
+      std::string m;
+      for (std::size_t k = 0; k < next.size(); ++k) {
+        const std::string r = "p_r" + std::to_string(k);
+        args += ", " + r;
+        call += ", " + radius_at(mapped(next[k]));
+        const std::string ratio = "((" + pov_number(std::log(s.bound().radius)) + " - ln(p_ry)) / (ln(" + r + ") - ln(p_ry)))";
+        m = m.empty() ? ratio : "asp_max(" + m + ", " + ratio + ")";
+      }
+      os << "#declare " << residual_name(j) << "_v = function(" << args << ") { select((p_ry - 1e-300), 1, asp_min(asp_max("
+         << m << ", 0), 1)) }\n";
+      os << "#declare " << residual_name(j) << " = function(x, y, z) { " << call << ") }\n";
+    }
+  }
+  // E_j_k: level functions from k = 0 up; j = n stands for the root (all maps next).
+  const auto level_name = [&](int j, int k) { return id + "_" + std::to_string(j < 0 ? n : j) + "_" + std::to_string(k); };
+  for (int k = 0; k <= depth; ++k)
+    for (int j = (k == depth ? -1 : 0); j < (k == depth ? 0 : n); ++j) {
+      if (k == 0) {
+        os << "#declare " << level_name(j, 0) << " = function(x, y, z) { 0 }\n";
+        continue;
+      }
+      const std::vector<int> next = next_of(j);
+      // Each child: 1 + its level if the mapped point is in B, else −1 (continuous) or 0.
+      std::string m;
+      for (int i : next) {
+        const std::string child = level_name(i, k - 1) + "_in";
+        m = m.empty() ? child + "(" + mapped(i) + ")" : "asp_max(" + m + ", " + child + "(" + mapped(i) + "))";
+      }
+      if (continuous)
+        os << "#declare " << level_name(j, k) << " = function(x, y, z) { asp_pick(" << m << ", " << residual_name(j)
+           << "(x, y, z)) }\n";
+      else
+        os << "#declare " << level_name(j, k) << " = function(x, y, z) { " << m << " }\n";
+      if (k < depth)
+        os << "#declare " << level_name(j, k) << "_in = function(x, y, z) { select((" << radius_at("x, y, z") << " - " << R
+           << "), (1 + " << level_name(j, k) << "(x, y, z)), " << (continuous ? "(-1)" : "0") << ") }\n";
+    }
+  // Level-0 functions are also reached through "_in" (a child at the cap): declare those.
+  std::string head;
+  for (int j = 0; j < n; ++j)
+    head += "#declare " + level_name(j, 0) + "_in = function(x, y, z) { select((" + radius_at("x, y, z") + " - " + R +
+            "), 1, " + (continuous ? "(-1)" : "0") + ") }\n";
+  std::string text = os.str();
+  // Insert the level-0 "_in" helpers right after the level-0 functions (before their users).
+  const std::string marker = "#declare " + level_name(0, 1) + " ";
+  const std::size_t at = text.find(marker);
+  text.insert(at == std::string::npos ? text.size() : at, head);
+  const std::string root = id;
+  text += "#declare " + root + " = function(x, y, z) { select((" + radius_at("x, y, z") + " - " + R + "), " +
+          (continuous ? level_name(-1, depth) + "(x, y, z)" : "(1 + " + level_name(-1, depth) + "(x, y, z))") + ", 0) }\n";
+  declarations_.push_back("// escape time to depth " + std::to_string(depth) + (continuous ? ", continuous" : ", discrete") +
+                          "\n" + text);
+  escape_chains_[f.id()] = root;
+  return root;
+}
+
 std::string PovFunctionWriter::expr(const Field& f) {
   // Shared subgraphs (and named fields) are functions of their own.
   const bool trivial = f.op() == Op::X || f.op() == Op::Y || f.op() == Op::Z || f.op() == Op::Const;
@@ -192,6 +293,7 @@ std::string PovFunctionWriter::expr(const Field& f) {
       return helper + "(" + c(0) + ", " + c(1) + ")";
     }
     case Op::LipschitzHint: return c(0);
+    case Op::Escape: return escape_chain(f) + "(x, y, z)";
     default:
       throw std::invalid_argument(std::string("the ") + std::string(op_name(f.op())) +
                                   " node has no POV-Ray function yet; export it sampled (--sampled)");

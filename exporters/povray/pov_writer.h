@@ -57,11 +57,13 @@ class PovFunctionWriter {
   std::string function_of(const Field& f);  // the identifier of f's declared function
   void count_parents(const Field& f);
   std::string blend_helper(const Field& f);
+  std::string escape_chain(const Field& f);
 
   std::map<const Node*, int> parents_;
   std::map<const Node*, std::string> names_;
   std::map<const Node*, std::string> declared_;
   std::map<const Node*, std::string> blend_helpers_;
+  std::map<const Node*, std::string> escape_chains_;
   std::vector<std::string> declarations_;
   bool uses_library_ = false;
   int next_id_ = 0;

@@ -236,3 +236,52 @@ TEST(PovSampled, FractalsExportSampled) {
 
 }  // namespace
 }  // namespace asperity
+
+namespace asperity {
+namespace {
+
+// Escape time exported as chains of level functions: within 1e-12 of the C++ search (the
+// same operations, but not every step in the same order).
+TEST(PovFractals, EscapeTimeChainsMatchTheSearch) {
+  struct Case {
+    std::string scene, system;
+    int depth;
+    bool continuous;
+  };
+  for (const Case& c : {Case{"figure4-leaf-stem", "leaf", 8, true}, Case{"figure4-leaf-stem", "leaf", 8, false},
+                        Case{"figure2-gasket", "gasket", 6, true}, Case{"rifs-two-components", "pair", 7, true}}) {
+    const Scene s = load_scene(test::source_path("scenes/" + c.scene + ".toml"));
+    const Field f = escape_field(s.systems.at(c.system), c.depth, c.continuous);
+    PovFunctionWriter w;
+    w.name(f, "F_escape");
+    w.count(f);
+    w.declare(f);
+    PointEvaluator ev(compile(f));
+    test::Random rng(32);
+    const Ball& b = s.systems.at(c.system)->bound();
+    std::ostringstream pov;
+    pov << "#version 3.7;\n" << w.text() << "#fopen Out \"values.txt\" write\n#declare Bad = 0;\n";
+    int nonzero = 0;
+    for (int i = 0; i < 1000; ++i) {
+      const Vec3 p = b.center + Vec3{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-0.2, 0.2)} * b.radius;
+      const double v = ev.value(p);
+      nonzero += v > 0;
+      pov << "#declare V = F_escape(" << pov_number(p.x) << ", " << pov_number(p.y) << ", " << pov_number(p.z) << ");\n"
+          << "#if (abs(V - " << pov_number(v) << ") > 1e-12) #declare Bad = Bad + 1; #write (Out, \"" << i
+          << " \", str(V, 0, 16), \" want " << v << "\\n\") #end\n";
+    }
+    pov << "#write (Out, \"mismatches \", str(Bad, 0, 0), \"\\n\")\n#fclose Out\ncamera { location <0, 0, -1> look_at <0, 0, 0> }\n";
+    const fs::path dir = temp_dir("escape");
+    std::ofstream(dir / "values.pov") << pov.str();
+    run_povray((dir / "values.pov").string(), (dir / "values.png").string(), 1, 1, 300);
+    std::ifstream in(dir / "values.txt");
+    std::stringstream got;
+    got << in.rdbuf();
+    EXPECT_NE(got.str().find("mismatches 0\n"), std::string::npos) << c.system << ":\n" << got.str().substr(0, 2000);
+    EXPECT_GT(nonzero, 300) << "the points should mostly lie in the bounding ball";
+    fs::remove_all(dir);
+  }
+}
+
+}  // namespace
+}  // namespace asperity
