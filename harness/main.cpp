@@ -19,7 +19,9 @@
 #include "eval/evaluator.h"
 #include "eval/lipschitz.h"
 #include "eval/tape.h"
+#include "blender/blender_export.h"
 #include "povray/df3.h"
+#include "vdb/vdb_writer.h"
 #include "povray/pov_runner.h"
 #include "povray/pov_writer.h"
 #include "render/image.h"
@@ -157,11 +159,72 @@ int render_cmd(const std::string& path, std::string out, const RenderArgs& a) {
 }
 
 struct ExportArgs {
-  std::string field, mode = "shaded";
+  std::string field, mode = "shaded", blender_mode = "surface";
   std::vector<int> size;
   bool render = false;
   int sampled = 0;
+  double voxel = 0.01;
 };
+
+std::string file_stem(const std::string& path) {
+  std::string stem;
+  for (char c : std::filesystem::path(path).stem().string())
+    stem += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
+  return stem;
+}
+
+void print_vdb_stats(const std::string& path, const VdbExportStats& s) {
+  std::fprintf(stderr, "export: %s: %ld active voxels, %.1f MB, %.2f s (%ld field evaluations; %ld of %ld blocks skipped)\n",
+               path.c_str(), s.active_voxels, s.file_bytes / 1e6, s.seconds, s.samples, s.blocks_skipped,
+               s.blocks_skipped + s.blocks_sampled);
+}
+
+int export_vdb_cmd(const std::string& path, std::string out_dir, const ExportArgs& a) {
+  const Scene scene = load_scene(path);
+  const std::string field_name = a.field.empty() ? scene.render.field : a.field;
+  const Field& f = named_field(scene, field_name);
+  if (out_dir.empty()) out_dir = ".";
+  std::filesystem::create_directories(out_dir);
+  const std::string vdb = (std::filesystem::path(out_dir) / (file_stem(path) + ".vdb")).string();
+  VdbExportOptions o;
+  o.voxel_size = a.voxel;
+  o.scene = path;
+  o.field = field_name;
+  try {
+    print_vdb_stats(vdb, export_vdb(f, scene.bounds, o, vdb));
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(path + ": " + e.what());
+  }
+  return 0;
+}
+
+int export_blender_cmd(const std::string& path, std::string out_dir, const ExportArgs& a) {
+  const Scene scene = load_scene(path);
+  const std::string field_name = a.field.empty() ? scene.render.field : a.field;
+  named_field(scene, field_name);
+  check_size(a.size);
+  BlenderExportOptions o;
+  o.voxel_size = a.voxel;
+  o.blender_mode = a.blender_mode;
+  o.mode = a.mode;
+  o.width = a.size.empty() ? scene.render.width : a.size[0];
+  o.height = a.size.empty() ? scene.render.height : a.size[1];
+  if (out_dir.empty()) out_dir = ".";
+  BlenderExport e;
+  try {
+    e = export_blender(scene, field_name, o, out_dir, file_stem(path));
+  } catch (const std::invalid_argument& err) {
+    throw UsageError(path + ": " + err.what());
+  }
+  print_vdb_stats(e.vdb, e.vdb_stats);
+  std::fprintf(stderr, "export: %s and %s\nrender: blender -b --factory-startup --python-exit-code 1 --python %s -- %s\n",
+               e.script.c_str(), e.params.c_str(), e.script.c_str(), e.params.c_str());
+  if (a.render) {
+    const BlenderRun r = run_blender(e);
+    std::fprintf(stderr, "blender: %s in %.2f s\n", e.output.c_str(), r.wall_seconds);
+  }
+  return 0;
+}
 
 // Writes text to path through a temporary file in the same folder, renamed into place.
 void write_file_atomically(const std::filesystem::path& path, const std::string& text) {
@@ -272,6 +335,23 @@ int main(int argc, char** argv) {
                                                       "longest side instead of writing functions (any field, "
                                                       "fractals included)")->check(CLI::Range(8, 1024));
 
+  auto* export_vdb_sub = export_cmd->add_subcommand("vdb", "an OpenVDB file: a level set named 'surface' and a fog "
+                                                          "volume named 'density'");
+  export_vdb_sub->add_option("scene", scene_path, "scene file (.toml)")->required();
+  export_vdb_sub->add_option("-o,--output", out, "folder to write <scene>.vdb into (default: .)");
+  export_vdb_sub->add_option("--field", ea.field, "field to export (default: render.field)");
+  export_vdb_sub->add_option("--voxel", ea.voxel, "voxel size in scene units (default 0.01)")->check(CLI::PositiveNumber);
+  auto* export_blender_sub = export_cmd->add_subcommand("blender", "the VDB plus a Blender 3.4 script that renders it "
+                                                                  "headless with asperity's camera");
+  export_blender_sub->add_option("scene", scene_path, "scene file (.toml)")->required();
+  export_blender_sub->add_option("-o,--output", out, "folder to write into (default: .)");
+  export_blender_sub->add_option("--field", ea.field, "field to export (default: render.field)");
+  export_blender_sub->add_option("--voxel", ea.voxel, "voxel size in scene units (default 0.01)")->check(CLI::PositiveNumber);
+  export_blender_sub->add_option("--blender-mode", ea.blender_mode, "surface (mesh of the level set) or volume (fog)");
+  export_blender_sub->add_option("--mode", ea.mode, "shaded, normal or depth");
+  export_blender_sub->add_option("--size", ea.size, "image size: W H")->expected(2);
+  export_blender_sub->add_flag("--render", ea.render, "also run Blender (writes <scene>-blender.exr)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -282,12 +362,17 @@ int main(int argc, char** argv) {
     if (*plot_cmd) return plot(scene_path, out, fields, size, rays, region);
     if (*render_sub) return render_cmd(scene_path, out, ra);
     if (*export_pov_cmd) return export_pov(scene_path, out, ea);
+    if (*export_vdb_sub) return export_vdb_cmd(scene_path, out, ea);
+    if (*export_blender_sub) return export_blender_cmd(scene_path, out, ea);
   } catch (const SceneError& e) {
     std::cerr << e.what() << '\n';
     return 2;
   } catch (const UsageError& e) {
     std::cerr << "asperity: error: " << e.what() << '\n';
     return 2;
+  } catch (const BlenderError& e) {
+    std::cerr << "asperity: blender: " << e.what() << '\n';
+    return 1;
   } catch (const PovError& e) {
     std::cerr << "asperity: povray: " << e.what() << '\n';
     return 1;

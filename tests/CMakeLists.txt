@@ -13,9 +13,11 @@ add_executable(asperity_tests
   render/tracer_test.cpp
   fractal/rifs_test.cpp
   exporters/povray_test.cpp
+  exporters/blender_test.cpp
 )
 target_include_directories(asperity_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(asperity_tests PRIVATE asperity GTest::gtest_main)
+find_package(OpenVDB REQUIRED)
+target_link_libraries(asperity_tests PRIVATE asperity GTest::gtest_main OpenVDB::openvdb)
 target_compile_definitions(asperity_tests PRIVATE ASPERITY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(asperity_tests DISCOVERY_TIMEOUT 60)
 

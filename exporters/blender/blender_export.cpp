@@ -1,0 +1,91 @@
+#include "blender/blender_export.h"
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+#include "blender/render_script.h"
+#include "process.h"
+
+namespace asperity {
+
+namespace {
+
+void write_atomically(const std::filesystem::path& path, const std::string& text) {
+  const std::filesystem::path tmp = path.parent_path() / ("." + path.filename().string() + ".tmp");
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+nlohmann::json vec(Vec3 v) { return {v.x, v.y, v.z}; }
+
+}  // namespace
+
+BlenderExport export_blender(const Scene& scene, const std::string& field_name, const BlenderExportOptions& o,
+                             const std::string& dir, const std::string& stem) {
+  namespace fs = std::filesystem;
+  if (o.blender_mode != "surface" && o.blender_mode != "volume")
+    throw std::invalid_argument("blender mode must be surface or volume, not '" + o.blender_mode + "'");
+  if (o.mode != "shaded" && o.mode != "normal" && o.mode != "depth")
+    throw std::invalid_argument("mode must be shaded, normal or depth, not '" + o.mode + "'");
+  fs::create_directories(dir);
+  const fs::path base = fs::absolute(dir);
+  BlenderExport e;
+  e.vdb = (base / (stem + ".vdb")).string();
+  e.script = (base / "render.py").string();
+  e.params = (base / (stem + ".blender.json")).string();
+  e.output = (base / (stem + "-blender.exr")).string();
+
+  VdbExportOptions vo;
+  vo.voxel_size = o.voxel_size;
+  vo.scene = scene.path;
+  vo.field = field_name;
+  e.vdb_stats = export_vdb(scene.fields.at(field_name), scene.bounds, vo, e.vdb);
+
+  const Camera& c = scene.camera;
+  const Light& l = scene.light;
+  nlohmann::json p = {
+      {"vdb", e.vdb},
+      {"grid", o.blender_mode == "surface" ? "surface" : "density"},
+      {"output", e.output},
+      {"width", o.width},
+      {"height", o.height},
+      {"samples", o.samples},
+      {"mode", o.mode},
+      {"blender_mode", o.blender_mode},
+      {"voxel_size", o.voxel_size},
+      {"camera", {{"eye", vec(c.eye)}, {"look_at", vec(c.look_at)}, {"up", vec(c.up)}, {"fov_degrees", c.fov_degrees},
+                  {"orthographic", c.orthographic}, {"ortho_width", c.ortho_width}}},
+      {"light", {{"directional", l.directional}, {"direction", vec(l.direction)}, {"position", vec(l.position)},
+                 {"intensity", l.intensity}, {"ambient", l.ambient}, {"shadows", l.shadows}}},
+      {"material", {{"color", vec(scene.material.color)}}},
+  };
+  write_atomically(e.params, p.dump(2) + "\n");
+  write_atomically(e.script, kBlenderScript);
+  return e;
+}
+
+BlenderRun run_blender(const BlenderExport& e, double timeout_seconds, const std::string& executable) {
+  namespace fs = std::filesystem;
+  const ProcessResult p = run_process({executable, "-b", "--factory-startup", "--python-exit-code", "1", "--python",
+                                       e.script, "--", e.params},
+                                      fs::path(e.script).parent_path().string(), timeout_seconds);
+  if (p.timed_out) throw BlenderError("Blender did not finish within " + std::to_string(int(timeout_seconds)) + " s" + last_lines(p.output, 6));
+  if (p.not_found)
+    throw BlenderError("Blender ('" + executable + "') is not installed or not on PATH; scripts/install-deps.sh installs it");
+  if (p.exit_status != 0)
+    throw BlenderError("Blender failed (" + (p.signal ? "signal " + std::to_string(p.signal) : "exit status " + std::to_string(p.exit_status)) +
+                       ") on " + e.script + ":" + last_lines(p.output, 10));
+  BlenderRun r;
+  r.wall_seconds = p.wall_seconds;
+  r.log = p.output;
+  r.image = read_image(e.output);
+  return r;
+}
+
+}  // namespace asperity

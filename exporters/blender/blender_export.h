@@ -1,0 +1,47 @@
+// Field → Blender 3.4: the VDB (vdb/vdb_writer.h), the Python script that sets up asperity's
+// camera, light and material and renders it headless, and the JSON of parameters that the
+// script reads (so no string from a scene is ever part of the code Blender runs).
+#pragma once
+
+#include <string>
+
+#include "render/image.h"
+#include "scene/scene.h"
+#include "vdb/vdb_writer.h"
+
+namespace asperity {
+
+struct BlenderExportOptions {
+  double voxel_size = 0.01;
+  std::string blender_mode = "surface";  // surface (Volume to Mesh on the level set) | volume (Principled Volume)
+  std::string mode = "shaded";           // shaded | normal | depth (flat modes for comparison)
+  int width = 256, height = 256;
+  int samples = 1;                       // Cycles samples; sample 0 is the pixel centre
+};
+
+struct BlenderExport {
+  std::string vdb, script, params, output;  // paths (output: the EXR the script renders)
+  VdbExportStats vdb_stats;
+};
+
+// Writes <dir>/<stem>.vdb, <dir>/render.py and <dir>/<stem>.blender.json.
+BlenderExport export_blender(const Scene& scene, const std::string& field_name, const BlenderExportOptions& options,
+                             const std::string& dir, const std::string& stem);
+
+struct BlenderRun {
+  Image image;  // R G B A: shaded colour, normal·½ + ½, or the ray length in R (depth)
+  double wall_seconds = 0;
+  std::string log;
+};
+
+class BlenderError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Runs `blender -b --factory-startup --python-exit-code 1 --python render.py -- params.json`.
+// Throws BlenderError with Blender's last lines when it is missing, fails or times out.
+BlenderRun run_blender(const BlenderExport& exported, double timeout_seconds = 600,
+                       const std::string& executable = "blender");
+
+}  // namespace asperity

@@ -1,0 +1,167 @@
+# asperity's Blender scene: imports the VDB that `asperity export blender` wrote and renders
+# it headless with asperity's camera. Everything scene-specific comes from the JSON file
+# named after "--", never from text pasted into this script, so no scene string can
+# become code here.
+#   blender -b --factory-startup --python-exit-code 1 --python render.py -- params.json
+import json
+import math
+import sys
+
+import bpy
+import mathutils
+
+params = json.load(open(sys.argv[sys.argv.index("--") + 1]))
+
+bpy.ops.wm.read_factory_settings(use_empty=True)
+scene = bpy.context.scene
+
+# ---- the volume, with Blender's half-voxel offset undone on this side (BLENDER.md) ----------
+volume = bpy.data.volumes.new("asperity")
+volume.filepath = params["vdb"]
+volume.grids.load()
+volume_object = bpy.data.objects.new("asperity_volume", volume)
+scene.collection.objects.link(volume_object)
+grid = volume.grids[params["grid"]]
+index_to_object = mathutils.Matrix(grid.matrix_object).to_3x3()
+volume_object.location = index_to_object @ mathutils.Vector((-0.5, -0.5, -0.5))
+bpy.context.view_layer.update()
+
+mode = params["mode"]  # shaded | normal | depth
+
+
+def emission_material(name, build):
+    material = bpy.data.materials.new(name)
+    material.use_nodes = True
+    nodes, links = material.node_tree.nodes, material.node_tree.links
+    nodes.clear()
+    output = nodes.new("ShaderNodeOutputMaterial")
+    emission = nodes.new("ShaderNodeEmission")
+    emission.inputs["Strength"].default_value = 1.0
+    links.new(emission.outputs["Emission"], output.inputs["Surface"])
+    build(nodes, links, emission.inputs["Color"])
+    return material
+
+
+if params["blender_mode"] == "surface":
+    mesh = bpy.data.meshes.new("asperity_surface")
+    surface = bpy.data.objects.new("asperity_surface", mesh)
+    scene.collection.objects.link(surface)
+    modifier = surface.modifiers.new("volume_to_mesh", "VOLUME_TO_MESH")
+    modifier.object = volume_object
+    modifier.grid_name = params["grid"]
+    modifier.resolution_mode = "GRID"
+    modifier.threshold = 0.0
+    modifier.adaptivity = 0.0
+    modifier.use_smooth_shade = True
+    # Smooth where the surface curves, sharp where it folds (a box's edges): interpolated
+    # normals across a 90° edge would be wrong by up to 45° there.
+    mesh.use_auto_smooth = True
+    mesh.auto_smooth_angle = math.radians(params.get("auto_smooth_degrees", 30.0))
+    volume_object.hide_render = True
+    if mode == "normal":
+        def normal_colour(nodes, links, colour):
+            geometry = nodes.new("ShaderNodeNewGeometry")
+            scale = nodes.new("ShaderNodeVectorMath")
+            scale.operation = "MULTIPLY_ADD"
+            scale.inputs[1].default_value = (0.5, 0.5, 0.5)
+            scale.inputs[2].default_value = (0.5, 0.5, 0.5)
+            links.new(geometry.outputs["Normal"], scale.inputs[0])
+            links.new(scale.outputs["Vector"], colour)
+        surface.data.materials.append(emission_material("asperity_normal", normal_colour))
+    elif mode == "depth":
+        def ray_length(nodes, links, colour):
+            path = nodes.new("ShaderNodeLightPath")
+            links.new(path.outputs["Ray Length"], colour)
+        surface.data.materials.append(emission_material("asperity_depth", ray_length))
+    else:
+        material = bpy.data.materials.new("asperity_material")
+        material.use_nodes = True
+        bsdf = material.node_tree.nodes["Principled BSDF"]
+        bsdf.inputs["Base Color"].default_value = (*params["material"]["color"], 1.0)
+        bsdf.inputs["Roughness"].default_value = 1.0
+        bsdf.inputs["Specular"].default_value = 0.0
+        surface.data.materials.append(material)
+else:
+    material = bpy.data.materials.new("asperity_volume")
+    material.use_nodes = True
+    nodes = material.node_tree.nodes
+    nodes.clear()
+    output = nodes.new("ShaderNodeOutputMaterial")
+    principled = nodes.new("ShaderNodeVolumePrincipled")
+    principled.inputs["Color"].default_value = (*params["material"]["color"], 1.0)
+    principled.inputs["Density"].default_value = params.get("density_scale", 50.0)
+    material.node_tree.links.new(principled.outputs["Volume"], output.inputs["Volume"])
+    volume.materials.append(material)
+
+# ---- the camera: asperity's primary rays ------------------------------------------------------
+cam = params["camera"]
+eye = mathutils.Vector(cam["eye"])
+forward = (mathutils.Vector(cam["look_at"]) - eye).normalized()
+right = forward.cross(mathutils.Vector(cam["up"])).normalized()
+up = right.cross(forward)
+camera_data = bpy.data.cameras.new("asperity_camera")
+camera_data.sensor_fit = "HORIZONTAL"
+if cam["orthographic"]:
+    camera_data.type = "ORTHO"
+    camera_data.ortho_scale = cam["ortho_width"]
+else:
+    camera_data.angle = math.radians(cam["fov_degrees"])
+camera_data.shift_x = camera_data.shift_y = 0.0
+camera_data.clip_start = 1e-3
+camera_data.clip_end = 1e5
+camera = bpy.data.objects.new("asperity_camera", camera_data)
+camera.matrix_world = mathutils.Matrix((
+    (right.x, up.x, -forward.x, eye.x),
+    (right.y, up.y, -forward.y, eye.y),
+    (right.z, up.z, -forward.z, eye.z),
+    (0, 0, 0, 1)))
+scene.collection.objects.link(camera)
+scene.camera = camera
+
+# ---- light (shaded mode) ----------------------------------------------------------------------
+world = bpy.data.worlds.new("asperity_world")
+world.use_nodes = True
+background = world.node_tree.nodes["Background"]
+scene.world = world
+if mode == "shaded":
+    light = params["light"]
+    background.inputs["Color"].default_value = (1, 1, 1, 1)
+    background.inputs["Strength"].default_value = light["ambient"]
+    if light["directional"]:
+        sun = bpy.data.lights.new("asperity_sun", "SUN")
+        sun.energy = light["intensity"] * math.pi  # Blender's sun: irradiance π·E for a Lambert albedo
+        sun.angle = 0.0
+        sun_object = bpy.data.objects.new("asperity_sun", sun)
+        direction = mathutils.Vector(light["direction"]).normalized()
+        sun_object.rotation_euler = direction.to_track_quat("-Z", "Y").to_euler()
+    else:
+        point = bpy.data.lights.new("asperity_light", "POINT")
+        point.energy = light["intensity"] * 4 * math.pi * 100
+        sun_object = bpy.data.objects.new("asperity_light", point)
+        sun_object.location = light["position"]
+    sun_object.data.cycles.cast_shadow = light["shadows"]
+    scene.collection.objects.link(sun_object)
+else:
+    background.inputs["Strength"].default_value = 0.0
+
+# ---- a deterministic render (BLENDER.md) ------------------------------------------------------
+scene.render.engine = "CYCLES"
+scene.cycles.device = "CPU"
+scene.cycles.samples = params.get("samples", 1)
+scene.cycles.use_denoising = False
+scene.cycles.use_adaptive_sampling = False
+scene.cycles.max_bounces = 0 if mode != "shaded" else 1
+scene.cycles.transparent_max_bounces = 32
+scene.render.film_transparent = True
+scene.render.dither_intensity = 0.0
+scene.render.use_stamp = False
+scene.render.resolution_x = params["width"]
+scene.render.resolution_y = params["height"]
+scene.render.resolution_percentage = 100
+scene.view_settings.view_transform = "Raw"
+scene.render.image_settings.file_format = "OPEN_EXR"
+scene.render.image_settings.color_mode = "RGBA"
+scene.render.image_settings.color_depth = "32"
+scene.render.filepath = params["output"]
+bpy.ops.render.render(write_still=True)
+print("asperity: wrote", params["output"])

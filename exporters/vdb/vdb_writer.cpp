@@ -1,0 +1,108 @@
+#include "vdb/vdb_writer.h"
+
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/LevelSetUtil.h>
+#include <openvdb/tools/SignedFloodFill.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+#include "eval/evaluator.h"
+#include "eval/lipschitz.h"
+
+namespace asperity {
+
+VdbExportStats export_vdb(const Field& f, const Box& bounds, const VdbExportOptions& o, const std::string& path) {
+  const auto start = std::chrono::steady_clock::now();
+  openvdb::initialize();
+  const double h = o.voxel_size;
+  if (!(h > 0)) throw std::invalid_argument("the voxel size must be > 0");
+  const Vec3 size = bounds.size();
+  const long nx = long(std::ceil(size.x / h)) + 1, ny = long(std::ceil(size.y / h)) + 1, nz = long(std::ceil(size.z / h)) + 1;
+  if (double(nx) * ny * nz > double(o.max_voxels))
+    throw std::invalid_argument("voxel size " + std::to_string(h) + " gives " + std::to_string(nx) + "x" +
+                                std::to_string(ny) + "x" + std::to_string(nz) + " voxels, over the limit of " +
+                                std::to_string(o.max_voxels));
+  const double lambda = lipschitz_bound(f, bounds);
+  if (!std::isfinite(lambda))
+    throw std::invalid_argument("the field has no finite Lipschitz bound over the bounds: it cannot become a level set");
+  const float band = float(o.half_width * h);
+  const Tape tape = compile(f);
+
+  // Voxel (i, j, k) sits at bounds.lo + (i, j, k)·h; blocks are 8³, OpenVDB's leaf size.
+  constexpr int B = 8;
+  const long bx = (nx + B - 1) / B, by = (ny + B - 1) / B, bz = (nz + B - 1) / B;
+  struct Local {
+    openvdb::FloatGrid::Ptr grid;
+    long samples = 0, skipped = 0, sampled = 0;
+  };
+  tbb::enumerable_thread_specific<Local> locals([&] { return Local{openvdb::FloatGrid::create(band)}; });
+  tbb::enumerable_thread_specific<PointEvaluator> evaluators([&] { return PointEvaluator(tape); });
+  const auto world = [&](long i, long j, long k) { return bounds.lo + Vec3{double(i), double(j), double(k)} * h; };
+  tbb::parallel_for(0L, bx * by * bz, [&](long b) {
+    Local& local = locals.local();
+    PointEvaluator& ev = evaluators.local();
+    const long i0 = (b % bx) * B, j0 = ((b / bx) % by) * B, k0 = (b / (bx * by)) * B;
+    const long i1 = std::min(i0 + B, nx), j1 = std::min(j0 + B, ny), k1 = std::min(k0 + B, nz);
+    const Vec3 lo = world(i0, j0, k0), hi = world(i1 - 1, j1 - 1, k1 - 1);
+    // Skip the block if no voxel in it can be within the band: |f(c)|/λ − half-diagonal > band.
+    const double fc = ev.value((lo + hi) * 0.5);
+    ++local.samples;
+    if (std::abs(fc) / lambda - 0.5 * length(hi - lo) > band) {
+      ++local.skipped;
+      return;
+    }
+    ++local.sampled;
+    auto acc = local.grid->getAccessor();
+    for (long k = k0; k < k1; ++k)
+      for (long j = j0; j < j1; ++j)
+        for (long i = i0; i < i1; ++i) {
+          // f/λ: a distance underestimate, exact for exact distances (λ = 1).
+          const double d = ev.value(world(i, j, k)) / lambda;
+          ++local.samples;
+          if (std::abs(d) < band) acc.setValue(openvdb::Coord(int(i), int(j), int(k)), float(d));
+          else acc.setValueOff(openvdb::Coord(int(i), int(j), int(k)), d < 0 ? -band : band);
+        }
+  });
+
+  openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(band);
+  VdbExportStats st;
+  for (Local& l : locals) {
+    grid->tree().merge(l.grid->tree(), openvdb::MERGE_ACTIVE_STATES);
+    st.samples += l.samples, st.blocks_skipped += l.skipped, st.blocks_sampled += l.sampled;
+  }
+  openvdb::tools::signedFloodFill(grid->tree());
+  grid->setTransform(openvdb::math::Transform::createLinearTransform(h));
+  grid->transform().postTranslate(openvdb::Vec3d(bounds.lo.x, bounds.lo.y, bounds.lo.z));
+  grid->setGridClass(openvdb::GRID_LEVEL_SET);
+  grid->setName("surface");
+  grid->insertMeta("asperity_scene", openvdb::StringMetadata(o.scene));
+  grid->insertMeta("asperity_field", openvdb::StringMetadata(o.field));
+  grid->insertMeta("asperity_voxel_size", openvdb::DoubleMetadata(h));
+  grid->insertMeta("asperity_lipschitz", openvdb::DoubleMetadata(lambda));
+
+  openvdb::FloatGrid::Ptr fog = grid->deepCopy();
+  openvdb::tools::sdfToFogVolume(*fog);
+  fog->setName("density");
+
+  namespace fs = std::filesystem;
+  const fs::path target(path), tmp = target.parent_path() / ("." + target.stem().string() + ".tmp.vdb");
+  {
+    openvdb::io::File file(tmp.string());
+    openvdb::GridPtrVec grids{grid, fog};
+    file.write(grids);
+    file.close();
+  }
+  fs::rename(tmp, target);
+  st.active_voxels = long(grid->activeVoxelCount());
+  st.file_bytes = long(fs::file_size(target));
+  st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return st;
+}
+
+}  // namespace asperity

@@ -1,0 +1,36 @@
+// Field → OpenVDB: a narrow-band level set (class GRID_LEVEL_SET, named "surface") and a fog
+// volume named "density" (what Blender's Principled Volume reads), sampled at a voxel size
+// over the scene bounds. Sparse in work, not only in storage: a leaf-sized block of voxels
+// whose centre is farther from the surface than the block's reach (by the Lipschitz bound)
+// is never sampled; the signed flood fill then marks it inside or outside.
+// OpenVDB places voxel (i, j, k) at index position (i, j, k) (BLENDER.md); the file keeps
+// that convention, and the Blender side corrects its half-voxel offset.
+#pragma once
+
+#include <string>
+
+#include "field/field.h"
+#include "math/vec.h"
+
+namespace asperity {
+
+struct VdbExportOptions {
+  double voxel_size = 0.01;
+  int half_width = 3;          // narrow band, in voxels
+  long max_voxels = 1L << 31;  // of the dense equivalent grid: a guard for the machine
+  std::string scene, field;    // recorded as grid metadata
+};
+
+struct VdbExportStats {
+  long active_voxels = 0;
+  long samples = 0;        // field evaluations
+  long blocks_skipped = 0, blocks_sampled = 0;
+  double seconds = 0;
+  long file_bytes = 0;
+};
+
+// Writes `path` (through a temporary file renamed into place). Throws std::invalid_argument
+// for an impossible request (voxel count, a field without a finite Lipschitz bound).
+VdbExportStats export_vdb(const Field& f, const Box& bounds, const VdbExportOptions& options, const std::string& path);
+
+}  // namespace asperity
