@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <stdexcept>
 
 #include "eval/evaluator.h"
@@ -47,27 +48,34 @@ VdbExportStats export_vdb(const Field& f, const Box& bounds, const VdbExportOpti
   tbb::parallel_for(0L, bx * by * bz, [&](long b) {
     Local& local = locals.local();
     PointEvaluator& ev = evaluators.local();
-    const long i0 = (b % bx) * B, j0 = ((b / bx) % by) * B, k0 = (b / (bx * by)) * B;
-    const long i1 = std::min(i0 + B, nx), j1 = std::min(j0 + B, ny), k1 = std::min(k0 + B, nz);
-    const Vec3 lo = world(i0, j0, k0), hi = world(i1 - 1, j1 - 1, k1 - 1);
-    // Skip the block if no voxel in it can be within the band: |f(c)|/λ − half-diagonal > band.
-    const double fc = ev.value((lo + hi) * 0.5);
-    ++local.samples;
-    if (std::abs(fc) / lambda - 0.5 * length(hi - lo) > band) {
-      ++local.skipped;
-      return;
-    }
-    ++local.sampled;
     auto acc = local.grid->getAccessor();
-    for (long k = k0; k < k1; ++k)
-      for (long j = j0; j < j1; ++j)
-        for (long i = i0; i < i1; ++i) {
-          // f/λ: a distance underestimate, exact for exact distances (λ = 1).
-          const double d = ev.value(world(i, j, k)) / lambda;
-          ++local.samples;
-          if (std::abs(d) < band) acc.setValue(openvdb::Coord(int(i), int(j), int(k)), float(d));
-          else acc.setValueOff(openvdb::Coord(int(i), int(j), int(k)), d < 0 ? -band : band);
-        }
+    bool any = false;
+    // Octree descent inside the block: a cube of side s voxels is skipped when its centre is
+    // farther from the surface than its half-diagonal plus the band (|f|/λ is a distance
+    // lower bound); otherwise its eight halves are tried, down to single voxels.
+    const std::function<void(long, long, long, long)> visit = [&](long i0, long j0, long k0, long s) {
+      if (i0 >= nx || j0 >= ny || k0 >= nz) return;
+      if (s > 2) {
+        const double half = 0.5 * double(s - 1);
+        const double fc = ev.value(world(i0, j0, k0) + Vec3{half, half, half} * h);
+        ++local.samples;
+        if (std::abs(fc) / lambda - std::sqrt(3.0) * half * h > band) return;
+        const long c = s / 2;
+        for (int octant = 0; octant < 8; ++octant)
+          visit(i0 + (octant & 1) * c, j0 + ((octant >> 1) & 1) * c, k0 + ((octant >> 2) & 1) * c, c);
+        return;
+      }
+      for (long k = k0; k < std::min(k0 + s, nz); ++k)
+        for (long j = j0; j < std::min(j0 + s, ny); ++j)
+          for (long i = i0; i < std::min(i0 + s, nx); ++i) {
+            // f/λ: a distance underestimate, exact for exact distances (λ = 1).
+            const double d = ev.value(world(i, j, k)) / lambda;
+            ++local.samples;
+            if (std::abs(d) < band) acc.setValue(openvdb::Coord(int(i), int(j), int(k)), float(d)), any = true;
+          }
+    };
+    visit((b % bx) * B, ((b / bx) % by) * B, (b / (bx * by)) * B, B);
+    ++(any ? local.sampled : local.skipped);
   });
 
   openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(band);

@@ -1,8 +1,8 @@
 // Field → OpenVDB: a narrow-band level set (class GRID_LEVEL_SET, named "surface") and a fog
 // volume named "density" (what Blender's Principled Volume reads), sampled at a voxel size
-// over the scene bounds. Sparse in work, not only in storage: a leaf-sized block of voxels
-// whose centre is farther from the surface than the block's reach (by the Lipschitz bound)
-// is never sampled; the signed flood fill then marks it inside or outside.
+// over the scene bounds. Sparse in work, not only in storage: cubes of voxels (from 8³, the
+// leaf size, down to 2³) whose centre is farther from the surface than the cube's reach (by
+// the Lipschitz bound) are never sampled; the signed flood fill marks them inside or outside.
 // OpenVDB places voxel (i, j, k) at index position (i, j, k) (BLENDER.md); the file keeps
 // that convention, and the Blender side corrects its half-voxel offset.
 #pragma once
@@ -24,7 +24,7 @@ struct VdbExportOptions {
 struct VdbExportStats {
   long active_voxels = 0;
   long samples = 0;        // field evaluations
-  long blocks_skipped = 0, blocks_sampled = 0;
+  long blocks_skipped = 0, blocks_sampled = 0;  // 8³ blocks with no voxel in the band, and the rest
   double seconds = 0;
   long file_bytes = 0;
 };
