@@ -17,6 +17,7 @@ add_library(asperity SHARED
   render/camera.cpp
   render/tracer.cpp
   render/renderer.cpp
+  render/compare.cpp
 )
 add_library(asperity::asperity ALIAS asperity)
 set_target_properties(asperity PROPERTIES OUTPUT_NAME asperity VERSION ${PROJECT_VERSION}

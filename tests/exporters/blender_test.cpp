@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "blender/blender_export.h"
+#include "render/compare.h"
 #include "render/renderer.h"
 #include "support.h"
 
@@ -17,14 +18,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Agreement {
-  double silhouette_fraction;    // pixels whose coverage differs
-  double mean_normal_degrees;    // over pixels both cover
-  double median_normal_degrees;
-  long both;
-};
-
-Agreement compare_with_blender(const std::string& scene_path, double voxel, int size, double shift_voxels = 0) {
+NormalAgreement compare_with_blender(const std::string& scene_path, double voxel, int size, double shift_voxels = 0) {
   Scene s = load_scene(scene_path);
   BlenderExportOptions o;
   o.voxel_size = voxel;
@@ -42,44 +36,27 @@ Agreement compare_with_blender(const std::string& scene_path, double voxel, int 
   RenderOptions ro = render_options(s, *s.surface);
   ro.width = ro.height = size;
   const RenderResult ours = render(s, *s.surface, ro);
-  long differ = 0, both = 0;
-  double angle_sum = 0;
-  std::vector<double> angles;
-  for (int j = 0; j < size; ++j)
-    for (int i = 0; i < size; ++i) {
-      const float* p = b.image.at(i, j);
-      const bool blender_hit = p[3] > 0.5f, our_hit = ours.image.at(i, j)[9] == 1;
-      differ += blender_hit != our_hit;
-      if (!(blender_hit && our_hit)) continue;
-      ++both;
-      const Vec3 n{2.0 * p[0] - 1, 2.0 * p[1] - 1, 2.0 * p[2] - 1};
-      const float* q = ours.image.at(i, j);
-      const Vec3 m{q[4], q[5], q[6]};
-      angles.push_back(std::acos(std::clamp(dot(normalize(n), m), -1.0, 1.0)) * 180 / std::numbers::pi);
-      angle_sum += angles.back();
-    }
   fs::remove_all(dir);
-  std::sort(angles.begin(), angles.end());
-  return {double(differ) / (size * size), both ? angle_sum / both : 0, angles.empty() ? 0 : angles[angles.size() / 2], both};
+  return compare_normals(ours.image, b.image);
 }
 
 class BlenderAnalytic : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(BlenderAnalytic, SilhouetteAndNormalsMatchAsperity) {
   // The case: voxel 0.01 of a unit-sized object, 256².
-  const Agreement a = compare_with_blender(test::source_path("scenes/analytic/" + GetParam() + ".toml"), 0.01, 256);
+  const NormalAgreement a = compare_with_blender(test::source_path("scenes/analytic/" + GetParam() + ".toml"), 0.01, 256);
   std::printf("%-12s Blender vs asperity: silhouette differs on %.3f %% of pixels, normal error mean %.3f deg, "
-              "median %.3f deg (%ld px)\n", GetParam().c_str(), 100 * a.silhouette_fraction, a.mean_normal_degrees,
-              a.median_normal_degrees, a.both);
-  EXPECT_LE(a.silhouette_fraction, 0.002);  // the thresholds
+              "median %.3f deg (%ld px)\n", GetParam().c_str(), 100 * a.coverage_mismatch, a.mean_degrees,
+              a.median_degrees, a.both);
+  EXPECT_LE(a.coverage_mismatch, 0.002);  // the thresholds
   if (GetParam() == "box-rotated") {
     // A sharp edge sampled at voxel h is rounded over about h, a pixel here, where the mesh's
     // normal turns between the two faces: the mean misses 0.3° (0.87° measured) while the
     // faces themselves agree.
-    EXPECT_LE(a.median_normal_degrees, 0.3);
-    EXPECT_LE(a.mean_normal_degrees, 1.0);
+    EXPECT_LE(a.median_degrees, 0.3);
+    EXPECT_LE(a.mean_degrees, 1.0);
   } else {
-    EXPECT_LE(a.mean_normal_degrees, 0.3);
+    EXPECT_LE(a.mean_degrees, 0.3);
   }
   EXPECT_GT(a.both, 2000);
 }
@@ -87,9 +64,9 @@ TEST_P(BlenderAnalytic, SilhouetteAndNormalsMatchAsperity) {
 INSTANTIATE_TEST_SUITE_P(Shapes, BlenderAnalytic, ::testing::Values("sphere", "torus", "box-rotated"));
 
 TEST(BlenderExport, AHalfVoxelShiftIsCaught) {
-  const Agreement a = compare_with_blender(test::source_path("scenes/analytic/sphere.toml"), 0.01, 256, 0.5);
-  std::printf("shifted by half a voxel: silhouette differs on %.3f %% of pixels\n", 100 * a.silhouette_fraction);
-  EXPECT_GT(a.silhouette_fraction, 0.002);
+  const NormalAgreement a = compare_with_blender(test::source_path("scenes/analytic/sphere.toml"), 0.01, 256, 0.5);
+  std::printf("shifted by half a voxel: silhouette differs on %.3f %% of pixels\n", 100 * a.coverage_mismatch);
+  EXPECT_GT(a.coverage_mismatch, 0.002);
 }
 
 TEST(VdbExport, GridsCarryClassNamesAndMetadata) {
@@ -125,6 +102,52 @@ TEST(VdbExport, GridsCarryClassNamesAndMetadata) {
   file.close();
   fs::remove(path);
 }
+
+}  // namespace
+}  // namespace asperity
+
+namespace asperity {
+namespace {
+
+// Every bundled 3-D scene goes through the VDB into Blender without errors (small and coarse
+// here; `asperity voxel-study` measures how the difference falls with the voxel size).
+class BlenderBundled : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(BlenderBundled, RendersFromItsExport) {
+  const Scene s = load_scene(GetParam());
+  BlenderExportOptions o;
+  o.voxel_size = std::max({s.bounds.size().x, s.bounds.size().y, s.bounds.size().z}) / 64;
+  o.mode = "normal";
+  o.width = o.height = 64;
+  const fs::path dir = fs::temp_directory_path() / ("asperity-blender-all-" + std::to_string(getpid()));
+  const BlenderExport e = export_blender(s, s.render.field, o, dir.string(), "scene");
+  const BlenderRun b = run_blender(e, 300);
+  RenderOptions ro = render_options(s, *s.surface);
+  ro.width = ro.height = 64;
+  const RenderResult ours = render(s, *s.surface, ro);
+  const NormalAgreement a = compare_normals(ours.image, b.image);
+  std::printf("%-26s voxel %.4f: %ld active voxels, coverage differs on %.2f %%, normals %.2f deg mean\n",
+              fs::path(GetParam()).stem().c_str(), o.voxel_size, e.vdb_stats.active_voxels, 100 * a.coverage_mismatch,
+              a.mean_degrees);
+  EXPECT_EQ(b.image.width, 64);
+  // Surfaces thinner than a voxel (the planar gasket and pair, 0.004 thick) vanish at this
+  // voxel size; every other scene must show most of its surface.
+  if (ours.stats.hits > 500) EXPECT_GT(a.both, ours.stats.hits / 2) << "Blender shows the surface";
+  fs::remove_all(dir);
+}
+
+std::vector<std::string> scenes_with_surfaces() {
+  std::vector<std::string> out;
+  for (const std::string& p : test::bundled_scenes())
+    if (load_scene(p).surface) out.push_back(p);
+  return out;
+}
+
+INSTANTIATE_TEST_SUITE_P(Bundled, BlenderBundled, ::testing::ValuesIn(scenes_with_surfaces()), [](const auto& info) {
+  std::string n = fs::path(info.param).stem().string();
+  for (char& c : n) if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return n;
+});
 
 }  // namespace
 }  // namespace asperity
