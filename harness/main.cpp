@@ -25,6 +25,7 @@
 #include "povray/pov_runner.h"
 #include "povray/pov_writer.h"
 #include "render/image.h"
+#include "render/compare.h"
 #include "render/plot.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
@@ -282,6 +283,41 @@ int export_pov(const std::string& path, std::string out_dir, const ExportArgs& a
   return 0;
 }
 
+// Renders the scene in Blender from exports at several voxel sizes and reports how the
+// difference from asperity's own render falls.
+int voxel_study(const std::string& path, std::vector<double> voxels, const std::vector<int>& size) {
+  const Scene scene = load_scene(path);
+  if (!scene.surface) throw UsageError("the scene has no surface");
+  check_size(size);
+  const int w = size.empty() ? 128 : size[0], h = size.empty() ? 128 : size[1];
+  if (voxels.empty()) {
+    const double side = std::max({scene.bounds.size().x, scene.bounds.size().y, scene.bounds.size().z});
+    voxels = {side / 64, side / 128, side / 256};
+  }
+  RenderOptions ro = render_options(scene, *scene.surface);
+  ro.width = w, ro.height = h;
+  const RenderResult ours = render(scene, *scene.surface, ro);
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("asperity-voxel-study-" + std::to_string(getpid()));
+  std::printf("%s: Blender (Volume to Mesh) against asperity's sphere tracer, %dx%d\n", path.c_str(), w, h);
+  std::printf("%10s %14s %9s %10s %12s %14s %14s\n", "voxel", "active voxels", "export s", "blender s", "coverage %",
+              "normal mean deg", "normal median");
+  for (double v : voxels) {
+    if (!(v > 0)) throw UsageError("--voxels must be positive");
+    BlenderExportOptions o;
+    o.voxel_size = v;
+    o.mode = "normal";
+    o.width = w, o.height = h;
+    const BlenderExport e = export_blender(scene, scene.render.field, o, dir.string(), "study");
+    const BlenderRun b = run_blender(e);
+    const NormalAgreement a = compare_normals(ours.image, b.image);
+    std::printf("%10.5f %14ld %9.2f %10.2f %12.3f %14.3f %14.3f\n", v, e.vdb_stats.active_voxels, e.vdb_stats.seconds,
+                b.wall_seconds, 100 * a.coverage_mismatch, a.mean_degrees, a.median_degrees);
+    std::fflush(stdout);
+  }
+  std::filesystem::remove_all(dir);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -352,6 +388,13 @@ int main(int argc, char** argv) {
   export_blender_sub->add_option("--size", ea.size, "image size: W H")->expected(2);
   export_blender_sub->add_flag("--render", ea.render, "also run Blender (writes <scene>-blender.exr)");
 
+  std::vector<double> study_voxels;
+  auto* study_cmd = app.add_subcommand("voxel-study", "render the scene in Blender at several voxel sizes and report "
+                                                      "how its difference from asperity's render falls");
+  study_cmd->add_option("scene", scene_path, "scene file (.toml)")->required();
+  study_cmd->add_option("--voxels", study_voxels, "voxel sizes (default: the bounds' longest side / 64, 128, 256)");
+  study_cmd->add_option("--size", size, "image size: W H (default 128 128)")->expected(2);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -363,6 +406,7 @@ int main(int argc, char** argv) {
     if (*render_sub) return render_cmd(scene_path, out, ra);
     if (*export_pov_cmd) return export_pov(scene_path, out, ea);
     if (*export_vdb_sub) return export_vdb_cmd(scene_path, out, ea);
+    if (*study_cmd) return voxel_study(scene_path, study_voxels, size);
     if (*export_blender_sub) return export_blender_cmd(scene_path, out, ea);
   } catch (const SceneError& e) {
     std::cerr << e.what() << '\n';
