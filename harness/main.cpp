@@ -318,6 +318,58 @@ int voxel_study(const std::string& path, std::vector<double> voxels, const std::
   return 0;
 }
 
+struct CompareArgs {
+  std::string a, b, diff, normals_a = "auto", normals_b = "auto";
+  CompareThresholds thresholds;
+  bool json = false;
+};
+
+NormalSource parse_normal_source(const std::string& s, const Image& img) {
+  if (s == "auto") return normal_source_of(img);
+  if (s == "aov") return NormalSource::Aov;
+  if (s == "rgb") return NormalSource::Rgb;
+  if (s == "none") return NormalSource::None;
+  throw UsageError("normals must be auto, aov, rgb or none, not '" + s + "'");
+}
+
+// Exit status like idiff's: 0 when the images agree within the thresholds, 1 when not.
+int compare_cmd(const CompareArgs& a) {
+  Image ia, ib;
+  try {
+    ia = read_image(a.a);
+    ib = read_image(a.b);
+  } catch (const std::runtime_error& e) {
+    throw UsageError(e.what());
+  }
+  ImageComparison c;
+  try {
+    c = compare_images(ia, ib, a.thresholds, parse_normal_source(a.normals_a, ia), parse_normal_source(a.normals_b, ib));
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  if (!a.diff.empty()) write_image(difference_image(ia, ib), a.diff);
+  if (a.json) {
+    nlohmann::json j = {{"a", a.a}, {"b", a.b}, {"pixels", c.pixels}, {"coverage_iou", c.coverage_iou},
+                        {"coverage_differ", c.coverage_differ}, {"rmse", c.rmse}, {"psnr", c.psnr},
+                        {"max_error", c.max_error}, {"fail_pixels", c.fail_pixels}, {"fail_percent", c.fail_percent},
+                        {"passed", c.passed}};
+    if (c.has_normals) j["normal_degrees"] = {{"mean", c.normal_mean}, {"median", c.normal_median}, {"p99", c.normal_p99}, {"max", c.normal_max}};
+    if (c.has_depth) j["depth_relative"] = {{"mean", c.depth_rel_mean}, {"max", c.depth_rel_max}};
+    std::cout << j.dump(2) << '\n';
+  } else {
+    std::printf("coverage   IoU %.6f, %ld of %ld pixels differ (a covers %ld, b %ld)\n", c.coverage_iou, c.coverage_differ,
+                c.pixels, c.covered_a, c.covered_b);
+    std::printf("colour     RMSE %.6g, PSNR %.2f dB, max %.6g; %ld pixels (%.3f %%) over failthresh %g\n", c.rmse, c.psnr,
+                c.max_error, c.fail_pixels, c.fail_percent, a.thresholds.failthresh);
+    if (c.has_normals)
+      std::printf("normals    mean %.4f deg, median %.4f, p99 %.4f, max %.4f (pixels both cover)\n", c.normal_mean,
+                  c.normal_median, c.normal_p99, c.normal_max);
+    if (c.has_depth) std::printf("depth      relative error mean %.3g, max %.3g\n", c.depth_rel_mean, c.depth_rel_max);
+    std::printf("%s\n", c.passed ? "PASS" : "FAIL");
+  }
+  return c.passed ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -388,6 +440,19 @@ int main(int argc, char** argv) {
   export_blender_sub->add_option("--size", ea.size, "image size: W H")->expected(2);
   export_blender_sub->add_flag("--render", ea.render, "also run Blender (writes <scene>-blender.exr)");
 
+  CompareArgs ca;
+  auto* compare_sub = app.add_subcommand("compare", "compare two images: coverage, colour (OpenImageIO's compare), "
+                                                    "normals and depth; exit 1 when they differ beyond the thresholds");
+  compare_sub->add_option("a", ca.a, "first image (.exr or .png)")->required();
+  compare_sub->add_option("b", ca.b, "second image")->required();
+  compare_sub->add_option("-o,--diff", ca.diff, "write a difference picture (.png or .exr)");
+  compare_sub->add_option("--failthresh", ca.thresholds.failthresh, "a channel differing by more fails its pixel (0.02)");
+  compare_sub->add_option("--failpercent", ca.thresholds.failpercent, "fail when more than this % of pixels fail (1)");
+  compare_sub->add_option("--hardfail", ca.thresholds.hardfail, "fail when any channel differs by more (off)");
+  compare_sub->add_option("--normals-a", ca.normals_a, "where a keeps normals: auto (N.X.. if present, else RGB), aov, rgb, none");
+  compare_sub->add_option("--normals-b", ca.normals_b, "the same for b");
+  compare_sub->add_flag("--json", ca.json, "machine-readable output");
+
   std::vector<double> study_voxels;
   auto* study_cmd = app.add_subcommand("voxel-study", "render the scene in Blender at several voxel sizes and report "
                                                       "how its difference from asperity's render falls");
@@ -407,6 +472,7 @@ int main(int argc, char** argv) {
     if (*export_pov_cmd) return export_pov(scene_path, out, ea);
     if (*export_vdb_sub) return export_vdb_cmd(scene_path, out, ea);
     if (*study_cmd) return voxel_study(scene_path, study_voxels, size);
+    if (*compare_sub) return compare_cmd(ca);
     if (*export_blender_sub) return export_blender_cmd(scene_path, out, ea);
   } catch (const SceneError& e) {
     std::cerr << e.what() << '\n';

@@ -11,6 +11,7 @@ add_executable(asperity_tests
   noise/noise_test.cpp
   scene/scene_test.cpp
   render/tracer_test.cpp
+  render/compare_test.cpp
   fractal/rifs_test.cpp
   exporters/povray_test.cpp
   exporters/blender_test.cpp

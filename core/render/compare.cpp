@@ -1,5 +1,7 @@
 #include "render/compare.h"
 
+#include <OpenImageIO/imagebufalgo.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -10,35 +12,124 @@
 
 namespace asperity {
 
-NormalAgreement compare_normals(const Image& ref, const Image& other) {
-  if (ref.width != other.width || ref.height != other.height)
-    throw std::invalid_argument("the images differ in size");
-  enum { NX = 4, STATUS = 9 };
-  NormalAgreement a;
-  long differ = 0;
+namespace {
+
+int channel(const Image& img, const char* name) {
+  for (int c = 0; c < img.channels; ++c)
+    if (img.channel_names[c] == name) return c;
+  return -1;
+}
+
+bool covered(const Image& img, int alpha, int x, int y) { return alpha < 0 || img.at(x, y)[alpha] > 0.5f; }
+
+Vec3 normal_at(const Image& img, NormalSource src, int nx, int x, int y) {
+  const float* p = img.at(x, y);
+  if (src == NormalSource::Aov) return Vec3{p[nx], p[nx + 1], p[nx + 2]};
+  return Vec3{2.0 * p[0] - 1, 2.0 * p[1] - 1, 2.0 * p[2] - 1};
+}
+
+// An OpenImageIO buffer of the R G B channels.
+OIIO::ImageBuf rgb_buffer(const Image& img) {
+  OIIO::ImageSpec spec(img.width, img.height, 3, OIIO::TypeDesc::FLOAT);
+  OIIO::ImageBuf buf(spec);
+  std::vector<float> rgb(std::size_t(img.width) * img.height * 3);
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x)
+      for (int c = 0; c < 3; ++c) rgb[(std::size_t(y) * img.width + x) * 3 + c] = c < img.channels ? img.at(x, y)[c] : 0.0f;
+  buf.set_pixels(OIIO::ROI(0, img.width, 0, img.height, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT, rgb.data());
+  return buf;
+}
+
+}  // namespace
+
+NormalSource normal_source_of(const Image& image) {
+  return channel(image, "N.X") >= 0 ? NormalSource::Aov : NormalSource::Rgb;
+}
+
+ImageComparison compare_images(const Image& a, const Image& b, const CompareThresholds& t, NormalSource na,
+                               NormalSource nb) {
+  if (a.width != b.width || a.height != b.height)
+    throw std::invalid_argument("the images differ in size: " + std::to_string(a.width) + "x" + std::to_string(a.height) +
+                                " and " + std::to_string(b.width) + "x" + std::to_string(b.height));
+  ImageComparison r;
+  r.pixels = long(a.width) * a.height;
+  const int aa = channel(a, "A"), ab = channel(b, "A");
+  const int nxa = channel(a, "N.X"), nxb = channel(b, "N.X");
+  const int za = channel(a, "Z"), zb = channel(b, "Z");
+  if (na == NormalSource::Aov && nxa < 0) throw std::invalid_argument("the first image has no N.X N.Y N.Z channels");
+  if (nb == NormalSource::Aov && nxb < 0) throw std::invalid_argument("the second image has no N.X N.Y N.Z channels");
+  r.has_normals = na != NormalSource::None && nb != NormalSource::None;
+  r.has_depth = za >= 0 && zb >= 0;
   std::vector<double> angles;
-  for (int j = 0; j < ref.height; ++j)
-    for (int i = 0; i < ref.width; ++i) {
-      const float* p = other.at(i, j);
-      const float* q = ref.at(i, j);
-      const bool other_hit = p[3] > 0.5f, ref_hit = q[STATUS] == 1;
-      differ += other_hit != ref_hit;
-      if (!(other_hit && ref_hit)) continue;
-      const Vec3 n = normalize(Vec3{2.0 * p[0] - 1, 2.0 * p[1] - 1, 2.0 * p[2] - 1});
-      const Vec3 m{q[NX], q[NX + 1], q[NX + 2]};
-      angles.push_back(std::acos(std::clamp(dot(n, m), -1.0, 1.0)) * 180 / std::numbers::pi);
+  double depth_sum = 0;
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x) {
+      const bool ca = covered(a, aa, x, y), cb = covered(b, ab, x, y);
+      r.covered_a += ca, r.covered_b += cb, r.coverage_differ += ca != cb;
+      if (!(ca && cb)) continue;
+      ++r.covered_both;
+      if (r.has_normals) {
+        const Vec3 u = normal_at(a, na, nxa, x, y), v = normal_at(b, nb, nxb, x, y);
+        const double lu = length(u), lv = length(v);
+        if (lu > 0 && lv > 0)
+          angles.push_back(std::acos(std::clamp(dot(u, v) / (lu * lv), -1.0, 1.0)) * 180 / std::numbers::pi);
+      }
+      if (r.has_depth) {
+        const double da = a.at(x, y)[za], db = b.at(x, y)[zb];
+        const double rel = std::abs(da - db) / std::max(std::abs(da), 1e-12);
+        depth_sum += rel;
+        r.depth_rel_max = std::max(r.depth_rel_max, rel);
+      }
     }
-  a.coverage_mismatch = double(differ) / (double(ref.width) * ref.height);
-  a.both = long(angles.size());
+  const long either = r.covered_a + r.covered_b - r.covered_both;
+  r.coverage_iou = either ? double(r.covered_both) / double(either) : 1.0;
+  if (r.has_depth && r.covered_both) r.depth_rel_mean = depth_sum / double(r.covered_both);
   if (!angles.empty()) {
     double sum = 0;
     for (double v : angles) sum += v;
-    a.mean_degrees = sum / angles.size();
+    r.normal_mean = sum / double(angles.size());
     std::sort(angles.begin(), angles.end());
-    a.median_degrees = angles[angles.size() / 2];
-    a.max_degrees = angles.back();
+    r.normal_median = angles[angles.size() / 2];
+    r.normal_p99 = angles[std::min(angles.size() - 1, std::size_t(0.99 * double(angles.size())))];
+    r.normal_max = angles.back();
   }
-  return a;
+  // Colour: OpenImageIO's comparison of R G B, as idiff and OIIO's testsuite count failures.
+  const OIIO::ImageBuf ba = rgb_buffer(a), bb = rgb_buffer(b);
+  const OIIO::ImageBufAlgo::CompareResults c = OIIO::ImageBufAlgo::compare(ba, bb, t.failthresh, t.failthresh);
+  r.rmse = c.rms_error, r.psnr = c.PSNR, r.mean_error = c.meanerror, r.max_error = c.maxerror;
+  r.fail_pixels = long(c.nfail);
+  r.fail_percent = 100.0 * double(c.nfail) / double(r.pixels);
+  r.passed = r.fail_percent <= t.failpercent && r.max_error <= t.hardfail;
+  return r;
+}
+
+Image difference_image(const Image& a, const Image& b, float full_scale) {
+  Image d(a.width, a.height, {"R", "G", "B"});
+  const int aa = channel(a, "A"), ab = channel(b, "A");
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x) {
+      float* p = d.at(x, y);
+      const bool ca = covered(a, aa, x, y), cb = covered(b, ab, x, y);
+      if (ca != cb) {
+        p[0] = ca ? 1.f : 0.f, p[1] = ca ? 0.f : 1.f, p[2] = ca ? 1.f : 0.f;
+        continue;
+      }
+      float m = 0;
+      for (int c = 0; c < 3; ++c) m = std::max(m, std::abs(a.at(x, y)[c] - b.at(x, y)[c]));
+      p[0] = p[1] = p[2] = std::min(1.0f, m / full_scale);
+    }
+  return d;
+}
+
+NormalAgreement compare_normals(const Image& ours, const Image& other) {
+  // asperity's coverage is its status AOV (A is fractional with supersampling).
+  Image ref = ours;
+  const int status = channel(ref, "status"), alpha = channel(ref, "A");
+  if (status >= 0 && alpha >= 0)
+    for (int y = 0; y < ref.height; ++y)
+      for (int x = 0; x < ref.width; ++x) ref.at(x, y)[alpha] = ref.at(x, y)[status] == 1 ? 1.f : 0.f;
+  const ImageComparison c = compare_images(ref, other, {}, NormalSource::Aov, NormalSource::Rgb);
+  return {double(c.coverage_differ) / double(c.pixels), c.normal_mean, c.normal_median, c.normal_max, c.covered_both};
 }
 
 }  // namespace asperity

@@ -47,5 +47,22 @@ else
   echo "FAIL good_render:"; cat "$work/stderr"; fail=$((fail + 1))
 fi
 
+# compare: 0 when images agree, 1 when not, 2 for bad input.
+"$asperity" render "$work/good.toml" --size 32 24 -q -o "$work/a.exr" 2>/dev/null
+printf '[fields]\nsurface = "sphere(radius = 1.3)"\n' >"$work/big.toml"
+"$asperity" render "$work/big.toml" --size 32 24 -q -o "$work/b.exr" 2>/dev/null
+"$asperity" render "$work/good.toml" --size 16 16 -q -o "$work/c.exr" 2>/dev/null
+check_status() {  # name, wanted status, command...
+  local name=$1 want=$2
+  shift 2
+  "$@" >"$work/stdout" 2>"$work/stderr"
+  local got=$?
+  if [ "$got" -eq "$want" ]; then pass=$((pass + 1)); else echo "FAIL $name: status $got, want $want"; cat "$work/stderr"; fail=$((fail + 1)); fi
+}
+check_status compare_same 0 "$asperity" compare "$work/a.exr" "$work/a.exr"
+check_status compare_different 1 "$asperity" compare "$work/a.exr" "$work/b.exr" -o "$work/diff.png"
+check_status compare_sizes 2 "$asperity" compare "$work/a.exr" "$work/c.exr"
+check_status compare_missing 2 "$asperity" compare "$work/a.exr" "$work/nope.exr"
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
