@@ -72,6 +72,7 @@ class SphereTracer final : public TracerBase {
  public:
   using TracerBase::TracerBase;
 
+
   TraceResult trace(const Ray& r, std::vector<TraceStep>* steps) override {
     evals_ = 0;
     const Span span = clip(r, bounds_);
@@ -80,6 +81,7 @@ class SphereTracer final : public TracerBase {
     double t = span.enter, ft = f(r, t);
     if (ft < 0) return finish(hit_with_gradient_normal(r, t));  // inside at the bounds
     double omega = s_.relaxation, prev_radius = 0, prev_step = 0;
+    int skimming = 0;  // consecutive minimum steps within the tolerance of the surface
     for (int n = 0; n < s_.max_steps; ++n) {
       const double radius = ft * inv_lambda;
       if (steps) steps->push_back({t, ft, radius});
@@ -93,14 +95,20 @@ class SphereTracer final : public TracerBase {
         continue;
       }
       if (radius < tol) {
-        const double t2 = t + 2 * tol;
+        // Probe for a crossing a little further on; a ray that keeps skimming the surface
+        // probes farther each time (doubling every 4 probes, up to 128·tol), so a grazing
+        // pass costs tens of evaluations, not thousands, and can miss at most a sliver of
+        // depth λ·64·tol.
+        const double probe = 2 * tol * double(1 << std::min(skimming / 4, 6));
+        const double t2 = t + probe;
         const double f2 = f(r, t2);
         if (f2 < 0) return finish(hit_with_gradient_normal(r, bisect(r, t, t2)));
-        // A grazing pass: no crossing yet; move on by the minimum step.
+        ++skimming;
         t = t2, ft = f2, prev_step = 0;
         if (t > span.exit) return finish({});
         continue;
       }
+      skimming = 0;
       const double step = omega * radius;
       prev_radius = radius, prev_step = step;
       t += step;

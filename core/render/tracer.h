@@ -1,9 +1,10 @@
-// Ray–surface intersection for f = 0, three ways (chosen per scene or on the command line):
+// Ray–surface intersection for f = 0, four ways (chosen per scene or on the command line):
 //
 //   sphere  sphere tracing (Hart 1996; PAPER.md Eq. 19) with the global Lipschitz bound:
 //           t += f/λ never oversteps. A hit needs f/λ < hit_tolerance and a sign change
 //           within 2·tolerance further on (so grazing near-misses stay misses); the root is
-//           then bisected. Optional over-relaxation t += ω·f/λ with the safe fallback of
+//           then bisected. A ray skimming the surface probes farther each time (up to
+//           128·tolerance), so grazing passes stay cheap. Optional over-relaxation t += ω·f/λ with the safe fallback of
 //           Keinert et al. 2014 (step back when the unbounding spheres do not overlap).
 //   march   fixed-step ray marching with root refinement (Perlin & Hoffert's baseline).
 //           Chunks of steps that interval arithmetic proves free of the surface are skipped,
