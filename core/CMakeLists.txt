@@ -1,6 +1,7 @@
 # libasperity: fields, evaluation, noise, scene files, rendering.
 add_library(asperity SHARED
   math/vec.cpp
+  util/files.cpp
   field/field.cpp
   field/shapes.cpp
   noise/fbm.cpp

@@ -29,6 +29,7 @@
 #include "render/plot.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
+#include "util/files.h"
 
 namespace {
 
@@ -227,17 +228,6 @@ int export_blender_cmd(const std::string& path, std::string out_dir, const Expor
   return 0;
 }
 
-// Writes text to path through a temporary file in the same folder, renamed into place.
-void write_file_atomically(const std::filesystem::path& path, const std::string& text) {
-  const std::filesystem::path tmp = path.parent_path() / ("." + path.filename().string() + ".tmp");
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
-  }
-  std::filesystem::rename(tmp, path);
-}
-
 int export_pov(const std::string& path, std::string out_dir, const ExportArgs& a) {
   const Scene scene = load_scene(path);
   const std::string field_name = a.field.empty() ? scene.render.field : a.field;
@@ -271,7 +261,7 @@ int export_pov(const std::string& path, std::string out_dir, const ExportArgs& a
     std::fprintf(stderr, "export: %s (%dx%dx%d samples, %ld evaluated)\n", o.df3_file.c_str(), grid.nx, grid.ny, grid.nz,
                  grid.evaluated);
   }
-  write_file_atomically(pov, text);
+  write_file_atomically(pov.string(), text);
   std::fprintf(stderr, "export: %s (%s mode, %dx%d)\n", pov.c_str(), a.mode.c_str(), o.width, o.height);
   if (a.render) {
     const std::filesystem::path png = std::filesystem::path(out_dir) / (stem + ".png");

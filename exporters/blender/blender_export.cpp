@@ -3,24 +3,14 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
-#include <fstream>
 
 #include "blender/render_script.h"
 #include "process.h"
+#include "util/files.h"
 
 namespace asperity {
 
 namespace {
-
-void write_atomically(const std::filesystem::path& path, const std::string& text) {
-  const std::filesystem::path tmp = path.parent_path() / ("." + path.filename().string() + ".tmp");
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
-  }
-  std::filesystem::rename(tmp, path);
-}
 
 nlohmann::json vec(Vec3 v) { return {v.x, v.y, v.z}; }
 
@@ -65,8 +55,8 @@ BlenderExport export_blender(const Scene& scene, const std::string& field_name, 
                  {"intensity", l.intensity}, {"ambient", l.ambient}, {"shadows", l.shadows}}},
       {"material", {{"color", vec(scene.material.color)}}},
   };
-  write_atomically(e.params, p.dump(2) + "\n");
-  write_atomically(e.script, kBlenderScript);
+  write_file_atomically(e.params, p.dump(2) + "\n");
+  write_file_atomically(e.script, kBlenderScript);
   return e;
 }
 

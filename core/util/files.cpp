@@ -1,0 +1,21 @@
+#include "util/files.h"
+
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+namespace asperity {
+
+void write_file_atomically(const std::string& path, const std::string& contents) {
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  const fs::path tmp = target.parent_path() / ("." + target.filename().string() + ".tmp");
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << contents;
+    if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
+  }
+  fs::rename(tmp, target);
+}
+
+}  // namespace asperity

@@ -1,0 +1,11 @@
+// Files appear complete or not at all: written to a temporary name in the same folder and
+// renamed into place (a crash or interrupt leaves the previous file intact).
+#pragma once
+
+#include <string>
+
+namespace asperity {
+
+void write_file_atomically(const std::string& path, const std::string& contents);
+
+}  // namespace asperity
