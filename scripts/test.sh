@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Builds asperity and runs every test (unit, CLI, install). Installs missing system packages
-# first. Usage: scripts/test.sh [build-dir]
+# Builds asperity and runs every test (unit, CLI, install, POV-Ray, Blender), then the unit
+# and CLI tests again in a second tree under AddressSanitizer and UndefinedBehaviorSanitizer
+# (leaks included). Installs missing system packages first.
+# Usage: scripts/test.sh [build-dir]   (ASPERITY_SKIP_SANITIZERS=1 skips the second pass)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
@@ -8,3 +10,14 @@ bash scripts/install-deps.sh
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build "$build"
 ctest --test-dir "$build" --output-on-failure -j "$(nproc)" --timeout 600
+
+if [ "${ASPERITY_SKIP_SANITIZERS:-0}" != 1 ]; then
+  san="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+  cmake -S . -B "$build-sanitizers" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DASPERITY_BUILD_BENCH=OFF \
+    -DCMAKE_CXX_FLAGS="$san" -DCMAKE_EXE_LINKER_FLAGS="$san" -DCMAKE_SHARED_LINKER_FLAGS="$san"
+  cmake --build "$build-sanitizers"
+  # The renderer comparisons repeat the same asperity code at larger sizes (and the install
+  # test would link a consumer against the instrumented library): the first pass covers them.
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+    ctest --test-dir "$build-sanitizers" --output-on-failure -j "$(nproc)" --timeout 900 -E 'install|Pov|Blender'
+fi
