@@ -93,7 +93,9 @@ const Field& named_field(const Scene& scene, const std::string& name) {
 int plot(const std::string& path, std::string out, const std::vector<std::string>& field_names,
          const std::vector<int>& size, const std::vector<double>& rays, const std::vector<double>& region) {
   const Scene scene = load_scene(path);
-  PlotSettings settings = scene.plot.value_or(PlotSettings{{scene.render.field}});
+  PlotSettings settings;
+  if (scene.plot) settings = *scene.plot;
+  else settings.fields = {scene.render.field};
   if (!field_names.empty()) settings.fields = field_names;
   check_size(size);
   if (!size.empty()) settings.width = size[0], settings.height = size[1];
