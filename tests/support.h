@@ -2,6 +2,7 @@
 // finite difference for checking gradients.
 #pragma once
 
+#include <cctype>
 #include <filesystem>
 #include <random>
 #include <string>
@@ -20,6 +21,14 @@ inline std::vector<std::string> bundled_scenes() {
     if (e.path().extension() == ".toml") out.push_back(e.path().string());
   std::sort(out.begin(), out.end());
   return out;
+}
+
+// A gtest parameter name for a scene file: its stem with every non-alphanumeric as '_'.
+inline std::string scene_test_name(const std::string& path) {
+  std::string n = std::filesystem::path(path).stem().string();
+  for (char& c : n)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return n;
 }
 
 class Random {

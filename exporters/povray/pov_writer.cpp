@@ -124,7 +124,6 @@ std::string PovFunctionWriter::declare(const Field& f) {
   return name;
 }
 
-std::string PovFunctionWriter::function_of(const Field& f) { return declare(f); }
 
 std::string PovFunctionWriter::blend_helper(const Field& f) {
   if (auto it = blend_helpers_.find(f.id()); it != blend_helpers_.end()) return it->second;
@@ -249,7 +248,7 @@ std::string PovFunctionWriter::expr(const Field& f) {
   // Shared subgraphs (and named fields) are functions of their own.
   const bool trivial = f.op() == Op::X || f.op() == Op::Y || f.op() == Op::Z || f.op() == Op::Const;
   if (!trivial && f.id() != defining_ && (declared_.count(f.id()) || names_.count(f.id()) || parents_[f.id()] > 1))
-    return function_of(f) + "(x, y, z)";
+    return declare(f) + "(x, y, z)";
   const auto c = [&](std::size_t i) { return expr(f.child(i)); };
   const auto call = [&](const char* fn, std::initializer_list<std::size_t> kids) {
     std::string s = std::string(fn) + "(";
@@ -282,7 +281,7 @@ std::string PovFunctionWriter::expr(const Field& f) {
     case Op::Length:
       uses_library_ = true;
       return f.children().size() == 2 ? call("asp_len2", {0, 1}) : call("asp_len3", {0, 1, 2});
-    case Op::Remap: return function_of(f.child(0)) + "(" + c(1) + ", " + c(2) + ", " + c(3) + ")";
+    case Op::Remap: return declare(f.child(0)) + "(" + c(1) + ", " + c(2) + ", " + c(3) + ")";
     case Op::Noise:
       uses_library_ = true;
       return "asp_noise(x, y, z, " + pov_number(f.params()[0]) + ", " + pov_number(f.params()[1]) + ", " +

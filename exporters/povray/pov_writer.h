@@ -54,7 +54,6 @@ class PovFunctionWriter {
 
  private:
   std::string expr(const Field& f);
-  std::string function_of(const Field& f);  // the identifier of f's declared function
   void count_parents(const Field& f);
   std::string blend_helper(const Field& f);
   std::string escape_chain(const Field& f);

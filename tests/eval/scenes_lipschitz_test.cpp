@@ -54,11 +54,7 @@ TEST_P(SceneLipschitz, NoDifferenceQuotientExceedsTheBound) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Bundled, SceneLipschitz, ::testing::ValuesIn(test::bundled_scenes()),
-                         [](const auto& info) {
-                           std::string s = std::filesystem::path(info.param).stem().string();
-                           for (char& c : s) if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-                           return s;
-                         });
+                         [](const auto& info) { return test::scene_test_name(info.param); });
 
 }  // namespace
 }  // namespace asperity

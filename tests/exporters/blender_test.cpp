@@ -145,11 +145,8 @@ std::vector<std::string> scenes_with_surfaces() {
   return out;
 }
 
-INSTANTIATE_TEST_SUITE_P(Bundled, BlenderBundled, ::testing::ValuesIn(scenes_with_surfaces()), [](const auto& info) {
-  std::string n = fs::path(info.param).stem().string();
-  for (char& c : n) if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-  return n;
-});
+INSTANTIATE_TEST_SUITE_P(Bundled, BlenderBundled, ::testing::ValuesIn(scenes_with_surfaces()),
+                         [](const auto& info) { return test::scene_test_name(info.param); });
 
 }  // namespace
 }  // namespace asperity

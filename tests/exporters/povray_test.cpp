@@ -81,11 +81,8 @@ TEST_P(PovValues, ParseTimeValuesEqualTheExactEvaluatorBitForBit) {
   fs::remove_all(dir);
 }
 
-INSTANTIATE_TEST_SUITE_P(Bundled, PovValues, ::testing::ValuesIn(exportable_scenes()), [](const auto& info) {
-  std::string n = stem(info.param);
-  for (char& c : n) if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-  return n;
-});
+INSTANTIATE_TEST_SUITE_P(Bundled, PovValues, ::testing::ValuesIn(exportable_scenes()),
+                         [](const auto& info) { return test::scene_test_name(info.param); });
 
 class PovRender : public ::testing::TestWithParam<std::string> {};
 
@@ -135,11 +132,8 @@ TEST_P(PovRender, PovRayMatchesThePovCompatibleTracer) {
   fs::remove_all(dir);
 }
 
-INSTANTIATE_TEST_SUITE_P(Bundled, PovRender, ::testing::ValuesIn(exportable_scenes()), [](const auto& info) {
-  std::string n = stem(info.param);
-  for (char& c : n) if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-  return n;
-});
+INSTANTIATE_TEST_SUITE_P(Bundled, PovRender, ::testing::ValuesIn(exportable_scenes()),
+                         [](const auto& info) { return test::scene_test_name(info.param); });
 
 TEST(PovRunner, MissingPovRayIsAClearError) {
   const fs::path dir = temp_dir("missing");
