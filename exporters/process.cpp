@@ -2,9 +2,11 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -12,6 +14,14 @@
 #include <thread>
 
 namespace asperity {
+
+namespace {
+std::atomic<bool> interrupt_flag{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "set from a signal handler");
+}  // namespace
+
+void request_interrupt() { interrupt_flag.store(true); }
+bool interrupt_requested() { return interrupt_flag.load(); }
 
 std::string last_lines(const std::string& text, int n) {
   std::vector<std::string> lines;
@@ -39,6 +49,8 @@ ProcessResult run_process(const std::vector<std::string>& args, const std::strin
     return {.not_found = true, .output = "fork failed"};
   }
   if (pid == 0) {
+    // Its own process group, so that a time-out ends the renderer and everything it started.
+    setpgid(0, 0);
     if (chdir(cwd.c_str()) != 0) _exit(126);
     dup2(log_fd, 1);
     dup2(log_fd, 2);
@@ -47,20 +59,27 @@ ProcessResult run_process(const std::vector<std::string>& args, const std::strin
     execvp(argv[0], argv.data());
     _exit(127);
   }
+  setpgid(pid, pid);  // also here: a kill may come before the child has run
   close(log_fd);
   ProcessResult r;
   int status = 0;
+  struct rusage usage {};
   for (;;) {
-    if (waitpid(pid, &status, WNOHANG) == pid) break;
-    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() > timeout_seconds) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
-      r.timed_out = true;
+    if (wait4(pid, &status, WNOHANG, &usage) == pid) break;
+    const bool late = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() > timeout_seconds;
+    if (late || interrupt_flag.load()) {
+      kill(-pid, SIGKILL);
+      wait4(pid, &status, 0, &usage);
+      r.timed_out = late;
+      r.interrupted = !late;
       break;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  // Linux reports the child's own time plus that of the children it waited for.
+  r.cpu_seconds = double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+                  1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
   {
     std::ifstream in(log_name);
     std::ostringstream ss;
@@ -70,7 +89,7 @@ ProcessResult run_process(const std::vector<std::string>& args, const std::strin
   unlink(log_name);
   if (WIFEXITED(status)) r.exit_status = WEXITSTATUS(status);
   if (WIFSIGNALED(status)) r.signal = WTERMSIG(status);
-  r.not_found = !r.timed_out && r.exit_status == 127;
+  r.not_found = !r.timed_out && !r.interrupted && r.exit_status == 127;
   return r;
 }
 

@@ -1,5 +1,5 @@
 // Running a renderer: argv (never a shell), in a given folder, stdout and stderr captured,
-// killed at a time limit.
+// killed at a time limit (with everything it started: it runs in its own process group).
 #pragma once
 
 #include <string>
@@ -11,12 +11,19 @@ struct ProcessResult {
   int exit_status = -1;  // when it exited
   int signal = 0;        // when a signal ended it
   bool timed_out = false;
+  bool interrupted = false;  // killed because request_interrupt() was called
   bool not_found = false;  // the executable could not be started
   double wall_seconds = 0;
+  double cpu_seconds = 0;  // user + system, of the process and the children it waited for
   std::string output;  // stdout and stderr, interleaved
 };
 
 ProcessResult run_process(const std::vector<std::string>& argv, const std::string& cwd, double timeout_seconds);
+
+// Ends every running process (and those started later) at the next poll: what a SIGINT or
+// SIGTERM handler calls. Async-signal-safe.
+void request_interrupt();
+bool interrupt_requested();
 
 // The last n lines of a log, indented, for error messages.
 std::string last_lines(const std::string& text, int n);

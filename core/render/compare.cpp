@@ -103,9 +103,25 @@ ImageComparison compare_images(const Image& a, const Image& b, const CompareThre
   return r;
 }
 
-Image difference_image(const Image& a, const Image& b, float full_scale) {
+Vec3 heat_colour(double f) {
+  f = std::clamp(f, 0.0, 1.0);
+  std::size_t i = 1;
+  while (i + 1 < std::size(kHeatScale) && kHeatScale[i].at < f) ++i;
+  const HeatStop &lo = kHeatScale[i - 1], &hi = kHeatScale[i];
+  const double t = (f - lo.at) / (hi.at - lo.at);
+  return {lo.r + t * (hi.r - lo.r), lo.g + t * (hi.g - lo.g), lo.b + t * (hi.b - lo.b)};
+}
+
+Image difference_image(const Image& a, const Image& b, Difference what, double full_scale, NormalSource na,
+                       NormalSource nb) {
+  if (a.width != b.width || a.height != b.height) throw std::invalid_argument("the images differ in size");
   Image d(a.width, a.height, {"R", "G", "B"});
   const int aa = channel(a, "A"), ab = channel(b, "A");
+  const int nxa = channel(a, "N.X"), nxb = channel(b, "N.X"), za = channel(a, "Z"), zb = channel(b, "Z");
+  if (what == Difference::Normal && ((na == NormalSource::Aov && nxa < 0) || (nb == NormalSource::Aov && nxb < 0)))
+    throw std::invalid_argument("a normal difference needs N.X N.Y N.Z channels in both images");
+  if (what == Difference::Depth && (za < 0 || zb < 0))
+    throw std::invalid_argument("a depth difference needs a Z channel in both images");
   for (int y = 0; y < a.height; ++y)
     for (int x = 0; x < a.width; ++x) {
       float* p = d.at(x, y);
@@ -114,9 +130,23 @@ Image difference_image(const Image& a, const Image& b, float full_scale) {
         p[0] = ca ? 1.f : 0.f, p[1] = ca ? 0.f : 1.f, p[2] = ca ? 1.f : 0.f;
         continue;
       }
-      float m = 0;
-      for (int c = 0; c < 3; ++c) m = std::max(m, std::abs(a.at(x, y)[c] - b.at(x, y)[c]));
-      p[0] = p[1] = p[2] = std::min(1.0f, m / full_scale);
+      if (!ca) {
+        p[0] = p[1] = p[2] = 0.16f;
+        continue;
+      }
+      double e = 0;
+      if (what == Difference::Colour) {
+        for (int c = 0; c < 3; ++c) e = std::max(e, double(std::abs(a.at(x, y)[c] - b.at(x, y)[c])));
+      } else if (what == Difference::Normal) {
+        const Vec3 u = normal_at(a, na, nxa, x, y), v = normal_at(b, nb, nxb, x, y);
+        const double l = length(u) * length(v);
+        e = l > 0 ? std::acos(std::clamp(dot(u, v) / l, -1.0, 1.0)) * 180 / std::numbers::pi : 180;
+      } else {
+        const double ta = a.at(x, y)[za], tb = b.at(x, y)[zb];
+        e = std::abs(ta - tb) / std::max(std::abs(ta), 1e-12);
+      }
+      const Vec3 c = heat_colour(e / full_scale);
+      p[0] = float(c.x), p[1] = float(c.y), p[2] = float(c.z);
     }
   return d;
 }

@@ -1,6 +1,8 @@
 #include "scene/scene.h"
 
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -40,7 +42,7 @@ class Loader {
     Scene s;
     s.path = path_;
     check_keys(root_, "", {"title", "description", "ifs", "fields", "render", "camera", "light", "material", "bounds",
-                           "plot"});
+                           "plot", "expect", "harness"});
     s.title = get_string(root_, "title", "");
     s.description = get_string(root_, "description", "");
     if (auto* t = table(root_, "ifs")) load_systems(*t, s);
@@ -55,6 +57,12 @@ class Loader {
     const toml::table* render = table(root_, "render");
     if (render) load_render(*render, s.render);
     if (auto* t = table(root_, "plot")) s.plot = load_plot(*t, s);
+    if (auto* t = table(root_, "expect")) load_expectations(*t, s);
+    if (auto* t = table(root_, "harness")) {
+      check_keys(*t, "harness", {"voxel_divisions", "pov_samples"});
+      s.harness.voxel_divisions = get_int(*t, "voxel_divisions", 0, 8, 2048);
+      s.harness.pov_samples = get_int(*t, "pov_samples", 0, 8, 1024);
+    }
     const toml::node* field_key = render ? render->get("field") : nullptr;
     if (auto it = s.fields.find(s.render.field); it != s.fields.end()) {
       s.surface = it->second;
@@ -380,6 +388,50 @@ class Loader {
     if (root * root != r.spp) fail(*t.get("spp"), "'spp' must be a square number (1, 4, 9, 16, ...)");
   }
 
+  void load_expectations(const toml::table& expect, Scene& s) const {
+    const std::vector<std::string> renderers(std::begin(kComparedRenderers), std::end(kComparedRenderers));
+    const std::vector<std::string> metrics(std::begin(kComparisonMetrics), std::end(kComparisonMetrics));
+    for (const auto& [key, node] : expect) {
+      const std::string renderer(key.str());
+      if (std::find(renderers.begin(), renderers.end(), renderer) == renderers.end()) {
+        const auto& b = key.source().begin;
+        fail_at(int(b.line), int(b.column), "[expect." + renderer + "]: no such renderer to compare with",
+                "expectations are for " + join(renderers) + " (each against asperity's own render)");
+      }
+      if (!node.is_table()) fail(node, "'expect." + renderer + "' must be a table: [expect." + renderer + "]");
+      for (const auto& [mkey, value] : *node.as_table()) {
+        const std::string metric(mkey.str());
+        const auto& b = mkey.source().begin;
+        if (std::find(metrics.begin(), metrics.end(), metric) == metrics.end()) {
+          const std::string near = closest_name(metric, metrics);
+          fail_at(int(b.line), int(b.column), "unknown metric '" + metric + "' in [expect." + renderer + "]",
+                  near.empty() ? "metrics: " + join(metrics) : "did you mean '" + near + "'?");
+        }
+        Expectation e;
+        e.renderer = renderer, e.metric = metric;
+        e.where = path_ + ":" + std::to_string(b.line) + ":" + std::to_string(b.column);
+        const std::string hint = "write a comparison and a number, e.g. " + metric + " = \">= 0.999\"";
+        if (!value.is_string()) fail(value, "'" + metric + "' must be a string such as \">= 0.999\"", hint);
+        std::string text = value.as_string()->get();
+        std::size_t i = text.find_first_not_of(' ');
+        for (const char* op : {">=", "<=", ">", "<"})
+          if (i != std::string::npos && text.compare(i, std::strlen(op), op) == 0) {
+            e.op = op;
+            i += e.op.size();
+            break;
+          }
+        if (e.op.empty()) fail(value, "'" + metric + "': the expectation must start with >=, <=, > or <", hint);
+        const std::string number = text.substr(i);
+        char* end = nullptr;
+        e.value = std::strtod(number.c_str(), &end);
+        while (end && *end == ' ') ++end;
+        if (number.find_first_not_of(' ') == std::string::npos || !end || *end != '\0' || !std::isfinite(e.value))
+          fail(value, "'" + metric + "': '" + text + "' does not end in a finite number", hint);
+        s.expectations.push_back(e);
+      }
+    }
+  }
+
   PlotSettings load_plot(const toml::table& t, const Scene& s) {
     check_keys(t, "plot", {"fields", "plane", "slice", "min", "max", "size", "contour_spacing", "rays", "membership",
                            "membership_depth"});
@@ -438,6 +490,13 @@ class Loader {
 }  // namespace
 
 Scene parse_scene(const std::string& text, const std::string& path) { return Loader(text, path).load(); }
+
+bool Expectation::holds(double v) const {
+  if (op == ">=") return v >= value;
+  if (op == "<=") return v <= value;
+  if (op == ">") return v > value;
+  return v < value;
+}
 
 Scene load_scene(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

@@ -78,6 +78,33 @@ struct PlotSettings {
   int membership_depth = 5;
 };
 
+// [expect.RENDERER] in a scene file: what the harness must measure between asperity's render
+// and RENDERER's (povray or blender), one line per metric, e.g.
+//   [expect.povray]
+//   coverage_iou = ">= 0.999"       # silhouettes agree
+//   normal_mean_degrees = "<= 0.5"
+// A violated expectation fails the harness run.
+struct Expectation {
+  std::string renderer, metric, op;  // op: >=, <=, >, <
+  double value = 0;
+  std::string where;                 // file:line:column of the line, for messages
+  bool holds(double measured) const;
+};
+
+// The metrics an expectation may name (harness/compare: asperity against one renderer).
+inline constexpr const char* kComparisonMetrics[] = {
+    "coverage_iou",        "coverage_differ_percent", "normal_mean_degrees", "normal_p99_degrees",
+    "normal_max_degrees",  "depth_rel_mean",          "depth_rel_max",       "rmse",
+    "psnr",                "fail_percent"};
+inline constexpr const char* kComparedRenderers[] = {"povray", "blender"};
+
+// [harness]: how the comparison harness exports this scene, where its defaults would be too
+// slow (a fractal distance costs microseconds per sample) or too coarse. 0: the default.
+struct HarnessSettings {
+  int voxel_divisions = 0;  // Blender: voxel size = the bounds' longest side / this
+  int pov_samples = 0;      // POV-Ray df3 samples along the longest side (fields with no function form)
+};
+
 class Rifs;
 
 struct Scene {
@@ -92,6 +119,8 @@ struct Scene {
   Material material;
   RenderSettings render;
   std::optional<PlotSettings> plot;
+  std::vector<Expectation> expectations;
+  HarnessSettings harness;
 };
 
 // Throws SceneError for anything wrong with the file.

@@ -31,11 +31,16 @@ BlenderExport export_blender(const Scene& scene, const std::string& field_name, 
   e.params = (base / (stem + ".blender.json")).string();
   e.output = (base / (stem + "-blender.exr")).string();
 
-  VdbExportOptions vo;
-  vo.voxel_size = o.voxel_size;
-  vo.scene = scene.path;
-  vo.field = field_name;
-  e.vdb_stats = export_vdb(scene.fields.at(field_name), scene.bounds, vo, e.vdb);
+  if (!o.vdb_file.empty()) {
+    if (!fs::is_regular_file(o.vdb_file)) throw std::invalid_argument("no VDB file '" + o.vdb_file + "'");
+    e.vdb = fs::absolute(o.vdb_file).string();
+  } else {
+    VdbExportOptions vo;
+    vo.voxel_size = o.voxel_size;
+    vo.scene = scene.path;
+    vo.field = field_name;
+    e.vdb_stats = export_vdb(scene.fields.at(field_name), scene.bounds, vo, e.vdb);
+  }
 
   const Camera& c = scene.camera;
   const Light& l = scene.light;
@@ -73,6 +78,7 @@ BlenderRun run_blender(const BlenderExport& e, double timeout_seconds, const std
                        ") on " + e.script + ":" + last_lines(p.output, 10));
   BlenderRun r;
   r.wall_seconds = p.wall_seconds;
+  r.cpu_seconds = p.cpu_seconds;
   r.log = p.output;
   r.image = read_image(e.output);
   return r;

@@ -17,6 +17,9 @@ struct BlenderExportOptions {
   std::string mode = "shaded";           // shaded | normal | depth (flat modes for comparison)
   int width = 256, height = 256;
   int samples = 1;                       // Cycles samples; sample 0 is the pixel centre
+  // An existing VDB of this field (from `asperity export vdb` at the same voxel size) to render
+  // instead of sampling the field again, so that several modes share one export.
+  std::string vdb_file;
 };
 
 struct BlenderExport {
@@ -30,7 +33,7 @@ BlenderExport export_blender(const Scene& scene, const std::string& field_name, 
 
 struct BlenderRun {
   Image image;  // R G B A: shaded colour, normal·½ + ½, or the ray length in R (depth)
-  double wall_seconds = 0;
+  double wall_seconds = 0, cpu_seconds = 0;
   std::string log;
 };
 

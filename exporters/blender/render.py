@@ -74,12 +74,25 @@ if params["blender_mode"] == "surface":
             links.new(path.outputs["Ray Length"], colour)
         surface.data.materials.append(emission_material("asperity_depth", ray_length))
     else:
+        # asperity's shading exactly: Lambert (Diffuse BSDF at roughness 0; the Principled
+        # BSDF's diffuse brightens towards grazing angles) plus the ambient term as emission
+        # (a white world would add it only after many samples, and with occlusion).
         material = bpy.data.materials.new("asperity_material")
         material.use_nodes = True
-        bsdf = material.node_tree.nodes["Principled BSDF"]
-        bsdf.inputs["Base Color"].default_value = (*params["material"]["color"], 1.0)
-        bsdf.inputs["Roughness"].default_value = 1.0
-        bsdf.inputs["Specular"].default_value = 0.0
+        nodes, links = material.node_tree.nodes, material.node_tree.links
+        nodes.clear()
+        output = nodes.new("ShaderNodeOutputMaterial")
+        colour = (*params["material"]["color"], 1.0)
+        diffuse = nodes.new("ShaderNodeBsdfDiffuse")
+        diffuse.inputs["Color"].default_value = colour
+        diffuse.inputs["Roughness"].default_value = 0.0
+        ambient = nodes.new("ShaderNodeEmission")
+        ambient.inputs["Color"].default_value = colour
+        ambient.inputs["Strength"].default_value = params["light"]["ambient"]
+        add = nodes.new("ShaderNodeAddShader")
+        links.new(diffuse.outputs["BSDF"], add.inputs[0])
+        links.new(ambient.outputs["Emission"], add.inputs[1])
+        links.new(add.outputs["Shader"], output.inputs["Surface"])
         surface.data.materials.append(material)
 else:
     material = bpy.data.materials.new("asperity_volume")
@@ -125,8 +138,7 @@ background = world.node_tree.nodes["Background"]
 scene.world = world
 if mode == "shaded":
     light = params["light"]
-    background.inputs["Color"].default_value = (1, 1, 1, 1)
-    background.inputs["Strength"].default_value = light["ambient"]
+    background.inputs["Strength"].default_value = 0.0  # the ambient term is the material's emission
     if light["directional"]:
         sun = bpy.data.lights.new("asperity_sun", "SUN")
         sun.energy = light["intensity"] * math.pi  # Blender's sun: irradiance π·E for a Lambert albedo
@@ -150,7 +162,7 @@ scene.cycles.device = "CPU"
 scene.cycles.samples = params.get("samples", 1)
 scene.cycles.use_denoising = False
 scene.cycles.use_adaptive_sampling = False
-scene.cycles.max_bounces = 0 if mode != "shaded" else 1
+scene.cycles.max_bounces = 0  # direct light only, as asperity shades
 scene.cycles.transparent_max_bounces = 32
 scene.render.film_transparent = True
 scene.render.dither_intensity = 0.0

@@ -26,7 +26,7 @@ std::uint16_t encode(double f, double band) {
 
 }  // namespace
 
-DensityGrid sample_density(const Field& f, const Box& bounds, int resolution) {
+DensityGrid density_layout(const Field& f, const Box& bounds, int resolution) {
   if (resolution < 8 || resolution > 1024) throw std::invalid_argument("the df3 resolution must be from 8 to 1024");
   DensityGrid g;
   const Vec3 size = bounds.size();
@@ -39,6 +39,12 @@ DensityGrid sample_density(const Field& f, const Box& bounds, int resolution) {
   if (long(g.nx) * g.ny * g.nz > 1L << 28) throw std::invalid_argument("the df3 grid would exceed 2^28 samples");
   const double lambda = lipschitz_bound(f, bounds);
   g.band = kBandVoxels * g.spacing * (std::isfinite(lambda) ? lambda : 1.0);
+  return g;
+}
+
+DensityGrid sample_density(const Field& f, const Box& bounds, int resolution) {
+  DensityGrid g = density_layout(f, bounds, resolution);
+  const double lambda = lipschitz_bound(f, bounds);
   g.values.assign(std::size_t(g.nx) * g.ny * g.nz, 0);
   const Tape tape = compile(f);
   const int bx = (g.nx + kBlock - 1) / kBlock, by = (g.ny + kBlock - 1) / kBlock, bz = (g.nz + kBlock - 1) / kBlock;

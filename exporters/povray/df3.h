@@ -26,6 +26,8 @@ struct DensityGrid {
 
 // Samples f with `resolution` samples along the bounds' longest side (plus a border).
 DensityGrid sample_density(const Field& f, const Box& bounds, int resolution);
+// The same grid's sizes, placement and band, without its values.
+DensityGrid density_layout(const Field& f, const Box& bounds, int resolution);
 // Writes the df3 file (big-endian header and voxels) through a temporary file.
 void write_df3(const DensityGrid& grid, const std::string& path);
 DensityGrid read_df3(const std::string& path);  // values and sizes only

@@ -354,7 +354,16 @@ std::string export_pov_scene(const Scene& scene, const std::string& surface_name
     for (char ch : o.df3_file)
       if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.'))
         throw std::invalid_argument("the df3 file name may hold only letters, digits, '_', '-' and '.'");
-    *grid = sample_density(surface, scene.bounds, o.sampled_resolution);
+    if (o.samples) {
+      *grid = density_layout(surface, scene.bounds, o.sampled_resolution);
+      if (o.samples->nx != grid->nx || o.samples->ny != grid->ny || o.samples->nz != grid->nz)
+        throw std::invalid_argument("the given samples (" + std::to_string(o.samples->nx) + "x" + std::to_string(o.samples->ny) +
+                                    "x" + std::to_string(o.samples->nz) + ") are not this field's grid at " +
+                                    std::to_string(o.sampled_resolution) + " samples");
+      grid->values = o.samples->values;
+    } else {
+      *grid = sample_density(surface, scene.bounds, o.sampled_resolution);
+    }
     function_text = df3_isosurface_function(*grid, o.df3_file);
     surface_id = "F_sampled";
     // Neighbouring samples differ by at most λ·h/(2·band) = 1/6 (1 where λ is unknown), so

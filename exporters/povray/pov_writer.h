@@ -22,6 +22,8 @@
 
 namespace asperity {
 
+struct DensityGrid;
+
 enum class PovMode { Shaded, Normal, Depth };
 PovMode parse_pov_mode(const std::string& name);  // throws std::invalid_argument
 
@@ -35,9 +37,10 @@ struct PovExportOptions {
   // next to the .pov). 0: export the field as functions.
   int sampled_resolution = 0;
   std::string df3_file;
+  // Samples taken before at the same resolution (read back from an earlier export's df3 file):
+  // used instead of sampling the field again, so that several modes share one sampling.
+  const DensityGrid* samples = nullptr;
 };
-
-struct DensityGrid;
 
 class PovFunctionWriter {
  public:
