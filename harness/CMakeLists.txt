@@ -1,6 +1,12 @@
-# The asperity command-line tool: one binary with subcommands.
+# The comparison harness (jobs, metrics, report) and the asperity command-line tool: one
+# binary with subcommands.
+add_library(asperity_harness STATIC jobs.cpp harness.cpp report.cpp)
+target_include_directories(asperity_harness PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(asperity_harness PRIVATE ASPERITY_VERSION="${PROJECT_VERSION}")
+target_link_libraries(asperity_harness PUBLIC asperity nlohmann_json::nlohmann_json)
+
 add_executable(asperity_cli main.cpp)
 set_target_properties(asperity_cli PROPERTIES OUTPUT_NAME asperity
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
-target_link_libraries(asperity_cli PRIVATE asperity CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(asperity_cli PRIVATE asperity_harness CLI11::CLI11)
 install(TARGETS asperity_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

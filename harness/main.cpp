@@ -16,7 +16,12 @@
 #include <fstream>
 #include <iostream>
 
+#include <csignal>
+
 #include "eval/evaluator.h"
+#include "harness/harness.h"
+#include "harness/report.h"
+#include "process.h"
 #include "eval/lipschitz.h"
 #include "eval/tape.h"
 #include "blender/blender_export.h"
@@ -84,6 +89,16 @@ void check_size(const std::vector<int>& size) {
     throw UsageError("--size takes a width and a height from 1 to " + std::to_string(kMaxImageSide));
 }
 
+// --stats FILE: the run's numbers as JSON, for the harness (and anyone scripting asperity).
+void write_stats(const std::string& path, const nlohmann::json& stats) {
+  if (!path.empty()) write_file_atomically(path, stats.dump(2) + "\n");
+}
+
+nlohmann::json vdb_stats_json(const VdbExportStats& s) {
+  return {{"active_voxels", s.active_voxels}, {"file_bytes", s.file_bytes}, {"seconds", s.seconds},
+          {"field_evaluations", s.samples}, {"blocks_skipped", s.blocks_skipped}, {"blocks_sampled", s.blocks_sampled}};
+}
+
 const Field& named_field(const Scene& scene, const std::string& name) {
   auto it = scene.fields.find(name);
   if (it == scene.fields.end()) throw UsageError("--field: the scene has no field named '" + name + "'");
@@ -115,7 +130,7 @@ int plot(const std::string& path, std::string out, const std::vector<std::string
 }
 
 struct RenderArgs {
-  std::string field, tracer, aov;
+  std::string field, tracer, aov, stats;
   std::vector<int> size;
   int spp = 0;
   bool quiet = false;
@@ -156,6 +171,11 @@ int render_cmd(const std::string& path, std::string out, const RenderArgs& a) {
                path.c_str(), o.width, o.height, tracer_name(o.tracer.kind), r.stats.lipschitz, r.stats.seconds,
                r.stats.threads, r.stats.rays, r.stats.evaluations_per_pixel(pixels), r.stats.hits,
                r.stats.step_cap_pixels, out.c_str());
+  write_stats(a.stats, {{"tracer", tracer_name(o.tracer.kind)}, {"width", o.width}, {"height", o.height},
+                        {"seconds", r.stats.seconds}, {"threads", r.stats.threads}, {"rays", r.stats.rays},
+                        {"field_evaluations", r.stats.evaluations},
+                        {"evaluations_per_pixel", r.stats.evaluations_per_pixel(pixels)}, {"hits", r.stats.hits},
+                        {"step_cap_pixels", r.stats.step_cap_pixels}, {"lipschitz", r.stats.lipschitz}});
   if (r.stats.step_cap_pixels > 0)
     std::fprintf(stderr, "render: warning: %ld pixels reached the step cap (%d steps; drawn magenta, status 2)\n",
                  r.stats.step_cap_pixels, o.tracer.max_steps);
@@ -163,19 +183,17 @@ int render_cmd(const std::string& path, std::string out, const RenderArgs& a) {
 }
 
 struct ExportArgs {
-  std::string field, mode = "shaded", blender_mode = "surface";
+  std::string field, mode = "shaded", blender_mode = "surface", stats;
+  std::string reuse_df3, reuse_vdb;  // samples of an earlier export to use instead of sampling again
+  // A deliberately broken export, for the harness's own test that it catches one:
+  // mirror-camera (POV-Ray: the handedness bug), half-voxel (Blender: the offset bug).
+  std::string fault;
   std::vector<int> size;
   bool render = false;
   int sampled = 0;
   double voxel = 0.01;
 };
 
-std::string file_stem(const std::string& path) {
-  std::string stem;
-  for (char c : std::filesystem::path(path).stem().string())
-    stem += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
-  return stem;
-}
 
 void print_vdb_stats(const std::string& path, const VdbExportStats& s) {
   std::fprintf(stderr, "export: %s: %ld active voxels, %.1f MB, %.2f s (%ld field evaluations; %ld of %ld blocks skipped)\n",
@@ -183,19 +201,33 @@ void print_vdb_stats(const std::string& path, const VdbExportStats& s) {
                s.blocks_skipped + s.blocks_sampled);
 }
 
+// The scene as a broken volume export would see it (--fault half-voxel: the field moved by half
+// a voxel along every axis, the offset bug the Blender side must undo), or as it is.
+Scene with_voxel_fault(const Scene& scene, const std::string& field_name, const ExportArgs& a) {
+  if (a.fault.empty()) return scene;
+  if (a.fault != "half-voxel") throw UsageError("--fault for a volume export: half-voxel, not '" + a.fault + "'");
+  Scene s = scene;
+  const double d = a.voxel / 2;
+  s.fields[field_name] = remap(scene.fields.at(field_name), Field::x() - d, Field::y() - d, Field::z() - d);
+  return s;
+}
+
 int export_vdb_cmd(const std::string& path, std::string out_dir, const ExportArgs& a) {
   const Scene scene = load_scene(path);
   const std::string field_name = a.field.empty() ? scene.render.field : a.field;
-  const Field& f = named_field(scene, field_name);
+  named_field(scene, field_name);
+  const Field f = with_voxel_fault(scene, field_name, a).fields.at(field_name);
   if (out_dir.empty()) out_dir = ".";
   std::filesystem::create_directories(out_dir);
-  const std::string vdb = (std::filesystem::path(out_dir) / (file_stem(path) + ".vdb")).string();
+  const std::string vdb = (std::filesystem::path(out_dir) / (safe_file_stem(path) + ".vdb")).string();
   VdbExportOptions o;
   o.voxel_size = a.voxel;
   o.scene = path;
   o.field = field_name;
   try {
-    print_vdb_stats(vdb, export_vdb(f, scene.bounds, o, vdb));
+    const VdbExportStats st = export_vdb(f, scene.bounds, o, vdb);
+    print_vdb_stats(vdb, st);
+    write_stats(a.stats, {{"export", vdb_stats_json(st)}, {"voxel_size", a.voxel}, {"vdb", vdb}});
   } catch (const std::invalid_argument& e) {
     throw UsageError(path + ": " + e.what());
   }
@@ -209,24 +241,31 @@ int export_blender_cmd(const std::string& path, std::string out_dir, const Expor
   check_size(a.size);
   BlenderExportOptions o;
   o.voxel_size = a.voxel;
+  o.vdb_file = a.reuse_vdb;
+  if (!a.reuse_vdb.empty() && !a.fault.empty()) throw UsageError("--fault changes the field: it cannot reuse a --vdb");
   o.blender_mode = a.blender_mode;
   o.mode = a.mode;
   o.width = a.size.empty() ? scene.render.width : a.size[0];
   o.height = a.size.empty() ? scene.render.height : a.size[1];
   if (out_dir.empty()) out_dir = ".";
+  const Scene exported = with_voxel_fault(scene, field_name, a);
   BlenderExport e;
   try {
-    e = export_blender(scene, field_name, o, out_dir, file_stem(path));
+    e = export_blender(exported, field_name, o, out_dir, safe_file_stem(path));
   } catch (const std::invalid_argument& err) {
     throw UsageError(path + ": " + err.what());
   }
-  print_vdb_stats(e.vdb, e.vdb_stats);
+  if (a.reuse_vdb.empty()) print_vdb_stats(e.vdb, e.vdb_stats);
   std::fprintf(stderr, "export: %s and %s\nrender: blender -b --factory-startup --python-exit-code 1 --python %s -- %s\n",
                e.script.c_str(), e.params.c_str(), e.script.c_str(), e.params.c_str());
+  nlohmann::json stats = {{"voxel_size", a.voxel}, {"image", e.output}};
+  if (a.reuse_vdb.empty()) stats["export"] = vdb_stats_json(e.vdb_stats);
   if (a.render) {
     const BlenderRun r = run_blender(e);
     std::fprintf(stderr, "blender: %s in %.2f s\n", e.output.c_str(), r.wall_seconds);
+    stats["blender"] = {{"wall_seconds", r.wall_seconds}, {"cpu_seconds", r.cpu_seconds}};
   }
+  write_stats(a.stats, stats);
   return 0;
 }
 
@@ -243,17 +282,32 @@ int export_pov(const std::string& path, std::string out_dir, const ExportArgs& a
   check_size(a.size);
   o.width = a.size.empty() ? scene.render.width : a.size[0];
   o.height = a.size.empty() ? scene.render.height : a.size[1];
-  std::string stem;
-  for (char c : std::filesystem::path(path).stem().string())
-    stem += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
+  const std::string stem = safe_file_stem(path);
   o.sampled_resolution = a.sampled;
   o.df3_file = stem + ".df3";
   std::string text;
-  DensityGrid grid;
+  DensityGrid grid, earlier;
+  if (!a.reuse_df3.empty()) {
+    if (!a.sampled) throw UsageError("--df3 goes with --sampled N (the resolution it was sampled at)");
+    try {
+      earlier = read_df3(a.reuse_df3);
+    } catch (const std::runtime_error& e) {
+      throw UsageError("--df3: " + std::string(e.what()));
+    }
+    o.samples = &earlier;
+  }
   try {
     text = export_pov_scene(scene, field_name, o, &grid);
   } catch (const std::invalid_argument& e) {
     throw UsageError(path + ": cannot export field '" + field_name + "': " + e.what());
+  }
+  if (a.fault == "mirror-camera") {
+    // asperity's scenes are right-handed; POV-Ray's camera is left-handed unless `right` is
+    // negated. Dropping the sign is the classic mirrored export.
+    const std::size_t at = text.find(" right -x*");
+    if (at != std::string::npos) text.replace(at, 10, " right x*");
+  } else if (!a.fault.empty()) {
+    throw UsageError("--fault for pov: mirror-camera, not '" + a.fault + "'");
   }
   if (out_dir.empty()) out_dir = ".";
   std::filesystem::create_directories(out_dir);
@@ -265,13 +319,21 @@ int export_pov(const std::string& path, std::string out_dir, const ExportArgs& a
   }
   write_file_atomically(pov.string(), text);
   std::fprintf(stderr, "export: %s (%s mode, %dx%d)\n", pov.c_str(), a.mode.c_str(), o.width, o.height);
+  nlohmann::json stats = {{"export", a.sampled ? "sampled" : "functions"}, {"mode", a.mode}};
+  if (a.sampled) stats["df3"] = {{"samples", {grid.nx, grid.ny, grid.nz}}, {"field_evaluations", grid.evaluated}};
   if (a.render) {
     const std::filesystem::path png = std::filesystem::path(out_dir) / (stem + ".png");
     const PovRun run = run_povray(pov.string(), png.string(), o.width, o.height);
     std::fprintf(stderr, "povray: %s, trace %.2f s, %.2f CPU-s on %d threads, %ld function VM calls%s\n", png.c_str(),
                  run.stats.trace_seconds, run.stats.cpu_seconds, run.stats.threads, run.stats.function_vm_calls,
                  run.stats.holes_warning ? "; WARNING: POV-Ray says the isosurface may contain holes" : "");
+    stats["image"] = png.string();
+    stats["povray"] = {{"wall_seconds", run.wall_seconds}, {"trace_seconds", run.stats.trace_seconds},
+                       {"cpu_seconds", run.stats.cpu_seconds}, {"threads", run.stats.threads},
+                       {"function_vm_calls", run.stats.function_vm_calls},
+                       {"isosurface_roots", run.stats.isosurface_roots}, {"holes_warning", run.stats.holes_warning}};
   }
+  write_stats(a.stats, stats);
   return 0;
 }
 
@@ -362,6 +424,69 @@ int compare_cmd(const CompareArgs& a) {
   return c.passed ? 0 : 1;
 }
 
+struct HarnessArgs {
+  std::vector<std::string> scenes;
+  std::string output = "report";
+  std::vector<int> size;
+  std::vector<std::string> renderers, modes;
+  int jobs = 0, voxel_divisions = 256, pov_samples = 128;
+  double timeout = 600;
+  bool rerun = false, quiet = false;
+  std::string fault;
+};
+
+extern "C" void on_interrupt(int) { request_interrupt(); }
+
+// Exit status: 0 when every job ran and every expectation holds, 1 when not, 2 for bad input.
+int harness_cmd(const HarnessArgs& a) {
+  harness::HarnessOptions o;
+  o.scenes = a.scenes;
+  o.output = a.output;
+  check_size(a.size);
+  if (!a.size.empty()) o.job.width = a.size[0], o.job.height = a.size[1];
+  try {
+    if (!a.renderers.empty()) {
+      o.renderers.clear();
+      for (const std::string& r : a.renderers) o.renderers.push_back(harness::parse_renderer(r));
+    }
+    if (!a.modes.empty()) {
+      o.modes.clear();
+      for (const std::string& m : a.modes) o.modes.push_back(harness::parse_mode(m));
+    }
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  if (!a.fault.empty()) {
+    const std::size_t colon = a.fault.find(':');
+    const std::string renderer = a.fault.substr(0, colon), fault = colon == std::string::npos ? "" : a.fault.substr(colon + 1);
+    if (renderer == "povray") o.job.povray_fault = fault;
+    else if (renderer == "blender") o.job.blender_fault = fault;
+    else throw UsageError("--fault takes povray:mirror-camera or blender:half-voxel");
+  }
+  o.job.voxel_divisions = a.voxel_divisions;
+  o.job.pov_samples = a.pov_samples;
+  o.job.executable = std::filesystem::read_symlink("/proc/self/exe").string();
+  o.parallel = a.jobs;
+  o.timeout_seconds = a.timeout;
+  o.rerun = a.rerun;
+  o.progress = !a.quiet;
+  // Ctrl-C or a TERM: running renderers are killed, nothing new starts, and the report says
+  // which jobs did not finish; outputs of earlier runs stay as they were.
+  std::signal(SIGINT, on_interrupt);
+  std::signal(SIGTERM, on_interrupt);
+  harness::HarnessResult r;
+  try {
+    r = harness::run_harness(o);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  harness::write_report(r, o);
+  harness::print_summary(r, stdout);
+  std::fprintf(stderr, "harness: report in %s/index.html, numbers in %s/summary.json%s\n", o.output.c_str(),
+               o.output.c_str(), r.interrupted ? " (interrupted: some jobs did not finish)" : "");
+  return r.failed_jobs() == 0 && r.failed_expectations() == 0 && !r.interrupted ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -399,6 +524,7 @@ int main(int argc, char** argv) {
   render_sub->add_option("--aov", ra.aov, "what R G B show: shaded (default), normal, depth, evals, status");
   render_sub->add_option("--spp", ra.spp, "samples per pixel, a square number (antialiasing)");
   render_sub->add_flag("-q,--quiet", ra.quiet, "no progress line");
+  render_sub->add_option("--stats", ra.stats, "also write the run's numbers (time, evaluations, hits) to this JSON file");
 
   ExportArgs ea;
   auto* export_cmd = app.add_subcommand("export", "write the scene for another renderer");
@@ -414,6 +540,10 @@ int main(int argc, char** argv) {
   export_pov_cmd->add_option("--sampled", ea.sampled, "sample the field into <scene>.df3 with N samples along the "
                                                       "longest side instead of writing functions (any field, "
                                                       "fractals included)")->check(CLI::Range(8, 1024));
+  export_pov_cmd->add_option("--df3", ea.reuse_df3, "with --sampled: use the samples in this df3 file (from an earlier "
+                                                   "export at the same resolution) instead of sampling again");
+  export_pov_cmd->add_option("--stats", ea.stats, "also write the export's and POV-Ray's numbers to this JSON file");
+  export_pov_cmd->add_option("--fault", ea.fault)->group("");  // hidden: the harness's self-test
 
   auto* export_vdb_sub = export_cmd->add_subcommand("vdb", "an OpenVDB file: a level set named 'surface' and a fog "
                                                           "volume named 'density'");
@@ -421,6 +551,8 @@ int main(int argc, char** argv) {
   export_vdb_sub->add_option("-o,--output", out, "folder to write <scene>.vdb into (default: .)");
   export_vdb_sub->add_option("--field", ea.field, "field to export (default: render.field)");
   export_vdb_sub->add_option("--voxel", ea.voxel, "voxel size in scene units (default 0.01)")->check(CLI::PositiveNumber);
+  export_vdb_sub->add_option("--stats", ea.stats, "also write the export's numbers to this JSON file");
+  export_vdb_sub->add_option("--fault", ea.fault)->group("");  // hidden: the harness's self-test
   auto* export_blender_sub = export_cmd->add_subcommand("blender", "the VDB plus a Blender 3.4 script that renders it "
                                                                   "headless with asperity's camera");
   export_blender_sub->add_option("scene", scene_path, "scene file (.toml)")->required();
@@ -431,6 +563,10 @@ int main(int argc, char** argv) {
   export_blender_sub->add_option("--mode", ea.mode, "shaded, normal or depth");
   export_blender_sub->add_option("--size", ea.size, "image size: W H")->expected(2);
   export_blender_sub->add_flag("--render", ea.render, "also run Blender (writes <scene>-blender.exr)");
+  export_blender_sub->add_option("--vdb", ea.reuse_vdb, "render this VDB (from `asperity export vdb` at the same "
+                                                       "--voxel) instead of sampling the field again");
+  export_blender_sub->add_option("--stats", ea.stats, "also write the export's and Blender's numbers to this JSON file");
+  export_blender_sub->add_option("--fault", ea.fault)->group("");  // hidden: the harness's self-test
 
   CompareArgs ca;
   auto* compare_sub = app.add_subcommand("compare", "compare two images: coverage, colour (OpenImageIO's compare), "
@@ -452,6 +588,27 @@ int main(int argc, char** argv) {
   study_cmd->add_option("--voxels", study_voxels, "voxel sizes (default: the bounds' longest side / 64, 128, 256)");
   study_cmd->add_option("--size", size, "image size: W H (default 128 128)")->expected(2);
 
+  HarnessArgs ha;
+  auto* harness_sub = app.add_subcommand(
+      "harness", "render every scene with asperity, POV-Ray and Blender in the shaded, normal and depth modes, compare "
+                 "them, check each scene's [expect.*] lines and write report/index.html and report/summary.json");
+  harness_sub->add_option("scenes", ha.scenes, "scene files or folders of them (*.toml, searched recursively)")->required();
+  harness_sub->add_option("-o,--output", ha.output, "report folder (default: report)");
+  harness_sub->add_option("--size", ha.size, "image size: W H (default 96 96)")->expected(2);
+  harness_sub->add_option("--renderers", ha.renderers, "asperity, povray, blender (default: all three)");
+  harness_sub->add_option("--modes", ha.modes, "shaded, normal, depth (default: all three)");
+  harness_sub->add_option("-j,--jobs", ha.jobs, "jobs at a time (default: the core count)")->check(CLI::Range(1, 256));
+  harness_sub->add_option("--timeout", ha.timeout, "seconds a job may take before it is killed (default 600)")
+      ->check(CLI::PositiveNumber);
+  harness_sub->add_option("--voxel-divisions", ha.voxel_divisions,
+                          "Blender: voxel size = the bounds' longest side / this (default 256)")->check(CLI::Range(8, 2048));
+  harness_sub->add_option("--pov-samples", ha.pov_samples,
+                          "POV-Ray: df3 samples along the longest side for fields that have no function form "
+                          "(fractal distances; default 128)")->check(CLI::Range(8, 1024));
+  harness_sub->add_flag("--rerun", ha.rerun, "run every job, even those whose inputs have not changed");
+  harness_sub->add_flag("-q,--quiet", ha.quiet, "no progress lines");
+  harness_sub->add_option("--fault", ha.fault)->group("");  // hidden: break an exporter on purpose (self-test)
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -466,6 +623,7 @@ int main(int argc, char** argv) {
     if (*study_cmd) return voxel_study(scene_path, study_voxels, size);
     if (*compare_sub) return compare_cmd(ca);
     if (*export_blender_sub) return export_blender_cmd(scene_path, out, ea);
+    if (*harness_sub) return harness_cmd(ha);
   } catch (const SceneError& e) {
     std::cerr << e.what() << '\n';
     return 2;

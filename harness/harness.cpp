@@ -1,0 +1,187 @@
+#include "harness/harness.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "process.h"
+#include "render/compare.h"
+
+namespace asperity::harness {
+
+namespace fs = std::filesystem;
+
+bool SceneResult::passed() const {
+  return std::all_of(expectations.begin(), expectations.end(), [](const ExpectationResult& e) { return e.holds; });
+}
+
+int HarnessResult::failed_jobs() const {
+  return int(std::count_if(jobs.begin(), jobs.end(), [](const Job& j) { return !j.ok(); }));
+}
+
+int HarnessResult::failed_expectations() const {
+  int n = 0;
+  for (const SceneResult& s : scenes)
+    for (const ExpectationResult& e : s.expectations) n += !e.holds;
+  return n;
+}
+
+std::map<std::string, double> mode_metrics(const Image& a, const Image& b, Mode mode) {
+  const bool normal = mode == Mode::Normal;
+  const ImageComparison c =
+      compare_images(a, b, {}, normal ? NormalSource::Aov : NormalSource::None, normal ? NormalSource::Aov : NormalSource::None);
+  std::map<std::string, double> m = {{"coverage_iou", c.coverage_iou},
+                                     {"coverage_differ_percent", 100.0 * double(c.coverage_differ) / double(c.pixels)}};
+  if (mode == Mode::Shaded) m.insert({{"rmse", c.rmse}, {"psnr", c.psnr}, {"fail_percent", c.fail_percent}});
+  if (normal && c.has_normals)
+    m.insert({{"normal_mean_degrees", c.normal_mean}, {"normal_p99_degrees", c.normal_p99}, {"normal_max_degrees", c.normal_max}});
+  if (mode == Mode::Depth && c.has_depth) m.insert({{"depth_rel_mean", c.depth_rel_mean}, {"depth_rel_max", c.depth_rel_max}});
+  return m;
+}
+
+namespace {
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Scene files from the arguments: files as given, folders searched for *.toml. The id names
+// the report's section and folder: the path below the folder, '/' turned into '-'.
+std::vector<std::pair<std::string, std::string>> expand_scenes(const std::vector<std::string>& args) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const std::string& a : args) {
+    if (!fs::is_directory(a)) {
+      out.push_back({a, fs::path(a).stem().string()});
+      continue;
+    }
+    std::vector<std::string> found;
+    for (const auto& e : fs::recursive_directory_iterator(a))
+      if (e.is_regular_file() && e.path().extension() == ".toml") found.push_back(e.path().string());
+    std::sort(found.begin(), found.end());
+    for (const std::string& f : found) {
+      std::string id = fs::relative(f, a).replace_extension().string();
+      std::replace(id.begin(), id.end(), '/', '-');
+      out.push_back({f, id});
+    }
+  }
+  return out;
+}
+
+// Which mode's comparison gives the coverage metrics (the flat modes have exact alpha).
+int coverage_rank(Mode m) { return m == Mode::Normal ? 0 : m == Mode::Depth ? 1 : 2; }
+
+double heat_full_scale(Mode m) {
+  switch (m) {
+    case Mode::Shaded: return 0.1;  // |ΔRGB| of 0.1: a clearly visible shading difference
+    case Mode::Normal: return 5;    // degrees
+    case Mode::Depth: return 0.01;  // 1 % of the ray length
+  }
+  return 1;
+}
+
+void compare_scene(SceneResult& s, const std::vector<Job>& jobs, const std::string& report_dir) {
+  auto find = [&](Renderer r, Mode m) -> const Job* {
+    for (std::size_t i : s.jobs)
+      if (jobs[i].renderer == r && jobs[i].mode == m && !jobs[i].is_export && jobs[i].ok()) return &jobs[i];
+    return nullptr;
+  };
+  const std::pair<Renderer, Renderer> pairs[] = {{Renderer::Asperity, Renderer::Povray},
+                                                 {Renderer::Asperity, Renderer::Blender},
+                                                 {Renderer::Povray, Renderer::Blender}};
+  for (auto [ra, rb] : pairs) {
+    PairResult p;
+    p.a = ra, p.b = rb;
+    int coverage_from = 99;
+    for (Mode m : kModes) {
+      const Job *ja = find(ra, m), *jb = find(rb, m);
+      if (!ja || !jb) continue;
+      const Image ia = read_image(ja->image), ib = read_image(jb->image);
+      std::map<std::string, double> metrics = mode_metrics(ia, ib, m);
+      if (coverage_rank(m) < coverage_from) {
+        coverage_from = coverage_rank(m);
+        p.metrics["coverage_iou"] = metrics["coverage_iou"];
+        p.metrics["coverage_differ_percent"] = metrics["coverage_differ_percent"];
+      }
+      metrics.erase("coverage_iou"), metrics.erase("coverage_differ_percent");
+      p.metrics.insert(metrics.begin(), metrics.end());
+      const Difference what = m == Mode::Shaded ? Difference::Colour : m == Mode::Normal ? Difference::Normal : Difference::Depth;
+      const std::string rel = "scenes/" + s.stem + "/diff-" + name_of(ra) + "-" + name_of(rb) + "-" + name_of(m) + ".png";
+      write_image(difference_image(ia, ib, what, heat_full_scale(m)), (fs::path(report_dir) / rel).string());
+      p.heatmaps[name_of(m)] = rel;
+    }
+    if (!p.heatmaps.empty()) s.pairs.push_back(std::move(p));
+  }
+}
+
+void check_expectations(SceneResult& s, const Scene& scene) {
+  for (const Expectation& e : scene.expectations) {
+    ExpectationResult r;
+    r.expectation = e;
+    for (const PairResult& p : s.pairs)
+      if (p.a == Renderer::Asperity && e.renderer == name_of(p.b))
+        if (auto it = p.metrics.find(e.metric); it != p.metrics.end()) r.measured = true, r.value = it->second;
+    r.holds = r.measured && e.holds(r.value);
+    s.expectations.push_back(r);
+  }
+}
+
+}  // namespace
+
+HarnessResult run_harness(const HarnessOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  HarnessResult result;
+  // Every scene is loaded first: a bad file stops the run before anything is rendered.
+  std::vector<Scene> scenes;
+  std::vector<std::string> ids;
+  for (const auto& [path, id] : expand_scenes(o.scenes)) {
+    if (std::find(ids.begin(), ids.end(), id) != ids.end())
+      throw std::invalid_argument("two scenes would share the report section '" + id + "': " + path);
+    scenes.push_back(load_scene(path));
+    ids.push_back(id);
+  }
+  if (scenes.empty()) throw std::invalid_argument("no scene files (*.toml) found");
+  result.versions = detect_versions();
+  std::vector<const Scene*> scene_of_job;
+  for (std::size_t k = 0; k < scenes.size(); ++k) {
+    SceneResult s;
+    s.path = scenes[k].path, s.stem = ids[k], s.title = scenes[k].title;
+    if (!scenes[k].surface) continue;  // nothing to render
+    const std::size_t first = result.jobs.size();
+    for (Job& j : plan_jobs(scenes[k], ids[k], read_text(scenes[k].path), o.output, o.renderers, o.modes, o.job,
+                            result.versions)) {
+      for (std::size_t& a : j.after) a += first;
+      s.jobs.push_back(result.jobs.size());
+      result.jobs.push_back(std::move(j));
+      scene_of_job.push_back(&scenes[k]);
+    }
+    result.scenes.push_back(std::move(s));
+  }
+  const int parallel = o.parallel > 0 ? o.parallel : int(std::max(1u, std::thread::hardware_concurrency()));
+  if (o.progress)
+    std::fprintf(stderr, "harness: %zu scenes, %zu jobs, %d at a time, %dx%d -> %s\n", result.scenes.size(),
+                 result.jobs.size(), parallel, o.job.width, o.job.height, o.output.c_str());
+  run_jobs(result.jobs, scene_of_job, parallel, o.rerun, o.timeout_seconds, [&](const Job& j, int done, int total) {
+    if (!o.progress) return;
+    std::fprintf(stderr, "[%3d/%d] %-15s %-28s %-11s %7.2f s%s%s\n", done, total, j.label().c_str(), j.scene_id.c_str(), name_of(j.status), j.wall_seconds, j.ok() ? "" : "  ", j.ok() ? "" : j.failure.c_str());
+  });
+  result.interrupted = interrupt_requested();
+  for (std::size_t k = 0; k < result.scenes.size(); ++k) {
+    SceneResult& s = result.scenes[k];
+    compare_scene(s, result.jobs, o.output);
+    const Scene* scene = nullptr;
+    for (const Scene& sc : scenes)
+      if (sc.path == s.path) scene = &sc;
+    check_expectations(s, *scene);
+  }
+  result.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace asperity::harness

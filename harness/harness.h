@@ -1,0 +1,65 @@
+// The comparison harness: every scene rendered by asperity, POV-Ray (from the POV-Ray export)
+// and Blender (from the VDB export) in the shaded, normal and depth modes; the images compared
+// pairwise; each scene's [expect.*] lines checked; a report (report.h) written.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "harness/jobs.h"
+#include "scene/scene.h"
+
+namespace asperity::harness {
+
+struct HarnessOptions {
+  std::vector<std::string> scenes;  // scene files, in report order
+  std::string output = "report";
+  std::vector<Renderer> renderers{std::begin(kRenderers), std::end(kRenderers)};
+  std::vector<Mode> modes{std::begin(kModes), std::end(kModes)};
+  JobSettings job;
+  int parallel = 0;  // jobs at a time; 0: the core count
+  double timeout_seconds = 600;  // per job
+  bool rerun = false;  // run every job even when an unchanged result is on disk
+  bool progress = true;
+};
+
+// Two renderers' images of one scene, compared in each mode both ran.
+struct PairResult {
+  Renderer a = Renderer::Asperity, b = Renderer::Povray;
+  std::map<std::string, double> metrics;        // kComparisonMetrics names
+  std::map<std::string, std::string> heatmaps;  // mode name → PNG path inside the report
+};
+
+struct ExpectationResult {
+  Expectation expectation;
+  bool measured = false;  // false: that comparison did not run (a job failed or was not asked for)
+  double value = 0;
+  bool holds = false;
+};
+
+struct SceneResult {
+  std::string path, stem, title;
+  std::vector<std::size_t> jobs;  // indices into HarnessResult::jobs
+  std::vector<PairResult> pairs;
+  std::vector<ExpectationResult> expectations;
+  bool passed() const;  // every expectation was measured and holds
+};
+
+struct HarnessResult {
+  Versions versions;
+  std::vector<Job> jobs;
+  std::vector<SceneResult> scenes;
+  double wall_seconds = 0;
+  bool interrupted = false;
+  int failed_jobs() const;
+  int failed_expectations() const;
+};
+
+// Throws SceneError for a bad scene file (before any job runs).
+HarnessResult run_harness(const HarnessOptions& options);
+
+// The metrics of one mode's comparison, named as in kComparisonMetrics.
+std::map<std::string, double> mode_metrics(const Image& a, const Image& b, Mode mode);
+
+}  // namespace asperity::harness

@@ -1,0 +1,392 @@
+#include "harness/jobs.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <condition_variable>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "povray/pov_writer.h"
+#include "process.h"
+#include "util/files.h"
+
+namespace asperity::harness {
+
+namespace fs = std::filesystem;
+
+const char* name_of(Renderer r) {
+  switch (r) {
+    case Renderer::Asperity: return "asperity";
+    case Renderer::Povray: return "povray";
+    case Renderer::Blender: return "blender";
+  }
+  return "?";
+}
+
+const char* name_of(Mode m) {
+  switch (m) {
+    case Mode::Shaded: return "shaded";
+    case Mode::Normal: return "normal";
+    case Mode::Depth: return "depth";
+  }
+  return "?";
+}
+
+const char* name_of(Job::Status s) {
+  switch (s) {
+    case Job::Status::Pending: return "pending";
+    case Job::Status::Done: return "done";
+    case Job::Status::Reused: return "reused";
+    case Job::Status::Failed: return "failed";
+    case Job::Status::Interrupted: return "interrupted";
+  }
+  return "?";
+}
+
+Renderer parse_renderer(const std::string& n) {
+  for (Renderer r : kRenderers)
+    if (n == name_of(r)) return r;
+  throw std::invalid_argument("renderer must be asperity, povray or blender, not '" + n + "'");
+}
+
+Mode parse_mode(const std::string& n) {
+  for (Mode m : kModes)
+    if (n == name_of(m)) return m;
+  throw std::invalid_argument("mode must be shaded, normal or depth, not '" + n + "'");
+}
+
+namespace {
+
+// FNV-1a, 64 bits: a cache key, not a defence against anyone.
+struct Hash {
+  std::uint64_t h = 1469598103934665603ull;
+  Hash& add(const std::string& s) {
+    for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+    h = (h ^ 0xff) * 1099511628211ull;  // a separator, so ("ab","c") differs from ("a","bc")
+    return *this;
+  }
+  std::string hex() const {
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+    return buf;
+  }
+};
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string version_line(const std::string& executable, const std::string& prefix) {
+  const ProcessResult p = run_process({executable, "--version"}, fs::temp_directory_path().string(), 60);
+  if (p.exit_status != 0) return "";
+  std::istringstream in(p.output);
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind(prefix, 0) == 0) return line;
+  return "";
+}
+
+// A field with no POV-Ray function form (a fractal distance) goes through a df3 file.
+bool pov_needs_samples(const Scene& scene) {
+  try {
+    export_pov_scene(scene, scene.render.field, PovExportOptions{});
+    return false;
+  } catch (const std::invalid_argument&) {
+    return true;
+  }
+}
+
+std::string number_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+}  // namespace
+
+Versions detect_versions() {
+  Versions v;
+  // asperity's build: every loaded file of the project (the binary and libasperity), so
+  // any rebuild invalidates the cache.
+  Hash h;
+  std::ifstream maps("/proc/self/maps");
+  std::vector<std::string> files;
+  for (std::string line; std::getline(maps, line);) {
+    const std::size_t slash = line.find('/');
+    if (slash == std::string::npos) continue;
+    const std::string path = line.substr(slash);
+    if (fs::path(path).filename().string().find("asperity") != std::string::npos) files.push_back(path);
+  }
+  std::sort(files.begin(), files.end());
+  files.erase(std::unique(files.begin(), files.end()), files.end());
+  for (const std::string& f : files) h.add(f).add(read_text(f));
+  v.asperity = "asperity " ASPERITY_VERSION " build " + h.hex();
+  v.povray = version_line("povray", "POV-Ray");
+  v.blender = version_line("blender", "Blender");
+  return v;
+}
+
+std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id, const std::string& scene_text,
+                           const std::string& report_dir,
+                           const std::vector<Renderer>& renderers, const std::vector<Mode>& modes,
+                           const JobSettings& s, const Versions& versions) {
+  std::vector<Job> jobs;
+  const std::string size_w = std::to_string(s.width), size_h = std::to_string(s.height);
+  const double side = std::max({scene.bounds.size().x, scene.bounds.size().y, scene.bounds.size().z});
+  const double voxel = side / (scene.harness.voxel_divisions ? scene.harness.voxel_divisions : s.voxel_divisions);
+  const int pov_samples = scene.harness.pov_samples ? scene.harness.pov_samples : s.pov_samples;
+  const std::string file_stem = safe_file_stem(scene.path);  // the exporters' file names
+  const bool sampled = std::find(renderers.begin(), renderers.end(), Renderer::Povray) != renderers.end() &&
+                       pov_needs_samples(scene);
+  const std::string scene_file = fs::absolute(scene.path).string();
+  auto base_key = [&](Renderer r) {
+    Hash key;
+    key.add(scene_text).add(name_of(r)).add(size_w).add(size_h).add(versions.asperity);
+    if (r == Renderer::Povray) key.add(versions.povray).add(std::to_string(sampled ? pov_samples : 0)).add(s.povray_fault);
+    if (r == Renderer::Blender) key.add(versions.blender).add(number_text(voxel)).add(s.blender_fault);
+    return key;
+  };
+  auto job_dir = [&](const std::string& name) { return (fs::path(report_dir) / "scenes" / scene_id / name).string(); };
+  // POV-Ray is the slowest, Blender next: start them first so the matrix ends sooner.
+  for (Renderer r : {Renderer::Povray, Renderer::Blender, Renderer::Asperity}) {
+    if (std::find(renderers.begin(), renderers.end(), r) == renderers.end()) continue;
+    // Sampling a field costs the same for every mode: one export job, shared.
+    std::string shared;
+    std::vector<std::size_t> after;
+    if (r == Renderer::Blender || (r == Renderer::Povray && sampled)) {
+      Job e;
+      e.scene_path = scene.path, e.scene_id = scene_id, e.renderer = r, e.is_export = true;
+      e.dir = job_dir(std::string(name_of(r)) + "-export");
+      const std::string dir = fs::absolute(e.dir).string(), stats = (fs::path(dir) / "stats.json").string();
+      if (r == Renderer::Blender) {
+        e.argv = {s.executable, "export", "vdb", scene_file, "-o", dir, "--voxel", number_text(voxel), "--stats", stats};
+        if (!s.blender_fault.empty()) e.argv.insert(e.argv.end(), {"--fault", s.blender_fault});
+        e.method = "VDB, voxel " + number_text(voxel);
+        shared = (fs::path(dir) / (file_stem + ".vdb")).string();
+      } else {
+        e.argv = {s.executable, "export", "pov", scene_file, "-o", dir, "--sampled", std::to_string(pov_samples),
+                  "--stats", stats};
+        e.method = "df3, " + std::to_string(pov_samples) + " samples";
+        shared = (fs::path(dir) / (file_stem + ".df3")).string();
+      }
+      e.product = shared;
+      e.key = base_key(r).add("export").hex();
+      after = {jobs.size()};
+      jobs.push_back(std::move(e));
+    }
+    for (Mode m : modes) {
+      Job j;
+      j.scene_path = scene.path;
+      j.scene_id = scene_id;
+      j.renderer = r;
+      j.mode = m;
+      j.after = after;
+      j.dir = job_dir(std::string(name_of(r)) + "-" + name_of(m));
+      const std::string dir = fs::absolute(j.dir).string(), stats = (fs::path(dir) / "stats.json").string();
+      switch (r) {
+        case Renderer::Asperity:
+          // One sample per pixel at its centre, like the other two, so coverage is 0 or 1.
+          j.argv = {s.executable, "render", scene_file, "-o", (fs::path(dir) / "render.exr").string(), "--size",
+                    size_w, size_h, "--aov", name_of(m), "--spp", "1", "-q", "--stats", stats};
+          j.method = scene.render.tracer + " tracer";
+          break;
+        case Renderer::Povray:
+          j.argv = {s.executable, "export", "pov", scene_file, "-o", dir, "--mode", name_of(m),
+                    "--size", size_w, size_h, "--render", "--stats", stats};
+          if (sampled) j.argv.insert(j.argv.end(), {"--sampled", std::to_string(pov_samples), "--df3", shared});
+          if (!s.povray_fault.empty()) j.argv.insert(j.argv.end(), {"--fault", s.povray_fault});
+          j.method = sampled ? "df3, " + std::to_string(pov_samples) + " samples" : "isosurface functions";
+          break;
+        case Renderer::Blender:
+          j.argv = {s.executable, "export", "blender", scene_file, "-o", dir, "--mode", name_of(m), "--size", size_w,
+                    size_h, "--voxel", number_text(voxel), "--vdb", shared, "--render", "--stats", stats};
+          j.method = "mesh of the VDB, voxel " + number_text(voxel);
+          break;
+      }
+      j.image = j.product = (fs::path(dir) / "image.exr").string();
+      j.key = base_key(r).add(name_of(m)).hex();
+      jobs.push_back(std::move(j));
+    }
+  }
+  return jobs;
+}
+
+std::string Job::label() const {
+  const char* r = renderer == Renderer::Asperity ? "asperity" : renderer == Renderer::Povray ? "POV-Ray" : "Blender";
+  return std::string(r) + " " + (is_export ? "export" : name_of(mode));
+}
+
+namespace {
+
+// The job's record in its folder: written last, so its presence means the job finished.
+nlohmann::json job_record(const Job& j) {
+  return {{"key", j.key},          {"status", name_of(j.status)}, {"wall_seconds", j.wall_seconds},
+          {"cpu_seconds", j.cpu_seconds}, {"stats", j.stats},    {"product", j.product}, {"method", j.method}};
+}
+
+bool reuse(Job& j) {
+  const fs::path record = fs::path(j.dir) / "job.json";
+  std::error_code ec;
+  if (!fs::exists(record, ec) || !fs::exists(j.product, ec)) return false;
+  try {
+    const nlohmann::json r = nlohmann::json::parse(read_text(record.string()));
+    if (r.at("key") != j.key || r.at("status") != "done" || r.at("product") != j.product) return false;
+    j.wall_seconds = r.at("wall_seconds");
+    j.cpu_seconds = r.at("cpu_seconds");
+    j.stats = r.at("stats");
+    j.status = Job::Status::Reused;
+    return true;
+  } catch (const std::exception&) {
+    return false;  // unreadable: run it again
+  }
+}
+
+void run_one(Job& j, const Scene& scene, double timeout_seconds) {
+  fs::create_directories(j.dir);
+  const fs::path stats = fs::path(j.dir) / "stats.json";
+  fs::remove(stats);
+  const ProcessResult p = run_process(j.argv, j.dir, timeout_seconds);
+  j.wall_seconds = p.wall_seconds;
+  j.cpu_seconds = p.cpu_seconds;
+  write_file_atomically((fs::path(j.dir) / "log.txt").string(), p.output);
+  if (p.interrupted) {
+    j.status = Job::Status::Interrupted;
+    j.failure = "interrupted";
+    return;
+  }
+  if (p.timed_out || p.not_found || p.exit_status != 0) {
+    j.status = Job::Status::Failed;
+    j.failure = p.timed_out ? "timed out after " + number_text(timeout_seconds) + " s"
+                : p.not_found ? "could not start " + j.argv[0]
+                : p.signal ? "killed by signal " + std::to_string(p.signal)
+                           : "exit status " + std::to_string(p.exit_status);
+    j.failure += last_lines(p.output, 4);
+    return;
+  }
+  try {
+    j.stats = nlohmann::json::parse(read_text(stats.string()));
+    if (!j.is_export) write_image(canonical_image(j, scene), j.image);
+    if (!fs::exists(j.product)) throw std::runtime_error(j.product + " was not written");
+    j.status = Job::Status::Done;
+  } catch (const std::exception& e) {
+    j.status = Job::Status::Failed;
+    j.failure = std::string("its output could not be read: ") + e.what();
+  }
+}
+
+}  // namespace
+
+void run_jobs(std::vector<Job>& jobs, const std::vector<const Scene*>& scene_of_job, int parallel, bool rerun,
+              double timeout_seconds, const std::function<void(const Job&, int, int)>& on_finish) {
+  std::mutex m;
+  std::condition_variable changed;
+  std::vector<bool> taken(jobs.size(), false), completed(jobs.size(), false);  // under m
+  int done = 0;
+  const int total = int(jobs.size());
+  // The first job not yet taken whose predecessors have all finished; jobs.size() when every
+  // job is taken; std::nullopt when the rest wait for running ones.
+  auto next_ready = [&]() -> std::optional<std::size_t> {
+    bool any_left = false;
+    for (std::size_t i = 0; i < jobs.size(); ++i) {
+      if (taken[i]) continue;
+      any_left = true;
+      if (std::all_of(jobs[i].after.begin(), jobs[i].after.end(), [&](std::size_t k) { return bool(completed[k]); }))
+        return i;
+    }
+    return any_left ? std::nullopt : std::optional<std::size_t>(jobs.size());
+  };
+  auto worker = [&] {
+    for (;;) {
+      std::size_t i;
+      {
+        std::unique_lock lock(m);
+        std::optional<std::size_t> ready;
+        changed.wait(lock, [&] { return (ready = next_ready()).has_value(); });
+        if (*ready == jobs.size()) return;
+        i = *ready;
+        taken[i] = true;
+      }
+      Job& j = jobs[i];
+      const auto failed_before = std::find_if(j.after.begin(), j.after.end(), [&](std::size_t k) { return !jobs[k].ok(); });
+      if (failed_before != j.after.end()) {
+        j.status = jobs[*failed_before].status == Job::Status::Interrupted ? Job::Status::Interrupted : Job::Status::Failed;
+        j.failure = "not run: " + jobs[*failed_before].label() + " did not succeed";
+      } else if (interrupt_requested()) {
+        j.status = Job::Status::Interrupted;
+        j.failure = "not started: interrupted";
+      } else if (rerun || !reuse(j)) {
+        run_one(j, *scene_of_job[i], timeout_seconds);
+      }
+      if (j.status == Job::Status::Done)
+        write_file_atomically((fs::path(j.dir) / "job.json").string(), job_record(j).dump(2) + "\n");
+      std::lock_guard lock(m);
+      completed[i] = true;
+      on_finish(j, ++done, total);
+      changed.notify_all();
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 0; t < std::max(1, parallel); ++t) threads.emplace_back(worker);
+  for (std::thread& t : threads) t.join();
+}
+
+Image canonical_image(const Job& j, const Scene& scene) {
+  const bool normal = j.mode == Mode::Normal, depth = j.mode == Mode::Depth;
+  std::vector<std::string> names = {"R", "G", "B", "A"};
+  if (normal) names.insert(names.end(), {"N.X", "N.Y", "N.Z"});
+  if (depth) names.push_back("Z");
+  std::string raw_path;
+  switch (j.renderer) {
+    case Renderer::Asperity: raw_path = (fs::path(j.dir) / "render.exr").string(); break;
+    case Renderer::Povray:
+    case Renderer::Blender: raw_path = j.stats.at("image").get<std::string>(); break;
+  }
+  const Image raw = read_image(raw_path);
+  auto channel = [&](const char* n) {
+    for (int c = 0; c < raw.channels; ++c)
+      if (raw.channel_names[c] == n) return c;
+    throw std::runtime_error(raw_path + " has no channel " + n);
+  };
+  Image out(raw.width, raw.height, names);
+  const int alpha = channel("A");
+  const int status = j.renderer == Renderer::Asperity ? channel("status") : -1;
+  const int nx = j.renderer == Renderer::Asperity && normal ? channel("N.X") : -1;
+  const int z = j.renderer == Renderer::Asperity && depth ? channel("Z") : -1;
+  const double depth_scale = pov_depth_scale(scene);
+  for (int y = 0; y < raw.height; ++y)
+    for (int x = 0; x < raw.width; ++x) {
+      const float* p = raw.at(x, y);
+      float* q = out.at(x, y);
+      const bool hit = status >= 0 ? p[status] == 1 : p[alpha] > 0.5f;
+      q[3] = hit ? 1.f : 0.f;
+      if (!hit) continue;
+      if (normal) {
+        Vec3 n;
+        if (j.renderer == Renderer::Asperity) n = {p[nx], p[nx + 1], p[nx + 2]};
+        else if (j.renderer == Renderer::Povray) n = decode_pov_normal(p[0], p[1], p[2]);
+        else n = Vec3{2.0 * p[0] - 1, 2.0 * p[1] - 1, 2.0 * p[2] - 1};
+        const double l = length(n);
+        if (l > 0) n = normalize(n);
+        for (int c = 0; c < 3; ++c) q[4 + c] = float(n[c]), q[c] = float(0.5 * n[c] + 0.5);
+      } else if (depth) {
+        const double t = j.renderer == Renderer::Asperity ? p[z]
+                         : j.renderer == Renderer::Povray ? decode_pov_depth(p[0], p[1], depth_scale)
+                                                          : p[0];
+        q[4] = float(t);
+        q[0] = q[1] = q[2] = float(t);
+      } else {
+        for (int c = 0; c < 3; ++c) q[c] = p[c];
+      }
+    }
+  return out;
+}
+
+}  // namespace asperity::harness

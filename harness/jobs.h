@@ -1,0 +1,87 @@
+// The harness's job matrix: every scene × renderer × mode is one job, a run of the asperity
+// binary itself (`render`, `export pov --render`, `export blender --render`) in its own folder
+// and process group, with a time limit. A crash, a missing renderer or a time-out fails that
+// job alone. A job whose inputs (scene text, settings, asperity's build, the renderer's
+// version) are unchanged since its last success is reused, not run again.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "render/image.h"
+#include "scene/scene.h"
+
+namespace asperity::harness {
+
+enum class Renderer { Asperity, Povray, Blender };
+enum class Mode { Shaded, Normal, Depth };
+inline constexpr Renderer kRenderers[] = {Renderer::Asperity, Renderer::Povray, Renderer::Blender};
+inline constexpr Mode kModes[] = {Mode::Shaded, Mode::Normal, Mode::Depth};
+const char* name_of(Renderer r);
+const char* name_of(Mode m);
+Renderer parse_renderer(const std::string& name);  // throw std::invalid_argument
+Mode parse_mode(const std::string& name);
+
+struct JobSettings {
+  int width = 96, height = 96;
+  int voxel_divisions = 256;  // Blender: voxel size = the bounds' longest side / this
+  int pov_samples = 128;      // POV-Ray: df3 samples along the longest side, for fields with no function form
+  std::string executable;     // the asperity binary the jobs run
+  std::string povray_fault, blender_fault;  // deliberate breakage, for the harness's self-test
+};
+
+struct Job {
+  // What to run. An export job samples the field once (VDB for Blender, df3 for POV-Ray) for
+  // the mode jobs that come after it.
+  std::string scene_path, scene_id;  // id: names its folder and report section
+  Renderer renderer = Renderer::Asperity;
+  Mode mode = Mode::Normal;
+  bool is_export = false;
+  std::vector<std::size_t> after;  // jobs (indices in the same list) that must succeed first
+  std::string dir;                // its folder; everything it writes stays inside
+  std::vector<std::string> argv;  // never through a shell
+  std::string key;                // hash of every input; equal key, equal result
+  std::string method;             // e.g. "sphere tracer", "isosurface functions", "df3 128", "voxel 0.0117"
+  // What happened.
+  enum class Status { Pending, Done, Reused, Failed, Interrupted } status = Status::Pending;
+  std::string failure;            // why, with the job's last lines
+  double wall_seconds = 0, cpu_seconds = 0;
+  nlohmann::json stats;           // the job's own numbers (its --stats file)
+  std::string image;              // the canonical EXR (see canonical_image); none for an export
+  std::string product;            // what it must leave behind: the image, or the export's file
+  std::string label() const;      // e.g. "POV-Ray normal", "Blender export"
+  bool ok() const { return status == Status::Done || status == Status::Reused; }
+};
+const char* name_of(Job::Status s);
+
+// Versions that key the cache: asperity's build (a hash of its loaded binaries) and each
+// renderer's version line (empty when it is not installed).
+struct Versions {
+  std::string asperity, povray, blender;
+};
+Versions detect_versions();
+
+// The jobs for one scene, in the order they should start (slowest first); `after` indices
+// count from the first of them.
+std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id, const std::string& scene_text,
+                           const std::string& report_dir,
+                           const std::vector<Renderer>& renderers, const std::vector<Mode>& modes,
+                           const JobSettings& settings, const Versions& versions);
+
+// Runs the jobs, `parallel` at a time, each once those it comes after have succeeded (when one
+// of them failed, it fails too); `on_finish` is called (serialised) as each ends.
+// Reuses a job whose folder holds a successful result with the same key, unless `rerun`.
+// Stops starting jobs once interrupt_requested() (process.h); running ones are killed and
+// marked Interrupted.
+void run_jobs(std::vector<Job>& jobs, const std::vector<const Scene*>& scene_of_job, int parallel, bool rerun,
+              double timeout_seconds, const std::function<void(const Job&, int done, int total)>& on_finish);
+
+// A job's output in one form for every renderer: R G B A (A = coverage, 0 or 1), plus N.X N.Y
+// N.Z in normal mode and Z (ray distance) in depth mode; R G B show the normal as n·½ + ½ and
+// the depth as it is.
+Image canonical_image(const Job& job, const Scene& scene);
+
+}  // namespace asperity::harness
