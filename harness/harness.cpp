@@ -165,8 +165,8 @@ HarnessResult run_harness(const HarnessOptions& o) {
   }
   const int parallel = o.parallel > 0 ? o.parallel : int(std::max(1u, std::thread::hardware_concurrency()));
   if (o.progress)
-    std::fprintf(stderr, "harness: %zu scenes, %zu jobs, %d at a time, %dx%d -> %s\n", result.scenes.size(),
-                 result.jobs.size(), parallel, o.job.width, o.job.height, o.output.c_str());
+    std::fprintf(stderr, "harness: %zu scenes, %zu jobs, %d at a time, %d px on the longer side -> %s\n",
+                 result.scenes.size(), result.jobs.size(), parallel, o.job.longest_side, o.output.c_str());
   run_jobs(result.jobs, scene_of_job, parallel, o.rerun, o.timeout_seconds, [&](const Job& j, int done, int total) {
     if (!o.progress) return;
     std::fprintf(stderr, "[%3d/%d] %-15s %-28s %-11s %7.2f s%s%s\n", done, total, j.label().c_str(), j.scene_id.c_str(), name_of(j.status), j.wall_seconds, j.ok() ? "" : "  ", j.ok() ? "" : j.failure.c_str());

@@ -139,7 +139,10 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id, cons
                            const std::vector<Renderer>& renderers, const std::vector<Mode>& modes,
                            const JobSettings& s, const Versions& versions) {
   std::vector<Job> jobs;
-  const std::string size_w = std::to_string(s.width), size_h = std::to_string(s.height);
+  const double aspect = double(scene.render.width) / scene.render.height;
+  const int width = aspect >= 1 ? s.longest_side : std::max(1, int(std::lround(s.longest_side * aspect)));
+  const int height = aspect >= 1 ? std::max(1, int(std::lround(s.longest_side / aspect))) : s.longest_side;
+  const std::string size_w = std::to_string(width), size_h = std::to_string(height);
   const double side = std::max({scene.bounds.size().x, scene.bounds.size().y, scene.bounds.size().z});
   const double voxel = side / (scene.harness.voxel_divisions ? scene.harness.voxel_divisions : s.voxel_divisions);
   const int pov_samples = scene.harness.pov_samples ? scene.harness.pov_samples : s.pov_samples;
@@ -258,8 +261,9 @@ void run_one(Job& j, const Scene& scene, double timeout_seconds) {
   j.cpu_seconds = p.cpu_seconds;
   write_file_atomically((fs::path(j.dir) / "log.txt").string(), p.output);
   if (p.interrupted) {
-    j.status = Job::Status::Interrupted;
-    j.failure = "interrupted";
+    // The previous result for the same inputs is still intact (outputs are only ever
+    // replaced whole): the report keeps it rather than a hole.
+    if (!reuse(j)) j.status = Job::Status::Interrupted, j.failure = "interrupted";
     return;
   }
   if (p.timed_out || p.not_found || p.exit_status != 0) {
@@ -320,8 +324,7 @@ void run_jobs(std::vector<Job>& jobs, const std::vector<const Scene*>& scene_of_
         j.status = jobs[*failed_before].status == Job::Status::Interrupted ? Job::Status::Interrupted : Job::Status::Failed;
         j.failure = "not run: " + jobs[*failed_before].label() + " did not succeed";
       } else if (interrupt_requested()) {
-        j.status = Job::Status::Interrupted;
-        j.failure = "not started: interrupted";
+        if (!reuse(j)) j.status = Job::Status::Interrupted, j.failure = "not started: interrupted";
       } else if (rerun || !reuse(j)) {
         run_one(j, *scene_of_job[i], timeout_seconds);
       }

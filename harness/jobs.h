@@ -26,7 +26,7 @@ Renderer parse_renderer(const std::string& name);  // throw std::invalid_argumen
 Mode parse_mode(const std::string& name);
 
 struct JobSettings {
-  int width = 96, height = 96;
+  int longest_side = 96;      // pixels; each scene keeps the aspect ratio of its [render] size
   int voxel_divisions = 256;  // Blender: voxel size = the bounds' longest side / this
   int pov_samples = 128;      // POV-Ray: df3 samples along the longest side, for fields with no function form
   std::string executable;     // the asperity binary the jobs run

@@ -427,9 +427,8 @@ int compare_cmd(const CompareArgs& a) {
 struct HarnessArgs {
   std::vector<std::string> scenes;
   std::string output = "report";
-  std::vector<int> size;
   std::vector<std::string> renderers, modes;
-  int jobs = 0, voxel_divisions = 256, pov_samples = 128;
+  int size = 96, jobs = 0, voxel_divisions = 256, pov_samples = 128;
   double timeout = 600;
   bool rerun = false, quiet = false;
   std::string fault;
@@ -442,8 +441,7 @@ int harness_cmd(const HarnessArgs& a) {
   harness::HarnessOptions o;
   o.scenes = a.scenes;
   o.output = a.output;
-  check_size(a.size);
-  if (!a.size.empty()) o.job.width = a.size[0], o.job.height = a.size[1];
+  o.job.longest_side = a.size;
   try {
     if (!a.renderers.empty()) {
       o.renderers.clear();
@@ -594,7 +592,8 @@ int main(int argc, char** argv) {
                  "them, check each scene's [expect.*] lines and write report/index.html and report/summary.json");
   harness_sub->add_option("scenes", ha.scenes, "scene files or folders of them (*.toml, searched recursively)")->required();
   harness_sub->add_option("-o,--output", ha.output, "report folder (default: report)");
-  harness_sub->add_option("--size", ha.size, "image size: W H (default 96 96)")->expected(2);
+  harness_sub->add_option("--size", ha.size, "pixels on the longer side of each image; a scene keeps the aspect ratio "
+                                             "of its [render] size (default 96)")->check(CLI::Range(8, 4096));
   harness_sub->add_option("--renderers", ha.renderers, "asperity, povray, blender (default: all three)");
   harness_sub->add_option("--modes", ha.modes, "shaded, normal, depth (default: all three)");
   harness_sub->add_option("-j,--jobs", ha.jobs, "jobs at a time (default: the core count)")->check(CLI::Range(1, 256));

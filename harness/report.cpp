@@ -115,7 +115,7 @@ pre { background: #fee; padding: 6px; white-space: pre-wrap; }
 nlohmann::json summary_json(const HarnessResult& r, const HarnessOptions& o) {
   nlohmann::json j;
   j["versions"] = {{"asperity", r.versions.asperity}, {"povray", r.versions.povray}, {"blender", r.versions.blender}};
-  j["settings"] = {{"width", o.job.width}, {"height", o.job.height}, {"voxel_divisions", o.job.voxel_divisions},
+  j["settings"] = {{"longest_side", o.job.longest_side}, {"voxel_divisions", o.job.voxel_divisions},
                    {"pov_samples", o.job.pov_samples}, {"timeout_seconds", o.timeout_seconds}};
   j["wall_seconds"] = r.wall_seconds;
   j["interrupted"] = r.interrupted;
@@ -227,8 +227,8 @@ void write_report(const HarnessResult& r, const HarnessOptions& o) {
     << kStyle << "</style></head><body>\n";
   h << "<h1>asperity, POV-Ray and Blender: one field, three renderers</h1>\n<p>"
     << html_escape(r.versions.asperity) << " · " << html_escape(r.versions.povray.empty() ? "POV-Ray missing" : r.versions.povray)
-    << " · " << html_escape(r.versions.blender.empty() ? "Blender missing" : r.versions.blender) << " · " << o.job.width << "×"
-    << o.job.height << " px · Blender voxel = bounds / " << o.job.voxel_divisions << " · " << fmt("%.1f", r.wall_seconds)
+    << " · " << html_escape(r.versions.blender.empty() ? "Blender missing" : r.versions.blender) << " · " << o.job.longest_side
+    << " px on the longer side · Blender voxel = bounds / " << o.job.voxel_divisions << " · " << fmt("%.1f", r.wall_seconds)
     << " s</p>\n<p class=\"" << (passed ? "pass" : "fail") << "\">" << (passed ? "PASS" : "FAIL") << ": "
     << r.jobs.size() - r.failed_jobs() << " of " << r.jobs.size() << " jobs succeeded, " << r.failed_expectations()
     << " expectations failed" << (r.interrupted ? ", interrupted" : "") << "</p>\n";

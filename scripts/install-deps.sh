@@ -12,9 +12,11 @@ packages=(
   libopenvdb-dev libboost-dev libboost-iostreams-dev
   libtbb-dev
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev libbenchmark-dev python3
   # the renderers under comparison
   povray blender python3-openvdb
+  # the harness report's screenshot test: headless Chromium
+  chromium fonts-dejavu-core
 )
 
 missing=()

@@ -19,5 +19,5 @@ if [ "${ASPERITY_SKIP_SANITIZERS:-0}" != 1 ]; then
   # The renderer comparisons repeat the same asperity code at larger sizes (and the install
   # test would link a consumer against the instrumented library): the first pass covers them.
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
-    ctest --test-dir "$build-sanitizers" --output-on-failure -j "$(nproc)" --timeout 900 -E 'install|Pov|Blender'
+    ctest --test-dir "$build-sanitizers" --output-on-failure -j "$(nproc)" --timeout 900 -E 'install|Pov|Blender|harness'
 fi

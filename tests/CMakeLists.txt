@@ -31,3 +31,12 @@ add_test(NAME cli.bundled_scenes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bundled
 add_test(NAME install.find_package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh
          ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer)
 set_tests_properties(install.find_package PROPERTIES TIMEOUT 300)
+
+# The harness end to end with the real POV-Ray and Blender (tests/harness/harness_test.py):
+# two tiny scenes through all three renderers, a broken exporter caught twice, a renderer
+# killed and the harness interrupted without damage to earlier outputs.
+foreach(case all mirror halfvoxel missing kill)
+  add_test(NAME harness.${case} COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/harness/harness_test.py
+           $<TARGET_FILE:asperity_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/harness-work ${case})
+  set_tests_properties(harness.${case} PROPERTIES TIMEOUT 900 LABELS renderers)
+endforeach()

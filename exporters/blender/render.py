@@ -93,6 +93,12 @@ if params["blender_mode"] == "surface":
         links.new(diffuse.outputs["BSDF"], add.inputs[0])
         links.new(ambient.outputs["Emission"], add.inputs[1])
         links.new(add.outputs["Shader"], output.inputs["Surface"])
+        # Not a light: sampled as one, the emissive mesh would compete with the sun for the
+        # single sample and the image would be noise.
+        if hasattr(material.cycles, "sample_as_light"):  # Blender 3.4
+            material.cycles.sample_as_light = False
+        else:  # 3.5 and later
+            material.cycles.emission_sampling = "NONE"
         surface.data.materials.append(material)
 else:
     material = bpy.data.materials.new("asperity_volume")

@@ -1,0 +1,169 @@
+#!/usr/bin/env python3
+"""The harness end to end, with the real POV-Ray and Blender, on two tiny scenes.
+
+    harness_test.py ASPERITY SOURCE_DIR WORK_DIR CASE
+
+CASE is one of:
+  all        both scenes x 3 renderers x 3 modes: no failed job, every expectation holds, the
+             report's images exist; a second run reuses every job; the report opens in headless
+             Chromium without console errors (screenshot in WORK_DIR/report.png)
+  mirror     POV-Ray's camera mirrored on purpose: the harness must fail the ball's expectation
+  halfvoxel  the VDB shifted by half a voxel on purpose: the harness must fail the ball's expectation
+  missing    POV-Ray and Blender not on PATH: their jobs fail with that reason, asperity's run
+  kill       a renderer killed mid-job, then the whole harness interrupted: earlier outputs stay
+             byte for byte, the report says what did not finish
+"""
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+asperity, source, work, case = sys.argv[1:5]
+scenes = os.path.join(source, "tests", "harness", "scenes")
+ball = os.path.join(scenes, "ball.toml")
+SIZE = ["--size", "48"]  # small: the whole file runs in about a minute on 2 cores
+
+
+def fail(message):
+    print("FAIL:", message)
+    sys.exit(1)
+
+
+def harness(out, *args, expect_status=None):
+    cmd = [asperity, "harness", *args, "-o", out, *SIZE]
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
+    print("$", " ".join(cmd), "->", p.returncode)
+    print(p.stdout)
+    if expect_status is not None and p.returncode != expect_status:
+        print(p.stderr[-3000:])
+        fail(f"harness exited {p.returncode}, expected {expect_status}")
+    return p, json.load(open(os.path.join(out, "summary.json")))
+
+
+def failed_expectations(summary):
+    return [(s["id"], e) for s in summary["scenes"] for e in s["expectations"] if not e["holds"]]
+
+
+def read(path):
+    with open(path, "rb") as f:
+        return f.read()
+
+
+def fresh(name):
+    out = os.path.join(work, name)
+    shutil.rmtree(out, ignore_errors=True)
+    return out
+
+
+if case == "all":
+    out = fresh("all")
+    _, summary = harness(out, scenes, expect_status=0)
+    jobs = [j for s in summary["scenes"] for j in s["jobs"]]
+    # 2 scenes x (3 renderers x 3 modes + Blender's shared VDB export); no df3 (both have functions).
+    if len(summary["scenes"]) != 2 or len(jobs) != 20:
+        fail(f"{len(summary['scenes'])} scenes and {len(jobs)} jobs; expected 2 and 20")
+    bad = [j for j in jobs if j["status"] != "done"]
+    if bad:
+        fail(f"jobs not done: {bad}")
+    for s in summary["scenes"]:
+        if not s["expectations"]:
+            fail(f"{s['id']} has no expectations to check")
+        pairs = {(c["a"], c["b"]) for c in s["comparisons"]}
+        if pairs != {("asperity", "povray"), ("asperity", "blender"), ("povray", "blender")}:
+            fail(f"{s['id']}: compared {pairs}")
+    if failed_expectations(summary):
+        fail(f"expectations failed: {failed_expectations(summary)}")
+    # Re-running with nothing changed reuses every job and gives the same numbers.
+    _, again = harness(out, scenes, expect_status=0)
+    statuses = {j["status"] for s in again["scenes"] for j in s["jobs"]}
+    if statuses != {"reused"}:
+        fail(f"second run: statuses {statuses}, expected only 'reused'")
+    if [s["comparisons"] for s in again["scenes"]] != [s["comparisons"] for s in summary["scenes"]]:
+        fail("a reused run measured different numbers")
+    shot = os.path.join(work, "report.png")
+    subprocess.run([os.path.join(source, "scripts", "screenshot-report.sh"), os.path.join(out, "index.html"), shot],
+                   check=True, timeout=120)
+    if os.path.getsize(shot) < 20000:  # a blank page is a few kB; the report with its images far more
+        fail("the screenshot looks empty")
+
+elif case in ("mirror", "halfvoxel"):
+    renderer = "povray" if case == "mirror" else "blender"
+    fault = "povray:mirror-camera" if case == "mirror" else "blender:half-voxel"
+    out = fresh(case)
+    # The same scene without the fault passes (so the failure below is the fault's doing)...
+    harness(out, ball, "--renderers", "asperity", renderer, "--modes", "normal", "depth", expect_status=0)
+    # ...and with it, the harness reports a failing expectation and exits 1.
+    _, summary = harness(out, ball, "--renderers", "asperity", renderer, "--modes", "normal", "depth", "--fault", fault,
+                         expect_status=1)
+    failures = [e for _, e in failed_expectations(summary) if e["renderer"] == renderer and e["measured"]]
+    if not failures:
+        fail(f"the broken {renderer} export passed every expectation")
+    print("caught:", [(e["metric"], e["op"], e["value"], e["measured_value"]) for e in failures])
+
+elif case == "missing":
+    out = fresh("missing")
+    empty = os.path.join(work, "empty-path")
+    os.makedirs(empty, exist_ok=True)
+    cmd = [asperity, "harness", ball, "-o", out, *SIZE, "--modes", "normal"]
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=300, env={**os.environ, "PATH": empty})
+    summary = json.load(open(os.path.join(out, "summary.json")))
+    jobs = {(j["renderer"], j["mode"]): j for j in summary["scenes"][0]["jobs"]}
+    if p.returncode != 1:
+        fail(f"exit status {p.returncode} with the renderers missing")
+    if jobs[("asperity", "normal")]["status"] != "done":
+        fail("asperity's own job did not run on")
+    for key in (("povray", "normal"), ("blender", "normal")):
+        if jobs[key]["status"] != "failed" or "not installed" not in jobs[key]["failure"]:
+            fail(f"{key}: {jobs[key]['status']}: {jobs[key]['failure']}")
+    if "POV-Ray missing" not in open(os.path.join(out, "index.html")).read():
+        fail("the report does not say POV-Ray is missing")
+
+elif case == "kill":
+    out = fresh("kill")
+    harness(out, ball, "--renderers", "asperity", "povray", "--modes", "normal", expect_status=0)
+    image = os.path.join(out, "scenes", "ball", "povray-normal", "image.exr")
+    before = {p: read(p) for p in (image, os.path.join(out, "scenes", "ball", "asperity-normal", "image.exr"))}
+    # 1. POV-Ray killed mid-job: that job fails with the signal, its earlier image is intact.
+    cmd = [asperity, "harness", ball, "-o", out, *SIZE, "--renderers", "asperity", "povray", "--modes", "normal",
+           "--rerun", "-j", "1"]
+    h = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    killed = False
+    deadline = time.time() + 60
+    while time.time() < deadline and not killed:
+        r = subprocess.run(["pgrep", "-x", "povray"], capture_output=True, text=True)
+        for pid in r.stdout.split():
+            os.kill(int(pid), signal.SIGKILL)
+            killed = True
+        time.sleep(0.02)
+    stdout, stderr = h.communicate(timeout=300)
+    if not killed:
+        fail("POV-Ray never started")
+    if h.returncode != 1 or "killed by signal 9" not in stdout + stderr:
+        fail(f"after POV-Ray was killed the harness exited {h.returncode}:\n{stdout}\n{stderr}")
+    if read(image) != before[image]:
+        fail(f"{image} changed although its job did not finish")
+    before = {p: read(p) for p in before}  # the asperity job ran again: its new image is the one to keep
+    # 2. The harness itself interrupted (SIGINT, as Ctrl-C) while POV-Ray runs: it kills the
+    # renderer, keeps the previous result for the unfinished job, and says it was interrupted.
+    h = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
+    while time.time() < deadline and not subprocess.run(["pgrep", "-x", "povray"], capture_output=True).stdout:
+        time.sleep(0.02)
+    h.send_signal(signal.SIGINT)
+    stdout, stderr = h.communicate(timeout=120)
+    if h.returncode != 1 or "interrupted" not in stderr:
+        fail(f"after SIGINT the harness exited {h.returncode}:\n{stdout}\n{stderr}")
+    if subprocess.run(["pgrep", "-x", "povray"], capture_output=True).stdout:
+        fail("POV-Ray still runs after the harness was interrupted")
+    summary = json.load(open(os.path.join(out, "summary.json")))
+    if not summary["interrupted"]:
+        fail("summary.json does not say the run was interrupted")
+    for p, data in before.items():
+        if read(p) != data:
+            fail(f"{p} changed by an interrupted run")
+else:
+    fail(f"unknown case {case}")
+print("PASS", case)
