@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -120,10 +121,26 @@ void compare_scene(SceneResult& s, const std::vector<Job>& jobs, const std::stri
   }
 }
 
-void check_expectations(SceneResult& s, const Scene& scene) {
+// The mode a metric comes from (coverage: any of them).
+std::optional<Mode> mode_of_metric(const std::string& metric) {
+  if (metric.rfind("normal_", 0) == 0) return Mode::Normal;
+  if (metric.rfind("depth_", 0) == 0) return Mode::Depth;
+  if (metric == "rmse" || metric == "psnr" || metric == "fail_percent") return Mode::Shaded;
+  return std::nullopt;
+}
+
+void check_expectations(SceneResult& s, const Scene& scene, const HarnessOptions& o) {
+  auto asked = [&](Renderer r) { return std::find(o.renderers.begin(), o.renderers.end(), r) != o.renderers.end(); };
   for (const Expectation& e : scene.expectations) {
     ExpectationResult r;
     r.expectation = e;
+    const std::optional<Mode> mode = mode_of_metric(e.metric);
+    if (!asked(Renderer::Asperity) || !asked(parse_renderer(e.renderer)) ||
+        (mode && std::find(o.modes.begin(), o.modes.end(), *mode) == o.modes.end())) {
+      r.skipped = r.holds = true;
+      s.expectations.push_back(r);
+      continue;
+    }
     for (const PairResult& p : s.pairs)
       if (p.a == Renderer::Asperity && e.renderer == name_of(p.b))
         if (auto it = p.metrics.find(e.metric); it != p.metrics.end()) r.measured = true, r.value = it->second;
@@ -178,7 +195,7 @@ HarnessResult run_harness(const HarnessOptions& o) {
     const Scene* scene = nullptr;
     for (const Scene& sc : scenes)
       if (sc.path == s.path) scene = &sc;
-    check_expectations(s, *scene);
+    check_expectations(s, *scene, o);
   }
   result.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

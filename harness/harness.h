@@ -33,9 +33,10 @@ struct PairResult {
 
 struct ExpectationResult {
   Expectation expectation;
-  bool measured = false;  // false: that comparison did not run (a job failed or was not asked for)
+  bool skipped = false;   // the run was not asked for that renderer or mode: not checked
+  bool measured = false;  // false (and not skipped): a job it needs failed
   double value = 0;
-  bool holds = false;
+  bool holds = false;     // true when skipped
 };
 
 struct SceneResult {

@@ -12,6 +12,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include <toml++/toml.h>
+
 #include "povray/pov_writer.h"
 #include "process.h"
 #include "util/files.h"
@@ -110,6 +112,20 @@ std::string number_text(double v) {
   return buf;
 }
 
+// What of a scene file can change an image: everything but its expectations and comments
+// (editing a threshold must not re-render the scene).
+std::string render_inputs(const std::string& scene_text) {
+  try {
+    toml::table t = toml::parse(scene_text);
+    t.erase("expect");
+    std::ostringstream os;
+    os << t;
+    return os.str();
+  } catch (const toml::parse_error&) {
+    return scene_text;  // not reached: the scene was loaded before
+  }
+}
+
 }  // namespace
 
 Versions detect_versions() {
@@ -152,7 +168,7 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id, cons
   const std::string scene_file = fs::absolute(scene.path).string();
   auto base_key = [&](Renderer r) {
     Hash key;
-    key.add(scene_text).add(name_of(r)).add(size_w).add(size_h).add(versions.asperity);
+    key.add(render_inputs(scene_text)).add(name_of(r)).add(size_w).add(size_h).add(versions.asperity);
     if (r == Renderer::Povray) key.add(versions.povray).add(std::to_string(sampled ? pov_samples : 0)).add(s.povray_fault);
     if (r == Renderer::Blender) key.add(versions.blender).add(number_text(voxel)).add(s.blender_fault);
     return key;

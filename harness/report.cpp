@@ -140,7 +140,7 @@ nlohmann::json summary_json(const HarnessResult& r, const HarnessOptions& o) {
     for (const ExpectationResult& e : s.expectations)
       js["expectations"].push_back({{"renderer", e.expectation.renderer}, {"metric", e.expectation.metric},
                                     {"op", e.expectation.op}, {"value", e.expectation.value},
-                                    {"where", e.expectation.where}, {"measured", e.measured},
+                                    {"where", e.expectation.where}, {"skipped", e.skipped}, {"measured", e.measured},
                                     {"measured_value", e.measured ? nlohmann::json(e.value) : nlohmann::json()},
                                     {"holds", e.holds}});
     j["scenes"].push_back(js);
@@ -241,11 +241,12 @@ void write_report(const HarnessResult& r, const HarnessOptions& o) {
   for (const SceneResult& s : r.scenes) {
     const PairResult *pov = find_pair(s, Renderer::Asperity, Renderer::Povray),
                      *bl = find_pair(s, Renderer::Asperity, Renderer::Blender);
-    const int held = int(std::count_if(s.expectations.begin(), s.expectations.end(), [](auto& e) { return e.holds; }));
+    const int held = int(std::count_if(s.expectations.begin(), s.expectations.end(), [](auto& e) { return e.holds && !e.skipped; }));
+    const int checked = int(std::count_if(s.expectations.begin(), s.expectations.end(), [](auto& e) { return !e.skipped; }));
     h << "<tr><td><a href=\"#" << html_escape(s.stem) << "\">" << html_escape(s.stem) << "</a></td>"
       << metric_cell(pov, "coverage_iou") << metric_cell(pov, "normal_mean_degrees") << metric_cell(pov, "depth_rel_mean")
       << metric_cell(bl, "coverage_iou") << metric_cell(bl, "normal_mean_degrees") << metric_cell(bl, "depth_rel_mean")
-      << "<td class=\"" << (s.passed() ? "pass" : "fail") << "\">" << held << " / " << s.expectations.size() << "</td>";
+      << "<td class=\"" << (s.passed() ? "pass" : "fail") << "\">" << held << " / " << checked << "</td>";
     for (Renderer ren : kRenderers) h << "<td>" << fmt("%.2f", job_seconds(r, s, ren)) << "</td>";
     h << "</tr>\n";
   }
@@ -288,9 +289,9 @@ void write_report(const HarnessResult& r, const HarnessOptions& o) {
         h << metric_cell(find_pair(s, Renderer::Asperity, other), metric) << "<td>";
         for (const ExpectationResult& e : s.expectations)
           if (e.expectation.metric == metric && e.expectation.renderer == name_of(other))
-            h << "<span class=\"" << (e.holds ? "pass" : "fail") << "\" title=\"" << html_escape(e.expectation.where)
-              << "\">" << html_escape(e.expectation.op) << " " << fmt("%g", e.expectation.value) << (e.holds ? " ✓" : " ✗")
-              << "</span> ";
+            h << "<span class=\"" << (e.skipped ? "dim" : e.holds ? "pass" : "fail") << "\" title=\""
+              << html_escape(e.expectation.where) << "\">" << html_escape(e.expectation.op) << " "
+              << fmt("%g", e.expectation.value) << (e.skipped ? " (not run)" : e.holds ? " ✓" : " ✗") << "</span> ";
         h << "</td>";
       }
       h << metric_cell(find_pair(s, Renderer::Povray, Renderer::Blender), metric) << "</tr>\n";
@@ -325,12 +326,13 @@ void print_summary(const HarnessResult& r, std::FILE* out) {
       auto it = p ? p->metrics.find(metric) : decltype(p->metrics.end()){};
       return p && it != p->metrics.end() ? fmt(f, it->second) : std::string("-");
     };
-    const int held = int(std::count_if(s.expectations.begin(), s.expectations.end(), [](auto& e) { return e.holds; }));
-    std::fprintf(out, "%-28s %9s %12s° %9s %12s° %d/%zu %s\n", s.stem.c_str(),
+    const int held = int(std::count_if(s.expectations.begin(), s.expectations.end(), [](auto& e) { return e.holds && !e.skipped; }));
+    const int checked = int(std::count_if(s.expectations.begin(), s.expectations.end(), [](auto& e) { return !e.skipped; }));
+    std::fprintf(out, "%-28s %9s %12s° %9s %12s° %d/%d %s\n", s.stem.c_str(),
                  cell(Renderer::Povray, "coverage_iou", "%.5f").c_str(),
                  cell(Renderer::Povray, "normal_mean_degrees", "%.3f").c_str(),
                  cell(Renderer::Blender, "coverage_iou", "%.5f").c_str(),
-                 cell(Renderer::Blender, "normal_mean_degrees", "%.3f").c_str(), held, s.expectations.size(),
+                 cell(Renderer::Blender, "normal_mean_degrees", "%.3f").c_str(), held, checked,
                  s.passed() ? "ok" : "FAIL");
     for (const ExpectationResult& e : s.expectations)
       if (!e.holds)

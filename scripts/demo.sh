@@ -1,24 +1,16 @@
 #!/usr/bin/env bash
-# The main job: builds asperity, then for every bundled scene prints what the field is
-# (graph size, Lipschitz bound, range), plots its slices and renders its surface (256², EXR
-# with every AOV plus a PNG) into out/ (or the folder given).
-# Usage: scripts/demo.sh [out-dir]
+# The main job: builds asperity, then runs the comparison harness over every bundled scene:
+# asperity's own tracer, POV-Ray (from the POV-Ray export) and Blender (from the VDB export)
+# in the shaded, normal and depth modes at 96 px on the longer side, compared pairwise and checked against each
+# scene's [expect.*] lines. Open report/index.html (or the folder given) in a browser;
+# report/summary.json has every number. About 4½ minutes on 2 cores; a second run reuses every
+# job whose inputs have not changed.
+# Usage: scripts/demo.sh [report-dir] [more harness options, e.g. --size 128]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-out=${1:-out}
+out=${1:-report}
+shift || true
 bash scripts/install-deps.sh
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build
-mkdir -p "$out"
-for scene in scenes/*.toml scenes/*/*.toml; do
-  name=$(basename "$scene" .toml)
-  echo
-  build/harness/asperity info "$scene"
-  build/harness/asperity plot "$scene" -o "$out/$name-plot.png"
-  if grep -q '^surface *=' "$scene"; then
-    build/harness/asperity render "$scene" --size 256 256 -q -o "$out/$name.exr"
-    oiiotool "$out/$name.exr" --ch R,G,B,A -d uint16 -o "$out/$name.png"  # the picture alone
-  fi
-done
-echo
-echo "demo: plots (*-plot.png) and renders (*.exr with every AOV, *.png) in $out/"
+build/harness/asperity harness scenes -o "$out" "$@"

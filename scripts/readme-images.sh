@@ -33,3 +33,9 @@ done
 oiiotool "$tmp/figure4-leaf-stem.png" "$tmp/sierpinski-tetrahedron.png" "$tmp/menger-sponge.png" --mosaic 3x1 -d uint8 \
   -o "$img/renders-linear-fractals.png"
 ls -l "$img"
+
+# The harness report (run scripts/demo.sh first): its top, the summary and the first scenes.
+if [ -f report/index.html ]; then
+  scripts/screenshot-report.sh report/index.html "$tmp/report.png" 1280 1500
+  oiiotool "$tmp/report.png" --resize 1024x0 -o "$img/harness-report.png"
+fi

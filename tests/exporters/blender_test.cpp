@@ -131,8 +131,8 @@ TEST_P(BlenderBundled, RendersFromItsExport) {
               fs::path(GetParam()).stem().c_str(), o.voxel_size, e.vdb_stats.active_voxels, 100 * a.coverage_mismatch,
               a.mean_degrees);
   EXPECT_EQ(b.image.width, 64);
-  // Attractors fattened by less than a voxel (the gasket, the pair and the tetrahedron, by
-  // 0.002 to 0.004) lose their detail at this voxel size; every other scene must show most of
+  // Attractors fattened by about a voxel or less at this coarse size (the gasket, the pair and
+  // the tetrahedron, by 0.01 to 0.02) lose their detail; every other scene must show most of
   // its surface.
   if (ours.stats.hits > 500 && !fractal_system_of(*s.surface)) EXPECT_GT(a.both, ours.stats.hits / 2);
   fs::remove_all(dir);

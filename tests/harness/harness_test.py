@@ -24,7 +24,8 @@ import time
 asperity, source, work, case = sys.argv[1:5]
 scenes = os.path.join(source, "tests", "harness", "scenes")
 ball = os.path.join(scenes, "ball.toml")
-SIZE = ["--size", "48"]  # small: the whole file runs in about a minute on 2 cores
+SIZE = ["--size", "48"]
+RENDERING = "^povray [+]I"  # POV-Ray rendering an export (not the harness asking its version)  # small: the whole file runs in about a minute on 2 cores
 
 
 def fail(message):
@@ -133,7 +134,7 @@ elif case == "kill":
     killed = False
     deadline = time.time() + 60
     while time.time() < deadline and not killed:
-        r = subprocess.run(["pgrep", "-x", "povray"], capture_output=True, text=True)
+        r = subprocess.run(["pgrep", "-f", RENDERING], capture_output=True, text=True)
         for pid in r.stdout.split():
             os.kill(int(pid), signal.SIGKILL)
             killed = True
@@ -141,7 +142,7 @@ elif case == "kill":
     stdout, stderr = h.communicate(timeout=300)
     if not killed:
         fail("POV-Ray never started")
-    if h.returncode != 1 or "killed by signal 9" not in stdout + stderr:
+    if h.returncode != 1 or "POV-Ray failed (signal 9)" not in stdout + stderr:
         fail(f"after POV-Ray was killed the harness exited {h.returncode}:\n{stdout}\n{stderr}")
     if read(image) != before[image]:
         fail(f"{image} changed although its job did not finish")
@@ -150,14 +151,18 @@ elif case == "kill":
     # renderer, keeps the previous result for the unfinished job, and says it was interrupted.
     h = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 60
-    while time.time() < deadline and not subprocess.run(["pgrep", "-x", "povray"], capture_output=True).stdout:
+    while time.time() < deadline and not subprocess.run(["pgrep", "-f", RENDERING], capture_output=True).stdout:
         time.sleep(0.02)
     h.send_signal(signal.SIGINT)
     stdout, stderr = h.communicate(timeout=120)
     if h.returncode != 1 or "interrupted" not in stderr:
         fail(f"after SIGINT the harness exited {h.returncode}:\n{stdout}\n{stderr}")
-    if subprocess.run(["pgrep", "-x", "povray"], capture_output=True).stdout:
-        fail("POV-Ray still runs after the harness was interrupted")
+    # SIGKILL went to POV-Ray's process group; give the kernel a moment to take it down.
+    deadline = time.time() + 5
+    while subprocess.run(["pgrep", "-f", RENDERING], capture_output=True).stdout:
+        if time.time() > deadline:
+            fail("POV-Ray still runs after the harness was interrupted")
+        time.sleep(0.05)
     summary = json.load(open(os.path.join(out, "summary.json")))
     if not summary["interrupted"]:
         fail("summary.json does not say the run was interrupted")

@@ -90,7 +90,21 @@ INSTANTIATE_TEST_SUITE_P(Catalogue, BadSceneTest, ::testing::Values(
              "a fractal system cannot be added"},
     BadScene{"ifs_depth", "[ifs.a]\nmaps = [[0.5, 0, 0, 0, 0.5, 0]]\n[fields]\nsurface = \"escape(a, depth = 100)\"\n", 4, 30,
              "depth must be from 1 to 64"},
-    BadScene{"tracer_choice", "[fields]\nsurface = \"x\"\n[render]\ntracer = \"magic\"\n", 4, 10, "must be one of"}),
+    BadScene{"tracer_choice", "[fields]\nsurface = \"x\"\n[render]\ntracer = \"magic\"\n", 4, 10, "must be one of"},
+    // The harness's tables.
+    BadScene{"expect_renderer", "[fields]\nsurface = \"x\"\n[expect.mitsuba]\ncoverage_iou = \">= 1\"\n", 3, 9,
+             "[expect.mitsuba]: no such renderer"},
+    BadScene{"expect_metric", "[fields]\nsurface = \"x\"\n[expect.povray]\ncoverage_iuo = \">= 1\"\n", 4, 1,
+             "did you mean 'coverage_iou'"},
+    BadScene{"expect_not_string", "[fields]\nsurface = \"x\"\n[expect.povray]\npsnr = 40\n", 4, 8, "must be a string"},
+    BadScene{"expect_operator", "[fields]\nsurface = \"x\"\n[expect.blender]\npsnr = \"= 40\"\n", 4, 8,
+             "must start with >=, <=, > or <"},
+    BadScene{"expect_number", "[fields]\nsurface = \"x\"\n[expect.blender]\npsnr = \">= forty\"\n", 4, 8,
+             "does not end in a finite number"},
+    BadScene{"expect_nan", "[fields]\nsurface = \"x\"\n[expect.blender]\npsnr = \">= nan\"\n", 4, 8,
+             "does not end in a finite number"},
+    BadScene{"harness_voxels", "[fields]\nsurface = \"x\"\n[harness]\nvoxel_divisions = 100000\n", 4, 19,
+             "'voxel_divisions' must be from 8 to 2048"}),
     [](const auto& info) { return info.param.name; });
 
 }  // namespace
