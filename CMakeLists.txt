@@ -12,6 +12,9 @@ endif()
 
 option(ASPERITY_BUILD_TESTS "Build the unit and integration tests" ON)
 option(ASPERITY_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# libFuzzer targets (fuzz/): the core library alone, built with clang, ASan, UBSan and
+# coverage instrumentation. A tree of its own: CC=clang-14 CXX=clang++-14 cmake -DASPERITY_FUZZ=ON.
+option(ASPERITY_FUZZ "Build only the core library and the libFuzzer targets" OFF)
 
 include(GNUInstallDirs)
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
@@ -30,6 +33,17 @@ find_package(nlohmann_json REQUIRED)
 # The exact evaluator must round like POV-Ray's function VM: no FMA contraction anywhere
 # in the library, and no fast-math.
 add_compile_options(-Wall -Wextra -ffp-contract=off -fno-fast-math)
+
+if(ASPERITY_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ASPERITY_FUZZ needs clang (libFuzzer): CC=clang-14 CXX=clang++-14")
+  endif()
+  add_compile_options(-fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+  add_subdirectory(core)
+  add_subdirectory(fuzz)
+  return()
+endif()
 
 add_subdirectory(core)
 add_subdirectory(exporters)

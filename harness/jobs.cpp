@@ -31,6 +31,15 @@ const char* name_of(Renderer r) {
   return "?";
 }
 
+const char* title_of(Renderer r) {
+  switch (r) {
+    case Renderer::Asperity: return "asperity";
+    case Renderer::Povray: return "POV-Ray";
+    case Renderer::Blender: return "Blender";
+  }
+  return "?";
+}
+
 const char* name_of(Mode m) {
   switch (m) {
     case Mode::Shaded: return "shaded";
@@ -239,8 +248,7 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id, cons
 }
 
 std::string Job::label() const {
-  const char* r = renderer == Renderer::Asperity ? "asperity" : renderer == Renderer::Povray ? "POV-Ray" : "Blender";
-  return std::string(r) + " " + (is_export ? "export" : name_of(mode));
+  return std::string(title_of(renderer)) + " " + (is_export ? "export" : name_of(mode));
 }
 
 namespace {
@@ -288,6 +296,13 @@ void run_one(Job& j, const Scene& scene, double timeout_seconds) {
                 : p.not_found ? "could not start " + j.argv[0]
                 : p.signal ? "killed by signal " + std::to_string(p.signal)
                            : "exit status " + std::to_string(p.exit_status);
+    // asperity's own error line says what went wrong; the renderer's last lines follow it.
+    std::istringstream lines(p.output);
+    for (std::string line; std::getline(lines, line);)
+      if (line.rfind("asperity: ", 0) == 0 || line.find(": error: ") != std::string::npos) {
+        j.failure += ": " + line;
+        break;
+      }
     j.failure += last_lines(p.output, 4);
     return;
   }

@@ -28,15 +28,6 @@ std::string html_escape(const std::string& t) {
 
 namespace {
 
-const char* title_of(Renderer r) {
-  switch (r) {
-    case Renderer::Asperity: return "asperity";
-    case Renderer::Povray: return "POV-Ray";
-    case Renderer::Blender: return "Blender";
-  }
-  return "?";
-}
-
 std::string fmt(const char* f, double v) {
   if (!std::isfinite(v)) return v > 0 ? "inf" : "–";
   char buf[64];

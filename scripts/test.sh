@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Builds asperity and runs every test (unit, CLI, install, POV-Ray, Blender), then the unit
 # and CLI tests again in a second tree under AddressSanitizer and UndefinedBehaviorSanitizer
-# (leaks included). Installs missing system packages first.
-# Usage: scripts/test.sh [build-dir]   (ASPERITY_SKIP_SANITIZERS=1 skips the second pass)
+# (leaks included), then a short run of each libFuzzer target (scripts/fuzz.sh). Installs
+# missing system packages first.
+# Usage: scripts/test.sh [build-dir]
+#   ASPERITY_SKIP_SANITIZERS=1 skips the second pass, ASPERITY_SKIP_FUZZ=1 the fuzzing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
@@ -19,5 +21,9 @@ if [ "${ASPERITY_SKIP_SANITIZERS:-0}" != 1 ]; then
   # The renderer comparisons repeat the same asperity code at larger sizes (and the install
   # test would link a consumer against the instrumented library): the first pass covers them.
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
-    ctest --test-dir "$build-sanitizers" --output-on-failure -j "$(nproc)" --timeout 900 -E 'install|Pov|Blender|harness'
+    ctest --test-dir "$build-sanitizers" --output-on-failure -j "$(nproc)" --timeout 900 -E 'install|Pov|Blender|harness|Injection'
+fi
+
+if [ "${ASPERITY_SKIP_FUZZ:-0}" != 1 ]; then
+  scripts/fuzz.sh --runs 1500
 fi

@@ -15,6 +15,7 @@ add_executable(asperity_tests
   fractal/rifs_test.cpp
   exporters/povray_test.cpp
   exporters/blender_test.cpp
+  exporters/injection_test.cpp
 )
 target_include_directories(asperity_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(OpenVDB REQUIRED)
@@ -25,6 +26,9 @@ gtest_discover_tests(asperity_tests DISCOVERY_TIMEOUT 60)
 # The command line: bad input exits 2 with file:line:column and writes nothing; the main
 # subcommands work on every bundled scene.
 add_test(NAME cli.bad_input COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input.sh $<TARGET_FILE:asperity_cli>)
+# The catalogue of bad and hostile scene files (tests/bad-scenes) through the command line.
+add_test(NAME cli.bad_scenes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_scenes.sh $<TARGET_FILE:asperity_cli>
+         ${CMAKE_CURRENT_SOURCE_DIR}/bad-scenes)
 add_test(NAME cli.bundled_scenes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bundled_scenes.sh
          $<TARGET_FILE:asperity_cli> ${PROJECT_SOURCE_DIR}/scenes)
 # cmake --install gives a package that find_package(asperity) finds and links.

@@ -117,6 +117,18 @@ template <class T> void run(const Tape& tape, std::vector<T>& r) {
   for (const Instr& ins : tape.code) {
     const auto& in = ins.in;
     T value;
+    if constexpr (std::is_same_v<T, Interval>) {
+      // An unknown operand (possibly NaN at points: sqrt or log of a negative, 0·∞, ∞ − ∞)
+      // makes the result unknown. Narrower would be wrong: min, max and select turn a NaN into
+      // their other operand, whatever interval the NaN's own expression was given. A select's
+      // condition is the exception: unknown, it takes the hull of both branches below.
+      bool unknown = false;
+      for (int k = ins.op == Op::Select ? 1 : 0; k < ins.arity; ++k) unknown = unknown || r[in[k]].is_everything();
+      if (unknown) {
+        r[ins.out] = Interval::everything();
+        continue;
+      }
+    }
     switch (ins.op) {
       case Op::Const: value = T(ins.imm[0]); break;
       case Op::Select:

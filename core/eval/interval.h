@@ -17,10 +17,12 @@ struct Interval {
   Interval(double v) : lo(v), hi(v) {}  // NOLINT: a number is a point interval
   Interval(double l, double h) : lo(l), hi(h) {}
 
+  // "Unknown": any value, NaN included (the interpreter propagates it, see evaluator.cpp).
   static Interval everything() {
     constexpr double inf = std::numeric_limits<double>::infinity();
     return {-inf, inf};
   }
+  bool is_everything() const { return lo == -std::numeric_limits<double>::infinity() && hi == -lo; }
   double mid() const { return 0.5 * lo + 0.5 * hi; }
   double width() const { return hi - lo; }
   bool contains(double v) const { return v >= lo && v <= hi; }
@@ -68,13 +70,18 @@ inline Interval square(Interval a) {
   const Interval m = abs(a);
   return {m.lo * m.lo, m.hi * m.hi};
 }
+// Over negative arguments point evaluation gives NaN, and NaN is not "no value": min, max
+// and select turn it into their other operand (field/semantics.h), so an interval that
+// dropped it would miss that operand's values downstream (the eval fuzzer found
+// max(length(log(x), x), x)). A range that reaches below 0 is therefore unknown.
 inline Interval sqrt(Interval a) {
-  // The negative part is NaN in point evaluation; it contributes no values.
-  return widen({std::sqrt(std::max(a.lo, 0.0)), std::sqrt(std::max(a.hi, 0.0))});
+  if (a.lo < 0) return Interval::everything();
+  return widen({std::sqrt(a.lo), std::sqrt(a.hi)});
 }
 inline Interval exp(Interval a) { return widen({std::exp(a.lo), std::exp(a.hi)}); }
 inline Interval log(Interval a) {
-  return widen({std::log(std::max(a.lo, 0.0)), std::log(std::max(a.hi, 0.0))});
+  if (a.lo < 0) return Interval::everything();
+  return widen({std::log(a.lo), std::log(a.hi)});
 }
 inline Interval floor(Interval a) { return {std::floor(a.lo), std::floor(a.hi)}; }
 inline Interval min(Interval a, Interval b) { return {std::min(a.lo, b.lo), std::min(a.hi, b.hi)}; }

@@ -131,8 +131,9 @@ struct EscapeSearch {
   bool continuous;
   int best_level = -1;
   double best_res = -1;
-  std::vector<int> path, best_path;
+  std::vector<int> path{}, best_path{};
   int best_exit = -1;
+  long visits = 0;
 
   // "− R < 0", as the exported SDL's select() tests it.
   bool inside(Vec3 y) const { return length(y - s.bound().center) - s.bound().radius < 0; }
@@ -156,6 +157,9 @@ struct EscapeSearch {
   // y = x after `level` inverse maps, the last being w_j⁻¹ (j < 0 at level 0); y ∈ B.
   void visit(Vec3 y, int level, int j) {
     if (best_level >= depth) return;  // the cap is reached: nothing deeper to find
+    if (++visits > kMaxEscapeVisits)
+      throw FractalCostError("escape: more than " + std::to_string(kMaxEscapeVisits) +
+                             " inverse-map steps for one evaluation (overlapping maps at this depth; lower it)");
     static const std::vector<int> none;
     std::vector<int> all;
     const std::vector<int>* next;
@@ -220,7 +224,9 @@ DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth
   while (!open.empty()) {
     const Cell c = open.top();
     open.pop();
-    ++best.visited;
+    if (++best.visited > kMaxDistanceCells)
+      throw FractalCostError("ifs_distance: more than " + std::to_string(kMaxDistanceCells) +
+                             " cells for one evaluation (raise epsilon or lower max_depth)");
     if (c.lower >= best.value) break;  // every remaining cell is at least as far
     if (c.radius <= leaf_radius || c.level >= max_depth) {
       best.value = c.lower;

@@ -9,6 +9,8 @@
 // hierarchy of nested balls: level n holds the points of escape time > n.
 #pragma once
 
+#include <stdexcept>
+
 #include <functional>
 #include <memory>
 #include <string>
@@ -84,6 +86,7 @@ struct EscapeResult {
   std::vector<int> path;
   int exit_map;  // the map whose inverse pushes x_{n−1} out of B furthest-inside (for res)
 };
+// Throws FractalCostError past kMaxEscapeVisits.
 EscapeResult escape_time(const Rifs& s, Vec3 x, int depth, bool continuous);
 
 // Geometric distance (Hepting, Prusinkiewicz & Saupe): branch and bound over the ball
@@ -91,11 +94,22 @@ EscapeResult escape_time(const Rifs& s, Vec3 x, int depth, bool continuous);
 // along each branch (or reach `max_depth`); the result is min over that frontier of
 // ‖x − c‖ − r, which is 1-Lipschitz, lies in [d(x, A) − ε, d(x, A)] outside the balls and in
 // [−ε/2, 0] on the attractor. Subtrees whose ball is already farther than the best are pruned.
+// One distance evaluation may examine at most this many cells (memory stays below ~100 MB):
+// overlapping maps that contract little, with a small ε, would need astronomically many.
+inline constexpr long kMaxDistanceCells = 1L << 18;
+// The same for one escape-time search: overlapping maps branch at every level.
+inline constexpr long kMaxEscapeVisits = 1L << 20;
+class FractalCostError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 struct DistanceResult {
   double value;
   Ball ball;        // the frontier ball that attains it: value = ‖x − centre‖ − radius
   long visited;     // cells examined
 };
+// Throws FractalCostError past kMaxDistanceCells.
 DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth = 40);
 
 // Point membership by depth-first search through the hierarchy (Figure 2): calls `visit`

@@ -40,6 +40,9 @@ template <class S> int mod289(S a) {
     const long long r = static_cast<long long>(a) % 289;
     return int(r < 0 ? r + 289 : r);
   }
+  // Infinite or NaN (the noise's value is NaN there anyway): any index, not a conversion of
+  // NaN to int, which is undefined.
+  if (!std::isfinite(double(a))) return 0;
   return int(std::fmod(std::fmod(double(a), 289.0) + 289.0, 289.0));  // huge: exact fmod
 }
 // P(a) = mod((34a + 1)·a, 289) for 0 ≤ a < 578 (the sum of two reduced values).

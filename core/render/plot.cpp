@@ -106,8 +106,9 @@ void draw_membership(const Field& f, const PlotSettings& s, Canvas canvas) {
 std::vector<double> sample(const Field& f, const PlotSettings& s) {
   const Tape tape = compile(f);
   std::vector<double> v(std::size_t(s.width) * s.height);
-  const auto [a, b, c] = SliceAxes(s);
+  const SliceAxes axes(s);
   tbb::parallel_for(0, s.height, [&](int row) {
+    const auto [a, b, c] = axes;  // bound here: clang 14 cannot capture structured bindings
     PointEvaluator ev(tape);
     for (int col = 0; col < s.width; ++col) {
       Vec3 p;

@@ -7,6 +7,7 @@
 
 #include "field/shapes.h"
 #include "fractal/fields.h"
+#include "fractal/rifs.h"
 #include "fractal/julia.h"
 #include "noise/fbm.h"
 #include "scene/expr.h"
@@ -90,10 +91,12 @@ const std::map<std::string, Builtin>& table() {
   static const std::map<std::string, Builtin> t = [] {
     std::map<std::string, Builtin> m;
     // ---- closed-form ---------------------------------------------------------------------
-    for (auto [name, fn] : std::initializer_list<std::pair<const char*, Field (*)(const Field&)>>{
+    for (const auto& entry : std::initializer_list<std::pair<const char*, Field (*)(const Field&)>>{
              {"abs", abs}, {"sqrt", sqrt}, {"square", square}, {"sin", sin}, {"cos", cos},
-             {"exp", exp}, {"log", log}, {"floor", floor}})
-      m[name] = {{{"a", K::Field}}, [fn](const Args& a) { return unary_of(fn, a); }};
+             {"exp", exp}, {"log", log}, {"floor", floor}}) {
+      Field (*fn)(const Field&) = entry.second;  // a plain variable: clang 14 cannot capture a binding
+      m[entry.first] = {{{"a", K::Field}}, [fn](const Args& a) { return unary_of(fn, a); }};
+    }
     m["atan2"] = {{{"y", K::Field}, {"x", K::Field}},
                   [](const Args& a) { return atan2(a.field(0), a.field(1)); }};
     m["select"] = {{{"condition", K::Field}, {"negative", K::Field}, {"otherwise", K::Field}},
@@ -221,7 +224,22 @@ const std::map<std::string, Builtin>& table() {
                          [](const Args& a) {
                            a.require(a.integer(2) >= 1 && a.integer(2) <= kMaxFractalDepth, 2,
                                      "max_depth must be from 1 to " + std::to_string(kMaxFractalDepth));
-                           return distance_field(a.system(0), a.positive(1, "epsilon"), a.integer(2));
+                           const double epsilon = a.positive(1, "epsilon");
+                           // Refuse a cost that would hang a render: probe on the attractor
+                           // itself (the maps' fixed points), where the search is deepest.
+                           const Rifs& s = *a.system(0);
+                           for (std::size_t j = 0; j < s.size() && j < 8; ++j) {
+                             Vec3 p = s.bound().center;
+                             for (int k = 0; k < 200; ++k) p = s.map(j).apply(p);
+                             try {
+                               ifs_distance(s, p, epsilon, a.integer(2));
+                             } catch (const FractalCostError&) {
+                               a.require(false, 1, "epsilon " + std::to_string(epsilon) + " needs more than " +
+                                                       std::to_string(kMaxDistanceCells) +
+                                                       " cells for one evaluation of this system's distance; raise it");
+                             }
+                           }
+                           return distance_field(a.system(0), epsilon, a.integer(2));
                          }};
     return m;
   }();

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -489,7 +490,11 @@ class Loader {
 
 }  // namespace
 
-Scene parse_scene(const std::string& text, const std::string& path) { return Loader(text, path).load(); }
+Scene parse_scene(const std::string& text, const std::string& path) {
+  if (text.size() > kMaxSceneBytes)
+    throw SceneError({path, 1, 1}, "the scene is larger than " + std::to_string(kMaxSceneBytes >> 20) + " MiB");
+  return Loader(text, path).load();
+}
 
 bool Expectation::holds(double v) const {
   if (op == ">=") return v >= value;
@@ -501,6 +506,13 @@ bool Expectation::holds(double v) const {
 Scene load_scene(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SceneError({path, 0, 0}, "cannot open the scene file", "check the path");
+  // Checked before reading: a scene is text a person writes, never this big.
+  std::error_code ec;
+  const auto bytes = std::filesystem::file_size(path, ec);
+  if (!ec && bytes > kMaxSceneBytes)
+    throw SceneError({path, 1, 1}, "the scene file is larger than " + std::to_string(kMaxSceneBytes >> 20) + " MiB (" +
+                                       std::to_string(bytes) + " bytes)",
+                     "scene files hold fields as expressions, not data");
   std::ostringstream ss;
   ss << in.rdbuf();
   return parse_scene(ss.str(), path);

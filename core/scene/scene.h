@@ -129,5 +129,6 @@ Scene parse_scene(const std::string& text, const std::string& path);
 
 // Default limits that protect the machine; a scene cannot exceed them.
 inline constexpr int kMaxImageSide = 16384;
+inline constexpr std::size_t kMaxSceneBytes = std::size_t(16) << 20;  // a scene file's size
 
 }  // namespace asperity

@@ -196,8 +196,9 @@ TEST_P(NodeTest, LipschitzBoundHoldsForRandomPairs) {
   EXPECT_LE(worst, lambda * (1 + 1e-9)) << c.name;
   // Affine fields and exact distances are bounded exactly, not loosely.
   if (c.name == "x" || c.name == "plane" || c.name == "sphere" || c.name == "rotate" || c.name == "translate" ||
-      c.name == "cylinder")
-    EXPECT_NEAR(lambda, c.name == "rotate" ? 1.0 : lambda, 1e-9);
+      c.name == "cylinder") {
+    EXPECT_NEAR(lambda, 1.0, 1e-9) << c.name;  // all of them have slope 1
+  }
   RecordProperty("lipschitz_bound", std::to_string(lambda));
   RecordProperty("sampled_max", std::to_string(worst));
 }

@@ -134,7 +134,9 @@ TEST_P(BlenderBundled, RendersFromItsExport) {
   // Attractors fattened by about a voxel or less at this coarse size (the gasket, the pair and
   // the tetrahedron, by 0.01 to 0.02) lose their detail; every other scene must show most of
   // its surface.
-  if (ours.stats.hits > 500 && !fractal_system_of(*s.surface)) EXPECT_GT(a.both, ours.stats.hits / 2);
+  if (ours.stats.hits > 500 && !fractal_system_of(*s.surface)) {
+    EXPECT_GT(a.both, ours.stats.hits / 2);
+  }
   fs::remove_all(dir);
 }
 

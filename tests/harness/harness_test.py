@@ -24,8 +24,10 @@ import time
 asperity, source, work, case = sys.argv[1:5]
 scenes = os.path.join(source, "tests", "harness", "scenes")
 ball = os.path.join(scenes, "ball.toml")
-SIZE = ["--size", "48"]
-RENDERING = "^povray [+]I"  # POV-Ray rendering an export (not the harness asking its version)  # small: the whole file runs in about a minute on 2 cores
+SIZE = ["--size", "48"]  # small: the whole file runs in about a minute on 2 cores
+# POV-Ray rendering an export of this test's harness run (not the harness asking its version,
+# not another test's POV-Ray: ctest runs them side by side).
+RENDERING = "^povray [+]I" + os.path.join(work, "kill") + "/"
 
 
 def fail(message):

@@ -209,7 +209,7 @@ TEST_P(AnalyticTest, HitsAndNormalsMatchTheExactIntersection) {
 std::vector<AnalyticCase> analytic_cases() {
   const Mat3 rot = rotation({1, 2, 0.5}, 0.6);
   const Vec3 off{0.15, -0.1, 0.2};
-  const Placed placed{rot, off}, identity{Mat3{}, {}};
+  const Placed placed{rot, off};
   return {
       {"sphere", translate(sphere(1.0), off), {Mat3{}, off}, [](const Ray& r) { return sphere_hit(r, 1.0); }},
       {"box", transform(box({1.2, 0.8, 1.0}), rot, off), placed, [](const Ray& r) { return box_hit(r, {0.6, 0.4, 0.5}); }},

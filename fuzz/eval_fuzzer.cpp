@@ -1,0 +1,136 @@
+// libFuzzer target: random well-typed field graphs through every evaluator. The bytes build a
+// graph (coordinates, constants, arithmetic, the unary functions, min/max/select, lengths,
+// noise, fBm, shapes, the blend, remaps); at points the bytes choose:
+//   - the gradient evaluator's value is the exact evaluator's, bit for bit;
+//   - the interval over a small box around the point contains the exact value;
+//   - the float batch evaluator lies in that interval, widened by float rounding of the
+//     largest subexpression;
+// and nothing crashes, hangs or trips a sanitizer.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <vector>
+
+#include "eval/evaluator.h"
+#include "eval/tape.h"
+#include "field/shapes.h"
+#include "noise/fbm.h"
+
+namespace {
+
+using namespace asperity;
+
+struct Bytes {
+  const std::uint8_t* p;
+  std::size_t n;
+  unsigned next() { return n ? (--n, *p++) : 0u; }
+  double constant() {
+    static constexpr double table[] = {0, 1, -1, 0.5, 2, -2, 3.7, -0.25, 1e-3, 10, 0.1, 100};
+    return table[next() % std::size(table)];
+  }
+  double coordinate() { return (double(next()) - 127.5) / 64; }  // about [-2, 2]
+};
+
+Field build(Bytes& in, int depth) {
+  if (depth >= 7 || in.n == 0) {
+    switch (in.next() % 4) {
+      case 0: return Field::x();
+      case 1: return Field::y();
+      case 2: return Field::z();
+      default: return in.constant();
+    }
+  }
+  auto sub = [&] { return build(in, depth + 1); };
+  switch (in.next() % 30) {
+    case 0: return Field::x();
+    case 1: return Field::y();
+    case 2: return Field::z();
+    case 3: return in.constant();
+    case 4: return sub() + sub();
+    case 5: return sub() - sub();
+    case 6: return sub() * sub();
+    case 7: return sub() / sub();
+    case 8: return -sub();
+    case 9: return abs(sub());
+    case 10: return sqrt(sub());
+    case 11: return square(sub());
+    case 12: return sin(sub());
+    case 13: return cos(sub());
+    case 14: return exp(sub());
+    case 15: return log(sub());
+    case 16: return floor(sub());
+    case 17: return min(sub(), sub());
+    case 18: return max(sub(), sub());
+    case 19: return atan2(sub(), sub());
+    case 20: { Field c = sub(), a = sub(); return select(c, a, sub()); }
+    case 21: return length(sub(), sub());
+    case 22: { Field a = sub(), b = sub(); return length(a, b, sub()); }
+    case 23: return noise(0.5 + in.next() % 8, int(in.next() % 4));
+    case 24: {
+      FbmParams p;
+      p.octaves = 1 + int(in.next() % 4);
+      p.frequency = 0.5 + in.next() % 4;
+      p.amplitude = 0.1 * (1 + in.next() % 4);
+      return fbm(p);
+    }
+    case 25: return sphere(0.1 + in.next() % 16 * 0.1, {in.coordinate(), in.coordinate(), in.coordinate()});
+    case 26: return box({0.2 + in.next() % 8 * 0.2, 0.5, 1}, {in.coordinate(), 0, 0});
+    case 27: {
+      const BlendParams b{0.1 + in.next() % 8 * 0.2, 0.1 + in.next() % 8 * 0.2, double(1 + in.next() % 8)};
+      Field a = sub();
+      return blended_union(a, sub(), b);
+    }
+    case 28: return rotate(sub(), {in.coordinate(), in.coordinate(), 1}, in.coordinate());
+    default: {
+      Field f = sub(), u = sub(), v = sub();
+      return remap(f, u, v, sub());
+    }
+  }
+}
+
+[[noreturn]] void fail(const char* what, Vec3 p, double a, double b) {
+  std::fprintf(stderr, "eval_fuzzer: %s at (%.17g, %.17g, %.17g): %.17g vs %.17g\n", what, p.x, p.y, p.z, a, b);
+  __builtin_trap();
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  Bytes in{data, size};
+  const Field f = build(in, 0);
+  const Tape tape = compile(f);
+  PointEvaluator exact(tape);
+  BatchEvaluator batch(tape);
+  std::vector<float> xs, ys, zs;
+  std::vector<Vec3> points;
+  for (int i = 0; i < 8; ++i) {
+    points.push_back({in.coordinate(), in.coordinate(), in.coordinate()});
+    xs.push_back(float(points.back().x)), ys.push_back(float(points.back().y)), zs.push_back(float(points.back().z));
+  }
+  std::vector<float> out(points.size());
+  batch.values(xs.data(), ys.data(), zs.data(), out.data(), out.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    // The batch works on the float-rounded point: judge everything there.
+    const Vec3 p{double(xs[i]), double(ys[i]), double(zs[i])};
+    const double v = exact.value(p);
+    const Dual d = exact.gradient(p);
+    if (!(v == d.v || (std::isnan(v) && std::isnan(d.v)))) fail("gradient evaluator's value", p, v, d.v);
+    const Vec3 h{1e-4, 1e-4, 1e-4};
+    const Box around{p - h, p + h};
+    const Interval iv = exact.interval(around);
+    if (std::isnan(v)) continue;
+    if (!iv.contains(v)) {
+      std::fprintf(stderr, "eval_fuzzer: value %.17g\n", v);
+      fail("interval misses the value", p, iv.lo, iv.hi);
+    }
+    // Float rounding: a few ulps of the largest magnitude any subexpression takes near p.
+    double largest = 0;
+    for (const Interval& r : exact.interval_registers(around)) largest = std::max({largest, std::abs(r.lo), std::abs(r.hi)});
+    if (!(largest < 1e30) || !std::isfinite(iv.lo) || !std::isfinite(iv.hi)) continue;
+    const double slack = 1e-4 * (1 + largest);
+    const double b = out[i];
+    if (!(b >= iv.lo - slack && b <= iv.hi + slack)) fail("batch outside the interval", p, b, v);
+  }
+  return 0;
+}

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (clang, ASan + UBSan, into build-fuzz/) and runs each for a
+# while, starting from the corpus in fuzz/corpus/<target>/ (new inputs go to a scratch
+# folder; the repository's corpus is only read). A crash, a hang (over 10 s for one input),
+# a sanitizer report or running out of memory stops that target and fails the script; its
+# input is kept in build-fuzz/artifacts/.
+#   scripts/fuzz.sh [--runs N | --seconds S] [TARGET ...]   (targets: scene rifs eval)
+# CI runs 1500 inputs a target from a fixed seed, so that its result is reproducible; a
+# longer run: scripts/fuzz.sh --seconds 1800
+set -euo pipefail
+cd "$(dirname "$0")/.."
+limit=(-runs=1500 -seed=1)
+case "${1:-}" in
+  --runs) limit=(-runs="$2" -seed=1); shift 2 ;;
+  --seconds) limit=(-max_total_time="$2"); shift 2 ;;
+esac
+targets=("$@")
+[ ${#targets[@]} -gt 0 ] || targets=(scene rifs eval)
+CC=clang-14 CXX=clang++-14 cmake -S . -B build-fuzz -G Ninja -DASPERITY_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+cmake --build build-fuzz
+mkdir -p build-fuzz/artifacts
+status=0
+for t in "${targets[@]}"; do
+  scratch=$(mktemp -d)
+  dict=()
+  [ -f "fuzz/$t.dict" ] && dict=(-dict="fuzz/$t.dict")
+  echo "fuzz: $t (${limit[*]})"
+  if ! build-fuzz/fuzz/${t}_fuzzer "${dict[@]}" "${limit[@]}" -timeout=10 -rss_limit_mb=4096 \
+       -max_len=4096 -print_final_stats=1 -artifact_prefix="build-fuzz/artifacts/$t-" "$scratch" "fuzz/corpus/$t" \
+       > "build-fuzz/$t.log" 2>&1; then
+    echo "fuzz: $t FAILED:"; tail -40 "build-fuzz/$t.log"; status=1
+  fi
+  grep -E '^stat::number_of_executed_units|^stat::peak_rss_mb' "build-fuzz/$t.log" | sed "s/^/fuzz: $t /"
+  rm -rf "$scratch"
+done
+exit $status
