@@ -12,7 +12,9 @@ cd "$(dirname "$0")/.."
 limit=(-runs=1500 -seed=1)
 case "${1:-}" in
   --runs) limit=(-runs="$2" -seed=1); shift 2 ;;
-  --seconds) limit=(-max_total_time="$2"); shift 2 ;;
+  # Long runs without LeakSanitizer's scan after new inputs (20x faster; the sanitizer test
+  # pass checks leaks).
+  --seconds) limit=(-max_total_time="$2" -detect_leaks=0); shift 2 ;;
 esac
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(scene rifs eval)

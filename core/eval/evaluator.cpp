@@ -124,6 +124,12 @@ template <class T> void run(const Tape& tape, std::vector<T>& r) {
       // condition is the exception: unknown, it takes the hull of both branches below.
       bool unknown = false;
       for (int k = ins.op == Op::Select ? 1 : 0; k < ins.arity; ++k) unknown = unknown || r[in[k]].is_everything();
+      // sin, cos and noise are NaN at ±∞ (a point there is NaN, not in [−1, 1]); so can the
+      // blend be, whose formula subtracts and divides its operands.
+      if (ins.op == Op::Sin || ins.op == Op::Cos || ins.op == Op::Noise || ins.op == Op::Blend ||
+          ins.op == Op::BlendUnion)
+        for (int k = 0; k < ins.arity; ++k)
+          unknown = unknown || !std::isfinite(r[in[k]].lo) || !std::isfinite(r[in[k]].hi);
       if (unknown) {
         r[ins.out] = Interval::everything();
         continue;
@@ -180,6 +186,7 @@ template <class T> void run(const Tape& tape, std::vector<T>& r) {
                                             : semantics::binary(ins.op, r[in[0]], r[in[1]]);
         break;
     }
+    if constexpr (std::is_same_v<T, Interval>) value = sanitize(value);  // NaN bounds: unknown
     r[ins.out] = value;
   }
 }
