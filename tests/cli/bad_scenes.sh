@@ -2,7 +2,8 @@
 # The catalogue of bad and hostile scene files (tests/bad-scenes/NAME.toml, with NAME.expect
 # holding "LINE:COLUMN message-fragment"), plus generated ones too big to keep as files. Each
 # must end in exit status 2 with its message at file:line:column, within 30 s and 4 GiB of
-# address space, and leave no output behind.
+# address space (not under AddressSanitizer, which maps terabytes of shadow memory up front),
+# and leave no output behind.
 set -u
 asperity=$1
 catalogue=$2
@@ -10,12 +11,14 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 pass=0
 fail=0
+memory_limit="ulimit -v 4194304;"
+[ -n "${ASAN_OPTIONS:-}" ] && memory_limit=""
 
 check() {  # scene, "LINE:COL", fragment
   local scene=$1 where=$2 fragment=$3
   local name
   name=$(basename "$scene" .toml)
-  timeout 30 bash -c 'ulimit -v 4194304; exec "$@"' _ "$asperity" render "$scene" --size 16 16 -q -o "$work/out.exr" \
+  timeout 30 bash -c "$memory_limit"' exec "$@"' _ "$asperity" render "$scene" --size 16 16 -q -o "$work/out.exr" \
     >"$work/stdout" 2>"$work/stderr"
   local got=$?
   if [ "$got" -ne 2 ]; then
