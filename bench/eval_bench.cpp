@@ -1,5 +1,6 @@
 // Evaluation throughput: the exact (double, one point at a time) evaluator next to the
-// batch (float, structure of arrays) evaluator, for noise and 4- and 8-octave fBm.
+// batch (float, structure of arrays, SIMD) evaluator, for noise and 4- and 8-octave fBm,
+// and the batch noise kernel alone.
 // Single-threaded, so items/s are points per second per core.
 //   build/bench/eval_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
@@ -9,6 +10,7 @@
 #include "eval/evaluator.h"
 #include "field/shapes.h"
 #include "noise/fbm.h"
+#include "noise/noise_batch.h"
 
 namespace {
 
@@ -70,6 +72,21 @@ void BM_Interval(benchmark::State& state) {
   state.SetLabel(kNames[state.range(0)]);
 }
 
+// The noise kernel alone, dispatched (the widest instruction set this CPU has) and in the
+// baseline build (SSE2): octave evaluations per second per core.
+void BM_NoiseKernel(benchmark::State& state) {
+  const Points pts;
+  std::vector<float> out(kPoints);
+  const auto kernel = state.range(0) ? gradient_noise_batch : detail::gradient_noise_batch_baseline;
+  for (auto _ : state) {
+    kernel(pts.x.data(), pts.y.data(), pts.z.data(), out.data(), kPoints, {37, 71, 13});
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetItemsProcessed(state.iterations() * kPoints);
+  state.SetLabel(state.range(0) ? "dispatched" : "baseline");
+}
+
+BENCHMARK(BM_NoiseKernel)->DenseRange(0, 1);
 BENCHMARK(BM_Exact)->DenseRange(0, 3);
 BENCHMARK(BM_Batch)->DenseRange(0, 3);
 BENCHMARK(BM_Interval)->DenseRange(0, 3);

@@ -5,6 +5,7 @@ add_library(asperity SHARED
   field/field.cpp
   field/shapes.cpp
   noise/fbm.cpp
+  noise/noise_batch.cpp
   fractal/rifs.cpp
   fractal/fields.cpp
   eval/tape.cpp

@@ -133,7 +133,7 @@ struct RenderArgs {
   std::string field, tracer, aov, stats;
   std::vector<int> size;
   int spp = 0;
-  bool quiet = false;
+  bool quiet = false, no_packets = false;
 };
 
 int render_cmd(const std::string& path, std::string out, const RenderArgs& a) {
@@ -150,6 +150,7 @@ int render_cmd(const std::string& path, std::string out, const RenderArgs& a) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
+  if (a.no_packets) o.tracer.packets = false;
   if (a.spp) {
     const int n = int(std::lround(std::sqrt(double(a.spp))));
     if (n * n != a.spp || a.spp > 256) throw UsageError("--spp must be a square number from 1 to 256");
@@ -521,6 +522,9 @@ int main(int argc, char** argv) {
                                                 "pov (POV-Ray's root finder), hierarchy (ball hierarchy of an ifs_distance surface)");
   render_sub->add_option("--aov", ra.aov, "what R G B show: shaded (default), normal, depth, evals, status");
   render_sub->add_option("--spp", ra.spp, "samples per pixel, a square number (antialiasing)");
+  render_sub->add_flag("--no-packets", ra.no_packets, "sphere tracer: trace every ray on its own in double "
+                                                     "(by default a tile's rays march together through the SIMD "
+                                                     "float evaluator, then each is finished in double)");
   render_sub->add_flag("-q,--quiet", ra.quiet, "no progress line");
   render_sub->add_option("--stats", ra.stats, "also write the run's numbers (time, evaluations, hits) to this JSON file");
 

@@ -9,6 +9,8 @@
 #include "fractal/julia.h"
 #include "fractal/rifs.h"
 #include "noise/noise.h"
+#include "noise/noise_batch.h"
+#include "util/multiversion.h"
 
 namespace asperity {
 
@@ -236,6 +238,8 @@ void BatchEvaluator::values(const float* x, const float* y, const float* z, floa
     run_batch(x + start, y + start, z + start, out + start, std::min(kBatch, n - start));
 }
 
+// Cloned per instruction set so that the lane loops below vectorize to the widest one.
+ASPERITY_MULTIVERSION
 void BatchEvaluator::run_batch(const float* x, const float* y, const float* z, float* out,
                                std::size_t n) {
   float* regs = registers_.data();
@@ -271,7 +275,7 @@ void BatchEvaluator::run_batch(const float* x, const float* y, const float* z, f
           for (std::size_t i = 0; i < n; ++i) o[i] = semantics::length(a[i], b[i], c[i]);
         break;
       case Op::Noise:
-        for (std::size_t i = 0; i < n; ++i) o[i] = gradient_noise(a[i], b[i], c[i], lattice_shift(ins));
+        gradient_noise_batch(a, b, c, o, n, lattice_shift(ins));
         break;
       case Op::Blend:
         for (std::size_t i = 0; i < n; ++i) o[i] = superelliptic_blend(a[i], b[i], blend_params(ins));

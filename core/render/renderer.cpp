@@ -111,6 +111,19 @@ RenderResult render(const Scene& scene, const Field& surface, const RenderOption
 
   tbb::enumerable_thread_specific<std::unique_ptr<Tracer>> tracers(
       [&] { return make_tracer(tape, tracer_settings, scene.bounds); });
+  // Per thread: the packet marcher (when the settings allow it) and a tile's primary rays.
+  struct TileRays {
+    std::unique_ptr<PacketSphereTracer> packet;
+    std::vector<Ray> rays;
+    std::vector<double> free_to;
+    std::vector<int> evaluations;
+  };
+  tbb::enumerable_thread_specific<TileRays> tile_rays([&] {
+    TileRays t;
+    if (PacketSphereTracer::applies(tracer_settings))
+      t.packet = std::make_unique<PacketSphereTracer>(tape, tracer_settings, scene.bounds);
+    return t;
+  });
   struct Counts {
     long rays = 0, hits = 0, caps = 0, evals = 0;
   };
@@ -127,6 +140,16 @@ RenderResult render(const Scene& scene, const Field& surface, const RenderOption
         [&](const tbb::blocked_range2d<int>& tile) {
           Tracer& tracer = *tracers.local();
           Counts& c = counts.local();
+          TileRays& tr = tile_rays.local();
+          tr.rays.clear();
+          for (int j = tile.rows().begin(); j < tile.rows().end(); ++j)
+            for (int i = tile.cols().begin(); i < tile.cols().end(); ++i)
+              for (int sy = 0; sy < n; ++sy)
+                for (int sx = 0; sx < n; ++sx) tr.rays.push_back(camera.ray(i + (sx + 0.5) / n, j + (sy + 0.5) / n));
+          tr.free_to.assign(tr.rays.size(), -INFINITY);
+          tr.evaluations.assign(tr.rays.size(), 0);
+          if (tr.packet) tr.packet->march(tr.rays.data(), tr.rays.size(), tr.free_to.data(), tr.evaluations.data());
+          std::size_t next_ray = 0;
           for (int j = tile.rows().begin(); j < tile.rows().end(); ++j)
             for (int i = tile.cols().begin(); i < tile.cols().end(); ++i) {
               float* px = img.at(i, j);
@@ -135,10 +158,11 @@ RenderResult render(const Scene& scene, const Field& surface, const RenderOption
               int hits = 0, evals = 0, status = 0;
               for (int sy = 0; sy < n; ++sy)
                 for (int sx = 0; sx < n; ++sx) {
-                  const Ray ray = camera.ray(i + (sx + 0.5) / n, j + (sy + 0.5) / n);
-                  const TraceResult hit = tracer.trace(ray);
+                  const std::size_t k = next_ray++;
+                  const Ray& ray = tr.rays[k];
+                  const TraceResult hit = tr.packet ? tracer.trace_from(ray, tr.free_to[k]) : tracer.trace(ray);
                   ++c.rays;
-                  evals += hit.evaluations;
+                  evals += hit.evaluations + tr.evaluations[k];
                   if (hit.status == HitStatus::StepCap) {
                     status = 2;
                     colour = colour + Vec3{1, 0, 1};  // magenta: never silently a miss

@@ -73,9 +73,16 @@ class SphereTracer final : public TracerBase {
   using TracerBase::TracerBase;
 
 
-  TraceResult trace(const Ray& r, std::vector<TraceStep>* steps) override {
+  TraceResult trace(const Ray& r, std::vector<TraceStep>* steps) override { return trace_span(r, clip(r, bounds_), steps); }
+  TraceResult trace_from(const Ray& r, double start) override {
+    Span span = clip(r, bounds_);
+    span.enter = std::max(span.enter, start);
+    return trace_span(r, span, nullptr);
+  }
+
+ private:
+  TraceResult trace_span(const Ray& r, const Span span, std::vector<TraceStep>* steps) {
     evals_ = 0;
-    const Span span = clip(r, bounds_);
     if (span.empty()) return finish({});
     const double inv_lambda = 1 / s_.lipschitz, tol = s_.hit_tolerance;
     double t = span.enter, ft = f(r, t);
@@ -241,6 +248,54 @@ class HierarchyTracer final : public Tracer {
 };
 
 }  // namespace
+
+PacketSphereTracer::PacketSphereTracer(const Tape& tape, const TracerSettings& settings, const Box& bounds)
+    : batch_(tape), s_(settings), bounds_(bounds) {}
+
+void PacketSphereTracer::march(const Ray* rays, std::size_t n, double* free_to, int* evaluations) {
+  active_.clear();
+  t_.assign(n, 0), exit_.assign(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Span span = clip(rays[i], bounds_);
+    evaluations[i] = 0;
+    free_to[i] = INFINITY;
+    if (span.empty()) continue;
+    t_[i] = span.enter, exit_[i] = span.exit;
+    active_.push_back(std::uint32_t(i));
+  }
+  const double inv_lambda = 1 / s_.lipschitz, tol = s_.hit_tolerance;
+  x_.resize(n), y_.resize(n), z_.resize(n), f_.resize(n);
+  for (int step = 0; step < s_.max_steps && !active_.empty(); ++step) {
+    const std::size_t m = active_.size();
+    double largest = 0;  // the largest coordinate, for the rounding margin
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::uint32_t i = active_[k];
+      const Vec3 p = rays[i].at(t_[i]);
+      x_[k] = float(p.x), y_[k] = float(p.y), z_[k] = float(p.z);
+      largest = std::max({largest, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+    }
+    batch_.values(x_.data(), y_.data(), z_.data(), f_.data(), m);
+    // Float rounding of the point (half an ulp of the largest coordinate) and of the value
+    // (a few ulps of its terms) could make f look larger than it is: step on f − margin.
+    const double margin = 4e-7 * (1 + largest);
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::uint32_t i = active_[k];
+      ++evaluations[i];
+      const double radius = (double(f_[k]) - margin) * inv_lambda;
+      // Near the surface, inside it, or NaN: the exact tracer takes over here.
+      if (!(radius >= tol)) {
+        free_to[i] = t_[i];
+        continue;
+      }
+      t_[i] += radius;
+      if (t_[i] > exit_[i]) continue;  // left the bounds: a miss (free_to stays ∞)
+      active_[kept++] = i;
+    }
+    active_.resize(kept);
+  }
+  for (std::uint32_t i : active_) free_to[i] = t_[i];  // out of steps: the exact tracer decides
+}
 
 std::unique_ptr<Tracer> make_tracer(const Tape& tape, const TracerSettings& s, const Box& bounds) {
   switch (s.kind) {

@@ -46,6 +46,8 @@ struct TracerSettings {
   int max_steps = 2048;        // sphere: steps along one ray before StepCap (a march always
                                // ends after (exit − entry)/march_step steps)
   double relaxation = 1;       // sphere: ω in [1, 2); 1 = plain sphere tracing
+  bool packets = true;         // sphere (ω = 1): primary rays of a tile marched together
+                               // through the SIMD batch evaluator (PacketSphereTracer)
   double march_step = 1e-3;    // march: step length
   double accuracy = 1e-3;      // pov: POV-Ray's accuracy
   double max_gradient = 0;     // pov: POV-Ray's max_gradient; 0 = the Lipschitz bound
@@ -74,6 +76,39 @@ class Tracer {
   virtual ~Tracer() = default;
   // Intersects within the bounds. `steps`, if given, receives each step (sphere tracing).
   virtual TraceResult trace(const Ray& ray, std::vector<TraceStep>* steps = nullptr) = 0;
+  // The same for a ray already proved free of the surface up to t = start (by a packet).
+  virtual TraceResult trace_from(const Ray& ray, double start) {
+    (void)start;
+    return trace(ray);
+  }
+};
+
+// Sphere tracing of many rays at once, in float through the SIMD batch evaluator: every
+// step evaluates the field at all the rays still marching, and rays that finish drop out
+// (the rest are compacted, so the lanes stay full). A ray stops marching where its float
+// step falls below the hit tolerance; the double-precision SphereTracer then finishes it
+// from there (trace_from), so hits, depths and normals keep its exact criteria. The float
+// values are lowered by a margin for their rounding, so a float step never oversteps what
+// the exact value would allow by more than that rounding.
+class PacketSphereTracer {
+ public:
+  PacketSphereTracer(const Tape& tape, const TracerSettings& settings, const Box& bounds);
+  // For rays[0..n): free_to[i] = the distance up to which ray i is free of the surface
+  // (INFINITY if it leaves the bounds without coming near it), evaluations[i] the field
+  // evaluations spent on it.
+  void march(const Ray* rays, std::size_t n, double* free_to, int* evaluations);
+  // Whether the settings allow packets (plain sphere tracing asked for them).
+  static bool applies(const TracerSettings& settings) {
+    return settings.packets && settings.kind == TracerKind::Sphere && settings.relaxation == 1;
+  }
+
+ private:
+  BatchEvaluator batch_;
+  TracerSettings s_;
+  Box bounds_;
+  std::vector<std::uint32_t> active_;
+  std::vector<double> t_, exit_;
+  std::vector<float> x_, y_, z_, f_;
 };
 
 // A tracer owns evaluators with scratch space: make one per thread.

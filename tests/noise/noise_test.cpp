@@ -4,8 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstring>
+#include <vector>
+
 #include "eval/lipschitz.h"
 #include "noise/fbm.h"
+#include "noise/noise_batch.h"
 #include "support.h"
 
 namespace asperity {
@@ -95,6 +100,39 @@ TEST(Noise, FloatAndDoubleAgreeToFloatPrecision) {
     worst = std::max(worst, std::abs(double(gradient_noise(fx, fy, fz)) - exact));
   }
   EXPECT_LT(worst, 1e-5);
+}
+
+TEST(Noise, SimdBatchIsTheScalarFloatNoiseBitForBit) {
+  // The batch evaluator's noise runs 16 lanes at once on the CPU's widest instruction set
+  // (runtime dispatch) and must give the bits of gradient_noise<float>, lane by lane: the
+  // dispatched clone (the widest this CPU has) and the baseline build both. The points mix
+  // random ones over two periods with the cases that take other paths: lattice points, signed
+  // zeros, values just below integers, huge, infinite and NaN coordinates (a group holding one
+  // falls back to the scalar code), and a length that leaves a short last group.
+  Random rng(21);
+  std::vector<float> x, y, z;
+  const float special[] = {0.f, -0.f, 1.f, -1.f, 288.f, 289.f, -289.f, 0.99999994f, -0.99999994f,
+                           8388607.f, 8388608.f, -8388609.f, 3e9f, INFINITY, -INFINITY, NAN, 1e-30f};
+  for (int i = 0; i < 20011; ++i) {
+    const Vec3 p = rng.in_box({{-300, -300, -300}, {300, 300, 300}});
+    x.push_back(float(p.x)), y.push_back(float(p.y)), z.push_back(float(p.z));
+    if (i % 97 == 0) x.back() = special[(i / 97) % std::size(special)];
+    if (i % 89 == 0) y.back() = std::floor(y.back());
+  }
+  const LatticeShift shift{37, 71, 13};
+  std::vector<float> simd(x.size()), baseline(x.size());
+  gradient_noise_batch(x.data(), y.data(), z.data(), simd.data(), x.size(), shift);
+  detail::gradient_noise_batch_baseline(x.data(), y.data(), z.data(), baseline.data(), x.size(), shift);
+  int differ = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const float want = gradient_noise(x[i], y[i], z[i], shift);
+    const auto same = [&](float got) { return std::memcmp(&got, &want, sizeof want) == 0 || (std::isnan(got) && std::isnan(want)); };
+    if (!same(simd[i]) || !same(baseline[i])) {
+      if (++differ <= 5) ADD_FAILURE() << "at (" << x[i] << ", " << y[i] << ", " << z[i] << "): scalar " << want
+                                       << ", dispatched " << simd[i] << ", baseline " << baseline[i];
+    }
+  }
+  EXPECT_EQ(differ, 0);
 }
 
 }  // namespace

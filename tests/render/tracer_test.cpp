@@ -251,6 +251,43 @@ TEST_P(RoughSceneTest, NoStepCapAndCoverageAgreesWithFineMarch) {
   EXPECT_GT(covered, 500);
 }
 
+TEST_P(RoughSceneTest, PacketsAgreeWithPerRayDoubleTracing) {
+  // The packet marcher (float, SIMD) hands each ray to the double tracer where its step
+  // falls below the hit tolerance, so the image should be the per-ray one: the same coverage
+  // except where a grazing ray's skimming probes start from a slightly different point (a
+  // handful of silhouette pixels at most), hit depths within the hit tolerance (1e-5 in
+  // f/λ, so well under 1e-5 of a depth of about 3), and about the same number of evaluations.
+  const Scene s = load_scene(test::source_path("scenes/" + GetParam() + ".toml"));
+  RenderOptions o = render_options(s, *s.surface);
+  o.width = o.height = 128;
+  ASSERT_TRUE(o.tracer.packets);
+  const RenderResult packets = render(s, *s.surface, o);
+  o.tracer.packets = false;
+  const RenderResult per_ray = render(s, *s.surface, o);
+  long differ = 0, both = 0;
+  double worst_depth = 0, worst_normal = 0;
+  for (int j = 0; j < o.height; ++j)
+    for (int i = 0; i < o.width; ++i) {
+      const float* a = packets.image.at(i, j);
+      const float* b = per_ray.image.at(i, j);
+      if ((a[STATUS] == 1) != (b[STATUS] == 1)) { ++differ; continue; }
+      if (a[STATUS] != 1) continue;
+      ++both;
+      worst_depth = std::max(worst_depth, std::abs(double(a[Z]) - b[Z]) / b[Z]);
+      const double c = a[NX] * b[NX] + a[NY] * b[NY] + a[NZ] * b[NZ];
+      worst_normal = std::max(worst_normal, std::acos(std::min(1.0, c)) * 180 / M_PI);
+    }
+  const long pixels = o.width * o.height;
+  std::printf("%s: packets vs per ray: %ld of %ld px differ in coverage; depth rel. max %.2e, normal max %.3g deg; "
+              "%.1f vs %.1f evaluations/pixel\n", GetParam().c_str(), differ, pixels, worst_depth, worst_normal,
+              packets.stats.evaluations_per_pixel(pixels), per_ray.stats.evaluations_per_pixel(pixels));
+  EXPECT_LE(differ, pixels / 2000);  // ≤ 0.05 %: 8 pixels of 16384
+  EXPECT_GT(both, 1000);
+  EXPECT_LT(worst_depth, 1e-5);
+  EXPECT_NEAR(packets.stats.evaluations_per_pixel(pixels), per_ray.stats.evaluations_per_pixel(pixels),
+              0.05 * per_ray.stats.evaluations_per_pixel(pixels));
+}
+
 INSTANTIATE_TEST_SUITE_P(Bundled, RoughSceneTest,
                          ::testing::Values("hypertexture-sphere", "figure5-ramiform", "figure6-fir-branch"),
                          [](const auto& info) {
