@@ -72,21 +72,26 @@ void BM_Interval(benchmark::State& state) {
   state.SetLabel(kNames[state.range(0)]);
 }
 
-// The noise kernel alone, dispatched (the widest instruction set this CPU has) and in the
-// baseline build (SSE2): octave evaluations per second per core.
+// The noise kernel alone, for each instruction set this CPU has (the last is the one the
+// batch evaluator uses): octave evaluations per second per core.
 void BM_NoiseKernel(benchmark::State& state) {
   const Points pts;
   std::vector<float> out(kPoints);
-  const auto kernel = state.range(0) ? gradient_noise_batch : detail::gradient_noise_batch_baseline;
+  const auto kernels = detail::noise_kernels();
+  if (std::size_t(state.range(0)) >= kernels.size()) {
+    state.SkipWithError("not supported by this CPU");
+    return;
+  }
+  const detail::NoiseKernel kernel = kernels[std::size_t(state.range(0))];
   for (auto _ : state) {
-    kernel(pts.x.data(), pts.y.data(), pts.z.data(), out.data(), kPoints, {37, 71, 13});
+    kernel.run(pts.x.data(), pts.y.data(), pts.z.data(), out.data(), kPoints, {37, 71, 13});
     benchmark::DoNotOptimize(out.data());
   }
   state.SetItemsProcessed(state.iterations() * kPoints);
-  state.SetLabel(state.range(0) ? "dispatched" : "baseline");
+  state.SetLabel(kernel.name);
 }
 
-BENCHMARK(BM_NoiseKernel)->DenseRange(0, 1);
+BENCHMARK(BM_NoiseKernel)->DenseRange(0, 2);
 BENCHMARK(BM_Exact)->DenseRange(0, 3);
 BENCHMARK(BM_Batch)->DenseRange(0, 3);
 BENCHMARK(BM_Interval)->DenseRange(0, 3);

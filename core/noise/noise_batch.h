@@ -1,8 +1,11 @@
 // Gradient noise over arrays of points, in float, at the CPU's SIMD width: the same bits as
-// gradient_noise<float> (noise.h) lane by lane, only many lanes at once.
+// gradient_noise<float> (noise.h) lane by lane, only many lanes at once. The kernel is built
+// for several x86-64 levels and the widest the CPU has is chosen at run time, so one binary
+// runs everywhere.
 #pragma once
 
 #include <cstddef>
+#include <vector>
 
 #include "noise/noise.h"
 
@@ -13,10 +16,14 @@ void gradient_noise_batch(const float* x, const float* y, const float* z, float*
                           LatticeShift shift);
 
 namespace detail {
-// The same without runtime dispatch (the baseline instruction set), for tests to compare the
-// clones with.
-void gradient_noise_batch_baseline(const float* x, const float* y, const float* z, float* out, std::size_t n,
-                                   LatticeShift shift);
+// The kernels this CPU can run, the baseline first and the chosen one last (for tests and
+// benchmarks).
+struct NoiseKernel {
+  const char* name;
+  void (*run)(const float* x, const float* y, const float* z, float* out, std::size_t n, LatticeShift shift);
+};
+std::vector<NoiseKernel> noise_kernels();
+const char* noise_kernel_name();
 }  // namespace detail
 
 }  // namespace asperity

@@ -103,9 +103,9 @@ TEST(Noise, FloatAndDoubleAgreeToFloatPrecision) {
 }
 
 TEST(Noise, SimdBatchIsTheScalarFloatNoiseBitForBit) {
-  // The batch evaluator's noise runs 16 lanes at once on the CPU's widest instruction set
-  // (runtime dispatch) and must give the bits of gradient_noise<float>, lane by lane: the
-  // dispatched clone (the widest this CPU has) and the baseline build both. The points mix
+  // The batch evaluator's noise runs many lanes at once on the CPU's widest instruction set
+  // (chosen at run time) and must give the bits of gradient_noise<float>, lane by lane:
+  // every kernel this CPU can run (the baseline, and AVX2 and AVX-512 where present). The points mix
   // random ones over two periods with the cases that take other paths: lattice points, signed
   // zeros, values just below integers, huge, infinite and NaN coordinates (a group holding one
   // falls back to the scalar code), and a length that leaves a short last group.
@@ -120,17 +120,27 @@ TEST(Noise, SimdBatchIsTheScalarFloatNoiseBitForBit) {
     if (i % 89 == 0) y.back() = std::floor(y.back());
   }
   const LatticeShift shift{37, 71, 13};
-  std::vector<float> simd(x.size()), baseline(x.size());
-  gradient_noise_batch(x.data(), y.data(), z.data(), simd.data(), x.size(), shift);
-  detail::gradient_noise_batch_baseline(x.data(), y.data(), z.data(), baseline.data(), x.size(), shift);
+  const auto kernels = detail::noise_kernels();
+  ASSERT_FALSE(kernels.empty());
+  std::printf("batch noise kernels on this CPU: %zu (chosen: %s)\n", kernels.size(), detail::noise_kernel_name());
   int differ = 0;
+  for (const detail::NoiseKernel& kernel : kernels) {
+    std::vector<float> got(x.size());
+    kernel.run(x.data(), y.data(), z.data(), got.data(), x.size(), shift);
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      const float want = gradient_noise(x[i], y[i], z[i], shift);
+      if (std::memcmp(&got[i], &want, sizeof want) == 0 || (std::isnan(got[i]) && std::isnan(want))) continue;
+      if (++differ <= 5)
+        ADD_FAILURE() << kernel.name << " at (" << x[i] << ", " << y[i] << ", " << z[i] << "): " << got[i]
+                      << ", scalar " << want;
+    }
+  }
+  // And the entry point the batch evaluator calls.
+  std::vector<float> dispatched(x.size());
+  gradient_noise_batch(x.data(), y.data(), z.data(), dispatched.data(), x.size(), shift);
   for (std::size_t i = 0; i < x.size(); ++i) {
     const float want = gradient_noise(x[i], y[i], z[i], shift);
-    const auto same = [&](float got) { return std::memcmp(&got, &want, sizeof want) == 0 || (std::isnan(got) && std::isnan(want)); };
-    if (!same(simd[i]) || !same(baseline[i])) {
-      if (++differ <= 5) ADD_FAILURE() << "at (" << x[i] << ", " << y[i] << ", " << z[i] << "): scalar " << want
-                                       << ", dispatched " << simd[i] << ", baseline " << baseline[i];
-    }
+    differ += !(std::memcmp(&dispatched[i], &want, sizeof want) == 0 || (std::isnan(dispatched[i]) && std::isnan(want)));
   }
   EXPECT_EQ(differ, 0);
 }

@@ -1,0 +1,100 @@
+// The batch noise kernel, included once per instruction set by noise_batch.cpp inside a
+// namespace of its own and a `#pragma GCC target` region, with ASPERITY_LANES lanes (the
+// register width). Everything here is compiled for that target: no templates or library
+// functions are instantiated (they would be shared with other translation units under one
+// name and could hand an older CPU an instruction it lacks); the scalar fallback is
+// scalar_noise(), defined outside for the baseline. No lambdas either: a lambda is a function
+// of its own and would not be built for the target.
+
+constexpr std::size_t kLanes = ASPERITY_LANES;
+using F = float __attribute__((vector_size(kLanes * sizeof(float))));
+using I = std::int32_t __attribute__((vector_size(kLanes * sizeof(std::int32_t))));
+
+// Lane selection by masks (all ones or zero per lane, as comparisons give): written as bit
+// operations because GCC scalarizes the vector ?: on these types.
+ASPERITY_INLINE F pick(I mask, F a, F b) { return (F)(((I)a & mask) | ((I)b & ~mask)); }
+ASPERITY_INLINE I pick(I mask, I a, I b) { return (a & mask) | (b & ~mask); }
+
+// v mod 289 in [0, 289) for |v| < 2^24: the quotient through float is off by at most one
+// (relative error 2^-23 of a quotient below 2^16), which the two corrections absorb.
+ASPERITY_INLINE I mod289(I v) {
+  const I q = __builtin_convertvector(__builtin_convertvector(v, F) * (1.0f / 289.0f), I);
+  I r = v - q * 289;
+  r += 289 & (r >> 31);            // r < 0: + 289
+  return r - (289 & ~((r - 289) >> 31));  // r ≥ 289: − 289
+}
+// noise_detail::permute for 0 ≤ a < 578: (34a + 1)·a < 2^24.
+ASPERITY_INLINE I permute(I a) { return mod289((34 * a + 1) * a); }
+
+ASPERITY_INLINE F grad(I h, F dx, F dy, F dz) {
+  const F u = pick(h < 8, dx, dy);
+  const F v = pick(h < 4, dy, pick((h == 12) | (h == 14), dx, dz));
+  // h & 1, h & 2: flip the sign bit of u, v
+  const I sign_u = (h & 1) << 31, sign_v = (h & 2) << 30;
+  return (F)((I)u ^ sign_u) + (F)((I)v ^ sign_v);
+}
+// (reduced + shift) mod 289, for a sum below 578
+ASPERITY_INLINE I wrap(I v) { return v - (289 & ~((v - 289) >> 31)); }
+ASPERITY_INLINE F corner(I pxy, I zc, F dx, F dy, F dz) { return grad(permute(pxy + zc) & 15, dx, dy, dz); }
+ASPERITY_INLINE F fade(F t) { return t * t * t * (t * (t * 6.0f - 15.0f) + 10.0f); }
+ASPERITY_INLINE F lerp(F t, F a, F b) { return a + t * (b - a); }
+
+// floor of lanes with |a| < 2^23, as noise_detail::floor_exact: truncate, step down where
+// that rounded up, keep the sign of a zero. Returns the float floor and its integer.
+ASPERITY_INLINE F floor_small(F a, I& as_int) {
+  const I t = __builtin_convertvector(a, I);
+  const F tf = __builtin_convertvector(t, F);
+  as_int = t + (tf > a);  // −1 where truncation went up
+  const F f = __builtin_convertvector(as_int, F);
+  // f == 0: copysign(0, a) (vector casts reinterpret the bits)
+  const I sign = (I)a & std::int32_t(0x80000000u);
+  return (F)pick(f == 0.0f, sign, (I)f);
+}
+
+ASPERITY_INLINE bool all_small(F x, F y, F z) {
+  // |v| < 2^23 in every lane (false for NaN): the integer path is exact there.
+  const F limit = F{} + 8388608.0f;
+  const I ok = (x < limit) & (x > -limit) & (y < limit) & (y > -limit) & (z < limit) & (z > -limit);
+  for (std::size_t i = 0; i < kLanes; ++i)
+    if (!ok[i]) return false;
+  return true;
+}
+
+ASPERITY_INLINE F noise_lanes(F x, F y, F z, LatticeShift s) {
+  I ix, iy, iz;
+  const F fx = x - floor_small(x, ix), fy = y - floor_small(y, iy), fz = z - floor_small(z, iz);
+  const I x0 = wrap(mod289(ix) + s.x), x1 = wrap(mod289(ix + 1) + s.x);
+  const I y0 = wrap(mod289(iy) + s.y), y1 = wrap(mod289(iy + 1) + s.y);
+  const I z0 = wrap(mod289(iz) + s.z), z1 = wrap(mod289(iz + 1) + s.z);
+  const I px0 = permute(x0), px1 = permute(x1);
+  const I p00 = permute(px0 + y0), p01 = permute(px0 + y1);
+  const I p10 = permute(px1 + y0), p11 = permute(px1 + y1);
+  const F gx = fx - 1.0f, gy = fy - 1.0f, gz = fz - 1.0f;
+  const F n000 = corner(p00, z0, fx, fy, fz), n100 = corner(p10, z0, gx, fy, fz);
+  const F n010 = corner(p01, z0, fx, gy, fz), n110 = corner(p11, z0, gx, gy, fz);
+  const F n001 = corner(p00, z1, fx, fy, gz), n101 = corner(p10, z1, gx, fy, gz);
+  const F n011 = corner(p01, z1, fx, gy, gz), n111 = corner(p11, z1, gx, gy, gz);
+  const F u = fade(fx), v = fade(fy), w = fade(fz);
+  const F nx00 = lerp(u, n000, n100), nx10 = lerp(u, n010, n110);
+  const F nx01 = lerp(u, n001, n101), nx11 = lerp(u, n011, n111);
+  const F nxy0 = lerp(v, nx00, nx10), nxy1 = lerp(v, nx01, nx11);
+  return lerp(w, nxy0, nxy1);
+}
+
+void noise_batch(const float* x, const float* y, const float* z, float* out, std::size_t n,
+                          LatticeShift shift) {
+  for (std::size_t start = 0; start < n; start += kLanes) {
+    const std::size_t m = n - start < kLanes ? n - start : kLanes;
+    F vx{}, vy{}, vz{};  // a short last group is padded with zeros
+    __builtin_memcpy(&vx, x + start, m * sizeof(float));
+    __builtin_memcpy(&vy, y + start, m * sizeof(float));
+    __builtin_memcpy(&vz, z + start, m * sizeof(float));
+    if (all_small(vx, vy, vz)) {
+      const F r = noise_lanes(vx, vy, vz, shift);
+      __builtin_memcpy(out + start, &r, m * sizeof(float));
+    } else {  // huge, infinite or NaN coordinates somewhere: the scalar definition
+      for (std::size_t i = 0; i < m; ++i) out[start + i] = scalar_noise(vx[i], vy[i], vz[i], shift);
+    }
+  }
+}
+
