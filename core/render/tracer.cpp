@@ -27,7 +27,7 @@ const char* tracer_name(TracerKind k) {
 
 namespace {
 
-// Shared by the tracers: counted evaluation, root bisection and the gradient normal.
+// Shared by the tracers: counted evaluation, root refinement and the gradient normal.
 class TracerBase : public Tracer {
  public:
   TracerBase(const Tape& tape, const TracerSettings& s, const Box& bounds) : ev_(tape), s_(s), bounds_(bounds) {}
@@ -39,12 +39,25 @@ class TracerBase : public Tracer {
     return ev_.value(r.at(t));
   }
 
-  // A root of f in [lo, hi] with f(lo) ≥ 0 > f(hi): bisection to 1e-9 of the ray length;
-  // returns the end point where f < 0 (just inside, as POV-Ray's hits are).
-  double bisect(const Ray& r, double lo, double hi) {
+  // A root of f in [lo, hi] with f(lo) = flo ≥ 0 > f(hi) = fhi, to 1e-9 of the ray length;
+  // returns the end point where f < 0 (just inside, as POV-Ray's hits are). False position
+  // with the Illinois correction (the end that stays has its value halved, so both ends
+  // move): superlinear on a smooth crossing, a few evaluations where bisection takes 15.
+  double find_root(const Ray& r, double lo, double flo, double hi, double fhi) {
+    int kept = 0;  // which end stayed last time: -1 lo, +1 hi
     while (hi - lo > 1e-9) {
-      const double mid = 0.5 * (lo + hi);
-      (f(r, mid) < 0 ? hi : lo) = mid;
+      double mid = hi - fhi * (hi - lo) / (fhi - flo);
+      if (!(mid > lo && mid < hi)) mid = 0.5 * (lo + hi);  // rounding, or f not finite
+      const double fm = f(r, mid);
+      if (fm < 0) {
+        hi = mid, fhi = fm;
+        if (kept == -1) flo *= 0.5;
+        kept = -1;
+      } else {
+        lo = mid, flo = fm;
+        if (kept == 1) fhi *= 0.5;
+        kept = 1;
+      }
     }
     return hi;
   }
@@ -109,7 +122,7 @@ class SphereTracer final : public TracerBase {
         const double probe = 2 * tol * double(1 << std::min(skimming / 4, 6));
         const double t2 = t + probe;
         const double f2 = f(r, t2);
-        if (f2 < 0) return finish(hit_with_gradient_normal(r, bisect(r, t, t2)));
+        if (f2 < 0) return finish(hit_with_gradient_normal(r, find_root(r, t, ft, t2, f2)));
         ++skimming;
         t = t2, ft = f2, prev_step = 0;
         if (t > span.exit) return finish({});
@@ -168,8 +181,10 @@ class MarchTracer final : public TracerBase {
           const double t = std::min(span.enter + (first + i) * h, span.exit);
           // Confirm and refine in double between the previous sample and this one.
           const double lo = std::max(span.enter, t - h);
-          if (f(r, t) >= 0) continue;  // float said inside, double disagrees: keep going
-          return finish(hit_with_gradient_normal(r, f(r, lo) < 0 ? lo : bisect(r, lo, t)));
+          const double ft = f(r, t);
+          if (ft >= 0) continue;  // float said inside, double disagrees: keep going
+          const double flo = f(r, lo);
+          return finish(hit_with_gradient_normal(r, flo < 0 ? lo : find_root(r, lo, flo, t, ft)));
         }
       }
     }

@@ -82,6 +82,7 @@ struct Exact {
   bool hit = false;
   double t = 0;
   Vec3 normal;
+  double chord = INFINITY;  // how far the ray stays inside after t (∞: not computed)
 };
 
 Exact sphere_hit(const Ray& r, double radius) {
@@ -90,7 +91,7 @@ Exact sphere_hit(const Ray& r, double radius) {
   if (disc < 0) return {};
   const double t = -b - std::sqrt(disc);
   if (t < 0) return {};
-  return {true, t, normalize(r.at(t))};
+  return {true, t, normalize(r.at(t)), 2 * std::sqrt(disc)};
 }
 
 Exact box_hit(const Ray& r, Vec3 half) {
@@ -105,7 +106,7 @@ Exact box_hit(const Ray& r, Vec3 half) {
   if (enter > exit) return {};
   Vec3 n;
   n[axis] = r.dir[axis] > 0 ? -1 : 1;
-  return {true, enter, n};
+  return {true, enter, n, exit - enter};
 }
 
 Exact plane_hit(const Ray& r, Vec3 n, double offset) {
@@ -178,7 +179,7 @@ TEST_P(AnalyticTest, HitsAndNormalsMatchTheExactIntersection) {
   o.width = o.height = 512;
   const RenderResult res = render(s, *s.surface, o);
   const PinholeCamera pc(cam, o.width, o.height);
-  long covered = 0, coverage_mismatch = 0;
+  long covered = 0, coverage_mismatch = 0, slivers = 0;
   double worst_t = 0, worst_angle = 0;
   for (int j = 0; j < o.height; ++j)
     for (int i = 0; i < o.width; ++i) {
@@ -189,7 +190,12 @@ TEST_P(AnalyticTest, HitsAndNormalsMatchTheExactIntersection) {
       if (e.hit && (span.empty() || e.t < span.enter || e.t > span.exit)) e.hit = false;
       const float* px = res.image.at(i, j);
       ASSERT_NE(px[STATUS], 2.0f) << c.name << ": step cap at " << i << "," << j;
-      if (e.hit != (px[STATUS] == 1)) { ++coverage_mismatch; continue; }
+      if (e.hit != (px[STATUS] == 1)) {
+        // A ray inside the solid for less than 2·hit_tolerance may be taken either way: the
+        // tracer's crossing probe looks 2·tolerance ahead (tracer.h).
+        if (e.hit && e.chord < 2 * o.tracer.hit_tolerance) ++slivers; else ++coverage_mismatch;
+        continue;
+      }
       if (!e.hit) continue;
       ++covered;
       worst_t = std::max(worst_t, std::abs(double(px[Z]) - e.t));
@@ -198,11 +204,12 @@ TEST_P(AnalyticTest, HitsAndNormalsMatchTheExactIntersection) {
       worst_angle = std::max(worst_angle, std::acos(std::clamp(dot(n, got) / length(got), -1.0, 1.0)) * 180 / std::numbers::pi);
     }
   EXPECT_EQ(coverage_mismatch, 0) << c.name;
+  EXPECT_LE(slivers, 4) << c.name;  // edge-grazing rays: a handful of the 262144 at most
   EXPECT_GT(covered, 1000) << c.name;
   // Issue thresholds: hit distance within 1e-5 (Z is stored as float: ~5e-7 at t ≈ 5), normals within 0.01°.
   EXPECT_LE(worst_t, 1e-5) << c.name;
   EXPECT_LE(worst_angle, 0.01) << c.name;
-  std::printf("%-8s covered %ld px, worst |t - exact| %.2e, worst normal %.2e deg\n", c.name.c_str(), covered, worst_t,
+  std::printf("%-8s covered %ld px (%ld sliver px either way), worst |t - exact| %.2e, worst normal %.2e deg\n", c.name.c_str(), covered, slivers, worst_t,
               worst_angle);
 }
 
