@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <functional>
 #include <stdexcept>
+#include <vector>
 
 #include "eval/evaluator.h"
 #include "eval/lipschitz.h"
@@ -41,18 +42,21 @@ VdbExportStats export_vdb(const Field& f, const Box& bounds, const VdbExportOpti
   struct Local {
     openvdb::FloatGrid::Ptr grid;
     long samples = 0, skipped = 0, sampled = 0;
+    std::vector<openvdb::Coord> voxels;  // a block's voxels near the surface, to sample
+    std::vector<float> x, y, z, f;
   };
   tbb::enumerable_thread_specific<Local> locals([&] { return Local{openvdb::FloatGrid::create(band)}; });
   tbb::enumerable_thread_specific<PointEvaluator> evaluators([&] { return PointEvaluator(tape); });
+  tbb::enumerable_thread_specific<BatchEvaluator> batches([&] { return BatchEvaluator(tape); });
   const auto world = [&](long i, long j, long k) { return bounds.lo + Vec3{double(i), double(j), double(k)} * h; };
   tbb::parallel_for(0L, bx * by * bz, [&](long b) {
     Local& local = locals.local();
     PointEvaluator& ev = evaluators.local();
-    auto acc = local.grid->getAccessor();
-    bool any = false;
+    local.voxels.clear();
     // Octree descent inside the block: a cube of side s voxels is skipped when its centre is
     // farther from the surface than its half-diagonal plus the band (|f|/λ is a distance
-    // lower bound); otherwise its eight halves are tried, down to single voxels.
+    // lower bound); otherwise its eight halves are tried, down to cubes of 2³ voxels, whose
+    // voxels are then sampled together by the SIMD batch evaluator.
     const std::function<void(long, long, long, long)> visit = [&](long i0, long j0, long k0, long s) {
       if (i0 >= nx || j0 >= ny || k0 >= nz) return;
       if (s > 2) {
@@ -67,14 +71,26 @@ VdbExportStats export_vdb(const Field& f, const Box& bounds, const VdbExportOpti
       }
       for (long k = k0; k < std::min(k0 + s, nz); ++k)
         for (long j = j0; j < std::min(j0 + s, ny); ++j)
-          for (long i = i0; i < std::min(i0 + s, nx); ++i) {
-            // f/λ: a distance underestimate, exact for exact distances (λ = 1).
-            const double d = ev.value(world(i, j, k)) / lambda;
-            ++local.samples;
-            if (std::abs(d) < band) acc.setValue(openvdb::Coord(int(i), int(j), int(k)), float(d)), any = true;
-          }
+          for (long i = i0; i < std::min(i0 + s, nx); ++i) local.voxels.emplace_back(int(i), int(j), int(k));
     };
     visit((b % bx) * B, ((b / bx) % by) * B, (b / (bx * by)) * B, B);
+    const std::size_t n = local.voxels.size();
+    local.x.resize(n), local.y.resize(n), local.z.resize(n), local.f.resize(n);
+    for (std::size_t v = 0; v < n; ++v) {
+      const openvdb::Coord& c = local.voxels[v];
+      const Vec3 p = world(c.x(), c.y(), c.z());
+      local.x[v] = float(p.x), local.y[v] = float(p.y), local.z[v] = float(p.z);
+    }
+    batches.local().values(local.x.data(), local.y.data(), local.z.data(), local.f.data(), n);
+    local.samples += long(n);
+    auto acc = local.grid->getAccessor();
+    bool any = false;
+    const float inv_lambda = float(1 / lambda);
+    for (std::size_t v = 0; v < n; ++v) {
+      // f/λ: a distance underestimate, exact for exact distances (λ = 1).
+      const float d = local.f[v] * inv_lambda;
+      if (std::abs(d) < band) acc.setValue(local.voxels[v], d), any = true;
+    }
     ++(any ? local.sampled : local.skipped);
   });
 

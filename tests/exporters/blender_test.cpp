@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "blender/blender_export.h"
+#include "eval/evaluator.h"
 #include "fractal/fields.h"
 #include "render/compare.h"
 #include "render/renderer.h"
@@ -100,6 +101,18 @@ TEST(VdbExport, GridsCarryClassNamesAndMetadata) {
   EXPECT_LT(acc.getValue(openvdb::Coord::round(centre_index)), 0);
   const openvdb::Vec3d on_surface = surface->worldToIndex(openvdb::Vec3d(1.2, -0.1, 0.3));
   EXPECT_NEAR(acc.getValue(openvdb::Coord::round(on_surface)), 0, 0.05);
+  // Every active voxel holds f/λ at its centre: sampled in float by the batch evaluator, so
+  // within float rounding (~1e-7 at these magnitudes; 1e-6 allows a few ulps) of the exact value.
+  PointEvaluator exact(compile(*s.surface));
+  const double lambda = surface->metaValue<double>("asperity_lipschitz");
+  double worst = 0;
+  long active = 0;
+  for (auto it = surface->cbeginValueOn(); it; ++it, ++active) {
+    const openvdb::Vec3d w = surface->indexToWorld(it.getCoord());
+    worst = std::max(worst, std::abs(double(*it) - exact.value({w.x(), w.y(), w.z()}) / lambda));
+  }
+  EXPECT_GT(active, 1000);
+  EXPECT_LT(worst, 1e-6) << "largest difference from the exact f/λ over " << active << " voxels";
   file.close();
   fs::remove(path);
 }
