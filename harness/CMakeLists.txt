@@ -8,5 +8,5 @@ target_link_libraries(asperity_harness PUBLIC asperity nlohmann_json::nlohmann_j
 add_executable(asperity_cli main.cpp)
 set_target_properties(asperity_cli PROPERTIES OUTPUT_NAME asperity
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
-target_link_libraries(asperity_cli PRIVATE asperity_harness CLI11::CLI11)
+target_link_libraries(asperity_cli PRIVATE asperity_harness CLI11::CLI11 TBB::tbb)
 install(TARGETS asperity_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -8,6 +8,7 @@
 // Exit status: 0 on success, 2 for bad input (the message says file:line:column), 1 when a
 // run fails for another reason.
 #include <CLI/CLI.hpp>
+#include <tbb/global_control.h>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -491,6 +492,9 @@ int harness_cmd(const HarnessArgs& a) {
 int main(int argc, char** argv) {
   CLI::App app{"asperity: rough implicit surfaces (Hart 1995) - evaluate, plot, inspect and render fields"};
   app.require_subcommand(1);
+  int threads = 0;
+  app.add_option("--threads", threads, "worker threads for rendering and sampling (default: one per core)")
+      ->check(CLI::Range(1, 1024));
 
   std::string scene_path, out;
   bool as_json = false;
@@ -617,6 +621,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
+  std::unique_ptr<tbb::global_control> thread_limit;
+  if (threads > 0)
+    thread_limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
   try {
     if (*info_cmd) return info(scene_path, as_json);
     if (*plot_cmd) return plot(scene_path, out, fields, size, rays, region);

@@ -1,5 +1,6 @@
 #include "render/renderer.h"
 
+#include <tbb/global_control.h>
 #include <tbb/blocked_range2d.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/info.h>
@@ -240,7 +241,7 @@ RenderResult render(const Scene& scene, const Field& surface, const RenderOption
   for (const Counts& c : counts) st.rays += c.rays, st.hits += c.hits, st.step_cap_pixels += c.caps, st.evaluations += c.evals;
   st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   st.lipschitz = o.tracer.lipschitz;
-  st.threads = tbb::info::default_concurrency();
+  st.threads = int(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
   return result;
 }
 

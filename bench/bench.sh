@@ -1,0 +1,113 @@
+#!/usr/bin/env bash
+# The cross-renderer benchmark: in one run on this machine, every benchmark scene at N² in
+# normal mode with asperity's tracers and with POV-Ray (the exact exported functions, and for
+# the hypertextures POV-Ray's own isosurface with its built-in noise as a speed reference),
+# and the hypertexture exported to a VDB at 1/512 of its bounds. Prints a table of wall time,
+# CPU time, field evaluations per pixel and coverage agreement with the reference image
+# (asperity's per-ray double-precision sphere tracer), with the ratio to POV-Ray's time.
+#   bench/bench.sh [-s N] [-o DIR] [scene.toml ...]     (after building into build/)
+# Default N = 512; DIR keeps the images and bench/results.md-style table (default: a
+# temporary folder, removed). Slow: POV-Ray takes minutes on the exact noise.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+asp=$root/build/harness/asperity
+size=512 keep=""
+while [ $# -gt 0 ]; do
+  case "$1" in
+    -s) size=$2; shift 2 ;;
+    -o) keep=$2; shift 2 ;;
+    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
+    *) break ;;
+  esac
+done
+scenes=("$@")
+[ ${#scenes[@]} -gt 0 ] || scenes=("$root/scenes/hypertexture-sphere.toml" "$root/bench/scenes/hypertexture8.toml"
+  "$root/scenes/figure5-ramiform.toml" "$root/scenes/figure6-fir-branch.toml" "$root/scenes/menger-sponge.toml")
+[ -x "$asp" ] || { echo "bench: build first (cmake --build build)" >&2; exit 2; }
+if [ -n "$keep" ]; then mkdir -p "$keep"; work=$(cd "$keep" && pwd); else work=$(mktemp -d); trap 'rm -rf "$work"' EXIT; fi
+pixels=$((size * size))
+rows=$work/rows.tsv
+: > "$rows"
+
+# timed NAME CMD...: runs CMD, records wall and CPU seconds (user + system) of the process.
+timed() {
+  local log=$work/$1.log; shift
+  /usr/bin/time -f '%e %U %S' -o "$work/time" "$@" > "$log" 2>&1 || { echo "bench: failed: $*" >&2; tail -5 "$log" >&2; return 1; }
+  read -r wall user sys < "$work/time"
+  cpu=$(awk -v u="$user" -v s="$sys" 'BEGIN { printf "%.2f", u + s }')
+}
+# agreement REF IMG: the share of pixels whose coverage agrees (asperity compare, which
+# exits 1 when the images differ beyond its thresholds: here only the numbers matter).
+agreement() {
+  { "$asp" compare "$1" "$2" 2>/dev/null || true; } | awk '/^coverage/ { for (i = 1; i <= NF; ++i) if ($(i+1) == "of") { d = $i; n = $(i+2) } }
+    END { if (n) printf "%.4f %%", 100 * (1 - d / n); else print "-" }'
+}
+row() { printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$@" >> "$rows"; }
+
+for s in "${scenes[@]}"; do
+  n=$(basename "$s" .toml)
+  echo "bench: $n" >&2
+  # The reference: per-ray sphere tracing in double (validated against exact intersections
+  # and a 1e-4 march by tests/render/tracer_test).
+  timed "$n-ref" "$asp" render "$s" --size $size $size --aov normal --no-packets -q -o "$work/$n-ref.exr"
+  line=$(grep -o '[0-9.]* evaluations/pixel' "$work/$n-ref.log" | cut -d' ' -f1)
+  row "$n" "asperity sphere, per ray (reference)" "$wall" "$cpu" "$line" "100 %" "$(grep -oP ', \K[\d.]+(?= s on)' "$work/$n-ref.log")"
+  tracers=(sphere pov)
+  grep -q 'ifs_distance' "$s" && tracers+=(hierarchy)
+  for t in "${tracers[@]}"; do
+    timed "$n-$t" "$asp" render "$s" --size $size $size --aov normal --tracer $t -q -o "$work/$n-$t.exr"
+    label="asperity $t"; [ $t = sphere ] && label="asperity sphere, packets (default)"
+    row "$n" "$label" "$wall" "$cpu" "$(grep -o '[0-9.]* evaluations/pixel' "$work/$n-$t.log" | cut -d' ' -f1)" \
+      "$(agreement "$work/$n-ref.exr" "$work/$n-$t.exr")" "$(grep -oP ', \K[\d.]+(?= s on)' "$work/$n-$t.log")"
+  done
+  # POV-Ray on the exact functions (a field without a function form is not exported).
+  mkdir -p "$work/pov-$n"
+  if "$asp" export pov "$s" -o "$work/pov-$n" --mode normal --size $size $size > "$work/$n-export.log" 2>&1; then
+    pov=$work/pov-$n/$n.pov
+    for variant in exact builtin; do
+      src=$pov
+      if [ $variant = builtin ]; then
+        grep -q 'asp_noise(' "$pov" || continue
+        # POV-Ray's own noise in place of the exported one: a different function of about
+        # the same range, for speed only.
+        src=$work/pov-$n/$n-builtin.pov
+        # (the bozo pattern is POV-Ray's Perlin noise in [0, 1]; Debian's povray has no
+        # functions.inc for f_noise3d).
+        sed -e 's|^#declare asp_f0 = function(x, y, z) { asp_noise(x, y, z, 0, 0, 0) }|#declare asp_bozo = function { pattern { bozo } }\n#declare asp_f0 = function(x, y, z) { ((2*asp_bozo(x, y, z)) - 1) }|' "$pov" > "$src"
+      fi
+      timed "$n-pov-$variant" povray "+I$src" "+O$work/$n-pov-$variant.png" +W$size +H$size -D -A +FN16 File_Gamma=1.0 +UA
+      trace=$(grep -aoP 'Trace Time:.*\(\s*\K[\d.]+(?= seconds\))' "$work/$n-pov-$variant.log" | head -1)
+      calls=$(grep -aoP 'Function VM calls:\s*\K\d+' "$work/$n-pov-$variant.log" || true)
+      evals=-; [ -n "$calls" ] && evals=$(awk -v c="$calls" -v p=$pixels 'BEGIN { printf "%.1f", c / p }')
+      agree="(other noise)"; [ $variant = exact ] && agree=$(agreement "$work/$n-ref.exr" "$work/$n-pov-$variant.png")
+      row "$n" "POV-Ray, $variant" "$wall" "$cpu" "$evals" "$agree" "${trace:--}"
+    done
+  else
+    row "$n" "POV-Ray" "-" "-" "-" "not exported: $(head -1 "$work/$n-export.log" | sed 's/^asperity: error: [^:]*: //' | cut -c1-70)" "-"
+  fi
+done
+
+# The volume export: the 4-octave hypertexture at voxel = bounds / 512.
+ht=$root/scenes/hypertexture-sphere.toml
+timed vdb "$asp" export vdb "$ht" -o "$work" --voxel 0.00625 --stats "$work/vdb.json"
+vdb_line=$(grep -o 'export: .*' "$work/vdb.log")
+
+echo
+echo "asperity bench, ${size}², normal mode; $(nproc) cores: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'); $(date -u +%Y-%m-%d)"
+echo
+echo "| scene | renderer | wall s | CPU s | evaluations/pixel | coverage agreement | render/trace s | POV-Ray exact ÷ this |"
+echo "|---|---|---|---|---|---|---|---|"
+awk -F'\t' '
+  { scene[NR] = $1; line[NR] = $0; if ($2 == "POV-Ray, exact") pov[$1] = $7 }
+  END {
+    for (i = 1; i <= NR; ++i) {
+      split(line[i], f, "\t")
+      ratio = "-"
+      if ((f[1] in pov) && f[7] + 0 > 0) ratio = sprintf("%.0f×", pov[f[1]] / f[7])
+      printf "| %s | %s | %s | %s | %s | %s | %s | %s |\n", f[1], f[2], f[3], f[4], f[5], f[6], f[7], ratio
+    }
+  }' "$rows"
+echo
+echo "VDB: $vdb_line (wall $wall s, CPU $cpu s)"
+echo "The ratio compares asperity's render time (or POV-Ray's trace time) with POV-Ray's trace"
+echo "time on the exact export; wall and CPU are whole processes, start-up and file output included."
