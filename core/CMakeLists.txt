@@ -11,6 +11,7 @@ add_library(asperity SHARED
   eval/tape.cpp
   eval/evaluator.cpp
   eval/lipschitz.cpp
+  eval/slope.cpp
   scene/expr.cpp
   scene/builtins.cpp
   scene/scene.cpp

@@ -159,7 +159,7 @@ int render_cmd(const std::string& path, std::string out, const RenderArgs& a) {
   }
   if (o.tracer.kind == TracerKind::Hierarchy && !o.tracer.system)
     throw UsageError("--tracer hierarchy needs a surface of the form ifs_distance(system) or ifs_distance(system) - c");
-  if (o.tracer.kind == TracerKind::Sphere && !std::isfinite(o.tracer.lipschitz))
+  if ((o.tracer.kind == TracerKind::Sphere || o.tracer.kind == TracerKind::Segment) && !std::isfinite(o.tracer.lipschitz))
     throw UsageError("field '" + field_name + "' has no finite Lipschitz bound over the scene bounds, so it cannot be "
                      "sphere traced; use --tracer march or --tracer pov");
   o.progress = !a.quiet;
@@ -522,7 +522,7 @@ int main(int argc, char** argv) {
                                              "linear RGBA (default: <scene>.exr)");
   render_sub->add_option("--field", ra.field, "field to render (default: the scene's render.field)");
   render_sub->add_option("--size", ra.size, "image size in pixels: W H")->expected(2);
-  render_sub->add_option("--tracer", ra.tracer, "sphere (Lipschitz sphere tracing), march (fixed step), "
+  render_sub->add_option("--tracer", ra.tracer, "sphere (Lipschitz sphere tracing), segment (with local bounds), march (fixed step), "
                                                 "pov (POV-Ray's root finder), hierarchy (ball hierarchy of an ifs_distance surface)");
   render_sub->add_option("--aov", ra.aov, "what R G B show: shaded (default), normal, depth, evals, status");
   render_sub->add_option("--spp", ra.spp, "samples per pixel, a square number (antialiasing)");

@@ -98,8 +98,10 @@ RenderResult render(const Scene& scene, const Field& surface, const RenderOption
   if (n * n != o.spp || n < 1) throw std::invalid_argument("spp must be a square number (1, 4, 9, 16, ...)");
   const auto start = std::chrono::steady_clock::now();
   const Tape tape = compile(surface);
+  const Tape ssa = o.tracer.kind == TracerKind::Segment ? compile_ssa(surface) : Tape{};
   const PinholeCamera camera(scene.camera, o.width, o.height);
   TracerSettings tracer_settings = o.tracer;
+  if (tracer_settings.kind == TracerKind::Segment) tracer_settings.ssa = &ssa;
   if (tracer_settings.kind == TracerKind::Hierarchy && tracer_settings.footprint_at_1 == 0 &&
       tracer_settings.footprint_at_0 == 0) {
     // Stop at balls the size of a pixel where they are seen.

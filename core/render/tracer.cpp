@@ -3,21 +3,24 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "eval/slope.h"
 #include "fractal/rifs.h"
 
 namespace asperity {
 
 TracerKind parse_tracer_kind(const std::string& name) {
   if (name == "sphere") return TracerKind::Sphere;
+  if (name == "segment") return TracerKind::Segment;
   if (name == "march") return TracerKind::March;
   if (name == "pov") return TracerKind::Pov;
   if (name == "hierarchy") return TracerKind::Hierarchy;
-  throw std::invalid_argument("unknown tracer '" + name + "' (sphere, march, pov or hierarchy)");
+  throw std::invalid_argument("unknown tracer '" + name + "' (sphere, segment, march, pov or hierarchy)");
 }
 
 const char* tracer_name(TracerKind k) {
   switch (k) {
     case TracerKind::Sphere: return "sphere";
+    case TracerKind::Segment: return "segment";
     case TracerKind::March: return "march";
     case TracerKind::Pov: return "pov";
     case TracerKind::Hierarchy: return "hierarchy";
@@ -83,7 +86,12 @@ class TracerBase : public Tracer {
 
 class SphereTracer final : public TracerBase {
  public:
-  using TracerBase::TracerBase;
+  SphereTracer(const Tape& tape, const TracerSettings& s, const Box& bounds) : TracerBase(tape, s, bounds) {
+    if (s.kind == TracerKind::Segment) {
+      if (!s.ssa) throw std::invalid_argument("the segment tracer needs the surface's SSA tape");
+      slopes_ = std::make_unique<SlopeEvaluator>(*s.ssa);
+    }
+  }
 
 
   TraceResult trace(const Ray& r, std::vector<TraceStep>* steps) override { return trace_span(r, clip(r, bounds_), steps); }
@@ -100,10 +108,36 @@ class SphereTracer final : public TracerBase {
     const double inv_lambda = 1 / s_.lipschitz, tol = s_.hit_tolerance;
     double t = span.enter, ft = f(r, t);
     if (ft < 0) return finish(hit_with_gradient_normal(r, t));  // inside at the bounds
-    double omega = s_.relaxation, prev_radius = 0, prev_step = 0;
+    double omega = slopes_ ? 1 : s_.relaxation, prev_radius = 0, prev_step = 0;
     int skimming = 0;  // consecutive minimum steps within the tolerance of the surface
+    // Segment tracing: the current segment (up to seg_end) and its local bound; the next
+    // one tries twice the last step (Galin et al.'s κ = 2).
+    double seg_end = t, seg_lambda = s_.lipschitz, last_step = 2 * ft * inv_lambda;
     for (int n = 0; n < s_.max_steps; ++n) {
-      const double radius = ft * inv_lambda;
+      double radius = ft * inv_lambda;
+      if (slopes_ && radius >= tol) {
+        if (seg_end - t < tol) {  // the segment is used up: bound the next one
+          seg_end = std::min(t + std::max(2 * last_step, 2 * radius), span.exit);  // at least two global steps
+          const Vec3 a = r.at(t), b = r.at(seg_end);
+          const Box box{{std::min(a.x, b.x), std::min(a.y, b.y), std::min(a.z, b.z)},
+                        {std::max(a.x, b.x), std::max(a.y, b.y), std::max(a.z, b.z)}};
+          ++evals_;
+          const SlopeInterval si = slopes_->over(box, r.dir);
+          if (si.value.lo > 0) {  // f > 0 over all of it: cross it in one step
+            last_step = seg_end - t;
+            t = seg_end;
+            if (t >= span.exit) return finish({});
+            ft = f(r, t);
+            continue;
+          }
+          // A margin for the rounding of the derivative bounds (interval sums are not
+          // rounded outward); never above the global bound.
+          seg_lambda = std::min(s_.lipschitz, si.lipschitz() * (1 + 1e-9) + 1e-300);
+        }
+        // Within the segment f ≥ f(t) − λ_seg·(t' − t): step that far, or to its end.
+        radius = std::max(radius, std::min(ft / seg_lambda, seg_end - t));
+        last_step = radius;
+      }
       if (steps) steps->push_back({t, ft, radius});
       // Keinert et al.: a relaxed step is safe only if the new unbounding sphere overlaps
       // the previous one; otherwise go back and take the plain step, and stop relaxing.
@@ -146,6 +180,8 @@ class SphereTracer final : public TracerBase {
     }
     return finish({HitStatus::StepCap, t, {}, 0});
   }
+
+  std::unique_ptr<SlopeEvaluator> slopes_;
 };
 
 class MarchTracer final : public TracerBase {
@@ -314,7 +350,8 @@ void PacketSphereTracer::march(const Ray* rays, std::size_t n, double* free_to, 
 
 std::unique_ptr<Tracer> make_tracer(const Tape& tape, const TracerSettings& s, const Box& bounds) {
   switch (s.kind) {
-    case TracerKind::Sphere: return std::make_unique<SphereTracer>(tape, s, bounds);
+    case TracerKind::Sphere:
+    case TracerKind::Segment: return std::make_unique<SphereTracer>(tape, s, bounds);
     case TracerKind::March: return std::make_unique<MarchTracer>(tape, s, bounds);
     case TracerKind::Pov: return std::make_unique<PovTracer>(tape, s, bounds);
     case TracerKind::Hierarchy: return std::make_unique<HierarchyTracer>(s, bounds);

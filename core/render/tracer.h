@@ -6,6 +6,11 @@
 //           then bisected. A ray skimming the surface probes farther each time (up to
 //           128·tolerance), so grazing passes stay cheap. Optional over-relaxation t += ω·f/λ with the safe fallback of
 //           Keinert et al. 2014 (step back when the unbounding spheres do not overlap).
+//   segment sphere tracing with local bounds (segment tracing, Galin et al. 2020): each step
+//           bounds ∇f·d over the box of a candidate segment ahead (core/eval/slope.h) and
+//           steps f/λ_segment, at most the segment (all of it if f > 0 is proved there);
+//           the next candidate is twice the step. Where no local bound exists it falls
+//           back to the global one. Hits, tolerance and refinement as for sphere.
 //   march   fixed-step ray marching with root refinement (Perlin & Hoffert's baseline).
 //           Chunks of steps that interval arithmetic proves free of the surface are skipped,
 //           which changes no result, only the cost.
@@ -35,7 +40,7 @@ namespace asperity {
 
 class Rifs;
 
-enum class TracerKind { Sphere, March, Pov, Hierarchy };
+enum class TracerKind { Sphere, Segment, March, Pov, Hierarchy };
 TracerKind parse_tracer_kind(const std::string& name);  // throws std::invalid_argument
 const char* tracer_name(TracerKind k);
 
@@ -53,6 +58,8 @@ struct TracerSettings {
   double max_gradient = 0;     // pov: POV-Ray's max_gradient; 0 = the Lipschitz bound
   // hierarchy: the system, and the stopping radius footprint_at_1·t + footprint_at_0
   const Rifs* system = nullptr;
+  // segment: the surface's SSA tape (compile_ssa), for the local bounds
+  const Tape* ssa = nullptr;
   double footprint_at_1 = 0, footprint_at_0 = 0;
 };
 

@@ -1,8 +1,10 @@
 // For every bundled scene and every named field: no difference quotient exceeds the
-// Lipschitz bound, for 10⁵ random pairs in the bounds and pairs straddling the surface.
+// Lipschitz bound, for 10⁵ random pairs in the bounds and pairs straddling the surface; and
+// the local bounds of segment tracing (eval/slope.h) hold on random segments.
 #include <gtest/gtest.h>
 
 #include "eval/lipschitz.h"
+#include "eval/slope.h"
 #include "scene/scene.h"
 #include "support.h"
 
@@ -50,6 +52,52 @@ TEST_P(SceneLipschitz, NoDifferenceQuotientExceedsTheBound) {
     std::printf("%-28s %-14s bound %8.3f  sampled %8.3f  ratio %5.2f\n",
                 std::filesystem::path(GetParam()).stem().c_str(), name.c_str(), lambda, worst,
                 worst > 0 ? lambda / worst : 0.0);
+  }
+}
+
+TEST_P(SceneLipschitz, LocalSegmentBoundsHold) {
+  // Random segments (lengths 1e-4 to 0.3, half of them through points near the surface, where
+  // the tracer uses them most): at points along each, the value lies in the segment's value
+  // interval and the directional derivative (the gradient evaluator's, and difference
+  // quotients between the points) within its slope bound.
+  const Scene scene = load_scene(GetParam());
+  for (const std::string& name : scene.field_order) {
+    const Field& f = scene.fields.at(name);
+    PointEvaluator ev(compile(f));
+    SlopeEvaluator slopes(compile_ssa(f));
+    test::Random rng(17);
+    const std::vector<Vec3> near = near_surface(ev, scene.bounds, rng, 200);
+    long checked = 0, bounded = 0;
+    for (int i = 0; i < 4000; ++i) {
+      const Vec3 a = (i % 2 && !near.empty()) ? near[std::size_t(i) % near.size()] : rng.in_box(scene.bounds);
+      const Vec3 dir = rng.direction();
+      const double len = std::exp(rng.uniform(std::log(1e-4), std::log(0.3)));
+      const Vec3 b = a + dir * len;
+      const Box box{{std::min(a.x, b.x), std::min(a.y, b.y), std::min(a.z, b.z)},
+                    {std::max(a.x, b.x), std::max(a.y, b.y), std::max(a.z, b.z)}};
+      const SlopeInterval s = slopes.over(box, dir);
+      const double lambda = s.lipschitz() * (1 + 1e-9) + 1e-12;
+      bounded += std::isfinite(lambda);
+      double prev_v = 0, prev_t = 0;
+      for (int k = 0; k <= 8; ++k) {
+        const double t = len * k / 8;
+        const Vec3 p = a + dir * t;
+        const double v = ev.value(p);
+        if (std::isnan(v)) continue;
+        ++checked;
+        EXPECT_TRUE(s.value.lo <= v && v <= s.value.hi) << name << ": value " << v << " outside [" << s.value.lo << ", "
+                                                          << s.value.hi << "]";
+        if (std::isfinite(lambda)) {
+          const double dd = dot(ev.gradient(p).d, dir);
+          EXPECT_LE(std::abs(dd), lambda) << name << ": directional derivative outside the slope bound";
+          if (k > 0) EXPECT_LE(std::abs(v - prev_v), lambda * (t - prev_t) * (1 + 1e-9) + 1e-12) << name;
+        }
+        prev_v = v, prev_t = t;
+      }
+      if (HasFailure()) return;
+    }
+    std::printf("%-28s %-14s %ld points checked, %.0f %% of segments with a finite local bound\n",
+                std::filesystem::path(GetParam()).stem().c_str(), name.c_str(), checked, 100.0 * bounded / 4000);
   }
 }
 

@@ -175,8 +175,11 @@ TEST_P(AnalyticTest, HitsAndNormalsMatchTheExactIntersection) {
   cam.look_at = {0, 0, 0};
   cam.fov_degrees = 40;
   const Scene s = scene_with(c.field, cam, {{-2, -2, -2}, {2, 2, 2}});
+  // Sphere tracing (with packets, the default) and segment tracing (per ray, local bounds).
+  for (const TracerKind kind : {TracerKind::Sphere, TracerKind::Segment}) {
   RenderOptions o = render_options(s, *s.surface);
   o.width = o.height = 512;
+  o.tracer.kind = kind;
   const RenderResult res = render(s, *s.surface, o);
   const PinholeCamera pc(cam, o.width, o.height);
   long covered = 0, coverage_mismatch = 0, slivers = 0;
@@ -203,14 +206,17 @@ TEST_P(AnalyticTest, HitsAndNormalsMatchTheExactIntersection) {
       const Vec3 got{px[NX], px[NY], px[NZ]};
       worst_angle = std::max(worst_angle, std::acos(std::clamp(dot(n, got) / length(got), -1.0, 1.0)) * 180 / std::numbers::pi);
     }
-  EXPECT_EQ(coverage_mismatch, 0) << c.name;
-  EXPECT_LE(slivers, 4) << c.name;  // edge-grazing rays: a handful of the 262144 at most
-  EXPECT_GT(covered, 1000) << c.name;
+  const std::string what = c.name + ", " + tracer_name(kind) + " tracer";
+  EXPECT_EQ(coverage_mismatch, 0) << what;
+  EXPECT_LE(slivers, 4) << what;  // edge-grazing rays: a handful of the 262144 at most
+  EXPECT_GT(covered, 1000) << what;
   // Issue thresholds: hit distance within 1e-5 (Z is stored as float: ~5e-7 at t ≈ 5), normals within 0.01°.
-  EXPECT_LE(worst_t, 1e-5) << c.name;
-  EXPECT_LE(worst_angle, 0.01) << c.name;
-  std::printf("%-8s covered %ld px (%ld sliver px either way), worst |t - exact| %.2e, worst normal %.2e deg\n", c.name.c_str(), covered, slivers, worst_t,
-              worst_angle);
+  EXPECT_LE(worst_t, 1e-5) << what;
+  EXPECT_LE(worst_angle, 0.01) << what;
+  std::printf("%-8s %-7s covered %ld px (%ld sliver px either way), worst |t - exact| %.2e, worst normal %.2e deg, "
+              "%.1f evaluations/pixel\n", c.name.c_str(), tracer_name(kind), covered, slivers, worst_t, worst_angle,
+              res.stats.evaluations_per_pixel(o.width * o.height));
+  }
 }
 
 std::vector<AnalyticCase> analytic_cases() {
@@ -293,6 +299,38 @@ TEST_P(RoughSceneTest, PacketsAgreeWithPerRayDoubleTracing) {
   EXPECT_LT(worst_depth, 1e-5);
   EXPECT_NEAR(packets.stats.evaluations_per_pixel(pixels), per_ray.stats.evaluations_per_pixel(pixels),
               0.05 * per_ray.stats.evaluations_per_pixel(pixels));
+}
+
+TEST_P(RoughSceneTest, SegmentTracingAgreesWithSphereTracingInFewerEvaluations) {
+  // Local bounds only lengthen steps where they are proved safe, and hits keep the same
+  // tolerance and refinement: the same coverage but for a few silhouette pixels where a
+  // grazing ray's probes fall differently, depths within the hit tolerance, and fewer
+  // evaluations (slope evaluations counted as evaluations).
+  const Scene s = load_scene(test::source_path("scenes/" + GetParam() + ".toml"));
+  RenderOptions o = render_options(s, *s.surface);
+  o.width = o.height = 128;
+  o.tracer.packets = false;
+  const RenderResult sphere = render(s, *s.surface, o);
+  o.tracer.kind = TracerKind::Segment;
+  const RenderResult segment = render(s, *s.surface, o);
+  long differ = 0;
+  double worst_depth = 0;
+  for (int j = 0; j < o.height; ++j)
+    for (int i = 0; i < o.width; ++i) {
+      const float* a = sphere.image.at(i, j);
+      const float* b = segment.image.at(i, j);
+      if ((a[STATUS] == 1) != (b[STATUS] == 1)) { ++differ; continue; }
+      if (a[STATUS] == 1) worst_depth = std::max(worst_depth, std::abs(double(a[Z]) - b[Z]) / a[Z]);
+    }
+  const long pixels = o.width * o.height;
+  const double e_sphere = sphere.stats.evaluations_per_pixel(pixels), e_segment = segment.stats.evaluations_per_pixel(pixels);
+  std::printf("%s: segment vs sphere tracing: %ld of %ld px differ in coverage, depth rel. max %.2e; "
+              "%.1f vs %.1f evaluations/pixel (%.2fx)\n", GetParam().c_str(), differ, pixels, worst_depth, e_segment,
+              e_sphere, e_sphere / e_segment);
+  EXPECT_EQ(segment.stats.step_cap_pixels, 0);
+  EXPECT_LE(differ, pixels / 2000);  // ≤ 0.05 %
+  EXPECT_LT(worst_depth, 1e-5);
+  EXPECT_LT(e_segment, e_sphere);
 }
 
 INSTANTIATE_TEST_SUITE_P(Bundled, RoughSceneTest,
