@@ -5,6 +5,8 @@
 //   - the interval over a small box around the point contains the exact value;
 //   - the float batch evaluator lies in that interval, widened by float rounding of the
 //     largest subexpression;
+//   - segment tracing's local bounds (eval/slope.h) over that box and a direction hold the
+//     value and the gradient evaluator's directional derivative;
 // and nothing crashes, hangs or trips a sanitizer.
 #include <algorithm>
 #include <cmath>
@@ -13,6 +15,7 @@
 #include <vector>
 
 #include "eval/evaluator.h"
+#include "eval/slope.h"
 #include "eval/tape.h"
 #include "field/shapes.h"
 #include "noise/fbm.h"
@@ -89,8 +92,11 @@ Field build(Bytes& in, int depth) {
   }
 }
 
+const Tape* current_tape = nullptr;  // printed with a failure
+
 [[noreturn]] void fail(const char* what, Vec3 p, double a, double b) {
   std::fprintf(stderr, "eval_fuzzer: %s at (%.17g, %.17g, %.17g): %.17g vs %.17g\n", what, p.x, p.y, p.z, a, b);
+  if (current_tape) std::fprintf(stderr, "the tape:\n%s", current_tape->listing().c_str());
   __builtin_trap();
 }
 
@@ -100,8 +106,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Bytes in{data, size};
   const Field f = build(in, 0);
   const Tape tape = compile(f);
+  current_tape = &tape;
   PointEvaluator exact(tape);
   BatchEvaluator batch(tape);
+  SlopeEvaluator slopes(compile_ssa(f));
   std::vector<float> xs, ys, zs;
   std::vector<Vec3> points;
   for (int i = 0; i < 8; ++i) {
@@ -131,6 +139,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       std::fprintf(stderr, "eval_fuzzer: value %.17g\n", v);
       fail("interval misses the value", p, iv.lo, iv.hi);
     }
+    const Vec3 dir = normalize(Vec3{in.coordinate(), in.coordinate(), in.coordinate()} + Vec3{1e-3, 0, 0});
+    const SlopeInterval si = slopes.over(around, dir);
+    if (!si.value.contains(v)) {
+      std::fprintf(stderr, "eval_fuzzer: value %.17g\n", v);
+      fail("segment bounds miss the value", p, si.value.lo, si.value.hi);
+    }
+    const double dd = dot(d.d, dir);
+    if (std::isfinite(dd) && !(dd >= si.slope.lo - 1e-9 * (1 + std::abs(dd)) && dd <= si.slope.hi + 1e-9 * (1 + std::abs(dd))))
+      fail("segment slope misses the directional derivative", p, dd, si.slope.lo);
     // Float rounding: a few ulps of the largest magnitude any subexpression takes near p.
     double largest = 0;
     for (const Interval& r : exact.interval_registers(around)) largest = std::max({largest, std::abs(r.lo), std::abs(r.hi)});

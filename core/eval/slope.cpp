@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "field/blend.h"
+#include "field/semantics.h"
 #include "noise/noise.h"
 
 namespace asperity {
@@ -19,7 +20,30 @@ struct ValueSlope {
 ValueSlope operator+(ValueSlope a, ValueSlope b) { return {a.v + b.v, a.d + b.d}; }
 ValueSlope operator-(ValueSlope a, ValueSlope b) { return {a.v - b.v, a.d - b.d}; }
 ValueSlope operator-(ValueSlope a) { return {-a.v, -a.d}; }
-ValueSlope operator*(ValueSlope a, ValueSlope b) { return {a.v * b.v, a.d * b.v + a.v * b.d}; }
+
+// The noise's fade and lerp, found by argument-dependent lookup before its templates: the
+// generic interval forms suffer from dependency (t appears several times) and overestimate
+// a box a quarter of a cell wide several times over; these use the functions' shape.
+// fade(t) = 6t⁵ − 15t⁴ + 10t³ rises on [0, 1]; fade'(t) = 30·(t(1 − t))², largest at ½.
+ValueSlope fade(ValueSlope t) {
+  const auto f = [](double x) { return x * x * x * (x * (x * 6 - 15) + 10); };
+  const auto u = [](double x) { return x * (1 - x); };
+  const double lo = std::max(t.v.lo, 0.0), hi = std::min(t.v.hi, 1.0);
+  const double u_lo = std::min(u(lo), u(hi)), u_hi = (lo <= 0.5 && hi >= 0.5) ? 0.25 : std::max(u(lo), u(hi));
+  const Interval value = widen({f(lo), f(hi)}), slope_of_fade = widen({30 * u_lo * u_lo, 30 * u_hi * u_hi});
+  return {value, t.d * slope_of_fade};
+}
+// lerp(t, a, b) = (1 − t)·a + t·b for t in [0, 1]: bilinear, so its extremes over the box
+// are at the ends of t with the matching ends of a and b; the same for the derivative's
+// (1 − t)·a' + t·b' part.
+Interval convex(Interval t, Interval a, Interval b) {
+  const auto at = [](double w, double x, double y) { return (1 - w) * x + w * y; };
+  const double tl = std::max(t.lo, 0.0), th = std::min(t.hi, 1.0);
+  return widen({std::min(at(tl, a.lo, b.lo), at(th, a.lo, b.lo)), std::max(at(tl, a.hi, b.hi), at(th, a.hi, b.hi))});
+}
+ValueSlope lerp(ValueSlope t, ValueSlope a, ValueSlope b) {
+  return {convex(t.v, a.v, b.v), t.d * (b.v - a.v) + convex(t.v, a.d, b.d)};
+}
 
 }  // namespace
 
@@ -56,13 +80,74 @@ bool within_one_cell(Interval r) {
   return std::isfinite(r.lo) && std::isfinite(r.hi) && std::floor(r.lo) == std::floor(r.hi);
 }
 
+ValueSlope noise_slope(Interval x, Interval y, Interval z, Interval dx, Interval dy, Interval dz, const Instr& ins);
+
+// The noise's directional derivative over a box of its coordinates: the cell polynomial's,
+// in each lattice cell the box touches (up to two along each axis; more is left to the
+// global bound), joined. The coordinates' derivatives hold over the whole box, so over each
+// piece too.
+ValueSlope noise_slope(Interval x, Interval y, Interval z, Interval dx, Interval dy, Interval dz, const Instr& ins) {
+  Interval pieces[3][2];
+  int count[3];
+  const Interval axes[3] = {x, y, z};
+  for (int a = 0; a < 3; ++a) {
+    const Interval r = axes[a];
+    if (!std::isfinite(r.lo) || !std::isfinite(r.hi)) return {kUnknown, kUnknown};
+    const double cell = std::floor(r.lo), top = std::floor(r.hi);
+    if (top == cell) {
+      pieces[a][0] = r, count[a] = 1;
+    } else if (top == cell + 1) {
+      pieces[a][0] = {r.lo, std::nextafter(top, cell)}, pieces[a][1] = {top, r.hi}, count[a] = 2;
+    } else {
+      return {kUnknown, kUnknown};
+    }
+  }
+  const LatticeShift shift{int(ins.imm[0]), int(ins.imm[1]), int(ins.imm[2])};
+  ValueSlope joined(0.0);
+  bool first = true;
+  for (int i = 0; i < count[0]; ++i)
+    for (int j = 0; j < count[1]; ++j)
+      for (int k = 0; k < count[2]; ++k) {
+        const ValueSlope n = gradient_noise(ValueSlope(pieces[0][i], dx), ValueSlope(pieces[1][j], dy),
+                                            ValueSlope(pieces[2][k], dz), shift);
+        joined = first ? n : ValueSlope(hull(joined.v, n.v), hull(joined.d, n.d));
+        first = false;
+      }
+  return joined;
+}
+
+// An instruction's value interval from its operands' (tightened) intervals, by the interval
+// evaluator's rules for arithmetic; other operations keep the evaluator's range.
+Interval tightened(const Instr& ins, const std::vector<Interval>& r) {
+  // An unbounded operand may stand for NaN at points, which min and max turn into their
+  // other operand (evaluator.cpp): no tightening then.
+  for (int k = 0; k < ins.arity; ++k)
+    if (!std::isfinite(r[ins.in[k]].lo) || !std::isfinite(r[ins.in[k]].hi)) return kUnknown;
+  const Interval a = r[ins.in[0]], b = r[ins.in[1]];
+  Interval v = kUnknown;
+  switch (ins.op) {
+    case Op::Square: v = square(a); break;
+    case Op::Min: v = min(a, b); break;
+    case Op::Max: v = max(a, b); break;
+    case Op::Length: v = sqrt(square(a) + square(b) + (ins.arity == 3 ? square(r[ins.in[2]]) : Interval(0.0))); break;
+    default:
+      if (semantics::is_unary(ins.op)) v = semantics::unary(ins.op, a);
+      else if (semantics::is_binary(ins.op)) v = semantics::binary(ins.op, a, b);
+      break;
+  }
+  return sanitize(v);
+}
+
 }  // namespace
 
 SlopeEvaluator::SlopeEvaluator(Tape ssa) : ranges_(std::move(ssa)), slopes_(ranges_.tape().registers) {}
 
 SlopeInterval SlopeEvaluator::over(const Box& box, Vec3 dir) {
   const Tape& tape = ranges_.tape();
-  const std::vector<Interval>& r = ranges_.interval_registers(box);
+  // The interval evaluator's ranges, tightened as the pass goes (the noise's from its cell
+  // polynomials, and the arithmetic above it recomputed from tightened operands).
+  values_ = ranges_.interval_registers(box);
+  std::vector<Interval>& r = values_;
   std::vector<Interval>& d = slopes_;
   d[Tape::kX] = dir.x, d[Tape::kY] = dir.y, d[Tape::kZ] = dir.z;
   for (const Instr& ins : tape.code) {
@@ -110,10 +195,10 @@ SlopeInterval SlopeEvaluator::over(const Box& box, Vec3 dir) {
       case Op::Noise: {
         const Interval rc = r[in[2]], dc = d[in[2]];
         s = lipschitz_times(kNoiseLipschitz, da, db, dc);
-        if (within_one_cell(ra) && within_one_cell(rb) && within_one_cell(rc) && std::isfinite(s.lo)) {
-          const LatticeShift shift{int(ins.imm[0]), int(ins.imm[1]), int(ins.imm[2])};
-          const ValueSlope n = gradient_noise(ValueSlope(ra, da), ValueSlope(rb, db), ValueSlope(rc, dc), shift);
+        if (std::isfinite(s.lo)) {
+          const ValueSlope n = noise_slope(ra, rb, rc, da, db, dc, ins);
           s = intersect(s, n.d);
+          r[ins.out] = intersect(r[ins.out], n.v);  // the cell polynomial's range is tighter
         }
         break;
       }
@@ -140,6 +225,7 @@ SlopeInterval SlopeEvaluator::over(const Box& box, Vec3 dir) {
     }
     if (std::isnan(s.lo) || std::isnan(s.hi)) s = kUnknown;
     d[ins.out] = s;
+    if (ins.op != Op::Noise) r[ins.out] = intersect(r[ins.out], tightened(ins, r));
   }
   return {r[tape.result], d[tape.result]};
 }

@@ -34,7 +34,7 @@ class SlopeEvaluator {
 
  private:
   PointEvaluator ranges_;
-  std::vector<Interval> slopes_;
+  std::vector<Interval> values_, slopes_;
 };
 
 }  // namespace asperity

@@ -115,7 +115,7 @@ class SphereTracer final : public TracerBase {
     double seg_end = t, seg_lambda = s_.lipschitz, last_step = 2 * ft * inv_lambda;
     for (int n = 0; n < s_.max_steps; ++n) {
       double radius = ft * inv_lambda;
-      if (slopes_ && radius >= tol) {
+      if (slopes_) {
         if (seg_end - t < tol) {  // the segment is used up: bound the next one
           seg_end = std::min(t + std::max(2 * last_step, 2 * radius), span.exit);  // at least two global steps
           const Vec3 a = r.at(t), b = r.at(seg_end);
