@@ -8,7 +8,7 @@ add_executable(noise_lipschitz_search noise_lipschitz_search.cpp)
 target_include_directories(noise_lipschitz_search PRIVATE ${PROJECT_SOURCE_DIR}/core)
 
 add_executable(render_bench render_bench.cpp)
-target_link_libraries(render_bench PRIVATE asperity benchmark::benchmark)
+target_link_libraries(render_bench PRIVATE asperity benchmark::benchmark TBB::tbb)
 target_compile_definitions(render_bench PRIVATE ASPERITY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(fractal_bench fractal_bench.cpp)

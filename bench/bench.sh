@@ -5,6 +5,7 @@
 # and the hypertexture exported to a VDB at 1/512 of its bounds. Prints a table of wall time,
 # CPU time, field evaluations per pixel and coverage agreement with the reference image
 # (asperity's per-ray double-precision sphere tracer), with the ratio to POV-Ray's time.
+# asperity's tracers run three times each (medians); the reference and POV-Ray once.
 #   bench/bench.sh [-s N] [-o DIR] [scene.toml ...]     (after building into build/)
 # Default N = 512; DIR keeps the images and bench/results.md-style table (default: a
 # temporary folder, removed). Slow: POV-Ray takes minutes on the exact noise.
@@ -36,6 +37,18 @@ timed() {
   read -r wall user sys < "$work/time"
   cpu=$(awk -v u="$user" -v s="$sys" 'BEGIN { printf "%.2f", u + s }')
 }
+# median3 NAME CMD...: timed three times; wall, cpu and render seconds (from asperity's own
+# line) are each the median of the three.
+median3() {
+  local name=$1; shift
+  local walls=() cpus=() renders=()
+  for k in 1 2 3; do
+    timed "$name" "$@"
+    walls+=("$wall"); cpus+=("$cpu"); renders+=("$(grep -oP ', \K[\d.]+(?= s on)' "$work/$name.log")")
+  done
+  med() { printf '%s\n' "$@" | sort -g | sed -n 2p; }
+  wall=$(med "${walls[@]}"); cpu=$(med "${cpus[@]}"); render_s=$(med "${renders[@]}")
+}
 # agreement REF IMG: the share of pixels whose coverage agrees (asperity compare, which
 # exits 1 when the images differ beyond its thresholds: here only the numbers matter).
 agreement() {
@@ -52,13 +65,13 @@ for s in "${scenes[@]}"; do
   timed "$n-ref" "$asp" render "$s" --size $size $size --aov normal --no-packets -q -o "$work/$n-ref.exr"
   line=$(grep -o '[0-9.]* evaluations/pixel' "$work/$n-ref.log" | cut -d' ' -f1)
   row "$n" "asperity sphere, per ray (reference)" "$wall" "$cpu" "$line" "100 %" "$(grep -oP ', \K[\d.]+(?= s on)' "$work/$n-ref.log")"
-  tracers=(sphere pov)
+  tracers=(sphere segment pov)
   grep -q 'ifs_distance' "$s" && tracers+=(hierarchy)
   for t in "${tracers[@]}"; do
-    timed "$n-$t" "$asp" render "$s" --size $size $size --aov normal --tracer $t -q -o "$work/$n-$t.exr"
+    median3 "$n-$t" "$asp" render "$s" --size $size $size --aov normal --tracer $t -q -o "$work/$n-$t.exr"
     label="asperity $t"; [ $t = sphere ] && label="asperity sphere, packets (default)"
     row "$n" "$label" "$wall" "$cpu" "$(grep -o '[0-9.]* evaluations/pixel' "$work/$n-$t.log" | cut -d' ' -f1)" \
-      "$(agreement "$work/$n-ref.exr" "$work/$n-$t.exr")" "$(grep -oP ', \K[\d.]+(?= s on)' "$work/$n-$t.log")"
+      "$(agreement "$work/$n-ref.exr" "$work/$n-$t.exr")" "$render_s"
   done
   # POV-Ray on the exact functions (a field without a function form is not exported).
   mkdir -p "$work/pov-$n"

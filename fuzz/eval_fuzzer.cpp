@@ -109,7 +109,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   current_tape = &tape;
   PointEvaluator exact(tape);
   BatchEvaluator batch(tape);
-  SlopeEvaluator slopes(compile_ssa(f));
+  const Tape ssa = compile_ssa(f);
+  SlopeEvaluator slopes(ssa);
+  PointEvaluator every_subexpression(ssa);  // SSA: no register is reused
   std::vector<float> xs, ys, zs;
   std::vector<Vec3> points;
   for (int i = 0; i < 8; ++i) {
@@ -148,10 +150,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const double dd = dot(d.d, dir);
     if (std::isfinite(dd) && !(dd >= si.slope.lo - 1e-9 * (1 + std::abs(dd)) && dd <= si.slope.hi + 1e-9 * (1 + std::abs(dd))))
       fail("segment slope misses the directional derivative", p, dd, si.slope.lo);
-    // Float rounding: a few ulps of the largest magnitude any subexpression takes near p.
+    // Float rounding: a few ulps of the largest magnitude any subexpression takes near p
+    // (over the SSA tape: the evaluation tape reuses registers, and a huge intermediate such
+    // as exp(100), which overflows float, would be overwritten before it could be seen).
     double largest = 0;
-    for (const Interval& r : exact.interval_registers(around)) largest = std::max({largest, std::abs(r.lo), std::abs(r.hi)});
-    if (!(largest < 1e30) || !std::isfinite(iv.lo) || !std::isfinite(iv.hi)) continue;
+    for (const Interval& r : every_subexpression.interval_registers(around))
+      largest = std::max({largest, std::abs(r.lo), std::abs(r.hi)});
+    // Beyond 1e18 a square (length(), square()) may overflow float (3.4e38): no comparison.
+    if (!(largest < 1e18) || !std::isfinite(iv.lo) || !std::isfinite(iv.hi)) continue;
     const double slack = 1e-4 * (1 + largest);
     const double b = out[i];
     if (std::isnan(b) && float_nan_prone) continue;
