@@ -125,6 +125,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (const Instr& ins : tape.code)
     float_nan_prone = float_nan_prone || ins.op == Op::Sqrt || ins.op == Op::Log || ins.op == Op::Div ||
                       ins.op == Op::Blend || ins.op == Op::BlendUnion;
+  // A discontinuity (floor, a select's switch) turns a rounding difference between float and
+  // double, of a constant or of a point, into a jump: no batch comparison for such graphs.
+  bool has_jumps = false;
+  for (const Instr& ins : tape.code) has_jumps = has_jumps || ins.op == Op::Floor || ins.op == Op::Select;
   std::vector<float> out(points.size());
   batch.values(xs.data(), ys.data(), zs.data(), out.data(), out.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -157,7 +161,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (const Interval& r : every_subexpression.interval_registers(around))
       largest = std::max({largest, std::abs(r.lo), std::abs(r.hi)});
     // Beyond 1e18 a square (length(), square()) may overflow float (3.4e38): no comparison.
-    if (!(largest < 1e18) || !std::isfinite(iv.lo) || !std::isfinite(iv.hi)) continue;
+    if (has_jumps || !(largest < 1e18) || !std::isfinite(iv.lo) || !std::isfinite(iv.hi)) continue;
     const double slack = 1e-4 * (1 + largest);
     const double b = out[i];
     if (std::isnan(b) && float_nan_prone) continue;

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
-#include <queue>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -207,35 +207,53 @@ EscapeResult escape_time(const Rifs& s, Vec3 x, int depth, bool continuous) {
 
 DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth) {
   struct Cell {
-    double lower;  // ‖x − centre‖ − radius
-    AffineMap w;   // the composition w_{m1} ∘ … ∘ w_{mn}
+    AffineMap w;  // the composition w_{m1} ∘ … ∘ w_{mn}
     double radius;
     int last, level;
-    bool operator>(const Cell& o) const { return lower > o.lower; }
   };
+  // The open cells live in an arena and the heap orders small (bound, index) entries, so a
+  // heap step moves 16 bytes, not a whole map; both are kept per thread between calls (a
+  // render makes millions of calls, each opening thousands of cells).
+  struct Open {
+    double lower;  // ‖x − centre‖ − radius
+    std::uint32_t cell;
+    bool operator>(const Open& o) const { return lower > o.lower; }
+  };
+  thread_local std::vector<Cell> cells;
+  thread_local std::vector<Open> open;
+  cells.clear(), open.clear();
   const Ball& B = s.bound();
-  std::priority_queue<Cell, std::vector<Cell>, std::greater<>> open;
-  const auto make = [&](const AffineMap& w, double radius, int last, int level) {
-    return Cell{length(x - w.apply(B.center)) - radius, w, radius, last, level};
+  const auto lower_bound = [&](const AffineMap& w, double radius) { return length(x - w.apply(B.center)) - radius; };
+  const auto push = [&](double lower, const AffineMap& w, double radius, int last, int level) {
+    open.push_back({lower, std::uint32_t(cells.size())});
+    cells.push_back({w, radius, last, level});
+    std::push_heap(open.begin(), open.end(), std::greater<>{});
   };
-  for (std::size_t j = 0; j < s.size(); ++j) open.push(make(s.map(j), s.contraction(j) * B.radius, int(j), 1));
+  for (std::size_t j = 0; j < s.size(); ++j) {
+    const double radius = s.contraction(j) * B.radius;
+    push(lower_bound(s.map(j), radius), s.map(j), radius, int(j), 1);
+  }
   DistanceResult best{std::numeric_limits<double>::infinity(), {}, 0};
   const double leaf_radius = 0.5 * epsilon;
   while (!open.empty()) {
-    const Cell c = open.top();
-    open.pop();
+    std::pop_heap(open.begin(), open.end(), std::greater<>{});
+    const Open top = open.back();
+    open.pop_back();
+    const Cell c = cells[top.cell];  // a copy: pushing children may move the arena
     if (++best.visited > kMaxDistanceCells)
       throw FractalCostError("ifs_distance: more than " + std::to_string(kMaxDistanceCells) +
                              " cells for one evaluation (raise epsilon or lower max_depth)");
-    if (c.lower >= best.value) break;  // every remaining cell is at least as far
+    if (top.lower >= best.value) break;  // every remaining cell is at least as far
     if (c.radius <= leaf_radius || c.level >= max_depth) {
-      best.value = c.lower;
+      best.value = top.lower;
       best.ball = {c.w.apply(B.center), c.radius};
       continue;
     }
     for (int i : s.predecessors(c.last)) {
-      Cell child = make(compose(c.w, s.map(i)), c.radius * s.contraction(i), i, c.level + 1);
-      if (child.lower < best.value) open.push(std::move(child));
+      const AffineMap w = compose(c.w, s.map(i));
+      const double radius = c.radius * s.contraction(i);
+      const double lower = lower_bound(w, radius);
+      if (lower < best.value) push(lower, w, radius, i, c.level + 1);
     }
   }
   return best;
