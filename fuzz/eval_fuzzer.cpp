@@ -158,8 +158,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // (over the SSA tape: the evaluation tape reuses registers, and a huge intermediate such
     // as exp(100), which overflows float, would be overwritten before it could be seen).
     double largest = 0;
-    for (const Interval& r : every_subexpression.interval_registers(around))
-      largest = std::max({largest, std::abs(r.lo), std::abs(r.hi)});
+    const std::vector<Interval>& sub = every_subexpression.interval_registers(around);
+    for (const Interval& r : sub) largest = std::max({largest, std::abs(r.lo), std::abs(r.hi)});
+    // A blend raises (1 − f/r) to its degree p inside: those powers count too.
+    for (const Instr& ins : ssa.code)
+      if (ins.op == Op::Blend || ins.op == Op::BlendUnion)
+        for (int k = 0; k < 2; ++k)
+          largest = std::max(largest, std::pow(1 + sub[ins.in[k]].magnitude() / std::min(ins.imm[0], ins.imm[1]), ins.imm[2]));
     // Beyond 1e18 a square (length(), square()) may overflow float (3.4e38): no comparison.
     if (has_jumps || !(largest < 1e18) || !std::isfinite(iv.lo) || !std::isfinite(iv.hi)) continue;
     const double slack = 1e-4 * (1 + largest);

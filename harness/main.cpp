@@ -20,6 +20,7 @@
 #include <csignal>
 
 #include "eval/evaluator.h"
+#include "fractal/rifs.h"
 #include "harness/harness.h"
 #include "harness/report.h"
 #include "process.h"
@@ -495,6 +496,11 @@ int main(int argc, char** argv) {
   int threads = 0;
   app.add_option("--threads", threads, "worker threads for rendering and sampling (default: one per core)")
       ->check(CLI::Range(1, 1024));
+  FractalCostLimits& limits = fractal_cost_limits();
+  app.add_option("--fractal-cells", limits.distance_cells, "most cells one ifs_distance evaluation may examine")
+      ->capture_default_str()->check(CLI::Range(1L, 1L << 30));
+  app.add_option("--escape-steps", limits.escape_visits, "most inverse-map steps one escape evaluation may take")
+      ->capture_default_str()->check(CLI::Range(1L, 1L << 30));
 
   std::string scene_path, out;
   bool as_json = false;

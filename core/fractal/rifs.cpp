@@ -157,8 +157,8 @@ struct EscapeSearch {
   // y = x after `level` inverse maps, the last being w_j⁻¹ (j < 0 at level 0); y ∈ B.
   void visit(Vec3 y, int level, int j) {
     if (best_level >= depth) return;  // the cap is reached: nothing deeper to find
-    if (++visits > kMaxEscapeVisits)
-      throw FractalCostError("escape: more than " + std::to_string(kMaxEscapeVisits) +
+    if (++visits > fractal_cost_limits().escape_visits)
+      throw FractalCostError("escape: more than " + std::to_string(fractal_cost_limits().escape_visits) +
                              " inverse-map steps for one evaluation (overlapping maps at this depth; lower it)");
     static const std::vector<int> none;
     std::vector<int> all;
@@ -191,6 +191,11 @@ struct EscapeSearch {
 };
 
 }  // namespace
+
+FractalCostLimits& fractal_cost_limits() {
+  static FractalCostLimits limits;
+  return limits;
+}
 
 EscapeResult escape_time(const Rifs& s, Vec3 x, int depth, bool continuous) {
   EscapeSearch search{s, depth, continuous};
@@ -235,13 +240,14 @@ DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth
   }
   DistanceResult best{std::numeric_limits<double>::infinity(), {}, 0};
   const double leaf_radius = 0.5 * epsilon;
+  const long limit = fractal_cost_limits().distance_cells;
   while (!open.empty()) {
     std::pop_heap(open.begin(), open.end(), std::greater<>{});
     const Open top = open.back();
     open.pop_back();
     const Cell c = cells[top.cell];  // a copy: pushing children may move the arena
-    if (++best.visited > kMaxDistanceCells)
-      throw FractalCostError("ifs_distance: more than " + std::to_string(kMaxDistanceCells) +
+    if (++best.visited > limit)
+      throw FractalCostError("ifs_distance: more than " + std::to_string(limit) +
                              " cells for one evaluation (raise epsilon or lower max_depth)");
     if (top.lower >= best.value) break;  // every remaining cell is at least as far
     if (c.radius <= leaf_radius || c.level >= max_depth) {

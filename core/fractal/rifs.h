@@ -86,7 +86,7 @@ struct EscapeResult {
   std::vector<int> path;
   int exit_map;  // the map whose inverse pushes x_{n−1} out of B furthest-inside (for res)
 };
-// Throws FractalCostError past kMaxEscapeVisits.
+// Throws FractalCostError past fractal_cost_limits().escape_visits.
 EscapeResult escape_time(const Rifs& s, Vec3 x, int depth, bool continuous);
 
 // Geometric distance (Hepting, Prusinkiewicz & Saupe): branch and bound over the ball
@@ -94,11 +94,16 @@ EscapeResult escape_time(const Rifs& s, Vec3 x, int depth, bool continuous);
 // along each branch (or reach `max_depth`); the result is min over that frontier of
 // ‖x − c‖ − r, which is 1-Lipschitz, lies in [d(x, A) − ε, d(x, A)] outside the balls and in
 // [−ε/2, 0] on the attractor. Subtrees whose ball is already farther than the best are pruned.
-// One distance evaluation may examine at most this many cells (memory stays below ~100 MB):
-// overlapping maps that contract little, with a small ε, would need astronomically many.
-inline constexpr long kMaxDistanceCells = 1L << 18;
-// The same for one escape-time search: overlapping maps branch at every level.
-inline constexpr long kMaxEscapeVisits = 1L << 20;
+// What one evaluation may cost, process-wide. distance_cells: the cells one distance
+// evaluation may examine (memory stays below ~100 MB; overlapping maps that contract little,
+// with a small ε, would need astronomically many). escape_visits: the same for one escape-
+// time search (overlapping maps branch at every level). Raise them for a deliberate big job;
+// the fuzzers lower them so that an input costs milliseconds.
+struct FractalCostLimits {
+  long distance_cells = 1L << 18;
+  long escape_visits = 1L << 20;
+};
+FractalCostLimits& fractal_cost_limits();
 class FractalCostError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -109,7 +114,7 @@ struct DistanceResult {
   Ball ball;        // the frontier ball that attains it: value = ‖x − centre‖ − radius
   long visited;     // cells examined
 };
-// Throws FractalCostError past kMaxDistanceCells.
+// Throws FractalCostError past fractal_cost_limits().distance_cells.
 DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth = 40);
 
 // Point membership by depth-first search through the hierarchy (Figure 2): calls `visit`

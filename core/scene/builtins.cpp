@@ -235,7 +235,7 @@ const std::map<std::string, Builtin>& table() {
                                ifs_distance(s, p, epsilon, a.integer(2));
                              } catch (const FractalCostError&) {
                                a.require(false, 1, "epsilon " + std::to_string(epsilon) + " needs more than " +
-                                                       std::to_string(kMaxDistanceCells) +
+                                                       std::to_string(fractal_cost_limits().distance_cells) +
                                                        " cells for one evaluation of this system's distance; raise it");
                              }
                            }
