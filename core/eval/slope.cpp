@@ -30,7 +30,10 @@ ValueSlope fade(ValueSlope t) {
   const auto u = [](double x) { return x * (1 - x); };
   const double lo = std::max(t.v.lo, 0.0), hi = std::min(t.v.hi, 1.0);
   const double u_lo = std::min(u(lo), u(hi)), u_hi = (lo <= 0.5 && hi >= 0.5) ? 0.25 : std::max(u(lo), u(hi));
-  const Interval value = widen({f(lo), f(hi)}), slope_of_fade = widen({30 * u_lo * u_lo, 30 * u_hi * u_hi});
+  // The point evaluator's rounded fade need not be monotone to the last ulp: a margin of a
+  // few ulps of 1 (fade ≤ 1) keeps every rounded value inside.
+  const Interval value{f(lo) - 1e-15, f(hi) + 1e-15};
+  const Interval slope_of_fade = widen({30 * u_lo * u_lo, 30 * u_hi * u_hi});
   return {value, t.d * slope_of_fade};
 }
 // lerp(t, a, b) = (1 − t)·a + t·b for t in [0, 1]: bilinear, so its extremes over the box
@@ -39,7 +42,11 @@ ValueSlope fade(ValueSlope t) {
 Interval convex(Interval t, Interval a, Interval b) {
   const auto at = [](double w, double x, double y) { return (1 - w) * x + w * y; };
   const double tl = std::max(t.lo, 0.0), th = std::min(t.hi, 1.0);
-  return widen({std::min(at(tl, a.lo, b.lo), at(th, a.lo, b.lo)), std::max(at(tl, a.hi, b.hi), at(th, a.hi, b.hi))});
+  // The point evaluator rounds a + t·(b − a), not (1 − t)·a + t·b: a margin of a few ulps of
+  // the operands covers the difference.
+  const double margin = 1e-15 * (a.magnitude() + b.magnitude());
+  return {std::min(at(tl, a.lo, b.lo), at(th, a.lo, b.lo)) - margin,
+          std::max(at(tl, a.hi, b.hi), at(th, a.hi, b.hi)) + margin};
 }
 ValueSlope lerp(ValueSlope t, ValueSlope a, ValueSlope b) {
   return {convex(t.v, a.v, b.v), t.d * (b.v - a.v) + convex(t.v, a.d, b.d)};
