@@ -55,6 +55,11 @@ struct Box {
   bool contains(Vec3 p) const {
     return p.x >= lo.x && p.x <= hi.x && p.y >= lo.y && p.y <= hi.y && p.z >= lo.z && p.z <= hi.z;
   }
+  // The smallest box holding a and b (a segment's bounding box).
+  static Box spanning(Vec3 a, Vec3 b) {
+    return {{std::min(a.x, b.x), std::min(a.y, b.y), std::min(a.z, b.z)},
+            {std::max(a.x, b.x), std::max(a.y, b.y), std::max(a.z, b.z)}};
+  }
 };
 
 }  // namespace asperity

@@ -119,8 +119,7 @@ class SphereTracer final : public TracerBase {
         if (seg_end - t < tol) {  // the segment is used up: bound the next one
           seg_end = std::min(t + std::max(2 * last_step, 2 * radius), span.exit);  // at least two global steps
           const Vec3 a = r.at(t), b = r.at(seg_end);
-          const Box box{{std::min(a.x, b.x), std::min(a.y, b.y), std::min(a.z, b.z)},
-                        {std::max(a.x, b.x), std::max(a.y, b.y), std::max(a.z, b.z)}};
+          const Box box = Box::spanning(a, b);
           ++evals_;
           const SlopeInterval si = slopes_->over(box, r.dir);
           if (si.value.lo > 0) {  // f > 0 over all of it: cross it in one step
@@ -201,8 +200,7 @@ class MarchTracer final : public TracerBase {
       const double ta = span.enter + (first - 1) * h, tb = std::min(span.enter + (first + count - 1) * h, span.exit);
       // Interval culling: if f > 0 over the chunk's box, none of its samples can be a hit.
       const Vec3 a = r.at(ta), b = r.at(tb);
-      const Box box{{std::min(a.x, b.x), std::min(a.y, b.y), std::min(a.z, b.z)},
-                    {std::max(a.x, b.x), std::max(a.y, b.y), std::max(a.z, b.z)}};
+      const Box box = Box::spanning(a, b);
       ++evals_;
       if (ev_.interval(box).lo > 0) continue;
       for (long i = 0; i < count; ++i) {

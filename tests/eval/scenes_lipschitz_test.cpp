@@ -73,8 +73,7 @@ TEST_P(SceneLipschitz, LocalSegmentBoundsHold) {
       const Vec3 dir = rng.direction();
       const double len = std::exp(rng.uniform(std::log(1e-4), std::log(0.3)));
       const Vec3 b = a + dir * len;
-      const Box box{{std::min(a.x, b.x), std::min(a.y, b.y), std::min(a.z, b.z)},
-                    {std::max(a.x, b.x), std::max(a.y, b.y), std::max(a.z, b.z)}};
+      const Box box = Box::spanning(a, b);
       const SlopeInterval s = slopes.over(box, dir);
       const double lambda = s.lipschitz() * (1 + 1e-9) + 1e-12;
       bounded += std::isfinite(lambda);
