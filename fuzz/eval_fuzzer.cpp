@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include "eval/evaluator.h"
@@ -143,6 +144,21 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (std::isnan(v)) continue;
     if (!iv.contains(v)) {
       std::fprintf(stderr, "eval_fuzzer: value %.17g\n", v);
+      // The first subexpression whose interval over the point (the point's own value, for
+      // arithmetic) leaves its interval over the box: where the rule is wrong.
+      const std::vector<Interval> at_point = every_subexpression.interval_registers({p, p});
+      const std::vector<Interval>& over_box = every_subexpression.interval_registers(around);
+      for (const Instr& ins : ssa.code) {
+        const Interval a = at_point[ins.out], b = over_box[ins.out];
+        if (a.lo < b.lo || a.hi > b.hi) {
+          std::fprintf(stderr, "eval_fuzzer: first miss at r%u = %s: point [%.17g, %.17g], box [%.17g, %.17g]\n",
+                       ins.out, std::string(op_name(ins.op)).c_str(), a.lo, a.hi, b.lo, b.hi);
+          for (int k = 0; k < ins.arity; ++k)
+            std::fprintf(stderr, "  operand r%u: point [%.17g, %.17g], box [%.17g, %.17g]\n", ins.in[k],
+                         at_point[ins.in[k]].lo, at_point[ins.in[k]].hi, over_box[ins.in[k]].lo, over_box[ins.in[k]].hi);
+          break;
+        }
+      }
       fail("interval misses the value", p, iv.lo, iv.hi);
     }
     const Vec3 dir = normalize(Vec3{in.coordinate(), in.coordinate(), in.coordinate()} + Vec3{1e-3, 0, 0});

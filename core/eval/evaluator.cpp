@@ -36,7 +36,11 @@ Interval noise_interval(Interval x, Interval y, Interval z, LatticeShift shift) 
                                                z.width() * z.width());
   if (!std::isfinite(half_diagonal)) return {-kNoiseRange, kNoiseRange};
   const double c = gradient_noise(cx, cy, cz, shift);
-  const Interval r = widen({c - kNoiseLipschitz * half_diagonal, c + kNoiseLipschitz * half_diagonal});
+  // The Lipschitz bound holds for the noise itself; the rounded value at a point may differ
+  // from it by the rounding of its terms (each below 2 in size, some thirty operations):
+  // kNoiseRounding absolute, which matters where the box is tiny and the noise near 0.
+  const double spread = kNoiseLipschitz * half_diagonal + kNoiseRounding;
+  const Interval r = widen({c - spread, c + spread});
   return {std::max(r.lo, -kNoiseRange), std::min(r.hi, kNoiseRange)};
 }
 

@@ -120,6 +120,8 @@ ValueSlope noise_slope(Interval x, Interval y, Interval z, Interval dx, Interval
         joined = first ? n : ValueSlope(hull(joined.v, n.v), hull(joined.d, n.d));
         first = false;
       }
+  // The polynomial's range bounds the exact noise; the rounded one may stray by this much.
+  joined.v = {joined.v.lo - kNoiseRounding, joined.v.hi + kNoiseRounding};
   return joined;
 }
 

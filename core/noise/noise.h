@@ -22,6 +22,9 @@ namespace asperity {
 inline constexpr double kNoiseLipschitz = 3.4;
 // |noise| ≤ 2 everywhere: a convex combination of corner terms g·d with |g·d| ≤ |d_u| + |d_v| ≤ 2.
 inline constexpr double kNoiseRange = 2.0;
+// How far the double evaluation of the noise may round from the exact function: some thirty
+// operations on terms below 2, each off by at most half an ulp (2^-53 · 2), with a margin.
+inline constexpr double kNoiseRounding = 1e-14;
 
 namespace noise_detail {
 
