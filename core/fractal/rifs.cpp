@@ -159,7 +159,7 @@ struct EscapeSearch {
     if (best_level >= depth) return;  // the cap is reached: nothing deeper to find
     if (++visits > fractal_cost_limits().escape_visits)
       throw FractalCostError("escape: more than " + std::to_string(fractal_cost_limits().escape_visits) +
-                             " inverse-map steps for one evaluation (overlapping maps at this depth; lower it)");
+                             " inverse-map steps for one evaluation (overlapping maps at this depth; lower it, or raise --escape-steps)");
     static const std::vector<int> none;
     std::vector<int> all;
     const std::vector<int>* next;
@@ -248,7 +248,7 @@ DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth
     const Cell c = cells[top.cell];  // a copy: pushing children may move the arena
     if (++best.visited > limit)
       throw FractalCostError("ifs_distance: more than " + std::to_string(limit) +
-                             " cells for one evaluation (raise epsilon or lower max_depth)");
+                             " cells for one evaluation (raise epsilon, lower max_depth, or raise --fractal-cells)");
     if (top.lower >= best.value) break;  // every remaining cell is at least as far
     if (c.radius <= leaf_radius || c.level >= max_depth) {
       best.value = top.lower;

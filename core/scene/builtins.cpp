@@ -236,7 +236,7 @@ const std::map<std::string, Builtin>& table() {
                              } catch (const FractalCostError&) {
                                a.require(false, 1, "epsilon " + std::to_string(epsilon) + " needs more than " +
                                                        std::to_string(fractal_cost_limits().distance_cells) +
-                                                       " cells for one evaluation of this system's distance; raise it");
+                                                       " cells for one evaluation of this system's distance; raise it (or --fractal-cells)");
                              }
                            }
                            return distance_field(a.system(0), epsilon, a.integer(2));

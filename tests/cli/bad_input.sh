@@ -37,6 +37,10 @@ expect unknown_field 2 "no field named .nope." "$asperity" plot "$work/good.toml
 expect render_bad_tracer 2 "unknown tracer 'magic'" "$asperity" render "$work/good.toml" --tracer magic -o "$work/out.exr"
 expect render_bad_spp 2 "--spp must be a square" "$asperity" render "$work/good.toml" --spp 3 -o "$work/out.exr"
 expect render_bad_aov 2 "unknown AOV" "$asperity" render "$work/good.toml" --aov colour -o "$work/out.exr"
+# The fractal cost limit is a setting: lowered far enough, the sponge cannot be evaluated
+# (a run-time failure, status 1, that names the setting).
+expect fractal_cells_limit 1 "more than 50 cells .*--fractal-cells" "$asperity" --fractal-cells 50 info "$(dirname "$0")/../../scenes/menger-sponge.toml"
+expect bad_threads 2 "--threads" "$asperity" --threads 0 info "$work/good.toml"
 expect bad_format 1 "unknown image format" "$asperity" plot "$work/good.toml" -o "$work/out.jpg"
 
 # A good render writes the EXR with every AOV and reports its summary.
