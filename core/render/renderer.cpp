@@ -3,7 +3,6 @@
 #include <tbb/global_control.h>
 #include <tbb/blocked_range2d.h>
 #include <tbb/enumerable_thread_specific.h>
-#include <tbb/info.h>
 #include <tbb/parallel_for.h>
 
 #include <atomic>
@@ -149,7 +148,7 @@ RenderResult render(const Scene& scene, const Field& surface, const RenderOption
             for (int i = tile.cols().begin(); i < tile.cols().end(); ++i)
               for (int sy = 0; sy < n; ++sy)
                 for (int sx = 0; sx < n; ++sx) tr.rays.push_back(camera.ray(i + (sx + 0.5) / n, j + (sy + 0.5) / n));
-          tr.free_to.assign(tr.rays.size(), -INFINITY);
+          tr.free_to.assign(tr.rays.size(), -INFINITY);  // without packets: nothing proved yet
           tr.evaluations.assign(tr.rays.size(), 0);
           if (tr.packet) tr.packet->march(tr.rays.data(), tr.rays.size(), tr.free_to.data(), tr.evaluations.data());
           std::size_t next_ray = 0;
@@ -163,7 +162,7 @@ RenderResult render(const Scene& scene, const Field& surface, const RenderOption
                 for (int sx = 0; sx < n; ++sx) {
                   const std::size_t k = next_ray++;
                   const Ray& ray = tr.rays[k];
-                  const TraceResult hit = tr.packet ? tracer.trace_from(ray, tr.free_to[k]) : tracer.trace(ray);
+                  const TraceResult hit = tracer.trace_from(ray, tr.free_to[k]);
                   ++c.rays;
                   evals += hit.evaluations + tr.evaluations[k];
                   if (hit.status == HitStatus::StepCap) {

@@ -93,7 +93,6 @@ class SphereTracer final : public TracerBase {
     }
   }
 
-
   TraceResult trace(const Ray& r, std::vector<TraceStep>* steps) override { return trace_span(r, clip(r, bounds_), steps); }
   TraceResult trace_from(const Ray& r, double start) override {
     Span span = clip(r, bounds_);

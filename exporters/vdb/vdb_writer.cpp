@@ -52,7 +52,7 @@ VdbExportStats export_vdb(const Field& f, const Box& bounds, const VdbExportOpti
   tbb::parallel_for(0L, bx * by * bz, [&](long b) {
     Local& local = locals.local();
     PointEvaluator& ev = evaluators.local();
-    local.voxels.clear();
+    local.voxels.clear(), local.x.clear(), local.y.clear(), local.z.clear();
     // Octree descent inside the block: a cube of side s voxels is skipped when its centre is
     // farther from the surface than its half-diagonal plus the band (|f|/λ is a distance
     // lower bound); otherwise its eight halves are tried, down to cubes of 2³ voxels, whose
@@ -71,16 +71,15 @@ VdbExportStats export_vdb(const Field& f, const Box& bounds, const VdbExportOpti
       }
       for (long k = k0; k < std::min(k0 + s, nz); ++k)
         for (long j = j0; j < std::min(j0 + s, ny); ++j)
-          for (long i = i0; i < std::min(i0 + s, nx); ++i) local.voxels.emplace_back(int(i), int(j), int(k));
+          for (long i = i0; i < std::min(i0 + s, nx); ++i) {
+            const Vec3 p = world(i, j, k);
+            local.voxels.emplace_back(int(i), int(j), int(k));
+            local.x.push_back(float(p.x)), local.y.push_back(float(p.y)), local.z.push_back(float(p.z));
+          }
     };
     visit((b % bx) * B, ((b / bx) % by) * B, (b / (bx * by)) * B, B);
     const std::size_t n = local.voxels.size();
-    local.x.resize(n), local.y.resize(n), local.z.resize(n), local.f.resize(n);
-    for (std::size_t v = 0; v < n; ++v) {
-      const openvdb::Coord& c = local.voxels[v];
-      const Vec3 p = world(c.x(), c.y(), c.z());
-      local.x[v] = float(p.x), local.y[v] = float(p.y), local.z[v] = float(p.z);
-    }
+    local.f.resize(n);
     batches.local().values(local.x.data(), local.y.data(), local.z.data(), local.f.data(), n);
     local.samples += long(n);
     auto acc = local.grid->getAccessor();
