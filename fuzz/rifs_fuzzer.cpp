@@ -23,9 +23,9 @@ struct Bytes {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  // Searches up to 2^12 cells and 2^14 escape steps (the defaults are 2^18 and 2^20): the same
+  // Searches up to 2^9 cells and 2^11 escape steps (the defaults are 2^18 and 2^20): the same
   // code and refusals, at a cost per input that lets the fuzzer run millions of them.
-  asperity::fractal_cost_limits() = {1L << 12, 1L << 14};
+  asperity::fractal_cost_limits() = {1L << 9, 1L << 11};
   Bytes in{data, size};
   const bool three_d = in.next() & 1;
   const int maps = 1 + int(in.next() % 6);

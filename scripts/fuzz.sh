@@ -4,7 +4,7 @@
 # folder; the repository's corpus is only read). A crash, a hang (over 10 s for one input),
 # a sanitizer report or running out of memory stops that target and fails the script; its
 # input is kept in build-fuzz/artifacts/.
-#   scripts/fuzz.sh [--runs N | --seconds S] [TARGET ...]   (targets: scene rifs eval)
+#   scripts/fuzz.sh [--runs N | --long-runs N | --seconds S] [TARGET ...]   (targets: scene rifs eval)
 # CI runs 1500 inputs a target from a fixed seed, so that its result is reproducible; a
 # longer run: scripts/fuzz.sh --seconds 1800
 set -euo pipefail
@@ -15,6 +15,8 @@ case "${1:-}" in
   # Long runs without LeakSanitizer's scan after new inputs (20x faster; the sanitizer test
   # pass checks leaks).
   --seconds) limit=(-max_total_time="$2" -detect_leaks=0); shift 2 ;;
+  # The same, counted in executions (the 10-million-execution runs of the README).
+  --long-runs) limit=(-runs="$2" -detect_leaks=0); shift 2 ;;
 esac
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(scene rifs eval)
