@@ -137,7 +137,21 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const Vec3 p{double(xs[i]), double(ys[i]), double(zs[i])};
     const double v = exact.value(p);
     const Dual d = exact.gradient(p);
-    if (!(v == d.v || (std::isnan(v) && std::isnan(d.v)))) fail("gradient evaluator's value", p, v, d.v);
+    if (!(v == d.v || (std::isnan(v) && std::isnan(d.v)))) {
+      // The first subexpression where the two differ.
+      const std::vector<double> values = every_subexpression.value_registers(p);
+      const std::vector<Dual>& duals = every_subexpression.gradient_registers(p);
+      for (const Instr& ins : ssa.code) {
+        const double a = values[ins.out], b = duals[ins.out].v;
+        if (a == b || (std::isnan(a) && std::isnan(b))) continue;
+        std::fprintf(stderr, "eval_fuzzer: first difference at r%u = %s: %.17g vs %.17g; the SSA tape:\n%s", ins.out,
+                     std::string(op_name(ins.op)).c_str(), a, b, ssa.listing().c_str());
+        for (int k = 0; k < ins.arity; ++k)
+          std::fprintf(stderr, "  operand r%u: %.17g vs %.17g\n", ins.in[k], values[ins.in[k]], duals[ins.in[k]].v);
+        break;
+      }
+      fail("gradient evaluator's value", p, v, d.v);
+    }
     const Vec3 h{1e-4, 1e-4, 1e-4};
     const Box around{p - h, p + h};
     const Interval iv = exact.interval(around);
@@ -167,6 +181,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       std::fprintf(stderr, "eval_fuzzer: value %.17g\n", v);
       fail("segment bounds miss the value", p, si.value.lo, si.value.hi);
     }
+    // The segment tracer's query along dir: f > 0 (up to its rounding) where it proves so.
+    const double len = 0.3 * std::abs(in.coordinate()) + 1e-6;
+    const SegmentBound sb = slopes.segment(p, dir, len);
+    if (!(sb.start_value == v)) fail("segment query's start value", p, sb.start_value, v);
+    if (!(sb.free_length >= 0 && sb.free_length <= len)) fail("segment query's free length", p, sb.free_length, len);
+    for (int k = 1; k <= 8 && v > 0; ++k) {
+      const double t = sb.free_length * k / 8;
+      const double w = exact.value(p + dir * t);
+      if (w <= -1e-12 * (1 + std::abs(v))) fail("f below 0 where the segment query proved it positive", p, t, w);
+    }
     const double dd = dot(d.d, dir);
     if (std::isfinite(dd) && !(dd >= si.slope.lo - 1e-9 * (1 + std::abs(dd)) && dd <= si.slope.hi + 1e-9 * (1 + std::abs(dd))))
       fail("segment slope misses the directional derivative", p, dd, si.slope.lo);
@@ -174,15 +198,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // (over the SSA tape: the evaluation tape reuses registers, and a huge intermediate such
     // as exp(100), which overflows float, would be overwritten before it could be seen).
     double largest = 0;
+    bool underflows = false;  // a subexpression below float's range (exp(−190)): 0 in float, whose log is −∞
     const std::vector<Interval>& sub = every_subexpression.interval_registers(around);
-    for (const Interval& r : sub) largest = std::max({largest, std::abs(r.lo), std::abs(r.hi)});
+    for (const Interval& r : sub) {
+      largest = std::max({largest, std::abs(r.lo), std::abs(r.hi)});
+      underflows = underflows || (r.magnitude() > 0 && r.magnitude() < 1e-30);
+    }
     // A blend raises (1 − f/r) to its degree p inside: those powers count too.
     for (const Instr& ins : ssa.code)
       if (ins.op == Op::Blend || ins.op == Op::BlendUnion)
         for (int k = 0; k < 2; ++k)
           largest = std::max(largest, std::pow(1 + sub[ins.in[k]].magnitude() / std::min(ins.imm[0], ins.imm[1]), ins.imm[2]));
     // Beyond 1e18 a square (length(), square()) may overflow float (3.4e38): no comparison.
-    if (has_jumps || !(largest < 1e18) || !std::isfinite(iv.lo) || !std::isfinite(iv.hi)) continue;
+    if (has_jumps || underflows || !(largest < 1e18) || !std::isfinite(iv.lo) || !std::isfinite(iv.hi)) continue;
     const double slack = 1e-4 * (1 + largest);
     const double b = out[i];
     if (std::isnan(b) && float_nan_prone) continue;

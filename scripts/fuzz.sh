@@ -10,13 +10,16 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 limit=(-runs=1500 -seed=1)
+timeout=10
 case "${1:-}" in
   --runs) limit=(-runs="$2" -seed=1); shift 2 ;;
   # Long runs without LeakSanitizer's scan after new inputs (20x faster; the sanitizer test
   # pass checks leaks).
-  --seconds) limit=(-max_total_time="$2" -detect_leaks=0); shift 2 ;;
+  # A long run shares the machine (it is meant to run niced beside other work), so an input
+  # counts as a hang only after 60 s of wall time (libFuzzer's timeout is wall time).
+  --seconds) limit=(-max_total_time="$2" -detect_leaks=0); timeout=60; shift 2 ;;
   # The same, counted in executions (the 10-million-execution runs of the README).
-  --long-runs) limit=(-runs="$2" -detect_leaks=0); shift 2 ;;
+  --long-runs) limit=(-runs="$2" -detect_leaks=0); timeout=60; shift 2 ;;
 esac
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(scene rifs eval)
@@ -29,7 +32,7 @@ for t in "${targets[@]}"; do
   dict=()
   [ -f "fuzz/$t.dict" ] && dict=(-dict="fuzz/$t.dict")
   echo "fuzz: $t (${limit[*]})"
-  if ! build-fuzz/fuzz/${t}_fuzzer "${dict[@]}" "${limit[@]}" -timeout=10 -rss_limit_mb=4096 \
+  if ! build-fuzz/fuzz/${t}_fuzzer "${dict[@]}" "${limit[@]}" -timeout=$timeout -rss_limit_mb=4096 \
        -max_len=4096 -print_final_stats=1 -artifact_prefix="build-fuzz/artifacts/$t-" "$scratch" "fuzz/corpus/$t" \
        > "build-fuzz/$t.log" 2>&1; then
     echo "fuzz: $t FAILED:"; tail -40 "build-fuzz/$t.log"; status=1

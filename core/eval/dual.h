@@ -29,7 +29,12 @@ inline bool operator<(Dual a, Dual b) { return a.v < b.v; }
 inline bool operator>(Dual a, Dual b) { return a.v > b.v; }
 inline bool operator==(Dual a, Dual b) { return a.v == b.v; }
 
-inline Dual abs(Dual a) { return a.v < 0 ? -a : a; }
+// The value is std::abs's, so that abs(−0) is +0 as for doubles (a sign that a division can
+// turn into ±∞).
+inline Dual abs(Dual a) {
+  const Dual r = a.v < 0 ? -a : a;
+  return {std::abs(a.v), r.d};
+}
 inline Dual square(Dual a) { return a * a; }
 inline Dual sqrt(Dual a) {
   // At 0 (a length of the zero vector, inside a box) the derivative is undefined; take 0,

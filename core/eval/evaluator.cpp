@@ -207,19 +207,23 @@ PointEvaluator::PointEvaluator(Tape tape)
       duals_(tape_.registers),
       intervals_(tape_.registers) {}
 
-double PointEvaluator::value(Vec3 p) {
+const std::vector<double>& PointEvaluator::value_registers(Vec3 p) {
   values_[0] = p.x, values_[1] = p.y, values_[2] = p.z;
   run(tape_, values_);
-  return values_[tape_.result];
+  return values_;
 }
 
-Dual PointEvaluator::gradient(Vec3 p) {
+double PointEvaluator::value(Vec3 p) { return value_registers(p)[tape_.result]; }
+
+const std::vector<Dual>& PointEvaluator::gradient_registers(Vec3 p) {
   duals_[0] = Dual(p.x, {1, 0, 0});
   duals_[1] = Dual(p.y, {0, 1, 0});
   duals_[2] = Dual(p.z, {0, 0, 1});
   run(tape_, duals_);
-  return duals_[tape_.result];
+  return duals_;
 }
+
+Dual PointEvaluator::gradient(Vec3 p) { return gradient_registers(p)[tape_.result]; }
 
 const std::vector<Interval>& PointEvaluator::interval_registers(const Box& box) {
   intervals_[0] = {box.lo.x, box.hi.x};

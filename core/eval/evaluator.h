@@ -21,8 +21,12 @@ class PointEvaluator {
   // Exact: double arithmetic in tape order, no FMA contraction (the library is built with
   // -ffp-contract=off), matching the POV-Ray export bit for bit.
   double value(Vec3 p);
+  // The value of every register at p (SSA tapes: of every subexpression).
+  const std::vector<double>& value_registers(Vec3 p);
   // Value and gradient by forward-mode differentiation.
   Dual gradient(Vec3 p);
+  // The value and gradient of every register at p.
+  const std::vector<Dual>& gradient_registers(Vec3 p);
   // An interval containing every value over the box.
   Interval interval(const Box& box);
   // The interval of every register (SSA tapes: of every subexpression) over the box.

@@ -11,6 +11,8 @@
 // the derivative is unknown and the tracer falls back to the global bound.
 #pragma once
 
+#include <cstdint>
+#include <span>
 #include <vector>
 
 #include "eval/evaluator.h"
@@ -27,14 +29,56 @@ struct SlopeInterval {
   double lipschitz() const { return slope.magnitude(); }
 };
 
+// One segment-tracing query along a ray: f at the segment's start, and how far along the
+// segment f > 0 is proved.
+struct SegmentBound {
+  double start_value;  // f(start), as PointEvaluator::value computes it
+  double free_length;  // f > 0 on [start, start + free_length·dir); = length for all of it
+};
+
 class SlopeEvaluator {
  public:
   explicit SlopeEvaluator(Tape ssa);  // an SSA tape (compile_ssa): every register kept
   SlopeInterval over(const Box& box, Vec3 dir);
 
+  // The segment [start, start + length·dir] (dir a unit vector). Where f is a sum of terms
+  // g_k, each is bounded on its own, f(start + x·dir) ≥ Σ_k max(g_k + x·min g_k', min g_k):
+  // a rough octave falls at its local rate only until it reaches the bottom of its range
+  // over the segment, so a long segment does not pay for its finest octave's slope all the
+  // way. Through min and max (and a blend where it is one) the operands are bounded apart:
+  // min(a, b) > 0 where both are. Each node keeps the better of that and the bound on its
+  // own value and slope.
+  SegmentBound segment(Vec3 start, Vec3 dir, double length);
+
  private:
+  // How the tape's result is built, as far as the segment bound looks into it.
+  struct Term {
+    std::uint32_t reg;
+    bool negated;
+  };
+  struct Node {
+    enum Kind { Leaf, Sum, Min, Max, BlendUnion, Blend } kind;
+    std::uint32_t reg;
+    std::vector<Term> terms;  // Sum: the leaves, through additions, subtractions, negations
+    int a = -1, b = -1;       // Min, Max, Blend*: the operands' nodes
+    double ra = 0, rb = 0;    // Blend*: the radii of influence
+  };
+  int plan(std::uint32_t reg, const std::vector<const Instr*>& writer);
+  double free_length(int node, double length, double margin);
+
+  // One term's lower bound along the segment, max(c + m·x, floor), which reaches its floor
+  // at x = bottom.
+  struct Piece {
+    double c, m, floor, bottom;
+  };
+  static double first_root(std::span<Piece> terms, double margin, double length);
+
   PointEvaluator ranges_;
   std::vector<Interval> values_, slopes_;
+  std::vector<bool> may_be_nan_;  // per register, at some point of the box
+  const std::vector<double>* start_values_ = nullptr;
+  std::vector<Node> nodes_;  // nodes_[0] is the result's
+  std::vector<Piece> pieces_;
 };
 
 }  // namespace asperity

@@ -1,6 +1,7 @@
 #include "render/tracer.h"
 
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "eval/slope.h"
@@ -104,38 +105,32 @@ class SphereTracer final : public TracerBase {
   TraceResult trace_span(const Ray& r, const Span span, std::vector<TraceStep>* steps) {
     evals_ = 0;
     if (span.empty()) return finish({});
+    return slopes_ ? segment_trace(r, span, steps) : sphere_trace(r, span, steps);
+  }
+
+  // Near the surface (a proved step below the tolerance): probe for a crossing a little
+  // further on; a ray that keeps skimming the surface probes farther each time (doubling
+  // every 4 probes, up to 128·tol), so a grazing pass costs tens of evaluations, not
+  // thousands, and can miss at most a sliver of depth λ·64·tol. Returns the hit, or moves
+  // t (and ft) to the probe.
+  std::optional<TraceResult> probe(const Ray& r, double& t, double& ft, int& skimming) {
+    const double tol = s_.hit_tolerance;
+    const double t2 = t + 2 * tol * double(1 << std::min(skimming / 4, 6));
+    const double f2 = f(r, t2);
+    if (f2 < 0) return hit_with_gradient_normal(r, find_root(r, t, ft, t2, f2));
+    ++skimming;
+    t = t2, ft = f2;
+    return std::nullopt;
+  }
+
+  TraceResult sphere_trace(const Ray& r, const Span span, std::vector<TraceStep>* steps) {
     const double inv_lambda = 1 / s_.lipschitz, tol = s_.hit_tolerance;
     double t = span.enter, ft = f(r, t);
     if (ft < 0) return finish(hit_with_gradient_normal(r, t));  // inside at the bounds
-    double omega = slopes_ ? 1 : s_.relaxation, prev_radius = 0, prev_step = 0;
-    int skimming = 0;  // consecutive minimum steps within the tolerance of the surface
-    // Segment tracing: the current segment (up to seg_end) and its local bound; the next
-    // one tries twice the last step (Galin et al.'s κ = 2).
-    double seg_end = t, seg_lambda = s_.lipschitz, last_step = 2 * ft * inv_lambda;
+    double omega = s_.relaxation, prev_radius = 0, prev_step = 0;
+    int skimming = 0;  // consecutive probes within the tolerance of the surface
     for (int n = 0; n < s_.max_steps; ++n) {
-      double radius = ft * inv_lambda;
-      if (slopes_) {
-        if (seg_end - t < tol) {  // the segment is used up: bound the next one
-          seg_end = std::min(t + std::max(2 * last_step, 2 * radius), span.exit);  // at least two global steps
-          const Vec3 a = r.at(t), b = r.at(seg_end);
-          const Box box = Box::spanning(a, b);
-          ++evals_;
-          const SlopeInterval si = slopes_->over(box, r.dir);
-          if (si.value.lo > 0) {  // f > 0 over all of it: cross it in one step
-            last_step = seg_end - t;
-            t = seg_end;
-            if (t >= span.exit) return finish({});
-            ft = f(r, t);
-            continue;
-          }
-          // A margin for the rounding of the derivative bounds (interval sums are not
-          // rounded outward); never above the global bound.
-          seg_lambda = std::min(s_.lipschitz, si.lipschitz() * (1 + 1e-9) + 1e-300);
-        }
-        // Within the segment f ≥ f(t) − λ_seg·(t' − t): step that far, or to its end.
-        radius = std::max(radius, std::min(ft / seg_lambda, seg_end - t));
-        last_step = radius;
-      }
+      const double radius = ft * inv_lambda;
       if (steps) steps->push_back({t, ft, radius});
       // Keinert et al.: a relaxed step is safe only if the new unbounding sphere overlaps
       // the previous one; otherwise go back and take the plain step, and stop relaxing.
@@ -147,16 +142,8 @@ class SphereTracer final : public TracerBase {
         continue;
       }
       if (radius < tol) {
-        // Probe for a crossing a little further on; a ray that keeps skimming the surface
-        // probes farther each time (doubling every 4 probes, up to 128·tol), so a grazing
-        // pass costs tens of evaluations, not thousands, and can miss at most a sliver of
-        // depth λ·64·tol.
-        const double probe = 2 * tol * double(1 << std::min(skimming / 4, 6));
-        const double t2 = t + probe;
-        const double f2 = f(r, t2);
-        if (f2 < 0) return finish(hit_with_gradient_normal(r, find_root(r, t, ft, t2, f2)));
-        ++skimming;
-        t = t2, ft = f2, prev_step = 0;
+        if (auto hit = probe(r, t, ft, skimming)) return finish(*hit);
+        prev_step = 0;
         if (t > span.exit) return finish({});
         continue;
       }
@@ -175,6 +162,46 @@ class SphereTracer final : public TracerBase {
         return finish({});
       }
       ft = f(r, t);
+    }
+    return finish({HitStatus::StepCap, t, {}, 0});
+  }
+
+  // Segment tracing: every step asks, in one query, for f at t and for the distance over
+  // which f > 0 is proved on the segment [t, t + s] ahead (SlopeEvaluator::segment), and
+  // steps that far, never less than the global step f/λ. The segment ahead is κ = 1.5
+  // times the last step (Galin et al. use 2; here the bound over a longer segment loses more
+  // than the longer step gains, measured on the hypertexture and bark scenes); the first is
+  // the whole span, which a ray far from the surface crosses at once.
+  TraceResult segment_trace(const Ray& r, const Span span, std::vector<TraceStep>* steps) {
+    constexpr double kappa = 1.5;
+    const double inv_lambda = 1 / s_.lipschitz, tol = s_.hit_tolerance;
+    double t = span.enter, ahead = span.exit - span.enter;
+    double probed_from = -1, f_before = 0;  // where the last step started, if it was a probe
+    int skimming = 0;
+    for (int n = 0; n < s_.max_steps; ++n) {
+      const double seg_end = std::min(t + std::max(ahead, 2 * tol), span.exit);
+      ++evals_;  // one query: the value and the segment's bound
+      const SegmentBound bound = slopes_->segment(r.at(t), r.dir, seg_end - t);
+      const double ft = bound.start_value;
+      if (ft < 0) {
+        if (probed_from < 0) return finish(hit_with_gradient_normal(r, t));  // inside at the bounds
+        return finish(hit_with_gradient_normal(r, find_root(r, probed_from, f_before, t, ft)));
+      }
+      double step = std::max(bound.free_length, ft * inv_lambda);
+      if (steps) steps->push_back({t, ft, step});
+      probed_from = -1;
+      if (step < tol) {
+        // Near the surface: probe past it, farther each time a ray keeps skimming it (as the
+        // sphere tracer does); the next query finds the crossing if there is one.
+        probed_from = t, f_before = ft;
+        step = 2 * tol * double(1 << std::min(skimming / 4, 6));
+        ++skimming;
+      } else {
+        skimming = 0;
+      }
+      t += step;
+      if (t > span.exit) return finish({});
+      ahead = kappa * step;
     }
     return finish({HitStatus::StepCap, t, {}, 0});
   }

@@ -3,14 +3,16 @@
 //   sphere  sphere tracing (Hart 1996; PAPER.md Eq. 19) with the global Lipschitz bound:
 //           t += f/λ never oversteps. A hit needs f/λ < hit_tolerance and a sign change
 //           within 2·tolerance further on (so grazing near-misses stay misses); the root is
-//           then bisected. A ray skimming the surface probes farther each time (up to
-//           128·tolerance), so grazing passes stay cheap. Optional over-relaxation t += ω·f/λ with the safe fallback of
-//           Keinert et al. 2014 (step back when the unbounding spheres do not overlap).
+//           then refined (false position). A ray skimming the surface probes farther each
+//           time (up to 128·tolerance), so grazing passes stay cheap. Optional
+//           over-relaxation t += ω·f/λ with the safe fallback of Keinert et al. 2014 (step
+//           back when the unbounding spheres do not overlap).
 //   segment sphere tracing with local bounds (segment tracing, Galin et al. 2020): each step
-//           bounds ∇f·d over the box of a candidate segment ahead (core/eval/slope.h) and
-//           steps f/λ_segment, at most the segment (all of it if f > 0 is proved there);
-//           the next candidate is twice the step. Where no local bound exists it falls
-//           back to the global one. Hits, tolerance and refinement as for sphere.
+//           is one query that returns f at t and how far f > 0 is proved along a segment
+//           ahead, from interval bounds on the values and directional derivatives of f's
+//           terms over the segment's box (core/eval/slope.h); the next segment is 1.5
+//           times the step. Never steps less than the global f/λ. Hits, tolerance and
+//           refinement as for sphere.
 //   march   fixed-step ray marching with root refinement (Perlin & Hoffert's baseline).
 //           Chunks of steps that interval arithmetic proves free of the surface are skipped,
 //           which changes no result, only the cost.
@@ -69,7 +71,8 @@ struct TraceResult {
   HitStatus status = HitStatus::Miss;
   double t = 0;        // ray distance to the hit
   Vec3 normal;         // unit, outward (toward increasing f)
-  int evaluations = 0; // field evaluations spent on this ray (values and gradients)
+  int evaluations = 0; // field evaluations spent on this ray: values, gradients, interval
+                       // bounds, and segment queries (a value with its segment bound)
 };
 
 // One sphere-tracing step, for the Figure 3 picture: the point at t, f there and the radius

@@ -100,6 +100,43 @@ TEST_P(SceneLipschitz, LocalSegmentBoundsHold) {
   }
 }
 
+TEST_P(SceneLipschitz, SegmentFreeLengthHolds) {
+  // The segment tracer's query: over random segments (half from points near the surface,
+  // where f > 0 is small and the proof matters), f is positive (up to its rounding) at 64
+  // points spread over the length the query proves free, and its start value is the exact
+  // evaluator's.
+  const Scene scene = load_scene(GetParam());
+  for (const std::string& name : scene.field_order) {
+    const Field& f = scene.fields.at(name);
+    PointEvaluator ev(compile(f));
+    SlopeEvaluator slopes(compile_ssa(f));
+    test::Random rng(29);
+    const std::vector<Vec3> near = near_surface(ev, scene.bounds, rng, 200);
+    double proved = 0, asked = 0;
+    for (int i = 0; i < 3000; ++i) {
+      const Vec3 a = (i % 2 && !near.empty()) ? near[std::size_t(i) % near.size()] : rng.in_box(scene.bounds);
+      const Vec3 dir = rng.direction();
+      const double len = std::exp(rng.uniform(std::log(1e-4), std::log(1.0)));
+      const SegmentBound b = slopes.segment(a, dir, len);
+      const double v0 = ev.value(a);
+      ASSERT_TRUE(b.start_value == v0 || (std::isnan(v0) && std::isnan(b.start_value))) << name;
+      ASSERT_GE(b.free_length, 0) << name;
+      ASSERT_LE(b.free_length, len) << name;
+      if (!(v0 > 0)) continue;
+      asked += len, proved += b.free_length;
+      for (int k = 1; k < 64; ++k) {
+        const double t = b.free_length * k / 64;
+        const double v = ev.value(a + dir * t);
+        // The proof is about f, not about its rounding: 1e-12 of slack, as above.
+        ASSERT_TRUE(v > -1e-12) << name << ": f = " << v << " at " << t << " of a segment proved free for "
+                           << b.free_length << " (length " << len << ", f at its start " << v0 << ")";
+      }
+    }
+    std::printf("%-28s %-14s proved free: %.0f %% of the length asked\n", std::filesystem::path(GetParam()).stem().c_str(),
+                name.c_str(), asked > 0 ? 100 * proved / asked : 0.0);
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Bundled, SceneLipschitz, ::testing::ValuesIn(test::bundled_scenes()),
                          [](const auto& info) { return test::scene_test_name(info.param); });
 
