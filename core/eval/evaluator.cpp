@@ -117,87 +117,87 @@ Interval fractal_interval(const Instr& ins, Interval x, Interval y, Interval z) 
   return {0, ins.imm[0] + 2};
 }
 
-// ---- the interpreter, one template for double, Dual and Interval ---------------------------
+// ---- the interpreter, one template for double and Dual; intervals by interval_rule --------
 
 template <class T> void run(const Tape& tape, std::vector<T>& r) {
   for (const Instr& ins : tape.code) {
     const auto& in = ins.in;
-    T value;
     if constexpr (std::is_same_v<T, Interval>) {
-      // An unknown operand (possibly NaN at points: sqrt or log of a negative, 0·∞, ∞ − ∞)
-      // makes the result unknown. Narrower would be wrong: min, max and select turn a NaN into
-      // their other operand, whatever interval the NaN's own expression was given. A select's
-      // condition is the exception: unknown, it takes the hull of both branches below.
-      bool unknown = false;
-      for (int k = ins.op == Op::Select ? 1 : 0; k < ins.arity; ++k) unknown = unknown || r[in[k]].is_everything();
-      // sin, cos and noise are NaN at ±∞ (a point there is NaN, not in [−1, 1]); so can the
-      // blend be, whose formula subtracts and divides its operands.
-      if (ins.op == Op::Sin || ins.op == Op::Cos || ins.op == Op::Noise || ins.op == Op::Blend ||
-          ins.op == Op::BlendUnion)
-        for (int k = 0; k < ins.arity; ++k)
-          unknown = unknown || !std::isfinite(r[in[k]].lo) || !std::isfinite(r[in[k]].hi);
-      if (unknown) {
-        r[ins.out] = Interval::everything();
-        continue;
+      r[ins.out] = interval_rule(ins, r);
+      continue;
+    } else {
+      T value;
+      switch (ins.op) {
+        case Op::Const: value = T(ins.imm[0]); break;
+        case Op::Select: value = semantics::select(r[in[0]], r[in[1]], r[in[2]]); break;
+        case Op::Length:
+          value = ins.arity == 2 ? semantics::length(r[in[0]], r[in[1]]) : semantics::length(r[in[0]], r[in[1]], r[in[2]]);
+          break;
+        case Op::Noise: value = gradient_noise(r[in[0]], r[in[1]], r[in[2]], lattice_shift(ins)); break;
+        case Op::Blend: value = superelliptic_blend(r[in[0]], r[in[1]], blend_params(ins)); break;
+        case Op::BlendUnion: value = blended_union(r[in[0]], r[in[1]], blend_params(ins)); break;
+        case Op::LipschitzHint: value = r[in[0]]; break;
+        case Op::Escape:
+        case Op::IfsDistance:
+        case Op::JuliaEscape:
+          if constexpr (std::is_same_v<T, Dual>) value = fractal_dual(ins, r[in[0]], r[in[1]], r[in[2]]);
+          else value = fractal_value(ins, {r[in[0]], r[in[1]], r[in[2]]});
+          break;
+        default:
+          value = semantics::is_unary(ins.op) ? semantics::unary(ins.op, r[in[0]])
+                                              : semantics::binary(ins.op, r[in[0]], r[in[1]]);
+          break;
       }
+      r[ins.out] = value;
     }
-    switch (ins.op) {
-      case Op::Const: value = T(ins.imm[0]); break;
-      case Op::Select:
-        if constexpr (std::is_same_v<T, Interval>) {
-          const Interval c = r[in[0]];
-          value = c.hi < 0 ? r[in[1]] : c.lo >= 0 ? r[in[2]] : hull(r[in[1]], r[in[2]]);
-        } else {
-          value = semantics::select(r[in[0]], r[in[1]], r[in[2]]);
-        }
-        break;
-      case Op::Length:
-        if constexpr (std::is_same_v<T, Interval>) {
-          Interval s = square(r[in[0]]) + square(r[in[1]]);
-          if (ins.arity == 3) s = s + square(r[in[2]]);
-          value = sqrt(s);
-        } else {
-          value = ins.arity == 2 ? semantics::length(r[in[0]], r[in[1]])
-                                 : semantics::length(r[in[0]], r[in[1]], r[in[2]]);
-        }
-        break;
-      case Op::Noise:
-        if constexpr (std::is_same_v<T, Interval>) value = noise_interval(r[in[0]], r[in[1]], r[in[2]], lattice_shift(ins));
-        else value = gradient_noise(r[in[0]], r[in[1]], r[in[2]], lattice_shift(ins));
-        break;
-      case Op::Blend:
-        if constexpr (std::is_same_v<T, Interval>) value = blend_interval(r[in[0]], r[in[1]], blend_params(ins));
-        else value = superelliptic_blend(r[in[0]], r[in[1]], blend_params(ins));
-        break;
-      case Op::BlendUnion:
-        if constexpr (std::is_same_v<T, Interval>)
-          value = min(min(r[in[0]], r[in[1]]), blend_interval(r[in[0]], r[in[1]], blend_params(ins)));
-        else value = blended_union(r[in[0]], r[in[1]], blend_params(ins));
-        break;
-      case Op::LipschitzHint: value = r[in[0]]; break;
-      case Op::Escape:
-      case Op::IfsDistance:
-      case Op::JuliaEscape:
-        if constexpr (std::is_same_v<T, Interval>) value = fractal_interval(ins, r[in[0]], r[in[1]], r[in[2]]);
-        else if constexpr (std::is_same_v<T, Dual>) value = fractal_dual(ins, r[in[0]], r[in[1]], r[in[2]]);
-        else value = fractal_value(ins, {r[in[0]], r[in[1]], r[in[2]]});
-        break;
-      default:
-        if constexpr (std::is_same_v<T, Interval>) {
-          if (ins.op == Op::Square) { value = square(r[in[0]]); break; }
-          if (ins.op == Op::Min) { value = min(r[in[0]], r[in[1]]); break; }
-          if (ins.op == Op::Max) { value = max(r[in[0]], r[in[1]]); break; }
-        }
-        value = semantics::is_unary(ins.op) ? semantics::unary(ins.op, r[in[0]])
-                                            : semantics::binary(ins.op, r[in[0]], r[in[1]]);
-        break;
-    }
-    if constexpr (std::is_same_v<T, Interval>) value = sanitize(value);  // NaN bounds: unknown
-    r[ins.out] = value;
   }
 }
 
 }  // namespace
+
+Interval interval_rule(const Instr& ins, const std::vector<Interval>& r) {
+  const auto& in = ins.in;
+  // An unknown operand (possibly NaN at points: sqrt or log of a negative, 0·∞, ∞ − ∞)
+  // makes the result unknown. Narrower would be wrong: min, max and select turn a NaN into
+  // their other operand, whatever interval the NaN's own expression was given. A select's
+  // condition is the exception: unknown, it takes the hull of both branches below.
+  for (int k = ins.op == Op::Select ? 1 : 0; k < ins.arity; ++k)
+    if (r[in[k]].is_everything()) return Interval::everything();
+  // sin, cos and noise are NaN at ±∞ (a point there is NaN, not in [−1, 1]); so can the
+  // blend be, whose formula subtracts and divides its operands.
+  if (ins.op == Op::Sin || ins.op == Op::Cos || ins.op == Op::Noise || ins.op == Op::Blend || ins.op == Op::BlendUnion)
+    for (int k = 0; k < ins.arity; ++k)
+      if (!std::isfinite(r[in[k]].lo) || !std::isfinite(r[in[k]].hi)) return Interval::everything();
+  Interval value;
+  switch (ins.op) {
+    case Op::Const: value = Interval(ins.imm[0]); break;
+    case Op::Select: {
+      const Interval c = r[in[0]];
+      value = c.hi < 0 ? r[in[1]] : c.lo >= 0 ? r[in[2]] : hull(r[in[1]], r[in[2]]);
+      break;
+    }
+    case Op::Length: {
+      Interval s = square(r[in[0]]) + square(r[in[1]]);
+      if (ins.arity == 3) s = s + square(r[in[2]]);
+      value = sqrt(s);
+      break;
+    }
+    case Op::Noise: value = noise_interval(r[in[0]], r[in[1]], r[in[2]], lattice_shift(ins)); break;
+    case Op::Blend: value = blend_interval(r[in[0]], r[in[1]], blend_params(ins)); break;
+    case Op::BlendUnion: value = min(min(r[in[0]], r[in[1]]), blend_interval(r[in[0]], r[in[1]], blend_params(ins))); break;
+    case Op::LipschitzHint: value = r[in[0]]; break;
+    case Op::Escape:
+    case Op::IfsDistance:
+    case Op::JuliaEscape: value = fractal_interval(ins, r[in[0]], r[in[1]], r[in[2]]); break;
+    case Op::Square: value = square(r[in[0]]); break;
+    case Op::Min: value = min(r[in[0]], r[in[1]]); break;
+    case Op::Max: value = max(r[in[0]], r[in[1]]); break;
+    default:
+      value = semantics::is_unary(ins.op) ? semantics::unary(ins.op, r[in[0]]) : semantics::binary(ins.op, r[in[0]], r[in[1]]);
+      break;
+  }
+  return sanitize(value);  // NaN bounds: unknown
+}
 
 // ---- PointEvaluator -----------------------------------------------------------------------
 

@@ -14,6 +14,10 @@
 
 namespace asperity {
 
+// The interval evaluator's rule for one instruction, from its operands' intervals in r (which
+// the segment bounds call with operands they have tightened).
+Interval interval_rule(const Instr& ins, const std::vector<Interval>& r);
+
 class PointEvaluator {
  public:
   explicit PointEvaluator(Tape tape);

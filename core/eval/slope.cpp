@@ -165,7 +165,9 @@ ValueSlope noise_slope(Interval x, Interval y, Interval z, Interval dx, Interval
     if (top == cell) {
       pieces[a][0] = r, count[a] = 1;
     } else if (top == cell + 1) {
-      pieces[a][0] = {r.lo, std::nextafter(top, cell)}, pieces[a][1] = {top, r.hi}, count[a] = 2;
+      // The lower piece may include the cell's top edge (its polynomial there is the upper
+      // cell's at 0): a superset, without a nextafter call.
+      pieces[a][0] = {r.lo, top}, pieces[a][1] = {top, r.hi}, count[a] = 2;
     } else {
       return {kUnknown, kUnknown};
     }
@@ -186,31 +188,6 @@ ValueSlope noise_slope(Interval x, Interval y, Interval z, Interval dx, Interval
   return joined;
 }
 
-// An instruction's value interval from its operands' (tightened) intervals, by the interval
-// evaluator's rules for arithmetic; other operations keep the evaluator's range.
-Interval tightened(const Instr& ins, const std::vector<Interval>& r) {
-  // An unbounded operand may stand for NaN at points, which min and max turn into their
-  // other operand (evaluator.cpp): no tightening then.
-  for (int k = 0; k < ins.arity; ++k)
-    if (!std::isfinite(r[ins.in[k]].lo) || !std::isfinite(r[ins.in[k]].hi)) return kUnknown;
-  const Interval a = r[ins.in[0]], b = r[ins.in[1]];
-  Interval v = kUnknown;
-  switch (ins.op) {
-    case Op::Square: v = square(a); break;
-    case Op::Min: v = min(a, b); break;
-    case Op::Max: v = max(a, b); break;
-    case Op::Length: v = sqrt(square(a) + square(b) + (ins.arity == 3 ? square(r[ins.in[2]]) : Interval(0.0))); break;
-    default:
-      if (semantics::is_unary(ins.op)) v = semantics::unary(ins.op, a);
-      else if (semantics::is_binary(ins.op)) v = semantics::binary(ins.op, a, b);
-      break;
-  }
-  return sanitize(v);
-}
-
-
-// The first x in [0, length] where Σ_k max(c_k + m_k·x, floor_k) ≤ margin (length if none):
-// a convex piecewise-linear function, walked from one term's bottoming out to the next.
 }  // namespace
 
 double SlopeEvaluator::first_root(std::span<Piece> terms, double margin, double length) {
@@ -238,8 +215,9 @@ double SlopeEvaluator::first_root(std::span<Piece> terms, double margin, double 
   return length;
 }
 
-SlopeEvaluator::SlopeEvaluator(Tape ssa) : ranges_(std::move(ssa)), slopes_(ranges_.tape().registers) {
-  const Tape& tape = ranges_.tape();
+SlopeEvaluator::SlopeEvaluator(Tape ssa)
+    : points_(std::move(ssa)), values_(points_.tape().registers), slopes_(points_.tape().registers) {
+  const Tape& tape = points_.tape();
   std::vector<const Instr*> writer(tape.registers, nullptr);
   for (const Instr& ins : tape.code) writer[ins.out] = &ins;
   plan(tape.result, writer);
@@ -321,19 +299,20 @@ double SlopeEvaluator::free_length(int index, double length, double margin) {
 }
 
 SegmentBound SlopeEvaluator::segment(Vec3 start, Vec3 dir, double length) {
-  start_values_ = &ranges_.value_registers(start);
-  const double f0 = (*start_values_)[ranges_.tape().result];
+  start_values_ = &points_.value_registers(start);
+  const double f0 = (*start_values_)[points_.tape().result];
   if (!(f0 > 0)) return {f0, 0};
   over(Box::spanning(start, start + dir * length), dir);
   return {f0, free_length(0, length, 0)};
 }
 
 SlopeInterval SlopeEvaluator::over(const Box& box, Vec3 dir) {
-  const Tape& tape = ranges_.tape();
-  // The interval evaluator's ranges, tightened as the pass goes (the noise's from its cell
-  // polynomials, and the arithmetic above it recomputed from tightened operands).
-  values_ = ranges_.interval_registers(box);
+  const Tape& tape = points_.tape();
+  // Value ranges by the interval evaluator's rules, except that the noise's come from its
+  // cell polynomials where the box is within two cells along each axis: everything above
+  // the noise is then tighter too.
   std::vector<Interval>& r = values_;
+  r[Tape::kX] = {box.lo.x, box.hi.x}, r[Tape::kY] = {box.lo.y, box.hi.y}, r[Tape::kZ] = {box.lo.z, box.hi.z};
   std::vector<Interval>& d = slopes_;
   d[Tape::kX] = dir.x, d[Tape::kY] = dir.y, d[Tape::kZ] = dir.z;
   may_be_nan_.assign(tape.registers, false);
@@ -341,6 +320,7 @@ SlopeInterval SlopeEvaluator::over(const Box& box, Vec3 dir) {
     const auto& in = ins.in;
     const Interval ra = r[in[0]], rb = r[in[1]];
     const Interval da = d[in[0]], db = d[in[1]];
+    if (ins.op != Op::Noise) r[ins.out] = interval_rule(ins, r);
     Interval s = kUnknown;
     switch (ins.op) {
       case Op::Const: s = 0.0; break;
@@ -381,12 +361,10 @@ SlopeInterval SlopeEvaluator::over(const Box& box, Vec3 dir) {
       }
       case Op::Noise: {
         const Interval rc = r[in[2]], dc = d[in[2]];
+        const ValueSlope n = noise_slope(ra, rb, rc, da, db, dc, ins);  // unknown beyond two cells
+        r[ins.out] = n.v.is_everything() ? interval_rule(ins, r) : n.v;
         s = lipschitz_times(kNoiseLipschitz, da, db, dc);
-        if (std::isfinite(s.lo)) {
-          const ValueSlope n = noise_slope(ra, rb, rc, da, db, dc, ins);
-          s = intersect(s, n.d);
-          r[ins.out] = intersect(r[ins.out], n.v);  // the cell polynomial's range is tighter
-        }
+        if (std::isfinite(s.lo)) s = intersect(s, n.d);
         break;
       }
       case Op::Blend:
@@ -425,7 +403,6 @@ SlopeInterval SlopeEvaluator::over(const Box& box, Vec3 dir) {
     bool nan = makes_nan(ins, r);
     for (int k = 0; k < ins.arity; ++k) nan = nan || may_be_nan_[ins.in[k]];
     may_be_nan_[ins.out] = nan;
-    if (ins.op != Op::Noise) r[ins.out] = intersect(r[ins.out], tightened(ins, r));
   }
   return {r[tape.result], d[tape.result]};
 }

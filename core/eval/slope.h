@@ -4,11 +4,13 @@
 // |f(t) − f(t')| ≤ λ_seg·|t − t'| with λ_seg = sup |∇f·d|, usually far below the global
 // bound: the finest noise octaves count with their local gradient, not their worst one.
 //
-// Values come from the interval evaluator (over the SSA tape); derivatives from a second
-// pass in forward mode on intervals, using those value ranges. Where a rule cannot bound the
-// derivative (a select or floor that may jump, a blend region, a fractal, a box that crosses
-// a noise lattice cell on a rough octave is fine: there the octave's global bound is used)
-// the derivative is unknown and the tracer falls back to the global bound.
+// One pass over the SSA tape computes both: value ranges by the interval evaluator's rules
+// (interval_rule), except the noise's, which come from its cell polynomial in each lattice
+// cell the box touches (up to two along each axis), and derivatives in forward mode on
+// intervals, using those ranges. Where a rule cannot bound the derivative (a select or floor
+// that may jump, a blend with unequal radii where both influences may vanish, a fractal, a
+// noise box across more than two cells) it falls back to the operation's global bound or is
+// unknown, and the tracer falls back to the global bound.
 #pragma once
 
 #include <cstdint>
@@ -73,7 +75,7 @@ class SlopeEvaluator {
   };
   static double first_root(std::span<Piece> terms, double margin, double length);
 
-  PointEvaluator ranges_;
+  PointEvaluator points_;  // values at the segment's start (over the SSA tape: every subexpression)
   std::vector<Interval> values_, slopes_;
   std::vector<bool> may_be_nan_;  // per register, at some point of the box
   const std::vector<double>* start_values_ = nullptr;

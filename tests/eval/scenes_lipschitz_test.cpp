@@ -89,7 +89,9 @@ TEST_P(SceneLipschitz, LocalSegmentBoundsHold) {
         if (std::isfinite(lambda)) {
           const double dd = dot(ev.gradient(p).d, dir);
           EXPECT_LE(std::abs(dd), lambda) << name << ": directional derivative outside the slope bound";
-          if (k > 0) EXPECT_LE(std::abs(v - prev_v), lambda * (t - prev_t) * (1 + 1e-9) + 1e-12) << name;
+          if (k > 0) {
+            EXPECT_LE(std::abs(v - prev_v), lambda * (t - prev_t) * (1 + 1e-9) + 1e-12) << name;
+          }
         }
         prev_v = v, prev_t = t;
       }
