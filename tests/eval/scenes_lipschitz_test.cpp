@@ -29,6 +29,19 @@ std::vector<Vec3> near_surface(PointEvaluator& ev, const Box& bounds, test::Rand
   return out;
 }
 
+// The i-th random segment: from a point near the surface (odd i, where the tracer uses the
+// bounds most) or anywhere in the bounds, in a random direction, of a length log-uniform
+// from 1e-4 to `longest`.
+struct Segment {
+  Vec3 start, dir;
+  double length;
+};
+Segment random_segment(test::Random& rng, const std::vector<Vec3>& near, const Box& bounds, int i, double longest) {
+  const Vec3 a = (i % 2 && !near.empty()) ? near[std::size_t(i) % near.size()] : rng.in_box(bounds);
+  const Vec3 dir = rng.direction();
+  return {a, dir, std::exp(rng.uniform(std::log(1e-4), std::log(longest)))};
+}
+
 TEST_P(SceneLipschitz, NoDifferenceQuotientExceedsTheBound) {
   const Scene scene = load_scene(GetParam());
   for (const std::string& name : scene.field_order) {
@@ -56,8 +69,7 @@ TEST_P(SceneLipschitz, NoDifferenceQuotientExceedsTheBound) {
 }
 
 TEST_P(SceneLipschitz, LocalSegmentBoundsHold) {
-  // Random segments (lengths 1e-4 to 0.3, half of them through points near the surface, where
-  // the tracer uses them most): at points along each, the value lies in the segment's value
+  // Random segments (lengths 1e-4 to 0.3): at points along each, the value lies in the segment's value
   // interval and the directional derivative (the gradient evaluator's, and difference
   // quotients between the points) within its slope bound.
   const Scene scene = load_scene(GetParam());
@@ -69,9 +81,7 @@ TEST_P(SceneLipschitz, LocalSegmentBoundsHold) {
     const std::vector<Vec3> near = near_surface(ev, scene.bounds, rng, 200);
     long checked = 0, bounded = 0;
     for (int i = 0; i < 4000; ++i) {
-      const Vec3 a = (i % 2 && !near.empty()) ? near[std::size_t(i) % near.size()] : rng.in_box(scene.bounds);
-      const Vec3 dir = rng.direction();
-      const double len = std::exp(rng.uniform(std::log(1e-4), std::log(0.3)));
+      const auto [a, dir, len] = random_segment(rng, near, scene.bounds, i, 0.3);
       const Vec3 b = a + dir * len;
       const Box box = Box::spanning(a, b);
       const SlopeInterval s = slopes.over(box, dir);
@@ -103,8 +113,7 @@ TEST_P(SceneLipschitz, LocalSegmentBoundsHold) {
 }
 
 TEST_P(SceneLipschitz, SegmentFreeLengthHolds) {
-  // The segment tracer's query: over random segments (half from points near the surface,
-  // where f > 0 is small and the proof matters), f is positive (up to its rounding) at 64
+  // The segment tracer's query: over random segments (lengths 1e-4 to 1), f is positive (up to its rounding) at 64
   // points spread over the length the query proves free, and its start value is the exact
   // evaluator's.
   const Scene scene = load_scene(GetParam());
@@ -116,9 +125,7 @@ TEST_P(SceneLipschitz, SegmentFreeLengthHolds) {
     const std::vector<Vec3> near = near_surface(ev, scene.bounds, rng, 200);
     double proved = 0, asked = 0;
     for (int i = 0; i < 3000; ++i) {
-      const Vec3 a = (i % 2 && !near.empty()) ? near[std::size_t(i) % near.size()] : rng.in_box(scene.bounds);
-      const Vec3 dir = rng.direction();
-      const double len = std::exp(rng.uniform(std::log(1e-4), std::log(1.0)));
+      const auto [a, dir, len] = random_segment(rng, near, scene.bounds, i, 1.0);
       const SegmentBound b = slopes.segment(a, dir, len);
       const double v0 = ev.value(a);
       ASSERT_TRUE(b.start_value == v0 || (std::isnan(v0) && std::isnan(b.start_value))) << name;
