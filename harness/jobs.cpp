@@ -178,6 +178,7 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id, cons
   auto base_key = [&](Renderer r) {
     Hash key;
     key.add(render_inputs(scene_text)).add(name_of(r)).add(size_w).add(size_h).add(versions.asperity);
+    for (const std::string& option : s.child_options) key.add(option);
     if (r == Renderer::Povray) key.add(versions.povray).add(std::to_string(sampled ? pov_samples : 0)).add(s.povray_fault);
     if (r == Renderer::Blender) key.add(versions.blender).add(number_text(voxel)).add(s.blender_fault);
     return key;
@@ -244,6 +245,7 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id, cons
       jobs.push_back(std::move(j));
     }
   }
+  for (Job& j : jobs) j.argv.insert(j.argv.begin() + 1, s.child_options.begin(), s.child_options.end());
   return jobs;
 }
 

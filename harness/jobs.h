@@ -31,6 +31,9 @@ struct JobSettings {
   int voxel_divisions = 256;  // Blender: voxel size = the bounds' longest side / this
   int pov_samples = 128;      // POV-Ray: df3 samples along the longest side, for fields with no function form
   std::string executable;     // the asperity binary the jobs run
+  // Global options every asperity job gets before its subcommand (--threads,
+  // --fractal-cells, --escape-steps as the harness was given them); part of the jobs' keys.
+  std::vector<std::string> child_options;
   std::string povray_fault, blender_fault;  // deliberate breakage, for the harness's self-test
 };
 

@@ -435,6 +435,7 @@ struct HarnessArgs {
   double timeout = 600;
   bool rerun = false, quiet = false;
   std::string fault;
+  std::vector<std::string> child_options;  // the global options given, for the jobs
 };
 
 extern "C" void on_interrupt(int) { request_interrupt(); }
@@ -467,6 +468,7 @@ int harness_cmd(const HarnessArgs& a) {
   o.job.voxel_divisions = a.voxel_divisions;
   o.job.pov_samples = a.pov_samples;
   o.job.executable = std::filesystem::read_symlink("/proc/self/exe").string();
+  o.job.child_options = a.child_options;
   o.parallel = a.jobs;
   o.timeout_seconds = a.timeout;
   o.rerun = a.rerun;
@@ -627,6 +629,12 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
+  // The harness's jobs are asperity processes too: they get the same global options.
+  if (threads > 0) ha.child_options.insert(ha.child_options.end(), {"--threads", std::to_string(threads)});
+  if (app.count("--fractal-cells") > 0)
+    ha.child_options.insert(ha.child_options.end(), {"--fractal-cells", std::to_string(limits.distance_cells)});
+  if (app.count("--escape-steps") > 0)
+    ha.child_options.insert(ha.child_options.end(), {"--escape-steps", std::to_string(limits.escape_visits)});
   std::unique_ptr<tbb::global_control> thread_limit;
   if (threads > 0)
     thread_limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);

@@ -38,8 +38,9 @@ set_tests_properties(install.find_package PROPERTIES TIMEOUT 300)
 
 # The harness end to end with the real POV-Ray and Blender (tests/harness/harness_test.py):
 # two tiny scenes through all three renderers, a broken exporter caught twice, a renderer
-# killed and the harness interrupted without damage to earlier outputs.
-foreach(case all mirror halfvoxel missing kill)
+# killed and the harness interrupted without damage to earlier outputs, global options
+# passed on to the jobs.
+foreach(case all mirror halfvoxel missing kill options)
   add_test(NAME harness.${case} COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/harness/harness_test.py
            $<TARGET_FILE:asperity_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/harness-work ${case})
   set_tests_properties(harness.${case} PROPERTIES TIMEOUT 900 LABELS renderers)

@@ -171,6 +171,24 @@ elif case == "kill":
     for p, data in before.items():
         if read(p) != data:
             fail(f"{p} changed by an interrupted run")
+elif case == "options":
+    # The global options reach the jobs: under `asperity --threads 1 harness` the asperity
+    # job's own statistics say 1 thread, and without it as many as the machine has cores
+    # (the key differs, so that run is not a reuse of the first).
+    if (os.cpu_count() or 1) < 2:
+        fail("this case needs a machine with 2 cores or more")
+    out = fresh("options")
+    for threads, expected in (["--threads", "1"], 1), ([], os.cpu_count()):
+        cmd = [asperity, *threads, "harness", ball, "-o", out, *SIZE, "--renderers", "asperity", "--modes", "normal"]
+        p = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+        print("$", " ".join(cmd), "->", p.returncode)
+        if p.returncode != 0:
+            print(p.stderr[-3000:])
+            fail("the harness failed")
+        job = json.load(open(os.path.join(out, "summary.json")))["scenes"][0]["jobs"][0]
+        if job["status"] != "done" or job["stats"]["threads"] != expected:
+            fail(f"job {job['status']} on {job['stats'].get('threads')} threads; expected done on {expected}")
+
 else:
     fail(f"unknown case {case}")
 print("PASS", case)
