@@ -69,9 +69,9 @@ TEST_P(SceneLipschitz, NoDifferenceQuotientExceedsTheBound) {
 }
 
 TEST_P(SceneLipschitz, LocalSegmentBoundsHold) {
-  // Random segments (lengths 1e-4 to 0.3): at points along each, the value lies in the segment's value
-  // interval and the directional derivative (the gradient evaluator's, and difference
-  // quotients between the points) within its slope bound.
+  // Random segments (lengths 1e-4 to 0.3): at points along each, the value lies in the
+  // segment's value interval and the directional derivative (the gradient evaluator's, and
+  // difference quotients between the points) within its slope bound.
   const Scene scene = load_scene(GetParam());
   for (const std::string& name : scene.field_order) {
     const Field& f = scene.fields.at(name);
@@ -113,9 +113,9 @@ TEST_P(SceneLipschitz, LocalSegmentBoundsHold) {
 }
 
 TEST_P(SceneLipschitz, SegmentFreeLengthHolds) {
-  // The segment tracer's query: over random segments (lengths 1e-4 to 1), f is positive (up to its rounding) at 64
-  // points spread over the length the query proves free, and its start value is the exact
-  // evaluator's.
+  // The segment tracer's query: over random segments (lengths 1e-4 to 1), f is positive (up
+  // to its rounding) at 64 points spread over the length the query proves free, and its
+  // start value is the exact evaluator's.
   const Scene scene = load_scene(GetParam());
   for (const std::string& name : scene.field_order) {
     const Field& f = scene.fields.at(name);
@@ -138,7 +138,7 @@ TEST_P(SceneLipschitz, SegmentFreeLengthHolds) {
         const double v = ev.value(a + dir * t);
         // The proof is about f, not about its rounding: 1e-12 of slack, as above.
         ASSERT_TRUE(v > -1e-12) << name << ": f = " << v << " at " << t << " of a segment proved free for "
-                           << b.free_length << " (length " << len << ", f at its start " << v0 << ")";
+                                << b.free_length << " (length " << len << ", f at its start " << v0 << ")";
       }
     }
     std::printf("%-28s %-14s proved free: %.0f %% of the length asked\n", std::filesystem::path(GetParam()).stem().c_str(),
