@@ -84,15 +84,12 @@ Interval min_max_slope(Interval ra, Interval rb, Interval da, Interval db, bool 
   return hull(da, db);
 }
 
-// The blend f_AB (blend.h) over a box, by the interval evaluator's rule.
-Interval blend_range(Interval fa, Interval fb, const Instr& ins) {
-  const double ra = ins.imm[0], rb = ins.imm[1], p = ins.imm[2];
-  const Interval ga = max(Interval(1.0) - fa * Interval(1.0 / ra), Interval(0.0));
-  const Interval gb = max(Interval(1.0) - fb * Interval(1.0 / rb), Interval(0.0));
-  const auto norm = [&](double a, double c) { return blend_root(blend_power(a, p) + blend_power(c, p), p); };
-  Interval result = widen(Interval(std::min(ra, rb), std::max(ra, rb)) * (Interval(1.0) - widen({norm(ga.lo, gb.lo), norm(ga.hi, gb.hi)})));
-  if (ga.lo <= 0 && gb.lo <= 0) result = hull(result, min(fa, fb));  // outside both radii: min(f_A, f_B)
-  return result;
+// The bare blend f_AB over a box: the interval evaluator's rule for Op::Blend on the
+// operands of a blended union.
+Interval blend_range(const Instr& blended_union, const std::vector<Interval>& r) {
+  Instr bare = blended_union;
+  bare.op = Op::Blend;
+  return interval_rule(bare, r);
 }
 
 // ∇f_AB·d over a box. With g = max(1 − f/r, 0), g' lies in hull(0, −f'/r) (its kink
@@ -382,7 +379,7 @@ SlopeInterval SlopeEvaluator::over(const Box& box, Vec3 dir) {
         } else if (bare) {
           s = blend_slope(ra, rb, da, db, ins);
         } else {
-          const Interval rab = blend_range(ra, rb, ins);
+          const Interval rab = blend_range(ins, r);
           const double lowest = std::min({ra.hi, rb.hi, rab.hi});
           s = rab.lo <= lowest ? blend_slope(ra, rb, da, db, ins) : Interval(INFINITY, -INFINITY);
           if (ra.lo <= lowest) s = hull(s, da);

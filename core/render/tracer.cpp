@@ -113,9 +113,10 @@ class SphereTracer final : public TracerBase {
   // every 4 probes, up to 128·tol), so a grazing pass costs tens of evaluations, not
   // thousands, and can miss at most a sliver of depth λ·64·tol. Returns the hit, or moves
   // t (and ft) to the probe.
+  double probe_length(int skimming) const { return 2 * s_.hit_tolerance * double(1 << std::min(skimming / 4, 6)); }
+
   std::optional<TraceResult> probe(const Ray& r, double& t, double& ft, int& skimming) {
-    const double tol = s_.hit_tolerance;
-    const double t2 = t + 2 * tol * double(1 << std::min(skimming / 4, 6));
+    const double t2 = t + probe_length(skimming);
     const double f2 = f(r, t2);
     if (f2 < 0) return hit_with_gradient_normal(r, find_root(r, t, ft, t2, f2));
     ++skimming;
@@ -194,7 +195,7 @@ class SphereTracer final : public TracerBase {
         // Near the surface: probe past it, farther each time a ray keeps skimming it (as the
         // sphere tracer does); the next query finds the crossing if there is one.
         probed_from = t, f_before = ft;
-        step = 2 * tol * double(1 << std::min(skimming / 4, 6));
+        step = probe_length(skimming);
         ++skimming;
       } else {
         skimming = 0;
