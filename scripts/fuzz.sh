@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (clang, ASan + UBSan, into build-fuzz/) and runs each for a
 # while, starting from the corpus in fuzz/corpus/<target>/ (new inputs go to a scratch
-# folder; the repository's corpus is only read). A crash, a hang (over 10 s for one input),
+# folder, or for a long run to build-fuzz/corpus-<target>/, kept so that the next long run
+# goes on from it; the repository's corpus is only read). A crash, a hang (over 10 s for one input),
 # a sanitizer report or running out of memory stops that target and fails the script; its
 # input is kept in build-fuzz/artifacts/.
 #   scripts/fuzz.sh [--runs N | --long-runs N | --seconds S] [TARGET ...]   (targets: scene rifs eval)
@@ -11,16 +12,22 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 limit=(-runs=1500 -seed=1)
 timeout=10
+long=0
 case "${1:-}" in
   --runs) limit=(-runs="$2" -seed=1); shift 2 ;;
   # Long runs without LeakSanitizer's scan after new inputs (20x faster; the sanitizer test
   # pass checks leaks).
   # A long run shares the machine (it is meant to run niced beside other work), so an input
   # counts as a hang only after 60 s of wall time (libFuzzer's timeout is wall time).
-  --seconds) limit=(-max_total_time="$2" -detect_leaks=0); timeout=60; shift 2 ;;
+  --seconds) limit=(-max_total_time="$2" -detect_leaks=0); timeout=60; long=1; shift 2 ;;
   # The same, counted in executions (the 10-million-execution runs of the README).
-  --long-runs) limit=(-runs="$2" -detect_leaks=0); timeout=60; shift 2 ;;
+  --long-runs) limit=(-runs="$2" -detect_leaks=0); timeout=60; long=1; shift 2 ;;
 esac
+# ASan keeps every distinct allocation stack it sees; with its default 30 frames the eval
+# target's recursive graph builder makes new ones without end (its memory grew 5 KB an input
+# and would pass the 4 GB limit near 800 000 inputs). Four frames still show where a bad block
+# came from, and an artifact re-run gives the full stacks.
+[ $long = 1 ] && export ASAN_OPTIONS="malloc_context_size=4${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(scene rifs eval)
 CC=clang-14 CXX=clang++-14 cmake -S . -B build-fuzz -G Ninja -DASPERITY_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
@@ -28,7 +35,7 @@ cmake --build build-fuzz
 mkdir -p build-fuzz/artifacts
 status=0
 for t in "${targets[@]}"; do
-  scratch=$(mktemp -d)
+  if [ $long = 1 ]; then scratch="build-fuzz/corpus-$t"; mkdir -p "$scratch"; else scratch=$(mktemp -d); fi
   dict=()
   [ -f "fuzz/$t.dict" ] && dict=(-dict="fuzz/$t.dict")
   echo "fuzz: $t (${limit[*]})"
@@ -38,6 +45,6 @@ for t in "${targets[@]}"; do
     echo "fuzz: $t FAILED:"; tail -40 "build-fuzz/$t.log"; status=1
   fi
   grep -E '^stat::number_of_executed_units|^stat::peak_rss_mb' "build-fuzz/$t.log" | sed "s/^/fuzz: $t /"
-  rm -rf "$scratch"
+  [ $long = 1 ] || rm -rf "$scratch"
 done
 exit $status
