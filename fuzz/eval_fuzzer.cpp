@@ -209,8 +209,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (ins.op == Op::Blend || ins.op == Op::BlendUnion)
         for (int k = 0; k < 2; ++k)
           largest = std::max(largest, std::pow(1 + sub[ins.in[k]].magnitude() / std::min(ins.imm[0], ins.imm[1]), ins.imm[2]));
+    // Near a pole float rounding is amplified without bound: log(exp(4e-9)) is 0 in float (1 +
+    // 4e-9 rounds to 1), so a log of it is −∞ where double gives −19. No comparison where a
+    // log's, square root's or divisor's operand comes within a few ulps of the largest
+    // subexpression of its pole.
+    const double float_resolution = 64 * 0x1p-24 * (1 + largest);
+    bool near_pole = false;
+    for (const Instr& ins : ssa.code) {
+      if (ins.op == Op::Log || ins.op == Op::Sqrt) near_pole = near_pole || !(sub[ins.in[0]].lo > float_resolution);
+      if (ins.op == Op::Div) near_pole = near_pole || !(sub[ins.in[1]].mignitude() > float_resolution);
+    }
     // Beyond 1e18 a square (length(), square()) may overflow float (3.4e38): no comparison.
-    if (has_jumps || underflows || !(largest < 1e18) || !std::isfinite(iv.lo) || !std::isfinite(iv.hi)) continue;
+    if (has_jumps || underflows || near_pole || !(largest < 1e18) || !std::isfinite(iv.lo) || !std::isfinite(iv.hi))
+      continue;
     const double slack = 1e-4 * (1 + largest);
     const double b = out[i];
     if (std::isnan(b) && float_nan_prone) continue;
