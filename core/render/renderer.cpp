@@ -134,13 +134,19 @@ RenderResult render(const Scene& scene, const Field& surface, const RenderOption
   RenderResult result;
   result.image = Image(o.width, o.height, {"R", "G", "B", "A", "N.X", "N.Y", "N.Z", "Z", "evals", "status"});
   Image& img = result.image;
-  const long tiles = long((o.width + kTile - 1) / kTile) * ((o.height + kTile - 1) / kTile);
+  // Square tiles from the top left; the pov tracer takes POV-Ray's blocks (its ray cache).
+  const int side = tracer_settings.kind == TracerKind::Pov ? kPovBlock : kTile;
+  const int tiles_across = (o.width + side - 1) / side;
+  const long tiles = long(tiles_across) * ((o.height + side - 1) / side);
   {
     Progress progress(o.progress, tiles);
     tbb::parallel_for(
-        tbb::blocked_range2d<int>(0, o.height, kTile, 0, o.width, kTile),
-        [&](const tbb::blocked_range2d<int>& tile) {
+        long(0), tiles,
+        [&](long index) {
+          const int x0 = int(index % tiles_across) * side, y0 = int(index / tiles_across) * side;
+          const tbb::blocked_range2d<int> tile(y0, std::min(o.height, y0 + side), x0, std::min(o.width, x0 + side));
           Tracer& tracer = *tracers.local();
+          tracer.begin_block();
           Counts& c = counts.local();
           TileRays& tr = tile_rays.local();
           tr.rays.clear();
@@ -181,7 +187,7 @@ RenderResult render(const Scene& scene, const Field& surface, const RenderOption
                   if (lit > 0 && light.shadows) {
                     // Start the shadow ray off the surface by a few tolerances.
                     const Ray shadow{p + hit.normal * (20 * o.tracer.hit_tolerance + 4 * o.tracer.accuracy), to_light};
-                    const TraceResult blocker = tracer.trace(shadow);
+                    const TraceResult blocker = tracer.trace_shadow(shadow);
                     evals += blocker.evaluations;
                     const double light_t = light.directional ? INFINITY : length(light.position - p);
                     if (blocker.status != HitStatus::Miss && blocker.t < light_t) lit = 0;

@@ -262,28 +262,45 @@ class PovTracer final : public TracerBase {
  public:
   using TracerBase::TracerBase;
 
-  TraceResult trace(const Ray& r, std::vector<TraceStep>*) override {
+  TraceResult trace(const Ray& r, std::vector<TraceStep>*) override { return find(r, false); }
+  TraceResult trace_shadow(const Ray& r) override { return find(r, true); }
+  void begin_block() override { cache_ = false; }
+
+ private:
+  TraceResult find(const Ray& r, bool shadow) {
     evals_ = 0;
     const Span span = clip(r, bounds_);
     if (span.empty()) return finish({});
     gradient_ = s_.max_gradient > 0 ? s_.max_gradient : s_.lipschitz;
     const double f1 = f(r, span.enter);
     if (f1 < 0) return finish(hit(r, span.enter));
+    if (span.exit - span.enter < s_.accuracy) return finish({});
+    // The cache: a ray near the last one that found nothing is taken to find nothing.
+    const Vec3 start = r.at(span.enter), end = r.at(span.exit);
+    if (cache_ && least_ - gradient_ * std::max(length(start - cache_start_), length(end - cache_end_)) > 0)
+      return finish({});
+    cache_ = false;
     const double f2 = f(r, span.exit);
+    least_ = std::min(f1, f2);
     double t;
-    if (solve(r, span.enter, f1, span.exit, f2, 0, t)) return finish(hit(r, t));
+    // POV-Ray halves the width and steps from the left end (not the midpoint formula).
+    if (solve(r, span.enter, f1, span.exit, f2, span.exit - span.enter, gradient_ * (span.exit - span.enter), 0, t))
+      return finish(hit(r, t));
+    if (!shadow) cache_ = true, cache_start_ = start, cache_end_ = end;
     return finish({});
   }
 
- private:
-  bool solve(const Ray& r, double t1, double f1, double t2, double f2, int depth, double& hit_t) {
-    if (f1 + f2 - gradient_ * (t2 - t1) >= 0) return false;  // cannot reach zero in between
-    if (t2 - t1 < s_.accuracy || depth > 60) {
+  bool solve(const Ray& r, double t1, double f1, double t2, double f2, double width, double drop, int depth,
+             double& hit_t) {
+    if (width < s_.accuracy || depth > 60) {
       if (f2 < 0) { hit_t = t2; return true; }
       return false;
     }
-    const double tm = 0.5 * (t1 + t2), fm = f(r, tm);
-    return solve(r, t1, f1, tm, fm, depth + 1, hit_t) || solve(r, tm, fm, t2, f2, depth + 1, hit_t);
+    if (f1 + f2 - drop >= 0) return false;  // cannot reach zero in between
+    width *= 0.5, drop *= 0.5;
+    const double tm = t1 + width, fm = f(r, tm);
+    least_ = std::min(least_, fm);
+    return solve(r, t1, f1, tm, fm, width, drop, depth + 1, hit_t) || solve(r, tm, fm, t2, f2, width, drop, depth + 1, hit_t);
   }
 
   TraceResult hit(const Ray& r, double t) {
@@ -296,6 +313,10 @@ class PovTracer final : public TracerBase {
   }
 
   double gradient_ = 1;
+  // The last primary ray that found no root: its span's ends and the least value it saw.
+  bool cache_ = false;
+  Vec3 cache_start_, cache_end_;
+  double least_ = 0;
 };
 
 class HierarchyTracer final : public Tracer {

@@ -25,7 +25,12 @@
 //           recursive bisection of [t1, t2], discarding an interval when
 //           f1 + f2 − max_gradient·(t2 − t1) ≥ 0; the hit is the right end of the first
 //           interval shorter than `accuracy` where f < 0; the normal is a forward difference
-//           with step `accuracy`.
+//           with step `accuracy`. And POV-Ray's ray cache: after a primary ray finds no
+//           root, the next rays whose span ends lie within fmax/max_gradient of that ray's
+//           (fmax: the least value it evaluated) are misses without evaluation. That is not
+//           sound (fmax is a minimum over samples, not over the ray) and shows as holes in
+//           fine detail; the cache lives per render thread, so the renderer traces POV-Ray's
+//           32×32 blocks row by row, starting each block with an empty cache.
 //
 // A ray that runs out of steps is reported as StepCap, never as a miss.
 #pragma once
@@ -91,7 +96,15 @@ class Tracer {
     (void)start;
     return trace(ray);
   }
+  // A shadow ray (POV-Ray's cache treats those apart), and the start of a block of primary
+  // rays traced in order: only the pov tracer keeps state between rays.
+  virtual TraceResult trace_shadow(const Ray& ray) { return trace(ray); }
+  virtual void begin_block() {}
 };
+
+// The square blocks in which POV-Ray renders (its default Render_Block_Size), for the pov
+// tracer's ray cache.
+inline constexpr int kPovBlock = 32;
 
 // Sphere tracing of many rays at once, in float through the SIMD batch evaluator: every
 // step evaluates the field at all the rays still marching, and rays that finish drop out
