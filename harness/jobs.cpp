@@ -105,7 +105,7 @@ std::string version_line(const std::string& executable, const std::string& prefi
   return "";
 }
 
-// A field with no POV-Ray function form (a fractal distance) goes through a df3 file.
+// A field with no POV-Ray function form (a Julia escape count) goes through a df3 file.
 bool pov_needs_samples(const Scene& scene) {
   try {
     export_pov_scene(scene, scene.render.field, PovExportOptions{});

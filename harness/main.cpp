@@ -619,7 +619,7 @@ int main(int argc, char** argv) {
                           "Blender: voxel size = the bounds' longest side / this (default 256)")->check(CLI::Range(8, 2048));
   harness_sub->add_option("--pov-samples", ha.pov_samples,
                           "POV-Ray: df3 samples along the longest side for fields that have no function form "
-                          "(fractal distances; default 128)")->check(CLI::Range(8, 1024));
+                          "(a Julia escape count; default 128)")->check(CLI::Range(8, 1024));
   harness_sub->add_flag("--rerun", ha.rerun, "run every job, even those whose inputs have not changed");
   harness_sub->add_flag("-q,--quiet", ha.quiet, "no progress lines");
   harness_sub->add_option("--fault", ha.fault)->group("");  // hidden: break an exporter on purpose (self-test)

@@ -244,6 +244,127 @@ std::string PovFunctionWriter::escape_chain(const Field& f) {
   return root;
 }
 
+// The geometric distance (fractal/rifs.cpp: ifs_distance) as chains of functions. The C++
+// search is best-first over the ball hierarchy; POV-Ray functions keep no state but their
+// arguments, so the export finds the same minimum over the ε-frontier by depth-first search
+// that carries the best value so far (argument p_u) through the children in turn, pruning a
+// child whose ball is no nearer than it. Started from +∞ that would visit thousands of
+// cells; it starts instead from a greedy descent (into the nearest child at each level down
+// to the frontier: a frontier ball, so an upper bound), after which it visits about as
+// many cells as the best-first search (Menger sponge: ~440 against ~340 lower bounds).
+// A cell is its composed map W (12 numbers) and radius r, passed as arguments; a child's
+// ball centre is W applied to a constant, so only a child that is entered pays for the
+// composition. Rounding differs from the C++ composition in the last bits (≤ 1e-12).
+std::string PovFunctionWriter::distance_chain(const Field& f) {
+  if (auto it = escape_chains_.find(f.id()); it != escape_chains_.end()) return it->second;
+  uses_library_ = true;
+  const Rifs& s = *f.system();
+  const double half_epsilon = 0.5 * f.params()[0];
+  const int max_depth = int(f.params()[1]);
+  const Ball& B = s.bound();
+  const int n = int(s.size());
+  // The deepest level any cell can reach: below it every ball has radius ≤ ε/2 (with a
+  // margin for the rounding of the radii's running products) or the depth is max_depth.
+  double largest = 0;
+  for (int i = 0; i < n; ++i) largest = std::max(largest, s.contraction(i));
+  int deepest = 1;
+  for (double r = B.radius * largest; deepest < max_depth && !(r < half_epsilon * (1 - 1e-9)); r *= largest) ++deepest;
+  // Per level: a parent's fold and greedy step, a child's entry (E → V → C); about 5 calls.
+  if (deepest * 6 + 16 > 900)
+    throw std::invalid_argument("ifs_distance depth " + std::to_string(deepest) + " would exceed POV-Ray's call-depth limit");
+  const std::string id = "asp_dist" + std::to_string(next_id_++);
+
+  // A cell's arguments: the point, its map W (rows of m, then t) and its radius.
+  const std::string cell = "x, y, z, p_m00, p_m01, p_m02, p_m10, p_m11, p_m12, p_m20, p_m21, p_m22, p_t0, p_t1, p_t2, p_r";
+  const auto m = [](int r, int c) { return "p_m" + std::to_string(r) + std::to_string(c); };
+  const auto t = [](int r) { return "p_t" + std::to_string(r); };
+  // Σ_k terms[k]·W.m(row, k) (+ W.t(row)), skipping zero constants (x·0 adds nothing).
+  const auto row_times = [&](int row, Vec3 v, bool plus_t) {
+    std::string e;
+    for (int k = 0; k < 3; ++k)
+      if (v[k] != 0) e = e.empty() ? "(" + m(row, k) + "*" + pov_number(v[k]) + ")" : "(" + e + " + (" + m(row, k) + "*" + pov_number(v[k]) + "))";
+    if (plus_t) e = e.empty() ? t(row) : "(" + e + " + " + t(row) + ")";
+    return e.empty() ? std::string("0") : e;
+  };
+  // The arguments of child i's cell: W ∘ w_i and r·s_i.
+  const auto child_cell = [&](int i) {
+    const AffineMap& w = s.map(i);
+    std::string a = "x, y, z";
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) a += ", " + row_times(r, {w.m(0, c), w.m(1, c), w.m(2, c)}, false);
+    for (int r = 0; r < 3; ++r) a += ", " + row_times(r, w.t, true);
+    return a + ", (p_r*" + pov_number(s.contraction(i)) + ")";
+  };
+  const auto lower = [&](int i) { return id + "_l" + std::to_string(i) + "(" + cell + ")"; };
+  const auto name = [&](const char* kind, int i, int k) { return id + "_" + kind + std::to_string(i) + "_" + std::to_string(k); };
+  std::ostringstream os;
+  os << "// geometric distance: the ε-frontier of radius " << pov_number(half_epsilon) << " within " << deepest
+     << " levels, depth first from a greedy bound\n";
+  // Lower bound of child i of a cell: ‖x − W(w_i(c))‖ − r·s_i.
+  for (int i = 0; i < n; ++i) {
+    const Vec3 c = s.map(i).apply(B.center);
+    os << "#declare " << id << "_l" << i << " = function(" << cell << ") { (asp_len3((x - " << row_times(0, c, true)
+       << "), (y - " << row_times(1, c, true) << "), (z - " << row_times(2, c, true) << ")) - (p_r*"
+       << pov_number(s.contraction(i)) << ")) }\n";
+  }
+  // The children of a cell whose last map is j (all maps for the root, j = −1).
+  const auto children = [&](int j) {
+    std::vector<int> v;
+    if (j < 0 || s.complete()) for (int i = 0; i < n; ++i) v.push_back(i);
+    else v = s.predecessors(j);
+    return v;
+  };
+  // Per parent (j) at level k: the fold over its children, min(p_u, their frontier minimum),
+  // and the greedy step into its nearest child (p_m: that child's lower bound, the minimum).
+  const auto parent_functions = [&](int j, int k) {
+    const std::vector<int> kids = children(j);
+    std::string fold = "p_u", nearest, greedy;
+    for (int i : kids) {
+      fold = name("e", i, k + 1) + "(" + cell + ", " + fold + ")";
+      nearest = nearest.empty() ? lower(i) : "asp_min(" + nearest + ", " + lower(i) + ")";
+    }
+    // The first child whose lower bound is the minimum (a NaN takes the last branch: descend).
+    for (std::size_t q = kids.size(); q-- > 0;) {
+      const std::string enter = name("g", kids[q], k + 1) + "(" + child_cell(kids[q]) + ", p_m)";
+      greedy = greedy.empty() ? enter : "select((p_m - " + lower(kids[q]) + "), " + greedy + ", " + enter + ")";
+    }
+    const std::string tag = std::to_string(j < 0 ? n : j) + "_" + std::to_string(k);
+    os << "#declare " << id << "_f" << tag << " = function(" << cell << ", p_u) { " << fold << " }\n";
+    os << "#declare " << id << "_gm" << tag << " = function(" << cell << ", p_m) { " << greedy << " }\n";
+    os << "#declare " << id << "_n" << tag << " = function(" << cell << ") { " << nearest << " }\n";
+    return tag;
+  };
+  // Levels from the deepest up, so that every function is declared before its callers.
+  for (int k = deepest; k >= 1; --k) {
+    for (int i = 0; i < n; ++i) {
+      // Cell (i, k) with lower bound p_l < p_u: a frontier ball gives p_l, others their fold.
+      std::string inner = "p_l", greedy = "p_l";
+      if (k < deepest && (!s.complete() || i == 0)) parent_functions(i, k);
+      if (k < deepest) {
+        const std::string tag = std::to_string(s.complete() ? 0 : i) + "_" + std::to_string(k);
+        inner = "select((p_r - " + pov_number(half_epsilon) + "), p_l, p_l, " + id + "_f" + tag + "(" + cell + ", p_u))";
+        greedy = "select((p_r - " + pov_number(half_epsilon) + "), p_l, p_l, " + id + "_gm" + tag + "(" + cell + ", " +
+                 id + "_n" + tag + "(" + cell + ")))";
+      }
+      os << "#declare " << name("c", i, k) << " = function(" << cell << ", p_u, p_l) { " << inner << " }\n";
+      os << "#declare " << name("g", i, k) << " = function(" << cell << ", p_l) { " << greedy << " }\n";
+      // Entering child i of a parent cell: pruned unless its ball is nearer than the best.
+      os << "#declare " << name("v", i, k) << " = function(" << cell << ", p_u, p_l) { select((p_l - p_u), "
+         << name("c", i, k) << "(" << child_cell(i) << ", p_u, p_l), p_u) }\n";
+      os << "#declare " << name("e", i, k) << " = function(" << cell << ", p_u) { " << name("v", i, k) << "(" << cell
+         << ", p_u, " << lower(i) << ") }\n";
+    }
+  }
+  const std::string root = parent_functions(-1, 0);
+  const std::string identity = "x, y, z, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, " + pov_number(B.radius);
+  os << "#declare " << id << "_from = function(" << cell << ") { " << id << "_f" << root << "(" << cell << ", " << id
+     << "_gm" << root << "(" << cell << ", " << id << "_n" << root << "(" << cell << "))) }\n";
+  os << "#declare " << id << " = function(x, y, z) { " << id << "_from(" << identity << ") }\n";
+  declarations_.push_back(os.str());
+  escape_chains_[f.id()] = id;
+  return id;
+}
+
 std::string PovFunctionWriter::expr(const Field& f) {
   // Shared subgraphs (and named fields) are functions of their own.
   const bool trivial = f.op() == Op::X || f.op() == Op::Y || f.op() == Op::Z || f.op() == Op::Const;
@@ -293,6 +414,7 @@ std::string PovFunctionWriter::expr(const Field& f) {
     }
     case Op::LipschitzHint: return c(0);
     case Op::Escape: return escape_chain(f) + "(x, y, z)";
+    case Op::IfsDistance: return distance_chain(f) + "(x, y, z)";
     default:
       throw std::invalid_argument(std::string("the ") + std::string(op_name(f.op())) +
                                   " node has no POV-Ray function yet; export it sampled (--sampled)");

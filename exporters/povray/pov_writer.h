@@ -60,12 +60,13 @@ class PovFunctionWriter {
   void count_parents(const Field& f);
   std::string blend_helper(const Field& f);
   std::string escape_chain(const Field& f);
+  std::string distance_chain(const Field& f);
 
   std::map<const Node*, int> parents_;
   std::map<const Node*, std::string> names_;
   std::map<const Node*, std::string> declared_;
   std::map<const Node*, std::string> blend_helpers_;
-  std::map<const Node*, std::string> escape_chains_;
+  std::map<const Node*, std::string> escape_chains_;  // and distance chains
   std::vector<std::string> declarations_;
   bool uses_library_ = false;
   int next_id_ = 0;

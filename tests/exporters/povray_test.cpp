@@ -28,20 +28,12 @@ fs::path temp_dir(const std::string& name) {
 
 std::string stem(const std::string& path) { return fs::path(path).stem().string(); }
 
-// The scenes whose surfaces POV-Ray functions can express (the linear fractals are not yet).
-std::vector<std::string> exportable_scenes() {
+// Every bundled scene with a surface: all of them export as functions (a node without a
+// function form throws in the test, and so fails it).
+std::vector<std::string> scenes_with_a_surface() {
   std::vector<std::string> out;
-  for (const std::string& path : test::bundled_scenes()) {
-    const Scene s = load_scene(path);
-    if (!s.surface) continue;
-    PovFunctionWriter w;
-    w.count(*s.surface);
-    try {
-      w.declare(*s.surface);
-      out.push_back(path);
-    } catch (const std::invalid_argument&) {
-    }
-  }
+  for (const std::string& path : test::bundled_scenes())
+    if (load_scene(path).surface) out.push_back(path);
   return out;
 }
 
@@ -81,7 +73,7 @@ TEST_P(PovValues, ParseTimeValuesEqualTheExactEvaluatorBitForBit) {
   fs::remove_all(dir);
 }
 
-INSTANTIATE_TEST_SUITE_P(Bundled, PovValues, ::testing::ValuesIn(exportable_scenes()),
+INSTANTIATE_TEST_SUITE_P(Bundled, PovValues, ::testing::ValuesIn(scenes_with_a_surface()),
                          [](const auto& info) { return test::scene_test_name(info.param); });
 
 class PovRender : public ::testing::TestWithParam<std::string> {};
@@ -105,7 +97,7 @@ TEST_P(PovRender, PovRayMatchesThePovCompatibleTracer) {
   const RenderResult sphere = render(s, *s.surface, ro);
 
   const double scale = pov_depth_scale(s);
-  long coverage_vs_pov = 0, coverage_vs_sphere = 0, both = 0;
+  long coverage_vs_pov = 0, coverage_vs_sphere = 0, both = 0, pov_only = 0;
   double worst_depth = 0;
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
@@ -113,6 +105,7 @@ TEST_P(PovRender, PovRayMatchesThePovCompatibleTracer) {
       const bool pov_hit = p[3] > 0.5f;
       const bool our_hit = ours.image.at(i, j)[9] == 1, sphere_hit = sphere.image.at(i, j)[9] == 1;
       coverage_vs_pov += pov_hit != our_hit;
+      pov_only += pov_hit && !our_hit;
       coverage_vs_sphere += pov_hit != sphere_hit;
       if (pov_hit && our_hit) {
         ++both;
@@ -120,9 +113,9 @@ TEST_P(PovRender, PovRayMatchesThePovCompatibleTracer) {
       }
     }
   const double px = n * n;
-  std::printf("%-26s POV-Ray %.2f s trace: coverage differs on %ld px vs pov tracer, %ld vs sphere tracer; "
-              "worst depth difference %.2e over %ld px\n", stem(GetParam()).c_str(), pov.stats.trace_seconds,
-              coverage_vs_pov, coverage_vs_sphere, worst_depth, both);
+  std::printf("%-26s POV-Ray %.2f s trace: coverage differs on %ld px vs pov tracer (%ld hit by POV-Ray only), "
+              "%ld vs sphere tracer; worst depth difference %.2e over %ld px\n", stem(GetParam()).c_str(),
+              pov.stats.trace_seconds, coverage_vs_pov, pov_only, coverage_vs_sphere, worst_depth, both);
   EXPECT_LE(coverage_vs_pov / px, 0.001);    // the thresholds
   EXPECT_LE(coverage_vs_sphere / px, 0.005);
   // Our Z is stored as float (2⁻²⁴ relative ≈ 3e-7 at t ≈ 5); POV-Ray's depth is decoded from
@@ -132,7 +125,7 @@ TEST_P(PovRender, PovRayMatchesThePovCompatibleTracer) {
   fs::remove_all(dir);
 }
 
-INSTANTIATE_TEST_SUITE_P(Bundled, PovRender, ::testing::ValuesIn(exportable_scenes()),
+INSTANTIATE_TEST_SUITE_P(Bundled, PovRender, ::testing::ValuesIn(scenes_with_a_surface()),
                          [](const auto& info) { return test::scene_test_name(info.param); });
 
 TEST(PovRunner, MissingPovRayIsAClearError) {
