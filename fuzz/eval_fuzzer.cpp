@@ -186,10 +186,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const SegmentBound sb = slopes.segment(p, dir, len);
     if (!(sb.start_value == v)) fail("segment query's start value", p, sb.start_value, v);
     if (!(sb.free_length >= 0 && sb.free_length <= len)) fail("segment query's free length", p, sb.free_length, len);
+    // The bounds hold for the exact function; the evaluated one differs by its rounding, a
+    // few ulps of the largest subexpression along the segment (amplified downstream: 2^-40
+    // allows a factor of 4096). With a term like noise(y + 1e16), whose argument rounds to
+    // steps of 2, that is everything: the evaluated field jumps where no derivative says so.
+    double largest_along = 0;
+    for (const Interval& r : every_subexpression.interval_registers(Box::spanning(p, p + dir * sb.free_length)))
+      largest_along = std::max({largest_along, std::abs(r.lo), std::abs(r.hi)});
+    const double rounding = 1e-12 * (1 + std::abs(v)) + 0x1p-40 * largest_along;
     for (int k = 1; k <= 8 && v > 0; ++k) {
       const double t = sb.free_length * k / 8;
       const double w = exact.value(p + dir * t);
-      if (w <= -1e-12 * (1 + std::abs(v))) fail("f below 0 where the segment query proved it positive", p, t, w);
+      if (w <= -rounding) fail("f below 0 where the segment query proved it positive", p, t, w);
     }
     const double dd = dot(d.d, dir);
     if (std::isfinite(dd) && !(dd >= si.slope.lo - 1e-9 * (1 + std::abs(dd)) && dd <= si.slope.hi + 1e-9 * (1 + std::abs(dd))))
