@@ -66,7 +66,8 @@ for s in "${scenes[@]}"; do
   line=$(grep -o '[0-9.]* evaluations/pixel' "$work/$n-ref.log" | cut -d' ' -f1)
   row "$n" "asperity sphere, per ray (reference)" "$wall" "$cpu" "$line" "100 %" "$(grep -oP ', \K[\d.]+(?= s on)' "$work/$n-ref.log")"
   tracers=(sphere segment pov)
-  grep -q 'ifs_distance' "$s" && tracers+=(hierarchy)
+  # The hierarchy tracer takes only a surface ifs_distance(...) − c (an 8×8 try says).
+  "$asp" render "$s" --size 8 8 --tracer hierarchy -q -o "$work/$n-try.exr" > /dev/null 2>&1 && tracers+=(hierarchy)
   for t in "${tracers[@]}"; do
     median3 "$n-$t" "$asp" render "$s" --size $size $size --aov normal --tracer $t -q -o "$work/$n-$t.exr"
     label="asperity $t"; [ $t = sphere ] && label="asperity sphere, packets (default)"

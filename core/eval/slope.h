@@ -11,6 +11,11 @@
 // that may jump, a blend with unequal radii where both influences may vanish, a fractal, a
 // noise box across more than two cells) it falls back to the operation's global bound or is
 // unknown, and the tracer falls back to the global bound.
+//
+// The bounds hold for the exact function. The evaluated one differs by its rounding, a few
+// ulps of its largest subexpression: nothing in practice, but a term like noise(y + 1e16),
+// whose argument rounds in whole lattice steps, jumps where no derivative says so (as it
+// does for the global bound of sphere tracing).
 #pragma once
 
 #include <cstdint>
