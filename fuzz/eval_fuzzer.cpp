@@ -200,8 +200,29 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (w <= -rounding) fail("f below 0 where the segment query proved it positive", p, t, w);
     }
     const double dd = dot(d.d, dir);
-    if (std::isfinite(dd) && !(dd >= si.slope.lo - 1e-9 * (1 + std::abs(dd)) && dd <= si.slope.hi + 1e-9 * (1 + std::abs(dd))))
+    const auto within = [](double d, Interval s) {
+      return d >= s.lo - 1e-9 * (1 + std::abs(d)) && d <= s.hi + 1e-9 * (1 + std::abs(d));
+    };
+    if (std::isfinite(dd) && !within(dd, si.slope)) {
+      // The first subexpression whose derivative leaves its slope interval.
+      slopes.over(around, dir);
+      const std::vector<Dual>& duals = every_subexpression.gradient_registers(p);
+      for (const Instr& ins : ssa.code) {
+        const double d = dot(duals[ins.out].d, dir);
+        const Interval s = slopes.slope_registers()[ins.out];
+        if (!std::isfinite(d) || within(d, s)) continue;
+        std::fprintf(stderr, "eval_fuzzer: first miss at r%u = %s: derivative %.17g, value %.17g; slope [%.17g, %.17g], "
+                     "value [%.17g, %.17g]\n", ins.out, std::string(op_name(ins.op)).c_str(), d, duals[ins.out].v, s.lo,
+                     s.hi, slopes.value_registers()[ins.out].lo, slopes.value_registers()[ins.out].hi);
+        for (int k = 0; k < ins.arity; ++k)
+          std::fprintf(stderr, "  operand r%u: derivative %.17g, value %.17g; slope [%.17g, %.17g], value [%.17g, %.17g]\n",
+                       ins.in[k], dot(duals[ins.in[k]].d, dir), duals[ins.in[k]].v, slopes.slope_registers()[ins.in[k]].lo,
+                       slopes.slope_registers()[ins.in[k]].hi, slopes.value_registers()[ins.in[k]].lo,
+                       slopes.value_registers()[ins.in[k]].hi);
+        break;
+      }
       fail("segment slope misses the directional derivative", p, dd, si.slope.lo);
+    }
     // Float rounding: a few ulps of the largest magnitude any subexpression takes near p
     // (over the SSA tape: the evaluation tape reuses registers, and a huge intermediate such
     // as exp(100), which overflows float, would be overwritten before it could be seen).

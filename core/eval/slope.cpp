@@ -333,13 +333,15 @@ SlopeInterval SlopeEvaluator::over(const Box& box, Vec3 dir) {
       case Op::Add: s = da + db; break;
       case Op::Sub: s = da - db; break;
       case Op::Mul: s = da * rb + ra * db; break;
-      case Op::Div: if (rb.lo > 0 || rb.hi < 0) s = (da * rb - ra * db) / square(rb); break;
+      // (a/b)' = (a' − (a/b)·b')/b: the quotient rule's b² would overflow (b = 1e156) to a
+      // slope of 0.
+      case Op::Div: if (rb.lo > 0 || rb.hi < 0) s = (da - r[ins.out] * db) / rb; break;
       case Op::Min: s = min_max_slope(ra, rb, da, db, true); break;
       case Op::Max: s = min_max_slope(ra, rb, da, db, false); break;
       case Op::Atan2: {  // atan2(y = a, x = b): (x·y' − y·x')/(x² + y²), unless the box meets the cut
         const Interval den = square(ra) + square(rb);
         const bool cut = rb.lo < 0 && ra.lo <= 0 && ra.hi >= 0;
-        if (!cut && den.lo > 0) s = (rb * da - ra * db) / den;
+        if (!cut && den.lo > 0 && den.hi < INFINITY) s = (rb * da - ra * db) / den;
         break;
       }
       case Op::Select: {  // a condition that changes sign in the box may make f jump

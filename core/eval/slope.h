@@ -47,6 +47,9 @@ class SlopeEvaluator {
  public:
   explicit SlopeEvaluator(Tape ssa);  // an SSA tape (compile_ssa): every register kept
   SlopeInterval over(const Box& box, Vec3 dir);
+  // Every register's value and slope intervals from the last over() (for diagnostics).
+  const std::vector<Interval>& value_registers() const { return values_; }
+  const std::vector<Interval>& slope_registers() const { return slopes_; }
 
   // The segment [start, start + length·dir] (dir a unit vector). Where f is a sum of terms
   // g_k, each is bounded on its own, f(start + x·dir) ≥ Σ_k max(g_k + x·min g_k', min g_k):
