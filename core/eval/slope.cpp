@@ -224,7 +224,11 @@ int SlopeEvaluator::plan(std::uint32_t reg, const std::vector<const Instr*>& wri
   const int index = int(nodes_.size());
   nodes_.push_back({Node::Leaf, reg, {}});
   const Instr* w = writer[reg];
-  if (!w) return index;
+  // A shared subexpression is planned again wherever it is used, so a tape that reuses one
+  // through many sums or minima would make a plan exponential in its depth (a fuzzer's
+  // graph made a sum of 14 000 terms): past these sizes a node is bounded as a whole.
+  constexpr std::size_t kMaxNodes = 1024, kMaxTerms = 64;
+  if (!w || nodes_.size() > kMaxNodes) return index;
   const auto is_sum = [](Op op) { return op == Op::Add || op == Op::Sub || op == Op::Neg; };
   if (is_sum(w->op)) {
     std::vector<Term> terms, open{{reg, false}};
@@ -239,6 +243,7 @@ int SlopeEvaluator::plan(std::uint32_t reg, const std::vector<const Instr*>& wri
       } else {
         terms.push_back(t);
       }
+      if (terms.size() + open.size() > kMaxTerms) return index;
     }
     nodes_[std::size_t(index)].kind = Node::Sum;
     nodes_[std::size_t(index)].terms = std::move(terms);
