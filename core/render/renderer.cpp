@@ -1,7 +1,6 @@
 #include "render/renderer.h"
 
 #include <tbb/global_control.h>
-#include <tbb/blocked_range2d.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
@@ -144,22 +143,22 @@ RenderResult render(const Scene& scene, const Field& surface, const RenderOption
         long(0), tiles,
         [&](long index) {
           const int x0 = int(index % tiles_across) * side, y0 = int(index / tiles_across) * side;
-          const tbb::blocked_range2d<int> tile(y0, std::min(o.height, y0 + side), x0, std::min(o.width, x0 + side));
+          const int x1 = std::min(o.width, x0 + side), y1 = std::min(o.height, y0 + side);
           Tracer& tracer = *tracers.local();
           tracer.begin_block();
           Counts& c = counts.local();
           TileRays& tr = tile_rays.local();
           tr.rays.clear();
-          for (int j = tile.rows().begin(); j < tile.rows().end(); ++j)
-            for (int i = tile.cols().begin(); i < tile.cols().end(); ++i)
+          for (int j = y0; j < y1; ++j)
+            for (int i = x0; i < x1; ++i)
               for (int sy = 0; sy < n; ++sy)
                 for (int sx = 0; sx < n; ++sx) tr.rays.push_back(camera.ray(i + (sx + 0.5) / n, j + (sy + 0.5) / n));
           tr.free_to.assign(tr.rays.size(), -INFINITY);  // without packets: nothing proved yet
           tr.evaluations.assign(tr.rays.size(), 0);
           if (tr.packet) tr.packet->march(tr.rays.data(), tr.rays.size(), tr.free_to.data(), tr.evaluations.data());
           std::size_t next_ray = 0;
-          for (int j = tile.rows().begin(); j < tile.rows().end(); ++j)
-            for (int i = tile.cols().begin(); i < tile.cols().end(); ++i) {
+          for (int j = y0; j < y1; ++j)
+            for (int i = x0; i < x1; ++i) {
               float* px = img.at(i, j);
               Vec3 colour, normal_sum;
               double depth_sum = 0;

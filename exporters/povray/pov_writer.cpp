@@ -151,7 +151,7 @@ std::string PovFunctionWriter::blend_helper(const Field& f) {
 // a point outside a ball skips its subtree (POV-Ray's select is lazy). The continuous
 // version adds Eq. 14's residual at the deepest points: max over leaves of level + res.
 std::string PovFunctionWriter::escape_chain(const Field& f) {
-  if (auto it = escape_chains_.find(f.id()); it != escape_chains_.end()) return it->second;
+  if (auto it = fractal_chains_.find(f.id()); it != fractal_chains_.end()) return it->second;
   uses_library_ = true;
   const Rifs& s = *f.system();
   const int depth = int(f.params()[0]);
@@ -240,7 +240,7 @@ std::string PovFunctionWriter::escape_chain(const Field& f) {
           (continuous ? level_name(-1, depth) + "(x, y, z)" : "(1 + " + level_name(-1, depth) + "(x, y, z))") + ", 0) }\n";
   declarations_.push_back("// escape time to depth " + std::to_string(depth) + (continuous ? ", continuous" : ", discrete") +
                           "\n" + text);
-  escape_chains_[f.id()] = root;
+  fractal_chains_[f.id()] = root;
   return root;
 }
 
@@ -256,7 +256,7 @@ std::string PovFunctionWriter::escape_chain(const Field& f) {
 // ball centre is W applied to a constant, so only a child that is entered pays for the
 // composition. Rounding differs from the C++ composition in the last bits (≤ 1e-12).
 std::string PovFunctionWriter::distance_chain(const Field& f) {
-  if (auto it = escape_chains_.find(f.id()); it != escape_chains_.end()) return it->second;
+  if (auto it = fractal_chains_.find(f.id()); it != fractal_chains_.end()) return it->second;
   uses_library_ = true;
   const Rifs& s = *f.system();
   const double half_epsilon = 0.5 * f.params()[0];
@@ -310,14 +310,20 @@ std::string PovFunctionWriter::distance_chain(const Field& f) {
   // The children of a cell whose last map is j (all maps for the root, j = −1).
   const auto children = [&](int j) {
     std::vector<int> v;
-    if (j < 0 || s.complete()) for (int i = 0; i < n; ++i) v.push_back(i);
+    if (j < 0) for (int i = 0; i < n; ++i) v.push_back(i);
     else v = s.predecessors(j);
     return v;
   };
-  // Per parent (j) at level k: the fold over its children, min(p_u, their frontier minimum),
-  // and the greedy step into its nearest child (p_m: that child's lower bound, the minimum).
+  // Per list of children at level k (shared by the parents that have it: all of them for
+  // a plain IFS): the fold over the children, min(p_u, their frontier minimum), and the
+  // greedy step into the nearest child (p_m: that child's lower bound, the minimum).
+  // Declared when first needed; returns the functions' tag.
+  std::map<std::pair<std::vector<int>, int>, std::string> parent_tags;
   const auto parent_functions = [&](int j, int k) {
     const std::vector<int> kids = children(j);
+    auto [it, fresh] = parent_tags.try_emplace({kids, k}, std::to_string(parent_tags.size()) + "_" + std::to_string(k));
+    const std::string& tag = it->second;
+    if (!fresh) return tag;
     std::string fold = "p_u", nearest, greedy;
     for (int i : kids) {
       fold = name("e", i, k + 1) + "(" + cell + ", " + fold + ")";
@@ -328,23 +334,24 @@ std::string PovFunctionWriter::distance_chain(const Field& f) {
       const std::string enter = name("g", kids[q], k + 1) + "(" + child_cell(kids[q]) + ", p_m)";
       greedy = greedy.empty() ? enter : "select((p_m - " + lower(kids[q]) + "), " + greedy + ", " + enter + ")";
     }
-    const std::string tag = std::to_string(j < 0 ? n : j) + "_" + std::to_string(k);
     os << "#declare " << id << "_f" << tag << " = function(" << cell << ", p_u) { " << fold << " }\n";
     os << "#declare " << id << "_gm" << tag << " = function(" << cell << ", p_m) { " << greedy << " }\n";
     os << "#declare " << id << "_n" << tag << " = function(" << cell << ") { " << nearest << " }\n";
     return tag;
   };
+  // A cell with lower bound p_l: a frontier ball (radius ≤ ε/2) gives p_l, others `deeper`.
+  const auto unless_frontier = [&](const std::string& deeper) {
+    return "select((p_r - " + pov_number(half_epsilon) + "), p_l, p_l, " + deeper + ")";
+  };
   // Levels from the deepest up, so that every function is declared before its callers.
   for (int k = deepest; k >= 1; --k) {
     for (int i = 0; i < n; ++i) {
-      // Cell (i, k) with lower bound p_l < p_u: a frontier ball gives p_l, others their fold.
+      // Cell (i, k) with lower bound p_l < p_u: its fold (or p_l at the deepest level).
       std::string inner = "p_l", greedy = "p_l";
-      if (k < deepest && (!s.complete() || i == 0)) parent_functions(i, k);
       if (k < deepest) {
-        const std::string tag = std::to_string(s.complete() ? 0 : i) + "_" + std::to_string(k);
-        inner = "select((p_r - " + pov_number(half_epsilon) + "), p_l, p_l, " + id + "_f" + tag + "(" + cell + ", p_u))";
-        greedy = "select((p_r - " + pov_number(half_epsilon) + "), p_l, p_l, " + id + "_gm" + tag + "(" + cell + ", " +
-                 id + "_n" + tag + "(" + cell + ")))";
+        const std::string tag = parent_functions(i, k);
+        inner = unless_frontier(id + "_f" + tag + "(" + cell + ", p_u)");
+        greedy = unless_frontier(id + "_gm" + tag + "(" + cell + ", " + id + "_n" + tag + "(" + cell + "))");
       }
       os << "#declare " << name("c", i, k) << " = function(" << cell << ", p_u, p_l) { " << inner << " }\n";
       os << "#declare " << name("g", i, k) << " = function(" << cell << ", p_l) { " << greedy << " }\n";
@@ -361,7 +368,7 @@ std::string PovFunctionWriter::distance_chain(const Field& f) {
      << "_gm" << root << "(" << cell << ", " << id << "_n" << root << "(" << cell << "))) }\n";
   os << "#declare " << id << " = function(x, y, z) { " << id << "_from(" << identity << ") }\n";
   declarations_.push_back(os.str());
-  escape_chains_[f.id()] = id;
+  fractal_chains_[f.id()] = id;
   return id;
 }
 

@@ -66,7 +66,7 @@ class PovFunctionWriter {
   std::map<const Node*, std::string> names_;
   std::map<const Node*, std::string> declared_;
   std::map<const Node*, std::string> blend_helpers_;
-  std::map<const Node*, std::string> escape_chains_;  // and distance chains
+  std::map<const Node*, std::string> fractal_chains_;  // escape time and distance
   std::vector<std::string> declarations_;
   bool uses_library_ = false;
   int next_id_ = 0;
