@@ -1,5 +1,6 @@
 // Running a renderer: argv (never a shell), in a given folder, stdout and stderr captured,
-// killed at a time limit (with everything it started: it runs in its own process group).
+// stopped at a time limit (with everything it started: it runs in its own process group;
+// SIGTERM, then SIGKILL two seconds later), and killed if the process that started it dies.
 #pragma once
 
 #include <string>
@@ -24,6 +25,10 @@ ProcessResult run_process(const std::vector<std::string>& argv, const std::strin
 // SIGTERM handler calls. Async-signal-safe.
 void request_interrupt();
 bool interrupt_requested();
+
+// Kills every process group run_process is waiting for, at once, and waits until they are
+// gone: what a handler calls when this process is about to end. Async-signal-safe.
+void kill_running_processes();
 
 // The last n lines of a log, indented, for error messages.
 std::string last_lines(const std::string& text, int n);

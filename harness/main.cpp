@@ -6,18 +6,19 @@
 //   asperity render scene.toml -o out.exr  asperity's own tracer: every AOV in one EXR
 //
 // Exit status: 0 on success, 2 for bad input (the message says file:line:column), 1 when a
-// run fails for another reason.
+// run fails for another reason, 128 + the signal when interrupted (SIGINT, SIGTERM).
 #include <CLI/CLI.hpp>
 #include <tbb/global_control.h>
 #include <nlohmann/json.hpp>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-
-#include <csignal>
 
 #include "eval/evaluator.h"
 #include "fractal/rifs.h"
@@ -438,7 +439,20 @@ struct HarnessArgs {
   std::vector<std::string> child_options;  // the global options given, for the jobs
 };
 
-extern "C" void on_interrupt(int) { request_interrupt(); }
+// The harness on Ctrl-C or a TERM: running renderers are killed, nothing new starts, and it
+// goes on to write the report, which says which jobs did not finish.
+extern "C" void on_harness_interrupt(int) { request_interrupt(); }
+
+// Every other command on Ctrl-C or a TERM: the renderer it runs is killed and the file being
+// written removed before the process ends; earlier outputs stay as they were (every file is
+// replaced whole).
+extern "C" void on_command_interrupt(int signal_number) {
+  kill_running_processes();
+  remove_temporary_files();
+  static const char message[] = "asperity: interrupted: the command did not finish; files it had not finished were removed\n";
+  (void)!write(STDERR_FILENO, message, sizeof message - 1);
+  _exit(128 + signal_number);
+}
 
 // Exit status: 0 when every job ran and every expectation holds, 1 when not, 2 for bad input.
 int harness_cmd(const HarnessArgs& a) {
@@ -473,10 +487,8 @@ int harness_cmd(const HarnessArgs& a) {
   o.timeout_seconds = a.timeout;
   o.rerun = a.rerun;
   o.progress = !a.quiet;
-  // Ctrl-C or a TERM: running renderers are killed, nothing new starts, and the report says
-  // which jobs did not finish; outputs of earlier runs stay as they were.
-  std::signal(SIGINT, on_interrupt);
-  std::signal(SIGTERM, on_interrupt);
+  std::signal(SIGINT, on_harness_interrupt);
+  std::signal(SIGTERM, on_harness_interrupt);
   harness::HarnessResult r;
   try {
     r = harness::run_harness(o);
@@ -635,6 +647,8 @@ int main(int argc, char** argv) {
     ha.child_options.insert(ha.child_options.end(), {"--fractal-cells", std::to_string(limits.distance_cells)});
   if (app.count("--escape-steps") > 0)
     ha.child_options.insert(ha.child_options.end(), {"--escape-steps", std::to_string(limits.escape_visits)});
+  std::signal(SIGINT, on_command_interrupt);  // the harness sets its own
+  std::signal(SIGTERM, on_command_interrupt);
   std::unique_ptr<tbb::global_control> thread_limit;
   if (threads > 0)
     thread_limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);

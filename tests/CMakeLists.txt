@@ -16,6 +16,7 @@ add_executable(asperity_tests
   exporters/povray_test.cpp
   exporters/blender_test.cpp
   exporters/injection_test.cpp
+  util/files_test.cpp
 )
 target_include_directories(asperity_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(OpenVDB REQUIRED)
@@ -31,6 +32,13 @@ add_test(NAME cli.bad_scenes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_scenes.
          ${CMAKE_CURRENT_SOURCE_DIR}/bad-scenes)
 add_test(NAME cli.bundled_scenes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bundled_scenes.sh
          $<TARGET_FILE:asperity_cli> ${PROJECT_SOURCE_DIR}/scenes)
+# A command interrupted mid-way (SIGINT, SIGTERM, SIGKILL; asperity's tracer, POV-Ray,
+# Blender): earlier images stay byte for byte, no renderer outlives it, no temporary file is left.
+foreach(case render-int povray-int povray-term povray-kill blender-int)
+  add_test(NAME cli.interrupt.${case} COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/interrupt_test.py
+           $<TARGET_FILE:asperity_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/interrupt-work ${case})
+  set_tests_properties(cli.interrupt.${case} PROPERTIES TIMEOUT 300 LABELS renderers)
+endforeach()
 # cmake --install gives a package that find_package(asperity) finds and links.
 add_test(NAME install.find_package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh
          ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer)

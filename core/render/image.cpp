@@ -3,41 +3,33 @@
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <filesystem>
 #include <stdexcept>
-#include <unistd.h>
+
+#include "util/files.h"
 
 namespace asperity {
 
 void write_image(const Image& image, const std::string& path) {
-  namespace fs = std::filesystem;
-  const std::string ext = fs::path(path).extension().string();
+  const std::string ext = std::filesystem::path(path).extension().string();
   const bool png = ext == ".png";
   if (!png && ext != ".exr") throw std::runtime_error(path + ": unknown image format (use .exr or .png)");
   const int channels = png ? std::min(image.channels, 4) : image.channels;
 
-  // Keep the real extension last so that OpenImageIO picks the format.
-  const fs::path target(path);
-  const fs::path tmp = target.parent_path() /
-                       ("." + target.stem().string() + ".tmp" + std::to_string(getpid()) + ext);
-  auto out = OIIO::ImageOutput::create(tmp.string());
-  if (!out) throw std::runtime_error(path + ": " + OIIO::geterror());
-  OIIO::ImageSpec spec(image.width, image.height, channels, png ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::FLOAT);
-  spec.channelnames.assign(image.channel_names.begin(), image.channel_names.begin() + channels);
-  if (png) spec.attribute("oiio:ColorSpace", "linear");
-  if (channels == 4) spec.alpha_channel = 3;
-  if (!out->open(tmp.string(), spec)) throw std::runtime_error(path + ": " + out->geterror());
-  // PNG takes a channel subset; write from a strided view of the buffer.
-  const OIIO::stride_t xstride = OIIO::stride_t(image.channels * sizeof(float));
-  const bool ok = out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data(), xstride);
-  const bool closed = out->close();
-  if (!ok || !closed) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw std::runtime_error(path + ": " + out->geterror());
-  }
-  fs::rename(tmp, target);
+  write_through_temporary(path, [&](const std::string& temporary) {
+    auto out = OIIO::ImageOutput::create(temporary);
+    if (!out) throw std::runtime_error(path + ": " + OIIO::geterror());
+    OIIO::ImageSpec spec(image.width, image.height, channels, png ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::FLOAT);
+    spec.channelnames.assign(image.channel_names.begin(), image.channel_names.begin() + channels);
+    if (png) spec.attribute("oiio:ColorSpace", "linear");
+    if (channels == 4) spec.alpha_channel = 3;
+    if (!out->open(temporary, spec)) throw std::runtime_error(path + ": " + out->geterror());
+    // PNG takes a channel subset; write from a strided view of the buffer.
+    const OIIO::stride_t xstride = OIIO::stride_t(image.channels * sizeof(float));
+    const bool ok = out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data(), xstride);
+    const bool closed = out->close();
+    if (!ok || !closed) throw std::runtime_error(path + ": " + out->geterror());
+  });
 }
 
 Image read_image(const std::string& path) {

@@ -1,22 +1,78 @@
 #include "util/files.h"
 
+#include <unistd.h>
+
+#include <atomic>
 #include <cctype>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+#include <utility>
 
 namespace asperity {
 
-void write_file_atomically(const std::string& path, const std::string& contents) {
+namespace {
+
+// The temporary files held, for remove_temporary_files(): a fixed table, because a signal
+// handler may neither allocate nor lock. A file that finds no free slot (more than kSlots at
+// once) or whose path is longer than kPathBytes is still removed by its guard; an interrupt
+// just leaves it behind.
+constexpr int kSlots = 64;
+constexpr std::size_t kPathBytes = 4096;
+constexpr int kFree = 0, kFilling = 1, kHeld = 2;
+struct TemporarySlot {
+  std::atomic<int> state{kFree};
+  char path[kPathBytes];
+};
+static_assert(std::atomic<int>::is_always_lock_free, "read from a signal handler");
+TemporarySlot temporaries[kSlots];
+
+}  // namespace
+
+TemporaryFile::TemporaryFile(std::string path) : path_(std::move(path)), slot_(-1) {
+  if (path_.size() >= kPathBytes) return;
+  for (int i = 0; i < kSlots; ++i) {
+    int expected = kFree;
+    if (!temporaries[i].state.compare_exchange_strong(expected, kFilling)) continue;
+    std::memcpy(temporaries[i].path, path_.c_str(), path_.size() + 1);
+    temporaries[i].state.store(kHeld);
+    slot_ = i;
+    return;
+  }
+}
+
+TemporaryFile::~TemporaryFile() {
+  std::error_code ignored;
+  std::filesystem::remove(path_, ignored);  // nothing there once renamed into place
+  if (slot_ >= 0) temporaries[slot_].state.store(kFree);
+}
+
+void write_through_temporary(const std::string& path, const std::function<void(const std::string&)>& write) {
   namespace fs = std::filesystem;
   const fs::path target(path);
-  const fs::path tmp = target.parent_path() / ("." + target.filename().string() + ".tmp");
-  {
-    std::ofstream out(tmp, std::ios::binary);
+  std::string name = ".";  // appended piece by piece: GCC 12 warns falsely on "." + a string
+  name += target.stem().string();
+  name += ".tmp" + std::to_string(getpid());
+  name += target.extension().string();
+  const TemporaryFile temporary((target.parent_path() / name).string());
+  write(temporary.path());
+  fs::rename(temporary.path(), target);
+}
+
+void write_file_atomically(const std::string& path, const std::string& contents) {
+  write_through_temporary(path, [&](const std::string& temporary) {
+    std::ofstream out(temporary, std::ios::binary);
     out << contents;
-    if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
-  }
-  fs::rename(tmp, target);
+    out.close();  // a full disk may only show when the last block is written
+    if (!out) throw std::runtime_error(path + ": cannot write (" + std::strerror(errno) + ")");
+  });
+}
+
+void remove_temporary_files() {
+  for (TemporarySlot& s : temporaries)
+    if (s.state.load() == kHeld) unlink(s.path);
 }
 
 std::string safe_file_stem(const std::string& path) {

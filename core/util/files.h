@@ -2,11 +2,39 @@
 // renamed into place (a crash or interrupt leaves the previous file intact).
 #pragma once
 
+#include <functional>
 #include <string>
 
 namespace asperity {
 
+// Writes `path` through `write`, which is given the temporary path to write
+// (".<stem>.tmp<pid><extension>" in the same folder: the extension is kept for libraries that
+// choose a format by it, and the pid keeps two processes apart), then renames it into place.
+// If `write` throws, the temporary file is removed and `path` is untouched; if the process is
+// interrupted meanwhile, remove_temporary_files() removes it (it is a TemporaryFile).
+void write_through_temporary(const std::string& path, const std::function<void(const std::string& temporary)>& write);
+
 void write_file_atomically(const std::string& path, const std::string& contents);
+
+// A file that must not outlive the work that makes it (a temporary output, a renderer's
+// scratch file): removed when the guard ends, or by remove_temporary_files() if the process
+// is interrupted first.
+class TemporaryFile {
+ public:
+  explicit TemporaryFile(std::string path);
+  ~TemporaryFile();
+  TemporaryFile(const TemporaryFile&) = delete;
+  TemporaryFile& operator=(const TemporaryFile&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  int slot_;  // in the table remove_temporary_files() reads, or -1 when it was full
+};
+
+// Removes every TemporaryFile still held: what a SIGINT or SIGTERM handler calls before the
+// process ends. Async-signal-safe.
+void remove_temporary_files();
 
 // A path's stem with everything but letters, digits, '-' and '_' turned into '_': the name
 // every export derives its files from.

@@ -67,15 +67,21 @@ BlenderExport export_blender(const Scene& scene, const std::string& field_name, 
 
 BlenderRun run_blender(const BlenderExport& e, double timeout_seconds, const std::string& executable) {
   namespace fs = std::filesystem;
-  const ProcessResult p = run_process({executable, "-b", "--factory-startup", "--python-exit-code", "1", "--python",
-                                       e.script, "--", e.params},
-                                      fs::path(e.script).parent_path().string(), timeout_seconds);
-  if (p.timed_out) throw BlenderError("Blender did not finish within " + std::to_string(int(timeout_seconds)) + " s" + last_lines(p.output, 6));
-  if (p.not_found)
-    throw BlenderError("Blender ('" + executable + "') is not installed or not on PATH; scripts/install-deps.sh installs it");
-  if (p.exit_status != 0)
-    throw BlenderError("Blender failed (" + (p.signal ? "signal " + std::to_string(p.signal) : "exit status " + std::to_string(p.exit_status)) +
-                       ") on " + e.script + ":" + last_lines(p.output, 10));
+  // Blender renders to a temporary name (the script's second argument), renamed into place
+  // when it succeeds: a render killed or failed mid-way leaves an earlier image intact.
+  ProcessResult p;
+  write_through_temporary(e.output, [&](const std::string& temporary) {
+    p = run_process({executable, "-b", "--factory-startup", "--python-exit-code", "1", "--python", e.script, "--",
+                     e.params, temporary},
+                    fs::path(e.script).parent_path().string(), timeout_seconds);
+    if (p.interrupted) throw BlenderError("Blender was interrupted");
+    if (p.timed_out) throw BlenderError("Blender did not finish within " + std::to_string(int(timeout_seconds)) + " s" + last_lines(p.output, 6));
+    if (p.not_found)
+      throw BlenderError("Blender ('" + executable + "') is not installed or not on PATH; scripts/install-deps.sh installs it");
+    if (p.exit_status != 0)
+      throw BlenderError("Blender failed (" + (p.signal ? "signal " + std::to_string(p.signal) : "exit status " + std::to_string(p.exit_status)) +
+                         ") on " + e.script + ":" + last_lines(p.output, 10));
+  });
   BlenderRun r;
   r.wall_seconds = p.wall_seconds;
   r.cpu_seconds = p.cpu_seconds;

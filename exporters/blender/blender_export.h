@@ -42,7 +42,8 @@ class BlenderError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Runs `blender -b --factory-startup --python-exit-code 1 --python render.py -- params.json`.
+// Runs `blender -b --factory-startup --python-exit-code 1 --python render.py -- params.json TEMPORARY`
+// and renames the image it writes into place (exported.output) once Blender has succeeded.
 // Throws BlenderError with Blender's last lines when it is missing, fails or times out.
 BlenderRun run_blender(const BlenderExport& exported, double timeout_seconds = 600,
                        const std::string& executable = "blender");

@@ -2,7 +2,9 @@
 # it headless with asperity's camera. Everything scene-specific comes from the JSON file
 # named after "--", never from text pasted into this script, so no scene string can
 # become code here.
-#   blender -b --factory-startup --python-exit-code 1 --python render.py -- params.json
+#   blender -b --factory-startup --python-exit-code 1 --python render.py -- params.json [OUTPUT]
+# OUTPUT (default: the JSON's "output") is where the image goes; asperity passes a temporary
+# name that it renames into place once Blender has succeeded.
 import json
 import math
 import sys
@@ -10,7 +12,9 @@ import sys
 import bpy
 import mathutils
 
-params = json.load(open(sys.argv[sys.argv.index("--") + 1]))
+arguments = sys.argv[sys.argv.index("--") + 1:]
+params = json.load(open(arguments[0]))
+image_path = arguments[1] if len(arguments) > 1 else params["output"]
 
 bpy.ops.wm.read_factory_settings(use_empty=True)
 scene = bpy.context.scene
@@ -180,6 +184,6 @@ scene.view_settings.view_transform = "Raw"
 scene.render.image_settings.file_format = "OPEN_EXR"
 scene.render.image_settings.color_mode = "RGBA"
 scene.render.image_settings.color_depth = "32"
-scene.render.filepath = params["output"]
+scene.render.filepath = image_path
 bpy.ops.render.render(write_still=True)
-print("asperity: wrote", params["output"])
+print("asperity: wrote", image_path)

@@ -2,14 +2,16 @@
 
 #include <tbb/parallel_for.h>
 
+#include <cerrno>
 #include <cmath>
-#include <filesystem>
+#include <cstring>
 #include <fstream>
 #include <stdexcept>
 
 #include "eval/evaluator.h"
 #include "eval/lipschitz.h"
 #include "povray/pov_writer.h"
+#include "util/files.h"
 
 namespace asperity {
 
@@ -86,18 +88,17 @@ DensityGrid sample_density(const Field& f, const Box& bounds, int resolution) {
 
 void write_df3(const DensityGrid& g, const std::string& path) {
   if (g.nx > 65535 || g.ny > 65535 || g.nz > 65535) throw std::invalid_argument("df3 sizes are 16-bit");
-  const std::filesystem::path target(path), tmp = target.parent_path() / ("." + target.filename().string() + ".tmp");
-  {
-    std::ofstream out(tmp, std::ios::binary);
+  write_through_temporary(path, [&](const std::string& temporary) {
+    std::ofstream out(temporary, std::ios::binary);
     const auto u16 = [&](unsigned v) {
       const char b[2] = {char((v >> 8) & 0xff), char(v & 0xff)};
       out.write(b, 2);
     };
     u16(g.nx), u16(g.ny), u16(g.nz);
     for (std::uint16_t v : g.values) u16(v);
-    if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
-  }
-  std::filesystem::rename(tmp, target);
+    out.close();
+    if (!out) throw std::runtime_error(path + ": cannot write (" + std::strerror(errno) + ")");
+  });
 }
 
 DensityGrid read_df3(const std::string& path) {

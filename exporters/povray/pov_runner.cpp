@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "process.h"
+#include "util/files.h"
 
 namespace asperity {
 
@@ -32,16 +33,24 @@ PovRun run_povray(const std::string& pov_file, const std::string& png_file, int 
                   double timeout_seconds, const std::string& executable) {
   namespace fs = std::filesystem;
   const fs::path pov = fs::absolute(pov_file), png = fs::absolute(png_file);
-  // POV-Ray's file restrictions allow the current folder: run it in the export's.
-  const ProcessResult p = run_process({executable, "+I" + pov.string(), "+O" + png.string(), "+W" + std::to_string(width),
-                                       "+H" + std::to_string(height), "-D", "-A", "+FN16", "File_Gamma=1.0", "+UA"},
-                                      pov.parent_path().string(), timeout_seconds);
-  if (p.timed_out) throw PovError("POV-Ray did not finish within " + std::to_string(int(timeout_seconds)) + " s" + last_lines(p.output, 5));
-  if (p.not_found)
-    throw PovError("POV-Ray ('" + executable + "') is not installed or not on PATH; scripts/install-deps.sh installs it");
-  if (p.exit_status != 0)
-    throw PovError("POV-Ray failed (" + (p.signal ? "signal " + std::to_string(p.signal) : "exit status " + std::to_string(p.exit_status)) +
-                   ") on " + pov.string() + ":" + last_lines(p.output, 8));
+  // POV-Ray writes its image to a temporary name, renamed into place when it succeeds: a
+  // render killed or failed mid-way leaves an earlier image intact.
+  ProcessResult p;
+  write_through_temporary(png.string(), [&](const std::string& temporary) {
+    // POV-Ray keeps its render state for +C (continue) beside the image until it finishes.
+    const TemporaryFile render_state(fs::path(temporary).replace_extension(".pov-state").string());
+    // POV-Ray's file restrictions allow the current folder: run it in the export's.
+    p = run_process({executable, "+I" + pov.string(), "+O" + temporary, "+W" + std::to_string(width),
+                     "+H" + std::to_string(height), "-D", "-A", "+FN16", "File_Gamma=1.0", "+UA"},
+                    pov.parent_path().string(), timeout_seconds);
+    if (p.interrupted) throw PovError("POV-Ray was interrupted");
+    if (p.timed_out) throw PovError("POV-Ray did not finish within " + std::to_string(int(timeout_seconds)) + " s" + last_lines(p.output, 5));
+    if (p.not_found)
+      throw PovError("POV-Ray ('" + executable + "') is not installed or not on PATH; scripts/install-deps.sh installs it");
+    if (p.exit_status != 0)
+      throw PovError("POV-Ray failed (" + (p.signal ? "signal " + std::to_string(p.signal) : "exit status " + std::to_string(p.exit_status)) +
+                     ") on " + pov.string() + ":" + last_lines(p.output, 8));
+  });
   PovRun run;
   run.wall_seconds = p.wall_seconds;
   run.log = p.output;

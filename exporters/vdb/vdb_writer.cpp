@@ -16,6 +16,7 @@
 
 #include "eval/evaluator.h"
 #include "eval/lipschitz.h"
+#include "util/files.h"
 
 namespace asperity {
 
@@ -45,7 +46,11 @@ VdbExportStats export_vdb(const Field& f, const Box& bounds, const VdbExportOpti
     std::vector<openvdb::Coord> voxels;  // a block's voxels near the surface, to sample
     std::vector<float> x, y, z, f;
   };
-  tbb::enumerable_thread_specific<Local> locals([&] { return Local{openvdb::FloatGrid::create(band)}; });
+  tbb::enumerable_thread_specific<Local> locals([&] {
+    Local local;
+    local.grid = openvdb::FloatGrid::create(band);
+    return local;
+  });
   tbb::enumerable_thread_specific<PointEvaluator> evaluators([&] { return PointEvaluator(tape); });
   tbb::enumerable_thread_specific<BatchEvaluator> batches([&] { return BatchEvaluator(tape); });
   const auto world = [&](long i, long j, long k) { return bounds.lo + Vec3{double(i), double(j), double(k)} * h; };
@@ -113,17 +118,13 @@ VdbExportStats export_vdb(const Field& f, const Box& bounds, const VdbExportOpti
   openvdb::tools::sdfToFogVolume(*fog);
   fog->setName("density");
 
-  namespace fs = std::filesystem;
-  const fs::path target(path), tmp = target.parent_path() / ("." + target.stem().string() + ".tmp.vdb");
-  {
-    openvdb::io::File file(tmp.string());
-    openvdb::GridPtrVec grids{grid, fog};
-    file.write(grids);
+  write_through_temporary(path, [&](const std::string& temporary) {
+    openvdb::io::File file(temporary);
+    file.write({grid, fog});
     file.close();
-  }
-  fs::rename(tmp, target);
+  });
   st.active_voxels = long(grid->activeVoxelCount());
-  st.file_bytes = long(fs::file_size(target));
+  st.file_bytes = long(std::filesystem::file_size(path));
   st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return st;
 }
