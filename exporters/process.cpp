@@ -73,6 +73,19 @@ std::string last_lines(const std::string& text, int n) {
   return out;
 }
 
+std::string renderer_failure(const ProcessResult& p, const std::string& name, const std::string& executable,
+                             const std::string& input, double timeout_seconds, int log_lines) {
+  if (p.interrupted) return name + " was interrupted";
+  if (p.timed_out)
+    return name + " did not finish within " + std::to_string(int(timeout_seconds)) + " s" + last_lines(p.output, log_lines);
+  if (p.not_found)
+    return name + " ('" + executable + "') is not installed or not on PATH; scripts/install-deps.sh installs it";
+  if (p.exit_status != 0)
+    return name + " failed (" + (p.signal ? "signal " + std::to_string(p.signal) : "exit status " + std::to_string(p.exit_status)) +
+           ") on " + input + ":" + last_lines(p.output, log_lines);
+  return "";
+}
+
 ProcessResult run_process(const std::vector<std::string>& args, const std::string& cwd, double timeout_seconds) {
   std::vector<std::string> argv_storage = args;
   std::vector<char*> argv;

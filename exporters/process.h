@@ -30,6 +30,11 @@ bool interrupt_requested();
 // gone: what a handler calls when this process is about to end. Async-signal-safe.
 void kill_running_processes();
 
+// Why a renderer's run did not succeed, for its error message, or "" when it exited 0:
+// `name` as messages call it, `input` the file it ran on, with the log's last `log_lines`.
+std::string renderer_failure(const ProcessResult& run, const std::string& name, const std::string& executable,
+                             const std::string& input, double timeout_seconds, int log_lines);
+
 // The last n lines of a log, indented, for error messages.
 std::string last_lines(const std::string& text, int n);
 

@@ -74,13 +74,9 @@ BlenderRun run_blender(const BlenderExport& e, double timeout_seconds, const std
     p = run_process({executable, "-b", "--factory-startup", "--python-exit-code", "1", "--python", e.script, "--",
                      e.params, temporary},
                     fs::path(e.script).parent_path().string(), timeout_seconds);
-    if (p.interrupted) throw BlenderError("Blender was interrupted");
-    if (p.timed_out) throw BlenderError("Blender did not finish within " + std::to_string(int(timeout_seconds)) + " s" + last_lines(p.output, 6));
-    if (p.not_found)
-      throw BlenderError("Blender ('" + executable + "') is not installed or not on PATH; scripts/install-deps.sh installs it");
-    if (p.exit_status != 0)
-      throw BlenderError("Blender failed (" + (p.signal ? "signal " + std::to_string(p.signal) : "exit status " + std::to_string(p.exit_status)) +
-                         ") on " + e.script + ":" + last_lines(p.output, 10));
+    if (const std::string failure = renderer_failure(p, "Blender", executable, e.script, timeout_seconds, 10);
+        !failure.empty())
+      throw BlenderError(failure);
   });
   BlenderRun r;
   r.wall_seconds = p.wall_seconds;

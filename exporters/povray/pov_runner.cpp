@@ -43,13 +43,9 @@ PovRun run_povray(const std::string& pov_file, const std::string& png_file, int 
     p = run_process({executable, "+I" + pov.string(), "+O" + temporary, "+W" + std::to_string(width),
                      "+H" + std::to_string(height), "-D", "-A", "+FN16", "File_Gamma=1.0", "+UA"},
                     pov.parent_path().string(), timeout_seconds);
-    if (p.interrupted) throw PovError("POV-Ray was interrupted");
-    if (p.timed_out) throw PovError("POV-Ray did not finish within " + std::to_string(int(timeout_seconds)) + " s" + last_lines(p.output, 5));
-    if (p.not_found)
-      throw PovError("POV-Ray ('" + executable + "') is not installed or not on PATH; scripts/install-deps.sh installs it");
-    if (p.exit_status != 0)
-      throw PovError("POV-Ray failed (" + (p.signal ? "signal " + std::to_string(p.signal) : "exit status " + std::to_string(p.exit_status)) +
-                     ") on " + pov.string() + ":" + last_lines(p.output, 8));
+    if (const std::string failure = renderer_failure(p, "POV-Ray", executable, pov.string(), timeout_seconds, 8);
+        !failure.empty())
+      throw PovError(failure);
   });
   PovRun run;
   run.wall_seconds = p.wall_seconds;
