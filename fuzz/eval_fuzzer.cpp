@@ -200,17 +200,24 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (w <= -rounding) fail("f below 0 where the segment query proved it positive", p, t, w);
     }
     const double dd = dot(d.d, dir);
-    const auto within = [](double d, Interval s) {
-      return d >= s.lo - 1e-9 * (1 + std::abs(d)) && d <= s.hi + 1e-9 * (1 + std::abs(d));
+    // The gradient evaluator carries a gradient vector and the slope evaluator a derivative
+    // along dir: where the gradient's components are huge and cancel along dir (sin(exp(100)²)
+    // of y − z, with dir's y and z equal), their dot product has lost everything below their
+    // rounding, a few ulps of the largest term (2^-40 allows a factor of 4096 downstream).
+    const auto within = [&dir](double d, const Dual& dual, Interval s) {
+      const Vec3& g = dual.d;
+      const double margin = 1e-9 * (1 + std::abs(d)) +
+                            0x1p-40 * (std::abs(g.x * dir.x) + std::abs(g.y * dir.y) + std::abs(g.z * dir.z));
+      return d >= s.lo - margin && d <= s.hi + margin;
     };
-    if (std::isfinite(dd) && !within(dd, si.slope)) {
+    if (std::isfinite(dd) && !within(dd, d, si.slope)) {
       // The first subexpression whose derivative leaves its slope interval.
       slopes.over(around, dir);
       const std::vector<Dual>& duals = every_subexpression.gradient_registers(p);
       for (const Instr& ins : ssa.code) {
         const double d = dot(duals[ins.out].d, dir);
         const Interval s = slopes.slope_registers()[ins.out];
-        if (!std::isfinite(d) || within(d, s)) continue;
+        if (!std::isfinite(d) || within(d, duals[ins.out], s)) continue;
         std::fprintf(stderr, "eval_fuzzer: first miss at r%u = %s: derivative %.17g, value %.17g; slope [%.17g, %.17g], "
                      "value [%.17g, %.17g]\n", ins.out, std::string(op_name(ins.op)).c_str(), d, duals[ins.out].v, s.lo,
                      s.hi, slopes.value_registers()[ins.out].lo, slopes.value_registers()[ins.out].hi);
@@ -243,10 +250,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // log's, square root's or divisor's operand comes within a few ulps of the largest
     // subexpression of its pole.
     const double float_resolution = 64 * 0x1p-24 * (1 + largest);
+    // A divisor carries float's rounding of everything before it, a few ulps of the largest
+    // subexpression (length(y, 100) − 100 is 1e-3 ± 8e-6 in float), and the quotient divides
+    // by it: its relative error 4·2^-24·largest/|divisor| stays below the slack's 1e-4 only
+    // for divisors above 2^-24·4e4 (2.4e-3) of the largest.
+    const double divisor_resolution = 4e4 * 0x1p-24 * (1 + largest);
     bool near_pole = false;
     for (const Instr& ins : ssa.code) {
       if (ins.op == Op::Log || ins.op == Op::Sqrt) near_pole = near_pole || !(sub[ins.in[0]].lo > float_resolution);
-      if (ins.op == Op::Div) near_pole = near_pole || !(sub[ins.in[1]].mignitude() > float_resolution);
+      if (ins.op == Op::Div) near_pole = near_pole || !(sub[ins.in[1]].mignitude() > divisor_resolution);
     }
     // Beyond 1e18 a square (length(), square()) may overflow float (3.4e38): no comparison.
     if (has_jumps || underflows || near_pole || !(largest < 1e18) || !std::isfinite(iv.lo) || !std::isfinite(iv.hi))
