@@ -1,5 +1,6 @@
 #include "util/files.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -49,12 +50,35 @@ TemporaryFile::~TemporaryFile() {
   if (slot_ >= 0) temporaries[slot_].state.store(kFree);
 }
 
+namespace {
+
+// A process killed by SIGKILL (which nothing catches) leaves its temporaries behind: the next
+// write of the same file removes those whose process no longer runs (".<stem>.tmp<pid>",
+// whatever follows: POV-Ray's ".pov-state" beside the image's temporary).
+void remove_temporaries_of_ended_processes(const std::filesystem::path& target, const std::string& prefix) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+  for (fs::directory_iterator it(folder, error), end; !error && it != end; it.increment(error)) {
+    const std::string name = it->path().filename().string();
+    if (name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::size_t digits_end = name.find_first_not_of("0123456789", prefix.size());
+    if (digits_end == prefix.size() || digits_end - prefix.size() > 9) continue;
+    const pid_t pid = pid_t(std::stol(name.substr(prefix.size(), digits_end - prefix.size())));
+    if (pid != getpid() && kill(pid, 0) != 0 && errno == ESRCH) fs::remove(it->path(), error);
+  }
+}
+
+}  // namespace
+
 void write_through_temporary(const std::string& path, const std::function<void(const std::string&)>& write) {
   namespace fs = std::filesystem;
   const fs::path target(path);
-  std::string name = ".";  // appended piece by piece: GCC 12 warns falsely on "." + a string
-  name += target.stem().string();
-  name += ".tmp" + std::to_string(getpid());
+  std::string prefix = ".";  // appended piece by piece: GCC 12 warns falsely on "." + a string
+  prefix += target.stem().string();
+  prefix += ".tmp";
+  remove_temporaries_of_ended_processes(target, prefix);
+  std::string name = prefix + std::to_string(getpid());
   name += target.extension().string();
   const TemporaryFile temporary((target.parent_path() / name).string());
   write(temporary.path());

@@ -6,13 +6,15 @@
 Each case first makes an output at a tiny size, then runs the same command at a size that
 takes far longer and interrupts it while it works. The earlier image must be left byte for
 byte, no renderer may outlive the command, and (but after SIGKILL, which nothing can
-catch) no temporary file may be left in the folder.
+catch) no temporary file may be left in the folder; what SIGKILL leaves, the next run of
+the command removes.
 
 CASE is one of:
   render-int    asperity's own render, SIGINT: exit status 130
   povray-int    export pov --render, SIGINT while POV-Ray runs: 130
   povray-term   the same with SIGTERM (what the harness sends at a time-out): 143
-  povray-kill   the same with SIGKILL: POV-Ray dies with it (PR_SET_PDEATHSIG)
+  povray-kill   the same with SIGKILL: POV-Ray dies with it (PR_SET_PDEATHSIG); the next run
+                removes the temporaries left
   blender-int   export blender --render, SIGINT while Blender runs: 130
 """
 import os
@@ -117,6 +119,11 @@ elif case.startswith("povray-"):
     povray = "^povray [+]I" + folder + "/"
     status, stderr = interrupt(export + ["512", "512"], sig, povray)
     check(folder, before, status, expected, stderr, povray, leftovers_allowed=sig == signal.SIGKILL)
+    if sig == signal.SIGKILL:
+        # What the killed run left behind goes with the next run's write of the same files.
+        run(export + ["16", "16"])
+        if sorted(os.listdir(folder)) != sorted(before):
+            fail(f"the next run left {sorted(set(os.listdir(folder)) - set(before))}")
 elif case == "blender-int":
     export = ["export", "blender", ball, "-o", folder, "--render", "--size"]
     run(export + ["16", "16"])

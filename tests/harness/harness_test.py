@@ -24,6 +24,7 @@ import time
 asperity, source, work, case = sys.argv[1:5]
 scenes = os.path.join(source, "tests", "harness", "scenes")
 ball = os.path.join(scenes, "ball.toml")
+slow = os.path.join(source, "tests", "harness", "slow", "rough-ball.toml")
 SIZE = ["--size", "48"]  # small: the whole file runs in about a minute on 2 cores
 # POV-Ray rendering an export of this test's harness run (not the harness asking its version,
 # not another test's POV-Ray: ctest runs them side by side).
@@ -148,10 +149,17 @@ elif case == "kill":
         fail(f"after POV-Ray was killed the harness exited {h.returncode}:\n{stdout}\n{stderr}")
     if read(image) != before[image]:
         fail(f"{image} changed although its job did not finish")
-    before = {p: read(p) for p in before}  # the asperity job ran again: its new image is the one to keep
     # 2. The harness itself interrupted (SIGINT, as Ctrl-C) while POV-Ray runs: it kills the
     # renderer, keeps the previous result for the unfinished job, and says it was interrupted.
-    h = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # On a scene POV-Ray needs 20-40 s for (a few at 16 px, the earlier result): a POV-Ray
+    # left running would still run when the 5 s below are up.
+    slow_image = os.path.join(out, "scenes", "rough-ball", "povray-normal", "image.exr")
+    slow_run = [asperity, "harness", slow, "-o", out, "--renderers", "povray", "--modes", "normal", "-j", "1"]
+    p = subprocess.run(slow_run + ["--size", "16"], capture_output=True, text=True, timeout=300)
+    if p.returncode != 0:
+        fail(f"the slow scene at 16 px: harness exited {p.returncode}:\n{p.stdout}\n{p.stderr}")
+    before = {path: read(path) for path in (*before, slow_image)}  # the asperity job ran again: keep its new image
+    h = subprocess.Popen(slow_run + ["--size", "48"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 60
     while time.time() < deadline and not subprocess.run(["pgrep", "-f", RENDERING], capture_output=True).stdout:
         time.sleep(0.02)

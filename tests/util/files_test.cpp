@@ -1,5 +1,7 @@
 // Outputs appear complete or not at all (util/files.h).
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -56,6 +58,26 @@ TEST(Files, AnInterruptRemovesTheTemporariesHeld) {
   ASSERT_TRUE(fs::exists(held.path()));
   remove_temporary_files();  // what the SIGINT handler calls
   EXPECT_FALSE(fs::exists(held.path()));
+}
+
+// What a SIGKILLed asperity leaves (its image's temporary and POV-Ray's state file beside
+// it) goes with the next write of that file; a running process's temporaries stay.
+TEST(Files, TheNextWriteRemovesTemporariesOfEndedProcesses) {
+  const fs::path dir = fresh_folder("ended");
+  const pid_t ended = fork();
+  if (ended == 0) _exit(0);
+  ASSERT_GT(ended, 0);
+  ASSERT_EQ(waitpid(ended, nullptr, 0), ended);
+  const std::string tmp = ".image.tmp";
+  for (const std::string& name : {tmp + std::to_string(ended) + ".png", tmp + std::to_string(ended) + ".pov-state",
+                                 tmp + std::to_string(getppid()) + ".png", ".other.tmp" + std::to_string(ended) + ".png"})
+    std::ofstream(dir / name) << "left";
+  write_file_atomically((dir / "image.png").string(), "new");
+  EXPECT_FALSE(fs::exists(dir / (tmp + std::to_string(ended) + ".png")));
+  EXPECT_FALSE(fs::exists(dir / (tmp + std::to_string(ended) + ".pov-state")));
+  EXPECT_TRUE(fs::exists(dir / (tmp + std::to_string(getppid()) + ".png")));  // its process runs
+  EXPECT_TRUE(fs::exists(dir / (".other.tmp" + std::to_string(ended) + ".png")));  // another file's
+  EXPECT_EQ(read(dir / "image.png"), "new");
 }
 
 TEST(Files, AnUnwritableFolderIsAClearError) {
