@@ -10,7 +10,8 @@ CASE is one of:
   mirror     POV-Ray's camera mirrored on purpose: the harness must fail the ball's expectation
   halfvoxel  the VDB shifted by half a voxel on purpose: the harness must fail the ball's expectation
   missing    POV-Ray and Blender not on PATH: their jobs fail with that reason, asperity's run
-  kill       a renderer killed mid-job, then the whole harness interrupted: earlier outputs stay
+  kill       a renderer killed mid-job, then the whole harness interrupted (on a scene POV-Ray
+             is slow on, tests/harness/slow): earlier outputs stay
              byte for byte, the report says what did not finish
 """
 import json
