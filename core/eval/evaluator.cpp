@@ -56,7 +56,11 @@ Interval blend_interval(Interval fa, Interval fb, const BlendParams& b) {
     return blend_root(blend_power(a, b.p) + blend_power(c, b.p), b.p);
   };
   const Interval n = widen({norm(ga.lo, gb.lo), norm(ga.hi, gb.hi)});
-  Interval result = Interval(std::min(b.ra, b.rb), std::max(b.ra, b.rb)) * (Interval(1.0) - n);
+  // Computed, the mean (r_A g_A + r_B g_B)/(g_A + g_B) rounds three times and can leave
+  // [min r, max r] by an ulp or two: (0.7·g)/g is below 0.7 for some g.
+  constexpr double kMeanRounding = 4 * std::numeric_limits<double>::epsilon();
+  const Interval radius(std::min(b.ra, b.rb) * (1 - kMeanRounding), std::max(b.ra, b.rb) * (1 + kMeanRounding));
+  Interval result = radius * (Interval(1.0) - n);
   result = widen(result);
   // Points outside both radii of influence take min(f_A, f_B).
   if (ga.lo <= 0 && gb.lo <= 0) result = hull(result, min(fa, fb));
