@@ -6,10 +6,10 @@
 # a sanitizer report or running out of memory stops that target and fails the script; its
 # input is kept in build-fuzz/artifacts/.
 #   scripts/fuzz.sh [--runs N | --long-runs N | --seconds S] [--jobs J] [TARGET ...]   (targets: scene rifs eval)
-# --jobs J (long runs) runs J fuzzing processes in libFuzzer's fork mode, which goes on after
-# a finding so that one run collects them all (in build-fuzz/artifacts/); the target fails if
-# its final "oom/timeout/crash" count is not 0/0/0. A job's process starts afresh every few
-# minutes, which also keeps ASan's memory in bounds.
+# --jobs J (long runs) runs J fuzzers side by side on the target (one a core), sharing its
+# corpus folder, each with its own log (build-fuzz/<target>-<k>.log) and stopping at its own
+# first finding; the executions they ran are summed. (libFuzzer's fork mode, which goes on
+# after a finding, ran half as many inputs a second here: each job re-reads its seeds.)
 # CI runs 1500 inputs a target from a fixed seed, so that its result is reproducible; a
 # longer run: scripts/fuzz.sh --seconds 1800
 set -euo pipefail
@@ -27,10 +27,9 @@ case "${1:-}" in
   # The same, counted in executions (the 10-million-execution runs of the README).
   --long-runs) limit=(-runs="$2" -detect_leaks=0); timeout=60; long=1; shift 2 ;;
 esac
-jobs=0
+jobs=1
 if [ "${1:-}" = --jobs ]; then jobs="$2"; shift 2; fi
-[ $jobs = 0 ] || [ $long = 1 ] || { echo "fuzz.sh: --jobs needs --long-runs or --seconds" >&2; exit 2; }
-[ $jobs = 0 ] || limit+=(-fork="$jobs" -ignore_crashes=1)
+[ "$jobs" = 1 ] || [ $long = 1 ] || { echo "fuzz.sh: --jobs needs --long-runs or --seconds" >&2; exit 2; }
 # ASan keeps every distinct allocation stack it sees; with its default 30 frames the eval
 # target's recursive graph builder makes new ones without end (its memory grew 5 KB an input
 # and would pass the 4 GB limit near 800 000 inputs). Four frames still show where a bad block
@@ -46,21 +45,25 @@ for t in "${targets[@]}"; do
   if [ $long = 1 ]; then scratch="build-fuzz/corpus-$t"; mkdir -p "$scratch"; else scratch=$(mktemp -d); fi
   dict=()
   [ -f "fuzz/$t.dict" ] && dict=(-dict="fuzz/$t.dict")
-  echo "fuzz: $t (${limit[*]})"
-  if ! build-fuzz/fuzz/${t}_fuzzer "${dict[@]}" "${limit[@]}" -timeout=$timeout -rss_limit_mb=4096 \
-       -max_len=4096 -print_final_stats=1 -artifact_prefix="build-fuzz/artifacts/$t-" "$scratch" "fuzz/corpus/$t" \
-       > "build-fuzz/$t.log" 2>&1; then
-    echo "fuzz: $t FAILED:"; tail -40 "build-fuzz/$t.log"; status=1
-  elif [ $jobs != 0 ]; then
-    # Fork mode's last progress line: "#RUNS: cov: … oom/timeout/crash: 0/0/0 time: …".
-    last=$(grep -oE '#[0-9]+: cov: .*' "build-fuzz/$t.log" | tail -1)
-    echo "fuzz: $t $last"
-    case "$last" in
-      *"oom/timeout/crash: 0/0/0"*) ;;
-      *) echo "fuzz: $t found something (its inputs are in build-fuzz/artifacts/)"; status=1 ;;
-    esac
-  fi
-  grep -E '^stat::number_of_executed_units|^stat::peak_rss_mb' "build-fuzz/$t.log" | sed "s/^/fuzz: $t /"
+  at_a_time=""; [ "$jobs" = 1 ] || at_a_time=", $jobs at a time"
+  echo "fuzz: $t (${limit[*]}$at_a_time)"
+  logs=() pids=()
+  for k in $(seq 1 "$jobs"); do
+    log="build-fuzz/$t.log"; [ "$jobs" = 1 ] || log="build-fuzz/$t-$k.log"
+    # Each worker its own seed (libFuzzer's default, from the clock and pid) unless CI's fixed one.
+    build-fuzz/fuzz/${t}_fuzzer "${dict[@]}" "${limit[@]}" -timeout=$timeout -rss_limit_mb=4096 \
+      -max_len=4096 -print_final_stats=1 -artifact_prefix="build-fuzz/artifacts/$t-" "$scratch" "fuzz/corpus/$t" \
+      > "$log" 2>&1 &
+    logs+=("$log") pids+=($!)
+  done
+  total=0
+  for k in "${!pids[@]}"; do
+    if ! wait "${pids[$k]}"; then echo "fuzz: $t FAILED (${logs[$k]}):"; tail -40 "${logs[$k]}"; status=1; fi
+    runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "${logs[$k]}")
+    total=$((total + ${runs:-0}))
+    grep -E '^stat::number_of_executed_units|^stat::peak_rss_mb' "${logs[$k]}" | sed "s|^|fuzz: $t ${logs[$k]} |"
+  done
+  [ "$jobs" = 1 ] || echo "fuzz: $t $total inputs in all"
   [ $long = 1 ] || rm -rf "$scratch"
 done
 exit $status
