@@ -3,6 +3,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <cerrno>
@@ -62,10 +63,11 @@ void remove_temporaries_of_ended_processes(const std::filesystem::path& target, 
   for (fs::directory_iterator it(folder, error), end; !error && it != end; it.increment(error)) {
     const std::string name = it->path().filename().string();
     if (name.compare(0, prefix.size(), prefix) != 0) continue;
-    const std::size_t digits_end = name.find_first_not_of("0123456789", prefix.size());
-    if (digits_end == prefix.size() || digits_end - prefix.size() > 9) continue;
-    const pid_t pid = pid_t(std::stol(name.substr(prefix.size(), digits_end - prefix.size())));
-    if (pid != getpid() && kill(pid, 0) != 0 && errno == ESRCH) fs::remove(it->path(), error);
+    const std::size_t digits = std::min(name.find_first_not_of("0123456789", prefix.size()), name.size()) - prefix.size();
+    if (digits == 0 || digits > 9) continue;
+    const pid_t pid = pid_t(std::stol(name.substr(prefix.size(), digits)));
+    std::error_code ignored;  // another process may have removed it first
+    if (pid != getpid() && kill(pid, 0) != 0 && errno == ESRCH) fs::remove(it->path(), ignored);
   }
 }
 

@@ -78,6 +78,10 @@ TEST(Files, TheNextWriteRemovesTemporariesOfEndedProcesses) {
   EXPECT_TRUE(fs::exists(dir / (tmp + std::to_string(getppid()) + ".png")));  // its process runs
   EXPECT_TRUE(fs::exists(dir / (".other.tmp" + std::to_string(ended) + ".png")));  // another file's
   EXPECT_EQ(read(dir / "image.png"), "new");
+  // A name without an extension has temporaries without one.
+  std::ofstream(dir / (".notes.tmp" + std::to_string(ended))) << "left";
+  write_file_atomically((dir / "notes").string(), "new");
+  EXPECT_FALSE(fs::exists(dir / (".notes.tmp" + std::to_string(ended))));
 }
 
 TEST(Files, AnUnwritableFolderIsAClearError) {
