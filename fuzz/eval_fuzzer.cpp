@@ -101,6 +101,34 @@ const Tape* current_tape = nullptr;  // printed with a failure
   __builtin_trap();
 }
 
+// The float batch rounds every step to float. The SSA tape's intervals at the point, each
+// widened after its rule by that step's rounding, hold every value the batch can compute
+// there: by induction, a step's float operands lie in their intervals, and its result is the
+// exact operation's on them up to its rounding — 4 ulps of its magnitude (libm's float
+// functions are within 2), what the noise's and the blend's float formulas round inside, and
+// float's least normal number (exp(−190) underflows to 0 in float, and a log of it is −∞).
+// Jumps (floor, a select's switch) and poles need no special case: the widened operand
+// interval reaches both sides.
+std::vector<Interval> float_intervals(const Tape& ssa, Vec3 p) {
+  constexpr double ulp = 0x1p-24;
+  std::vector<Interval> r(ssa.registers);
+  r[Tape::kX] = p.x, r[Tape::kY] = p.y, r[Tape::kZ] = p.z;
+  for (const Instr& ins : ssa.code) {
+    const Interval exact = interval_rule(ins, r);
+    double rounding = 4 * ulp * exact.magnitude() + 0x1p-126;
+    if (ins.op == Op::Noise) rounding += 64 * ulp;  // some thirty float steps on values below 2
+    if (ins.op == Op::Blend || ins.op == Op::BlendUnion) {
+      // 1 − f/r rounds to ulps of 1 + |f|/r, the norm N keeps that, and R·(1 − N) scales it
+      // by R ≤ max r (R itself, a weighted mean of the radii, is only known to lie between them).
+      const double ra = ins.imm[0], rb = ins.imm[1];
+      const double f = std::max(r[ins.in[0]].magnitude(), r[ins.in[1]].magnitude());
+      rounding += 64 * ulp * std::max(ra, rb) * (1 + f / std::min(ra, rb));
+    }
+    r[ins.out] = sanitize({exact.lo - rounding, exact.hi + rounding});
+  }
+  return r;
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -126,10 +154,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (const Instr& ins : tape.code)
     float_nan_prone = float_nan_prone || ins.op == Op::Sqrt || ins.op == Op::Log || ins.op == Op::Div ||
                       ins.op == Op::Blend || ins.op == Op::BlendUnion;
-  // A discontinuity (floor, a select's switch) turns a rounding difference between float and
-  // double, of a constant or of a point, into a jump: no batch comparison for such graphs.
-  bool has_jumps = false;
-  for (const Instr& ins : tape.code) has_jumps = has_jumps || ins.op == Op::Floor || ins.op == Op::Select;
   std::vector<float> out(points.size());
   batch.values(xs.data(), ys.data(), zs.data(), out.data(), out.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -230,43 +254,23 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       }
       fail("segment slope misses the directional derivative", p, dd, si.slope.lo);
     }
-    // Float rounding: a few ulps of the largest magnitude any subexpression takes near p
-    // (over the SSA tape: the evaluation tape reuses registers, and a huge intermediate such
-    // as exp(100), which overflows float, would be overwritten before it could be seen).
+    // Float's range: beyond 1e18 a square inside length() or square() may overflow it
+    // (3.4e38), and a blend raises (1 − f/r) to its degree p inside.
+    const std::vector<Interval> in_float = float_intervals(ssa, p);
     double largest = 0;
-    bool underflows = false;  // a subexpression below float's range (exp(−190)): 0 in float, whose log is −∞
-    const std::vector<Interval>& sub = every_subexpression.interval_registers(around);
-    for (const Interval& r : sub) {
-      largest = std::max({largest, std::abs(r.lo), std::abs(r.hi)});
-      underflows = underflows || (r.magnitude() > 0 && r.magnitude() < 1e-30);
-    }
-    // A blend raises (1 − f/r) to its degree p inside: those powers count too.
+    for (const Interval& r : in_float) largest = std::max(largest, r.magnitude());
     for (const Instr& ins : ssa.code)
       if (ins.op == Op::Blend || ins.op == Op::BlendUnion)
         for (int k = 0; k < 2; ++k)
-          largest = std::max(largest, std::pow(1 + sub[ins.in[k]].magnitude() / std::min(ins.imm[0], ins.imm[1]), ins.imm[2]));
-    // Near a pole float rounding is amplified without bound: log(exp(4e-9)) is 0 in float (1 +
-    // 4e-9 rounds to 1), so a log of it is −∞ where double gives −19. No comparison where a
-    // log's, square root's or divisor's operand comes within a few ulps of the largest
-    // subexpression of its pole.
-    const double float_resolution = 64 * 0x1p-24 * (1 + largest);
-    // A divisor carries float's rounding of everything before it, a few ulps of the largest
-    // subexpression (length(y, 100) − 100 is 1e-3 ± 8e-6 in float), and the quotient divides
-    // by it: its relative error 4·2^-24·largest/|divisor| stays below the slack's 1e-4 only
-    // for divisors above 2^-24·4e4 (2.4e-3) of the largest.
-    const double divisor_resolution = 4e4 * 0x1p-24 * (1 + largest);
-    bool near_pole = false;
-    for (const Instr& ins : ssa.code) {
-      if (ins.op == Op::Log || ins.op == Op::Sqrt) near_pole = near_pole || !(sub[ins.in[0]].lo > float_resolution);
-      if (ins.op == Op::Div) near_pole = near_pole || !(sub[ins.in[1]].mignitude() > divisor_resolution);
-    }
-    // Beyond 1e18 a square (length(), square()) may overflow float (3.4e38): no comparison.
-    if (has_jumps || underflows || near_pole || !(largest < 1e18) || !std::isfinite(iv.lo) || !std::isfinite(iv.hi))
-      continue;
-    const double slack = 1e-4 * (1 + largest);
+          largest = std::max(largest, std::pow(1 + in_float[ins.in[k]].magnitude() / std::min(ins.imm[0], ins.imm[1]), ins.imm[2]));
+    if (!(largest < 1e18)) continue;
     const double b = out[i];
     if (std::isnan(b) && float_nan_prone) continue;
-    if (!(b >= iv.lo - slack && b <= iv.hi + slack)) fail("batch outside the interval", p, b, v);
+    const Interval range = in_float[ssa.result];
+    if (!range.contains(b)) {
+      std::fprintf(stderr, "eval_fuzzer: value %.17g, float interval [%.17g, %.17g]\n", v, range.lo, range.hi);
+      fail("batch outside the interval with float's rounding", p, b, v);
+    }
   }
   return 0;
 }
