@@ -117,12 +117,15 @@ std::vector<Interval> float_intervals(const Tape& ssa, Vec3 p) {
     const Interval exact = interval_rule(ins, r);
     double rounding = 4 * ulp * exact.magnitude() + 0x1p-126;
     if (ins.op == Op::Noise) rounding += 64 * ulp;  // some thirty float steps on values below 2
+    // length() squares its operands inside: below 2^-63 those squares underflow float.
+    if (ins.op == Op::Length) rounding += 2 * 0x1p-63;
     if (ins.op == Op::Blend || ins.op == Op::BlendUnion) {
       // 1 − f/r rounds to ulps of 1 + |f|/r, the norm N keeps that, and R·(1 − N) scales it
       // by R ≤ max r (R itself, a weighted mean of the radii, is only known to lie between them).
-      const double ra = ins.imm[0], rb = ins.imm[1];
+      // N's powers g^p underflow float below g = 2^(−126/p), which leaves N off by up to 2g.
+      const double ra = ins.imm[0], rb = ins.imm[1], degree = ins.imm[2];
       const double f = std::max(r[ins.in[0]].magnitude(), r[ins.in[1]].magnitude());
-      rounding += 64 * ulp * std::max(ra, rb) * (1 + f / std::min(ra, rb));
+      rounding += std::max(ra, rb) * (64 * ulp * (1 + f / std::min(ra, rb)) + 2 * std::exp2(-126 / degree));
     }
     r[ins.out] = sanitize({exact.lo - rounding, exact.hi + rounding});
   }
