@@ -15,11 +15,14 @@
 #include <string>
 #include <vector>
 
+#include "eval/dual.h"
 #include "eval/evaluator.h"
 #include "eval/slope.h"
 #include "eval/tape.h"
+#include "field/blend.h"
 #include "field/shapes.h"
 #include "noise/fbm.h"
+#include "noise/noise.h"
 
 namespace {
 
@@ -132,6 +135,48 @@ std::vector<Interval> float_intervals(const Tape& ssa, Vec3 p) {
   return r;
 }
 
+// The gradient evaluator carries three components and the slope evaluator one derivative
+// along dir: they sum the chain rule's terms in different orders, so each is off by the
+// rounding of those terms, which is everything where the terms cancel (the length of a
+// rotated (x, 1e64, y): its derivative, about 1e-64, comes out of both as 1e-16 of noise,
+// which a square then scales by 2e64). A register's scale bounds its terms: the chain rule
+// with every partial derivative and every operand's scale in absolute value, from |dir| at the
+// coordinates (a Lipschitz bound where the partials are not at hand).
+std::vector<double> derivative_scales(const Tape& ssa, const std::vector<Dual>& at, Vec3 dir) {
+  std::vector<double> s(ssa.registers, 0.0);
+  s[Tape::kX] = std::abs(dir.x), s[Tape::kY] = std::abs(dir.y), s[Tape::kZ] = std::abs(dir.z);
+  for (const Instr& ins : ssa.code) {
+    const double a = at[ins.in[0]].v, b = at[ins.in[1]].v;
+    const double sa = s[ins.in[0]], sb = s[ins.in[1]], sc = ins.arity == 3 ? s[ins.in[2]] : 0.0;
+    double scale = 0;  // constants, floor and the escape counts: no derivative to round
+    switch (ins.op) {
+      case Op::Neg: case Op::Abs: case Op::Sin: case Op::Cos: case Op::LipschitzHint: scale = sa; break;
+      case Op::Sqrt: scale = sa / (2 * std::sqrt(std::abs(a))); break;
+      case Op::Square: scale = 2 * std::abs(a) * sa; break;
+      case Op::Exp: scale = std::exp(a) * sa; break;
+      case Op::Log: scale = sa / std::abs(a); break;
+      case Op::Add: case Op::Sub: scale = sa + sb; break;
+      case Op::Mul: scale = std::abs(b) * sa + std::abs(a) * sb; break;
+      case Op::Div: scale = (sa + std::abs(a / b) * sb) / std::abs(b); break;
+      case Op::Min: case Op::Max: scale = std::max(sa, sb); break;
+      case Op::Atan2: scale = (std::abs(b) * sa + std::abs(a) * sb) / (a * a + b * b); break;
+      case Op::Select: scale = std::max(sb, sc); break;
+      case Op::Length: case Op::IfsDistance: scale = sa + sb + sc; break;  // 1-Lipschitz
+      case Op::Noise: scale = kNoiseLipschitz * (sa + sb + sc); break;
+      case Op::Blend: case Op::BlendUnion: {  // the partials by the blend's own dual
+        const Dual fa{a, {1, 0, 0}}, fb{b, {0, 1, 0}};
+        const BlendParams params{ins.imm[0], ins.imm[1], ins.imm[2]};
+        const Dual g = ins.op == Op::Blend ? superelliptic_blend(fa, fb, params) : blended_union(fa, fb, params);
+        scale = std::abs(g.d.x) * sa + std::abs(g.d.y) * sb;
+        break;
+      }
+      default: break;
+    }
+    s[ins.out] = scale;
+  }
+  return s;
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -227,24 +272,27 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (w <= -rounding) fail("f below 0 where the segment query proved it positive", p, t, w);
     }
     const double dd = dot(d.d, dir);
-    // The gradient evaluator carries a gradient vector and the slope evaluator a derivative
-    // along dir: where the gradient's components are huge and cancel along dir (sin(exp(100)²)
-    // of y − z, with dir's y and z equal), their dot product has lost everything below their
-    // rounding, a few ulps of the largest term (2^-40 allows a factor of 4096 downstream).
-    const auto within = [&dir](double d, const Dual& dual, Interval s) {
+    // The two evaluators' derivatives agree up to the rounding of the chain rule's terms: a
+    // few ulps of the register's scale (derivative_scales), or, for the gradient's dot product
+    // with dir, of its largest term (sin(exp(100)²) of y − z, with dir's y and z equal);
+    // 2^-40 allows a factor of 4096 downstream. The scale is taken only when the cheaper
+    // margin fails: it is the larger.
+    const auto within = [&dir](double d, const Dual& dual, Interval s, double scale) {
       const Vec3& g = dual.d;
-      const double margin = 1e-9 * (1 + std::abs(d)) +
-                            0x1p-40 * (std::abs(g.x * dir.x) + std::abs(g.y * dir.y) + std::abs(g.z * dir.z));
+      const double terms = std::abs(g.x * dir.x) + std::abs(g.y * dir.y) + std::abs(g.z * dir.z);
+      const double margin = 1e-9 * (1 + std::abs(d)) + 0x1p-40 * std::max(terms, scale);  // a NaN scale: terms
       return d >= s.lo - margin && d <= s.hi + margin;
     };
-    if (std::isfinite(dd) && !within(dd, d, si.slope)) {
+    if (std::isfinite(dd) && !within(dd, d, si.slope, 0) &&
+        !within(dd, d, si.slope, derivative_scales(ssa, every_subexpression.gradient_registers(p), dir)[ssa.result])) {
       // The first subexpression whose derivative leaves its slope interval.
       slopes.over(around, dir);
       const std::vector<Dual>& duals = every_subexpression.gradient_registers(p);
+      const std::vector<double> scales = derivative_scales(ssa, duals, dir);
       for (const Instr& ins : ssa.code) {
         const double d = dot(duals[ins.out].d, dir);
         const Interval s = slopes.slope_registers()[ins.out];
-        if (!std::isfinite(d) || within(d, duals[ins.out], s)) continue;
+        if (!std::isfinite(d) || within(d, duals[ins.out], s, scales[ins.out])) continue;
         std::fprintf(stderr, "eval_fuzzer: first miss at r%u = %s: derivative %.17g, value %.17g; slope [%.17g, %.17g], "
                      "value [%.17g, %.17g]\n", ins.out, std::string(op_name(ins.op)).c_str(), d, duals[ins.out].v, s.lo,
                      s.hi, slopes.value_registers()[ins.out].lo, slopes.value_registers()[ins.out].hi);
