@@ -158,9 +158,11 @@ std::vector<double> derivative_scales(const Tape& ssa, const std::vector<Dual>& 
       case Op::Add: case Op::Sub: scale = sa + sb; break;
       case Op::Mul: scale = std::abs(b) * sa + std::abs(a) * sb; break;
       case Op::Div: scale = (sa + std::abs(a / b) * sb) / std::abs(b); break;
-      case Op::Min: case Op::Max: scale = std::max(sa, sb); break;
+      // Either operand may be the one taken; fmax, because the other may be a NaN (a blend
+      // whose powers overflow, in the branch a select does not take).
+      case Op::Min: case Op::Max: scale = std::fmax(sa, sb); break;
       case Op::Atan2: scale = (std::abs(b) * sa + std::abs(a) * sb) / (a * a + b * b); break;
-      case Op::Select: scale = std::max(sb, sc); break;
+      case Op::Select: scale = std::fmax(sb, sc); break;
       case Op::Length: case Op::IfsDistance: scale = sa + sb + sc; break;  // 1-Lipschitz
       case Op::Noise: scale = kNoiseLipschitz * (sa + sb + sc); break;
       case Op::Blend: case Op::BlendUnion: {  // the partials by the blend's own dual
