@@ -143,25 +143,31 @@ std::vector<Interval> float_intervals(const Tape& ssa, Vec3 p) {
 // with every partial derivative and every operand's scale in absolute value, from |dir| at the
 // coordinates (a Lipschitz bound where the partials are not at hand).
 std::vector<double> derivative_scales(const Tape& ssa, const std::vector<Dual>& at, Vec3 dir) {
+  // A partial of 0 passes nothing on, whatever its operand's scale: the branch a blended union
+  // does not take may have a NaN or infinite one (an atan2 at −∞) under a finite derivative.
+  const auto term = [](double partial, double scale) { return partial == 0 ? 0.0 : std::abs(partial) * scale; };
   std::vector<double> s(ssa.registers, 0.0);
   s[Tape::kX] = std::abs(dir.x), s[Tape::kY] = std::abs(dir.y), s[Tape::kZ] = std::abs(dir.z);
   for (const Instr& ins : ssa.code) {
     const double a = at[ins.in[0]].v, b = at[ins.in[1]].v;
     const double sa = s[ins.in[0]], sb = s[ins.in[1]], sc = ins.arity == 3 ? s[ins.in[2]] : 0.0;
+    // Where no operand carries a derivative (atan2(0, 0) of constants), none flows on.
+    bool flows = false;
+    for (int k = 0; k < ins.arity; ++k) flows = flows || s[ins.in[k]] != 0;
     double scale = 0;  // constants, floor and the escape counts: no derivative to round
-    switch (ins.op) {
+    switch (flows ? ins.op : Op::Const) {
       case Op::Neg: case Op::Abs: case Op::Sin: case Op::Cos: case Op::LipschitzHint: scale = sa; break;
-      case Op::Sqrt: scale = sa / (2 * std::sqrt(std::abs(a))); break;
-      case Op::Square: scale = 2 * std::abs(a) * sa; break;
-      case Op::Exp: scale = std::exp(a) * sa; break;
+      case Op::Sqrt: scale = sa / (2 * std::sqrt(std::abs(a))); break;  // partials never 0: no term
+      case Op::Square: scale = term(2 * a, sa); break;
+      case Op::Exp: scale = term(std::exp(a), sa); break;
       case Op::Log: scale = sa / std::abs(a); break;
       case Op::Add: case Op::Sub: scale = sa + sb; break;
-      case Op::Mul: scale = std::abs(b) * sa + std::abs(a) * sb; break;
-      case Op::Div: scale = (sa + std::abs(a / b) * sb) / std::abs(b); break;
+      case Op::Mul: scale = term(b, sa) + term(a, sb); break;
+      case Op::Div: scale = (sa + term(a / b, sb)) / std::abs(b); break;
       // Either operand may be the one taken; fmax, because the other may be a NaN (a blend
       // whose powers overflow, in the branch a select does not take).
       case Op::Min: case Op::Max: scale = std::fmax(sa, sb); break;
-      case Op::Atan2: scale = (std::abs(b) * sa + std::abs(a) * sb) / (a * a + b * b); break;
+      case Op::Atan2: scale = (term(b, sa) + term(a, sb)) / (a * a + b * b); break;
       case Op::Select: scale = std::fmax(sb, sc); break;
       case Op::Length: case Op::IfsDistance: scale = sa + sb + sc; break;  // 1-Lipschitz
       case Op::Noise: scale = kNoiseLipschitz * (sa + sb + sc); break;
@@ -169,7 +175,7 @@ std::vector<double> derivative_scales(const Tape& ssa, const std::vector<Dual>& 
         const Dual fa{a, {1, 0, 0}}, fb{b, {0, 1, 0}};
         const BlendParams params{ins.imm[0], ins.imm[1], ins.imm[2]};
         const Dual g = ins.op == Op::Blend ? superelliptic_blend(fa, fb, params) : blended_union(fa, fb, params);
-        scale = std::abs(g.d.x) * sa + std::abs(g.d.y) * sb;
+        scale = term(g.d.x, sa) + term(g.d.y, sb);
         break;
       }
       default: break;
