@@ -4,6 +4,7 @@ add_library(asperity SHARED
   util/files.cpp
   field/field.cpp
   field/shapes.cpp
+  field/primitive.cpp
   noise/fbm.cpp
   noise/noise_batch.cpp
   fractal/rifs.cpp
@@ -22,6 +23,9 @@ add_library(asperity SHARED
   render/renderer.cpp
   render/compare.cpp
 )
+# The primitives (core/primitives): one file each, registering itself; adding a file adds it.
+file(GLOB ASPERITY_PRIMITIVES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/primitives/*.cpp)
+target_sources(asperity PRIVATE ${ASPERITY_PRIMITIVES})
 add_library(asperity::asperity ALIAS asperity)
 set_target_properties(asperity PROPERTIES OUTPUT_NAME asperity VERSION ${PROJECT_VERSION}
   SOVERSION ${PROJECT_VERSION_MAJOR})

@@ -1,6 +1,6 @@
 # The exporters are part of libasperity: one library, one way in.
 find_package(OpenVDB REQUIRED)
-target_sources(asperity PRIVATE process.cpp povray/pov_writer.cpp povray/pov_runner.cpp povray/df3.cpp vdb/vdb_writer.cpp)
+target_sources(asperity PRIVATE process.cpp povray/pov_writer.cpp povray/pov_primitives.cpp povray/pov_runner.cpp povray/df3.cpp vdb/vdb_writer.cpp)
 target_link_libraries(asperity PRIVATE OpenVDB::openvdb nlohmann_json::nlohmann_json)
 target_include_directories(asperity PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)

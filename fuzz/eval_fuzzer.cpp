@@ -1,6 +1,6 @@
 // libFuzzer target: random well-typed field graphs through every evaluator. The bytes build a
 // graph (coordinates, constants, arithmetic, the unary functions, min/max/select, lengths,
-// noise, fBm, shapes, the blend, remaps); at points the bytes choose:
+// noise, cellular noise, fBm, shapes, the blend, remaps); at points the bytes choose:
 //   - the gradient evaluator's value is the exact evaluator's, bit for bit;
 //   - the interval over a small box around the point contains the exact value;
 //   - the float batch evaluator lies in that interval, widened by float rounding of the
@@ -15,11 +15,12 @@
 #include <string>
 #include <vector>
 
-#include "eval/dual.h"
+#include "math/dual.h"
 #include "eval/evaluator.h"
 #include "eval/slope.h"
 #include "eval/tape.h"
 #include "field/blend.h"
+#include "field/primitive.h"
 #include "field/shapes.h"
 #include "noise/fbm.h"
 #include "noise/noise.h"
@@ -73,7 +74,15 @@ Field build(Bytes& in, int depth) {
     case 20: { Field c = sub(), a = sub(); return select(c, a, sub()); }
     case 21: return length(sub(), sub());
     case 22: { Field a = sub(), b = sub(); return length(a, b, sub()); }
-    case 23: return noise(0.5 + in.next() % 8, int(in.next() % 4));
+    case 23: {
+      // An eighth of the noise leaves are cellular noise instead (the same bytes read, so
+      // the corpus keeps its meaning elsewhere), built through its scene function.
+      const unsigned b = in.next();
+      const int seed = int(in.next() % 4);
+      if (b < 224) return noise(0.5 + b % 8, seed);
+      return find_scene_function("cellular")->build(
+          {{"frequency", 0.5 + b % 8}, {"seed", double(seed)}, {"kind", std::string(b % 2 ? "f1" : "f2-f1")}});
+    }
     case 24: {
       FbmParams p;
       p.octaves = 1 + int(in.next() % 4);
@@ -119,7 +128,7 @@ std::vector<Interval> float_intervals(const Tape& ssa, Vec3 p) {
   for (const Instr& ins : ssa.code) {
     const Interval exact = interval_rule(ins, r);
     double rounding = 4 * ulp * exact.magnitude() + 0x1p-126;
-    if (ins.op == Op::Noise) rounding += 64 * ulp;  // some thirty float steps on values below 2
+    if (ins.op == Op::Primitive) rounding += ins.primitive->float_error(exact.magnitude());  // its own formula's
     // length() squares its operands inside: below 2^-63 those squares underflow float.
     if (ins.op == Op::Length) rounding += 2 * 0x1p-63;
     if (ins.op == Op::Blend || ins.op == Op::BlendUnion) {
@@ -169,8 +178,12 @@ std::vector<double> derivative_scales(const Tape& ssa, const std::vector<Dual>& 
       case Op::Min: case Op::Max: scale = std::fmax(sa, sb); break;
       case Op::Atan2: scale = (term(b, sa) + term(a, sb)) / (a * a + b * b); break;
       case Op::Select: scale = std::fmax(sb, sc); break;
-      case Op::Length: case Op::IfsDistance: scale = sa + sb + sc; break;  // 1-Lipschitz
-      case Op::Noise: scale = kNoiseLipschitz * (sa + sb + sc); break;
+      case Op::Length: scale = sa + sb + sc; break;  // 1-Lipschitz
+      case Op::Primitive: {  // its own bound; one that jumps (an escape count) has no derivative to round
+        const double lambda = ins.primitive->lipschitz({{a, b, at[ins.in[2]].v}, {a, b, at[ins.in[2]].v}});
+        scale = std::isfinite(lambda) ? lambda * (sa + sb + sc) : 0.0;
+        break;
+      }
       case Op::Blend: case Op::BlendUnion: {  // the partials by the blend's own dual
         const Dual fa{a, {1, 0, 0}}, fb{b, {0, 1, 0}};
         const BlendParams params{ins.imm[0], ins.imm[1], ins.imm[2]};

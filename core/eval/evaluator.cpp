@@ -6,43 +6,15 @@
 
 #include "field/blend.h"
 #include "field/semantics.h"
-#include "fractal/julia.h"
-#include "fractal/rifs.h"
-#include "noise/noise.h"
-#include "noise/noise_batch.h"
 #include "util/multiversion.h"
 
 namespace asperity {
 
-namespace noise_detail {
-template <> struct ValueOf<Dual> {
-  using type = double;
-  static double get(const Dual& v) { return v.v; }
-};
-}  // namespace noise_detail
-
 namespace {
 
 BlendParams blend_params(const Instr& ins) { return {ins.imm[0], ins.imm[1], ins.imm[2]}; }
-LatticeShift lattice_shift(const Instr& ins) { return {int(ins.imm[0]), int(ins.imm[1]), int(ins.imm[2])}; }
 
 // ---- interval rules that the generic semantics cannot express ------------------------------
-
-Interval noise_interval(Interval x, Interval y, Interval z, LatticeShift shift) {
-  // The value at the centre plus the Lipschitz bound times the half-diagonal, clipped to the
-  // noise's range.
-  const double cx = x.mid(), cy = y.mid(), cz = z.mid();
-  const double half_diagonal = 0.5 * std::sqrt(x.width() * x.width() + y.width() * y.width() +
-                                               z.width() * z.width());
-  if (!std::isfinite(half_diagonal)) return {-kNoiseRange, kNoiseRange};
-  const double c = gradient_noise(cx, cy, cz, shift);
-  // The Lipschitz bound holds for the noise itself; the rounded value at a point may differ
-  // from it by the rounding of its terms (each below 2 in size, some thirty operations):
-  // kNoiseRounding absolute, which matters where the box is tiny and the noise near 0.
-  const double spread = kNoiseLipschitz * half_diagonal + kNoiseRounding;
-  const Interval r = widen({c - spread, c + spread});
-  return {std::max(r.lo, -kNoiseRange), std::min(r.hi, kNoiseRange)};
-}
 
 Interval influence_interval(Interval f, double r) {
   return max(Interval(1.0) - f * Interval(1.0 / r), Interval(0.0));
@@ -67,60 +39,6 @@ Interval blend_interval(Interval fa, Interval fb, const BlendParams& b) {
   return result;
 }
 
-// ---- fractal leaves (core/fractal) --------------------------------------------------------
-
-double fractal_value(const Instr& ins, Vec3 p) {
-  if (ins.op == Op::JuliaEscape) return julia_escape(p.x, p.y, ins.imm[0], ins.imm[1], ins.imm[2]);
-  if (ins.op == Op::Escape) return escape_time(*ins.system, p, int(ins.imm[0]), ins.imm[1] != 0).value;
-  return ifs_distance(*ins.system, p, ins.imm[0], int(ins.imm[1])).value;
-}
-
-// Gradients: the search runs on values; the winning branch is then re-evaluated on duals.
-Dual fractal_dual(const Instr& ins, Dual x, Dual y, Dual z) {
-  if (ins.op == Op::JuliaEscape) return Dual(fractal_value(ins, {x.v, y.v, z.v}));  // a step function
-  const Rifs& s = *ins.system;
-  const Vec3 p{x.v, y.v, z.v};
-  const Vec3 c = s.bound().center;
-  if (ins.op == Op::IfsDistance) {
-    const DistanceResult d = ifs_distance(s, p, ins.imm[0], int(ins.imm[1]));
-    return semantics::length(x - d.ball.center.x, y - d.ball.center.y, z - d.ball.center.z) - d.ball.radius;
-  }
-  const int depth = int(ins.imm[0]);
-  const EscapeResult e = escape_time(s, p, depth, ins.imm[1] != 0);
-  if (ins.imm[1] == 0 || e.discrete == 0 || e.exit_map < 0) return Dual(e.value);  // piecewise constant here
-  const auto apply = [](const AffineMap& w, Dual (&v)[3]) {
-    Dual r[3];
-    for (int row = 0; row < 3; ++row) r[row] = v[0] * w.m(row, 0) + v[1] * w.m(row, 1) + v[2] * w.m(row, 2) + w.t[row];
-    for (int k = 0; k < 3; ++k) v[k] = r[k];
-  };
-  Dual v[3] = {x, y, z};
-  for (int i : e.path) apply(s.inverse(i), v);
-  const Dual ry = semantics::length(v[0] - c.x, v[1] - c.y, v[2] - c.z);
-  apply(s.inverse(e.exit_map), v);
-  const Dual rz = semantics::length(v[0] - c.x, v[1] - c.y, v[2] - c.z);
-  const Dual res = (Dual(std::log(s.bound().radius)) - log(ry)) / (log(rz) - log(ry));
-  if (!(res.v > 0 && res.v < 1)) return Dual(e.value);  // clamped
-  return Dual(double(e.discrete - 1)) + res;
-}
-
-Interval fractal_interval(const Instr& ins, Interval x, Interval y, Interval z) {
-  if (ins.op == Op::JuliaEscape) return {0, double(kJuliaDepth)};
-  const Rifs& s = *ins.system;
-  const Ball& B = s.bound();
-  if (ins.op == Op::IfsDistance) {
-    // 1-Lipschitz: the value at the centre ± the half-diagonal.
-    const double h = 0.5 * std::sqrt(x.width() * x.width() + y.width() * y.width() + z.width() * z.width());
-    if (!std::isfinite(h)) return Interval::everything();
-    const double c = ifs_distance(s, {x.mid(), y.mid(), z.mid()}, ins.imm[0], int(ins.imm[1])).value;
-    return widen({c - h, c + h});
-  }
-  // Escape time: 0 wherever the box misses B, otherwise anything up to the cap.
-  const auto gap = [](Interval a, double c) { return std::max({a.lo - c, c - a.hi, 0.0}); };
-  const double dx = gap(x, B.center.x), dy = gap(y, B.center.y), dz = gap(z, B.center.z);
-  if (std::sqrt(dx * dx + dy * dy + dz * dz) > B.radius) return {0, 0};
-  return {0, ins.imm[0] + 2};
-}
-
 // ---- the interpreter, one template for double and Dual; intervals by interval_rule --------
 
 template <class T> void run(const Tape& tape, std::vector<T>& r) {
@@ -137,15 +55,12 @@ template <class T> void run(const Tape& tape, std::vector<T>& r) {
         case Op::Length:
           value = ins.arity == 2 ? semantics::length(r[in[0]], r[in[1]]) : semantics::length(r[in[0]], r[in[1]], r[in[2]]);
           break;
-        case Op::Noise: value = gradient_noise(r[in[0]], r[in[1]], r[in[2]], lattice_shift(ins)); break;
         case Op::Blend: value = superelliptic_blend(r[in[0]], r[in[1]], blend_params(ins)); break;
         case Op::BlendUnion: value = blended_union(r[in[0]], r[in[1]], blend_params(ins)); break;
         case Op::LipschitzHint: value = r[in[0]]; break;
-        case Op::Escape:
-        case Op::IfsDistance:
-        case Op::JuliaEscape:
-          if constexpr (std::is_same_v<T, Dual>) value = fractal_dual(ins, r[in[0]], r[in[1]], r[in[2]]);
-          else value = fractal_value(ins, {r[in[0]], r[in[1]], r[in[2]]});
+        case Op::Primitive:
+          if constexpr (std::is_same_v<T, Dual>) value = ins.primitive->gradient(r[in[0]], r[in[1]], r[in[2]]);
+          else value = ins.primitive->value({r[in[0]], r[in[1]], r[in[2]]});
           break;
         default:
           value = semantics::is_unary(ins.op) ? semantics::unary(ins.op, r[in[0]])
@@ -167,9 +82,9 @@ Interval interval_rule(const Instr& ins, const std::vector<Interval>& r) {
   // condition is the exception: unknown, it takes the hull of both branches below.
   for (int k = ins.op == Op::Select ? 1 : 0; k < ins.arity; ++k)
     if (r[in[k]].is_everything()) return Interval::everything();
-  // sin, cos and noise are NaN at ±∞ (a point there is NaN, not in [−1, 1]); so can the
-  // blend be, whose formula subtracts and divides its operands.
-  if (ins.op == Op::Sin || ins.op == Op::Cos || ins.op == Op::Noise || ins.op == Op::Blend || ins.op == Op::BlendUnion)
+  // sin and cos are NaN at ±∞ (a point there is NaN, not in [−1, 1]); so can the blend be,
+  // whose formula subtracts and divides its operands. (Primitives answer for themselves.)
+  if (ins.op == Op::Sin || ins.op == Op::Cos || ins.op == Op::Blend || ins.op == Op::BlendUnion)
     for (int k = 0; k < ins.arity; ++k)
       if (!std::isfinite(r[in[k]].lo) || !std::isfinite(r[in[k]].hi)) return Interval::everything();
   Interval value;
@@ -186,13 +101,10 @@ Interval interval_rule(const Instr& ins, const std::vector<Interval>& r) {
       value = sqrt(s);
       break;
     }
-    case Op::Noise: value = noise_interval(r[in[0]], r[in[1]], r[in[2]], lattice_shift(ins)); break;
     case Op::Blend: value = blend_interval(r[in[0]], r[in[1]], blend_params(ins)); break;
     case Op::BlendUnion: value = min(min(r[in[0]], r[in[1]]), blend_interval(r[in[0]], r[in[1]], blend_params(ins))); break;
     case Op::LipschitzHint: value = r[in[0]]; break;
-    case Op::Escape:
-    case Op::IfsDistance:
-    case Op::JuliaEscape: value = fractal_interval(ins, r[in[0]], r[in[1]], r[in[2]]); break;
+    case Op::Primitive: value = ins.primitive->interval(box_of(r[in[0]], r[in[1]], r[in[2]])); break;
     case Op::Square: value = square(r[in[0]]); break;
     case Op::Min: value = min(r[in[0]], r[in[1]]); break;
     case Op::Max: value = max(r[in[0]], r[in[1]]); break;
@@ -286,20 +198,13 @@ void BatchEvaluator::run_batch(const float* x, const float* y, const float* z, f
         else
           for (std::size_t i = 0; i < n; ++i) o[i] = semantics::length(a[i], b[i], c[i]);
         break;
-      case Op::Noise:
-        gradient_noise_batch(a, b, c, o, n, lattice_shift(ins));
-        break;
       case Op::Blend:
         for (std::size_t i = 0; i < n; ++i) o[i] = superelliptic_blend(a[i], b[i], blend_params(ins));
         break;
       case Op::BlendUnion:
         for (std::size_t i = 0; i < n; ++i) o[i] = blended_union(a[i], b[i], blend_params(ins));
         break;
-      case Op::Escape:
-      case Op::JuliaEscape:
-      case Op::IfsDistance:  // an algorithm, not arithmetic: the exact one, lane by lane
-        for (std::size_t i = 0; i < n; ++i) o[i] = float(fractal_value(ins, {a[i], b[i], c[i]}));
-        break;
+      case Op::Primitive: ins.primitive->values(a, b, c, o, n); break;
       default:
         if (semantics::is_unary(ins.op))
           for (std::size_t i = 0; i < n; ++i) o[i] = semantics::unary(ins.op, a[i]);

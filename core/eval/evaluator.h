@@ -7,8 +7,8 @@
 #include <cstddef>
 #include <vector>
 
-#include "eval/dual.h"
-#include "eval/interval.h"
+#include "math/dual.h"
+#include "math/interval.h"
 #include "eval/tape.h"
 #include "math/vec.h"
 
@@ -17,6 +17,8 @@ namespace asperity {
 // The interval evaluator's rule for one instruction, from its operands' intervals in r (which
 // the segment bounds call with operands they have tightened).
 Interval interval_rule(const Instr& ins, const std::vector<Interval>& r);
+// The box of three coordinate intervals.
+inline Box box_of(Interval x, Interval y, Interval z) { return {{x.lo, y.lo, z.lo}, {x.hi, y.hi, z.hi}}; }
 
 class PointEvaluator {
  public:

@@ -6,7 +6,6 @@
 
 #include "eval/evaluator.h"
 #include "eval/tape.h"
-#include "noise/noise.h"
 
 namespace asperity {
 
@@ -145,14 +144,13 @@ double lipschitz_bound(const Field& f, const Box& domain) {
         s = Slope::bound(ins.arity == 2 ? vector_lipschitz({a, b})
                                         : vector_lipschitz({a, b, slope[ins.in[2]]}));
         break;
-      case Op::Noise:
-        s = Slope::bound(kNoiseLipschitz * vector_lipschitz({a, b, slope[ins.in[2]]}));
+      case Op::Primitive: {
+        // The primitive's bound in its coordinates over their ranges, times the coordinate
+        // map's (a Lipschitz function of a Lipschitz map).
+        const double own = ins.primitive->lipschitz(box_of(ra, rb, range[ins.in[2]]));
+        s = Slope::bound(times(own, vector_lipschitz({a, b, slope[ins.in[2]]})));
         break;
-      case Op::IfsDistance:  // a min of distances to balls: 1-Lipschitz in its coordinates
-        s = Slope::bound(vector_lipschitz({a, b, slope[ins.in[2]]}));
-        break;
-      case Op::Escape:
-      case Op::JuliaEscape: s = Slope::bound(kInf); break;  // counts levels: it jumps
+      }
       case Op::Blend:
       case Op::BlendUnion:
         s = Slope::bound(blend_lipschitz({ins.imm[0], ins.imm[1], ins.imm[2]}, a.lambda, b.lambda,

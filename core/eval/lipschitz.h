@@ -2,8 +2,8 @@
 // domain box, so that f/λ underestimates the distance to the surface (sphere tracing).
 //
 // The bound is computed per subexpression by the paper's rules, in world coordinates:
-//   sums add; a constant factor scales; min/max take the larger child; noise is
-//   kNoiseLipschitz times the norm of its coordinate map; transforms scale by the matrix
+//   sums add; a constant factor scales; min/max take the larger child; a primitive is its
+//   own bound (Primitive::lipschitz) times the norm of its coordinate map; transforms scale by the matrix
 //   norm (affine subexpressions are tracked exactly, so a rotation costs nothing);
 //   nonlinear ops use the ranges of their operands over the domain (interval arithmetic):
 //   |a·b| ≤ sup|a|·λ_b + sup|b|·λ_a, sqrt by 1/(2·sqrt(inf a)), and so on;
@@ -13,7 +13,7 @@
 
 #include <vector>
 
-#include "eval/interval.h"
+#include "math/interval.h"
 #include "field/blend.h"
 #include "field/field.h"
 #include "math/vec.h"

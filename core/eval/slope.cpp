@@ -5,77 +5,14 @@
 
 #include "field/blend.h"
 #include "field/semantics.h"
-#include "noise/noise.h"
 
 namespace asperity {
-
-namespace {
-
-// A value interval and a derivative interval, for running the noise template over a box
-// that lies inside one lattice cell (there the noise is a polynomial).
-struct ValueSlope {
-  Interval v, d;
-  ValueSlope(double c) : v(c), d(0.0) {}  // NOLINT: a number is a constant
-  ValueSlope(Interval value, Interval slope) : v(value), d(slope) {}
-};
-ValueSlope operator+(ValueSlope a, ValueSlope b) { return {a.v + b.v, a.d + b.d}; }
-ValueSlope operator-(ValueSlope a, ValueSlope b) { return {a.v - b.v, a.d - b.d}; }
-ValueSlope operator-(ValueSlope a) { return {-a.v, -a.d}; }
-
-// The noise's fade and lerp, found by argument-dependent lookup before its templates: the
-// generic interval forms suffer from dependency (t appears several times) and overestimate
-// a box a quarter of a cell wide several times over; these use the functions' shape.
-// fade(t) = 6t⁵ − 15t⁴ + 10t³ rises on [0, 1]; fade'(t) = 30·(t(1 − t))², largest at ½.
-ValueSlope fade(ValueSlope t) {
-  const auto f = [](double x) { return x * x * x * (x * (x * 6 - 15) + 10); };
-  const auto u = [](double x) { return x * (1 - x); };
-  const double lo = std::max(t.v.lo, 0.0), hi = std::min(t.v.hi, 1.0);
-  const double u_lo = std::min(u(lo), u(hi)), u_hi = (lo <= 0.5 && hi >= 0.5) ? 0.25 : std::max(u(lo), u(hi));
-  // The point evaluator's rounded fade need not be monotone to the last ulp: a margin of a
-  // few ulps of 1 (fade ≤ 1) keeps every rounded value inside.
-  const Interval value{f(lo) - 1e-15, f(hi) + 1e-15};
-  const Interval slope_of_fade = widen({30 * u_lo * u_lo, 30 * u_hi * u_hi});
-  return {value, t.d * slope_of_fade};
-}
-// lerp(t, a, b) = (1 − t)·a + t·b for t in [0, 1]: bilinear, so its extremes over the box
-// are at the ends of t with the matching ends of a and b; the same for the derivative's
-// (1 − t)·a' + t·b' part.
-Interval convex(Interval t, Interval a, Interval b) {
-  const auto at = [](double w, double x, double y) { return (1 - w) * x + w * y; };
-  const double tl = std::max(t.lo, 0.0), th = std::min(t.hi, 1.0);
-  // The point evaluator rounds a + t·(b − a), not (1 − t)·a + t·b: a margin of a few ulps of
-  // the operands covers the difference.
-  const double margin = 1e-15 * (a.magnitude() + b.magnitude());
-  return {std::min(at(tl, a.lo, b.lo), at(th, a.lo, b.lo)) - margin,
-          std::max(at(tl, a.hi, b.hi), at(th, a.hi, b.hi)) + margin};
-}
-ValueSlope lerp(ValueSlope t, ValueSlope a, ValueSlope b) {
-  return {convex(t.v, a.v, b.v), t.d * (b.v - a.v) + convex(t.v, a.d, b.d)};
-}
-
-}  // namespace
-
-namespace noise_detail {
-// The lattice cell of the box (the caller makes sure there is only one).
-template <> struct ValueOf<ValueSlope> {
-  using type = double;
-  static double get(const ValueSlope& s) { return s.v.lo; }
-};
-}  // namespace noise_detail
 
 namespace {
 
 const Interval kUnknown = Interval::everything();
 
 Interval intersect(Interval a, Interval b) { return {std::max(a.lo, b.lo), std::min(a.hi, b.hi)}; }
-
-// |∇g·d| ≤ λ·|J·d| for a λ-Lipschitz g of coordinates with derivatives dk along d.
-Interval lipschitz_times(double lambda, Interval d0, Interval d1, Interval d2) {
-  const double m = std::sqrt(d0.magnitude() * d0.magnitude() + d1.magnitude() * d1.magnitude() +
-                             d2.magnitude() * d2.magnitude());
-  if (!std::isfinite(m)) return kUnknown;
-  return {-lambda * m, lambda * m};
-}
 
 // min(a, b): where one is below the other throughout, its derivative; otherwise either.
 Interval min_max_slope(Interval ra, Interval rb, Interval da, Interval db, bool is_min) {
@@ -135,54 +72,13 @@ bool makes_nan(const Instr& ins, const std::vector<Interval>& r) {
     case Op::Mul: return (a.contains(0) && unbounded(b)) || (b.contains(0) && unbounded(a));
     case Op::Add: return (a.lo == -INFINITY && b.hi == INFINITY) || (a.hi == INFINITY && b.lo == -INFINITY);
     case Op::Sub: return (a.lo == -INFINITY && b.lo == -INFINITY) || (a.hi == INFINITY && b.hi == INFINITY);
-    case Op::Sin: case Op::Cos: case Op::Noise: case Op::Blend: case Op::BlendUnion:
-    case Op::Escape: case Op::IfsDistance: case Op::JuliaEscape: return any_unbounded;
+    case Op::Sin: case Op::Cos: case Op::Blend: case Op::BlendUnion: case Op::Primitive: return any_unbounded;
     default: return false;
   }
 }
 
 bool within_one_cell(Interval r) {
   return std::isfinite(r.lo) && std::isfinite(r.hi) && std::floor(r.lo) == std::floor(r.hi);
-}
-
-ValueSlope noise_slope(Interval x, Interval y, Interval z, Interval dx, Interval dy, Interval dz, const Instr& ins);
-
-// The noise's directional derivative over a box of its coordinates: the cell polynomial's,
-// in each lattice cell the box touches (up to two along each axis; more is left to the
-// global bound), joined. The coordinates' derivatives hold over the whole box, so over each
-// piece too.
-ValueSlope noise_slope(Interval x, Interval y, Interval z, Interval dx, Interval dy, Interval dz, const Instr& ins) {
-  Interval pieces[3][2];
-  int count[3];
-  const Interval axes[3] = {x, y, z};
-  for (int a = 0; a < 3; ++a) {
-    const Interval r = axes[a];
-    if (!std::isfinite(r.lo) || !std::isfinite(r.hi)) return {kUnknown, kUnknown};
-    const double cell = std::floor(r.lo), top = std::floor(r.hi);
-    if (top == cell) {
-      pieces[a][0] = r, count[a] = 1;
-    } else if (top == cell + 1) {
-      // The lower piece may include the cell's top edge (its polynomial there is the upper
-      // cell's at 0): a superset, without a nextafter call.
-      pieces[a][0] = {r.lo, top}, pieces[a][1] = {top, r.hi}, count[a] = 2;
-    } else {
-      return {kUnknown, kUnknown};
-    }
-  }
-  const LatticeShift shift{int(ins.imm[0]), int(ins.imm[1]), int(ins.imm[2])};
-  ValueSlope joined(0.0);
-  bool first = true;
-  for (int i = 0; i < count[0]; ++i)
-    for (int j = 0; j < count[1]; ++j)
-      for (int k = 0; k < count[2]; ++k) {
-        const ValueSlope n = gradient_noise(ValueSlope(pieces[0][i], dx), ValueSlope(pieces[1][j], dy),
-                                            ValueSlope(pieces[2][k], dz), shift);
-        joined = first ? n : ValueSlope(hull(joined.v, n.v), hull(joined.d, n.d));
-        first = false;
-      }
-  // The polynomial's range bounds the exact noise; the rounded one may stray by this much.
-  joined.v = {joined.v.lo - kNoiseRounding, joined.v.hi + kNoiseRounding};
-  return joined;
 }
 
 }  // namespace
@@ -322,7 +218,7 @@ SlopeInterval SlopeEvaluator::over(const Box& box, Vec3 dir) {
     const auto& in = ins.in;
     const Interval ra = r[in[0]], rb = r[in[1]];
     const Interval da = d[in[0]], db = d[in[1]];
-    if (ins.op != Op::Noise) r[ins.out] = interval_rule(ins, r);
+    if (ins.op != Op::Primitive) r[ins.out] = interval_rule(ins, r);
     Interval s = kUnknown;
     switch (ins.op) {
       case Op::Const: s = 0.0; break;
@@ -363,12 +259,13 @@ SlopeInterval SlopeEvaluator::over(const Box& box, Vec3 dir) {
         if (len.lo > 0) s = intersect(s, (ra * da + rb * db + rc * dc) / len);
         break;
       }
-      case Op::Noise: {
-        const Interval rc = r[in[2]], dc = d[in[2]];
-        const ValueSlope n = noise_slope(ra, rb, rc, da, db, dc, ins);  // unknown beyond two cells
-        r[ins.out] = n.v.is_everything() ? interval_rule(ins, r) : n.v;
-        s = lipschitz_times(kNoiseLipschitz, da, db, dc);
-        if (std::isfinite(s.lo)) s = intersect(s, n.d);
+      case Op::Primitive: {
+        // The primitive's own enclosures (the noise's come from its cell polynomials), or
+        // the interval rule's where the coordinates are unknown.
+        const SlopeInterval p = ins.primitive->slope(box_of(ra, rb, r[in[2]]), da, db, d[in[2]]);
+        const bool known = !(ra.is_everything() || rb.is_everything() || r[in[2]].is_everything());
+        r[ins.out] = known ? sanitize(p.value) : interval_rule(ins, r);
+        s = p.slope;
         break;
       }
       case Op::Blend:
@@ -399,8 +296,7 @@ SlopeInterval SlopeEvaluator::over(const Box& box, Vec3 dir) {
         s = da.is_everything() ? bound : intersect(da, bound);
         break;
       }
-      case Op::IfsDistance: s = lipschitz_times(1, da, db, d[in[2]]); break;  // 1-Lipschitz
-      default: break;  // escape counts jump: unknown
+      default: break;
     }
     if (std::isnan(s.lo) || std::isnan(s.hi)) s = kUnknown;
     d[ins.out] = s;

@@ -5,12 +5,12 @@
 // bound: the finest noise octaves count with their local gradient, not their worst one.
 //
 // One pass over the SSA tape computes both: value ranges by the interval evaluator's rules
-// (interval_rule), except the noise's, which come from its cell polynomial in each lattice
-// cell the box touches (up to two along each axis), and derivatives in forward mode on
-// intervals, using those ranges. Where a rule cannot bound the derivative (a select or floor
-// that may jump, a blend with unequal radii where both influences may vanish, a fractal, a
-// noise box across more than two cells) it falls back to the operation's global bound or is
-// unknown, and the tracer falls back to the global bound.
+// (interval_rule), except a primitive's, which it gives itself with its derivative
+// (Primitive::slope: the noise's from its cell polynomial in each lattice cell the box
+// touches), and derivatives in forward mode on intervals, using those ranges. Where a rule
+// cannot bound the derivative (a select or floor that may jump, a blend with unequal radii
+// where both influences may vanish, an escape count) it falls back to the operation's global
+// bound or is unknown, and the tracer falls back to the global bound.
 //
 // The bounds hold for the exact function. The evaluated one differs by its rounding, a few
 // ulps of its largest subexpression: nothing in practice, but a term like noise(y + 1e16),
@@ -23,18 +23,11 @@
 #include <vector>
 
 #include "eval/evaluator.h"
-#include "eval/interval.h"
+#include "math/interval.h"
 #include "eval/tape.h"
 #include "math/vec.h"
 
 namespace asperity {
-
-struct SlopeInterval {
-  Interval value;  // f over the box
-  Interval slope;  // ∇f·d over the box
-  // sup |∇f·d| (∞ when unknown)
-  double lipschitz() const { return slope.magnitude(); }
-};
 
 // One segment-tracing query along a ray: f at the segment's start, and how far along the
 // segment f > 0 is proved.

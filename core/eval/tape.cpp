@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <map>
+#include <set>
 #include <sstream>
 #include <tuple>
 #include <unordered_map>
@@ -32,15 +33,12 @@ class Compiler {
       r = compile(f.child(0), inner);
     } else {
       Instr ins{f.op(), 0, 0, {0, 0, 0, 0}, f.params(), nullptr};
-      if (f.op() == Op::Noise || f.op() == Op::Escape || f.op() == Op::IfsDistance || f.op() == Op::JuliaEscape) {
-        // Leaves that read the coordinates.
+      if (f.op() == Op::Primitive) {
+        // A leaf that reads the coordinates.
         ins.arity = 3;
         ins.in = {ctx[0], ctx[1], ctx[2], 0};
-        if (f.system()) {
-          ins.system = f.system().get();
-          if (std::find(tape.systems.begin(), tape.systems.end(), f.system()) == tape.systems.end())
-            tape.systems.push_back(f.system());
-        }
+        ins.primitive = f.primitive();
+        if (kept_.insert(f.primitive()).second) tape.primitives.push_back(f.shared_primitive());
       } else if (f.op() == Op::LipschitzHint) {
         ins.arity = 4;
         ins.in = {compile(f.child(0), ctx), ctx[0], ctx[1], ctx[2]};
@@ -75,6 +73,7 @@ class Compiler {
   }
 
   std::map<Key, std::uint32_t> memo_;
+  std::set<const Primitive*> kept_;
   std::unordered_map<std::uint64_t, std::uint32_t> constants_;
 };
 
@@ -103,7 +102,7 @@ Tape allocate_registers(const Tape& ssa) {
   }
 
   Tape tape;
-  tape.systems = ssa.systems;
+  tape.primitives = ssa.primitives;
   std::vector<std::uint32_t> slot(ssa.registers, 0);
   for (std::uint32_t i = 0; i < 3; ++i) slot[i] = i;
   std::vector<std::uint32_t> free_slots;
@@ -147,6 +146,7 @@ std::string Tape::listing() const {
     for (int k = 0; k < ins.arity; ++k) os << " r" << ins.in[k];
     if (ins.op == Op::Blend || ins.op == Op::BlendUnion)
       os << " [r_A=" << ins.imm[0] << " r_B=" << ins.imm[1] << " p=" << ins.imm[2] << ']';
+    if (ins.primitive) os << ' ' << ins.primitive->name();
     os << '\n';
   }
   os << "result r" << result << '\n';

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "field/field.h"
+#include "field/primitive.h"
 
 namespace asperity {
 
@@ -20,7 +21,7 @@ struct Instr {
   std::uint32_t out;
   std::array<std::uint32_t, 4> in;   // operand registers
   std::array<double, 3> imm;         // Const: value; Blend*: r_A, r_B, p; LipschitzHint: bound
-  const Rifs* system = nullptr;      // Escape, IfsDistance (kept alive by Tape::systems)
+  const Primitive* primitive = nullptr;  // Op::Primitive (kept alive by Tape::primitives)
 };
 
 struct Tape {
@@ -33,7 +34,7 @@ struct Tape {
   // instructions remain (operands: the hinted value and the coordinate registers at the
   // hint); the Lipschitz analysis reads this form. Evaluation tapes reuse registers.
   bool ssa = false;
-  std::vector<std::shared_ptr<const Rifs>> systems;  // the fractal systems the code refers to
+  std::vector<std::shared_ptr<const Primitive>> primitives;  // those the code refers to
 
   std::string listing() const;
 };

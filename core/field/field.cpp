@@ -7,6 +7,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "field/primitive.h"
 #include "field/semantics.h"
 
 namespace asperity {
@@ -36,13 +37,10 @@ std::string_view op_name(Op op) {
     case Op::Select: return "select";
     case Op::Length: return "length";
     case Op::Remap: return "remap";
-    case Op::Noise: return "noise";
     case Op::Blend: return "blend";
     case Op::BlendUnion: return "blend_union";
     case Op::LipschitzHint: return "lipschitz_hint";
-    case Op::Escape: return "escape";
-    case Op::IfsDistance: return "ifs_distance";
-    case Op::JuliaEscape: return "julia_escape";
+    case Op::Primitive: return "primitive";
   }
   return "?";
 }
@@ -56,12 +54,12 @@ std::size_t mix(std::size_t h, std::size_t v) {
 }
 
 std::size_t hash_of(Op op, double value, const std::array<double, 3>& params,
-                    const std::vector<Field>& children, const void* system) {
+                    const std::vector<Field>& children, const Primitive* primitive) {
   std::size_t h = std::hash<int>{}(static_cast<int>(op));
   h = mix(h, std::bit_cast<std::uint64_t>(value));
   for (double p : params) h = mix(h, std::bit_cast<std::uint64_t>(p));
   for (const Field& c : children) h = mix(h, std::hash<const void*>{}(c.id()));
-  return mix(h, std::hash<const void*>{}(system));
+  return primitive ? mix(h, primitive->hash()) : h;
 }
 
 // Doubles compare by bit pattern so that -0 and 0 stay distinct nodes and NaN equals itself.
@@ -69,14 +67,18 @@ bool same_bits(double a, double b) {
   return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
 }
 
+bool same_primitive(const Primitive* a, const Primitive* b) {
+  return a == b || (a && b && a->equals(*b));
+}
+
 }  // namespace
 
 class NodeTable {
  public:
   static Field intern(Op op, double value, std::array<double, 3> params, std::vector<Field> children,
-                      std::shared_ptr<const Rifs> system = nullptr) {
+                      std::shared_ptr<const Primitive> primitive = nullptr) {
     static NodeTable table;
-    const std::size_t h = hash_of(op, value, params, children, system.get());
+    const std::size_t h = hash_of(op, value, params, children, primitive.get());
     std::lock_guard lock(table.mutex_);
     auto [first, last] = table.nodes_.equal_range(h);
     for (auto it = first; it != last; ++it) {
@@ -85,10 +87,10 @@ class NodeTable {
       if (existing->op == op && same_bits(existing->value, value) &&
           same_bits(existing->params[0], params[0]) && same_bits(existing->params[1], params[1]) &&
           same_bits(existing->params[2], params[2]) && existing->children == children &&
-          existing->system == system)
+          same_primitive(existing->primitive.get(), primitive.get()))
         return Field(std::move(existing));
     }
-    auto node = std::make_shared<Node>(Node{op, value, params, std::move(children), std::move(system), h});
+    auto node = std::make_shared<Node>(Node{op, value, params, std::move(children), std::move(primitive), h});
     table.nodes_.emplace(h, node);
     // Drop entries of nodes that died, amortised over insertions.
     if (table.nodes_.size() > 2 * table.live_after_purge_ + 1024) {
@@ -108,16 +110,20 @@ Field::Field(double constant) : Field(NodeTable::intern(Op::Const, constant, {},
 Field Field::x() { return NodeTable::intern(Op::X, 0, {}, {}); }
 Field Field::y() { return NodeTable::intern(Op::Y, 0, {}, {}); }
 Field Field::z() { return NodeTable::intern(Op::Z, 0, {}, {}); }
-Field Field::make(Op op, std::vector<Field> children, std::array<double, 3> params,
-                  std::shared_ptr<const Rifs> system) {
-  return NodeTable::intern(op, 0, params, std::move(children), std::move(system));
+Field Field::make(Op op, std::vector<Field> children, std::array<double, 3> params) {
+  return NodeTable::intern(op, 0, params, std::move(children));
+}
+
+Field primitive_field(std::shared_ptr<const Primitive> primitive) {
+  return NodeTable::intern(Op::Primitive, 0, {}, {}, std::move(primitive));
 }
 
 Op Field::op() const { return node_->op; }
 double Field::value() const { return node_->value; }
 const std::array<double, 3>& Field::params() const { return node_->params; }
 const std::vector<Field>& Field::children() const { return node_->children; }
-const std::shared_ptr<const Rifs>& Field::system() const { return node_->system; }
+const Primitive* Field::primitive() const { return node_->primitive.get(); }
+const std::shared_ptr<const Primitive>& Field::shared_primitive() const { return node_->primitive; }
 
 std::size_t Field::node_count() const {
   std::unordered_set<const Node*> seen;

@@ -26,30 +26,21 @@ enum class Op : unsigned char {
   Length,
   // children (f, u, v, w): f evaluated at the coordinates (u, v, w)
   Remap,
-  // gradient noise at the current coordinates (core/noise); params: the lattice shift of
-  // its seed (integers in [0, 289))
-  Noise,
-  // superelliptic blend f_AB of (f_A, f_B); params r_A, r_B, p (PAPER.md §5, Eq. 22)
+  // superelliptic blend f_AB of (f_A, f_B); params r_A, r_B, p (Hart 1995, Eq. 22)
   Blend,
   // blended union min(f_A, f_B, f_AB) (Eq. 23)
   BlendUnion,
   // identity in value; params[0] is a proven Lipschitz bound of the child in the
   // coordinates where the hint sits (used by shapes whose exact distance the rules overrate)
   LipschitzHint,
-  // linear fractals at the current coordinates (core/fractal), with the node's system:
-  // continuous or discrete escape time, params (depth, continuous 0/1)
-  Escape,
-  // distance to the attractor by branch and bound, params (epsilon, max_depth)
-  IfsDistance,
-  // iterative escape count of q(z) = z² + c in the (x, y) plane, params (c_re, c_im, ε):
-  // see fractal/julia.h
-  JuliaEscape,
+  // an algorithmic leaf at the current coordinates: noise, fractals (field/primitive.h)
+  Primitive,
 };
 
 std::string_view op_name(Op op);
 
 class Node;
-class Rifs;
+class Primitive;
 
 class Field {
  public:
@@ -59,14 +50,14 @@ class Field {
   static Field x();
   static Field y();
   static Field z();
-  static Field make(Op op, std::vector<Field> children, std::array<double, 3> params = {},
-                    std::shared_ptr<const Rifs> system = nullptr);
+  static Field make(Op op, std::vector<Field> children, std::array<double, 3> params = {});
 
   Op op() const;
   double value() const;  // of a Const
   const std::array<double, 3>& params() const;
   const std::vector<Field>& children() const;
-  const std::shared_ptr<const Rifs>& system() const;  // of Escape and IfsDistance
+  const Primitive* primitive() const;  // of Op::Primitive, else nullptr
+  const std::shared_ptr<const Primitive>& shared_primitive() const;
   const Field& child(std::size_t i) const { return children()[i]; }
   bool is_const() const { return op() == Op::Const; }
   bool is_const(double v) const { return is_const() && value() == v; }
@@ -90,7 +81,7 @@ class Node {
   double value;
   std::array<double, 3> params;
   std::vector<Field> children;
-  std::shared_ptr<const Rifs> system;
+  std::shared_ptr<const Primitive> primitive;
   std::size_t hash;
 };
 

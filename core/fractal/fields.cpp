@@ -1,14 +1,19 @@
 #include "fractal/fields.h"
 
+#include "field/primitive.h"
+
 namespace asperity {
 
-Field escape_field(std::shared_ptr<const Rifs> system, int depth, bool continuous) {
-  return Field::make(Op::Escape, {}, {double(depth), continuous ? 1.0 : 0.0, 0}, std::move(system));
+namespace {
+
+const Rifs* system_of_primitive(const Field& f, std::string_view name) {
+  if (f.op() != Op::Primitive) return nullptr;
+  if (!name.empty() && f.primitive()->name() != name) return nullptr;
+  const auto s = f.primitive()->arguments().any_system();
+  return s ? s->get() : nullptr;
 }
 
-Field distance_field(std::shared_ptr<const Rifs> system, double epsilon, int max_depth) {
-  return Field::make(Op::IfsDistance, {}, {epsilon, double(max_depth), 0}, std::move(system));
-}
+}  // namespace
 
 const Rifs* fractal_system_of(const Field& field) {
   // Peel arithmetic with constants: d − c, 8.5 − e, 1/e − c, 2·d, −d.
@@ -22,7 +27,12 @@ const Rifs* fractal_system_of(const Field& field) {
     }
     break;
   }
-  return (f->op() == Op::IfsDistance || f->op() == Op::Escape) ? f->system().get() : nullptr;
+  return system_of_primitive(*f, {});
+}
+
+const Rifs* distance_system_of(const Field& f) {
+  if (f.op() == Op::Sub && f.child(1).is_const()) return system_of_primitive(f.child(0), "ifs_distance");
+  return system_of_primitive(f, "ifs_distance");
 }
 
 }  // namespace asperity

@@ -1,4 +1,4 @@
-// The iterative distance of PAPER.md §1 (Figure 1) by iteration: the number of steps of
+// The iterative distance of Hart 1995, §1 (Figure 1) by iteration: the number of steps of
 // q(z) = z² + c, z = x + iy, until |qⁿ(z)| < ε or |qⁿ(z)| > 1/ε, at most kJuliaDepth. For
 // c = 0 the attractor of the inverse maps is the unit circle, and the count is the paper's
 // iterative distance to it; other c give the escape times of Julia sets.
@@ -6,7 +6,6 @@
 
 #include <cmath>
 
-#include "field/field.h"
 
 namespace asperity {
 
@@ -22,11 +21,6 @@ inline int julia_escape(double x, double y, double c_re, double c_im, double eps
     x = nx;
   }
   return kJuliaDepth;
-}
-
-// A step function of (x, y): its gradient is 0 and its Lipschitz bound infinite.
-inline Field julia_escape_field(double c_re, double c_im, double epsilon) {
-  return Field::make(Op::JuliaEscape, {}, {c_re, c_im, epsilon});
 }
 
 }  // namespace asperity

@@ -7,14 +7,6 @@
 
 namespace asperity {
 
-Field noise(double frequency, int seed) {
-  // A seed shifts the lattice hash by whole cells (an unrelated-looking pattern: the hash
-  // has no structure at that scale) and keeps the coordinates small.
-  const auto shift = [&](long long k) { return double(((seed * k) % 289 + 289) % 289); };
-  const Field n = Field::make(Op::Noise, {}, {shift(37), shift(71), shift(13)});
-  return remap(n, Field::x() * frequency, Field::y() * frequency, Field::z() * frequency);
-}
-
 Field fbm(const FbmParams& p) {
   Field sum = 0.0;
   const double gain = std::pow(p.lacunarity, -p.H);

@@ -1,11 +1,15 @@
-// Random-fractal fields built from gradient noise (PAPER.md §3, §6).
+// Random-fractal fields built from gradient noise (Hart 1995, §3 and §6).
 #pragma once
 
 #include "field/field.h"
 #include "math/vec.h"
+#include "noise/noise.h"
 
 namespace asperity {
 
+// Gradient noise at the current coordinates, its lattice hash shifted by whole cells
+// (core/primitives/gradient_noise.cpp).
+Field gradient_noise_field(LatticeShift shift = {});
 // Gradient noise at frequency × p, shifted by an offset derived from the seed (seed 0: none).
 Field noise(double frequency = 1, int seed = 0);
 

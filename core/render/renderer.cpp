@@ -39,9 +39,7 @@ RenderOptions render_options(const Scene& scene, const Field& surface) {
   o.tracer.accuracy = scene.render.accuracy;
   o.tracer.max_gradient = scene.render.max_gradient;
   // The hierarchy tracer reads the fractal system of a surface ifs_distance(...) − c.
-  if (const Field* f = &surface; f->op() == Op::IfsDistance ||
-                                 (f->op() == Op::Sub && f->child(1).is_const() && f->child(0).op() == Op::IfsDistance))
-    o.tracer.system = fractal_system_of(surface);
+  o.tracer.system = distance_system_of(surface);
   return o;
 }
 

@@ -5,10 +5,8 @@
 #include <numbers>
 #include <optional>
 
+#include "field/primitive.h"
 #include "field/shapes.h"
-#include "fractal/fields.h"
-#include "fractal/rifs.h"
-#include "fractal/julia.h"
 #include "noise/fbm.h"
 #include "scene/expr.h"
 
@@ -16,11 +14,7 @@ namespace asperity {
 
 namespace {
 
-// Deeper hierarchies cost exponentially in overlapping systems, and levels past 64 are
-// finer than double precision for any contraction below 0.57.
-constexpr int kMaxFractalDepth = 64;
-
-enum class Kind { Field, Number, Integer, Vector, NumberOrVector, System };
+enum class Kind { Field, Number, Integer, Vector, NumberOrVector, Word, System };
 
 const char* kind_name(Kind k) {
   switch (k) {
@@ -29,6 +23,7 @@ const char* kind_name(Kind k) {
     case Kind::Integer: return "an integer";
     case Kind::Vector: return "a vector [x, y, z]";
     case Kind::NumberOrVector: return "a number or a vector";
+    case Kind::Word: return "a quoted word";
     case Kind::System: return "a fractal system (the name of an [ifs.NAME] table)";
   }
   return "?";
@@ -37,7 +32,7 @@ const char* kind_name(Kind k) {
 struct Param {
   const char* name;
   Kind kind;
-  std::optional<std::variant<double, Vec3>> fallback = std::nullopt;
+  std::optional<std::variant<double, Vec3, std::string>> fallback = std::nullopt;
 };
 
 class Args {
@@ -51,6 +46,7 @@ class Args {
   Vec3 vector(std::size_t i) const { return values_[i]->vector(); }
   bool is_vector(std::size_t i) const { return values_[i]->is_vector(); }
   const std::shared_ptr<const Rifs>& system(std::size_t i) const { return values_[i]->system(); }
+  const std::string& word(std::size_t i) const { return values_[i]->word(); }
   std::size_t size() const { return values_.size(); }
 
   // Range checks that point at the offending argument.
@@ -85,6 +81,51 @@ struct Builtin {
 };
 
 Field unary_of(Field (*f)(const Field&), const Args& a) { return f(a.field(0)); }
+
+Kind kind_of(ArgumentKind k) {
+  switch (k) {
+    case ArgumentKind::Number: return Kind::Number;
+    case ArgumentKind::Integer: return Kind::Integer;
+    case ArgumentKind::Vector: return Kind::Vector;
+    case ArgumentKind::Word: return Kind::Word;
+    case ArgumentKind::System: return Kind::System;
+  }
+  return Kind::Number;
+}
+
+// A primitive's scene function as a builtin: the same binding and checks, and its
+// ArgumentError pointed at the argument it names.
+Builtin from_scene_function(const SceneFunction& function) {
+  Builtin b;
+  for (const ArgumentSpec& spec : function.params) {
+    Param p{spec.name.c_str(), kind_of(spec.kind)};
+    if (spec.fallback) {
+      if (const auto* d = std::get_if<double>(&*spec.fallback)) p.fallback = *d;
+      else if (const auto* v = std::get_if<Vec3>(&*spec.fallback)) p.fallback = *v;
+      else if (const auto* w = std::get_if<std::string>(&*spec.fallback)) p.fallback = *w;
+    }
+    b.params.push_back(p);
+  }
+  b.build = [&function](const Args& a) {
+    PrimitiveArguments values;
+    for (std::size_t i = 0; i < function.params.size(); ++i) {
+      const ArgumentSpec& spec = function.params[i];
+      switch (spec.kind) {
+        case ArgumentKind::Number: case ArgumentKind::Integer: values.add(spec.name, a.number(i)); break;
+        case ArgumentKind::Vector: values.add(spec.name, a.vector(i)); break;
+        case ArgumentKind::Word: values.add(spec.name, a.word(i)); break;
+        case ArgumentKind::System: values.add(spec.name, a.system(i)); break;
+      }
+    }
+    try {
+      return function.build(values);
+    } catch (const ArgumentError& e) {
+      a.require(false, e.index, e.what(), e.hint);
+      throw;  // not reached: require throws
+    }
+  };
+  return b;
+}
 
 const std::map<std::string, Builtin>& table() {
   using K = Kind;
@@ -185,9 +226,7 @@ const std::map<std::string, Builtin>& table() {
     m["blend_term"] = {blend_params, [params_of](const Args& a) {
                          return blend_term(a.field(0), a.field(1), params_of(a));
                        }};
-    // ---- noise ---------------------------------------------------------------------------
-    m["noise"] = {{{"frequency", K::Number, 1.0}, {"seed", K::Integer, 0.0}},
-                  [](const Args& a) { return noise(a.positive(0, "frequency"), a.integer(1)); }};
+    // ---- random fractals (the noise itself is a primitive: core/primitives) -----------------
     m["fbm"] = {{{"octaves", K::Integer, 4.0}, {"H", K::Number, 0.5}, {"lacunarity", K::Number, 2.0},
                  {"frequency", K::Number, 1.0}, {"amplitude", K::Number, 1.0}, {"seed", K::Integer, 0.0}},
                 [](const Args& a) {
@@ -207,40 +246,8 @@ const std::map<std::string, Builtin>& table() {
                    return bark({a.number(0), a.integer(1), a.integer(2), a.number(3),
                                 a.positive(4, "inner_radius"), a.nonzero_vector(5, "axis"), a.vector(6)});
                  }};
-    // ---- linear fractals ------------------------------------------------------------------
-    m["escape"] = {{{"system", K::System}, {"depth", K::Integer, 12.0}, {"continuous", K::Integer, 1.0}},
-                   [](const Args& a) {
-                     a.require(a.integer(1) >= 1 && a.integer(1) <= kMaxFractalDepth, 1,
-                               "depth must be from 1 to " + std::to_string(kMaxFractalDepth));
-                     a.require(a.integer(2) == 0 || a.integer(2) == 1, 2, "continuous must be 0 or 1");
-                     return escape_field(a.system(0), a.integer(1), a.integer(2) == 1);
-                   }};
-    m["julia_escape"] = {{{"c", K::Vector, Vec3{}}, {"epsilon", K::Number, 1e-4}}, [](const Args& a) {
-                           a.require(a.number(1) > 0 && a.number(1) < 1, 1, "epsilon must be in (0, 1)");
-                           a.require(a.vector(0).z == 0, 0, "c is a complex number [re, im, 0]");
-                           return julia_escape_field(a.vector(0).x, a.vector(0).y, a.number(1));
-                         }};
-    m["ifs_distance"] = {{{"system", K::System}, {"epsilon", K::Number, 0.01}, {"max_depth", K::Integer, 40.0}},
-                         [](const Args& a) {
-                           a.require(a.integer(2) >= 1 && a.integer(2) <= kMaxFractalDepth, 2,
-                                     "max_depth must be from 1 to " + std::to_string(kMaxFractalDepth));
-                           const double epsilon = a.positive(1, "epsilon");
-                           // Refuse a cost that would hang a render: probe on the attractor
-                           // itself (the maps' fixed points), where the search is deepest.
-                           const Rifs& s = *a.system(0);
-                           for (std::size_t j = 0; j < s.size() && j < 8; ++j) {
-                             Vec3 p = s.bound().center;
-                             for (int k = 0; k < 200; ++k) p = s.map(j).apply(p);
-                             try {
-                               ifs_distance(s, p, epsilon, a.integer(2));
-                             } catch (const FractalCostError&) {
-                               a.require(false, 1, "epsilon " + std::to_string(epsilon) + " needs more than " +
-                                                       std::to_string(fractal_cost_limits().distance_cells) +
-                                                       " cells for one evaluation of this system's distance; raise it (or --fractal-cells)");
-                             }
-                           }
-                           return distance_field(a.system(0), epsilon, a.integer(2));
-                         }};
+    // ---- primitives (core/primitives): each registers its own function ---------------------
+    for (const std::string& name : scene_function_names()) m.emplace(name, from_scene_function(*find_scene_function(name)));
     return m;
   }();
   return t;
@@ -255,6 +262,7 @@ bool fits(const Value& v, Kind k) {
              std::abs(v.field().value()) < 1e9;
     case Kind::Vector: return v.is_vector();
     case Kind::NumberOrVector: return v.is_vector() || (v.is_field() && v.field().is_const());
+    case Kind::Word: return v.is_word();
     case Kind::System: return v.is_system();
   }
   return false;
@@ -331,7 +339,8 @@ Value call_builtin(const CallContext& ctx, const std::vector<CallArg>& args) {
     if (!fallback)
       ctx.fail(ctx.offset, ctx.function + ": missing argument '" + b.params[i].name + "'", signature(ctx.function, b));
     if (std::holds_alternative<double>(*fallback)) values[i] = Value{Field(std::get<double>(*fallback)), ctx.offset};
-    else values[i] = Value{std::get<Vec3>(*fallback), ctx.offset};
+    else if (std::holds_alternative<Vec3>(*fallback)) values[i] = Value{std::get<Vec3>(*fallback), ctx.offset};
+    else values[i] = Value{std::get<std::string>(*fallback), ctx.offset};
   }
   return {b.build(Args(ctx, std::move(values), std::move(offsets))), ctx.offset};
 }

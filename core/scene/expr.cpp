@@ -91,6 +91,8 @@ class Parser {
     if (v.is_system())
       fail(v.offset, std::string("a fractal system cannot be ") + role,
            "make a field of it with escape(system) or ifs_distance(system)");
+    if (v.is_word())
+      fail(v.offset, std::string("a quoted word cannot be ") + role, "words are arguments such as kind = \"f1\"");
     if (!v.is_field()) fail(v.offset, std::string("a vector cannot be ") + role,
                             "vectors are arguments of functions such as translate(f, [x, y, z])");
     return v.field();
@@ -160,6 +162,7 @@ class Parser {
       return v;
     }
     if (c == '[') return vector();
+    if (c == '"' || c == '\'') return word();
     if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') return name();
     fail(at, std::string("unexpected '") + c + "'", "expected a number, a name, '(' or '['");
   }
@@ -174,6 +177,23 @@ class Parser {
     if (pos_ < s_.size() && (std::isalpha(static_cast<unsigned char>(s_[pos_])) || s_[pos_] == '_'))
       fail(pos_, "a name cannot follow a number directly", "write '2 * x', not '2x'");
     return {Field(v), at};
+  }
+
+  // A quoted word (either quote, so that a TOML string of either kind can hold one): letters,
+  // digits and - _ . only, which is all an argument such as kind = "f2-f1" needs.
+  Value word() {
+    const std::size_t at = pos_;
+    const char quote = s_[pos_++];
+    const std::size_t start = pos_;
+    while (pos_ < s_.size() && s_[pos_] != quote) {
+      const unsigned char ch = static_cast<unsigned char>(s_[pos_]);
+      if (!(std::isalnum(ch) || ch == '-' || ch == '_' || ch == '.'))
+        fail(pos_, "a quoted word holds only letters, digits, '-', '_' and '.'");
+      ++pos_;
+    }
+    if (pos_ >= s_.size()) fail(at, "unterminated quoted word", std::string("close it with ") + quote);
+    ++pos_;
+    return {std::string(s_.substr(start, pos_ - 1 - start)), at};
   }
 
   Value vector() {

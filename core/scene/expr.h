@@ -4,7 +4,8 @@
 //   term    := unary (('*' | '/') unary)*
 //   unary   := '-' unary | power
 //   power   := primary ('^' integer)?
-//   primary := number | name | name '(' args ')' | '(' expr ')' | '[' expr (',' expr)* ']'
+//   primary := number | word | name | name '(' args ')' | '(' expr ')' | '[' expr (',' expr)* ']'
+//   word    := '"' characters '"' | "'" characters "'"   (an argument such as kind = "f1")
 //   args    := (arg (',' arg)*)?      arg := name '=' expr | expr
 //
 // Names are x, y, z, pi, the scene's named fields and fractal systems ([ifs.NAME]) and the
@@ -29,12 +30,14 @@ namespace asperity {
 class Rifs;
 
 struct Value {
-  std::variant<Field, Vec3, std::shared_ptr<const Rifs>> v;
+  std::variant<Field, Vec3, std::shared_ptr<const Rifs>, std::string> v;
   std::size_t offset = 0;  // where it starts in the expression text, for errors
 
   bool is_field() const { return std::holds_alternative<Field>(v); }
   bool is_vector() const { return std::holds_alternative<Vec3>(v); }
   bool is_system() const { return std::holds_alternative<std::shared_ptr<const Rifs>>(v); }
+  bool is_word() const { return std::holds_alternative<std::string>(v); }
+  const std::string& word() const { return std::get<std::string>(v); }
   const Field& field() const { return std::get<Field>(v); }
   Vec3 vector() const { return std::get<Vec3>(v); }
   const std::shared_ptr<const Rifs>& system() const { return std::get<std::shared_ptr<const Rifs>>(v); }

@@ -327,7 +327,8 @@ class Loader {
     active_.pop_back();
     if (!v.is_field()) {
       const SourcePos p = src.locate(0);
-      throw SceneError(p, "field '" + name + "' is a vector, not a field", "", src.source_line(p.line));
+      throw SceneError(p, "field '" + name + "' is " + (v.is_word() ? "a quoted word" : "a vector") + ", not a field", "",
+                       src.source_line(p.line));
     }
     done_[name] = v.field();
     return v.field();
@@ -375,7 +376,7 @@ class Loader {
                              "accuracy", "max_gradient", "spp"});
     r.field = get_string(t, "field", r.field);
     get_size(t, r.width, r.height);
-    r.tracer = get_choice(t, "tracer", r.tracer, {"sphere", "march", "pov", "hierarchy"});
+    r.tracer = get_choice(t, "tracer", r.tracer, {"sphere", "segment", "march", "pov", "hierarchy"});
     r.hit_tolerance = get_positive(t, "hit_tolerance", r.hit_tolerance);
     r.max_steps = get_int(t, "max_steps", r.max_steps, 1, 1 << 20);
     r.relaxation = get_number(t, "relaxation", r.relaxation);

@@ -7,7 +7,8 @@
 //   - min, max, square, length and the blend as small helper functions, so that operands
 //     are evaluated once (arguments are POV-Ray's only local variables) and ties and NaN
 //     resolve as in core/field/semantics.h;
-//   - gradient noise as the twin of core/noise/noise.h, emitted once per file;
+//   - primitives by their writers (povray/pov_primitives.cpp): gradient noise as the twin of
+//     core/noise/noise.h, fractals as chains of functions;
 //   - named fields of the scene as named functions, shared subgraphs declared once, and a
 //     remapped child as a function called at the remapped coordinates.
 // Strings from the scene reach the file only as sanitised comments and identifiers.
@@ -18,6 +19,7 @@
 #include <vector>
 
 #include "field/field.h"
+#include "field/primitive.h"
 #include "scene/scene.h"
 
 namespace asperity {
@@ -52,21 +54,33 @@ class PovFunctionWriter {
   // identifier. Throws std::invalid_argument for a node that cannot be exported.
   void count(const Field& root);
   std::string declare(const Field& f);
-  // The SDL text so far: the helper library (if used) and the declarations, in order.
+  // The SDL text so far: the helper library (if used), the primitives' requirements and the
+  // declarations, in order.
   std::string text() const;
+
+  // ---- for the primitives' writers (povray/pov_primitives.cpp) ----
+  // SDL that declares helpers (by `key`, once per file, after the library and before the
+  // declarations); the library's helpers may be used once something is required.
+  void require(const std::string& key, const std::string& sdl);
+  // The library's helpers (asp_min, asp_len3, ...) will be in the file.
+  void use_library() { uses_library_ = true; }
+  // An identifier no other declaration of this file has: the prefix and a number.
+  std::string fresh_name(const std::string& prefix);
+  // A declaration, after those made so far.
+  void add_declaration(std::string sdl);
 
  private:
   std::string expr(const Field& f);
   void count_parents(const Field& f);
   std::string blend_helper(const Field& f);
-  std::string escape_chain(const Field& f);
-  std::string distance_chain(const Field& f);
+  std::string primitive_call(const Primitive& p);
 
   std::map<const Node*, int> parents_;
   std::map<const Node*, std::string> names_;
   std::map<const Node*, std::string> declared_;
   std::map<const Node*, std::string> blend_helpers_;
-  std::map<const Node*, std::string> fractal_chains_;  // escape time and distance
+  std::map<const Primitive*, std::string> primitive_calls_;  // the text that evaluates each at (x, y, z)
+  std::vector<std::pair<std::string, std::string>> requirements_;
   std::vector<std::string> declarations_;
   bool uses_library_ = false;
   int next_id_ = 0;

@@ -78,7 +78,7 @@ std::vector<NodeCase> cases() {
       {"length2", length(X, Y * 2.0), [](Vec3 p) { return std::hypot(p.x, 2 * p.y); }},
       {"length3", length(X, Y, Z), [](Vec3 p) { return length(p); }},
       {"remap", remap(sin(X) * Y, Y * 2.0, X + Z, Z), [](Vec3 p) { return std::sin(2 * p.y) * (p.x + p.z); }},
-      {"noise", Field::make(Op::Noise, {}), [](Vec3 p) { return gradient_noise(p.x, p.y, p.z); }},
+      {"noise", gradient_noise_field(), [](Vec3 p) { return gradient_noise(p.x, p.y, p.z); }},
       {"blend", blend_term(a, b, bp), [=](Vec3 p) { return blend_ref(fa(p), fb(p), 0.5, 0.8, 4); }},
       {"blend_union", blended_union(a, b, bp),
        [=](Vec3 p) { return std::min({fa(p), fb(p), blend_ref(fa(p), fb(p), 0.5, 0.8, 4)}); }},
@@ -100,7 +100,7 @@ std::vector<NodeCase> cases() {
       {"scale", scale(sphere(1.0), {2, 1, 1}), [](Vec3 p) { return length(Vec3{p.x / 2, p.y, p.z}) - 1; }},
       {"rotate", rotate(box({1.0, 0.5, 0.8}), {1, 2, 0.5}, 0.7),
        [=](Vec3 p) { return box_sdf(transpose(rot) * p, {0.5, 0.25, 0.4}); }},
-      {"stretch", stretch(Field::make(Op::Noise, {}), {0, 1, 0}, 4),
+      {"stretch", stretch(gradient_noise_field(), {0, 1, 0}, 4),
        [](Vec3 p) { return gradient_noise(p.x, p.y / 4, p.z); }},
       {"fbm", fbm({4, 0.5, 2, 2, 0.3, 0}),
        [](Vec3 p) {

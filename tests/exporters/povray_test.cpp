@@ -39,38 +39,63 @@ std::vector<std::string> scenes_with_a_surface() {
 
 class PovValues : public ::testing::TestWithParam<std::string> {};
 
-TEST_P(PovValues, ParseTimeValuesEqualTheExactEvaluatorBitForBit) {
-  const Scene s = load_scene(GetParam());
+// POV-Ray's values of f at the points, compared with the exact evaluator's by POV-Ray's exact
+// '!=' (the literals parse to the same doubles: 17 digits). Returns what POV-Ray wrote: the
+// mismatches, then "mismatches N"; `checked` counts the points with a finite value.
+std::string pov_value_mismatches(const Field& f, const std::vector<Vec3>& points, const std::string& name, int& checked) {
   PovFunctionWriter w;
-  w.name(*s.surface, "F_surface");
-  w.count(*s.surface);
-  w.declare(*s.surface);
-  PointEvaluator ev(compile(*s.surface));
-  test::Random rng(31);
+  w.name(f, "F_surface");
+  w.count(f);
+  w.declare(f);
+  PointEvaluator ev(compile(f));
   std::ostringstream pov;
   pov << "#version 3.7;\n" << w.text() << "#fopen Out \"values.txt\" write\n#declare Bad = 0;\n";
-  int checked = 0;
-  for (int i = 0; i < 1000; ++i) {
-    const Vec3 p = rng.in_box(s.bounds);
+  checked = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Vec3 p = points[i];
     const double v = ev.value(p);
     if (!std::isfinite(v)) continue;
     ++checked;
-    // POV-Ray's '!=' is exact; the literals parse to the same doubles (17 digits).
     pov << "#if (F_surface(" << pov_number(p.x) << ", " << pov_number(p.y) << ", " << pov_number(p.z) << ") != "
         << pov_number(v) << ") #declare Bad = Bad + 1; #write (Out, \"" << i << " \", str(F_surface("
         << pov_number(p.x) << ", " << pov_number(p.y) << ", " << pov_number(p.z) << "), 0, 20), \"\\n\") #end\n";
   }
   pov << "#write (Out, \"mismatches \", str(Bad, 0, 0), \"\\n\")\n#fclose Out\n"
          "camera { location <0, 0, -1> look_at <0, 0, 0> }\n";
-  const fs::path dir = temp_dir("values-" + stem(GetParam()));
+  const fs::path dir = temp_dir("values-" + name);
   std::ofstream(dir / "values.pov") << pov.str();
   run_povray((dir / "values.pov").string(), (dir / "values.png").string(), 1, 1, 300);
   std::ifstream in(dir / "values.txt");
   std::stringstream got;
   got << in.rdbuf();
-  EXPECT_NE(got.str().find("mismatches 0\n"), std::string::npos) << GetParam() << ":\n" << got.str();
-  EXPECT_GE(checked, 900);
   fs::remove_all(dir);
+  return got.str();
+}
+
+TEST_P(PovValues, ParseTimeValuesEqualTheExactEvaluatorBitForBit) {
+  const Scene s = load_scene(GetParam());
+  test::Random rng(31);
+  std::vector<Vec3> points;
+  for (int i = 0; i < 1000; ++i) points.push_back(rng.in_box(s.bounds));
+  int checked = 0;
+  const std::string got = pov_value_mismatches(*s.surface, points, stem(GetParam()), checked);
+  EXPECT_NE(got.find("mismatches 0\n"), std::string::npos) << GetParam() << ":\n" << got;
+  EXPECT_GE(checked, 900);
+}
+
+// The cellular primitive's twin (pov_primitives.cpp), both kinds and a seed, at 1000 points
+// each over several cells, 10 cells away from the origin too (larger lattice indices).
+TEST(PovPrimitives, CellularNoiseEqualsTheExactEvaluatorBitForBit) {
+  for (const char* expression : {"cellular(2, kind = 'f1')", "cellular(1.5, seed = 4, kind = 'f2-f1')"}) {
+    const Scene s = parse_scene(std::string("[fields]\nsurface = \"") + expression + "\"\n", "cellular.toml");
+    test::Random rng(37);
+    std::vector<Vec3> points;
+    for (int i = 0; i < 1000; ++i) points.push_back(rng.in_box({{-3, -3, -3}, {7, 7, 7}}));
+    int checked = 0;
+    const std::string got = pov_value_mismatches(*s.surface, points, "cellular", checked);
+    EXPECT_NE(got.find("mismatches 0\n"), std::string::npos) << expression << ":\n" << got.substr(0, 2000);
+    EXPECT_EQ(checked, 1000);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Bundled, PovValues, ::testing::ValuesIn(scenes_with_a_surface()),

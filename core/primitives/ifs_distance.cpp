@@ -1,0 +1,82 @@
+// The geometric-distance primitive of a linear fractal (core/fractal/rifs.h: ifs_distance):
+// min over the ε-frontier of the ball hierarchy of ‖x − c‖ − r, 1-Lipschitz.
+#include <cmath>
+
+#include "field/primitive.h"
+#include "field/semantics.h"
+#include "fractal/fields.h"
+#include "fractal/rifs.h"
+
+namespace asperity {
+
+namespace {
+
+class IfsDistance final : public Primitive {
+ public:
+  IfsDistance(std::shared_ptr<const Rifs> system, double epsilon, int max_depth)
+      : system_(*system), epsilon_(epsilon), max_depth_(max_depth),
+        arguments_{{"system", std::move(system)}, {"epsilon", epsilon}, {"max_depth", double(max_depth)}} {}
+
+  std::string_view name() const override { return "ifs_distance"; }
+  const PrimitiveArguments& arguments() const override { return arguments_; }
+
+  double value(Vec3 p) const override { return ifs_distance(system_, p, epsilon_, max_depth_).value; }
+
+  // The search runs on values; the distance to the winning ball is then taken on duals.
+  Dual gradient(const Dual& x, const Dual& y, const Dual& z) const override {
+    const DistanceResult d = ifs_distance(system_, {x.v, y.v, z.v}, epsilon_, max_depth_);
+    return semantics::length(x - d.ball.center.x, y - d.ball.center.y, z - d.ball.center.z) - d.ball.radius;
+  }
+
+  // 1-Lipschitz: the value at the centre ± the half-diagonal.
+  Interval interval(const Box& box) const override {
+    const Interval x{box.lo.x, box.hi.x}, y{box.lo.y, box.hi.y}, z{box.lo.z, box.hi.z};
+    const double h = 0.5 * std::sqrt(x.width() * x.width() + y.width() * y.width() + z.width() * z.width());
+    if (!std::isfinite(h)) return Interval::everything();
+    const double c = ifs_distance(system_, {x.mid(), y.mid(), z.mid()}, epsilon_, max_depth_).value;
+    return widen({c - h, c + h});
+  }
+
+  // A minimum of distances to balls.
+  double lipschitz(const Box&) const override { return 1; }
+
+ private:
+  const Rifs& system_;  // kept alive by arguments_
+  double epsilon_;
+  int max_depth_;
+  PrimitiveArguments arguments_;
+};
+
+[[maybe_unused]] const bool registered = register_scene_function(
+    {"ifs_distance",
+     {{"system", ArgumentKind::System}, {"epsilon", ArgumentKind::Number, 0.01}, {"max_depth", ArgumentKind::Integer, 40.0}},
+     [](const PrimitiveArguments& a) {
+       const int max_depth = a.integer("max_depth");
+       if (max_depth < 1 || max_depth > kMaxFractalDepth)
+         throw ArgumentError(2, "max_depth must be from 1 to " + std::to_string(kMaxFractalDepth));
+       const double epsilon = a.number("epsilon");
+       if (!(epsilon > 0)) throw ArgumentError(1, "epsilon must be > 0, got " + format_number(epsilon));
+       // Refuse a cost that would hang a render: probe on the attractor itself (the maps'
+       // fixed points), where the search is deepest.
+       const Rifs& s = *a.system("system");
+       for (std::size_t j = 0; j < s.size() && j < 8; ++j) {
+         Vec3 p = s.bound().center;
+         for (int k = 0; k < 200; ++k) p = s.map(j).apply(p);
+         try {
+           ifs_distance(s, p, epsilon, max_depth);
+         } catch (const FractalCostError&) {
+           throw ArgumentError(1, "epsilon " + std::to_string(epsilon) + " needs more than " +
+                                      std::to_string(fractal_cost_limits().distance_cells) +
+                                      " cells for one evaluation of this system's distance; raise it (or --fractal-cells)");
+         }
+       }
+       return distance_field(a.system("system"), epsilon, max_depth);
+     }});
+
+}  // namespace
+
+Field distance_field(std::shared_ptr<const Rifs> system, double epsilon, int max_depth) {
+  return primitive_field(std::make_shared<IfsDistance>(std::move(system), epsilon, max_depth));
+}
+
+}  // namespace asperity
