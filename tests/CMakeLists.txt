@@ -9,6 +9,7 @@ add_executable(asperity_tests
   eval/values_test.cpp
   eval/scenes_lipschitz_test.cpp
   noise/noise_test.cpp
+  noise/cellular_test.cpp
   scene/scene_test.cpp
   render/tracer_test.cpp
   render/compare_test.cpp
