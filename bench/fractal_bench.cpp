@@ -64,7 +64,7 @@ void BM_Render(benchmark::State& state, const std::string& scene, TracerKind kin
   o.width = o.height = 512;
   o.tracer.kind = kind;
   RenderStats st;
-  for (auto _ : state) st = render(sc, *sc.surface, o).stats;
+  for (auto _ : state) st = render(*sc.surface, sc.view(), o).stats;
   state.counters["per_pixel"] = st.evaluations_per_pixel(512L * 512);  // evaluations, or balls for hierarchy
   state.counters["hit_px"] = double(st.hits);
 }

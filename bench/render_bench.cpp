@@ -9,6 +9,7 @@
 #include <tbb/global_control.h>
 
 #include "render/renderer.h"
+#include "scene/scene.h"
 
 namespace {
 
@@ -28,7 +29,7 @@ void BM_Render(benchmark::State& state, const std::string& scene_name, TracerKin
   o.tracer.relaxation = relaxation;
   o.tracer.packets = packets;
   RenderStats stats;
-  for (auto _ : state) stats = render(scene, *scene.surface, o).stats;
+  for (auto _ : state) stats = render(*scene.surface, scene.view(), o).stats;
   const long pixels = long(o.width) * o.height;
   state.counters["evals_per_pixel"] = stats.evaluations_per_pixel(pixels);
   state.counters["step_cap_px"] = double(stats.step_cap_pixels);
@@ -63,7 +64,7 @@ void BM_Scaling(benchmark::State& state) {
   RenderOptions o = render_options(scene, *scene.surface);
   o.width = o.height = size;
   o.display = Aov::Normal;
-  for (auto _ : state) benchmark::DoNotOptimize(render(scene, *scene.surface, o).stats.evaluations);
+  for (auto _ : state) benchmark::DoNotOptimize(render(*scene.surface, scene.view(), o).stats.evaluations);
   state.counters["us_per_pixel"] = benchmark::Counter(double(size) * size * double(state.iterations()),
                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }

@@ -16,6 +16,7 @@ add_library(asperity SHARED
   scene/expr.cpp
   scene/builtins.cpp
   scene/scene.cpp
+  scene/render_options.cpp
   render/image.cpp
   render/plot.cpp
   render/camera.cpp

@@ -166,7 +166,7 @@ int render_cmd(const std::string& path, std::string out, const RenderArgs& a) {
                      "sphere traced; use --tracer march or --tracer pov");
   o.progress = !a.quiet;
   if (out.empty()) out = std::filesystem::path(path).stem().string() + ".exr";
-  const RenderResult r = render(scene, surface, o);
+  const RenderResult r = render(surface, scene.view(), o);
   write_image(r.image, out);
   const long pixels = long(o.width) * o.height;
   std::fprintf(stderr,
@@ -354,7 +354,7 @@ int voxel_study(const std::string& path, std::vector<double> voxels, const std::
   }
   RenderOptions ro = render_options(scene, *scene.surface);
   ro.width = w, ro.height = h;
-  const RenderResult ours = render(scene, *scene.surface, ro);
+  const RenderResult ours = render(*scene.surface, scene.view(), ro);
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("asperity-voxel-study-" + std::to_string(getpid()));
   std::printf("%s: Blender (Volume to Mesh) against asperity's sphere tracer, %dx%d\n", path.c_str(), w, h);
   std::printf("%10s %14s %9s %10s %12s %14s %14s\n", "voxel", "active voxels", "export s", "blender s", "coverage %",

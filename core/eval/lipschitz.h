@@ -1,4 +1,4 @@
-// Global Lipschitz bounds (PAPER.md §4.2): λ with |f(p) − f(q)| ≤ λ‖p − q‖ for p, q in a
+// Global Lipschitz bounds (Hart 1995, §4.2): λ with |f(p) − f(q)| ≤ λ‖p − q‖ for p, q in a
 // domain box, so that f/λ underestimates the distance to the surface (sphere tracing).
 //
 // The bound is computed per subexpression by the paper's rules, in world coordinates:

@@ -1,4 +1,4 @@
-// The superelliptic blend of Hart 1995, §5 (PAPER.md Eq. 21–23), as the reading we use:
+// The superelliptic blend of Hart 1995, §5 (Eq. 21–23), as the reading we use:
 //
 //   g_A = max(1 − f_A/r_A, 0),  g_B = max(1 − f_B/r_B, 0)
 //   f_AB = (r_A g_A + r_B g_B)/(g_A + g_B) · (1 − (g_A^p + g_B^p)^(1/p))

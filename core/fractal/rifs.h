@@ -1,4 +1,4 @@
-// Recurrent iterated function systems (PAPER.md §2): contractive affine maps w_j and a
+// Recurrent iterated function systems (Hart 1995, §2): contractive affine maps w_j and a
 // digraph G over them. The attractor is A = ∪ A_j with A_j = w_j(∪_{⟨i,j⟩∈G} A_i); a plain
 // IFS is the complete digraph. 2-D systems (the paper's a b c d e f rows) are embedded in
 // 3-D with z scaled by each map's own contraction, so that their attractor is A × {0}

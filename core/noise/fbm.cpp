@@ -29,7 +29,7 @@ Field bark(const BarkParams& p) {
   double frequency = p.frequency;
   for (int i = 0; i < p.octaves; ++i) {
     ridges = ridges + sin(theta * frequency) * amplitude;
-    // |∇(a·sin(fθ)·min(r/r0, 1))| ≤ a·max(f, 1)/r0 (radial and angular parts, PAPER.md §6)
+    // |∇(a·sin(fθ)·min(r/r0, 1))| ≤ a·max(f, 1)/r0 (radial and angular parts, Hart 1995, §6)
     bound += std::abs(amplitude) * std::max(frequency, 1.0) / p.inner_radius;
     amplitude *= p.gain;
     frequency *= 2;

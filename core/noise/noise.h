@@ -1,4 +1,4 @@
-// Gradient noise that POV-Ray's function language can compute to the same bits (POVRAY.md):
+// Gradient noise that POV-Ray's function language can compute to the same bits (docs/renderers.md):
 // Perlin's 2002 gradient set (12 cube-edge directions padded to 16), quintic fade, trilinear
 // blend, and a lattice hash from the permutation polynomial P(a) = (34a + 1)·a mod 289 on
 // integer-valued floats. Every intermediate integer stays below 2^24, so the hash is exact
@@ -13,9 +13,9 @@
 
 namespace asperity {
 
-// Bound of the noise's gradient magnitude per unit of input frequency. PAPER.md §4.2 quotes
-// 3.75 for this gradient set and fade over every possible choice of corner gradients; this
-// hash realises only some of them. The noise repeats every 289 units, and a search over
+// Bound of the noise's gradient magnitude per unit of input frequency. Over every possible
+// choice of corner gradients this gradient set and fade reach 3.75 (all eight aligned, at a
+// cell centre); this hash realises only some of them. The noise repeats every 289 units, and a search over
 // all 289³ cells of that period (bench/noise_lipschitz_search: a grid in every cell, then
 // hill-climbing the best 10⁵ cells) found no gradient above 3.3015, so 3.4 keeps a 3 %
 // margin and stays within 1.1× of the true maximum, as tests/noise checks by sampling.

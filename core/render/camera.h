@@ -1,10 +1,10 @@
-// POV-Ray's pinhole camera in asperity's right-handed, y-up world (POVRAY.md, BLENDER.md):
+// POV-Ray's pinhole camera in asperity's right-handed, y-up world (docs/renderers.md):
 // eye, look-at, up, full horizontal field of view; rays through pixel centres, pixel (0, 0)
 // at the top left. The same primary rays are what the exporters reproduce.
 #pragma once
 
 #include "math/vec.h"
-#include "scene/scene.h"
+#include "render/view.h"
 
 namespace asperity {
 

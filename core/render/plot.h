@@ -4,9 +4,31 @@
 
 #include "field/field.h"
 #include "render/image.h"
-#include "scene/scene.h"
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "math/vec.h"
 
 namespace asperity {
+
+// [plot] of a scene file.
+struct PlotSettings {
+  std::vector<std::string> fields;  // panels, side by side
+  std::string plane = "xy";         // the two world axes of the slice: xy, xz or yz
+  double slice = 0;                 // the third coordinate
+  double min[2] = {-2, -2}, max[2] = {2, 2};
+  int width = 256, height = 256;    // of one panel; without `size`, height keeps pixels square
+  double contour_spacing = 0.1;
+  // Rays to sphere trace across the slice, drawn with their steps (Figure 3): origin and
+  // direction in the plot's two coordinates.
+  std::vector<std::array<double, 4>> rays;
+  // A point whose membership test against a fractal panel's ball hierarchy is drawn: every
+  // ball the depth-first search examines, green if it holds the point (Figure 2).
+  std::optional<std::array<double, 2>> membership;
+  int membership_depth = 5;
+};
 
 // One panel per field, at the settings' slice plane, region and size; a gap between panels.
 // The settings' rays are sphere traced within `bounds` and drawn with their steps: the

@@ -13,8 +13,6 @@
 #include <stdexcept>
 #include <thread>
 
-#include "eval/lipschitz.h"
-#include "fractal/fields.h"
 
 namespace asperity {
 
@@ -25,22 +23,6 @@ Aov parse_aov(const std::string& name) {
   if (name == "evals") return Aov::Evals;
   if (name == "status") return Aov::Status;
   throw std::invalid_argument("unknown AOV '" + name + "' (shaded, normal, depth, evals or status)");
-}
-
-RenderOptions render_options(const Scene& scene, const Field& surface) {
-  RenderOptions o;
-  o.width = scene.render.width, o.height = scene.render.height, o.spp = scene.render.spp;
-  o.tracer.kind = parse_tracer_kind(scene.render.tracer);
-  o.tracer.lipschitz = lipschitz_bound(surface, scene.bounds);
-  o.tracer.hit_tolerance = scene.render.hit_tolerance;
-  o.tracer.max_steps = scene.render.max_steps;
-  o.tracer.relaxation = scene.render.relaxation;
-  o.tracer.march_step = scene.render.march_step;
-  o.tracer.accuracy = scene.render.accuracy;
-  o.tracer.max_gradient = scene.render.max_gradient;
-  // The hierarchy tracer reads the fractal system of a surface ifs_distance(...) − c.
-  o.tracer.system = distance_system_of(surface);
-  return o;
 }
 
 namespace {
@@ -89,27 +71,27 @@ class Progress {
 
 }  // namespace
 
-RenderResult render(const Scene& scene, const Field& surface, const RenderOptions& o) {
+RenderResult render(const Field& surface, const View& view, const RenderOptions& o) {
   const int n = int(std::lround(std::sqrt(double(o.spp))));
   if (n * n != o.spp || n < 1) throw std::invalid_argument("spp must be a square number (1, 4, 9, 16, ...)");
   const auto start = std::chrono::steady_clock::now();
   const Tape tape = compile(surface);
   const Tape ssa = o.tracer.kind == TracerKind::Segment ? compile_ssa(surface) : Tape{};
-  const PinholeCamera camera(scene.camera, o.width, o.height);
+  const PinholeCamera camera(view.camera, o.width, o.height);
   TracerSettings tracer_settings = o.tracer;
   if (tracer_settings.kind == TracerKind::Segment) tracer_settings.ssa = &ssa;
   if (tracer_settings.kind == TracerKind::Hierarchy && tracer_settings.footprint_at_1 == 0 &&
       tracer_settings.footprint_at_0 == 0) {
     // Stop at balls the size of a pixel where they are seen.
-    const double pixel = scene.camera.orthographic ? scene.camera.ortho_width / o.width
-                                                   : 2 * std::tan(scene.camera.fov_degrees * M_PI / 360) / o.width;
-    (scene.camera.orthographic ? tracer_settings.footprint_at_0 : tracer_settings.footprint_at_1) = 0.5 * pixel;
+    const double pixel = view.camera.orthographic ? view.camera.ortho_width / o.width
+                                                   : 2 * std::tan(view.camera.fov_degrees * M_PI / 360) / o.width;
+    (view.camera.orthographic ? tracer_settings.footprint_at_0 : tracer_settings.footprint_at_1) = 0.5 * pixel;
   }
-  const Light& light = scene.light;
-  const Vec3 albedo = scene.material.color;
+  const Light& light = view.light;
+  const Vec3 albedo = view.material.color;
 
   tbb::enumerable_thread_specific<std::unique_ptr<Tracer>> tracers(
-      [&] { return make_tracer(tape, tracer_settings, scene.bounds); });
+      [&] { return make_tracer(tape, tracer_settings, view.bounds); });
   // Per thread: the packet marcher (when the settings allow it) and a tile's primary rays.
   struct TileRays {
     std::unique_ptr<PacketSphereTracer> packet;
@@ -120,7 +102,7 @@ RenderResult render(const Scene& scene, const Field& surface, const RenderOption
   tbb::enumerable_thread_specific<TileRays> tile_rays([&] {
     TileRays t;
     if (PacketSphereTracer::applies(tracer_settings))
-      t.packet = std::make_unique<PacketSphereTracer>(tape, tracer_settings, scene.bounds);
+      t.packet = std::make_unique<PacketSphereTracer>(tape, tracer_settings, view.bounds);
     return t;
   });
   struct Counts {

@@ -8,7 +8,7 @@
 
 #include "render/image.h"
 #include "render/tracer.h"
-#include "scene/scene.h"
+#include "render/view.h"
 
 namespace asperity {
 
@@ -37,9 +37,6 @@ struct RenderResult {
   RenderStats stats;
 };
 
-// The tracer settings a scene asks for (its Lipschitz bound computed over its bounds).
-RenderOptions render_options(const Scene& scene, const Field& surface);
-
-RenderResult render(const Scene& scene, const Field& surface, const RenderOptions& options);
+RenderResult render(const Field& surface, const View& view, const RenderOptions& options);
 
 }  // namespace asperity

@@ -1,6 +1,6 @@
 // Ray–surface intersection for f = 0, four ways (chosen per scene or on the command line):
 //
-//   sphere  sphere tracing (Hart 1996; PAPER.md Eq. 19) with the global Lipschitz bound:
+//   sphere  sphere tracing (Hart 1996; Hart 1995, Eq. 19) with the global Lipschitz bound:
 //           t += f/λ never oversteps. A hit needs f/λ < hit_tolerance and a sign change
 //           within 2·tolerance further on (so grazing near-misses stay misses); the root is
 //           then refined (false position). A ray skimming the surface probes farther each
@@ -20,7 +20,7 @@
 //           the attractor by depth-first search of its ball hierarchy in order of entry
 //           distance, stopping at a ball no larger than the pixel footprint there (Hart &
 //           DeFanti 1991); it never evaluates the field.
-//   pov     POV-Ray's isosurface root finder as POVRAY.md describes it: the container is
+//   pov     POV-Ray's isosurface root finder as docs/renderers.md describes it: the container is
 //           the scene bounds; f < 0 at the entry is a hit on the container; otherwise
 //           recursive bisection of [t1, t2], discarding an interval when
 //           f1 + f2 − max_gradient·(t2 − t1) ≥ 0; the hit is the right end of the first

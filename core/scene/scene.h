@@ -25,34 +25,17 @@
 
 #include "field/field.h"
 #include "math/vec.h"
+#include "render/plot.h"
+#include "render/renderer.h"
+#include "render/view.h"
 #include "scene/error.h"
 
 namespace asperity {
 
-struct Camera {
-  Vec3 eye{0, 0, 4}, look_at{0, 0, 0}, up{0, 1, 0};
-  double fov_degrees = 40;    // full horizontal field of view (POV-Ray's angle)
-  bool orthographic = false;
-  double ortho_width = 2;     // horizontal extent of an orthographic view
-};
-
-struct Light {
-  bool directional = true;
-  Vec3 direction{-1, -1, -1};  // travel direction of a directional light
-  Vec3 position{4, 4, 4};      // of a point light
-  double intensity = 1;
-  double ambient = 0.1;
-  bool shadows = false;
-};
-
-struct Material {
-  Vec3 color{0.8, 0.8, 0.8};
-};
-
 struct RenderSettings {
   std::string field = "surface";
   int width = 256, height = 256;
-  std::string tracer = "sphere";  // sphere | march | pov | hierarchy
+  std::string tracer = "sphere";  // sphere | segment | march | pov | hierarchy
   double hit_tolerance = 1e-5;    // sphere: f/λ below this is the surface
   int max_steps = 2048;           // sphere: steps per ray before it counts as step-capped
   double relaxation = 1;          // sphere: over-relaxation ω in [1, 2)
@@ -60,22 +43,6 @@ struct RenderSettings {
   double accuracy = 1e-3;         // pov: POV-Ray's isosurface accuracy
   double max_gradient = 0;        // pov: POV-Ray's max_gradient; 0 = the Lipschitz bound
   int spp = 1;                    // samples per pixel: a square number
-};
-
-struct PlotSettings {
-  std::vector<std::string> fields;  // panels, side by side
-  std::string plane = "xy";         // the two world axes of the slice: xy, xz or yz
-  double slice = 0;                 // the third coordinate
-  double min[2] = {-2, -2}, max[2] = {2, 2};
-  int width = 256, height = 256;    // of one panel; without `size`, height keeps pixels square
-  double contour_spacing = 0.1;
-  // Rays to sphere trace across the slice, drawn with their steps (Figure 3): origin and
-  // direction in the plot's two coordinates.
-  std::vector<std::array<double, 4>> rays;
-  // A point whose membership test against a fractal panel's ball hierarchy is drawn: every
-  // ball the depth-first search examines, green if it holds the point (Figure 2).
-  std::optional<std::array<double, 2>> membership;
-  int membership_depth = 5;
 };
 
 // [expect.RENDERER] in a scene file: what the harness must measure between asperity's render
@@ -121,7 +88,14 @@ struct Scene {
   std::optional<PlotSettings> plot;
   std::vector<Expectation> expectations;
   HarnessSettings harness;
+
+  // What a render needs of the scene besides the field.
+  View view() const { return {camera, light, material, bounds}; }
 };
+
+// The render options the scene asks for, for one of its fields: its size, spp and tracer
+// settings, with the field's Lipschitz bound over the bounds (scene/render_options.cpp).
+RenderOptions render_options(const Scene& scene, const Field& surface);
 
 // Throws SceneError for anything wrong with the file.
 Scene load_scene(const std::string& path);

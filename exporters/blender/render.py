@@ -19,7 +19,7 @@ image_path = arguments[1] if len(arguments) > 1 else params["output"]
 bpy.ops.wm.read_factory_settings(use_empty=True)
 scene = bpy.context.scene
 
-# ---- the volume, with Blender's half-voxel offset undone on this side (BLENDER.md) ----------
+# ---- the volume, with Blender's half-voxel offset undone on this side (docs/renderers.md) ----
 volume = bpy.data.volumes.new("asperity")
 volume.filepath = params["vdb"]
 volume.grids.load()
@@ -166,7 +166,7 @@ if mode == "shaded":
 else:
     background.inputs["Strength"].default_value = 0.0
 
-# ---- a deterministic render (BLENDER.md) ------------------------------------------------------
+# ---- a deterministic render (docs/renderers.md) -----------------------------------------------
 scene.render.engine = "CYCLES"
 scene.cycles.device = "CPU"
 scene.cycles.samples = params.get("samples", 1)

@@ -1,6 +1,6 @@
 // Sampled export for fields that POV-Ray functions cannot express (or should not): the field
 // on a grid over the scene bounds as a POV-Ray density file (df3, 16-bit), and the SDL that
-// makes an isosurface of it, placed and sampled as POVRAY.md measured: sample i of n sits at
+// makes an isosurface of it, placed and sampled as docs/renderers.md measured: sample i of n sits at
 // i/n of the unit cube, trilinear interpolation wraps at the far faces (so the grid keeps a
 // border of outside values).
 #pragma once

@@ -1,6 +1,6 @@
 // Field graph → POV-Ray 3.7 SDL: isosurface functions that compute the exact evaluator's
 // numbers bit for bit, and a scene (camera, light, material, container) that renders them
-// with asperity's primary rays. See POVRAY.md for the rules this follows:
+// with asperity's primary rays. See docs/renderers.md for the rules this follows:
 //   - every binary operation parenthesised; constants printed with 17 significant digits
 //     (the builder already folded them, merged runs and turned division by a constant into
 //     multiplication by its reciprocal, as POV-Ray's compiler would);

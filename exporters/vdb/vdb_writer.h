@@ -3,7 +3,7 @@
 // over the scene bounds. Sparse in work, not only in storage: cubes of voxels (from 8³, the
 // leaf size, down to 2³) whose centre is farther from the surface than the cube's reach (by
 // the Lipschitz bound) are never sampled; the signed flood fill marks them inside or outside.
-// OpenVDB places voxel (i, j, k) at index position (i, j, k) (BLENDER.md); the file keeps
+// OpenVDB places voxel (i, j, k) at index position (i, j, k) (docs/renderers.md); the file keeps
 // that convention, and the Blender side corrects its half-voxel offset.
 #pragma once
 

@@ -13,6 +13,7 @@
 #include "fractal/fields.h"
 #include "render/compare.h"
 #include "render/renderer.h"
+#include "scene/scene.h"
 #include "support.h"
 
 namespace asperity {
@@ -37,7 +38,7 @@ NormalAgreement compare_with_blender(const std::string& scene_path, double voxel
   const BlenderRun b = run_blender(e, 300);
   RenderOptions ro = render_options(s, *s.surface);
   ro.width = ro.height = size;
-  const RenderResult ours = render(s, *s.surface, ro);
+  const RenderResult ours = render(*s.surface, s.view(), ro);
   fs::remove_all(dir);
   return compare_normals(ours.image, b.image);
 }
@@ -138,7 +139,7 @@ TEST_P(BlenderBundled, RendersFromItsExport) {
   const BlenderRun b = run_blender(e, 300);
   RenderOptions ro = render_options(s, *s.surface);
   ro.width = ro.height = 64;
-  const RenderResult ours = render(s, *s.surface, ro);
+  const RenderResult ours = render(*s.surface, s.view(), ro);
   const NormalAgreement a = compare_normals(ours.image, b.image);
   std::printf("%-26s voxel %.4f: %ld active voxels, coverage differs on %.2f %%, normals %.2f deg mean\n",
               fs::path(GetParam()).stem().c_str(), o.voxel_size, e.vdb_stats.active_voxels, 100 * a.coverage_mismatch,

@@ -13,6 +13,7 @@
 #include "povray/pov_runner.h"
 #include "povray/pov_writer.h"
 #include "render/renderer.h"
+#include "scene/scene.h"
 #include "support.h"
 
 namespace asperity {
@@ -117,9 +118,9 @@ TEST_P(PovRender, PovRayMatchesThePovCompatibleTracer) {
   RenderOptions ro = render_options(s, *s.surface);
   ro.width = ro.height = n;
   ro.tracer.kind = TracerKind::Pov;
-  const RenderResult ours = render(s, *s.surface, ro);
+  const RenderResult ours = render(*s.surface, s.view(), ro);
   ro.tracer.kind = TracerKind::Sphere;
-  const RenderResult sphere = render(s, *s.surface, ro);
+  const RenderResult sphere = render(*s.surface, s.view(), ro);
 
   const double scale = pov_depth_scale(s);
   long coverage_vs_pov = 0, coverage_vs_sphere = 0, both = 0, pov_only = 0;
@@ -222,7 +223,7 @@ double sampled_agreement(const Scene& s, const Field& f, int resolution, int siz
   const PovRun pov = run_povray((dir / "scene.pov").string(), (dir / "scene.png").string(), size, size, 300);
   RenderOptions ro = render_options(scene, f);
   ro.width = ro.height = size;
-  const RenderResult ours = render(scene, f, ro);
+  const RenderResult ours = render(f, scene.view(), ro);
   long differ = 0;
   for (int j = 0; j < size; ++j)
     for (int i = 0; i < size; ++i) differ += (pov.image.at(i, j)[3] > 0.5f) != (ours.image.at(i, j)[9] == 1);

@@ -1,4 +1,4 @@
-// The superelliptic blend as PAPER.md §5 reads Eq. 21–23.
+// The superelliptic blend as we read Hart 1995, §5, Eq. 21–23.
 #include "field/blend.h"
 
 #include <gtest/gtest.h>

@@ -171,11 +171,11 @@ double hierarchy_agreement(const std::string& scene, const std::string& name, do
   const Field f = distance_field(s.systems.at(name), eps);
   RenderOptions o = render_options(s, f);
   o.width = o.height = 256;
-  const RenderResult traced = render(s, f, o);
+  const RenderResult traced = render(f, s.view(), o);
   o.tracer.kind = TracerKind::Hierarchy;
   o.tracer.footprint_at_0 = eps / 2;  // the frontier: stop at balls of radius ≤ ε/2
   o.tracer.footprint_at_1 = 1e-300;
-  const RenderResult walked = render(s, f, o);
+  const RenderResult walked = render(f, s.view(), o);
   long differ = 0, covered = 0;
   for (int j = 0; j < 256; ++j)
     for (int i = 0; i < 256; ++i) {
@@ -238,7 +238,7 @@ namespace asperity {
 namespace {
 
 TEST(JuliaEscape, CountOfSquaringIsTheClosedFormIterativeDistanceToTheCircle) {
-  // |qⁿ(z)| = |z|^(2ⁿ), so the count is floor(log2(log(1/ε)/|log|z||)) + 1 (PAPER.md §1).
+  // |qⁿ(z)| = |z|^(2ⁿ), so the count is floor(log2(log(1/ε)/|log|z||)) + 1 (Hart 1995, §1).
   const Scene s = load_scene(test::source_path("scenes/figure1-circle-distances.toml"));
   PointEvaluator iterated(compile(s.fields.at("iterated"))), closed(compile(s.fields.at("iterative")));
   test::Random rng(25);

@@ -8,6 +8,7 @@
 #include "eval/lipschitz.h"
 #include "field/shapes.h"
 #include "render/renderer.h"
+#include "scene/scene.h"
 #include "support.h"
 
 namespace asperity {
@@ -31,7 +32,7 @@ RenderResult render_unit_sphere(int size, const std::function<void(RenderOptions
   RenderOptions o = render_options(s, *s.surface);
   o.width = o.height = size;
   if (adjust) adjust(o);
-  return render(s, *s.surface, o);
+  return render(*s.surface, s.view(), o);
 }
 
 TEST(Camera, PixelRayHitsATinySphereAtExactlyThatPixel) {
@@ -47,7 +48,7 @@ TEST(Camera, PixelRayHitsATinySphereAtExactlyThatPixel) {
     const Scene s = scene_with(sphere(0.004, c), cam, {c - Vec3{0.01, 0.01, 0.01}, c + Vec3{0.01, 0.01, 0.01}});
     RenderOptions o = render_options(s, *s.surface);
     o.width = w, o.height = h;
-    const RenderResult r = render(s, *s.surface, o);
+    const RenderResult r = render(*s.surface, s.view(), o);
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x)
         EXPECT_EQ(r.image.at(x, y)[STATUS], (x == i && y == j) ? 1.0f : 0.0f) << "pixel " << x << "," << y;
@@ -180,7 +181,7 @@ TEST_P(AnalyticTest, HitsAndNormalsMatchTheExactIntersection) {
   RenderOptions o = render_options(s, *s.surface);
   o.width = o.height = 512;
   o.tracer.kind = kind;
-  const RenderResult res = render(s, *s.surface, o);
+  const RenderResult res = render(*s.surface, s.view(), o);
   const PinholeCamera pc(cam, o.width, o.height);
   long covered = 0, coverage_mismatch = 0, slivers = 0;
   double worst_t = 0, worst_angle = 0;
@@ -243,12 +244,12 @@ TEST_P(RoughSceneTest, NoStepCapAndCoverageAgreesWithFineMarch) {
   const Scene s = load_scene(test::source_path("scenes/" + GetParam() + ".toml"));
   RenderOptions o = render_options(s, *s.surface);
   o.width = o.height = 96;  // small: the 1e-4 march is the slow side
-  const RenderResult sphere = render(s, *s.surface, o);
+  const RenderResult sphere = render(*s.surface, s.view(), o);
   EXPECT_EQ(sphere.stats.step_cap_pixels, 0) << "default settings must not cap";
   RenderOptions m = o;
   m.tracer.kind = TracerKind::March;
   m.tracer.march_step = 1e-4;
-  const RenderResult march = render(s, *s.surface, m);
+  const RenderResult march = render(*s.surface, s.view(), m);
   long differ = 0, covered = 0;
   for (int j = 0; j < o.height; ++j)
     for (int i = 0; i < o.width; ++i) {
@@ -274,9 +275,9 @@ TEST_P(RoughSceneTest, PacketsAgreeWithPerRayDoubleTracing) {
   RenderOptions o = render_options(s, *s.surface);
   o.width = o.height = 128;
   ASSERT_TRUE(o.tracer.packets);
-  const RenderResult packets = render(s, *s.surface, o);
+  const RenderResult packets = render(*s.surface, s.view(), o);
   o.tracer.packets = false;
-  const RenderResult per_ray = render(s, *s.surface, o);
+  const RenderResult per_ray = render(*s.surface, s.view(), o);
   long differ = 0, both = 0;
   double worst_depth = 0, worst_normal = 0;
   for (int j = 0; j < o.height; ++j)
@@ -310,9 +311,9 @@ TEST_P(RoughSceneTest, SegmentTracingAgreesWithSphereTracingInFewerEvaluations) 
   RenderOptions o = render_options(s, *s.surface);
   o.width = o.height = 128;
   o.tracer.packets = false;
-  const RenderResult sphere = render(s, *s.surface, o);
+  const RenderResult sphere = render(*s.surface, s.view(), o);
   o.tracer.kind = TracerKind::Segment;
-  const RenderResult segment = render(s, *s.surface, o);
+  const RenderResult segment = render(*s.surface, s.view(), o);
   long differ = 0;
   double worst_depth = 0;
   for (int j = 0; j < o.height; ++j)
@@ -360,9 +361,9 @@ TEST(SphereTracer, OverRelaxationKeepsTheImageAndSavesSteps) {
   const Scene s = load_scene(test::source_path("scenes/hypertexture-sphere.toml"));
   RenderOptions o = render_options(s, *s.surface);
   o.width = o.height = 64;
-  const RenderResult plain = render(s, *s.surface, o);
+  const RenderResult plain = render(*s.surface, s.view(), o);
   o.tracer.relaxation = 1.6;
-  const RenderResult relaxed = render(s, *s.surface, o);
+  const RenderResult relaxed = render(*s.surface, s.view(), o);
   long differ = 0;
   for (int j = 0; j < 64; ++j)
     for (int i = 0; i < 64; ++i) differ += plain.image.at(i, j)[STATUS] != relaxed.image.at(i, j)[STATUS];
@@ -375,7 +376,7 @@ TEST(SphereTracer, StepCapIsReportedNotDrawnAsAMiss) {
   RenderOptions o = render_options(s, *s.surface);
   o.width = o.height = 32;
   o.tracer.max_steps = 3;  // far too few
-  const RenderResult r = render(s, *s.surface, o);
+  const RenderResult r = render(*s.surface, s.view(), o);
   EXPECT_GT(r.stats.step_cap_pixels, 0);
   long magenta = 0;
   for (int j = 0; j < 32; ++j)
@@ -400,7 +401,7 @@ TEST(Camera, OrthographicRaysAreParallelAndSpanTheWidth) {
   const Scene s = scene_with(sphere(1.0), cam, {{-1.5, -1.5, -1.5}, {1.5, 1.5, 1.5}});
   RenderOptions o = render_options(s, *s.surface);
   o.width = o.height = 200;
-  const RenderResult r = render(s, *s.surface, o);
+  const RenderResult r = render(*s.surface, s.view(), o);
   // The unit sphere covers π·1² of the 4×4 view: π/16 of the pixels, up to its rim.
   long hits = 0;
   for (int j = 0; j < 200; ++j)
@@ -423,9 +424,9 @@ TEST(Shading, ShadowRaysDarkenWhatTheyShouldAndNothingElse) {
   s.light.direction = {0, -1, 0};  // straight down: the shadow is the disc under the ball
   RenderOptions o = render_options(s, *s.surface);
   o.width = o.height = 96;
-  const RenderResult lit = render(s, *s.surface, o);
+  const RenderResult lit = render(*s.surface, s.view(), o);
   s.light.shadows = true;
-  const RenderResult shadowed = render(s, *s.surface, o);
+  const RenderResult shadowed = render(*s.surface, s.view(), o);
   const PinholeCamera pc(cam, 96, 96);
   long darkened = 0, wrong = 0;
   for (int j = 0; j < 96; ++j)
