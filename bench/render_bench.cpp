@@ -63,7 +63,7 @@ void BM_Scaling(benchmark::State& state) {
   const Scene scene = load_scene(scene_path("hypertexture-sphere"));
   RenderOptions o = render_options(scene, *scene.surface);
   o.width = o.height = size;
-  o.display = Aov::Normal;
+  o.display = Mode::Normal;
   for (auto _ : state) benchmark::DoNotOptimize(render(*scene.surface, scene.view(), o).stats.evaluations);
   state.counters["us_per_pixel"] = benchmark::Counter(double(size) * size * double(state.iterations()),
                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);

@@ -17,12 +17,13 @@ add_library(asperity SHARED
   scene/builtins.cpp
   scene/scene.cpp
   scene/render_options.cpp
-  render/image.cpp
+  image/image.cpp
+  image/pixels.cpp
   render/plot.cpp
   render/camera.cpp
   render/tracer.cpp
   render/renderer.cpp
-  render/compare.cpp
+  image/compare.cpp
 )
 # The primitives (core/primitives): one file each, registering itself; adding a file adds it.
 file(GLOB ASPERITY_PRIMITIVES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/primitives/*.cpp)

@@ -10,7 +10,7 @@
 #include <thread>
 
 #include "process.h"
-#include "render/compare.h"
+#include "image/compare.h"
 
 namespace asperity::harness {
 
@@ -100,7 +100,7 @@ void compare_scene(SceneResult& s, const std::vector<Job>& jobs, const std::stri
     PairResult p;
     p.a = ra, p.b = rb;
     int coverage_from = 99;
-    for (Mode m : kModes) {
+    for (Mode m : kComparedModes) {
       const Job *ja = find(ra, m), *jb = find(rb, m);
       if (!ja || !jb) continue;
       const Image ia = read_image(ja->image), ib = read_image(jb->image);
@@ -112,10 +112,9 @@ void compare_scene(SceneResult& s, const std::vector<Job>& jobs, const std::stri
       }
       metrics.erase("coverage_iou"), metrics.erase("coverage_differ_percent");
       p.metrics.insert(metrics.begin(), metrics.end());
-      const Difference what = m == Mode::Shaded ? Difference::Colour : m == Mode::Normal ? Difference::Normal : Difference::Depth;
-      const std::string rel = "scenes/" + s.stem + "/diff-" + name_of(ra) + "-" + name_of(rb) + "-" + name_of(m) + ".png";
-      write_image(difference_image(ia, ib, what, heat_full_scale(m)), (fs::path(report_dir) / rel).string());
-      p.heatmaps[name_of(m)] = rel;
+            const std::string rel = "scenes/" + s.stem + "/diff-" + name_of(ra) + "-" + name_of(rb) + "-" + mode_name(m) + ".png";
+      write_image(difference_image(ia, ib, m, heat_full_scale(m)), (fs::path(report_dir) / rel).string());
+      p.heatmaps[mode_name(m)] = rel;
     }
     if (!p.heatmaps.empty()) s.pairs.push_back(std::move(p));
   }

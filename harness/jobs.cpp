@@ -40,15 +40,6 @@ const char* title_of(Renderer r) {
   return "?";
 }
 
-const char* name_of(Mode m) {
-  switch (m) {
-    case Mode::Shaded: return "shaded";
-    case Mode::Normal: return "normal";
-    case Mode::Depth: return "depth";
-  }
-  return "?";
-}
-
 const char* name_of(Job::Status s) {
   switch (s) {
     case Job::Status::Pending: return "pending";
@@ -64,12 +55,6 @@ Renderer parse_renderer(const std::string& n) {
   for (Renderer r : kRenderers)
     if (n == name_of(r)) return r;
   throw std::invalid_argument("renderer must be asperity, povray or blender, not '" + n + "'");
-}
-
-Mode parse_mode(const std::string& n) {
-  for (Mode m : kModes)
-    if (n == name_of(m)) return m;
-  throw std::invalid_argument("mode must be shaded, normal or depth, not '" + n + "'");
 }
 
 namespace {
@@ -218,30 +203,30 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id, cons
       j.renderer = r;
       j.mode = m;
       j.after = after;
-      j.dir = job_dir(std::string(name_of(r)) + "-" + name_of(m));
+      j.dir = job_dir(std::string(name_of(r)) + "-" + mode_name(m));
       const std::string dir = fs::absolute(j.dir).string(), stats = (fs::path(dir) / "stats.json").string();
       switch (r) {
         case Renderer::Asperity:
           // One sample per pixel at its centre, like the other two, so coverage is 0 or 1.
           j.argv = {s.executable, "render", scene_file, "-o", (fs::path(dir) / "render.exr").string(), "--size",
-                    size_w, size_h, "--aov", name_of(m), "--spp", "1", "-q", "--stats", stats};
+                    size_w, size_h, "--aov", mode_name(m), "--spp", "1", "-q", "--stats", stats};
           j.method = scene.render.tracer + " tracer";
           break;
         case Renderer::Povray:
-          j.argv = {s.executable, "export", "pov", scene_file, "-o", dir, "--mode", name_of(m),
+          j.argv = {s.executable, "export", "pov", scene_file, "-o", dir, "--mode", mode_name(m),
                     "--size", size_w, size_h, "--render", "--stats", stats};
           if (sampled) j.argv.insert(j.argv.end(), {"--sampled", std::to_string(pov_samples), "--df3", shared});
           if (!s.povray_fault.empty()) j.argv.insert(j.argv.end(), {"--fault", s.povray_fault});
           j.method = sampled ? "df3, " + std::to_string(pov_samples) + " samples" : "isosurface functions";
           break;
         case Renderer::Blender:
-          j.argv = {s.executable, "export", "blender", scene_file, "-o", dir, "--mode", name_of(m), "--size", size_w,
+          j.argv = {s.executable, "export", "blender", scene_file, "-o", dir, "--mode", mode_name(m), "--size", size_w,
                     size_h, "--voxel", number_text(voxel), "--vdb", shared, "--render", "--stats", stats};
           j.method = "mesh of the VDB, voxel " + number_text(voxel);
           break;
       }
       j.image = j.product = (fs::path(dir) / "image.exr").string();
-      j.key = base_key(r).add(name_of(m)).hex();
+      j.key = base_key(r).add(mode_name(m)).hex();
       jobs.push_back(std::move(j));
     }
   }
@@ -250,7 +235,7 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id, cons
 }
 
 std::string Job::label() const {
-  return std::string(title_of(renderer)) + " " + (is_export ? "export" : name_of(mode));
+  return std::string(title_of(renderer)) + " " + (is_export ? "export" : mode_name(mode));
 }
 
 namespace {
@@ -376,7 +361,7 @@ void run_jobs(std::vector<Job>& jobs, const std::vector<const Scene*>& scene_of_
 
 Image canonical_image(const Job& j, const Scene& scene) {
   const bool normal = j.mode == Mode::Normal, depth = j.mode == Mode::Depth;
-  std::vector<std::string> names = {"R", "G", "B", "A"};
+  std::vector<std::string> names = {"R", "G", "B", "A"};  // the channels of render_channel_names() a comparison needs
   if (normal) names.insert(names.end(), {"N.X", "N.Y", "N.Z"});
   if (depth) names.push_back("Z");
   std::string raw_path;
@@ -393,9 +378,10 @@ Image canonical_image(const Job& j, const Scene& scene) {
   };
   Image out(raw.width, raw.height, names);
   const int alpha = channel("A");
-  const int status = j.renderer == Renderer::Asperity ? channel("status") : -1;
-  const int nx = j.renderer == Renderer::Asperity && normal ? channel("N.X") : -1;
-  const int z = j.renderer == Renderer::Asperity && depth ? channel("Z") : -1;
+  const auto& render = render_channel_names();
+  const int status = j.renderer == Renderer::Asperity ? channel(render[render_channel::Status].c_str()) : -1;
+  const int nx = j.renderer == Renderer::Asperity && normal ? channel(render[render_channel::NX].c_str()) : -1;
+  const int z = j.renderer == Renderer::Asperity && depth ? channel(render[render_channel::Z].c_str()) : -1;
   const double depth_scale = pov_depth_scale(scene);
   for (int y = 0; y < raw.height; ++y)
     for (int x = 0; x < raw.width; ++x) {

@@ -11,20 +11,17 @@
 #include <string>
 #include <vector>
 
-#include "render/image.h"
+#include "image/image.h"
+#include "image/pixels.h"
 #include "scene/scene.h"
 
 namespace asperity::harness {
 
 enum class Renderer { Asperity, Povray, Blender };
-enum class Mode { Shaded, Normal, Depth };
 inline constexpr Renderer kRenderers[] = {Renderer::Asperity, Renderer::Povray, Renderer::Blender};
-inline constexpr Mode kModes[] = {Mode::Shaded, Mode::Normal, Mode::Depth};
 const char* name_of(Renderer r);   // as on the command line: asperity, povray, blender
 const char* title_of(Renderer r);  // as people write it: asperity, POV-Ray, Blender
-const char* name_of(Mode m);
 Renderer parse_renderer(const std::string& name);  // throw std::invalid_argument
-Mode parse_mode(const std::string& name);
 
 struct JobSettings {
   int longest_side = 96;      // pixels; each scene keeps the aspect ratio of its [render] size

@@ -32,8 +32,8 @@
 #include "vdb/vdb_writer.h"
 #include "povray/pov_runner.h"
 #include "povray/pov_writer.h"
-#include "render/image.h"
-#include "render/compare.h"
+#include "image/image.h"
+#include "image/compare.h"
 #include "render/plot.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
@@ -149,7 +149,7 @@ int render_cmd(const std::string& path, std::string out, const RenderArgs& a) {
   if (!a.size.empty()) o.width = a.size[0], o.height = a.size[1];
   try {
     if (!a.tracer.empty()) o.tracer.kind = parse_tracer_kind(a.tracer);
-    if (!a.aov.empty()) o.display = parse_aov(a.aov);
+    if (!a.aov.empty()) o.display = parse_mode(a.aov, kAllModes, "AOV");
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
@@ -248,7 +248,11 @@ int export_blender_cmd(const std::string& path, std::string out_dir, const Expor
   o.vdb_file = a.reuse_vdb;
   if (!a.reuse_vdb.empty() && !a.fault.empty()) throw UsageError("--fault changes the field: it cannot reuse a --vdb");
   o.blender_mode = a.blender_mode;
-  o.mode = a.mode;
+  try {
+    o.mode = parse_mode(a.mode);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--mode: ") + e.what());
+  }
   o.width = a.size.empty() ? scene.render.width : a.size[0];
   o.height = a.size.empty() ? scene.render.height : a.size[1];
   if (out_dir.empty()) out_dir = ".";
@@ -279,7 +283,7 @@ int export_pov(const std::string& path, std::string out_dir, const ExportArgs& a
   named_field(scene, field_name);
   PovExportOptions o;
   try {
-    o.mode = parse_pov_mode(a.mode);
+    o.mode = parse_mode(a.mode);
   } catch (const std::invalid_argument& e) {
     throw UsageError(std::string("--mode: ") + e.what());
   }
@@ -363,7 +367,7 @@ int voxel_study(const std::string& path, std::vector<double> voxels, const std::
     if (!(v > 0)) throw UsageError("--voxels must be positive");
     BlenderExportOptions o;
     o.voxel_size = v;
-    o.mode = "normal";
+    o.mode = Mode::Normal;
     o.width = w, o.height = h;
     const BlenderExport e = export_blender(scene, scene.render.field, o, dir.string(), "study");
     const BlenderRun b = run_blender(e);
@@ -467,7 +471,7 @@ int harness_cmd(const HarnessArgs& a) {
     }
     if (!a.modes.empty()) {
       o.modes.clear();
-      for (const std::string& m : a.modes) o.modes.push_back(harness::parse_mode(m));
+      for (const std::string& m : a.modes) o.modes.push_back(parse_mode(m));
     }
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());

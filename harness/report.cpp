@@ -6,7 +6,7 @@
 #include <limits>
 #include <sstream>
 
-#include "render/compare.h"
+#include "image/compare.h"
 #include "util/files.h"
 
 namespace asperity::harness {
@@ -70,7 +70,7 @@ void write_view(const Job& j, const std::string& path, double near, double far) 
 }
 
 std::string view_path(const Job& j) {
-  return "scenes/" + j.scene_id + "/" + name_of(j.renderer) + "-" + name_of(j.mode) + ".png";
+  return "scenes/" + j.scene_id + "/" + name_of(j.renderer) + "-" + mode_name(j.mode) + ".png";
 }
 
 std::string colour_bar(Mode m) {
@@ -119,7 +119,7 @@ nlohmann::json summary_json(const HarnessResult& r, const HarnessOptions& o) {
     js["jobs"] = nlohmann::json::array();
     for (std::size_t i : s.jobs) {
       const Job& job = r.jobs[i];
-      js["jobs"].push_back({{"renderer", name_of(job.renderer)}, {"mode", job.is_export ? "export" : name_of(job.mode)},
+      js["jobs"].push_back({{"renderer", name_of(job.renderer)}, {"mode", job.is_export ? "export" : mode_name(job.mode)},
                             {"status", name_of(job.status)}, {"failure", job.failure}, {"method", job.method},
                             {"wall_seconds", job.wall_seconds}, {"cpu_seconds", job.cpu_seconds}, {"stats", job.stats},
                             {"image", job.ok() && !job.is_export ? fs::relative(job.image, o.output).string() : ""}});
@@ -250,19 +250,19 @@ void write_report(const HarnessResult& r, const HarnessOptions& o) {
     h << "<div class=\"grid\"><span></span>";
     for (Renderer ren : kRenderers) h << "<span class=\"h\">" << title_of(ren) << "</span>";
     h << "<span class=\"h\">asperity − POV-Ray</span><span class=\"h\">asperity − Blender</span>\n";
-    for (Mode m : kModes) {
+    for (Mode m : kComparedModes) {
       if (std::find(o.modes.begin(), o.modes.end(), m) == o.modes.end()) continue;
-      h << "<span class=\"h\">" << name_of(m) << "</span>";
+      h << "<span class=\"h\">" << mode_name(m) << "</span>";
       for (Renderer ren : kRenderers) {
         const Job* j = find_job(r, s, ren, m);
         if (j && j->ok())
-          h << "<img src=\"" << html_escape(view_path(*j)) << "\" alt=\"" << title_of(ren) << ", " << name_of(m) << "\">";
+          h << "<img src=\"" << html_escape(view_path(*j)) << "\" alt=\"" << title_of(ren) << ", " << mode_name(m) << "\">";
         else
           h << "<span class=\"" << (j ? "fail" : "dim") << "\">" << (j ? "failed" : "not run") << "</span>";
       }
       for (Renderer other : {Renderer::Povray, Renderer::Blender}) {
         const PairResult* p = find_pair(s, Renderer::Asperity, other);
-        auto it = p ? p->heatmaps.find(name_of(m)) : decltype(p->heatmaps.end()){};
+        auto it = p ? p->heatmaps.find(mode_name(m)) : decltype(p->heatmaps.end()){};
         if (p && it != p->heatmaps.end())
           h << "<span><img src=\"" << html_escape(it->second) << "\" alt=\"difference\">" << colour_bar(m) << "</span>";
         else

@@ -3,7 +3,7 @@
 #pragma once
 
 #include "field/field.h"
-#include "render/image.h"
+#include "image/image.h"
 #include <array>
 #include <optional>
 #include <string>

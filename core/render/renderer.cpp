@@ -16,18 +16,10 @@
 
 namespace asperity {
 
-Aov parse_aov(const std::string& name) {
-  if (name == "shaded") return Aov::Shaded;
-  if (name == "normal") return Aov::Normal;
-  if (name == "depth") return Aov::Depth;
-  if (name == "evals") return Aov::Evals;
-  if (name == "status") return Aov::Status;
-  throw std::invalid_argument("unknown AOV '" + name + "' (shaded, normal, depth, evals or status)");
-}
 
 namespace {
 
-enum Channel { R, G, B, A, NX, NY, NZ, Z, EVALS, STATUS, kChannels };
+using namespace render_channel;
 
 constexpr int kTile = 16;
 
@@ -111,7 +103,7 @@ RenderResult render(const Field& surface, const View& view, const RenderOptions&
   tbb::enumerable_thread_specific<Counts> counts;
 
   RenderResult result;
-  result.image = Image(o.width, o.height, {"R", "G", "B", "A", "N.X", "N.Y", "N.Z", "Z", "evals", "status"});
+  result.image = Image(o.width, o.height, render_channel_names());
   Image& img = result.image;
   // Square tiles from the top left; the pov tracer takes POV-Ray's blocks (its ray cache).
   const int side = tracer_settings.kind == TracerKind::Pov ? kPovBlock : kTile;
@@ -185,8 +177,8 @@ RenderResult render(const Field& surface, const View& view, const RenderOptions&
                 ++c.hits;
               }
               if (status == 2) ++c.caps;
-              px[EVALS] = float(evals);
-              px[STATUS] = float(status);
+              px[Evals] = float(evals);
+              px[Status] = float(status);
               c.evals += evals;
             }
           progress.advance();
@@ -195,31 +187,31 @@ RenderResult render(const Field& surface, const View& view, const RenderOptions&
 
   // Flat display modes replace R G B (the shaded colour stays available in the EXR only as
   // the default mode; the other AOVs are always there).
-  if (o.display != Aov::Shaded) {
+  if (o.display != Mode::Shaded) {
     double zmin = INFINITY, zmax = 0, emax = 1;
     for (int j = 0; j < o.height; ++j)
       for (int i = 0; i < o.width; ++i) {
         const float* px = img.at(i, j);
-        if (px[STATUS] == 1) zmin = std::min(zmin, double(px[Z])), zmax = std::max(zmax, double(px[Z]));
-        emax = std::max(emax, double(px[EVALS]));
+        if (px[Status] == 1) zmin = std::min(zmin, double(px[Z])), zmax = std::max(zmax, double(px[Z]));
+        emax = std::max(emax, double(px[Evals]));
       }
     for (int j = 0; j < o.height; ++j)
       for (int i = 0; i < o.width; ++i) {
         float* px = img.at(i, j);
         float v[3] = {0, 0, 0};
         switch (o.display) {
-          case Aov::Normal:
-            if (px[STATUS] == 1) for (int k = 0; k < 3; ++k) v[k] = px[NX + k] * 0.5f + 0.5f;
+          case Mode::Normal:
+            if (px[Status] == 1) for (int k = 0; k < 3; ++k) v[k] = px[NX + k] * 0.5f + 0.5f;
             break;
-          case Aov::Depth:  // near is bright, far is dark
-            if (px[STATUS] == 1) v[0] = v[1] = v[2] = float(1 - 0.8 * (px[Z] - zmin) / std::max(zmax - zmin, 1e-12));
+          case Mode::Depth:  // near is bright, far is dark
+            if (px[Status] == 1) v[0] = v[1] = v[2] = float(1 - 0.8 * (px[Z] - zmin) / std::max(zmax - zmin, 1e-12));
             break;
-          case Aov::Evals: v[0] = v[1] = v[2] = float(px[EVALS] / emax); break;
-          default: v[0] = px[STATUS] == 2 ? 1.f : 0.f, v[1] = px[STATUS] == 1 ? 1.f : 0.f, v[2] = px[STATUS] == 2 ? 1.f : 0.f; break;
+          case Mode::Evals: v[0] = v[1] = v[2] = float(px[Evals] / emax); break;
+          default: v[0] = px[Status] == 2 ? 1.f : 0.f, v[1] = px[Status] == 1 ? 1.f : 0.f, v[2] = px[Status] == 2 ? 1.f : 0.f; break;
         }
-        if (px[STATUS] == 2 && o.display != Aov::Status && o.display != Aov::Evals) v[0] = 1, v[1] = 0, v[2] = 1;
+        if (px[Status] == 2 && o.display != Mode::Status && o.display != Mode::Evals) v[0] = 1, v[1] = 0, v[2] = 1;
         px[R] = v[0], px[G] = v[1], px[B] = v[2];
-        if (o.display == Aov::Evals || o.display == Aov::Status) px[A] = 1;
+        if (o.display == Mode::Evals || o.display == Mode::Status) px[A] = 1;
       }
   }
 

@@ -6,20 +6,19 @@
 
 #include <string>
 
-#include "render/image.h"
+#include "image/image.h"
+#include "image/pixels.h"
 #include "render/tracer.h"
 #include "render/view.h"
 
 namespace asperity {
 
-enum class Aov { Shaded, Normal, Depth, Evals, Status };
-Aov parse_aov(const std::string& name);  // throws std::invalid_argument
 
 struct RenderOptions {
   int width = 256, height = 256;
   int spp = 1;                 // a square number: an n×n grid of subpixel samples
   TracerSettings tracer;
-  Aov display = Aov::Shaded;   // what R G B show
+  Mode display = Mode::Shaded;  // what R G B show (any of kAllModes)
   bool progress = false;       // a progress line on stderr for renders longer than a second
 };
 

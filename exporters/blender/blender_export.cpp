@@ -21,8 +21,8 @@ BlenderExport export_blender(const Scene& scene, const std::string& field_name, 
   namespace fs = std::filesystem;
   if (o.blender_mode != "surface" && o.blender_mode != "volume")
     throw std::invalid_argument("blender mode must be surface or volume, not '" + o.blender_mode + "'");
-  if (o.mode != "shaded" && o.mode != "normal" && o.mode != "depth")
-    throw std::invalid_argument("mode must be shaded, normal or depth, not '" + o.mode + "'");
+  if (o.mode == Mode::Evals || o.mode == Mode::Status)
+    throw std::invalid_argument(std::string("Blender has no ") + mode_name(o.mode) + " mode (shaded, normal or depth)");
   fs::create_directories(dir);
   const fs::path base = fs::absolute(dir);
   BlenderExport e;
@@ -51,7 +51,7 @@ BlenderExport export_blender(const Scene& scene, const std::string& field_name, 
       {"width", o.width},
       {"height", o.height},
       {"samples", o.samples},
-      {"mode", o.mode},
+      {"mode", mode_name(o.mode)},
       {"blender_mode", o.blender_mode},
       {"voxel_size", o.voxel_size},
       {"camera", {{"eye", vec(c.eye)}, {"look_at", vec(c.look_at)}, {"up", vec(c.up)}, {"fov_degrees", c.fov_degrees},

@@ -5,7 +5,8 @@
 
 #include <string>
 
-#include "render/image.h"
+#include "image/image.h"
+#include "image/pixels.h"
 #include "scene/scene.h"
 #include "vdb/vdb_writer.h"
 
@@ -14,7 +15,7 @@ namespace asperity {
 struct BlenderExportOptions {
   double voxel_size = 0.01;
   std::string blender_mode = "surface";  // surface (Volume to Mesh on the level set) | volume (Principled Volume)
-  std::string mode = "shaded";           // shaded | normal | depth (flat modes for comparison)
+  Mode mode = Mode::Shaded;              // one of kComparedModes (normal and depth: flat, for comparison)
   int width = 256, height = 256;
   int samples = 1;                       // Cycles samples; sample 0 is the pixel centre
   // An existing VDB of this field (from `asperity export vdb` at the same voxel size) to render

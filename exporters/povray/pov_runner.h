@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "render/image.h"
+#include "image/image.h"
 
 namespace asperity {
 

@@ -16,12 +16,6 @@
 
 namespace asperity {
 
-PovMode parse_pov_mode(const std::string& name) {
-  if (name == "shaded") return PovMode::Shaded;
-  if (name == "normal") return PovMode::Normal;
-  if (name == "depth") return PovMode::Depth;
-  throw std::invalid_argument("unknown mode '" + name + "' (shaded, normal or depth)");
-}
 
 std::string pov_number(double v) {
   if (!std::isfinite(v)) throw std::invalid_argument("a constant is not finite: POV-Ray functions cannot hold it");
@@ -227,6 +221,8 @@ Vec3 decode_pov_normal(float r, float g, float b) {
 
 std::string export_pov_scene(const Scene& scene, const std::string& surface_name, const PovExportOptions& o,
                              DensityGrid* grid) {
+  if (o.mode == Mode::Evals || o.mode == Mode::Status)
+    throw std::invalid_argument(std::string("POV-Ray has no ") + mode_name(o.mode) + " mode (shaded, normal or depth)");
   const Field& surface = scene.fields.at(surface_name);
   const double lambda = lipschitz_bound(surface, scene.bounds);
   std::string function_text, surface_id;
@@ -306,7 +302,7 @@ std::string export_pov_scene(const Scene& scene, const std::string& surface_name
        << vec(c.up) << " angle " << pov_number(c.fov_degrees) << " look_at " << vec(c.look_at) << " }\n";
   }
   const Light& l = scene.light;
-  if (o.mode == PovMode::Shaded) {
+  if (o.mode == Mode::Shaded) {
     if (l.directional)
       os << "light_source { " << vec(c.look_at - normalize(l.direction) * 100) << " color rgb " << pov_number(l.intensity)
          << " parallel point_at " << vec(c.look_at) << (l.shadows ? "" : " shadowless") << " }\n";
@@ -326,11 +322,13 @@ std::string export_pov_scene(const Scene& scene, const std::string& surface_name
   os << tight;
   os << "  max_gradient " << pov_number(max_gradient) << "\n  accuracy " << pov_number(accuracy) << "\n";
   switch (o.mode) {
-    case PovMode::Shaded:
+    case Mode::Evals:
+    case Mode::Status: break;  // refused above
+    case Mode::Shaded:
       os << "  texture { pigment { rgb " << vec(scene.material.color) << " } finish { ambient " << pov_number(l.ambient)
          << " diffuse 1 } }\n";
       break;
-    case PovMode::Normal:
+    case Mode::Normal:
       // slope { axis } is (asin(n·axis)/(π/2) + 1)/2; the average divides by 3.
       os << "  texture { pigment { average pigment_map {\n"
             "    [1 slope { x } color_map { [0 rgb 0] [1 rgb <3, 0, 0>] }]\n"
@@ -338,7 +336,7 @@ std::string export_pov_scene(const Scene& scene, const std::string& surface_name
             "    [1 slope { z } color_map { [0 rgb 0] [1 rgb <0, 0, 3>] }] } }\n"
             "    finish { ambient 0 emission 1 diffuse 0 } }\n";
       break;
-    case PovMode::Depth: {
+    case Mode::Depth: {
       // Ray distance t from the eye, as q = t/scale·65536 split into floor(q)/65535 (red)
       // and frac(q) (green); the average divides by 2.
       const double scale = pov_depth_scale(scene);

@@ -20,17 +20,16 @@
 
 #include "field/field.h"
 #include "field/primitive.h"
+#include "image/pixels.h"
 #include "scene/scene.h"
 
 namespace asperity {
 
 struct DensityGrid;
 
-enum class PovMode { Shaded, Normal, Depth };
-PovMode parse_pov_mode(const std::string& name);  // throws std::invalid_argument
 
 struct PovExportOptions {
-  PovMode mode = PovMode::Shaded;
+  Mode mode = Mode::Shaded;  // one of kComparedModes
   int width = 256, height = 256;
   double max_gradient = 0;  // 0: the Lipschitz bound over the scene bounds
   double accuracy = 0;      // 0: the scene's render.accuracy
@@ -97,11 +96,11 @@ std::string pov_number(double v);
 std::string export_pov_scene(const Scene& scene, const std::string& surface_name, const PovExportOptions& options,
                              DensityGrid* grid = nullptr);
 
-// Depth in the PNG's R and G channels (PovMode::Depth): v = t / depth_scale split into a
+// Depth in the PNG's R and G channels (Mode::Depth): v = t / depth_scale split into a
 // high and a low 16-bit part; decode_pov_depth inverts it.
 double pov_depth_scale(const Scene& scene);
 double decode_pov_depth(float r, float g, double depth_scale);
-// The normal from the three slope channels (PovMode::Normal).
+// The normal from the three slope channels (Mode::Normal).
 Vec3 decode_pov_normal(float r, float g, float b);
 
 }  // namespace asperity

@@ -11,7 +11,7 @@
 #include "blender/blender_export.h"
 #include "eval/evaluator.h"
 #include "fractal/fields.h"
-#include "render/compare.h"
+#include "image/compare.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
 #include "support.h"
@@ -25,7 +25,7 @@ NormalAgreement compare_with_blender(const std::string& scene_path, double voxel
   Scene s = load_scene(scene_path);
   BlenderExportOptions o;
   o.voxel_size = voxel;
-  o.mode = "normal";
+  o.mode = Mode::Normal;
   o.width = o.height = size;
   const fs::path dir = fs::temp_directory_path() / ("asperity-blender-" + std::to_string(getpid()));
   Scene exported = s;
@@ -132,7 +132,7 @@ TEST_P(BlenderBundled, RendersFromItsExport) {
   const Scene s = load_scene(GetParam());
   BlenderExportOptions o;
   o.voxel_size = std::max({s.bounds.size().x, s.bounds.size().y, s.bounds.size().z}) / 64;
-  o.mode = "normal";
+  o.mode = Mode::Normal;
   o.width = o.height = 64;
   const fs::path dir = fs::temp_directory_path() / ("asperity-blender-all-" + std::to_string(getpid()));
   const BlenderExport e = export_blender(s, s.render.field, o, dir.string(), "scene");

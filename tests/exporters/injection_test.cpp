@@ -68,7 +68,7 @@ TEST(Injection, SceneStringsAreOnlyDataForBlender) {
   const Scene s = parse_scene(kHostileScene, "hostile'); __import__('os').system('touch pwned') #.toml");
   BlenderExportOptions o;
   o.voxel_size = 0.1;
-  o.mode = "normal";
+  o.mode = Mode::Normal;
   o.width = o.height = 8;
   const fs::path dir = fresh_dir("blender");
   const BlenderExport e = export_blender(s, s.render.field, o, dir.string(), "scene");

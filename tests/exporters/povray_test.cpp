@@ -108,7 +108,7 @@ TEST_P(PovRender, PovRayMatchesThePovCompatibleTracer) {
   const Scene s = load_scene(GetParam());
   const int n = 128;
   PovExportOptions o;
-  o.mode = PovMode::Depth;
+  o.mode = Mode::Depth;
   o.width = o.height = n;
   const fs::path dir = temp_dir("render-" + stem(GetParam()));
   std::ofstream(dir / "scene.pov") << export_pov_scene(s, s.render.field, o);
@@ -207,7 +207,7 @@ double sampled_agreement(const Scene& s, const Field& f, int resolution, int siz
   scene.field_order.push_back("tested");
   PovExportOptions o;
   o.width = o.height = size;
-  o.mode = PovMode::Depth;
+  o.mode = Mode::Depth;
   o.sampled_resolution = resolution;
   o.df3_file = "grid.df3";
   DensityGrid grid;

@@ -460,7 +460,7 @@ TEST(Shading, SupersamplingGivesFractionalCoverageOnlyAtEdges) {
 }
 
 TEST(Render, DisplayModesShowTheirAov) {
-  const RenderResult r = render_unit_sphere(32, [](RenderOptions& o) { o.display = Aov::Normal; });
+  const RenderResult r = render_unit_sphere(32, [](RenderOptions& o) { o.display = Mode::Normal; });
   const float* c = r.image.at(16, 16);
   EXPECT_NEAR(c[R], c[NX] * 0.5f + 0.5f, 1e-6);
   EXPECT_NEAR(c[B], c[NZ] * 0.5f + 0.5f, 1e-6);

@@ -1,4 +1,4 @@
-#include "render/compare.h"
+#include "image/compare.h"
 
 #include <OpenImageIO/imagebufalgo.h>
 
@@ -112,15 +112,15 @@ Vec3 heat_colour(double f) {
   return {lo.r + t * (hi.r - lo.r), lo.g + t * (hi.g - lo.g), lo.b + t * (hi.b - lo.b)};
 }
 
-Image difference_image(const Image& a, const Image& b, Difference what, double full_scale, NormalSource na,
+Image difference_image(const Image& a, const Image& b, Mode what, double full_scale, NormalSource na,
                        NormalSource nb) {
   if (a.width != b.width || a.height != b.height) throw std::invalid_argument("the images differ in size");
   Image d(a.width, a.height, {"R", "G", "B"});
   const int aa = channel(a, "A"), ab = channel(b, "A");
   const int nxa = channel(a, "N.X"), nxb = channel(b, "N.X"), za = channel(a, "Z"), zb = channel(b, "Z");
-  if (what == Difference::Normal && ((na == NormalSource::Aov && nxa < 0) || (nb == NormalSource::Aov && nxb < 0)))
+  if (what == Mode::Normal && ((na == NormalSource::Aov && nxa < 0) || (nb == NormalSource::Aov && nxb < 0)))
     throw std::invalid_argument("a normal difference needs N.X N.Y N.Z channels in both images");
-  if (what == Difference::Depth && (za < 0 || zb < 0))
+  if (what == Mode::Depth && (za < 0 || zb < 0))
     throw std::invalid_argument("a depth difference needs a Z channel in both images");
   for (int y = 0; y < a.height; ++y)
     for (int x = 0; x < a.width; ++x) {
@@ -135,9 +135,9 @@ Image difference_image(const Image& a, const Image& b, Difference what, double f
         continue;
       }
       double e = 0;
-      if (what == Difference::Colour) {
+      if (what == Mode::Shaded) {
         for (int c = 0; c < 3; ++c) e = std::max(e, double(std::abs(a.at(x, y)[c] - b.at(x, y)[c])));
-      } else if (what == Difference::Normal) {
+      } else if (what == Mode::Normal) {
         const Vec3 u = normal_at(a, na, nxa, x, y), v = normal_at(b, nb, nxb, x, y);
         const double l = length(u) * length(v);
         e = l > 0 ? std::acos(std::clamp(dot(u, v) / l, -1.0, 1.0)) * 180 / std::numbers::pi : 180;

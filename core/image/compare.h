@@ -6,7 +6,8 @@
 #include <limits>
 
 #include "math/vec.h"
-#include "render/image.h"
+#include "image/image.h"
+#include "image/pixels.h"
 
 namespace asperity {
 
@@ -41,8 +42,7 @@ ImageComparison compare_images(const Image& a, const Image& b, const CompareThre
 // (full_scale and above): colour as the largest |ΔR|, |ΔG|, |ΔB|; normal as the angle in
 // degrees; depth as |Za − Zb| / Za. Coverage differences are magenta (a only) and green
 // (b only), pixels neither covers dark grey. The picture a person looks at.
-enum class Difference { Colour, Normal, Depth };
-Image difference_image(const Image& a, const Image& b, Difference what = Difference::Colour, double full_scale = 0.1,
+Image difference_image(const Image& a, const Image& b, Mode what = Mode::Shaded, double full_scale = 0.1,
                        NormalSource normals_a = NormalSource::Aov, NormalSource normals_b = NormalSource::Aov);
 
 // The heat scale's colours (sRGB, 0..1) at fractions of full scale, linear in between, for a

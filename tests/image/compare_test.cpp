@@ -1,6 +1,6 @@
 // Image comparison: coverage, colour failure counts and normal angles on images whose
 // differences are known.
-#include "render/compare.h"
+#include "image/compare.h"
 
 #include "math/vec.h"
 
