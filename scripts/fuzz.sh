@@ -24,7 +24,7 @@ case "${1:-}" in
   # A long run shares the machine (it is meant to run niced beside other work), so an input
   # counts as a hang only after 60 s of wall time (libFuzzer's timeout is wall time).
   --seconds) limit=(-max_total_time="$2" -detect_leaks=0); timeout=60; long=1; shift 2 ;;
-  # The same, counted in executions (the 10-million-execution runs of the README).
+  # The same, counted in executions (the 10-million-execution runs of docs/reliability.md).
   --long-runs) limit=(-runs="$2" -detect_leaks=0); timeout=60; long=1; shift 2 ;;
 esac
 jobs=1
