@@ -34,6 +34,19 @@ find_package(nlohmann_json REQUIRED)
 # in the library, and no fast-math.
 add_compile_options(-Wall -Wextra -ffp-contract=off -fno-fast-math)
 
+# Every source includes the libraries' headers as "asperity/<folder>/<file>.h", the form an
+# installed program uses (include/asperity/...). In the build tree that folder is links to
+# the source folders of core/ and exporters/.
+set(ASPERITY_INCLUDE_ROOT ${PROJECT_BINARY_DIR}/include)
+file(MAKE_DIRECTORY ${ASPERITY_INCLUDE_ROOT}/asperity)
+file(GLOB _asperity_folders LIST_DIRECTORIES true ${PROJECT_SOURCE_DIR}/core/* ${PROJECT_SOURCE_DIR}/exporters/*)
+foreach(_folder IN LISTS _asperity_folders)
+  if(IS_DIRECTORY ${_folder})
+    get_filename_component(_name ${_folder} NAME)
+    file(CREATE_LINK ${_folder} ${ASPERITY_INCLUDE_ROOT}/asperity/${_name} SYMBOLIC)
+  endif()
+endforeach()
+
 if(ASPERITY_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "ASPERITY_FUZZ needs clang (libFuzzer): CC=clang-14 CXX=clang++-14")

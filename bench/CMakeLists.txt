@@ -5,7 +5,7 @@ target_link_libraries(eval_bench PRIVATE asperity benchmark::benchmark)
 
 # The search behind kNoiseLipschitz (a few minutes; not part of the tests).
 add_executable(noise_lipschitz_search noise_lipschitz_search.cpp)
-target_include_directories(noise_lipschitz_search PRIVATE ${PROJECT_SOURCE_DIR}/core)
+target_include_directories(noise_lipschitz_search PRIVATE ${ASPERITY_INCLUDE_ROOT})
 
 add_executable(render_bench render_bench.cpp)
 target_link_libraries(render_bench PRIVATE asperity benchmark::benchmark TBB::tbb)

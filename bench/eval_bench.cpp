@@ -7,10 +7,10 @@
 
 #include <random>
 
-#include "eval/evaluator.h"
-#include "field/shapes.h"
-#include "noise/fbm.h"
-#include "noise/noise_batch.h"
+#include "asperity/eval/evaluator.h"
+#include "asperity/field/shapes.h"
+#include "asperity/noise/fbm.h"
+#include "asperity/noise/noise_batch.h"
 
 namespace {
 

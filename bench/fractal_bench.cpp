@@ -8,9 +8,9 @@
 #include <cmath>
 #include <random>
 
-#include "fractal/fields.h"
-#include "render/renderer.h"
-#include "scene/scene.h"
+#include "asperity/fractal/fields.h"
+#include "asperity/render/renderer.h"
+#include "asperity/scene/scene.h"
 
 namespace {
 

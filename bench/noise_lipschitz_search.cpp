@@ -13,7 +13,7 @@
 #include <random>
 #include <vector>
 
-#include "noise/noise.h"
+#include "asperity/noise/noise.h"
 
 namespace {
 

@@ -8,8 +8,8 @@
 
 #include <tbb/global_control.h>
 
-#include "render/renderer.h"
-#include "scene/scene.h"
+#include "asperity/render/renderer.h"
+#include "asperity/scene/scene.h"
 
 namespace {
 

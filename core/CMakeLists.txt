@@ -2,6 +2,7 @@
 add_library(asperity SHARED
   math/vec.cpp
   util/files.cpp
+  util/process.cpp
   field/field.cpp
   field/shapes.cpp
   field/primitive.cpp
@@ -32,10 +33,8 @@ add_library(asperity::asperity ALIAS asperity)
 set_target_properties(asperity PROPERTIES OUTPUT_NAME asperity VERSION ${PROJECT_VERSION}
   SOVERSION ${PROJECT_VERSION_MAJOR})
 target_include_directories(asperity PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
-  # Consumers write <asperity/field/field.h>; the headers include each other as "field/...".
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/asperity>)
+  $<BUILD_INTERFACE:${ASPERITY_INCLUDE_ROOT}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(asperity PRIVATE tomlplusplus::tomlplusplus OpenImageIO::OpenImageIO TBB::tbb)
 
 install(TARGETS asperity EXPORT asperityTargets

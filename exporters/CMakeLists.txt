@@ -1,16 +1,30 @@
-# The exporters are part of libasperity: one library, one way in.
+# libasperity_exporters: the field as POV-Ray scenes and OpenVDB volumes, and running POV-Ray
+# and Blender on them. Above libasperity (which knows nothing of them); OpenVDB stays private.
 find_package(OpenVDB REQUIRED)
-target_sources(asperity PRIVATE process.cpp povray/pov_writer.cpp povray/pov_primitives.cpp povray/pov_runner.cpp povray/df3.cpp vdb/vdb_writer.cpp)
-target_link_libraries(asperity PRIVATE OpenVDB::openvdb nlohmann_json::nlohmann_json)
-target_include_directories(asperity PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
-install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/asperity
-  FILES_MATCHING PATTERN "*.h")
+add_library(asperity_exporters SHARED
+  povray/sdl.cpp
+  povray/pov_writer.cpp
+  povray/pov_primitives.cpp
+  povray/pov_runner.cpp
+  povray/df3.cpp
+  vdb/vdb_writer.cpp
+  blender/blender_export.cpp
+)
+add_library(asperity::exporters ALIAS asperity_exporters)
+set_target_properties(asperity_exporters PROPERTIES OUTPUT_NAME asperity_exporters VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR})
+target_link_libraries(asperity_exporters PUBLIC asperity PRIVATE OpenVDB::openvdb nlohmann_json::nlohmann_json)
 
 # The Blender script ships inside the library (exporters/blender/render.py → a header).
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/blender/render.py ASPERITY_BLENDER_SCRIPT)
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/blender/render_script.h.in
   ${CMAKE_CURRENT_BINARY_DIR}/generated/blender/render_script.h @ONLY)
-target_include_directories(asperity PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_sources(asperity PRIVATE blender/blender_export.cpp)
+target_include_directories(asperity_exporters PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/blender/render.py)
+
+install(TARGETS asperity_exporters EXPORT asperityTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/asperity
+  FILES_MATCHING PATTERN "*.h")

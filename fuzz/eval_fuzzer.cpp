@@ -15,15 +15,15 @@
 #include <string>
 #include <vector>
 
-#include "math/dual.h"
-#include "eval/evaluator.h"
-#include "eval/slope.h"
-#include "eval/tape.h"
-#include "field/blend.h"
-#include "field/primitive.h"
-#include "field/shapes.h"
-#include "noise/fbm.h"
-#include "noise/noise.h"
+#include "asperity/math/dual.h"
+#include "asperity/eval/evaluator.h"
+#include "asperity/eval/slope.h"
+#include "asperity/eval/tape.h"
+#include "asperity/field/blend.h"
+#include "asperity/field/primitive.h"
+#include "asperity/field/shapes.h"
+#include "asperity/noise/fbm.h"
+#include "asperity/noise/noise.h"
 
 namespace {
 

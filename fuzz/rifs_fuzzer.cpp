@@ -6,10 +6,10 @@
 #include <cstdio>
 #include <string>
 
-#include "eval/evaluator.h"
-#include "eval/tape.h"
-#include "fractal/rifs.h"
-#include "scene/scene.h"
+#include "asperity/eval/evaluator.h"
+#include "asperity/eval/tape.h"
+#include "asperity/fractal/rifs.h"
+#include "asperity/scene/scene.h"
 
 namespace {
 

@@ -4,8 +4,8 @@
 #include <cstdint>
 #include <string>
 
-#include "fractal/rifs.h"
-#include "scene/scene.h"
+#include "asperity/fractal/rifs.h"
+#include "asperity/scene/scene.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   asperity::fractal_cost_limits() = {1L << 12, 1L << 14};  // as in rifs_fuzzer: cheap inputs

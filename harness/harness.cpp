@@ -9,8 +9,9 @@
 #include <sstream>
 #include <thread>
 
-#include "process.h"
-#include "image/compare.h"
+#include "asperity/image/compare.h"
+#include "asperity/util/files.h"
+#include "asperity/util/process.h"
 
 namespace asperity::harness {
 
@@ -45,13 +46,6 @@ std::map<std::string, double> mode_metrics(const Image& a, const Image& b, Mode 
 }
 
 namespace {
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 // Scene files from the arguments: files as given, folders searched for *.toml. The id names
 // the report's section and folder: the path below the folder, '/' turned into '-'.

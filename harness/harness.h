@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "harness/jobs.h"
-#include "scene/scene.h"
+#include "asperity/scene/scene.h"
 
 namespace asperity::harness {
 

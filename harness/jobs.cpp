@@ -14,9 +14,9 @@
 
 #include <toml++/toml.h>
 
-#include "povray/pov_writer.h"
-#include "process.h"
-#include "util/files.h"
+#include "asperity/povray/pov_writer.h"
+#include "asperity/util/process.h"
+#include "asperity/util/files.h"
 
 namespace asperity::harness {
 
@@ -74,13 +74,6 @@ struct Hash {
   }
 };
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 std::string version_line(const std::string& executable, const std::string& prefix) {
   const ProcessResult p = run_process({executable, "--version"}, fs::temp_directory_path().string(), 60);
   if (p.exit_status != 0) return "";
@@ -137,7 +130,9 @@ Versions detect_versions() {
   }
   std::sort(files.begin(), files.end());
   files.erase(std::unique(files.begin(), files.end()), files.end());
-  for (const std::string& f : files) h.add(f).add(read_text(f));
+  std::error_code ec;
+  for (const std::string& f : files)
+    if (fs::is_regular_file(f, ec)) h.add(f).add(read_text(f));  // a rebuilt library's old mapping is gone
   v.asperity = "asperity " ASPERITY_VERSION " build " + h.hex();
   v.povray = version_line("povray", "POV-Ray");
   v.blender = version_line("blender", "Blender");

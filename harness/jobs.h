@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "image/image.h"
-#include "image/pixels.h"
-#include "scene/scene.h"
+#include "asperity/image/image.h"
+#include "asperity/image/pixels.h"
+#include "asperity/scene/scene.h"
 
 namespace asperity::harness {
 

@@ -6,8 +6,8 @@
 #include <limits>
 #include <sstream>
 
-#include "image/compare.h"
-#include "util/files.h"
+#include "asperity/image/compare.h"
+#include "asperity/util/files.h"
 
 namespace asperity::harness {
 

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "eval/evaluator.h"
-#include "math/vec.h"
+#include "asperity/eval/evaluator.h"
+#include "asperity/math/vec.h"
 
 namespace asperity::test {
 

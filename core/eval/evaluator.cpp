@@ -1,12 +1,12 @@
-#include "eval/evaluator.h"
+#include "asperity/eval/evaluator.h"
 
 #include <algorithm>
 #include <cstring>
 #include <type_traits>
 
-#include "field/blend.h"
-#include "field/semantics.h"
-#include "util/multiversion.h"
+#include "asperity/field/blend.h"
+#include "asperity/field/semantics.h"
+#include "asperity/util/multiversion.h"
 
 namespace asperity {
 

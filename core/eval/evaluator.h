@@ -7,10 +7,10 @@
 #include <cstddef>
 #include <vector>
 
-#include "math/dual.h"
-#include "math/interval.h"
-#include "eval/tape.h"
-#include "math/vec.h"
+#include "asperity/math/dual.h"
+#include "asperity/math/interval.h"
+#include "asperity/eval/tape.h"
+#include "asperity/math/vec.h"
 
 namespace asperity {
 

@@ -1,11 +1,11 @@
-#include "eval/lipschitz.h"
+#include "asperity/eval/lipschitz.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "eval/evaluator.h"
-#include "eval/tape.h"
+#include "asperity/eval/evaluator.h"
+#include "asperity/eval/tape.h"
 
 namespace asperity {
 

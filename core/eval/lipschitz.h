@@ -13,10 +13,10 @@
 
 #include <vector>
 
-#include "math/interval.h"
-#include "field/blend.h"
-#include "field/field.h"
-#include "math/vec.h"
+#include "asperity/math/interval.h"
+#include "asperity/field/blend.h"
+#include "asperity/field/field.h"
+#include "asperity/math/vec.h"
 
 namespace asperity {
 

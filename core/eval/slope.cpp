@@ -1,10 +1,10 @@
-#include "eval/slope.h"
+#include "asperity/eval/slope.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "field/blend.h"
-#include "field/semantics.h"
+#include "asperity/field/blend.h"
+#include "asperity/field/semantics.h"
 
 namespace asperity {
 

@@ -22,10 +22,10 @@
 #include <span>
 #include <vector>
 
-#include "eval/evaluator.h"
-#include "math/interval.h"
-#include "eval/tape.h"
-#include "math/vec.h"
+#include "asperity/eval/evaluator.h"
+#include "asperity/math/interval.h"
+#include "asperity/eval/tape.h"
+#include "asperity/math/vec.h"
 
 namespace asperity {
 

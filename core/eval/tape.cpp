@@ -1,4 +1,4 @@
-#include "eval/tape.h"
+#include "asperity/eval/tape.h"
 
 #include <algorithm>
 #include <bit>

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "field/field.h"
-#include "field/primitive.h"
+#include "asperity/field/field.h"
+#include "asperity/field/primitive.h"
 
 namespace asperity {
 

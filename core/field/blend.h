@@ -10,7 +10,7 @@
 
 #include <cmath>
 
-#include "field/semantics.h"
+#include "asperity/field/semantics.h"
 
 namespace asperity {
 

@@ -1,4 +1,4 @@
-#include "field/field.h"
+#include "asperity/field/field.h"
 
 #include <bit>
 #include <cstring>
@@ -7,8 +7,8 @@
 #include <unordered_map>
 #include <unordered_set>
 
-#include "field/primitive.h"
-#include "field/semantics.h"
+#include "asperity/field/primitive.h"
+#include "asperity/field/semantics.h"
 
 namespace asperity {
 

@@ -1,4 +1,4 @@
-#include "field/primitive.h"
+#include "asperity/field/primitive.h"
 
 #include <bit>
 #include <cstdio>

@@ -28,10 +28,10 @@
 #include <variant>
 #include <vector>
 
-#include "field/field.h"
-#include "math/dual.h"
-#include "math/interval.h"
-#include "math/vec.h"
+#include "asperity/field/field.h"
+#include "asperity/math/dual.h"
+#include "asperity/math/interval.h"
+#include "asperity/math/vec.h"
 
 namespace asperity {
 

@@ -7,7 +7,7 @@
 
 #include <cmath>
 
-#include "field/field.h"
+#include "asperity/field/field.h"
 
 namespace asperity::semantics {
 

@@ -1,4 +1,4 @@
-#include "field/shapes.h"
+#include "asperity/field/shapes.h"
 
 #include <cmath>
 

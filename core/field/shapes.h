@@ -5,9 +5,9 @@
 // LipschitzHint of 1, which the tests check by sampling like every other bound.
 #pragma once
 
-#include "field/blend.h"
-#include "field/field.h"
-#include "math/vec.h"
+#include "asperity/field/blend.h"
+#include "asperity/field/field.h"
+#include "asperity/math/vec.h"
 
 namespace asperity {
 

@@ -1,6 +1,6 @@
-#include "fractal/fields.h"
+#include "asperity/fractal/fields.h"
 
-#include "field/primitive.h"
+#include "asperity/field/primitive.h"
 
 namespace asperity {
 

@@ -4,8 +4,8 @@
 
 #include <memory>
 
-#include "field/field.h"
-#include "fractal/rifs.h"
+#include "asperity/field/field.h"
+#include "asperity/fractal/rifs.h"
 
 namespace asperity {
 

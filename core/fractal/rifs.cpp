@@ -1,4 +1,4 @@
-#include "fractal/rifs.h"
+#include "asperity/fractal/rifs.h"
 
 #include <algorithm>
 #include <cmath>

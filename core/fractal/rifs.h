@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "math/vec.h"
+#include "asperity/math/vec.h"
 
 namespace asperity {
 

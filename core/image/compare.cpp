@@ -1,4 +1,4 @@
-#include "image/compare.h"
+#include "asperity/image/compare.h"
 
 #include <OpenImageIO/imagebufalgo.h>
 
@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "math/vec.h"
+#include "asperity/math/vec.h"
 
 namespace asperity {
 

@@ -5,9 +5,9 @@
 
 #include <limits>
 
-#include "math/vec.h"
-#include "image/image.h"
-#include "image/pixels.h"
+#include "asperity/math/vec.h"
+#include "asperity/image/image.h"
+#include "asperity/image/pixels.h"
 
 namespace asperity {
 

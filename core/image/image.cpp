@@ -1,4 +1,4 @@
-#include "image/image.h"
+#include "asperity/image/image.h"
 
 #include <OpenImageIO/imageio.h>
 
@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "util/files.h"
+#include "asperity/util/files.h"
 
 namespace asperity {
 

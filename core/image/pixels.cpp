@@ -1,4 +1,4 @@
-#include "image/pixels.h"
+#include "asperity/image/pixels.h"
 
 #include <stdexcept>
 

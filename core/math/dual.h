@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "math/vec.h"
+#include "asperity/math/vec.h"
 
 namespace asperity {
 

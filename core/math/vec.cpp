@@ -1,4 +1,4 @@
-#include "math/vec.h"
+#include "asperity/math/vec.h"
 
 #include <numbers>
 

@@ -1,9 +1,9 @@
-#include "noise/fbm.h"
+#include "asperity/noise/fbm.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "field/shapes.h"
+#include "asperity/field/shapes.h"
 
 namespace asperity {
 

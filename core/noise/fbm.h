@@ -1,9 +1,9 @@
 // Random-fractal fields built from gradient noise (Hart 1995, §3 and §6).
 #pragma once
 
-#include "field/field.h"
-#include "math/vec.h"
-#include "noise/noise.h"
+#include "asperity/field/field.h"
+#include "asperity/math/vec.h"
+#include "asperity/noise/noise.h"
 
 namespace asperity {
 

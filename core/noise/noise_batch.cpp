@@ -1,4 +1,4 @@
-#include "noise/noise_batch.h"
+#include "asperity/noise/noise_batch.h"
 
 #include <cstdint>
 
@@ -21,7 +21,7 @@ __attribute__((noinline)) float scalar_noise(float x, float y, float z, LatticeS
 
 namespace baseline {  // SSE2: any x86-64
 #define ASPERITY_LANES 4
-#include "noise/noise_batch_kernel.inc"
+#include "asperity/noise/noise_batch_kernel.inc"
 #undef ASPERITY_LANES
 }  // namespace baseline
 
@@ -31,7 +31,7 @@ namespace baseline {  // SSE2: any x86-64
 #pragma GCC target("arch=x86-64-v3")  // AVX2, FMA (not used: the file is built without contraction)
 namespace v3 {
 #define ASPERITY_LANES 8
-#include "noise/noise_batch_kernel.inc"
+#include "asperity/noise/noise_batch_kernel.inc"
 #undef ASPERITY_LANES
 }  // namespace v3
 #pragma GCC pop_options
@@ -39,7 +39,7 @@ namespace v3 {
 #pragma GCC target("arch=x86-64-v4")  // AVX-512 F, BW, DQ, VL
 namespace v4 {
 #define ASPERITY_LANES 16
-#include "noise/noise_batch_kernel.inc"
+#include "asperity/noise/noise_batch_kernel.inc"
 #undef ASPERITY_LANES
 }  // namespace v4
 #pragma GCC pop_options

@@ -7,7 +7,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "noise/noise.h"
+#include "asperity/noise/noise.h"
 
 namespace asperity {
 

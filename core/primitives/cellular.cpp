@@ -23,9 +23,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "field/primitive.h"
-#include "field/semantics.h"
-#include "noise/noise.h"
+#include "asperity/field/primitive.h"
+#include "asperity/field/semantics.h"
+#include "asperity/noise/noise.h"
 
 namespace asperity {
 

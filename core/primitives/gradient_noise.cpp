@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
-#include "field/primitive.h"
-#include "noise/fbm.h"
-#include "noise/noise.h"
-#include "noise/noise_batch.h"
+#include "asperity/field/primitive.h"
+#include "asperity/noise/fbm.h"
+#include "asperity/noise/noise.h"
+#include "asperity/noise/noise_batch.h"
 
 namespace asperity {
 

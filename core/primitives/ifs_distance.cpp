@@ -2,10 +2,10 @@
 // min over the ε-frontier of the ball hierarchy of ‖x − c‖ − r, 1-Lipschitz.
 #include <cmath>
 
-#include "field/primitive.h"
-#include "field/semantics.h"
-#include "fractal/fields.h"
-#include "fractal/rifs.h"
+#include "asperity/field/primitive.h"
+#include "asperity/field/semantics.h"
+#include "asperity/fractal/fields.h"
+#include "asperity/fractal/rifs.h"
 
 namespace asperity {
 

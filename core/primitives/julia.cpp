@@ -2,9 +2,9 @@
 // step function of (x, y), so its gradient is 0 and its Lipschitz bound infinite.
 #include <cmath>
 
-#include "field/primitive.h"
-#include "fractal/fields.h"
-#include "fractal/julia.h"
+#include "asperity/field/primitive.h"
+#include "asperity/fractal/fields.h"
+#include "asperity/fractal/julia.h"
 
 namespace asperity {
 

@@ -1,4 +1,4 @@
-#include "render/camera.h"
+#include "asperity/render/camera.h"
 
 #include <cmath>
 #include <limits>

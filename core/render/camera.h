@@ -3,8 +3,8 @@
 // at the top left. The same primary rays are what the exporters reproduce.
 #pragma once
 
-#include "math/vec.h"
-#include "render/view.h"
+#include "asperity/math/vec.h"
+#include "asperity/render/view.h"
 
 namespace asperity {
 

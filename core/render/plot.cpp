@@ -1,13 +1,13 @@
-#include "render/plot.h"
+#include "asperity/render/plot.h"
 
 #include <tbb/parallel_for.h>
 
 #include <cmath>
 
-#include "eval/evaluator.h"
-#include "eval/lipschitz.h"
-#include "fractal/fields.h"
-#include "render/tracer.h"
+#include "asperity/eval/evaluator.h"
+#include "asperity/eval/lipschitz.h"
+#include "asperity/fractal/fields.h"
+#include "asperity/render/tracer.h"
 
 namespace asperity {
 

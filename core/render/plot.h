@@ -2,14 +2,14 @@
 // the zero set drawn bold. Several fields become panels side by side (Figure 1).
 #pragma once
 
-#include "field/field.h"
-#include "image/image.h"
+#include "asperity/field/field.h"
+#include "asperity/image/image.h"
 #include <array>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "math/vec.h"
+#include "asperity/math/vec.h"
 
 namespace asperity {
 

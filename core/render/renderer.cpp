@@ -1,4 +1,4 @@
-#include "render/renderer.h"
+#include "asperity/render/renderer.h"
 
 #include <tbb/global_control.h>
 #include <tbb/enumerable_thread_specific.h>

@@ -6,10 +6,10 @@
 
 #include <string>
 
-#include "image/image.h"
-#include "image/pixels.h"
-#include "render/tracer.h"
-#include "render/view.h"
+#include "asperity/image/image.h"
+#include "asperity/image/pixels.h"
+#include "asperity/render/tracer.h"
+#include "asperity/render/view.h"
 
 namespace asperity {
 

@@ -1,11 +1,11 @@
-#include "render/tracer.h"
+#include "asperity/render/tracer.h"
 
 #include <cmath>
 #include <optional>
 #include <stdexcept>
 
-#include "eval/slope.h"
-#include "fractal/rifs.h"
+#include "asperity/eval/slope.h"
+#include "asperity/fractal/rifs.h"
 
 namespace asperity {
 

@@ -40,8 +40,8 @@
 #include <string>
 #include <vector>
 
-#include "eval/evaluator.h"
-#include "render/camera.h"
+#include "asperity/eval/evaluator.h"
+#include "asperity/render/camera.h"
 
 namespace asperity {
 

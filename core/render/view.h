@@ -3,7 +3,7 @@
 // them in (Scene::view); a program can as well.
 #pragma once
 
-#include "math/vec.h"
+#include "asperity/math/vec.h"
 
 namespace asperity {
 

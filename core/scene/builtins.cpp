@@ -5,10 +5,10 @@
 #include <numbers>
 #include <optional>
 
-#include "field/primitive.h"
-#include "field/shapes.h"
-#include "noise/fbm.h"
-#include "scene/expr.h"
+#include "asperity/field/primitive.h"
+#include "asperity/field/shapes.h"
+#include "asperity/noise/fbm.h"
+#include "asperity/scene/expr.h"
 
 namespace asperity {
 

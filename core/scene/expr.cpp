@@ -1,4 +1,4 @@
-#include "scene/expr.h"
+#include "asperity/scene/expr.h"
 
 #include <cctype>
 #include <charconv>

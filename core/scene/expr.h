@@ -21,9 +21,9 @@
 #include <variant>
 #include <vector>
 
-#include "field/field.h"
-#include "math/vec.h"
-#include "scene/error.h"
+#include "asperity/field/field.h"
+#include "asperity/math/vec.h"
+#include "asperity/scene/error.h"
 
 namespace asperity {
 

@@ -1,6 +1,6 @@
-#include "eval/lipschitz.h"
-#include "fractal/fields.h"
-#include "scene/scene.h"
+#include "asperity/eval/lipschitz.h"
+#include "asperity/fractal/fields.h"
+#include "asperity/scene/scene.h"
 
 namespace asperity {
 

@@ -1,4 +1,4 @@
-#include "scene/scene.h"
+#include "asperity/scene/scene.h"
 
 #include <cmath>
 #include <cstdlib>
@@ -11,8 +11,8 @@
 #define TOML_EXCEPTIONS 1
 #include <toml++/toml.h>
 
-#include "fractal/rifs.h"
-#include "scene/expr.h"
+#include "asperity/fractal/rifs.h"
+#include "asperity/scene/expr.h"
 
 namespace asperity {
 

@@ -23,12 +23,12 @@
 #include <string>
 #include <vector>
 
-#include "field/field.h"
-#include "math/vec.h"
-#include "render/plot.h"
-#include "render/renderer.h"
-#include "render/view.h"
-#include "scene/error.h"
+#include "asperity/field/field.h"
+#include "asperity/math/vec.h"
+#include "asperity/render/plot.h"
+#include "asperity/render/renderer.h"
+#include "asperity/render/view.h"
+#include "asperity/scene/error.h"
 
 namespace asperity {
 

@@ -1,4 +1,4 @@
-#include "util/files.h"
+#include "asperity/util/files.h"
 
 #include <signal.h>
 #include <unistd.h>
@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <utility>
 
@@ -106,6 +107,14 @@ std::string safe_file_stem(const std::string& path) {
   for (char c : std::filesystem::path(path).stem().string())
     stem += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
   return stem;
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read '" + path + "'");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
 }
 
 }  // namespace asperity

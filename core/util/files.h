@@ -16,6 +16,9 @@ void write_through_temporary(const std::string& path, const std::function<void(c
 
 void write_file_atomically(const std::string& path, const std::string& contents);
 
+// The whole file as bytes; throws std::runtime_error naming the path when it cannot be read.
+std::string read_text(const std::string& path);
+
 // A file that must not outlive the work that makes it (a temporary output, a renderer's
 // scratch file): removed when the guard ends, or by remove_temporary_files() if the process
 // is interrupted first.

@@ -1,12 +1,12 @@
-#include "blender/blender_export.h"
+#include "asperity/blender/blender_export.h"
 
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
 
-#include "blender/render_script.h"
-#include "process.h"
-#include "util/files.h"
+#include "blender/render_script.h"  // generated
+#include "asperity/util/process.h"
+#include "asperity/util/files.h"
 
 namespace asperity {
 

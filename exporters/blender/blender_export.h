@@ -5,10 +5,10 @@
 
 #include <string>
 
-#include "image/image.h"
-#include "image/pixels.h"
-#include "scene/scene.h"
-#include "vdb/vdb_writer.h"
+#include "asperity/image/image.h"
+#include "asperity/image/pixels.h"
+#include "asperity/scene/scene.h"
+#include "asperity/vdb/vdb_writer.h"
 
 namespace asperity {
 

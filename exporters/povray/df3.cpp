@@ -1,4 +1,4 @@
-#include "povray/df3.h"
+#include "asperity/povray/df3.h"
 
 #include <tbb/parallel_for.h>
 
@@ -8,10 +8,10 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "eval/evaluator.h"
-#include "eval/lipschitz.h"
-#include "povray/pov_writer.h"
-#include "util/files.h"
+#include "asperity/eval/evaluator.h"
+#include "asperity/eval/lipschitz.h"
+#include "asperity/povray/sdl.h"
+#include "asperity/util/files.h"
 
 namespace asperity {
 

@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "field/field.h"
-#include "math/vec.h"
-#include "scene/scene.h"
+#include "asperity/field/field.h"
+#include "asperity/math/vec.h"
+#include "asperity/scene/scene.h"
 
 namespace asperity {
 

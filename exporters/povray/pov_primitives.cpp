@@ -2,15 +2,16 @@
 // SDL that evaluates its primitive at (x, y, z), declaring what it needs through the writer.
 // Every one computes the same operations in the same order as the primitive's exact value,
 // so that POV-Ray's numbers equal asperity's bit for bit (tests/exporters/povray_test.cpp).
-#include "povray/pov_primitives.h"
+#include "asperity/povray/pov_primitives.h"
 
 #include <cmath>
 #include <map>
 #include <sstream>
 #include <stdexcept>
 
-#include "fractal/rifs.h"
-#include "povray/pov_writer.h"
+#include "asperity/fractal/rifs.h"
+#include "asperity/povray/pov_writer.h"
+#include "asperity/povray/sdl.h"
 
 namespace asperity {
 

@@ -4,7 +4,7 @@
 #include <string>
 #include <string_view>
 
-#include "field/primitive.h"
+#include "asperity/field/primitive.h"
 
 namespace asperity {
 

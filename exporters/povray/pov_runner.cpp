@@ -1,12 +1,12 @@
-#include "povray/pov_runner.h"
+#include "asperity/povray/pov_runner.h"
 
 #include <filesystem>
 #include <regex>
 #include <sstream>
 #include <vector>
 
-#include "process.h"
-#include "util/files.h"
+#include "asperity/util/process.h"
+#include "asperity/util/files.h"
 
 namespace asperity {
 

@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "image/image.h"
+#include "asperity/image/image.h"
 
 namespace asperity {
 

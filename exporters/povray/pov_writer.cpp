@@ -1,4 +1,4 @@
-#include "povray/pov_writer.h"
+#include "asperity/povray/pov_writer.h"
 
 #include <cmath>
 #include <cstdio>
@@ -8,27 +8,15 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "eval/evaluator.h"
-#include "eval/lipschitz.h"
-#include "field/blend.h"
-#include "povray/df3.h"
-#include "povray/pov_primitives.h"
+#include "asperity/eval/evaluator.h"
+#include "asperity/eval/lipschitz.h"
+#include "asperity/field/blend.h"
+#include "asperity/povray/df3.h"
+#include "asperity/povray/pov_primitives.h"
+#include "asperity/povray/sdl.h"
 
 namespace asperity {
 
-
-std::string pov_number(double v) {
-  if (!std::isfinite(v)) throw std::invalid_argument("a constant is not finite: POV-Ray functions cannot hold it");
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return v < 0 || std::signbit(v) ? "(" + std::string(buf) + ")" : buf;
-}
-
-std::string pov_identifier(const std::string& name) {
-  std::string id = "F_";
-  for (char c : name) id += (std::isalnum(static_cast<unsigned char>(c)) ? c : '_');
-  return id;
-}
 
 namespace {
 

@@ -18,10 +18,11 @@
 #include <string>
 #include <vector>
 
-#include "field/field.h"
-#include "field/primitive.h"
-#include "image/pixels.h"
-#include "scene/scene.h"
+#include "asperity/field/field.h"
+#include "asperity/field/primitive.h"
+#include "asperity/image/pixels.h"
+#include "asperity/povray/sdl.h"
+#include "asperity/scene/scene.h"
 
 namespace asperity {
 
@@ -86,10 +87,6 @@ class PovFunctionWriter {
   const Node* defining_ = nullptr;
 };
 
-// A legal SDL identifier for a scene's field name (prefix F_, other characters → _).
-std::string pov_identifier(const std::string& name);
-// A double as SDL text that parses to the same double.
-std::string pov_number(double v);
 
 // The whole .pov file for a scene's surface (named fields become functions). For a sampled
 // export, `grid` receives the samples that the caller writes to options.df3_file.

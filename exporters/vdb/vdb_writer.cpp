@@ -1,4 +1,4 @@
-#include "vdb/vdb_writer.h"
+#include "asperity/vdb/vdb_writer.h"
 
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/LevelSetUtil.h>
@@ -14,9 +14,9 @@
 #include <stdexcept>
 #include <vector>
 
-#include "eval/evaluator.h"
-#include "eval/lipschitz.h"
-#include "util/files.h"
+#include "asperity/eval/evaluator.h"
+#include "asperity/eval/lipschitz.h"
+#include "asperity/util/files.h"
 
 namespace asperity {
 

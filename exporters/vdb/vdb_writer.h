@@ -9,8 +9,8 @@
 
 #include <string>
 
-#include "field/field.h"
-#include "math/vec.h"
+#include "asperity/field/field.h"
+#include "asperity/math/vec.h"
 
 namespace asperity {
 

@@ -8,10 +8,10 @@
 #include <functional>
 #include <numbers>
 
-#include "eval/lipschitz.h"
-#include "field/shapes.h"
-#include "noise/fbm.h"
-#include "noise/noise.h"
+#include "asperity/eval/lipschitz.h"
+#include "asperity/field/shapes.h"
+#include "asperity/noise/fbm.h"
+#include "asperity/noise/noise.h"
 #include "support.h"
 
 namespace asperity {

@@ -3,9 +3,9 @@
 // the local bounds of segment tracing (eval/slope.h) hold on random segments.
 #include <gtest/gtest.h>
 
-#include "eval/lipschitz.h"
-#include "eval/slope.h"
-#include "scene/scene.h"
+#include "asperity/eval/lipschitz.h"
+#include "asperity/eval/slope.h"
+#include "asperity/scene/scene.h"
 #include "support.h"
 
 namespace asperity {

@@ -11,9 +11,9 @@
 #include <map>
 #include <sstream>
 
-#include "field/shapes.h"
-#include "noise/fbm.h"
-#include "scene/scene.h"
+#include "asperity/field/shapes.h"
+#include "asperity/noise/fbm.h"
+#include "asperity/scene/scene.h"
 #include "support.h"
 
 namespace asperity {

@@ -8,12 +8,12 @@
 #include <filesystem>
 #include <numbers>
 
-#include "blender/blender_export.h"
-#include "eval/evaluator.h"
-#include "fractal/fields.h"
-#include "image/compare.h"
-#include "render/renderer.h"
-#include "scene/scene.h"
+#include "asperity/blender/blender_export.h"
+#include "asperity/eval/evaluator.h"
+#include "asperity/fractal/fields.h"
+#include "asperity/image/compare.h"
+#include "asperity/render/renderer.h"
+#include "asperity/scene/scene.h"
 #include "support.h"
 
 namespace asperity {

@@ -7,10 +7,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "blender/blender_export.h"
-#include "povray/pov_runner.h"
-#include "povray/pov_writer.h"
-#include "scene/scene.h"
+#include "asperity/blender/blender_export.h"
+#include "asperity/povray/pov_runner.h"
+#include "asperity/povray/pov_writer.h"
+#include "asperity/scene/scene.h"
 
 namespace asperity {
 namespace {

@@ -8,12 +8,12 @@
 #include <fstream>
 #include <sstream>
 
-#include "eval/evaluator.h"
-#include "eval/lipschitz.h"
-#include "povray/pov_runner.h"
-#include "povray/pov_writer.h"
-#include "render/renderer.h"
-#include "scene/scene.h"
+#include "asperity/eval/evaluator.h"
+#include "asperity/eval/lipschitz.h"
+#include "asperity/povray/pov_runner.h"
+#include "asperity/povray/pov_writer.h"
+#include "asperity/render/renderer.h"
+#include "asperity/scene/scene.h"
 #include "support.h"
 
 namespace asperity {
@@ -192,8 +192,8 @@ TEST(PovRunner, ParsesWrappedStatistics) {
 }  // namespace
 }  // namespace asperity
 
-#include "fractal/fields.h"
-#include "povray/df3.h"
+#include "asperity/fractal/fields.h"
+#include "asperity/povray/df3.h"
 
 namespace asperity {
 namespace {

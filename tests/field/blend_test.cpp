@@ -1,10 +1,10 @@
 // The superelliptic blend as we read Hart 1995, §5, Eq. 21–23.
-#include "field/blend.h"
+#include "asperity/field/blend.h"
 
 #include <gtest/gtest.h>
 
-#include "eval/lipschitz.h"
-#include "field/shapes.h"
+#include "asperity/eval/lipschitz.h"
+#include "asperity/field/shapes.h"
 #include "support.h"
 
 namespace asperity {

@@ -1,10 +1,10 @@
 // The field graph: deduplication and the builder's rewrites (which the POV-Ray exporter
 // relies on to write text that rounds like the exact evaluator).
-#include "field/field.h"
+#include "asperity/field/field.h"
 
 #include <gtest/gtest.h>
 
-#include "field/shapes.h"
+#include "asperity/field/shapes.h"
 
 namespace asperity {
 namespace {

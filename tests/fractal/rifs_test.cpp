@@ -1,15 +1,15 @@
 // Linear fractals: validation, the escape time and distance fields against points whose
 // answers are known, and the hierarchy tracer against sphere tracing of the distance.
-#include "fractal/rifs.h"
+#include "asperity/fractal/rifs.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "eval/evaluator.h"
-#include "fractal/fields.h"
-#include "render/renderer.h"
-#include "scene/scene.h"
+#include "asperity/eval/evaluator.h"
+#include "asperity/fractal/fields.h"
+#include "asperity/render/renderer.h"
+#include "asperity/scene/scene.h"
 #include "support.h"
 
 namespace asperity {
@@ -232,7 +232,7 @@ TEST(FractalNodes, IntervalsContainSampledValuesAndDistanceGradientIsExact) {
 }  // namespace
 }  // namespace asperity
 
-#include "fractal/julia.h"
+#include "asperity/fractal/julia.h"
 
 namespace asperity {
 namespace {

@@ -1,8 +1,8 @@
 // Image comparison: coverage, colour failure counts and normal angles on images whose
 // differences are known.
-#include "image/compare.h"
+#include "asperity/image/compare.h"
 
-#include "math/vec.h"
+#include "asperity/math/vec.h"
 
 #include <gtest/gtest.h>
 

@@ -6,9 +6,9 @@
 
 #include <cmath>
 
-#include "eval/evaluator.h"
-#include "eval/lipschitz.h"
-#include "scene/scene.h"
+#include "asperity/eval/evaluator.h"
+#include "asperity/eval/lipschitz.h"
+#include "asperity/scene/scene.h"
 #include "support.h"
 
 namespace asperity {

@@ -1,6 +1,6 @@
 // Gradient noise: its range and period, float/double agreement of the lattice hash, and
 // the Lipschitz constant against the largest gradient a search can find.
-#include "noise/noise.h"
+#include "asperity/noise/noise.h"
 
 #include <gtest/gtest.h>
 
@@ -8,9 +8,9 @@
 #include <cstring>
 #include <vector>
 
-#include "eval/lipschitz.h"
-#include "noise/fbm.h"
-#include "noise/noise_batch.h"
+#include "asperity/eval/lipschitz.h"
+#include "asperity/noise/fbm.h"
+#include "asperity/noise/noise_batch.h"
 #include "support.h"
 
 namespace asperity {

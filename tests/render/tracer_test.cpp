@@ -5,10 +5,10 @@
 #include <cmath>
 #include <numbers>
 
-#include "eval/lipschitz.h"
-#include "field/shapes.h"
-#include "render/renderer.h"
-#include "scene/scene.h"
+#include "asperity/eval/lipschitz.h"
+#include "asperity/field/shapes.h"
+#include "asperity/render/renderer.h"
+#include "asperity/scene/scene.h"
 #include "support.h"
 
 namespace asperity {

@@ -1,9 +1,9 @@
 // Scene files: the bundled scenes load; bad input is an error that points at the problem.
-#include "scene/scene.h"
+#include "asperity/scene/scene.h"
 
 #include <gtest/gtest.h>
 
-#include "eval/evaluator.h"
+#include "asperity/eval/evaluator.h"
 #include "support.h"
 
 namespace asperity {

@@ -7,7 +7,7 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "util/files.h"
+#include "asperity/util/files.h"
 
 namespace asperity {
 namespace {

@@ -1,4 +1,4 @@
-#include "process.h"
+#include "asperity/util/process.h"
 
 #include <fcntl.h>
 #include <signal.h>
