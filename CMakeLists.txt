@@ -61,6 +61,7 @@ endif()
 add_subdirectory(core)
 add_subdirectory(exporters)
 add_subdirectory(harness)
+add_subdirectory(cli)
 
 if(ASPERITY_BUILD_TESTS)
   enable_testing()

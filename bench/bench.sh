@@ -11,7 +11,7 @@
 # temporary folder, removed). Slow: POV-Ray takes minutes on the exact noise.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-asp=$root/build/harness/asperity
+asp=$root/build/cli/asperity
 size=512 keep=""
 while [ $# -gt 0 ]; do
   case "$1" in

@@ -14,6 +14,7 @@ add_library(asperity SHARED
   eval/evaluator.cpp
   eval/lipschitz.cpp
   eval/slope.cpp
+  eval/summary.cpp
   scene/expr.cpp
   scene/builtins.cpp
   scene/scene.cpp

@@ -13,4 +13,4 @@ shift || true
 bash scripts/install-deps.sh
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build
-build/harness/asperity harness scenes -o "$out" "$@"
+build/cli/asperity harness scenes -o "$out" "$@"

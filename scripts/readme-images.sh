@@ -3,7 +3,7 @@
 # Usage: scripts/readme-images.sh   (after building into build/)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-a=build/harness/asperity
+a=build/cli/asperity
 img=docs/images
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT

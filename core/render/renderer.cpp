@@ -17,6 +17,12 @@
 namespace asperity {
 
 
+void check_spp(int spp) {
+  const int n = int(std::lround(std::sqrt(double(spp))));
+  if (spp < 1 || spp > 256 || n * n != spp)
+    throw std::invalid_argument("spp must be a square number from 1 to 256 (1, 4, 9, 16, ...)");
+}
+
 namespace {
 
 using namespace render_channel;
@@ -64,8 +70,8 @@ class Progress {
 }  // namespace
 
 RenderResult render(const Field& surface, const View& view, const RenderOptions& o) {
+  check_spp(o.spp);
   const int n = int(std::lround(std::sqrt(double(o.spp))));
-  if (n * n != o.spp || n < 1) throw std::invalid_argument("spp must be a square number (1, 4, 9, 16, ...)");
   const auto start = std::chrono::steady_clock::now();
   const Tape tape = compile(surface);
   const Tape ssa = o.tracer.kind == TracerKind::Segment ? compile_ssa(surface) : Tape{};

@@ -14,6 +14,10 @@
 namespace asperity {
 
 
+// Samples per pixel: a square number (an n×n grid of subpixel samples) from 1 to 256. Throws
+// std::invalid_argument with the one message every caller shows.
+void check_spp(int spp);
+
 struct RenderOptions {
   int width = 256, height = 256;
   int spp = 1;                 // a square number: an n×n grid of subpixel samples

@@ -386,8 +386,11 @@ class Loader {
     r.max_gradient = get_number(t, "max_gradient", r.max_gradient);
     if (r.max_gradient < 0) fail(*t.get("max_gradient"), "'max_gradient' must be >= 0 (0: the Lipschitz bound)");
     r.spp = get_int(t, "spp", r.spp, 1, 256);
-    const int root = int(std::lround(std::sqrt(double(r.spp))));
-    if (root * root != r.spp) fail(*t.get("spp"), "'spp' must be a square number (1, 4, 9, 16, ...)");
+    try {
+      check_spp(r.spp);
+    } catch (const std::invalid_argument& e) {
+      fail(*t.get("spp"), e.what());
+    }
   }
 
   void load_expectations(const toml::table& expect, Scene& s) const {

@@ -282,11 +282,12 @@ std::string export_pov_scene(const Scene& scene, const std::string& surface_name
   const Camera& c = scene.camera;
   const double aspect = double(o.width) / o.height;
   os << "// asperity's primary rays: a right-handed scene needs the negated right vector\n";
+  const char* right = o.test_mirror_camera ? " right x*" : " right -x*";
   if (c.orthographic) {
-    os << "camera { orthographic location " << vec(c.eye) << " right -x*" << pov_number(c.ortho_width) << " up y*"
+    os << "camera { orthographic location " << vec(c.eye) << right << pov_number(c.ortho_width) << " up y*"
        << pov_number(c.ortho_width / aspect) << " sky " << vec(c.up) << " look_at " << vec(c.look_at) << " }\n";
   } else {
-    os << "camera { perspective location " << vec(c.eye) << " right -x*" << pov_number(aspect) << " up y sky "
+    os << "camera { perspective location " << vec(c.eye) << right << pov_number(aspect) << " up y sky "
        << vec(c.up) << " angle " << pov_number(c.fov_degrees) << " look_at " << vec(c.look_at) << " }\n";
   }
   const Light& l = scene.light;

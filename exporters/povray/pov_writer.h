@@ -42,6 +42,9 @@ struct PovExportOptions {
   // Samples taken before at the same resolution (read back from an earlier export's df3 file):
   // used instead of sampling the field again, so that several modes share one sampling.
   const DensityGrid* samples = nullptr;
+  // For the harness's self-test only: the classic mirrored export (POV-Ray's camera is
+  // left-handed unless `right` is negated; this drops the sign), which it must catch.
+  bool test_mirror_camera = false;
 };
 
 class PovFunctionWriter {
