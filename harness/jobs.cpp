@@ -205,7 +205,7 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id, cons
           // One sample per pixel at its centre, like the other two, so coverage is 0 or 1.
           j.argv = {s.executable, "render", scene_file, "-o", (fs::path(dir) / "render.exr").string(), "--size",
                     size_w, size_h, "--aov", mode_name(m), "--spp", "1", "-q", "--stats", stats};
-          j.method = scene.render.tracer + " tracer";
+          j.method = std::string(tracer_name(scene.render.tracer)) + " tracer";
           break;
         case Renderer::Povray:
           j.argv = {s.executable, "export", "pov", scene_file, "-o", dir, "--mode", mode_name(m),

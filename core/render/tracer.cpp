@@ -10,11 +10,8 @@
 namespace asperity {
 
 TracerKind parse_tracer_kind(const std::string& name) {
-  if (name == "sphere") return TracerKind::Sphere;
-  if (name == "segment") return TracerKind::Segment;
-  if (name == "march") return TracerKind::March;
-  if (name == "pov") return TracerKind::Pov;
-  if (name == "hierarchy") return TracerKind::Hierarchy;
+  for (TracerKind k : kTracerKinds)
+    if (name == tracer_name(k)) return k;
   throw std::invalid_argument("unknown tracer '" + name + "' (sphere, segment, march, pov or hierarchy)");
 }
 

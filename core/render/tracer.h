@@ -48,6 +48,8 @@ namespace asperity {
 class Rifs;
 
 enum class TracerKind { Sphere, Segment, March, Pov, Hierarchy };
+inline constexpr TracerKind kTracerKinds[] = {TracerKind::Sphere, TracerKind::Segment, TracerKind::March,
+                                              TracerKind::Pov, TracerKind::Hierarchy};
 TracerKind parse_tracer_kind(const std::string& name);  // throws std::invalid_argument
 const char* tracer_name(TracerKind k);
 

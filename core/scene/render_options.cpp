@@ -7,7 +7,7 @@ namespace asperity {
 RenderOptions render_options(const Scene& scene, const Field& surface) {
   RenderOptions o;
   o.width = scene.render.width, o.height = scene.render.height, o.spp = scene.render.spp;
-  o.tracer.kind = parse_tracer_kind(scene.render.tracer);
+  o.tracer.kind = scene.render.tracer;
   o.tracer.lipschitz = lipschitz_bound(surface, scene.bounds);
   o.tracer.hit_tolerance = scene.render.hit_tolerance;
   o.tracer.max_steps = scene.render.max_steps;

@@ -376,7 +376,9 @@ class Loader {
                              "accuracy", "max_gradient", "spp"});
     r.field = get_string(t, "field", r.field);
     get_size(t, r.width, r.height);
-    r.tracer = get_choice(t, "tracer", r.tracer, {"sphere", "segment", "march", "pov", "hierarchy"});
+    std::vector<std::string> tracers;
+    for (TracerKind k : kTracerKinds) tracers.push_back(tracer_name(k));
+    r.tracer = parse_tracer_kind(get_choice(t, "tracer", tracer_name(r.tracer), tracers));
     r.hit_tolerance = get_positive(t, "hit_tolerance", r.hit_tolerance);
     r.max_steps = get_int(t, "max_steps", r.max_steps, 1, 1 << 20);
     r.relaxation = get_number(t, "relaxation", r.relaxation);

@@ -35,7 +35,7 @@ namespace asperity {
 struct RenderSettings {
   std::string field = "surface";
   int width = 256, height = 256;
-  std::string tracer = "sphere";  // sphere | segment | march | pov | hierarchy
+  TracerKind tracer = TracerKind::Sphere;  // resolved here once: sphere | segment | march | pov | hierarchy
   double hit_tolerance = 1e-5;    // sphere: f/λ below this is the surface
   int max_steps = 2048;           // sphere: steps per ray before it counts as step-capped
   double relaxation = 1;          // sphere: over-relaxation ω in [1, 2)

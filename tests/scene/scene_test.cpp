@@ -32,6 +32,16 @@ surface = "translate(ball, [0, 1, 0]) + 0 * x"
   EXPECT_EQ(s.render.field, "surface");
 }
 
+// The scene file and the command line name the tracers from one list (a scene could not say
+// "segment" while the command line could).
+TEST(Scene, EveryTracerTheCommandLineKnowsIsAcceptedInAFile) {
+  for (TracerKind k : kTracerKinds) {
+    const Scene s = parse_scene(std::string("[fields]\nsurface = \"x\"\n[render]\ntracer = \"") + tracer_name(k) + "\"\n",
+                                "t.toml");
+    EXPECT_EQ(s.render.tracer, k) << tracer_name(k);
+  }
+}
+
 struct BadScene {
   std::string name, text;
   int line, column;
