@@ -6,7 +6,7 @@ set -euo pipefail
 
 packages=(
   # build (clang: the libFuzzer targets)
-  cmake ninja-build g++ pkg-config clang-14 libclang-rt-14-dev
+  cmake ninja-build g++ pkg-config clang-14 libclang-rt-14-dev clang-format
   # libraries (docs/renderers.md: OpenVDB's headers need Boost, find_package(OpenVDB) needs iostreams)
   libopenimageio-dev openimageio-tools
   libopenvdb-dev libboost-dev libboost-iostreams-dev

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Builds asperity and runs every test (unit, CLI, install, POV-Ray, Blender), then the unit
-# and CLI tests again in a second tree under AddressSanitizer and UndefinedBehaviorSanitizer
+# Checks the code's formatting (scripts/check-format.sh), builds asperity and runs every test
+# (unit, CLI, install, POV-Ray, Blender), then the unit and CLI tests again in a second tree under AddressSanitizer and UndefinedBehaviorSanitizer
 # (leaks included), then a short run of each libFuzzer target (scripts/fuzz.sh). Installs
 # missing system packages first.
 # Usage: scripts/test.sh [build-dir]
@@ -9,6 +9,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
 bash scripts/install-deps.sh
+bash scripts/check-format.sh
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build "$build"
 ctest --test-dir "$build" --output-on-failure -j "$(nproc)" --timeout 600
