@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Checks the code's formatting (scripts/check-format.sh), builds asperity and runs every test
-# (unit, CLI, install, POV-Ray, Blender), then the unit and CLI tests again in a second tree under AddressSanitizer and UndefinedBehaviorSanitizer
-# (leaks included), then a short run of each libFuzzer target (scripts/fuzz.sh). Installs
-# missing system packages first.
+# (unit, CLI, install, POV-Ray, Blender), then the unit and CLI tests again in a second tree
+# under AddressSanitizer and UndefinedBehaviorSanitizer (leaks included), then a short run of
+# each libFuzzer target (scripts/fuzz.sh). Installs missing system packages first.
 # Usage: scripts/test.sh [build-dir]
 #   ASPERITY_SKIP_SANITIZERS=1 skips the second pass, ASPERITY_SKIP_FUZZ=1 the fuzzing.
 set -euo pipefail
