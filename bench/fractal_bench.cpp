@@ -39,7 +39,8 @@ void BM_Escape(benchmark::State& state, const std::string& scene, const std::str
   const int depth = int(state.range(0));
   const auto pts = points(*s, 4096);
   std::size_t i = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(escape_time(*s, pts[i++ % pts.size()], depth, true).value);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(escape_time(*s, pts[i++ % pts.size()], depth, true).value);
   state.SetItemsProcessed(state.iterations());
 }
 
@@ -65,23 +66,33 @@ void BM_Render(benchmark::State& state, const std::string& scene, TracerKind kin
   o.tracer.kind = kind;
   RenderStats st;
   for (auto _ : state) st = render(*sc.surface, sc.view(), o).stats;
-  state.counters["per_pixel"] = st.evaluations_per_pixel(512L * 512);  // evaluations, or balls for hierarchy
+  state.counters["per_pixel"] =
+      st.evaluations_per_pixel(512L * 512);  // evaluations, or balls for hierarchy
   state.counters["hit_px"] = double(st.hits);
 }
 
 BENCHMARK_CAPTURE(BM_Escape, gasket, "figure2-gasket", "gasket")->DenseRange(4, 12, 2);
 BENCHMARK_CAPTURE(BM_Escape, leaf, "figure4-leaf-stem", "leaf")->DenseRange(4, 12, 2);
 BENCHMARK_CAPTURE(BM_Distance, gasket, "figure2-gasket", "gasket")->DenseRange(4, 12, 2);
-BENCHMARK_CAPTURE(BM_Distance, tetrahedron, "sierpinski-tetrahedron", "tetrahedron")->DenseRange(4, 12, 2);
+BENCHMARK_CAPTURE(BM_Distance, tetrahedron, "sierpinski-tetrahedron", "tetrahedron")
+    ->DenseRange(4, 12, 2);
 BENCHMARK_CAPTURE(BM_Distance, sponge, "menger-sponge", "sponge")->DenseRange(2, 6, 1);
 BENCHMARK_CAPTURE(BM_Render, tetrahedron_sphere, "sierpinski-tetrahedron", TracerKind::Sphere)
-    ->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
 BENCHMARK_CAPTURE(BM_Render, tetrahedron_hierarchy, "sierpinski-tetrahedron", TracerKind::Hierarchy)
-    ->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
 BENCHMARK_CAPTURE(BM_Render, sponge_sphere, "menger-sponge", TracerKind::Sphere)
-    ->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
 BENCHMARK_CAPTURE(BM_Render, sponge_hierarchy, "menger-sponge", TracerKind::Hierarchy)
-    ->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
 
 }  // namespace
 

@@ -92,8 +92,12 @@ int main() {
           for (int b = 0; b < 6; ++b)
             for (int e = 0; e < 6; ++e)
               m = std::max(m, gradient_magnitude(c, (a + 0.5) / 6, (b + 0.5) / 6, (e + 0.5) / 6));
-        if (top.size() < 100000) top.push({m, i, j, k});
-        else if (m > top.top().g) { top.pop(); top.push({m, i, j, k}); }
+        if (top.size() < 100000)
+          top.push({m, i, j, k});
+        else if (m > top.top().g) {
+          top.pop();
+          top.push({m, i, j, k});
+        }
       }
     if (i % 32 == 0) std::fprintf(stderr, "\rcells: %d/289 planes", i);
   }
@@ -112,7 +116,11 @@ int main() {
         double q[3];
         for (int a = 0; a < 3; ++a) q[a] = std::clamp(p[a] + step * jitter(rng), 0.0, 1.0);
         const double gq = gradient_magnitude(c, q[0], q[1], q[2]);
-        if (gq > g) { g = gq; std::copy(q, q + 3, p); } else step *= 0.95;
+        if (gq > g) {
+          g = gq;
+          std::copy(q, q + 3, p);
+        } else
+          step *= 0.95;
       }
       if (g > best) {
         best = g;

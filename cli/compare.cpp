@@ -37,28 +37,43 @@ int compare_cmd(const CompareArgs& a) {
   }
   ImageComparison c;
   try {
-    c = compare_images(ia, ib, a.thresholds, parse_normal_source(a.normals_a, ia), parse_normal_source(a.normals_b, ib));
+    c = compare_images(ia, ib, a.thresholds, parse_normal_source(a.normals_a, ia),
+                       parse_normal_source(a.normals_b, ib));
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
   if (!a.diff.empty()) write_image(difference_image(ia, ib), a.diff);
   if (a.json) {
-    nlohmann::json j = {{"a", a.a}, {"b", a.b}, {"pixels", c.pixels}, {"coverage_iou", c.coverage_iou},
-                        {"coverage_differ", c.coverage_differ}, {"rmse", c.rmse}, {"psnr", c.psnr},
-                        {"max_error", c.max_error}, {"fail_pixels", c.fail_pixels}, {"fail_percent", c.fail_percent},
+    nlohmann::json j = {{"a", a.a},
+                        {"b", a.b},
+                        {"pixels", c.pixels},
+                        {"coverage_iou", c.coverage_iou},
+                        {"coverage_differ", c.coverage_differ},
+                        {"rmse", c.rmse},
+                        {"psnr", c.psnr},
+                        {"max_error", c.max_error},
+                        {"fail_pixels", c.fail_pixels},
+                        {"fail_percent", c.fail_percent},
                         {"passed", c.passed}};
-    if (c.has_normals) j["normal_degrees"] = {{"mean", c.normal_mean}, {"median", c.normal_median}, {"p99", c.normal_p99}, {"max", c.normal_max}};
+    if (c.has_normals)
+      j["normal_degrees"] = {{"mean", c.normal_mean},
+                             {"median", c.normal_median},
+                             {"p99", c.normal_p99},
+                             {"max", c.normal_max}};
     if (c.has_depth) j["depth_relative"] = {{"mean", c.depth_rel_mean}, {"max", c.depth_rel_max}};
     std::cout << j.dump(2) << '\n';
   } else {
-    std::printf("coverage   IoU %.6f, %ld of %ld pixels differ (a covers %ld, b %ld)\n", c.coverage_iou, c.coverage_differ,
-                c.pixels, c.covered_a, c.covered_b);
-    std::printf("colour     RMSE %.6g, PSNR %.2f dB, max %.6g; %ld pixels (%.3f %%) over failthresh %g\n", c.rmse, c.psnr,
-                c.max_error, c.fail_pixels, c.fail_percent, a.thresholds.failthresh);
+    std::printf("coverage   IoU %.6f, %ld of %ld pixels differ (a covers %ld, b %ld)\n",
+                c.coverage_iou, c.coverage_differ, c.pixels, c.covered_a, c.covered_b);
+    std::printf(
+        "colour     RMSE %.6g, PSNR %.2f dB, max %.6g; %ld pixels (%.3f %%) over failthresh %g\n",
+        c.rmse, c.psnr, c.max_error, c.fail_pixels, c.fail_percent, a.thresholds.failthresh);
     if (c.has_normals)
-      std::printf("normals    mean %.4f deg, median %.4f, p99 %.4f, max %.4f (pixels both cover)\n", c.normal_mean,
-                  c.normal_median, c.normal_p99, c.normal_max);
-    if (c.has_depth) std::printf("depth      relative error mean %.3g, max %.3g\n", c.depth_rel_mean, c.depth_rel_max);
+      std::printf("normals    mean %.4f deg, median %.4f, p99 %.4f, max %.4f (pixels both cover)\n",
+                  c.normal_mean, c.normal_median, c.normal_p99, c.normal_max);
+    if (c.has_depth)
+      std::printf("depth      relative error mean %.3g, max %.3g\n", c.depth_rel_mean,
+                  c.depth_rel_max);
     std::printf("%s\n", c.passed ? "PASS" : "FAIL");
   }
   return c.passed ? 0 : 1;
@@ -68,15 +83,21 @@ int compare_cmd(const CompareArgs& a) {
 
 std::vector<Command> add_compare(CLI::App& app) {
   auto a = std::make_shared<CompareArgs>();
-  CLI::App* cmd = app.add_subcommand("compare", "compare two images: coverage, colour (OpenImageIO's compare), "
-                                                "normals and depth; exit 1 when they differ beyond the thresholds");
+  CLI::App* cmd =
+      app.add_subcommand("compare",
+                         "compare two images: coverage, colour (OpenImageIO's compare), "
+                         "normals and depth; exit 1 when they differ beyond the thresholds");
   cmd->add_option("a", a->a, "first image (.exr or .png)")->required();
   cmd->add_option("b", a->b, "second image")->required();
   cmd->add_option("-o,--diff", a->diff, "write a difference picture (.png or .exr)");
-  cmd->add_option("--failthresh", a->thresholds.failthresh, "a channel differing by more fails its pixel (0.02)");
-  cmd->add_option("--failpercent", a->thresholds.failpercent, "fail when more than this % of pixels fail (1)");
-  cmd->add_option("--hardfail", a->thresholds.hardfail, "fail when any channel differs by more (off)");
-  cmd->add_option("--normals-a", a->normals_a, "where a keeps normals: auto (N.X.. if present, else RGB), aov, rgb, none");
+  cmd->add_option("--failthresh", a->thresholds.failthresh,
+                  "a channel differing by more fails its pixel (0.02)");
+  cmd->add_option("--failpercent", a->thresholds.failpercent,
+                  "fail when more than this % of pixels fail (1)");
+  cmd->add_option("--hardfail", a->thresholds.hardfail,
+                  "fail when any channel differs by more (off)");
+  cmd->add_option("--normals-a", a->normals_a,
+                  "where a keeps normals: auto (N.X.. if present, else RGB), aov, rgb, none");
   cmd->add_option("--normals-b", a->normals_b, "the same for b");
   cmd->add_flag("--json", a->json, "machine-readable output");
   return {{cmd, [a] { return compare_cmd(*a); }}};

@@ -19,7 +19,8 @@ namespace {
 
 struct ExportArgs {
   std::string scene, out, field, mode = "shaded", blender_mode = "surface", stats;
-  std::string reuse_df3, reuse_vdb;  // samples of an earlier export to use instead of sampling again
+  std::string reuse_df3,
+      reuse_vdb;  // samples of an earlier export to use instead of sampling again
   // A deliberately broken export, for the harness's own test that it catches one:
   // mirror-camera (POV-Ray: the handedness bug), half-voxel (Blender: the offset bug).
   std::string fault;
@@ -29,15 +30,16 @@ struct ExportArgs {
   double voxel = 0.01;
 };
 
-
 // The scene as a broken volume export would see it (--fault half-voxel: the field moved by half
 // a voxel along every axis, the offset bug the Blender side must undo), or as it is.
 Scene with_voxel_fault(const Scene& scene, const std::string& field_name, const ExportArgs& a) {
   if (a.fault.empty()) return scene;
-  if (a.fault != "half-voxel") throw UsageError("--fault for a volume export: half-voxel, not '" + a.fault + "'");
+  if (a.fault != "half-voxel")
+    throw UsageError("--fault for a volume export: half-voxel, not '" + a.fault + "'");
   Scene s = scene;
   const double d = a.voxel / 2;
-  s.fields[field_name] = remap(scene.fields.at(field_name), Field::x() - d, Field::y() - d, Field::z() - d);
+  s.fields[field_name] =
+      remap(scene.fields.at(field_name), Field::x() - d, Field::y() - d, Field::z() - d);
   return s;
 }
 
@@ -50,7 +52,8 @@ int export_vdb_cmd(const ExportArgs& a) {
   const Field f = with_voxel_fault(scene, field_name, a).fields.at(field_name);
   if (out_dir.empty()) out_dir = ".";
   std::filesystem::create_directories(out_dir);
-  const std::string vdb = (std::filesystem::path(out_dir) / (safe_file_stem(path) + ".vdb")).string();
+  const std::string vdb =
+      (std::filesystem::path(out_dir) / (safe_file_stem(path) + ".vdb")).string();
   VdbExportOptions o;
   o.voxel_size = a.voxel;
   o.scene = path;
@@ -75,7 +78,8 @@ int export_blender_cmd(const ExportArgs& a) {
   BlenderExportOptions o;
   o.voxel_size = a.voxel;
   o.vdb_file = a.reuse_vdb;
-  if (!a.reuse_vdb.empty() && !a.fault.empty()) throw UsageError("--fault changes the field: it cannot reuse a --vdb");
+  if (!a.reuse_vdb.empty() && !a.fault.empty())
+    throw UsageError("--fault changes the field: it cannot reuse a --vdb");
   o.blender_mode = a.blender_mode;
   try {
     o.mode = parse_mode(a.mode);
@@ -93,7 +97,9 @@ int export_blender_cmd(const ExportArgs& a) {
     throw UsageError(path + ": " + err.what());
   }
   if (a.reuse_vdb.empty()) print_vdb_stats(e.vdb, e.vdb_stats);
-  std::fprintf(stderr, "export: %s and %s\nrender: blender -b --factory-startup --python-exit-code 1 --python %s -- %s\n",
+  std::fprintf(stderr,
+               "export: %s and %s\nrender: blender -b --factory-startup --python-exit-code 1 "
+               "--python %s -- %s\n",
                e.script.c_str(), e.params.c_str(), e.script.c_str(), e.params.c_str());
   nlohmann::json stats = {{"voxel_size", a.voxel}, {"image", e.output}};
   if (a.reuse_vdb.empty()) stats["export"] = vdb_stats_json(e.vdb_stats);
@@ -123,13 +129,16 @@ int export_pov(const ExportArgs& a) {
   o.height = a.size.empty() ? scene.render.height : a.size[1];
   const std::string stem = safe_file_stem(path);
   o.sampled_resolution = a.sampled;
-  if (a.fault == "mirror-camera") o.test_mirror_camera = true;
-  else if (!a.fault.empty()) throw UsageError("--fault for pov: mirror-camera, not '" + a.fault + "'");
+  if (a.fault == "mirror-camera")
+    o.test_mirror_camera = true;
+  else if (!a.fault.empty())
+    throw UsageError("--fault for pov: mirror-camera, not '" + a.fault + "'");
   o.df3_file = stem + ".df3";
   std::string text;
   DensityGrid grid, earlier;
   if (!a.reuse_df3.empty()) {
-    if (!a.sampled) throw UsageError("--df3 goes with --sampled N (the resolution it was sampled at)");
+    if (!a.sampled)
+      throw UsageError("--df3 goes with --sampled N (the resolution it was sampled at)");
     try {
       earlier = read_df3(a.reuse_df3);
     } catch (const std::runtime_error& e) {
@@ -147,24 +156,33 @@ int export_pov(const ExportArgs& a) {
   const std::filesystem::path pov = std::filesystem::path(out_dir) / (stem + ".pov");
   if (a.sampled) {
     write_df3(grid, (std::filesystem::path(out_dir) / o.df3_file).string());
-    std::fprintf(stderr, "export: %s (%dx%dx%d samples, %ld evaluated)\n", o.df3_file.c_str(), grid.nx, grid.ny, grid.nz,
-                 grid.evaluated);
+    std::fprintf(stderr, "export: %s (%dx%dx%d samples, %ld evaluated)\n", o.df3_file.c_str(),
+                 grid.nx, grid.ny, grid.nz, grid.evaluated);
   }
   write_file_atomically(pov.string(), text);
-  std::fprintf(stderr, "export: %s (%s mode, %dx%d)\n", pov.c_str(), mode_name(o.mode), o.width, o.height);
-  nlohmann::json stats = {{"export", a.sampled ? "sampled" : "functions"}, {"mode", mode_name(o.mode)}};
-  if (a.sampled) stats["df3"] = {{"samples", {grid.nx, grid.ny, grid.nz}}, {"field_evaluations", grid.evaluated}};
+  std::fprintf(stderr, "export: %s (%s mode, %dx%d)\n", pov.c_str(), mode_name(o.mode), o.width,
+               o.height);
+  nlohmann::json stats = {{"export", a.sampled ? "sampled" : "functions"},
+                          {"mode", mode_name(o.mode)}};
+  if (a.sampled)
+    stats["df3"] = {{"samples", {grid.nx, grid.ny, grid.nz}},
+                    {"field_evaluations", grid.evaluated}};
   if (a.render) {
     const std::filesystem::path png = std::filesystem::path(out_dir) / (stem + ".png");
     const PovRun run = run_povray(pov.string(), png.string(), o.width, o.height);
-    std::fprintf(stderr, "povray: %s, trace %.2f s, %.2f CPU-s on %d threads, %ld function VM calls%s\n", png.c_str(),
-                 run.stats.trace_seconds, run.stats.cpu_seconds, run.stats.threads, run.stats.function_vm_calls,
-                 run.stats.holes_warning ? "; WARNING: POV-Ray says the isosurface may contain holes" : "");
+    std::fprintf(
+        stderr, "povray: %s, trace %.2f s, %.2f CPU-s on %d threads, %ld function VM calls%s\n",
+        png.c_str(), run.stats.trace_seconds, run.stats.cpu_seconds, run.stats.threads,
+        run.stats.function_vm_calls,
+        run.stats.holes_warning ? "; WARNING: POV-Ray says the isosurface may contain holes" : "");
     stats["image"] = png.string();
-    stats["povray"] = {{"wall_seconds", run.wall_seconds}, {"trace_seconds", run.stats.trace_seconds},
-                       {"cpu_seconds", run.stats.cpu_seconds}, {"threads", run.stats.threads},
+    stats["povray"] = {{"wall_seconds", run.wall_seconds},
+                       {"trace_seconds", run.stats.trace_seconds},
+                       {"cpu_seconds", run.stats.cpu_seconds},
+                       {"threads", run.stats.threads},
                        {"function_vm_calls", run.stats.function_vm_calls},
-                       {"isosurface_roots", run.stats.isosurface_roots}, {"holes_warning", run.stats.holes_warning}};
+                       {"isosurface_roots", run.stats.isosurface_roots},
+                       {"holes_warning", run.stats.holes_warning}};
   }
   write_stats(a.stats, stats);
   return 0;
@@ -176,44 +194,60 @@ std::vector<Command> add_export(CLI::App& app) {
   auto a = std::make_shared<ExportArgs>();
   CLI::App* export_cmd = app.add_subcommand("export", "write the scene for another renderer");
   export_cmd->require_subcommand(1);
-  CLI::App* pov = export_cmd->add_subcommand("pov", "a POV-Ray 3.7 scene whose isosurface functions compute "
-                                                    "asperity's values bit for bit");
+  CLI::App* pov =
+      export_cmd->add_subcommand("pov",
+                                 "a POV-Ray 3.7 scene whose isosurface functions compute "
+                                 "asperity's values bit for bit");
   pov->add_option("scene", a->scene, "scene file (.toml)")->required();
   pov->add_option("-o,--output", a->out, "folder to write <scene>.pov into (default: .)");
   pov->add_option("--field", a->field, "field to export as the surface (default: render.field)");
-  pov->add_option("--mode", a->mode, "shaded (light and material), normal or depth (flat, for comparison)");
+  pov->add_option("--mode", a->mode,
+                  "shaded (light and material), normal or depth (flat, for comparison)");
   pov->add_option("--size", a->size, "image size the export is set up for: W H")->expected(2);
   pov->add_flag("--render", a->render, "also run POV-Ray on it (writes <scene>.png next to it)");
-  pov->add_option("--sampled", a->sampled, "sample the field into <scene>.df3 with N samples along the "
-                                           "longest side instead of writing functions (any field, "
-                                           "fractals included)")->check(CLI::Range(8, 1024));
-  pov->add_option("--df3", a->reuse_df3, "with --sampled: use the samples in this df3 file (from an earlier "
-                                         "export at the same resolution) instead of sampling again");
-  pov->add_option("--stats", a->stats, "also write the export's and POV-Ray's numbers to this JSON file");
+  pov->add_option("--sampled", a->sampled,
+                  "sample the field into <scene>.df3 with N samples along the "
+                  "longest side instead of writing functions (any field, "
+                  "fractals included)")
+      ->check(CLI::Range(8, 1024));
+  pov->add_option("--df3", a->reuse_df3,
+                  "with --sampled: use the samples in this df3 file (from an earlier "
+                  "export at the same resolution) instead of sampling again");
+  pov->add_option("--stats", a->stats,
+                  "also write the export's and POV-Ray's numbers to this JSON file");
   pov->add_option("--fault", a->fault)->group("");  // hidden: the harness's self-test
 
-  CLI::App* vdb = export_cmd->add_subcommand("vdb", "an OpenVDB file: a level set named 'surface' and a fog "
-                                                    "volume named 'density'");
+  CLI::App* vdb =
+      export_cmd->add_subcommand("vdb",
+                                 "an OpenVDB file: a level set named 'surface' and a fog "
+                                 "volume named 'density'");
   vdb->add_option("scene", a->scene, "scene file (.toml)")->required();
   vdb->add_option("-o,--output", a->out, "folder to write <scene>.vdb into (default: .)");
   vdb->add_option("--field", a->field, "field to export (default: render.field)");
-  vdb->add_option("--voxel", a->voxel, "voxel size in scene units (default 0.01)")->check(CLI::PositiveNumber);
+  vdb->add_option("--voxel", a->voxel, "voxel size in scene units (default 0.01)")
+      ->check(CLI::PositiveNumber);
   vdb->add_option("--stats", a->stats, "also write the export's numbers to this JSON file");
   vdb->add_option("--fault", a->fault)->group("");  // hidden: the harness's self-test
 
-  CLI::App* blender = export_cmd->add_subcommand("blender", "the VDB plus a Blender 3.4 script that renders it "
-                                                            "headless with asperity's camera");
+  CLI::App* blender =
+      export_cmd->add_subcommand("blender",
+                                 "the VDB plus a Blender 3.4 script that renders it "
+                                 "headless with asperity's camera");
   blender->add_option("scene", a->scene, "scene file (.toml)")->required();
   blender->add_option("-o,--output", a->out, "folder to write into (default: .)");
   blender->add_option("--field", a->field, "field to export (default: render.field)");
-  blender->add_option("--voxel", a->voxel, "voxel size in scene units (default 0.01)")->check(CLI::PositiveNumber);
-  blender->add_option("--blender-mode", a->blender_mode, "surface (mesh of the level set) or volume (fog)");
+  blender->add_option("--voxel", a->voxel, "voxel size in scene units (default 0.01)")
+      ->check(CLI::PositiveNumber);
+  blender->add_option("--blender-mode", a->blender_mode,
+                      "surface (mesh of the level set) or volume (fog)");
   blender->add_option("--mode", a->mode, "shaded, normal or depth");
   blender->add_option("--size", a->size, "image size: W H")->expected(2);
   blender->add_flag("--render", a->render, "also run Blender (writes <scene>-blender.exr)");
-  blender->add_option("--vdb", a->reuse_vdb, "render this VDB (from `asperity export vdb` at the same "
-                                             "--voxel) instead of sampling the field again");
-  blender->add_option("--stats", a->stats, "also write the export's and Blender's numbers to this JSON file");
+  blender->add_option("--vdb", a->reuse_vdb,
+                      "render this VDB (from `asperity export vdb` at the same "
+                      "--voxel) instead of sampling the field again");
+  blender->add_option("--stats", a->stats,
+                      "also write the export's and Blender's numbers to this JSON file");
   blender->add_option("--fault", a->fault)->group("");  // hidden: the harness's self-test
   return {{pov, [a] { return export_pov(*a); }},
           {vdb, [a] { return export_vdb_cmd(*a); }},

@@ -48,10 +48,14 @@ int harness_cmd(const HarnessArgs& a, const GlobalOptions& globals) {
   }
   if (!a.fault.empty()) {
     const std::size_t colon = a.fault.find(':');
-    const std::string renderer = a.fault.substr(0, colon), fault = colon == std::string::npos ? "" : a.fault.substr(colon + 1);
-    if (renderer == "povray") o.job.povray_fault = fault;
-    else if (renderer == "blender") o.job.blender_fault = fault;
-    else throw UsageError("--fault takes povray:mirror-camera or blender:half-voxel");
+    const std::string renderer = a.fault.substr(0, colon),
+                      fault = colon == std::string::npos ? "" : a.fault.substr(colon + 1);
+    if (renderer == "povray")
+      o.job.povray_fault = fault;
+    else if (renderer == "blender")
+      o.job.blender_fault = fault;
+    else
+      throw UsageError("--fault takes povray:mirror-camera or blender:half-voxel");
   }
   o.job.voxel_divisions = a.voxel_divisions;
   o.job.pov_samples = a.pov_samples;
@@ -71,8 +75,9 @@ int harness_cmd(const HarnessArgs& a, const GlobalOptions& globals) {
   }
   harness::write_report(r, o);
   harness::print_summary(r, stdout);
-  std::fprintf(stderr, "harness: report in %s/index.html, numbers in %s/summary.json%s\n", o.output.c_str(),
-               o.output.c_str(), r.interrupted ? " (interrupted: some jobs did not finish)" : "");
+  std::fprintf(stderr, "harness: report in %s/index.html, numbers in %s/summary.json%s\n",
+               o.output.c_str(), o.output.c_str(),
+               r.interrupted ? " (interrupted: some jobs did not finish)" : "");
   return r.failed_jobs() == 0 && r.failed_expectations() == 0 && !r.interrupted ? 0 : 1;
 }
 
@@ -80,26 +85,38 @@ int harness_cmd(const HarnessArgs& a, const GlobalOptions& globals) {
 
 std::vector<Command> add_harness(CLI::App& app, const GlobalOptions& globals) {
   auto a = std::make_shared<HarnessArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "harness", "render every scene with asperity, POV-Ray and Blender in the shaded, normal and depth modes, compare "
-                 "them, check each scene's [expect.*] lines and write report/index.html and report/summary.json");
-  cmd->add_option("scenes", a->scenes, "scene files or folders of them (*.toml, searched recursively)")->required();
+  CLI::App* cmd = app.add_subcommand("harness",
+                                     "render every scene with asperity, POV-Ray and Blender in the "
+                                     "shaded, normal and depth modes, compare "
+                                     "them, check each scene's [expect.*] lines and write "
+                                     "report/index.html and report/summary.json");
+  cmd->add_option("scenes", a->scenes,
+                  "scene files or folders of them (*.toml, searched recursively)")
+      ->required();
   cmd->add_option("-o,--output", a->output, "report folder (default: report)");
-  cmd->add_option("--size", a->size, "pixels on the longer side of each image; a scene keeps the aspect ratio "
-                                     "of its [render] size (default 96)")->check(CLI::Range(8, 4096));
+  cmd->add_option("--size", a->size,
+                  "pixels on the longer side of each image; a scene keeps the aspect ratio "
+                  "of its [render] size (default 96)")
+      ->check(CLI::Range(8, 4096));
   cmd->add_option("--renderers", a->renderers, "asperity, povray, blender (default: all three)");
   cmd->add_option("--modes", a->modes, "shaded, normal, depth (default: all three)");
-  cmd->add_option("-j,--jobs", a->jobs, "jobs at a time (default: the core count)")->check(CLI::Range(1, 256));
-  cmd->add_option("--timeout", a->timeout, "seconds a job may take before it is killed (default 600)")
+  cmd->add_option("-j,--jobs", a->jobs, "jobs at a time (default: the core count)")
+      ->check(CLI::Range(1, 256));
+  cmd->add_option("--timeout", a->timeout,
+                  "seconds a job may take before it is killed (default 600)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--voxel-divisions", a->voxel_divisions,
-                  "Blender: voxel size = the bounds' longest side / this (default 256)")->check(CLI::Range(8, 2048));
-  cmd->add_option("--pov-samples", a->pov_samples,
-                  "POV-Ray: df3 samples along the longest side for fields that have no function form "
-                  "(a Julia escape count; default 128)")->check(CLI::Range(8, 1024));
+                  "Blender: voxel size = the bounds' longest side / this (default 256)")
+      ->check(CLI::Range(8, 2048));
+  cmd->add_option(
+         "--pov-samples", a->pov_samples,
+         "POV-Ray: df3 samples along the longest side for fields that have no function form "
+         "(a Julia escape count; default 128)")
+      ->check(CLI::Range(8, 1024));
   cmd->add_flag("--rerun", a->rerun, "run every job, even those whose inputs have not changed");
   cmd->add_flag("-q,--quiet", a->quiet, "no progress lines");
-  cmd->add_option("--fault", a->fault)->group("");  // hidden: break an exporter on purpose (self-test)
+  cmd->add_option("--fault", a->fault)
+      ->group("");  // hidden: break an exporter on purpose (self-test)
   return {{cmd, [a, &globals] { return harness_cmd(*a, globals); }}};
 }
 

@@ -26,7 +26,8 @@ int info(const std::string& path, bool as_json) {
                            {"nodes", s.nodes},
                            {"tape_instructions", s.tape_instructions},
                            {"registers", s.registers},
-                           {"lipschitz", std::isfinite(s.lipschitz) ? nlohmann::json(s.lipschitz) : nlohmann::json("inf")},
+                           {"lipschitz", std::isfinite(s.lipschitz) ? nlohmann::json(s.lipschitz)
+                                                                    : nlohmann::json("inf")},
                            {"range", {s.range.lo, s.range.hi}}});
   }
   if (as_json) {
@@ -34,15 +35,18 @@ int info(const std::string& path, bool as_json) {
     return 0;
   }
   std::printf("%s%s%s\n", path.c_str(), scene.title.empty() ? "" : ": ", scene.title.c_str());
-  std::printf("bounds  [%g, %g, %g] .. [%g, %g, %g]\n", scene.bounds.lo.x, scene.bounds.lo.y, scene.bounds.lo.z,
-              scene.bounds.hi.x, scene.bounds.hi.y, scene.bounds.hi.z);
-  std::printf("%-16s %7s %7s %12s  %s\n", "field", "nodes", "tape", "lipschitz", "range over bounds");
+  std::printf("bounds  [%g, %g, %g] .. [%g, %g, %g]\n", scene.bounds.lo.x, scene.bounds.lo.y,
+              scene.bounds.lo.z, scene.bounds.hi.x, scene.bounds.hi.y, scene.bounds.hi.z);
+  std::printf("%-16s %7s %7s %12s  %s\n", "field", "nodes", "tape", "lipschitz",
+              "range over bounds");
   for (const auto& f : j["fields"]) {
-    const std::string lam = f["lipschitz"].is_string() ? "inf" : std::to_string(f["lipschitz"].get<double>());
+    const std::string lam =
+        f["lipschitz"].is_string() ? "inf" : std::to_string(f["lipschitz"].get<double>());
     const std::string name = f["name"].get<std::string>();
-    std::printf("%-16s %7zu %7zu %12s  [%.4g, %.4g]%s\n", name.c_str(), f["nodes"].get<std::size_t>(),
-                f["tape_instructions"].get<std::size_t>(), lam.c_str(), f["range"][0].get<double>(),
-                f["range"][1].get<double>(), scene.surface && name == scene.render.field ? "  (surface)" : "");
+    std::printf("%-16s %7zu %7zu %12s  [%.4g, %.4g]%s\n", name.c_str(),
+                f["nodes"].get<std::size_t>(), f["tape_instructions"].get<std::size_t>(),
+                lam.c_str(), f["range"][0].get<double>(), f["range"][1].get<double>(),
+                scene.surface && name == scene.render.field ? "  (surface)" : "");
   }
   return 0;
 }
@@ -55,7 +59,8 @@ std::vector<Command> add_info(CLI::App& app) {
     bool json = false;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand("info", "print each field's graph size, Lipschitz bound and range");
+  CLI::App* cmd =
+      app.add_subcommand("info", "print each field's graph size, Lipschitz bound and range");
   cmd->add_option("scene", a->scene, "scene file (.toml)")->required();
   cmd->add_flag("--json", a->json, "machine-readable output");
   return {{cmd, [a] { return info(a->scene, a->json); }}};

@@ -26,7 +26,8 @@ using namespace asperity;
 extern "C" void on_command_interrupt(int signal_number) {
   kill_running_processes();
   remove_temporary_files();
-  static const char message[] = "asperity: interrupted: the command did not finish; files it had not finished were removed\n";
+  static const char message[] =
+      "asperity: interrupted: the command did not finish; files it had not finished were removed\n";
   (void)!write(STDERR_FILENO, message, sizeof message - 1);
   _exit(128 + signal_number);
 }
@@ -35,16 +36,22 @@ extern "C" void on_command_interrupt(int signal_number) {
 
 int main(int argc, char** argv) {
   using namespace asperity::cli;
-  CLI::App app{"asperity: rough implicit surfaces (Hart 1995) - evaluate, plot, inspect and render fields"};
+  CLI::App app{
+      "asperity: rough implicit surfaces (Hart 1995) - evaluate, plot, inspect and render fields"};
   app.require_subcommand(1);
   int threads = 0;
-  app.add_option("--threads", threads, "worker threads for rendering and sampling (default: one per core)")
+  app.add_option("--threads", threads,
+                 "worker threads for rendering and sampling (default: one per core)")
       ->check(CLI::Range(1, 1024));
   FractalCostLimits& limits = fractal_cost_limits();
-  app.add_option("--fractal-cells", limits.distance_cells, "most cells one ifs_distance evaluation may examine")
-      ->capture_default_str()->check(CLI::Range(1L, 1L << 30));
-  app.add_option("--escape-steps", limits.escape_visits, "most inverse-map steps one escape evaluation may take")
-      ->capture_default_str()->check(CLI::Range(1L, 1L << 30));
+  app.add_option("--fractal-cells", limits.distance_cells,
+                 "most cells one ifs_distance evaluation may examine")
+      ->capture_default_str()
+      ->check(CLI::Range(1L, 1L << 30));
+  app.add_option("--escape-steps", limits.escape_visits,
+                 "most inverse-map steps one escape evaluation may take")
+      ->capture_default_str()
+      ->check(CLI::Range(1L, 1L << 30));
 
   GlobalOptions globals;
   std::vector<Command> commands;
@@ -58,16 +65,20 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   // The harness's jobs are asperity processes too: they get the same global options.
-  if (threads > 0) globals.for_children.insert(globals.for_children.end(), {"--threads", std::to_string(threads)});
+  if (threads > 0)
+    globals.for_children.insert(globals.for_children.end(), {"--threads", std::to_string(threads)});
   if (app.count("--fractal-cells") > 0)
-    globals.for_children.insert(globals.for_children.end(), {"--fractal-cells", std::to_string(limits.distance_cells)});
+    globals.for_children.insert(globals.for_children.end(),
+                                {"--fractal-cells", std::to_string(limits.distance_cells)});
   if (app.count("--escape-steps") > 0)
-    globals.for_children.insert(globals.for_children.end(), {"--escape-steps", std::to_string(limits.escape_visits)});
+    globals.for_children.insert(globals.for_children.end(),
+                                {"--escape-steps", std::to_string(limits.escape_visits)});
   std::signal(SIGINT, on_command_interrupt);  // the harness sets its own
   std::signal(SIGTERM, on_command_interrupt);
   std::unique_ptr<tbb::global_control> thread_limit;
   if (threads > 0)
-    thread_limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
+    thread_limit = std::make_unique<tbb::global_control>(
+        tbb::global_control::max_allowed_parallelism, threads);
   try {
     for (const Command& c : commands)
       if (*c.app) return c.run();

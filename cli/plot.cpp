@@ -13,20 +13,25 @@ namespace asperity::cli {
 namespace {
 
 int plot(const std::string& path, std::string out, const std::vector<std::string>& field_names,
-         const std::vector<int>& size, const std::vector<double>& rays, const std::vector<double>& region) {
+         const std::vector<int>& size, const std::vector<double>& rays,
+         const std::vector<double>& region) {
   const Scene scene = load_scene(path);
   PlotSettings settings;
-  if (scene.plot) settings = *scene.plot;
-  else settings.fields = {scene.render.field};
+  if (scene.plot)
+    settings = *scene.plot;
+  else
+    settings.fields = {scene.render.field};
   if (!field_names.empty()) settings.fields = field_names;
   check_size(size);
   if (!size.empty()) settings.width = size[0], settings.height = size[1];
   if (!region.empty()) {
     if (!(region[0] < region[2] && region[1] < region[3]))
       throw UsageError("--region takes X0 Y0 X1 Y1 with X0 < X1 and Y0 < Y1");
-    settings.min[0] = region[0], settings.min[1] = region[1], settings.max[0] = region[2], settings.max[1] = region[3];
+    settings.min[0] = region[0], settings.min[1] = region[1], settings.max[0] = region[2],
+    settings.max[1] = region[3];
   }
-  for (std::size_t i = 0; i + 3 < rays.size(); i += 4) settings.rays.push_back({rays[i], rays[i + 1], rays[i + 2], rays[i + 3]});
+  for (std::size_t i = 0; i + 3 < rays.size(); i += 4)
+    settings.rays.push_back({rays[i], rays[i + 1], rays[i + 2], rays[i + 3]});
   std::vector<Field> fields;
   for (const std::string& n : settings.fields) fields.push_back(named_field(scene, n));
   if (out.empty()) out = std::filesystem::path(path).stem().string() + ".png";
@@ -46,14 +51,21 @@ std::vector<Command> add_plot(CLI::App& app) {
     std::vector<double> rays, region;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand("plot", "draw 2-D slices of fields with contour lines and the zero set");
+  CLI::App* cmd =
+      app.add_subcommand("plot", "draw 2-D slices of fields with contour lines and the zero set");
   cmd->add_option("scene", a->scene, "scene file (.toml)")->required();
   cmd->add_option("-o,--output", a->out, "image to write (.png or .exr; default: <scene>.png)");
-  cmd->add_option("--field", a->fields, "field(s) to plot, one panel each (default: the scene's [plot] fields)");
+  cmd->add_option("--field", a->fields,
+                  "field(s) to plot, one panel each (default: the scene's [plot] fields)");
   cmd->add_option("--size", a->size, "panel size in pixels: W H")->expected(2);
-  cmd->add_option("--region", a->region, "the slice's region instead of the scene's: X0 Y0 X1 Y1 (a blow-up)")->expected(4);
-  cmd->add_option("--ray", a->rays, "sphere trace a ray across the slice and draw its steps: X Y DX DY "
-                                    "(plot coordinates; repeatable)")->expected(4)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  cmd->add_option("--region", a->region,
+                  "the slice's region instead of the scene's: X0 Y0 X1 Y1 (a blow-up)")
+      ->expected(4);
+  cmd->add_option("--ray", a->rays,
+                  "sphere trace a ray across the slice and draw its steps: X Y DX DY "
+                  "(plot coordinates; repeatable)")
+      ->expected(4)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   return {{cmd, [a] { return plot(a->scene, a->out, a->fields, a->size, a->rays, a->region); }}};
 }
 

@@ -25,7 +25,8 @@ int render_cmd(const RenderArgs& a) {
   std::string out = a.out;
   const Scene scene = load_scene(path);
   const std::string field_name = a.field.empty() ? scene.render.field : a.field;
-  if (a.field.empty() && !scene.surface) throw UsageError("the scene has no surface to render; name one with --field");
+  if (a.field.empty() && !scene.surface)
+    throw UsageError("the scene has no surface to render; name one with --field");
   const Field& surface = named_field(scene, field_name);
   RenderOptions o = render_options(scene, surface);
   check_size(a.size);
@@ -46,9 +47,13 @@ int render_cmd(const RenderArgs& a) {
     o.spp = a.spp;
   }
   if (o.tracer.kind == TracerKind::Hierarchy && !o.tracer.system)
-    throw UsageError("--tracer hierarchy needs a surface of the form ifs_distance(system) or ifs_distance(system) - c");
-  if ((o.tracer.kind == TracerKind::Sphere || o.tracer.kind == TracerKind::Segment) && !std::isfinite(o.tracer.lipschitz))
-    throw UsageError("field '" + field_name + "' has no finite Lipschitz bound over the scene bounds, so it cannot be "
+    throw UsageError(
+        "--tracer hierarchy needs a surface of the form ifs_distance(system) or "
+        "ifs_distance(system) - c");
+  if ((o.tracer.kind == TracerKind::Sphere || o.tracer.kind == TracerKind::Segment) &&
+      !std::isfinite(o.tracer.lipschitz))
+    throw UsageError("field '" + field_name +
+                     "' has no finite Lipschitz bound over the scene bounds, so it cannot be "
                      "sphere traced; use --tracer march or --tracer pov");
   o.progress = !a.quiet;
   if (out.empty()) out = std::filesystem::path(path).stem().string() + ".exr";
@@ -56,19 +61,29 @@ int render_cmd(const RenderArgs& a) {
   write_image(r.image, out);
   const long pixels = long(o.width) * o.height;
   std::fprintf(stderr,
-               "render: %s, %dx%d, %s tracer, lambda %.4g, %.2f s on %d threads, %ld rays, %.1f evaluations/pixel, "
+               "render: %s, %dx%d, %s tracer, lambda %.4g, %.2f s on %d threads, %ld rays, %.1f "
+               "evaluations/pixel, "
                "%ld hit pixels, %ld step-cap pixels -> %s\n",
-               path.c_str(), o.width, o.height, tracer_name(o.tracer.kind), r.stats.lipschitz, r.stats.seconds,
-               r.stats.threads, r.stats.rays, r.stats.evaluations_per_pixel(pixels), r.stats.hits,
-               r.stats.step_cap_pixels, out.c_str());
-  write_stats(a.stats, {{"tracer", tracer_name(o.tracer.kind)}, {"width", o.width}, {"height", o.height},
-                        {"seconds", r.stats.seconds}, {"threads", r.stats.threads}, {"rays", r.stats.rays},
+               path.c_str(), o.width, o.height, tracer_name(o.tracer.kind), r.stats.lipschitz,
+               r.stats.seconds, r.stats.threads, r.stats.rays,
+               r.stats.evaluations_per_pixel(pixels), r.stats.hits, r.stats.step_cap_pixels,
+               out.c_str());
+  write_stats(a.stats, {{"tracer", tracer_name(o.tracer.kind)},
+                        {"width", o.width},
+                        {"height", o.height},
+                        {"seconds", r.stats.seconds},
+                        {"threads", r.stats.threads},
+                        {"rays", r.stats.rays},
                         {"field_evaluations", r.stats.evaluations},
-                        {"evaluations_per_pixel", r.stats.evaluations_per_pixel(pixels)}, {"hits", r.stats.hits},
-                        {"step_cap_pixels", r.stats.step_cap_pixels}, {"lipschitz", r.stats.lipschitz}});
+                        {"evaluations_per_pixel", r.stats.evaluations_per_pixel(pixels)},
+                        {"hits", r.stats.hits},
+                        {"step_cap_pixels", r.stats.step_cap_pixels},
+                        {"lipschitz", r.stats.lipschitz}});
   if (r.stats.step_cap_pixels > 0)
-    std::fprintf(stderr, "render: warning: %ld pixels reached the step cap (%d steps; drawn magenta, status 2)\n",
-                 r.stats.step_cap_pixels, o.tracer.max_steps);
+    std::fprintf(
+        stderr,
+        "render: warning: %ld pixels reached the step cap (%d steps; drawn magenta, status 2)\n",
+        r.stats.step_cap_pixels, o.tracer.max_steps);
   return 0;
 }
 
@@ -76,21 +91,28 @@ int render_cmd(const RenderArgs& a) {
 
 std::vector<Command> add_render(CLI::App& app) {
   auto a = std::make_shared<RenderArgs>();
-  CLI::App* cmd = app.add_subcommand("render", "render the scene's surface with asperity's own tracer");
+  CLI::App* cmd =
+      app.add_subcommand("render", "render the scene's surface with asperity's own tracer");
   cmd->add_option("scene", a->scene, "scene file (.toml)")->required();
-  cmd->add_option("-o,--output", a->out, ".exr: every AOV (R G B A N.X N.Y N.Z Z evals status); .png: 16-bit "
-                                         "linear RGBA (default: <scene>.exr)");
+  cmd->add_option("-o,--output", a->out,
+                  ".exr: every AOV (R G B A N.X N.Y N.Z Z evals status); .png: 16-bit "
+                  "linear RGBA (default: <scene>.exr)");
   cmd->add_option("--field", a->field, "field to render (default: the scene's render.field)");
   cmd->add_option("--size", a->size, "image size in pixels: W H")->expected(2);
-  cmd->add_option("--tracer", a->tracer, "sphere (Lipschitz sphere tracing), segment (with local bounds), march (fixed step), "
-                                         "pov (POV-Ray's root finder), hierarchy (ball hierarchy of an ifs_distance surface)");
-  cmd->add_option("--aov", a->aov, "what R G B show: shaded (default), normal, depth, evals, status");
+  cmd->add_option(
+      "--tracer", a->tracer,
+      "sphere (Lipschitz sphere tracing), segment (with local bounds), march (fixed step), "
+      "pov (POV-Ray's root finder), hierarchy (ball hierarchy of an ifs_distance surface)");
+  cmd->add_option("--aov", a->aov,
+                  "what R G B show: shaded (default), normal, depth, evals, status");
   cmd->add_option("--spp", a->spp, "samples per pixel, a square number (antialiasing)");
-  cmd->add_flag("--no-packets", a->no_packets, "sphere tracer: trace every ray on its own in double "
-                                               "(by default a tile's rays march together through the SIMD "
-                                               "float evaluator, then each is finished in double)");
+  cmd->add_flag("--no-packets", a->no_packets,
+                "sphere tracer: trace every ray on its own in double "
+                "(by default a tile's rays march together through the SIMD "
+                "float evaluator, then each is finished in double)");
   cmd->add_flag("-q,--quiet", a->quiet, "no progress line");
-  cmd->add_option("--stats", a->stats, "also write the run's numbers (time, evaluations, hits) to this JSON file");
+  cmd->add_option("--stats", a->stats,
+                  "also write the run's numbers (time, evaluations, hits) to this JSON file");
   return {{cmd, [a] { return render_cmd(*a); }}};
 }
 

@@ -15,13 +15,13 @@
 #include <string>
 #include <vector>
 
-#include "asperity/math/dual.h"
 #include "asperity/eval/evaluator.h"
 #include "asperity/eval/slope.h"
 #include "asperity/eval/tape.h"
 #include "asperity/field/blend.h"
 #include "asperity/field/primitive.h"
 #include "asperity/field/shapes.h"
+#include "asperity/math/dual.h"
 #include "asperity/noise/fbm.h"
 #include "asperity/noise/noise.h"
 
@@ -71,17 +71,25 @@ Field build(Bytes& in, int depth) {
     case 17: return min(sub(), sub());
     case 18: return max(sub(), sub());
     case 19: return atan2(sub(), sub());
-    case 20: { Field c = sub(), a = sub(); return select(c, a, sub()); }
+    case 20: {
+      Field c = sub(), a = sub();
+      return select(c, a, sub());
+    }
     case 21: return length(sub(), sub());
-    case 22: { Field a = sub(), b = sub(); return length(a, b, sub()); }
+    case 22: {
+      Field a = sub(), b = sub();
+      return length(a, b, sub());
+    }
     case 23: {
       // An eighth of the noise leaves are cellular noise instead (the same bytes read, so
       // the corpus keeps its meaning elsewhere), built through its scene function.
       const unsigned b = in.next();
       const int seed = int(in.next() % 4);
       if (b < 224) return noise(0.5 + b % 8, seed);
-      return find_scene_function("cellular")->build(
-          {{"frequency", 0.5 + b % 8}, {"seed", double(seed)}, {"kind", std::string(b % 2 ? "f1" : "f2-f1")}});
+      return find_scene_function("cellular")
+          ->build({{"frequency", 0.5 + b % 8},
+                   {"seed", double(seed)},
+                   {"kind", std::string(b % 2 ? "f1" : "f2-f1")}});
     }
     case 24: {
       FbmParams p;
@@ -90,10 +98,13 @@ Field build(Bytes& in, int depth) {
       p.amplitude = 0.1 * (1 + in.next() % 4);
       return fbm(p);
     }
-    case 25: return sphere(0.1 + in.next() % 16 * 0.1, {in.coordinate(), in.coordinate(), in.coordinate()});
+    case 25:
+      return sphere(0.1 + in.next() % 16 * 0.1,
+                    {in.coordinate(), in.coordinate(), in.coordinate()});
     case 26: return box({0.2 + in.next() % 8 * 0.2, 0.5, 1}, {in.coordinate(), 0, 0});
     case 27: {
-      const BlendParams b{0.1 + in.next() % 8 * 0.2, 0.1 + in.next() % 8 * 0.2, double(1 + in.next() % 8)};
+      const BlendParams b{0.1 + in.next() % 8 * 0.2, 0.1 + in.next() % 8 * 0.2,
+                          double(1 + in.next() % 8)};
       Field a = sub();
       return blended_union(a, sub(), b);
     }
@@ -108,7 +119,8 @@ Field build(Bytes& in, int depth) {
 const Tape* current_tape = nullptr;  // printed with a failure
 
 [[noreturn]] void fail(const char* what, Vec3 p, double a, double b) {
-  std::fprintf(stderr, "eval_fuzzer: %s at (%.17g, %.17g, %.17g): %.17g vs %.17g\n", what, p.x, p.y, p.z, a, b);
+  std::fprintf(stderr, "eval_fuzzer: %s at (%.17g, %.17g, %.17g): %.17g vs %.17g\n", what, p.x, p.y,
+               p.z, a, b);
   if (current_tape) std::fprintf(stderr, "the tape:\n%s", current_tape->listing().c_str());
   __builtin_trap();
 }
@@ -128,7 +140,8 @@ std::vector<Interval> float_intervals(const Tape& ssa, Vec3 p) {
   for (const Instr& ins : ssa.code) {
     const Interval exact = interval_rule(ins, r);
     double rounding = 4 * ulp * exact.magnitude() + 0x1p-126;
-    if (ins.op == Op::Primitive) rounding += ins.primitive->float_error(exact.magnitude());  // its own formula's
+    if (ins.op == Op::Primitive)
+      rounding += ins.primitive->float_error(exact.magnitude());  // its own formula's
     // length() squares its operands inside: below 2^-63 those squares underflow float.
     if (ins.op == Op::Length) rounding += 2 * 0x1p-63;
     if (ins.op == Op::Blend || ins.op == Op::BlendUnion) {
@@ -137,7 +150,8 @@ std::vector<Interval> float_intervals(const Tape& ssa, Vec3 p) {
       // N's powers g^p underflow float below g = 2^(−126/p), which leaves N off by up to 2g.
       const double ra = ins.imm[0], rb = ins.imm[1], degree = ins.imm[2];
       const double f = std::max(r[ins.in[0]].magnitude(), r[ins.in[1]].magnitude());
-      rounding += std::max(ra, rb) * (64 * ulp * (1 + f / std::min(ra, rb)) + 2 * std::exp2(-126 / degree));
+      rounding +=
+          std::max(ra, rb) * (64 * ulp * (1 + f / std::min(ra, rb)) + 2 * std::exp2(-126 / degree));
     }
     r[ins.out] = sanitize({exact.lo - rounding, exact.hi + rounding});
   }
@@ -154,7 +168,9 @@ std::vector<Interval> float_intervals(const Tape& ssa, Vec3 p) {
 std::vector<double> derivative_scales(const Tape& ssa, const std::vector<Dual>& at, Vec3 dir) {
   // A partial of 0 passes nothing on, whatever its operand's scale: the branch a blended union
   // does not take may have a NaN or infinite one (an atan2 at −∞) under a finite derivative.
-  const auto term = [](double partial, double scale) { return partial == 0 ? 0.0 : std::abs(partial) * scale; };
+  const auto term = [](double partial, double scale) {
+    return partial == 0 ? 0.0 : std::abs(partial) * scale;
+  };
   std::vector<double> s(ssa.registers, 0.0);
   s[Tape::kX] = std::abs(dir.x), s[Tape::kY] = std::abs(dir.y), s[Tape::kZ] = std::abs(dir.z);
   for (const Instr& ins : ssa.code) {
@@ -165,29 +181,39 @@ std::vector<double> derivative_scales(const Tape& ssa, const std::vector<Dual>& 
     for (int k = 0; k < ins.arity; ++k) flows = flows || s[ins.in[k]] != 0;
     double scale = 0;  // constants, floor and the escape counts: no derivative to round
     switch (flows ? ins.op : Op::Const) {
-      case Op::Neg: case Op::Abs: case Op::Sin: case Op::Cos: case Op::LipschitzHint: scale = sa; break;
+      case Op::Neg:
+      case Op::Abs:
+      case Op::Sin:
+      case Op::Cos:
+      case Op::LipschitzHint: scale = sa; break;
       case Op::Sqrt: scale = sa / (2 * std::sqrt(std::abs(a))); break;  // partials never 0: no term
       case Op::Square: scale = term(2 * a, sa); break;
       case Op::Exp: scale = term(std::exp(a), sa); break;
       case Op::Log: scale = sa / std::abs(a); break;
-      case Op::Add: case Op::Sub: scale = sa + sb; break;
+      case Op::Add:
+      case Op::Sub: scale = sa + sb; break;
       case Op::Mul: scale = term(b, sa) + term(a, sb); break;
       case Op::Div: scale = (sa + term(a / b, sb)) / std::abs(b); break;
       // Either operand may be the one taken; fmax, because the other may be a NaN (a blend
       // whose powers overflow, in the branch a select does not take).
-      case Op::Min: case Op::Max: scale = std::fmax(sa, sb); break;
+      case Op::Min:
+      case Op::Max: scale = std::fmax(sa, sb); break;
       case Op::Atan2: scale = (term(b, sa) + term(a, sb)) / (a * a + b * b); break;
       case Op::Select: scale = std::fmax(sb, sc); break;
       case Op::Length: scale = sa + sb + sc; break;  // 1-Lipschitz
-      case Op::Primitive: {  // its own bound; one that jumps (an escape count) has no derivative to round
-        const double lambda = ins.primitive->lipschitz({{a, b, at[ins.in[2]].v}, {a, b, at[ins.in[2]].v}});
+      case Op::Primitive: {  // its own bound; one that jumps (an escape count) has no derivative to
+                             // round
+        const double lambda =
+            ins.primitive->lipschitz({{a, b, at[ins.in[2]].v}, {a, b, at[ins.in[2]].v}});
         scale = std::isfinite(lambda) ? lambda * (sa + sb + sc) : 0.0;
         break;
       }
-      case Op::Blend: case Op::BlendUnion: {  // the partials by the blend's own dual
+      case Op::Blend:
+      case Op::BlendUnion: {  // the partials by the blend's own dual
         const Dual fa{a, {1, 0, 0}}, fb{b, {0, 1, 0}};
         const BlendParams params{ins.imm[0], ins.imm[1], ins.imm[2]};
-        const Dual g = ins.op == Op::Blend ? superelliptic_blend(fa, fb, params) : blended_union(fa, fb, params);
+        const Dual g = ins.op == Op::Blend ? superelliptic_blend(fa, fb, params)
+                                           : blended_union(fa, fb, params);
         scale = term(g.d.x, sa) + term(g.d.y, sb);
         break;
       }
@@ -214,15 +240,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::vector<Vec3> points;
   for (int i = 0; i < 8; ++i) {
     points.push_back({in.coordinate(), in.coordinate(), in.coordinate()});
-    xs.push_back(float(points.back().x)), ys.push_back(float(points.back().y)), zs.push_back(float(points.back().z));
+    xs.push_back(float(points.back().x)), ys.push_back(float(points.back().y)),
+        zs.push_back(float(points.back().z));
   }
   // In float, rounding can take a square root's or logarithm's argument below 0 (or make
   // 0/0, or a blend's base negative) where double stays in the domain: a NaN in the batch
   // there is the float evaluator's limit, not a bug.
   bool float_nan_prone = false;
   for (const Instr& ins : tape.code)
-    float_nan_prone = float_nan_prone || ins.op == Op::Sqrt || ins.op == Op::Log || ins.op == Op::Div ||
-                      ins.op == Op::Blend || ins.op == Op::BlendUnion;
+    float_nan_prone = float_nan_prone || ins.op == Op::Sqrt || ins.op == Op::Log ||
+                      ins.op == Op::Div || ins.op == Op::Blend || ins.op == Op::BlendUnion;
   std::vector<float> out(points.size());
   batch.values(xs.data(), ys.data(), zs.data(), out.data(), out.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -237,10 +264,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       for (const Instr& ins : ssa.code) {
         const double a = values[ins.out], b = duals[ins.out].v;
         if (a == b || (std::isnan(a) && std::isnan(b))) continue;
-        std::fprintf(stderr, "eval_fuzzer: first difference at r%u = %s: %.17g vs %.17g; the SSA tape:\n%s", ins.out,
-                     std::string(op_name(ins.op)).c_str(), a, b, ssa.listing().c_str());
+        std::fprintf(stderr,
+                     "eval_fuzzer: first difference at r%u = %s: %.17g vs %.17g; the SSA tape:\n%s",
+                     ins.out, std::string(op_name(ins.op)).c_str(), a, b, ssa.listing().c_str());
         for (int k = 0; k < ins.arity; ++k)
-          std::fprintf(stderr, "  operand r%u: %.17g vs %.17g\n", ins.in[k], values[ins.in[k]], duals[ins.in[k]].v);
+          std::fprintf(stderr, "  operand r%u: %.17g vs %.17g\n", ins.in[k], values[ins.in[k]],
+                       duals[ins.in[k]].v);
         break;
       }
       fail("gradient evaluator's value", p, v, d.v);
@@ -258,17 +287,21 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       for (const Instr& ins : ssa.code) {
         const Interval a = at_point[ins.out], b = over_box[ins.out];
         if (a.lo < b.lo || a.hi > b.hi) {
-          std::fprintf(stderr, "eval_fuzzer: first miss at r%u = %s: point [%.17g, %.17g], box [%.17g, %.17g]\n",
-                       ins.out, std::string(op_name(ins.op)).c_str(), a.lo, a.hi, b.lo, b.hi);
+          std::fprintf(
+              stderr,
+              "eval_fuzzer: first miss at r%u = %s: point [%.17g, %.17g], box [%.17g, %.17g]\n",
+              ins.out, std::string(op_name(ins.op)).c_str(), a.lo, a.hi, b.lo, b.hi);
           for (int k = 0; k < ins.arity; ++k)
-            std::fprintf(stderr, "  operand r%u: point [%.17g, %.17g], box [%.17g, %.17g]\n", ins.in[k],
-                         at_point[ins.in[k]].lo, at_point[ins.in[k]].hi, over_box[ins.in[k]].lo, over_box[ins.in[k]].hi);
+            std::fprintf(stderr, "  operand r%u: point [%.17g, %.17g], box [%.17g, %.17g]\n",
+                         ins.in[k], at_point[ins.in[k]].lo, at_point[ins.in[k]].hi,
+                         over_box[ins.in[k]].lo, over_box[ins.in[k]].hi);
           break;
         }
       }
       fail("interval misses the value", p, iv.lo, iv.hi);
     }
-    const Vec3 dir = normalize(Vec3{in.coordinate(), in.coordinate(), in.coordinate()} + Vec3{1e-3, 0, 0});
+    const Vec3 dir =
+        normalize(Vec3{in.coordinate(), in.coordinate(), in.coordinate()} + Vec3{1e-3, 0, 0});
     const SlopeInterval si = slopes.over(around, dir);
     if (!si.value.contains(v)) {
       std::fprintf(stderr, "eval_fuzzer: value %.17g\n", v);
@@ -278,13 +311,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const double len = 0.3 * std::abs(in.coordinate()) + 1e-6;
     const SegmentBound sb = slopes.segment(p, dir, len);
     if (!(sb.start_value == v)) fail("segment query's start value", p, sb.start_value, v);
-    if (!(sb.free_length >= 0 && sb.free_length <= len)) fail("segment query's free length", p, sb.free_length, len);
+    if (!(sb.free_length >= 0 && sb.free_length <= len))
+      fail("segment query's free length", p, sb.free_length, len);
     // The bounds hold for the exact function; the evaluated one differs by its rounding, a
     // few ulps of the largest subexpression along the segment (amplified downstream: 2^-40
     // allows a factor of 4096). With a term like noise(y + 1e16), whose argument rounds to
     // steps of 2, that is everything: the evaluated field jumps where no derivative says so.
     double largest_along = 0;
-    for (const Interval& r : every_subexpression.interval_registers(Box::spanning(p, p + dir * sb.free_length)))
+    for (const Interval& r :
+         every_subexpression.interval_registers(Box::spanning(p, p + dir * sb.free_length)))
       largest_along = std::max({largest_along, std::abs(r.lo), std::abs(r.hi)});
     const double rounding = 1e-12 * (1 + std::abs(v)) + 0x1p-40 * largest_along;
     for (int k = 1; k <= 8 && v > 0; ++k) {
@@ -301,11 +336,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const auto within = [&dir](double d, const Dual& dual, Interval s, double scale) {
       const Vec3& g = dual.d;
       const double terms = std::abs(g.x * dir.x) + std::abs(g.y * dir.y) + std::abs(g.z * dir.z);
-      const double margin = 1e-9 * (1 + std::abs(d)) + 0x1p-40 * std::max(terms, scale);  // a NaN scale: terms
+      const double margin =
+          1e-9 * (1 + std::abs(d)) + 0x1p-40 * std::max(terms, scale);  // a NaN scale: terms
       return d >= s.lo - margin && d <= s.hi + margin;
     };
     if (std::isfinite(dd) && !within(dd, d, si.slope, 0) &&
-        !within(dd, d, si.slope, derivative_scales(ssa, every_subexpression.gradient_registers(p), dir)[ssa.result])) {
+        !within(
+            dd, d, si.slope,
+            derivative_scales(ssa, every_subexpression.gradient_registers(p), dir)[ssa.result])) {
       // The first subexpression whose derivative leaves its slope interval.
       slopes.over(around, dir);
       const std::vector<Dual>& duals = every_subexpression.gradient_registers(p);
@@ -314,14 +352,20 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const double d = dot(duals[ins.out].d, dir);
         const Interval s = slopes.slope_registers()[ins.out];
         if (!std::isfinite(d) || within(d, duals[ins.out], s, scales[ins.out])) continue;
-        std::fprintf(stderr, "eval_fuzzer: first miss at r%u = %s: derivative %.17g, value %.17g; slope [%.17g, %.17g], "
-                     "value [%.17g, %.17g]\n", ins.out, std::string(op_name(ins.op)).c_str(), d, duals[ins.out].v, s.lo,
-                     s.hi, slopes.value_registers()[ins.out].lo, slopes.value_registers()[ins.out].hi);
+        std::fprintf(stderr,
+                     "eval_fuzzer: first miss at r%u = %s: derivative %.17g, value %.17g; slope "
+                     "[%.17g, %.17g], "
+                     "value [%.17g, %.17g]\n",
+                     ins.out, std::string(op_name(ins.op)).c_str(), d, duals[ins.out].v, s.lo, s.hi,
+                     slopes.value_registers()[ins.out].lo, slopes.value_registers()[ins.out].hi);
         for (int k = 0; k < ins.arity; ++k)
-          std::fprintf(stderr, "  operand r%u: derivative %.17g, value %.17g; slope [%.17g, %.17g], value [%.17g, %.17g]\n",
-                       ins.in[k], dot(duals[ins.in[k]].d, dir), duals[ins.in[k]].v, slopes.slope_registers()[ins.in[k]].lo,
-                       slopes.slope_registers()[ins.in[k]].hi, slopes.value_registers()[ins.in[k]].lo,
-                       slopes.value_registers()[ins.in[k]].hi);
+          std::fprintf(
+              stderr,
+              "  operand r%u: derivative %.17g, value %.17g; slope [%.17g, %.17g], value [%.17g, "
+              "%.17g]\n",
+              ins.in[k], dot(duals[ins.in[k]].d, dir), duals[ins.in[k]].v,
+              slopes.slope_registers()[ins.in[k]].lo, slopes.slope_registers()[ins.in[k]].hi,
+              slopes.value_registers()[ins.in[k]].lo, slopes.value_registers()[ins.in[k]].hi);
         break;
       }
       fail("segment slope misses the directional derivative", p, dd, si.slope.lo);
@@ -334,13 +378,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (const Instr& ins : ssa.code)
       if (ins.op == Op::Blend || ins.op == Op::BlendUnion)
         for (int k = 0; k < 2; ++k)
-          largest = std::max(largest, std::pow(1 + in_float[ins.in[k]].magnitude() / std::min(ins.imm[0], ins.imm[1]), ins.imm[2]));
+          largest = std::max(largest, std::pow(1 + in_float[ins.in[k]].magnitude() /
+                                                       std::min(ins.imm[0], ins.imm[1]),
+                                               ins.imm[2]));
     if (!(largest < 1e18)) continue;
     const double b = out[i];
     if (std::isnan(b) && float_nan_prone) continue;
     const Interval range = in_float[ssa.result];
     if (!range.contains(b)) {
-      std::fprintf(stderr, "eval_fuzzer: value %.17g, float interval [%.17g, %.17g]\n", v, range.lo, range.hi);
+      std::fprintf(stderr, "eval_fuzzer: value %.17g, float interval [%.17g, %.17g]\n", v, range.lo,
+                   range.hi);
       fail("batch outside the interval with float's rounding", p, b, v);
     }
   }

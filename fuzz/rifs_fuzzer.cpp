@@ -44,7 +44,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     text += "edges = [";
     const int edges = 1 + int(in.next() % 12);
     for (int e = 0; e < edges; ++e) {
-      std::snprintf(buf, sizeof buf, "%s[%u, %u]", e ? ", " : "", in.next() % (maps + 1), in.next() % (maps + 1));
+      std::snprintf(buf, sizeof buf, "%s[%u, %u]", e ? ", " : "", in.next() % (maps + 1),
+                    in.next() % (maps + 1));
       text += buf;
     }
     text += "]\n";
@@ -52,8 +53,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const int depth = 1 + int(in.next() % 64);
   const double epsilon = 0.002 + 0.2 * double(in.next()) / 255;
   std::snprintf(buf, sizeof buf, "%.6g", epsilon);
-  text += "[fields]\ne = \"escape(a, depth = " + std::to_string(depth) + ")\"\nsurface = \"ifs_distance(a, epsilon = " +
-          buf + ") - 0.01\"\n";
+  text += "[fields]\ne = \"escape(a, depth = " + std::to_string(depth) +
+          ")\"\nsurface = \"ifs_distance(a, epsilon = " + buf + ") - 0.01\"\n";
   asperity::Scene scene;
   try {
     scene = asperity::parse_scene(text, "fuzz.toml");
@@ -63,16 +64,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (const char* name : {"e", "surface"}) {
     asperity::PointEvaluator ev(asperity::compile(scene.fields.at(name)));
     for (int i = 0; i < 4; ++i) try {
-      const asperity::Vec3 p{in.coefficient() * 2, in.coefficient() * 2, three_d ? in.coefficient() * 2 : 0.0};
-      const double v = ev.value(p);
-      const asperity::Dual d = ev.gradient(p);
-      // The gradient evaluator computes the same value in the same order.
-      if (!(v == d.v || (v != v && d.v != d.v))) __builtin_trap();
-      const asperity::Interval iv = ev.interval({p - asperity::Vec3{0.01, 0.01, 0.01}, p + asperity::Vec3{0.01, 0.01, 0.01}});
-      if (v == v && !iv.contains(v)) __builtin_trap();
-    } catch (const asperity::FractalCostError&) {
-      // The designed refusal of a search that would not end in reasonable time.
-    }
+        const asperity::Vec3 p{in.coefficient() * 2, in.coefficient() * 2,
+                               three_d ? in.coefficient() * 2 : 0.0};
+        const double v = ev.value(p);
+        const asperity::Dual d = ev.gradient(p);
+        // The gradient evaluator computes the same value in the same order.
+        if (!(v == d.v || (v != v && d.v != d.v))) __builtin_trap();
+        const asperity::Interval iv = ev.interval(
+            {p - asperity::Vec3{0.01, 0.01, 0.01}, p + asperity::Vec3{0.01, 0.01, 0.01}});
+        if (v == v && !iv.contains(v)) __builtin_trap();
+      } catch (const asperity::FractalCostError&) {
+        // The designed refusal of a search that would not end in reasonable time.
+      }
   }
   return 0;
 }

@@ -12,7 +12,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
     asperity::parse_scene(text, "fuzz.toml");
-  } catch (const asperity::SceneError&) {
-  }
+  } catch (const asperity::SceneError&) {}
   return 0;
 }

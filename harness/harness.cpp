@@ -18,7 +18,8 @@ namespace asperity::harness {
 namespace fs = std::filesystem;
 
 bool SceneResult::passed() const {
-  return std::all_of(expectations.begin(), expectations.end(), [](const ExpectationResult& e) { return e.holds; });
+  return std::all_of(expectations.begin(), expectations.end(),
+                     [](const ExpectationResult& e) { return e.holds; });
 }
 
 int HarnessResult::failed_jobs() const {
@@ -35,13 +36,19 @@ int HarnessResult::failed_expectations() const {
 std::map<std::string, double> mode_metrics(const Image& a, const Image& b, Mode mode) {
   const bool normal = mode == Mode::Normal;
   const ImageComparison c =
-      compare_images(a, b, {}, normal ? NormalSource::Aov : NormalSource::None, normal ? NormalSource::Aov : NormalSource::None);
-  std::map<std::string, double> m = {{"coverage_iou", c.coverage_iou},
-                                     {"coverage_differ_percent", 100.0 * double(c.coverage_differ) / double(c.pixels)}};
-  if (mode == Mode::Shaded) m.insert({{"rmse", c.rmse}, {"psnr", c.psnr}, {"fail_percent", c.fail_percent}});
+      compare_images(a, b, {}, normal ? NormalSource::Aov : NormalSource::None,
+                     normal ? NormalSource::Aov : NormalSource::None);
+  std::map<std::string, double> m = {
+      {"coverage_iou", c.coverage_iou},
+      {"coverage_differ_percent", 100.0 * double(c.coverage_differ) / double(c.pixels)}};
+  if (mode == Mode::Shaded)
+    m.insert({{"rmse", c.rmse}, {"psnr", c.psnr}, {"fail_percent", c.fail_percent}});
   if (normal && c.has_normals)
-    m.insert({{"normal_mean_degrees", c.normal_mean}, {"normal_p99_degrees", c.normal_p99}, {"normal_max_degrees", c.normal_max}});
-  if (mode == Mode::Depth && c.has_depth) m.insert({{"depth_rel_mean", c.depth_rel_mean}, {"depth_rel_max", c.depth_rel_max}});
+    m.insert({{"normal_mean_degrees", c.normal_mean},
+              {"normal_p99_degrees", c.normal_p99},
+              {"normal_max_degrees", c.normal_max}});
+  if (mode == Mode::Depth && c.has_depth)
+    m.insert({{"depth_rel_mean", c.depth_rel_mean}, {"depth_rel_max", c.depth_rel_max}});
   return m;
 }
 
@@ -49,7 +56,8 @@ namespace {
 
 // Scene files from the arguments: files as given, folders searched for *.toml. The id names
 // the report's section and folder: the path below the folder, '/' turned into '-'.
-std::vector<std::pair<std::string, std::string>> expand_scenes(const std::vector<std::string>& args) {
+std::vector<std::pair<std::string, std::string>> expand_scenes(
+    const std::vector<std::string>& args) {
   std::vector<std::pair<std::string, std::string>> out;
   for (const std::string& a : args) {
     if (!fs::is_directory(a)) {
@@ -58,7 +66,8 @@ std::vector<std::pair<std::string, std::string>> expand_scenes(const std::vector
     }
     std::vector<std::string> found;
     for (const auto& e : fs::recursive_directory_iterator(a))
-      if (e.is_regular_file() && e.path().extension() == ".toml") found.push_back(e.path().string());
+      if (e.is_regular_file() && e.path().extension() == ".toml")
+        found.push_back(e.path().string());
     std::sort(found.begin(), found.end());
     for (const std::string& f : found) {
       std::string id = fs::relative(f, a).replace_extension().string();
@@ -86,7 +95,8 @@ double heat_full_scale(Mode m) {
 void compare_scene(SceneResult& s, const std::vector<Job>& jobs, const std::string& report_dir) {
   auto find = [&](Renderer r, Mode m) -> const Job* {
     for (std::size_t i : s.jobs)
-      if (jobs[i].renderer == r && jobs[i].mode == m && !jobs[i].is_export && jobs[i].ok()) return &jobs[i];
+      if (jobs[i].renderer == r && jobs[i].mode == m && !jobs[i].is_export && jobs[i].ok())
+        return &jobs[i];
     return nullptr;
   };
   const std::pair<Renderer, Renderer> pairs[] = {{Renderer::Asperity, Renderer::Povray},
@@ -108,8 +118,10 @@ void compare_scene(SceneResult& s, const std::vector<Job>& jobs, const std::stri
       }
       metrics.erase("coverage_iou"), metrics.erase("coverage_differ_percent");
       p.metrics.insert(metrics.begin(), metrics.end());
-            const std::string rel = "scenes/" + s.stem + "/diff-" + name_of(ra) + "-" + name_of(rb) + "-" + mode_name(m) + ".png";
-      write_image(difference_image(ia, ib, m, heat_full_scale(m)), (fs::path(report_dir) / rel).string());
+      const std::string rel = "scenes/" + s.stem + "/diff-" + name_of(ra) + "-" + name_of(rb) +
+                              "-" + mode_name(m) + ".png";
+      write_image(difference_image(ia, ib, m, heat_full_scale(m)),
+                  (fs::path(report_dir) / rel).string());
       p.heatmaps[mode_name(m)] = rel;
     }
     if (!p.heatmaps.empty()) s.pairs.push_back(std::move(p));
@@ -125,7 +137,9 @@ std::optional<Mode> mode_of_metric(const std::string& metric) {
 }
 
 void check_expectations(SceneResult& s, const Scene& scene, const HarnessOptions& o) {
-  auto asked = [&](Renderer r) { return std::find(o.renderers.begin(), o.renderers.end(), r) != o.renderers.end(); };
+  auto asked = [&](Renderer r) {
+    return std::find(o.renderers.begin(), o.renderers.end(), r) != o.renderers.end();
+  };
   for (const Expectation& e : scene.expectations) {
     ExpectationResult r;
     r.expectation = e;
@@ -138,7 +152,8 @@ void check_expectations(SceneResult& s, const Scene& scene, const HarnessOptions
     }
     for (const PairResult& p : s.pairs)
       if (p.a == Renderer::Asperity && e.renderer == name_of(p.b))
-        if (auto it = p.metrics.find(e.metric); it != p.metrics.end()) r.measured = true, r.value = it->second;
+        if (auto it = p.metrics.find(e.metric); it != p.metrics.end())
+          r.measured = true, r.value = it->second;
     r.holds = r.measured && e.holds(r.value);
     s.expectations.push_back(r);
   }
@@ -154,7 +169,8 @@ HarnessResult run_harness(const HarnessOptions& o) {
   std::vector<std::string> ids;
   for (const auto& [path, id] : expand_scenes(o.scenes)) {
     if (std::find(ids.begin(), ids.end(), id) != ids.end())
-      throw std::invalid_argument("two scenes would share the report section '" + id + "': " + path);
+      throw std::invalid_argument("two scenes would share the report section '" + id +
+                                  "': " + path);
     scenes.push_back(load_scene(path));
     ids.push_back(id);
   }
@@ -166,8 +182,8 @@ HarnessResult run_harness(const HarnessOptions& o) {
     s.path = scenes[k].path, s.stem = ids[k], s.title = scenes[k].title;
     if (!scenes[k].surface) continue;  // nothing to render
     const std::size_t first = result.jobs.size();
-    for (Job& j : plan_jobs(scenes[k], ids[k], read_text(scenes[k].path), o.output, o.renderers, o.modes, o.job,
-                            result.versions)) {
+    for (Job& j : plan_jobs(scenes[k], ids[k], read_text(scenes[k].path), o.output, o.renderers,
+                            o.modes, o.job, result.versions)) {
       for (std::size_t& a : j.after) a += first;
       s.jobs.push_back(result.jobs.size());
       result.jobs.push_back(std::move(j));
@@ -175,14 +191,19 @@ HarnessResult run_harness(const HarnessOptions& o) {
     }
     result.scenes.push_back(std::move(s));
   }
-  const int parallel = o.parallel > 0 ? o.parallel : int(std::max(1u, std::thread::hardware_concurrency()));
+  const int parallel =
+      o.parallel > 0 ? o.parallel : int(std::max(1u, std::thread::hardware_concurrency()));
   if (o.progress)
-    std::fprintf(stderr, "harness: %zu scenes, %zu jobs, %d at a time, %d px on the longer side -> %s\n",
-                 result.scenes.size(), result.jobs.size(), parallel, o.job.longest_side, o.output.c_str());
-  run_jobs(result.jobs, scene_of_job, parallel, o.rerun, o.timeout_seconds, [&](const Job& j, int done, int total) {
-    if (!o.progress) return;
-    std::fprintf(stderr, "[%3d/%d] %-15s %-28s %-11s %7.2f s%s%s\n", done, total, j.label().c_str(), j.scene_id.c_str(), name_of(j.status), j.wall_seconds, j.ok() ? "" : "  ", j.ok() ? "" : j.failure.c_str());
-  });
+    std::fprintf(
+        stderr, "harness: %zu scenes, %zu jobs, %d at a time, %d px on the longer side -> %s\n",
+        result.scenes.size(), result.jobs.size(), parallel, o.job.longest_side, o.output.c_str());
+  run_jobs(result.jobs, scene_of_job, parallel, o.rerun, o.timeout_seconds,
+           [&](const Job& j, int done, int total) {
+             if (!o.progress) return;
+             std::fprintf(stderr, "[%3d/%d] %-15s %-28s %-11s %7.2f s%s%s\n", done, total,
+                          j.label().c_str(), j.scene_id.c_str(), name_of(j.status), j.wall_seconds,
+                          j.ok() ? "" : "  ", j.ok() ? "" : j.failure.c_str());
+           });
   result.interrupted = interrupt_requested();
   for (std::size_t k = 0; k < result.scenes.size(); ++k) {
     SceneResult& s = result.scenes[k];
@@ -192,7 +213,8 @@ HarnessResult run_harness(const HarnessOptions& o) {
       if (sc.path == s.path) scene = &sc;
     check_expectations(s, *scene, o);
   }
-  result.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }
 

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "harness/jobs.h"
 #include "asperity/scene/scene.h"
+#include "harness/jobs.h"
 
 namespace asperity::harness {
 
@@ -18,9 +18,9 @@ struct HarnessOptions {
   std::vector<Renderer> renderers{std::begin(kRenderers), std::end(kRenderers)};
   std::vector<Mode> modes{std::begin(kComparedModes), std::end(kComparedModes)};
   JobSettings job;
-  int parallel = 0;  // jobs at a time; 0: the core count
+  int parallel = 0;              // jobs at a time; 0: the core count
   double timeout_seconds = 600;  // per job
-  bool rerun = false;  // run every job even when an unchanged result is on disk
+  bool rerun = false;            // run every job even when an unchanged result is on disk
   bool progress = true;
 };
 
@@ -36,7 +36,7 @@ struct ExpectationResult {
   bool skipped = false;   // the run was not asked for that renderer or mode: not checked
   bool measured = false;  // false (and not skipped): a job it needs failed
   double value = 0;
-  bool holds = false;     // true when skipped
+  bool holds = false;  // true when skipped
 };
 
 struct SceneResult {

@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <condition_variable>
 #include <mutex>
 #include <optional>
 #include <sstream>
@@ -15,8 +15,8 @@
 #include <toml++/toml.h>
 
 #include "asperity/povray/pov_writer.h"
-#include "asperity/util/process.h"
 #include "asperity/util/files.h"
+#include "asperity/util/process.h"
 
 namespace asperity::harness {
 
@@ -75,7 +75,8 @@ struct Hash {
 };
 
 std::string version_line(const std::string& executable, const std::string& prefix) {
-  const ProcessResult p = run_process({executable, "--version"}, fs::temp_directory_path().string(), 60);
+  const ProcessResult p =
+      run_process({executable, "--version"}, fs::temp_directory_path().string(), 60);
   if (p.exit_status != 0) return "";
   std::istringstream in(p.output);
   for (std::string line; std::getline(in, line);)
@@ -126,44 +127,59 @@ Versions detect_versions() {
     const std::size_t slash = line.find('/');
     if (slash == std::string::npos) continue;
     const std::string path = line.substr(slash);
-    if (fs::path(path).filename().string().find("asperity") != std::string::npos) files.push_back(path);
+    if (fs::path(path).filename().string().find("asperity") != std::string::npos)
+      files.push_back(path);
   }
   std::sort(files.begin(), files.end());
   files.erase(std::unique(files.begin(), files.end()), files.end());
   std::error_code ec;
   for (const std::string& f : files)
-    if (fs::is_regular_file(f, ec)) h.add(f).add(read_text(f));  // a rebuilt library's old mapping is gone
+    if (fs::is_regular_file(f, ec))
+      h.add(f).add(read_text(f));  // a rebuilt library's old mapping is gone
   v.asperity = "asperity " ASPERITY_VERSION " build " + h.hex();
   v.povray = version_line("povray", "POV-Ray");
   v.blender = version_line("blender", "Blender");
   return v;
 }
 
-std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id, const std::string& scene_text,
-                           const std::string& report_dir,
+std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id,
+                           const std::string& scene_text, const std::string& report_dir,
                            const std::vector<Renderer>& renderers, const std::vector<Mode>& modes,
                            const JobSettings& s, const Versions& versions) {
   std::vector<Job> jobs;
   const double aspect = double(scene.render.width) / scene.render.height;
-  const int width = aspect >= 1 ? s.longest_side : std::max(1, int(std::lround(s.longest_side * aspect)));
-  const int height = aspect >= 1 ? std::max(1, int(std::lround(s.longest_side / aspect))) : s.longest_side;
+  const int width =
+      aspect >= 1 ? s.longest_side : std::max(1, int(std::lround(s.longest_side * aspect)));
+  const int height =
+      aspect >= 1 ? std::max(1, int(std::lround(s.longest_side / aspect))) : s.longest_side;
   const std::string size_w = std::to_string(width), size_h = std::to_string(height);
-  const double side = std::max({scene.bounds.size().x, scene.bounds.size().y, scene.bounds.size().z});
-  const double voxel = side / (scene.harness.voxel_divisions ? scene.harness.voxel_divisions : s.voxel_divisions);
+  const double side =
+      std::max({scene.bounds.size().x, scene.bounds.size().y, scene.bounds.size().z});
+  const double voxel =
+      side / (scene.harness.voxel_divisions ? scene.harness.voxel_divisions : s.voxel_divisions);
   const int pov_samples = scene.harness.pov_samples ? scene.harness.pov_samples : s.pov_samples;
   const std::string file_stem = safe_file_stem(scene.path);  // the exporters' file names
-  const bool sampled = std::find(renderers.begin(), renderers.end(), Renderer::Povray) != renderers.end() &&
-                       pov_needs_samples(scene);
+  const bool sampled =
+      std::find(renderers.begin(), renderers.end(), Renderer::Povray) != renderers.end() &&
+      pov_needs_samples(scene);
   const std::string scene_file = fs::absolute(scene.path).string();
   auto base_key = [&](Renderer r) {
     Hash key;
-    key.add(render_inputs(scene_text)).add(name_of(r)).add(size_w).add(size_h).add(versions.asperity);
+    key.add(render_inputs(scene_text))
+        .add(name_of(r))
+        .add(size_w)
+        .add(size_h)
+        .add(versions.asperity);
     for (const std::string& option : s.child_options) key.add(option);
-    if (r == Renderer::Povray) key.add(versions.povray).add(std::to_string(sampled ? pov_samples : 0)).add(s.povray_fault);
-    if (r == Renderer::Blender) key.add(versions.blender).add(number_text(voxel)).add(s.blender_fault);
+    if (r == Renderer::Povray)
+      key.add(versions.povray).add(std::to_string(sampled ? pov_samples : 0)).add(s.povray_fault);
+    if (r == Renderer::Blender)
+      key.add(versions.blender).add(number_text(voxel)).add(s.blender_fault);
     return key;
   };
-  auto job_dir = [&](const std::string& name) { return (fs::path(report_dir) / "scenes" / scene_id / name).string(); };
+  auto job_dir = [&](const std::string& name) {
+    return (fs::path(report_dir) / "scenes" / scene_id / name).string();
+  };
   // POV-Ray is the slowest, Blender next: start them first so the matrix ends sooner.
   for (Renderer r : {Renderer::Povray, Renderer::Blender, Renderer::Asperity}) {
     if (std::find(renderers.begin(), renderers.end(), r) == renderers.end()) continue;
@@ -174,15 +190,18 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id, cons
       Job e;
       e.scene_path = scene.path, e.scene_id = scene_id, e.renderer = r, e.is_export = true;
       e.dir = job_dir(std::string(name_of(r)) + "-export");
-      const std::string dir = fs::absolute(e.dir).string(), stats = (fs::path(dir) / "stats.json").string();
+      const std::string dir = fs::absolute(e.dir).string(),
+                        stats = (fs::path(dir) / "stats.json").string();
       if (r == Renderer::Blender) {
-        e.argv = {s.executable, "export", "vdb", scene_file, "-o", dir, "--voxel", number_text(voxel), "--stats", stats};
+        e.argv = {s.executable, "export",           "vdb",     scene_file, "-o", dir,
+                  "--voxel",    number_text(voxel), "--stats", stats};
         if (!s.blender_fault.empty()) e.argv.insert(e.argv.end(), {"--fault", s.blender_fault});
         e.method = "VDB, voxel " + number_text(voxel);
         shared = (fs::path(dir) / (file_stem + ".vdb")).string();
       } else {
-        e.argv = {s.executable, "export", "pov", scene_file, "-o", dir, "--sampled", std::to_string(pov_samples),
-                  "--stats", stats};
+        e.argv = {s.executable, "export", "pov",       scene_file,
+                  "-o",         dir,      "--sampled", std::to_string(pov_samples),
+                  "--stats",    stats};
         e.method = "df3, " + std::to_string(pov_samples) + " samples";
         shared = (fs::path(dir) / (file_stem + ".df3")).string();
       }
@@ -199,24 +218,42 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id, cons
       j.mode = m;
       j.after = after;
       j.dir = job_dir(std::string(name_of(r)) + "-" + mode_name(m));
-      const std::string dir = fs::absolute(j.dir).string(), stats = (fs::path(dir) / "stats.json").string();
+      const std::string dir = fs::absolute(j.dir).string(),
+                        stats = (fs::path(dir) / "stats.json").string();
       switch (r) {
         case Renderer::Asperity:
           // One sample per pixel at its centre, like the other two, so coverage is 0 or 1.
-          j.argv = {s.executable, "render", scene_file, "-o", (fs::path(dir) / "render.exr").string(), "--size",
-                    size_w, size_h, "--aov", mode_name(m), "--spp", "1", "-q", "--stats", stats};
+          j.argv = {s.executable,
+                    "render",
+                    scene_file,
+                    "-o",
+                    (fs::path(dir) / "render.exr").string(),
+                    "--size",
+                    size_w,
+                    size_h,
+                    "--aov",
+                    mode_name(m),
+                    "--spp",
+                    "1",
+                    "-q",
+                    "--stats",
+                    stats};
           j.method = std::string(tracer_name(scene.render.tracer)) + " tracer";
           break;
         case Renderer::Povray:
-          j.argv = {s.executable, "export", "pov", scene_file, "-o", dir, "--mode", mode_name(m),
-                    "--size", size_w, size_h, "--render", "--stats", stats};
-          if (sampled) j.argv.insert(j.argv.end(), {"--sampled", std::to_string(pov_samples), "--df3", shared});
+          j.argv = {s.executable, "export", "pov",  scene_file, "-o",       dir,       "--mode",
+                    mode_name(m), "--size", size_w, size_h,     "--render", "--stats", stats};
+          if (sampled)
+            j.argv.insert(j.argv.end(),
+                          {"--sampled", std::to_string(pov_samples), "--df3", shared});
           if (!s.povray_fault.empty()) j.argv.insert(j.argv.end(), {"--fault", s.povray_fault});
-          j.method = sampled ? "df3, " + std::to_string(pov_samples) + " samples" : "isosurface functions";
+          j.method =
+              sampled ? "df3, " + std::to_string(pov_samples) + " samples" : "isosurface functions";
           break;
         case Renderer::Blender:
-          j.argv = {s.executable, "export", "blender", scene_file, "-o", dir, "--mode", mode_name(m), "--size", size_w,
-                    size_h, "--voxel", number_text(voxel), "--vdb", shared, "--render", "--stats", stats};
+          j.argv = {s.executable,       "export",     "blender", scene_file, "-o",      dir,
+                    "--mode",           mode_name(m), "--size",  size_w,     size_h,    "--voxel",
+                    number_text(voxel), "--vdb",      shared,    "--render", "--stats", stats};
           j.method = "mesh of the VDB, voxel " + number_text(voxel);
           break;
       }
@@ -225,7 +262,8 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id, cons
       jobs.push_back(std::move(j));
     }
   }
-  for (Job& j : jobs) j.argv.insert(j.argv.begin() + 1, s.child_options.begin(), s.child_options.end());
+  for (Job& j : jobs)
+    j.argv.insert(j.argv.begin() + 1, s.child_options.begin(), s.child_options.end());
   return jobs;
 }
 
@@ -237,8 +275,13 @@ namespace {
 
 // The job's record in its folder: written last, so its presence means the job finished.
 nlohmann::json job_record(const Job& j) {
-  return {{"key", j.key},          {"status", name_of(j.status)}, {"wall_seconds", j.wall_seconds},
-          {"cpu_seconds", j.cpu_seconds}, {"stats", j.stats},    {"product", j.product}, {"method", j.method}};
+  return {{"key", j.key},
+          {"status", name_of(j.status)},
+          {"wall_seconds", j.wall_seconds},
+          {"cpu_seconds", j.cpu_seconds},
+          {"stats", j.stats},
+          {"product", j.product},
+          {"method", j.method}};
 }
 
 bool reuse(Job& j) {
@@ -247,7 +290,8 @@ bool reuse(Job& j) {
   if (!fs::exists(record, ec) || !fs::exists(j.product, ec)) return false;
   try {
     const nlohmann::json r = nlohmann::json::parse(read_text(record.string()));
-    if (r.at("key") != j.key || r.at("status") != "done" || r.at("product") != j.product) return false;
+    if (r.at("key") != j.key || r.at("status") != "done" || r.at("product") != j.product)
+      return false;
     j.wall_seconds = r.at("wall_seconds");
     j.cpu_seconds = r.at("cpu_seconds");
     j.stats = r.at("stats");
@@ -274,10 +318,10 @@ void run_one(Job& j, const Scene& scene, double timeout_seconds) {
   }
   if (p.timed_out || p.not_found || p.exit_status != 0) {
     j.status = Job::Status::Failed;
-    j.failure = p.timed_out ? "timed out after " + number_text(timeout_seconds) + " s"
+    j.failure = p.timed_out   ? "timed out after " + number_text(timeout_seconds) + " s"
                 : p.not_found ? "could not start " + j.argv[0]
-                : p.signal ? "killed by signal " + std::to_string(p.signal)
-                           : "exit status " + std::to_string(p.exit_status);
+                : p.signal    ? "killed by signal " + std::to_string(p.signal)
+                              : "exit status " + std::to_string(p.exit_status);
     // asperity's own error line says what went wrong; the renderer's last lines follow it.
     std::istringstream lines(p.output);
     for (std::string line; std::getline(lines, line);)
@@ -301,8 +345,9 @@ void run_one(Job& j, const Scene& scene, double timeout_seconds) {
 
 }  // namespace
 
-void run_jobs(std::vector<Job>& jobs, const std::vector<const Scene*>& scene_of_job, int parallel, bool rerun,
-              double timeout_seconds, const std::function<void(const Job&, int, int)>& on_finish) {
+void run_jobs(std::vector<Job>& jobs, const std::vector<const Scene*>& scene_of_job, int parallel,
+              bool rerun, double timeout_seconds,
+              const std::function<void(const Job&, int, int)>& on_finish) {
   std::mutex m;
   std::condition_variable changed;
   std::vector<bool> taken(jobs.size(), false), completed(jobs.size(), false);  // under m
@@ -315,7 +360,8 @@ void run_jobs(std::vector<Job>& jobs, const std::vector<const Scene*>& scene_of_
     for (std::size_t i = 0; i < jobs.size(); ++i) {
       if (taken[i]) continue;
       any_left = true;
-      if (std::all_of(jobs[i].after.begin(), jobs[i].after.end(), [&](std::size_t k) { return bool(completed[k]); }))
+      if (std::all_of(jobs[i].after.begin(), jobs[i].after.end(),
+                      [&](std::size_t k) { return bool(completed[k]); }))
         return i;
     }
     return any_left ? std::nullopt : std::optional<std::size_t>(jobs.size());
@@ -332,9 +378,12 @@ void run_jobs(std::vector<Job>& jobs, const std::vector<const Scene*>& scene_of_
         taken[i] = true;
       }
       Job& j = jobs[i];
-      const auto failed_before = std::find_if(j.after.begin(), j.after.end(), [&](std::size_t k) { return !jobs[k].ok(); });
+      const auto failed_before = std::find_if(j.after.begin(), j.after.end(),
+                                              [&](std::size_t k) { return !jobs[k].ok(); });
       if (failed_before != j.after.end()) {
-        j.status = jobs[*failed_before].status == Job::Status::Interrupted ? Job::Status::Interrupted : Job::Status::Failed;
+        j.status = jobs[*failed_before].status == Job::Status::Interrupted
+                       ? Job::Status::Interrupted
+                       : Job::Status::Failed;
         j.failure = "not run: " + jobs[*failed_before].label() + " did not succeed";
       } else if (interrupt_requested()) {
         if (!reuse(j)) j.status = Job::Status::Interrupted, j.failure = "not started: interrupted";
@@ -342,7 +391,8 @@ void run_jobs(std::vector<Job>& jobs, const std::vector<const Scene*>& scene_of_
         run_one(j, *scene_of_job[i], timeout_seconds);
       }
       if (j.status == Job::Status::Done)
-        write_file_atomically((fs::path(j.dir) / "job.json").string(), job_record(j).dump(2) + "\n");
+        write_file_atomically((fs::path(j.dir) / "job.json").string(),
+                              job_record(j).dump(2) + "\n");
       std::lock_guard lock(m);
       completed[i] = true;
       on_finish(j, ++done, total);
@@ -356,7 +406,8 @@ void run_jobs(std::vector<Job>& jobs, const std::vector<const Scene*>& scene_of_
 
 Image canonical_image(const Job& j, const Scene& scene) {
   const bool normal = j.mode == Mode::Normal, depth = j.mode == Mode::Depth;
-  std::vector<std::string> names = {"R", "G", "B", "A"};  // the channels of render_channel_names() a comparison needs
+  std::vector<std::string> names = {
+      "R", "G", "B", "A"};  // the channels of render_channel_names() a comparison needs
   if (normal) names.insert(names.end(), {"N.X", "N.Y", "N.Z"});
   if (depth) names.push_back("Z");
   std::string raw_path;
@@ -374,9 +425,12 @@ Image canonical_image(const Job& j, const Scene& scene) {
   Image out(raw.width, raw.height, names);
   const int alpha = channel("A");
   const auto& render = render_channel_names();
-  const int status = j.renderer == Renderer::Asperity ? channel(render[render_channel::Status].c_str()) : -1;
-  const int nx = j.renderer == Renderer::Asperity && normal ? channel(render[render_channel::NX].c_str()) : -1;
-  const int z = j.renderer == Renderer::Asperity && depth ? channel(render[render_channel::Z].c_str()) : -1;
+  const int status =
+      j.renderer == Renderer::Asperity ? channel(render[render_channel::Status].c_str()) : -1;
+  const int nx =
+      j.renderer == Renderer::Asperity && normal ? channel(render[render_channel::NX].c_str()) : -1;
+  const int z =
+      j.renderer == Renderer::Asperity && depth ? channel(render[render_channel::Z].c_str()) : -1;
   const double depth_scale = pov_depth_scale(scene);
   for (int y = 0; y < raw.height; ++y)
     for (int x = 0; x < raw.width; ++x) {
@@ -387,16 +441,20 @@ Image canonical_image(const Job& j, const Scene& scene) {
       if (!hit) continue;
       if (normal) {
         Vec3 n;
-        if (j.renderer == Renderer::Asperity) n = {p[nx], p[nx + 1], p[nx + 2]};
-        else if (j.renderer == Renderer::Povray) n = decode_pov_normal(p[0], p[1], p[2]);
-        else n = Vec3{2.0 * p[0] - 1, 2.0 * p[1] - 1, 2.0 * p[2] - 1};
+        if (j.renderer == Renderer::Asperity)
+          n = {p[nx], p[nx + 1], p[nx + 2]};
+        else if (j.renderer == Renderer::Povray)
+          n = decode_pov_normal(p[0], p[1], p[2]);
+        else
+          n = Vec3{2.0 * p[0] - 1, 2.0 * p[1] - 1, 2.0 * p[2] - 1};
         const double l = length(n);
         if (l > 0) n = normalize(n);
         for (int c = 0; c < 3; ++c) q[4 + c] = float(n[c]), q[c] = float(0.5 * n[c] + 0.5);
       } else if (depth) {
         const double t = j.renderer == Renderer::Asperity ? p[z]
-                         : j.renderer == Renderer::Povray ? decode_pov_depth(p[0], p[1], depth_scale)
-                                                          : p[0];
+                         : j.renderer == Renderer::Povray
+                             ? decode_pov_depth(p[0], p[1], depth_scale)
+                             : p[0];
         q[4] = float(t);
         q[0] = q[1] = q[2] = float(t);
       } else {

@@ -26,8 +26,9 @@ Renderer parse_renderer(const std::string& name);  // throw std::invalid_argumen
 struct JobSettings {
   int longest_side = 96;      // pixels; each scene keeps the aspect ratio of its [render] size
   int voxel_divisions = 256;  // Blender: voxel size = the bounds' longest side / this
-  int pov_samples = 128;      // POV-Ray: df3 samples along the longest side, for fields with no function form
-  std::string executable;     // the asperity binary the jobs run
+  int pov_samples =
+      128;  // POV-Ray: df3 samples along the longest side, for fields with no function form
+  std::string executable;  // the asperity binary the jobs run
   // Global options every asperity job gets before its subcommand (--threads,
   // --fractal-cells, --escape-steps as the harness was given them); part of the jobs' keys.
   std::vector<std::string> child_options;
@@ -42,18 +43,18 @@ struct Job {
   Mode mode = Mode::Normal;
   bool is_export = false;
   std::vector<std::size_t> after;  // jobs (indices in the same list) that must succeed first
-  std::string dir;                // its folder; everything it writes stays inside
-  std::vector<std::string> argv;  // never through a shell
-  std::string key;                // hash of every input; equal key, equal result
-  std::string method;             // e.g. "sphere tracer", "isosurface functions", "df3 128", "voxel 0.0117"
+  std::string dir;                 // its folder; everything it writes stays inside
+  std::vector<std::string> argv;   // never through a shell
+  std::string key;                 // hash of every input; equal key, equal result
+  std::string method;  // e.g. "sphere tracer", "isosurface functions", "df3 128", "voxel 0.0117"
   // What happened.
   enum class Status { Pending, Done, Reused, Failed, Interrupted } status = Status::Pending;
-  std::string failure;            // why, with the job's last lines
+  std::string failure;  // why, with the job's last lines
   double wall_seconds = 0, cpu_seconds = 0;
-  nlohmann::json stats;           // the job's own numbers (its --stats file)
-  std::string image;              // the canonical EXR (see canonical_image); none for an export
-  std::string product;            // what it must leave behind: the image, or the export's file
-  std::string label() const;      // e.g. "POV-Ray normal", "Blender export"
+  nlohmann::json stats;       // the job's own numbers (its --stats file)
+  std::string image;          // the canonical EXR (see canonical_image); none for an export
+  std::string product;        // what it must leave behind: the image, or the export's file
+  std::string label() const;  // e.g. "POV-Ray normal", "Blender export"
   bool ok() const { return status == Status::Done || status == Status::Reused; }
 };
 const char* name_of(Job::Status s);
@@ -67,8 +68,8 @@ Versions detect_versions();
 
 // The jobs for one scene, in the order they should start (slowest first); `after` indices
 // count from the first of them.
-std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id, const std::string& scene_text,
-                           const std::string& report_dir,
+std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id,
+                           const std::string& scene_text, const std::string& report_dir,
                            const std::vector<Renderer>& renderers, const std::vector<Mode>& modes,
                            const JobSettings& settings, const Versions& versions);
 
@@ -77,8 +78,9 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id, cons
 // Reuses a job whose folder holds a successful result with the same key, unless `rerun`.
 // Stops starting jobs once interrupt_requested() (process.h); running ones are killed and
 // marked Interrupted.
-void run_jobs(std::vector<Job>& jobs, const std::vector<const Scene*>& scene_of_job, int parallel, bool rerun,
-              double timeout_seconds, const std::function<void(const Job&, int done, int total)>& on_finish);
+void run_jobs(std::vector<Job>& jobs, const std::vector<const Scene*>& scene_of_job, int parallel,
+              bool rerun, double timeout_seconds,
+              const std::function<void(const Job&, int done, int total)>& on_finish);
 
 // A job's output in one form for every renderer: R G B A (A = coverage, 0 or 1), plus N.X N.Y
 // N.Z in normal mode and Z (ray distance) in depth mode; R G B show the normal as n·½ + ½ and

@@ -62,7 +62,8 @@ void write_view(const Job& j, const std::string& path, double near, double far) 
       for (int k = 0; k < 3; ++k) {
         double val = p[k];
         if (j.mode == Mode::Shaded) val = linear_to_srgb(val);
-        if (j.mode == Mode::Depth) val = far > near ? 0.9 - 0.75 * (val - near) / (far - near) : 0.5;
+        if (j.mode == Mode::Depth)
+          val = far > near ? 0.9 - 0.75 * (val - near) / (far - near) : 0.5;
         q[k] = float(val);
       }
     }
@@ -77,13 +78,16 @@ std::string colour_bar(Mode m) {
   std::string stops;
   for (const HeatStop& s : kHeatScale) {
     char buf[96];
-    std::snprintf(buf, sizeof buf, "%srgb(%d,%d,%d) %d%%", stops.empty() ? "" : ", ", int(s.r * 255 + 0.5),
-                  int(s.g * 255 + 0.5), int(s.b * 255 + 0.5), int(s.at * 100 + 0.5));
+    std::snprintf(buf, sizeof buf, "%srgb(%d,%d,%d) %d%%", stops.empty() ? "" : ", ",
+                  int(s.r * 255 + 0.5), int(s.g * 255 + 0.5), int(s.b * 255 + 0.5),
+                  int(s.at * 100 + 0.5));
     stops += buf;
   }
   const char* top = m == Mode::Shaded ? "0.1 |ΔRGB|" : m == Mode::Normal ? "5°" : "1 % of t";
-  return "<div class=\"bar\"><span>0</span><i style=\"background: linear-gradient(to right, " + stops +
-         ")\"></i><span>" + top + "</span></div><div class=\"key\"><b class=\"ma\"></b>first only <b class=\"gr\"></b>second only</div>";
+  return "<div class=\"bar\"><span>0</span><i style=\"background: linear-gradient(to right, " +
+         stops + ")\"></i><span>" + top +
+         "</span></div><div class=\"key\"><b class=\"ma\"></b>first only <b "
+         "class=\"gr\"></b>second only</div>";
 }
 
 const char* kStyle = R"(
@@ -105,9 +109,13 @@ pre { background: #fee; padding: 6px; white-space: pre-wrap; }
 
 nlohmann::json summary_json(const HarnessResult& r, const HarnessOptions& o) {
   nlohmann::json j;
-  j["versions"] = {{"asperity", r.versions.asperity}, {"povray", r.versions.povray}, {"blender", r.versions.blender}};
-  j["settings"] = {{"longest_side", o.job.longest_side}, {"voxel_divisions", o.job.voxel_divisions},
-                   {"pov_samples", o.job.pov_samples}, {"timeout_seconds", o.timeout_seconds}};
+  j["versions"] = {{"asperity", r.versions.asperity},
+                   {"povray", r.versions.povray},
+                   {"blender", r.versions.blender}};
+  j["settings"] = {{"longest_side", o.job.longest_side},
+                   {"voxel_divisions", o.job.voxel_divisions},
+                   {"pov_samples", o.job.pov_samples},
+                   {"timeout_seconds", o.timeout_seconds}};
   j["wall_seconds"] = r.wall_seconds;
   j["interrupted"] = r.interrupted;
   j["failed_jobs"] = r.failed_jobs();
@@ -115,25 +123,41 @@ nlohmann::json summary_json(const HarnessResult& r, const HarnessOptions& o) {
   j["passed"] = r.failed_jobs() == 0 && r.failed_expectations() == 0 && !r.interrupted;
   j["scenes"] = nlohmann::json::array();
   for (const SceneResult& s : r.scenes) {
-    nlohmann::json js = {{"id", s.stem}, {"path", s.path}, {"title", s.title}, {"passed", s.passed()}};
+    nlohmann::json js = {
+        {"id", s.stem}, {"path", s.path}, {"title", s.title}, {"passed", s.passed()}};
     js["jobs"] = nlohmann::json::array();
     for (std::size_t i : s.jobs) {
       const Job& job = r.jobs[i];
-      js["jobs"].push_back({{"renderer", name_of(job.renderer)}, {"mode", job.is_export ? "export" : mode_name(job.mode)},
-                            {"status", name_of(job.status)}, {"failure", job.failure}, {"method", job.method},
-                            {"wall_seconds", job.wall_seconds}, {"cpu_seconds", job.cpu_seconds}, {"stats", job.stats},
-                            {"image", job.ok() && !job.is_export ? fs::relative(job.image, o.output).string() : ""}});
+      js["jobs"].push_back(
+          {{"renderer", name_of(job.renderer)},
+           {"mode", job.is_export ? "export" : mode_name(job.mode)},
+           {"status", name_of(job.status)},
+           {"failure", job.failure},
+           {"method", job.method},
+           {"wall_seconds", job.wall_seconds},
+           {"cpu_seconds", job.cpu_seconds},
+           {"stats", job.stats},
+           {"image",
+            job.ok() && !job.is_export ? fs::relative(job.image, o.output).string() : ""}});
     }
     js["comparisons"] = nlohmann::json::array();
     for (const PairResult& p : s.pairs)
-      js["comparisons"].push_back({{"a", name_of(p.a)}, {"b", name_of(p.b)}, {"metrics", p.metrics}, {"heatmaps", p.heatmaps}});
+      js["comparisons"].push_back({{"a", name_of(p.a)},
+                                   {"b", name_of(p.b)},
+                                   {"metrics", p.metrics},
+                                   {"heatmaps", p.heatmaps}});
     js["expectations"] = nlohmann::json::array();
     for (const ExpectationResult& e : s.expectations)
-      js["expectations"].push_back({{"renderer", e.expectation.renderer}, {"metric", e.expectation.metric},
-                                    {"op", e.expectation.op}, {"value", e.expectation.value},
-                                    {"where", e.expectation.where}, {"skipped", e.skipped}, {"measured", e.measured},
-                                    {"measured_value", e.measured ? nlohmann::json(e.value) : nlohmann::json()},
-                                    {"holds", e.holds}});
+      js["expectations"].push_back(
+          {{"renderer", e.expectation.renderer},
+           {"metric", e.expectation.metric},
+           {"op", e.expectation.op},
+           {"value", e.expectation.value},
+           {"where", e.expectation.where},
+           {"skipped", e.skipped},
+           {"measured", e.measured},
+           {"measured_value", e.measured ? nlohmann::json(e.value) : nlohmann::json()},
+           {"holds", e.holds}});
     j["scenes"].push_back(js);
   }
   return j;
@@ -156,7 +180,8 @@ const PairResult* find_pair(const SceneResult& s, Renderer a, Renderer b) {
 std::string metric_cell(const PairResult* p, const char* name) {
   if (!p) return "<td class=\"dim\">–</td>";
   auto it = p->metrics.find(name);
-  return it == p->metrics.end() ? "<td class=\"dim\">–</td>" : "<td>" + metric_text(name, it->second) + "</td>";
+  return it == p->metrics.end() ? "<td class=\"dim\">–</td>"
+                                : "<td>" + metric_text(name, it->second) + "</td>";
 }
 
 double job_seconds(const HarnessResult& r, const SceneResult& s, Renderer ren) {
@@ -173,20 +198,25 @@ std::string cost_detail(const Job& j) {
   std::ostringstream os;
   try {
     if (j.renderer == Renderer::Asperity && s.contains("field_evaluations"))
-      os << s["field_evaluations"].get<long>() << " field evaluations (" << fmt("%.1f", s["evaluations_per_pixel"].get<double>())
-         << "/px), " << fmt("%.2f", s["seconds"].get<double>()) << " s rendering";
+      os << s["field_evaluations"].get<long>() << " field evaluations ("
+         << fmt("%.1f", s["evaluations_per_pixel"].get<double>()) << "/px), "
+         << fmt("%.2f", s["seconds"].get<double>()) << " s rendering";
     if (j.renderer == Renderer::Povray && s.contains("povray"))
-      os << s["povray"]["function_vm_calls"].get<long>() << " function VM calls, " << fmt("%.2f", s["povray"]["trace_seconds"].get<double>())
-         << " s trace" << (s["povray"]["holes_warning"].get<bool>() ? ", <b class=\"fail\">holes warning</b>" : "");
+      os << s["povray"]["function_vm_calls"].get<long>() << " function VM calls, "
+         << fmt("%.2f", s["povray"]["trace_seconds"].get<double>()) << " s trace"
+         << (s["povray"]["holes_warning"].get<bool>() ? ", <b class=\"fail\">holes warning</b>"
+                                                      : "");
     if (s.contains("df3"))
-      os << s["df3"]["field_evaluations"].get<long>() << " field evaluations for " << s["df3"]["samples"][0].get<int>() << "×"
-         << s["df3"]["samples"][1].get<int>() << "×" << s["df3"]["samples"][2].get<int>() << " samples";
+      os << s["df3"]["field_evaluations"].get<long>() << " field evaluations for "
+         << s["df3"]["samples"][0].get<int>() << "×" << s["df3"]["samples"][1].get<int>() << "×"
+         << s["df3"]["samples"][2].get<int>() << " samples";
     if (j.renderer == Renderer::Blender && s.contains("blender"))
       os << "Blender " << fmt("%.2f", s["blender"]["wall_seconds"].get<double>()) << " s";
     if (j.renderer == Renderer::Blender && s.contains("export"))
-      os << fmt("%.2f", s["export"]["seconds"].get<double>()) << " s, " << s["export"]["field_evaluations"].get<long>()
-         << " field evaluations, " << s["export"]["active_voxels"].get<long>()
-         << " active voxels, " << fmt("%.1f", s["export"]["file_bytes"].get<double>() / 1e6) << " MB";
+      os << fmt("%.2f", s["export"]["seconds"].get<double>()) << " s, "
+         << s["export"]["field_evaluations"].get<long>() << " field evaluations, "
+         << s["export"]["active_voxels"].get<long>() << " active voxels, "
+         << fmt("%.1f", s["export"]["file_bytes"].get<double>() / 1e6) << " MB";
   } catch (const nlohmann::json::exception&) {
     os << "(incomplete statistics)";
   }
@@ -206,46 +236,60 @@ void write_report(const HarnessResult& r, const HarnessOptions& o) {
       const Image c = read_image(j.image);
       for (int y = 0; y < c.height; ++y)
         for (int x = 0; x < c.width; ++x)
-          if (c.at(x, y)[3] > 0.5f) near = std::min(near, double(c.at(x, y)[4])), far = std::max(far, double(c.at(x, y)[4]));
+          if (c.at(x, y)[3] > 0.5f)
+            near = std::min(near, double(c.at(x, y)[4])),
+            far = std::max(far, double(c.at(x, y)[4]));
     }
     for (std::size_t i : s.jobs)
-      if (r.jobs[i].ok() && !r.jobs[i].is_export) write_view(r.jobs[i], (fs::path(o.output) / view_path(r.jobs[i])).string(), near, far);
+      if (r.jobs[i].ok() && !r.jobs[i].is_export)
+        write_view(r.jobs[i], (fs::path(o.output) / view_path(r.jobs[i])).string(), near, far);
   }
 
   const bool passed = r.failed_jobs() == 0 && r.failed_expectations() == 0 && !r.interrupted;
   std::ostringstream h;
-  h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>asperity harness report</title>\n<style>"
+  h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>asperity harness "
+       "report</title>\n<style>"
     << kStyle << "</style></head><body>\n";
   h << "<h1>asperity, POV-Ray and Blender: one field, three renderers</h1>\n<p>"
-    << html_escape(r.versions.asperity) << " · " << html_escape(r.versions.povray.empty() ? "POV-Ray missing" : r.versions.povray)
-    << " · " << html_escape(r.versions.blender.empty() ? "Blender missing" : r.versions.blender) << " · " << o.job.longest_side
-    << " px on the longer side · Blender voxel = bounds / " << o.job.voxel_divisions << " · " << fmt("%.1f", r.wall_seconds)
-    << " s</p>\n<p class=\"" << (passed ? "pass" : "fail") << "\">" << (passed ? "PASS" : "FAIL") << ": "
-    << r.jobs.size() - r.failed_jobs() << " of " << r.jobs.size() << " jobs succeeded, " << r.failed_expectations()
-    << " expectations failed" << (r.interrupted ? ", interrupted" : "") << "</p>\n";
+    << html_escape(r.versions.asperity) << " · "
+    << html_escape(r.versions.povray.empty() ? "POV-Ray missing" : r.versions.povray) << " · "
+    << html_escape(r.versions.blender.empty() ? "Blender missing" : r.versions.blender) << " · "
+    << o.job.longest_side << " px on the longer side · Blender voxel = bounds / "
+    << o.job.voxel_divisions << " · " << fmt("%.1f", r.wall_seconds) << " s</p>\n<p class=\""
+    << (passed ? "pass" : "fail") << "\">" << (passed ? "PASS" : "FAIL") << ": "
+    << r.jobs.size() - r.failed_jobs() << " of " << r.jobs.size() << " jobs succeeded, "
+    << r.failed_expectations() << " expectations failed" << (r.interrupted ? ", interrupted" : "")
+    << "</p>\n";
 
   // Summary table.
-  h << "<table><tr><th>scene</th><th colspan=\"3\">asperity vs POV-Ray</th><th colspan=\"3\">asperity vs Blender</th>"
+  h << "<table><tr><th>scene</th><th colspan=\"3\">asperity vs POV-Ray</th><th "
+       "colspan=\"3\">asperity vs Blender</th>"
        "<th>expectations</th><th colspan=\"3\">wall seconds (all modes)</th></tr>\n<tr><th></th>"
-       "<th>coverage IoU</th><th>normal mean</th><th>depth rel. mean</th><th>coverage IoU</th><th>normal mean</th>"
+       "<th>coverage IoU</th><th>normal mean</th><th>depth rel. mean</th><th>coverage "
+       "IoU</th><th>normal mean</th>"
        "<th>depth rel. mean</th><th></th><th>asperity</th><th>POV-Ray</th><th>Blender</th></tr>\n";
   for (const SceneResult& s : r.scenes) {
     const PairResult *pov = find_pair(s, Renderer::Asperity, Renderer::Povray),
                      *bl = find_pair(s, Renderer::Asperity, Renderer::Blender);
-    const int held = int(std::count_if(s.expectations.begin(), s.expectations.end(), [](auto& e) { return e.holds && !e.skipped; }));
-    const int checked = int(std::count_if(s.expectations.begin(), s.expectations.end(), [](auto& e) { return !e.skipped; }));
+    const int held = int(std::count_if(s.expectations.begin(), s.expectations.end(),
+                                       [](auto& e) { return e.holds && !e.skipped; }));
+    const int checked = int(std::count_if(s.expectations.begin(), s.expectations.end(),
+                                          [](auto& e) { return !e.skipped; }));
     h << "<tr><td><a href=\"#" << html_escape(s.stem) << "\">" << html_escape(s.stem) << "</a></td>"
-      << metric_cell(pov, "coverage_iou") << metric_cell(pov, "normal_mean_degrees") << metric_cell(pov, "depth_rel_mean")
-      << metric_cell(bl, "coverage_iou") << metric_cell(bl, "normal_mean_degrees") << metric_cell(bl, "depth_rel_mean")
-      << "<td class=\"" << (s.passed() ? "pass" : "fail") << "\">" << held << " / " << checked << "</td>";
+      << metric_cell(pov, "coverage_iou") << metric_cell(pov, "normal_mean_degrees")
+      << metric_cell(pov, "depth_rel_mean") << metric_cell(bl, "coverage_iou")
+      << metric_cell(bl, "normal_mean_degrees") << metric_cell(bl, "depth_rel_mean")
+      << "<td class=\"" << (s.passed() ? "pass" : "fail") << "\">" << held << " / " << checked
+      << "</td>";
     for (Renderer ren : kRenderers) h << "<td>" << fmt("%.2f", job_seconds(r, s, ren)) << "</td>";
     h << "</tr>\n";
   }
   h << "</table>\n";
 
   for (const SceneResult& s : r.scenes) {
-    h << "<h2 id=\"" << html_escape(s.stem) << "\">" << html_escape(s.stem) << (s.title.empty() ? "" : ": ")
-      << html_escape(s.title) << "</h2>\n<p class=\"dim\">" << html_escape(s.path) << "</p>\n";
+    h << "<h2 id=\"" << html_escape(s.stem) << "\">" << html_escape(s.stem)
+      << (s.title.empty() ? "" : ": ") << html_escape(s.title) << "</h2>\n<p class=\"dim\">"
+      << html_escape(s.path) << "</p>\n";
     // Images: a row per mode; asperity, POV-Ray, Blender, then the two heat maps against asperity.
     h << "<div class=\"grid\"><span></span>";
     for (Renderer ren : kRenderers) h << "<span class=\"h\">" << title_of(ren) << "</span>";
@@ -256,15 +300,18 @@ void write_report(const HarnessResult& r, const HarnessOptions& o) {
       for (Renderer ren : kRenderers) {
         const Job* j = find_job(r, s, ren, m);
         if (j && j->ok())
-          h << "<img src=\"" << html_escape(view_path(*j)) << "\" alt=\"" << title_of(ren) << ", " << mode_name(m) << "\">";
+          h << "<img src=\"" << html_escape(view_path(*j)) << "\" alt=\"" << title_of(ren) << ", "
+            << mode_name(m) << "\">";
         else
-          h << "<span class=\"" << (j ? "fail" : "dim") << "\">" << (j ? "failed" : "not run") << "</span>";
+          h << "<span class=\"" << (j ? "fail" : "dim") << "\">" << (j ? "failed" : "not run")
+            << "</span>";
       }
       for (Renderer other : {Renderer::Povray, Renderer::Blender}) {
         const PairResult* p = find_pair(s, Renderer::Asperity, other);
         auto it = p ? p->heatmaps.find(mode_name(m)) : decltype(p->heatmaps.end()){};
         if (p && it != p->heatmaps.end())
-          h << "<span><img src=\"" << html_escape(it->second) << "\" alt=\"difference\">" << colour_bar(m) << "</span>";
+          h << "<span><img src=\"" << html_escape(it->second) << "\" alt=\"difference\">"
+            << colour_bar(m) << "</span>";
         else
           h << "<span class=\"dim\">–</span>";
       }
@@ -272,7 +319,8 @@ void write_report(const HarnessResult& r, const HarnessOptions& o) {
     }
     h << "</div>\n";
     // Metrics with the expectations on them.
-    h << "<table><tr><th>metric</th><th>asperity vs POV-Ray</th><th>expected</th><th>asperity vs Blender</th>"
+    h << "<table><tr><th>metric</th><th>asperity vs POV-Ray</th><th>expected</th><th>asperity vs "
+         "Blender</th>"
          "<th>expected</th><th>POV-Ray vs Blender</th></tr>\n";
     for (const char* metric : kComparisonMetrics) {
       h << "<tr><td>" << metric << "</td>";
@@ -280,45 +328,57 @@ void write_report(const HarnessResult& r, const HarnessOptions& o) {
         h << metric_cell(find_pair(s, Renderer::Asperity, other), metric) << "<td>";
         for (const ExpectationResult& e : s.expectations)
           if (e.expectation.metric == metric && e.expectation.renderer == name_of(other))
-            h << "<span class=\"" << (e.skipped ? "dim" : e.holds ? "pass" : "fail") << "\" title=\""
-              << html_escape(e.expectation.where) << "\">" << html_escape(e.expectation.op) << " "
-              << fmt("%g", e.expectation.value) << (e.skipped ? " (not run)" : e.holds ? " ✓" : " ✗") << "</span> ";
+            h << "<span class=\""
+              << (e.skipped ? "dim"
+                  : e.holds ? "pass"
+                            : "fail")
+              << "\" title=\"" << html_escape(e.expectation.where) << "\">"
+              << html_escape(e.expectation.op) << " " << fmt("%g", e.expectation.value)
+              << (e.skipped ? " (not run)"
+                  : e.holds ? " ✓"
+                            : " ✗")
+              << "</span> ";
         h << "</td>";
       }
       h << metric_cell(find_pair(s, Renderer::Povray, Renderer::Blender), metric) << "</tr>\n";
     }
     h << "</table>\n";
     // Cost.
-    h << "<table><tr><th>job</th><th>method</th><th>status</th><th>wall s</th><th>CPU s</th><th>work</th></tr>\n";
+    h << "<table><tr><th>job</th><th>method</th><th>status</th><th>wall s</th><th>CPU "
+         "s</th><th>work</th></tr>\n";
     for (std::size_t i : s.jobs) {
       const Job& j = r.jobs[i];
-      h << "<tr><td>" << j.label() << "</td><td>" << html_escape(j.method)
-        << "</td><td class=\"" << (j.ok() ? "pass" : "fail") << "\">" << name_of(j.status) << "</td><td>"
-        << fmt("%.2f", j.wall_seconds) << "</td><td>" << fmt("%.2f", j.cpu_seconds) << "</td><td>" << cost_detail(j)
-        << "</td></tr>\n";
+      h << "<tr><td>" << j.label() << "</td><td>" << html_escape(j.method) << "</td><td class=\""
+        << (j.ok() ? "pass" : "fail") << "\">" << name_of(j.status) << "</td><td>"
+        << fmt("%.2f", j.wall_seconds) << "</td><td>" << fmt("%.2f", j.cpu_seconds) << "</td><td>"
+        << cost_detail(j) << "</td></tr>\n";
     }
     h << "</table>\n";
     for (std::size_t i : s.jobs)
       if (!r.jobs[i].ok())
-        h << "<pre>" << r.jobs[i].label() << ": "
-          << html_escape(r.jobs[i].failure) << "</pre>\n";
+        h << "<pre>" << r.jobs[i].label() << ": " << html_escape(r.jobs[i].failure) << "</pre>\n";
   }
   h << "</body></html>\n";
-  write_file_atomically((fs::path(o.output) / "summary.json").string(), summary_json(r, o).dump(2) + "\n");
+  write_file_atomically((fs::path(o.output) / "summary.json").string(),
+                        summary_json(r, o).dump(2) + "\n");
   write_file_atomically((fs::path(o.output) / "index.html").string(), h.str());
 }
 
 void print_summary(const HarnessResult& r, std::FILE* out) {
-  std::fprintf(out, "\n%-28s %-23s %-23s %s\n", "", "asperity vs POV-Ray", "asperity vs Blender", "");
-  std::fprintf(out, "%-28s %9s %13s %9s %13s %s\n", "scene", "IoU", "normal mean", "IoU", "normal mean", "expectations");
+  std::fprintf(out, "\n%-28s %-23s %-23s %s\n", "", "asperity vs POV-Ray", "asperity vs Blender",
+               "");
+  std::fprintf(out, "%-28s %9s %13s %9s %13s %s\n", "scene", "IoU", "normal mean", "IoU",
+               "normal mean", "expectations");
   for (const SceneResult& s : r.scenes) {
     auto cell = [&](Renderer other, const char* metric, const char* f) {
       const PairResult* p = find_pair(s, Renderer::Asperity, other);
       auto it = p ? p->metrics.find(metric) : decltype(p->metrics.end()){};
       return p && it != p->metrics.end() ? fmt(f, it->second) : std::string("-");
     };
-    const int held = int(std::count_if(s.expectations.begin(), s.expectations.end(), [](auto& e) { return e.holds && !e.skipped; }));
-    const int checked = int(std::count_if(s.expectations.begin(), s.expectations.end(), [](auto& e) { return !e.skipped; }));
+    const int held = int(std::count_if(s.expectations.begin(), s.expectations.end(),
+                                       [](auto& e) { return e.holds && !e.skipped; }));
+    const int checked = int(std::count_if(s.expectations.begin(), s.expectations.end(),
+                                          [](auto& e) { return !e.skipped; }));
     std::fprintf(out, "%-28s %9s %12s° %9s %12s° %d/%d %s\n", s.stem.c_str(),
                  cell(Renderer::Povray, "coverage_iou", "%.5f").c_str(),
                  cell(Renderer::Povray, "normal_mean_degrees", "%.3f").c_str(),
@@ -327,15 +387,18 @@ void print_summary(const HarnessResult& r, std::FILE* out) {
                  s.passed() ? "ok" : "FAIL");
     for (const ExpectationResult& e : s.expectations)
       if (!e.holds)
-        std::fprintf(out, "  %s: expected %s %s %s %g, %s\n", e.expectation.where.c_str(), e.expectation.renderer.c_str(),
-                     e.expectation.metric.c_str(), e.expectation.op.c_str(), e.expectation.value,
-                     e.measured ? ("measured " + fmt("%.6g", e.value)).c_str() : "not measured (a job failed or did not run)");
+        std::fprintf(out, "  %s: expected %s %s %s %g, %s\n", e.expectation.where.c_str(),
+                     e.expectation.renderer.c_str(), e.expectation.metric.c_str(),
+                     e.expectation.op.c_str(), e.expectation.value,
+                     e.measured ? ("measured " + fmt("%.6g", e.value)).c_str()
+                                : "not measured (a job failed or did not run)");
   }
   for (const Job& j : r.jobs)
     if (!j.ok())
-      std::fprintf(out, "job %s, %s: %s\n", j.scene_id.c_str(), j.label().c_str(), j.failure.c_str());
-  std::fprintf(out, "%zu jobs, %d failed; %d expectations failed; %.1f s\n", r.jobs.size(), r.failed_jobs(),
-               r.failed_expectations(), r.wall_seconds);
+      std::fprintf(out, "job %s, %s: %s\n", j.scene_id.c_str(), j.label().c_str(),
+                   j.failure.c_str());
+  std::fprintf(out, "%zu jobs, %d failed; %d expectations failed; %.1f s\n", r.jobs.size(),
+               r.failed_jobs(), r.failed_expectations(), r.wall_seconds);
 }
 
 }  // namespace asperity::harness

@@ -12,11 +12,13 @@
 namespace asperity::harness {
 
 std::vector<double> default_study_voxels(const Scene& scene) {
-  const double side = std::max({scene.bounds.size().x, scene.bounds.size().y, scene.bounds.size().z});
+  const double side =
+      std::max({scene.bounds.size().x, scene.bounds.size().y, scene.bounds.size().z});
   return {side / 64, side / 128, side / 256};
 }
 
-std::vector<VoxelStudyRow> voxel_study(const Scene& scene, const std::vector<double>& voxels, int width, int height,
+std::vector<VoxelStudyRow> voxel_study(const Scene& scene, const std::vector<double>& voxels,
+                                       int width, int height,
                                        const std::function<void(const VoxelStudyRow&)>& row) {
   if (!scene.surface) throw std::invalid_argument("the scene has no surface");
   for (double v : voxels)
@@ -34,7 +36,8 @@ std::vector<VoxelStudyRow> voxel_study(const Scene& scene, const std::vector<dou
     o.width = width, o.height = height;
     const BlenderExport e = export_blender(scene, scene.render.field, o, dir.string(), "study");
     const BlenderRun b = run_blender(e);
-    rows.push_back({v, e.vdb_stats.active_voxels, e.vdb_stats.seconds, b.wall_seconds, compare_normals(ours.image, b.image)});
+    rows.push_back({v, e.vdb_stats.active_voxels, e.vdb_stats.seconds, b.wall_seconds,
+                    compare_normals(ours.image, b.image)});
     if (row) row(rows.back());
   }
   std::filesystem::remove_all(dir);

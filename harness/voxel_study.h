@@ -22,7 +22,8 @@ struct VoxelStudyRow {
 std::vector<double> default_study_voxels(const Scene& scene);
 // Calls `row` as each voxel size finishes (they take seconds to minutes each). Throws
 // std::invalid_argument for a scene without a surface or a voxel size that is not positive.
-std::vector<VoxelStudyRow> voxel_study(const Scene& scene, const std::vector<double>& voxels, int width, int height,
+std::vector<VoxelStudyRow> voxel_study(const Scene& scene, const std::vector<double>& voxels,
+                                       int width, int height,
                                        const std::function<void(const VoxelStudyRow&)>& row = {});
 
 }  // namespace asperity::harness

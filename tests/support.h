@@ -13,7 +13,9 @@
 
 namespace asperity::test {
 
-inline std::string source_path(const std::string& rel) { return std::string(ASPERITY_SOURCE_DIR) + "/" + rel; }
+inline std::string source_path(const std::string& rel) {
+  return std::string(ASPERITY_SOURCE_DIR) + "/" + rel;
+}
 
 inline std::vector<std::string> bundled_scenes() {
   std::vector<std::string> out;
@@ -34,8 +36,12 @@ inline std::string scene_test_name(const std::string& path) {
 class Random {
  public:
   explicit Random(std::uint64_t seed) : rng_(seed) {}
-  double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng_); }
-  Vec3 in_box(const Box& b) { return {uniform(b.lo.x, b.hi.x), uniform(b.lo.y, b.hi.y), uniform(b.lo.z, b.hi.z)}; }
+  double uniform(double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(rng_);
+  }
+  Vec3 in_box(const Box& b) {
+    return {uniform(b.lo.x, b.hi.x), uniform(b.lo.y, b.hi.y), uniform(b.lo.z, b.hi.z)};
+  }
   Vec3 direction() {
     for (;;) {
       const Vec3 v{uniform(-1, 1), uniform(-1, 1), uniform(-1, 1)};

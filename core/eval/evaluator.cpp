@@ -31,7 +31,8 @@ Interval blend_interval(Interval fa, Interval fb, const BlendParams& b) {
   // Computed, the mean (r_A g_A + r_B g_B)/(g_A + g_B) rounds three times and can leave
   // [min r, max r] by an ulp or two: (0.7·g)/g is below 0.7 for some g.
   constexpr double kMeanRounding = 4 * std::numeric_limits<double>::epsilon();
-  const Interval radius(std::min(b.ra, b.rb) * (1 - kMeanRounding), std::max(b.ra, b.rb) * (1 + kMeanRounding));
+  const Interval radius(std::min(b.ra, b.rb) * (1 - kMeanRounding),
+                        std::max(b.ra, b.rb) * (1 + kMeanRounding));
   Interval result = radius * (Interval(1.0) - n);
   result = widen(result);
   // Points outside both radii of influence take min(f_A, f_B).
@@ -41,7 +42,8 @@ Interval blend_interval(Interval fa, Interval fb, const BlendParams& b) {
 
 // ---- the interpreter, one template for double and Dual; intervals by interval_rule --------
 
-template <class T> void run(const Tape& tape, std::vector<T>& r) {
+template <class T>
+void run(const Tape& tape, std::vector<T>& r) {
   for (const Instr& ins : tape.code) {
     const auto& in = ins.in;
     if constexpr (std::is_same_v<T, Interval>) {
@@ -53,14 +55,17 @@ template <class T> void run(const Tape& tape, std::vector<T>& r) {
         case Op::Const: value = T(ins.imm[0]); break;
         case Op::Select: value = semantics::select(r[in[0]], r[in[1]], r[in[2]]); break;
         case Op::Length:
-          value = ins.arity == 2 ? semantics::length(r[in[0]], r[in[1]]) : semantics::length(r[in[0]], r[in[1]], r[in[2]]);
+          value = ins.arity == 2 ? semantics::length(r[in[0]], r[in[1]])
+                                 : semantics::length(r[in[0]], r[in[1]], r[in[2]]);
           break;
         case Op::Blend: value = superelliptic_blend(r[in[0]], r[in[1]], blend_params(ins)); break;
         case Op::BlendUnion: value = blended_union(r[in[0]], r[in[1]], blend_params(ins)); break;
         case Op::LipschitzHint: value = r[in[0]]; break;
         case Op::Primitive:
-          if constexpr (std::is_same_v<T, Dual>) value = ins.primitive->gradient(r[in[0]], r[in[1]], r[in[2]]);
-          else value = ins.primitive->value({r[in[0]], r[in[1]], r[in[2]]});
+          if constexpr (std::is_same_v<T, Dual>)
+            value = ins.primitive->gradient(r[in[0]], r[in[1]], r[in[2]]);
+          else
+            value = ins.primitive->value({r[in[0]], r[in[1]], r[in[2]]});
           break;
         default:
           value = semantics::is_unary(ins.op) ? semantics::unary(ins.op, r[in[0]])
@@ -102,14 +107,19 @@ Interval interval_rule(const Instr& ins, const std::vector<Interval>& r) {
       break;
     }
     case Op::Blend: value = blend_interval(r[in[0]], r[in[1]], blend_params(ins)); break;
-    case Op::BlendUnion: value = min(min(r[in[0]], r[in[1]]), blend_interval(r[in[0]], r[in[1]], blend_params(ins))); break;
+    case Op::BlendUnion:
+      value = min(min(r[in[0]], r[in[1]]), blend_interval(r[in[0]], r[in[1]], blend_params(ins)));
+      break;
     case Op::LipschitzHint: value = r[in[0]]; break;
-    case Op::Primitive: value = ins.primitive->interval(box_of(r[in[0]], r[in[1]], r[in[2]])); break;
+    case Op::Primitive:
+      value = ins.primitive->interval(box_of(r[in[0]], r[in[1]], r[in[2]]));
+      break;
     case Op::Square: value = square(r[in[0]]); break;
     case Op::Min: value = min(r[in[0]], r[in[1]]); break;
     case Op::Max: value = max(r[in[0]], r[in[1]]); break;
     default:
-      value = semantics::is_unary(ins.op) ? semantics::unary(ins.op, r[in[0]]) : semantics::binary(ins.op, r[in[0]], r[in[1]]);
+      value = semantics::is_unary(ins.op) ? semantics::unary(ins.op, r[in[0]])
+                                          : semantics::binary(ins.op, r[in[0]], r[in[1]]);
       break;
   }
   return sanitize(value);  // NaN bounds: unknown
@@ -179,16 +189,36 @@ void BatchEvaluator::run_batch(const float* x, const float* y, const float* z, f
     const float* c = reg(ins.in[2]);
     switch (ins.op) {
       case Op::Const: std::fill(o, o + n, static_cast<float>(ins.imm[0])); break;
-      case Op::Neg: for (std::size_t i = 0; i < n; ++i) o[i] = -a[i]; break;
-      case Op::Abs: for (std::size_t i = 0; i < n; ++i) o[i] = std::abs(a[i]); break;
-      case Op::Sqrt: for (std::size_t i = 0; i < n; ++i) o[i] = std::sqrt(a[i]); break;
-      case Op::Square: for (std::size_t i = 0; i < n; ++i) o[i] = a[i] * a[i]; break;
-      case Op::Add: for (std::size_t i = 0; i < n; ++i) o[i] = a[i] + b[i]; break;
-      case Op::Sub: for (std::size_t i = 0; i < n; ++i) o[i] = a[i] - b[i]; break;
-      case Op::Mul: for (std::size_t i = 0; i < n; ++i) o[i] = a[i] * b[i]; break;
-      case Op::Div: for (std::size_t i = 0; i < n; ++i) o[i] = a[i] / b[i]; break;
-      case Op::Min: for (std::size_t i = 0; i < n; ++i) o[i] = semantics::min(a[i], b[i]); break;
-      case Op::Max: for (std::size_t i = 0; i < n; ++i) o[i] = semantics::max(a[i], b[i]); break;
+      case Op::Neg:
+        for (std::size_t i = 0; i < n; ++i) o[i] = -a[i];
+        break;
+      case Op::Abs:
+        for (std::size_t i = 0; i < n; ++i) o[i] = std::abs(a[i]);
+        break;
+      case Op::Sqrt:
+        for (std::size_t i = 0; i < n; ++i) o[i] = std::sqrt(a[i]);
+        break;
+      case Op::Square:
+        for (std::size_t i = 0; i < n; ++i) o[i] = a[i] * a[i];
+        break;
+      case Op::Add:
+        for (std::size_t i = 0; i < n; ++i) o[i] = a[i] + b[i];
+        break;
+      case Op::Sub:
+        for (std::size_t i = 0; i < n; ++i) o[i] = a[i] - b[i];
+        break;
+      case Op::Mul:
+        for (std::size_t i = 0; i < n; ++i) o[i] = a[i] * b[i];
+        break;
+      case Op::Div:
+        for (std::size_t i = 0; i < n; ++i) o[i] = a[i] / b[i];
+        break;
+      case Op::Min:
+        for (std::size_t i = 0; i < n; ++i) o[i] = semantics::min(a[i], b[i]);
+        break;
+      case Op::Max:
+        for (std::size_t i = 0; i < n; ++i) o[i] = semantics::max(a[i], b[i]);
+        break;
       case Op::Select:
         for (std::size_t i = 0; i < n; ++i) o[i] = semantics::select(a[i], b[i], c[i]);
         break;
@@ -199,7 +229,8 @@ void BatchEvaluator::run_batch(const float* x, const float* y, const float* z, f
           for (std::size_t i = 0; i < n; ++i) o[i] = semantics::length(a[i], b[i], c[i]);
         break;
       case Op::Blend:
-        for (std::size_t i = 0; i < n; ++i) o[i] = superelliptic_blend(a[i], b[i], blend_params(ins));
+        for (std::size_t i = 0; i < n; ++i)
+          o[i] = superelliptic_blend(a[i], b[i], blend_params(ins));
         break;
       case Op::BlendUnion:
         for (std::size_t i = 0; i < n; ++i) o[i] = blended_union(a[i], b[i], blend_params(ins));

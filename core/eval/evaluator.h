@@ -7,9 +7,9 @@
 #include <cstddef>
 #include <vector>
 
+#include "asperity/eval/tape.h"
 #include "asperity/math/dual.h"
 #include "asperity/math/interval.h"
-#include "asperity/eval/tape.h"
 #include "asperity/math/vec.h"
 
 namespace asperity {
@@ -18,7 +18,9 @@ namespace asperity {
 // the segment bounds call with operands they have tightened).
 Interval interval_rule(const Instr& ins, const std::vector<Interval>& r);
 // The box of three coordinate intervals.
-inline Box box_of(Interval x, Interval y, Interval z) { return {{x.lo, y.lo, z.lo}, {x.hi, y.hi, z.hi}}; }
+inline Box box_of(Interval x, Interval y, Interval z) {
+  return {{x.lo, y.lo, z.lo}, {x.hi, y.hi, z.hi}};
+}
 
 class PointEvaluator {
  public:

@@ -99,17 +99,22 @@ double lipschitz_bound(const Field& f, const Box& domain) {
     switch (ins.op) {
       case Op::Const: s = Slope::exact({0, 0, 0}); break;
       case Op::Add:
-        s = (a.affine && b.affine) ? Slope::exact(a.gradient + b.gradient) : Slope::bound(a.lambda + b.lambda);
+        s = (a.affine && b.affine) ? Slope::exact(a.gradient + b.gradient)
+                                   : Slope::bound(a.lambda + b.lambda);
         break;
       case Op::Sub:
-        s = (a.affine && b.affine) ? Slope::exact(a.gradient - b.gradient) : Slope::bound(a.lambda + b.lambda);
+        s = (a.affine && b.affine) ? Slope::exact(a.gradient - b.gradient)
+                                   : Slope::bound(a.lambda + b.lambda);
         break;
       case Op::Neg: s = a.affine ? Slope::exact(-a.gradient) : Slope::bound(a.lambda); break;
       case Op::Mul: {
         const bool a_const = a.affine && a.lambda == 0, b_const = b.affine && b.lambda == 0;
-        if (b_const && a.affine) s = Slope::exact(a.gradient * rb.lo);
-        else if (a_const && b.affine) s = Slope::exact(b.gradient * ra.lo);
-        else s = Slope::bound(times(ra.magnitude(), b.lambda) + times(rb.magnitude(), a.lambda));
+        if (b_const && a.affine)
+          s = Slope::exact(a.gradient * rb.lo);
+        else if (a_const && b.affine)
+          s = Slope::exact(b.gradient * ra.lo);
+        else
+          s = Slope::bound(times(ra.magnitude(), b.lambda) + times(rb.magnitude(), a.lambda));
         break;
       }
       case Op::Div: {
@@ -118,7 +123,9 @@ double lipschitz_bound(const Field& f, const Box& domain) {
         break;
       }
       case Op::Square: s = Slope::bound(times(2 * ra.magnitude(), a.lambda)); break;
-      case Op::Sqrt: s = Slope::bound(times(a.lambda, 0.5 / std::sqrt(std::max(ra.lo, 0.0)))); break;
+      case Op::Sqrt:
+        s = Slope::bound(times(a.lambda, 0.5 / std::sqrt(std::max(ra.lo, 0.0))));
+        break;
       case Op::Exp: s = Slope::bound(times(a.lambda, std::exp(ra.hi))); break;
       case Op::Log: s = Slope::bound(times(a.lambda, 1 / std::max(ra.lo, 0.0))); break;
       case Op::Sin:
@@ -135,9 +142,12 @@ double lipschitz_bound(const Field& f, const Box& domain) {
       }
       case Op::Select: {
         const Interval c = ra;
-        if (c.hi < 0) s = Slope::bound(b.lambda);
-        else if (c.lo >= 0) s = Slope::bound(slope[ins.in[2]].lambda);
-        else s = Slope::bound(kInf);  // may jump where the condition changes sign
+        if (c.hi < 0)
+          s = Slope::bound(b.lambda);
+        else if (c.lo >= 0)
+          s = Slope::bound(slope[ins.in[2]].lambda);
+        else
+          s = Slope::bound(kInf);  // may jump where the condition changes sign
         break;
       }
       case Op::Length:

@@ -3,19 +3,19 @@
 //
 // The bound is computed per subexpression by the paper's rules, in world coordinates:
 //   sums add; a constant factor scales; min/max take the larger child; a primitive is its
-//   own bound (Primitive::lipschitz) times the norm of its coordinate map; transforms scale by the matrix
-//   norm (affine subexpressions are tracked exactly, so a rotation costs nothing);
-//   nonlinear ops use the ranges of their operands over the domain (interval arithmetic):
-//   |a·b| ≤ sup|a|·λ_b + sup|b|·λ_a, sqrt by 1/(2·sqrt(inf a)), and so on;
-//   the blended union by the rule in blend_lipschitz below.
+//   own bound (Primitive::lipschitz) times the norm of its coordinate map; transforms scale by the
+//   matrix norm (affine subexpressions are tracked exactly, so a rotation costs nothing); nonlinear
+//   ops use the ranges of their operands over the domain (interval arithmetic): |a·b| ≤ sup|a|·λ_b
+//   + sup|b|·λ_a, sqrt by 1/(2·sqrt(inf a)), and so on; the blended union by the rule in
+//   blend_lipschitz below.
 // A bound may be infinite (floor, or sqrt near zero): the tracer then cannot sphere trace.
 #pragma once
 
 #include <vector>
 
-#include "asperity/math/interval.h"
 #include "asperity/field/blend.h"
 #include "asperity/field/field.h"
+#include "asperity/math/interval.h"
 #include "asperity/math/vec.h"
 
 namespace asperity {

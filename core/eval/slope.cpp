@@ -41,9 +41,12 @@ Interval blend_slope(Interval fa, Interval fb, Interval da, Interval db, const I
   const Interval unit(0.0, 1.0);
   const Interval ga = max(Interval(1.0) - fa * Interval(1.0 / ra), Interval(0.0));
   const Interval gb = max(Interval(1.0) - fb * Interval(1.0 / rb), Interval(0.0));
-  const Interval dga = hull(Interval(0.0), -da * Interval(1.0 / ra)), dgb = hull(Interval(0.0), -db * Interval(1.0 / rb));
+  const Interval dga = hull(Interval(0.0), -da * Interval(1.0 / ra)),
+                 dgb = hull(Interval(0.0), -db * Interval(1.0 / rb));
   const Interval dn = unit * dga + unit * dgb;
-  const auto norm = [&](double a, double c) { return blend_root(blend_power(a, p) + blend_power(c, p), p); };
+  const auto norm = [&](double a, double c) {
+    return blend_root(blend_power(a, p) + blend_power(c, p), p);
+  };
   const Interval n = widen({norm(ga.lo, gb.lo), norm(ga.hi, gb.hi)});
   Interval dr(0.0);
   if (ra != rb) {
@@ -70,9 +73,15 @@ bool makes_nan(const Instr& ins, const std::vector<Interval>& r) {
     case Op::Log: return !(a.lo >= 0);
     case Op::Div: return (a.contains(0) && b.contains(0)) || (unbounded(a) && unbounded(b));
     case Op::Mul: return (a.contains(0) && unbounded(b)) || (b.contains(0) && unbounded(a));
-    case Op::Add: return (a.lo == -INFINITY && b.hi == INFINITY) || (a.hi == INFINITY && b.lo == -INFINITY);
-    case Op::Sub: return (a.lo == -INFINITY && b.lo == -INFINITY) || (a.hi == INFINITY && b.hi == INFINITY);
-    case Op::Sin: case Op::Cos: case Op::Blend: case Op::BlendUnion: case Op::Primitive: return any_unbounded;
+    case Op::Add:
+      return (a.lo == -INFINITY && b.hi == INFINITY) || (a.hi == INFINITY && b.lo == -INFINITY);
+    case Op::Sub:
+      return (a.lo == -INFINITY && b.lo == -INFINITY) || (a.hi == INFINITY && b.hi == INFINITY);
+    case Op::Sin:
+    case Op::Cos:
+    case Op::Blend:
+    case Op::BlendUnion:
+    case Op::Primitive: return any_unbounded;
     default: return false;
   }
 }
@@ -86,10 +95,11 @@ bool within_one_cell(Interval r) {
 double SlopeEvaluator::first_root(std::span<Piece> terms, double margin, double length) {
   for (Piece& k : terms) {
     if (!std::isfinite(k.c)) return 0;
-    k.bottom = k.m < 0 ? (k.floor - k.c) / k.m : INFINITY;  // ∞ for an unbounded floor
+    k.bottom = k.m < 0 ? (k.floor - k.c) / k.m : INFINITY;             // ∞ for an unbounded floor
     if (!(k.bottom > 0)) k.c = k.floor, k.m = 0, k.bottom = INFINITY;  // at its floor for x > 0
   }
-  std::sort(terms.begin(), terms.end(), [](const Piece& a, const Piece& b) { return a.bottom < b.bottom; });
+  std::sort(terms.begin(), terms.end(),
+            [](const Piece& a, const Piece& b) { return a.bottom < b.bottom; });
   // Piece by piece, between one term's bottoming out and the next. The value and the slope
   // are summed afresh on each piece: a running slope would lose a small term's slope to the
   // rounding of a huge one's (an exp(exp(x)) term) when the huge one drops out.
@@ -98,8 +108,10 @@ double SlopeEvaluator::first_root(std::span<Piece> terms, double margin, double 
     const double next = first < terms.size() ? std::min(terms[first].bottom, length) : length;
     double value = -margin, slope = 0;
     for (std::size_t k = 0; k < terms.size(); ++k) {
-      if (k >= first) value += terms[k].c + terms[k].m * x, slope += terms[k].m;
-      else value += terms[k].floor;
+      if (k >= first)
+        value += terms[k].c + terms[k].m * x, slope += terms[k].m;
+      else
+        value += terms[k].floor;
     }
     if (!(value > 0)) return x;  // −∞ (an unbounded term) or NaN included: nothing more proved
     if (slope < 0 && value + slope * (next - x) <= 0) return std::min(next, x + value / -slope);
@@ -109,7 +121,9 @@ double SlopeEvaluator::first_root(std::span<Piece> terms, double margin, double 
 }
 
 SlopeEvaluator::SlopeEvaluator(Tape ssa)
-    : points_(std::move(ssa)), values_(points_.tape().registers), slopes_(points_.tape().registers) {
+    : points_(std::move(ssa)),
+      values_(points_.tape().registers),
+      slopes_(points_.tape().registers) {
   const Tape& tape = points_.tape();
   std::vector<const Instr*> writer(tape.registers, nullptr);
   for (const Instr& ins : tape.code) writer[ins.out] = &ins;
@@ -135,7 +149,8 @@ int SlopeEvaluator::plan(std::uint32_t reg, const std::vector<const Instr*>& wri
       if (u && u->op == Op::Neg) {
         open.push_back({u->in[0], !t.negated});
       } else if (u && (u->op == Op::Add || u->op == Op::Sub)) {
-        open.push_back({u->in[0], t.negated}), open.push_back({u->in[1], u->op == Op::Sub ? !t.negated : t.negated});
+        open.push_back({u->in[0], t.negated}),
+            open.push_back({u->in[1], u->op == Op::Sub ? !t.negated : t.negated});
       } else {
         terms.push_back(t);
       }
@@ -143,10 +158,14 @@ int SlopeEvaluator::plan(std::uint32_t reg, const std::vector<const Instr*>& wri
     }
     nodes_[std::size_t(index)].kind = Node::Sum;
     nodes_[std::size_t(index)].terms = std::move(terms);
-  } else if (w->op == Op::Min || w->op == Op::Max || w->op == Op::BlendUnion || w->op == Op::Blend) {
+  } else if (w->op == Op::Min || w->op == Op::Max || w->op == Op::BlendUnion ||
+             w->op == Op::Blend) {
     const int a = plan(w->in[0], writer), b = plan(w->in[1], writer);
     Node& n = nodes_[std::size_t(index)];
-    n.kind = w->op == Op::Min ? Node::Min : w->op == Op::Max ? Node::Max : w->op == Op::Blend ? Node::Blend : Node::BlendUnion;
+    n.kind = w->op == Op::Min     ? Node::Min
+             : w->op == Op::Max   ? Node::Max
+             : w->op == Op::Blend ? Node::Blend
+                                  : Node::BlendUnion;
     n.a = a, n.b = b, n.ra = w->imm[0], n.rb = w->imm[1];
   }
   return index;
@@ -175,14 +194,21 @@ double SlopeEvaluator::free_length(int index, double length, double margin) {
       best = std::max(best, first_root(pieces_, margin + 1e-15 * scale, length));
       break;
     }
-    case Node::Min: best = std::max(best, std::min(free_length(n.a, length, margin), free_length(n.b, length, margin))); break;
-    case Node::Max: best = std::max(best, std::max(free_length(n.a, length, margin), free_length(n.b, length, margin))); break;
+    case Node::Min:
+      best = std::max(best,
+                      std::min(free_length(n.a, length, margin), free_length(n.b, length, margin)));
+      break;
+    case Node::Max:
+      best = std::max(best,
+                      std::max(free_length(n.a, length, margin), free_length(n.b, length, margin)));
+      break;
     case Node::BlendUnion:
     case Node::Blend: {
       // Where one operand stays outside its radius of influence over the segment (both, for
       // the bare blend), the blend is min(f_A, f_B) (blend.h): for the union up to the
       // rounding of r_B·(1 − g_B), a few ulps of the radii.
-      const Interval va = values_[nodes_[std::size_t(n.a)].reg], vb = values_[nodes_[std::size_t(n.b)].reg];
+      const Interval va = values_[nodes_[std::size_t(n.a)].reg],
+                     vb = values_[nodes_[std::size_t(n.b)].reg];
       const bool bare = n.kind == Node::Blend;
       const bool a_out = va.lo >= (bare ? std::max(n.ra, n.rb) : n.ra);
       const bool b_out = vb.lo >= (bare ? std::max(n.ra, n.rb) : n.rb);
@@ -210,7 +236,8 @@ SlopeInterval SlopeEvaluator::over(const Box& box, Vec3 dir) {
   // cell polynomials where the box is within two cells along each axis: everything above
   // the noise is then tighter too.
   std::vector<Interval>& r = values_;
-  r[Tape::kX] = {box.lo.x, box.hi.x}, r[Tape::kY] = {box.lo.y, box.hi.y}, r[Tape::kZ] = {box.lo.z, box.hi.z};
+  r[Tape::kX] = {box.lo.x, box.hi.x}, r[Tape::kY] = {box.lo.y, box.hi.y},
+  r[Tape::kZ] = {box.lo.z, box.hi.z};
   std::vector<Interval>& d = slopes_;
   d[Tape::kX] = dir.x, d[Tape::kY] = dir.y, d[Tape::kZ] = dir.z;
   may_be_nan_.assign(tape.registers, false);
@@ -224,22 +251,31 @@ SlopeInterval SlopeEvaluator::over(const Box& box, Vec3 dir) {
       case Op::Const: s = 0.0; break;
       case Op::Neg: s = -da; break;
       case Op::Abs: s = ra.lo >= 0 ? da : ra.hi <= 0 ? -da : hull(da, -da); break;
-      case Op::Sqrt: if (ra.lo > 0) s = da / (Interval(2.0) * sqrt(ra)); break;
+      case Op::Sqrt:
+        if (ra.lo > 0) s = da / (Interval(2.0) * sqrt(ra));
+        break;
       case Op::Square: s = Interval(2.0) * ra * da; break;
       case Op::Sin: s = da * cos(ra); break;
       case Op::Cos: s = -(da * sin(ra)); break;
       case Op::Exp: s = da * exp(ra); break;
-      case Op::Log: if (ra.lo > 0) s = da / ra; break;
-      case Op::Floor: if (within_one_cell(ra)) s = 0.0; break;  // else it may jump
+      case Op::Log:
+        if (ra.lo > 0) s = da / ra;
+        break;
+      case Op::Floor:
+        if (within_one_cell(ra)) s = 0.0;
+        break;  // else it may jump
       case Op::Add: s = da + db; break;
       case Op::Sub: s = da - db; break;
       case Op::Mul: s = da * rb + ra * db; break;
       // (a/b)' = (a' − (a/b)·b')/b: the quotient rule's b² would overflow (b = 1e156) to a
       // slope of 0.
-      case Op::Div: if (rb.lo > 0 || rb.hi < 0) s = (da - r[ins.out] * db) / rb; break;
+      case Op::Div:
+        if (rb.lo > 0 || rb.hi < 0) s = (da - r[ins.out] * db) / rb;
+        break;
       case Op::Min: s = min_max_slope(ra, rb, da, db, true); break;
       case Op::Max: s = min_max_slope(ra, rb, da, db, false); break;
-      case Op::Atan2: {  // atan2(y = a, x = b): (x·y' − y·x')/(x² + y²), unless the box meets the cut
+      case Op::Atan2: {  // atan2(y = a, x = b): (x·y' − y·x')/(x² + y²), unless the box meets the
+                         // cut
         const Interval den = square(ra) + square(rb);
         const bool cut = rb.lo < 0 && ra.lo <= 0 && ra.hi >= 0;
         if (!cut && den.lo > 0 && den.hi < INFINITY) s = (rb * da - ra * db) / den;
@@ -247,8 +283,10 @@ SlopeInterval SlopeEvaluator::over(const Box& box, Vec3 dir) {
       }
       case Op::Select: {  // a condition that changes sign in the box may make f jump
         const Interval c = ra;
-        if (c.hi < 0) s = d[in[1]];
-        else if (c.lo >= 0) s = d[in[2]];
+        if (c.hi < 0)
+          s = d[in[1]];
+        else if (c.lo >= 0)
+          s = d[in[2]];
         break;
       }
       case Op::Length: {

@@ -23,8 +23,8 @@
 #include <vector>
 
 #include "asperity/eval/evaluator.h"
-#include "asperity/math/interval.h"
 #include "asperity/eval/tape.h"
+#include "asperity/math/interval.h"
 #include "asperity/math/vec.h"
 
 namespace asperity {

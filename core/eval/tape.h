@@ -17,10 +17,10 @@ namespace asperity {
 
 struct Instr {
   Op op;
-  std::uint8_t arity;                // operands used in `in`
+  std::uint8_t arity;  // operands used in `in`
   std::uint32_t out;
-  std::array<std::uint32_t, 4> in;   // operand registers
-  std::array<double, 3> imm;         // Const: value; Blend*: r_A, r_B, p; LipschitzHint: bound
+  std::array<std::uint32_t, 4> in;       // operand registers
+  std::array<double, 3> imm;             // Const: value; Blend*: r_A, r_B, p; LipschitzHint: bound
   const Primitive* primitive = nullptr;  // Op::Primitive (kept alive by Tape::primitives)
 };
 

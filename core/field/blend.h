@@ -20,7 +20,8 @@ struct BlendParams {
 
 // g^p with the rounding the POV-Ray exporter reproduces: an integer degree is a left-to-right
 // product (POV-Ray would rewrite a constant pow into products itself), any other uses pow.
-template <class T> T blend_power(T g, double p) {
+template <class T>
+T blend_power(T g, double p) {
   if (p == std::floor(p) && p >= 1 && p <= 16) {
     T r = g;
     for (int i = 1; i < static_cast<int>(p); ++i) r = r * g;
@@ -30,20 +31,23 @@ template <class T> T blend_power(T g, double p) {
   return pow(g, static_cast<T>(p));
 }
 
-template <class T> T influence(T f, double r) {
+template <class T>
+T influence(T f, double r) {
   return semantics::max(T(1) - f * static_cast<T>(1.0 / r), T(0));
 }
 
 // s^(1/p): a product too when 1/p is an integer from 2 to 8, which POV-Ray's compiler
 // would otherwise rewrite into products in an order of its own.
-template <class T> T blend_root(T s, double p) {
+template <class T>
+T blend_root(T s, double p) {
   const double inv = 1.0 / p;
   if (inv == std::floor(inv) && inv >= 2 && inv <= 8) return blend_power(s, inv);
   using std::pow;
   return pow(s, static_cast<T>(inv));
 }
 
-template <class T> T superelliptic_blend(T fa, T fb, const BlendParams& b) {
+template <class T>
+T superelliptic_blend(T fa, T fb, const BlendParams& b) {
   const T ga = influence(fa, b.ra), gb = influence(fb, b.rb);
   const T gsum = ga + gb;
   if (!(gsum > T(0))) return semantics::min(fa, fb);
@@ -52,7 +56,8 @@ template <class T> T superelliptic_blend(T fa, T fb, const BlendParams& b) {
   return radius * (T(1) - norm);
 }
 
-template <class T> T blended_union(T fa, T fb, const BlendParams& b) {
+template <class T>
+T blended_union(T fa, T fb, const BlendParams& b) {
   return semantics::min(semantics::min(fa, fb), superelliptic_blend(fa, fb, b));
 }
 

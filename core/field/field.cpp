@@ -75,7 +75,8 @@ bool same_primitive(const Primitive* a, const Primitive* b) {
 
 class NodeTable {
  public:
-  static Field intern(Op op, double value, std::array<double, 3> params, std::vector<Field> children,
+  static Field intern(Op op, double value, std::array<double, 3> params,
+                      std::vector<Field> children,
                       std::shared_ptr<const Primitive> primitive = nullptr) {
     static NodeTable table;
     const std::size_t h = hash_of(op, value, params, children, primitive.get());
@@ -90,7 +91,8 @@ class NodeTable {
           same_primitive(existing->primitive.get(), primitive.get()))
         return Field(std::move(existing));
     }
-    auto node = std::make_shared<Node>(Node{op, value, params, std::move(children), std::move(primitive), h});
+    auto node = std::make_shared<Node>(
+        Node{op, value, params, std::move(children), std::move(primitive), h});
     table.nodes_.emplace(h, node);
     // Drop entries of nodes that died, amortised over insertions.
     if (table.nodes_.size() > 2 * table.live_after_purge_ + 1024) {
@@ -195,7 +197,8 @@ Field max(const Field& a, const Field& b) { return a == b ? a : binary(Op::Max, 
 Field atan2(const Field& y, const Field& x) { return binary(Op::Atan2, y, x); }
 
 Field select(const Field& cond, const Field& if_negative, const Field& otherwise) {
-  if (cond.is_const()) return semantics::select(cond.value(), 0.0, 1.0) == 0.0 ? if_negative : otherwise;
+  if (cond.is_const())
+    return semantics::select(cond.value(), 0.0, 1.0) == 0.0 ? if_negative : otherwise;
   if (if_negative == otherwise) return otherwise;
   return Field::make(Op::Select, {cond, if_negative, otherwise});
 }
@@ -216,10 +219,15 @@ namespace {
 bool is_affine_expression(const Field& f, int depth = 0) {
   if (depth > 16) return false;
   switch (f.op()) {
-    case Op::X: case Op::Y: case Op::Z: case Op::Const: return true;
+    case Op::X:
+    case Op::Y:
+    case Op::Z:
+    case Op::Const: return true;
     case Op::Neg: return is_affine_expression(f.child(0), depth + 1);
-    case Op::Add: case Op::Sub:
-      return is_affine_expression(f.child(0), depth + 1) && is_affine_expression(f.child(1), depth + 1);
+    case Op::Add:
+    case Op::Sub:
+      return is_affine_expression(f.child(0), depth + 1) &&
+             is_affine_expression(f.child(1), depth + 1);
     case Op::Mul:
       return (f.child(1).is_const() && is_affine_expression(f.child(0), depth + 1)) ||
              (f.child(0).is_const() && is_affine_expression(f.child(1), depth + 1));

@@ -15,11 +15,28 @@ namespace asperity {
 
 enum class Op : unsigned char {
   // leaves: the coordinates of the current (possibly remapped) space, and constants
-  X, Y, Z, Const,
+  X,
+  Y,
+  Z,
+  Const,
   // unary
-  Neg, Abs, Sqrt, Square, Sin, Cos, Exp, Log, Floor,
+  Neg,
+  Abs,
+  Sqrt,
+  Square,
+  Sin,
+  Cos,
+  Exp,
+  Log,
+  Floor,
   // binary
-  Add, Sub, Mul, Div, Min, Max, Atan2,
+  Add,
+  Sub,
+  Mul,
+  Div,
+  Min,
+  Max,
+  Atan2,
   // select(c, a, b) = a if c < 0 else b (POV-Ray's select)
   Select,
   // Euclidean length of 2 or 3 children

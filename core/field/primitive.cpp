@@ -9,7 +9,9 @@ namespace asperity {
 
 namespace {
 
-std::size_t mix(std::size_t h, std::size_t v) { return h ^ (v + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2)); }
+std::size_t mix(std::size_t h, std::size_t v) {
+  return h ^ (v + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2));
+}
 std::size_t bits(double v) { return std::bit_cast<std::uint64_t>(v); }
 
 }  // namespace
@@ -27,10 +29,14 @@ std::size_t PrimitiveArguments::hash() const {
   for (const auto& [name, v] : values_) {
     h = mix(h, std::hash<std::string>{}(name));
     h = mix(h, v.index());
-    if (const auto* d = std::get_if<double>(&v)) h = mix(h, bits(*d));
-    else if (const auto* p = std::get_if<Vec3>(&v)) h = mix(mix(mix(h, bits(p->x)), bits(p->y)), bits(p->z));
-    else if (const auto* w = std::get_if<std::string>(&v)) h = mix(h, std::hash<std::string>{}(*w));
-    else h = mix(h, std::hash<const void*>{}(std::get<std::shared_ptr<const Rifs>>(v).get()));
+    if (const auto* d = std::get_if<double>(&v))
+      h = mix(h, bits(*d));
+    else if (const auto* p = std::get_if<Vec3>(&v))
+      h = mix(mix(mix(h, bits(p->x)), bits(p->y)), bits(p->z));
+    else if (const auto* w = std::get_if<std::string>(&v))
+      h = mix(h, std::hash<std::string>{}(*w));
+    else
+      h = mix(h, std::hash<const void*>{}(std::get<std::shared_ptr<const Rifs>>(v).get()));
   }
   return h;
 }
@@ -46,10 +52,12 @@ bool PrimitiveArguments::operator==(const PrimitiveArguments& o) const {
       if (bits(*d) != bits(std::get<double>(b))) return false;
     } else if (const auto* p = std::get_if<Vec3>(&a)) {
       const Vec3 q = std::get<Vec3>(b);
-      if (bits(p->x) != bits(q.x) || bits(p->y) != bits(q.y) || bits(p->z) != bits(q.z)) return false;
+      if (bits(p->x) != bits(q.x) || bits(p->y) != bits(q.y) || bits(p->z) != bits(q.z))
+        return false;
     } else if (const auto* w = std::get_if<std::string>(&a)) {
       if (*w != std::get<std::string>(b)) return false;
-    } else if (std::get<std::shared_ptr<const Rifs>>(a) != std::get<std::shared_ptr<const Rifs>>(b)) {
+    } else if (std::get<std::shared_ptr<const Rifs>>(a) !=
+               std::get<std::shared_ptr<const Rifs>>(b)) {
       return false;  // systems by identity
     }
   }
@@ -58,7 +66,8 @@ bool PrimitiveArguments::operator==(const PrimitiveArguments& o) const {
 
 // ---- the defaults -----------------------------------------------------------------------------
 
-void Primitive::values(const float* x, const float* y, const float* z, float* out, std::size_t n) const {
+void Primitive::values(const float* x, const float* y, const float* z, float* out,
+                       std::size_t n) const {
   for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<float>(value({x[i], y[i], z[i]}));
 }
 
@@ -68,7 +77,9 @@ SlopeInterval Primitive::slope(const Box& box, Interval dx, Interval dy, Interva
   return {interval(box), lipschitz_times(lipschitz(box), dx, dy, dz)};
 }
 
-std::size_t Primitive::hash() const { return mix(std::hash<std::string_view>{}(name()), arguments().hash()); }
+std::size_t Primitive::hash() const {
+  return mix(std::hash<std::string_view>{}(name()), arguments().hash());
+}
 
 Interval lipschitz_times(double lambda, Interval d0, Interval d1, Interval d2) {
   const double m = std::sqrt(d0.magnitude() * d0.magnitude() + d1.magnitude() * d1.magnitude() +

@@ -45,9 +45,12 @@ using PrimitiveValue = std::variant<double, Vec3, std::string, std::shared_ptr<c
 class PrimitiveArguments {
  public:
   PrimitiveArguments() = default;
-  PrimitiveArguments(std::initializer_list<std::pair<std::string, PrimitiveValue>> values) : values_(values) {}
+  PrimitiveArguments(std::initializer_list<std::pair<std::string, PrimitiveValue>> values)
+      : values_(values) {}
 
-  void add(std::string name, PrimitiveValue value) { values_.emplace_back(std::move(name), std::move(value)); }
+  void add(std::string name, PrimitiveValue value) {
+    values_.emplace_back(std::move(name), std::move(value));
+  }
   const std::vector<std::pair<std::string, PrimitiveValue>>& all() const { return values_; }
 
   // Throw std::out_of_range for a name that is not there or holds another kind.
@@ -64,7 +67,8 @@ class PrimitiveArguments {
   bool operator==(const PrimitiveArguments& o) const;  // systems by identity
 
  private:
-  template <class T> const T& get(std::string_view name) const {
+  template <class T>
+  const T& get(std::string_view name) const {
     for (const auto& [n, v] : values_)
       if (n == name && std::holds_alternative<T>(v)) return std::get<T>(v);
     throw std::out_of_range("primitive argument '" + std::string(name) + "' is missing");
@@ -92,7 +96,8 @@ class Primitive {
   virtual double value(Vec3 p) const = 0;
   // out[i] = the value at (x[i], y[i], z[i]) in float; `out` may alias an input. The
   // default rounds value() lane by lane.
-  virtual void values(const float* x, const float* y, const float* z, float* out, std::size_t n) const;
+  virtual void values(const float* x, const float* y, const float* z, float* out,
+                      std::size_t n) const;
   // How far values() may lie from value() at a point whose value has this magnitude (the
   // default: value() rounded once to float).
   virtual double float_error(double magnitude) const;
@@ -105,7 +110,9 @@ class Primitive {
   virtual double lipschitz(const Box& box) const = 0;
 
   std::size_t hash() const;
-  bool equals(const Primitive& other) const { return name() == other.name() && arguments() == other.arguments(); }
+  bool equals(const Primitive& other) const {
+    return name() == other.name() && arguments() == other.arguments();
+  }
 };
 
 // The leaf node of a primitive at the coordinates of the space it is placed in.

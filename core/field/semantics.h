@@ -11,16 +11,32 @@
 
 namespace asperity::semantics {
 
-template <class T> T min(T a, T b) { return a < b ? a : b; }
-template <class T> T max(T a, T b) { return a > b ? a : b; }
-template <class T> T select(T c, T a, T b) { return c < T(0) ? a : b; }  // NaN takes b
+template <class T>
+T min(T a, T b) {
+  return a < b ? a : b;
+}
+template <class T>
+T max(T a, T b) {
+  return a > b ? a : b;
+}
+template <class T>
+T select(T c, T a, T b) {
+  return c < T(0) ? a : b;
+}  // NaN takes b
 // Unqualified calls: ADL finds the overloads of Dual and Interval (core/eval).
 using std::abs, std::atan2, std::cos, std::exp, std::floor, std::log, std::sin, std::sqrt;
 
-template <class T> T length(T a, T b) { return sqrt(a * a + b * b); }
-template <class T> T length(T a, T b, T c) { return sqrt((a * a + b * b) + c * c); }
+template <class T>
+T length(T a, T b) {
+  return sqrt(a * a + b * b);
+}
+template <class T>
+T length(T a, T b, T c) {
+  return sqrt((a * a + b * b) + c * c);
+}
 
-template <class T> T unary(Op op, T a) {
+template <class T>
+T unary(Op op, T a) {
   switch (op) {
     case Op::Neg: return -a;
     case Op::Abs: return abs(a);
@@ -35,7 +51,8 @@ template <class T> T unary(Op op, T a) {
   }
 }
 
-template <class T> T binary(Op op, T a, T b) {
+template <class T>
+T binary(Op op, T a, T b) {
   switch (op) {
     case Op::Add: return a + b;
     case Op::Sub: return a - b;

@@ -38,7 +38,9 @@ Field scale(const Field& f, Vec3 s) {
   return transform(f, m, {});
 }
 
-Field rotate(const Field& f, Vec3 axis, double angle) { return transform(f, rotation(axis, angle), {}); }
+Field rotate(const Field& f, Vec3 axis, double angle) {
+  return transform(f, rotation(axis, angle), {});
+}
 
 Field stretch(const Field& f, Vec3 axis, double factor) {
   const Vec3 a = normalize(axis);
@@ -53,8 +55,10 @@ Field orient(const Field& f, Vec3 axis, Vec3 center) {
   const Vec3 k = cross(up, a);
   const double s = length(k), c = dot(up, a);
   Mat3 m;
-  if (s > 1e-12) m = rotation(k, std::atan2(s, c));
-  else if (c < 0) m = rotation({1, 0, 0}, std::acos(-1.0));
+  if (s > 1e-12)
+    m = rotation(k, std::atan2(s, c));
+  else if (c < 0)
+    m = rotation({1, 0, 0}, std::acos(-1.0));
   return transform(f, m, center);
 }
 

@@ -25,8 +25,8 @@ Field orient(const Field& f, Vec3 axis, Vec3 center);
 
 // ---- shapes -------------------------------------------------------------------------------
 Field sphere(double radius, Vec3 center = {});
-Field box(Vec3 size, Vec3 center = {});  // full edge lengths
-Field plane(Vec3 normal, double offset);  // n̂·p − offset
+Field box(Vec3 size, Vec3 center = {});                                  // full edge lengths
+Field plane(Vec3 normal, double offset);                                 // n̂·p − offset
 Field cylinder(double radius, Vec3 axis = {0, 1, 0}, Vec3 center = {});  // infinite
 Field capped_cylinder(double radius, Vec3 a, Vec3 b);
 Field torus(double major, double minor, Vec3 axis = {0, 1, 0}, Vec3 center = {});
@@ -38,7 +38,7 @@ Field csg_intersection(const Field& a, const Field& b);
 Field csg_difference(const Field& a, const Field& b);
 
 // ---- blends (field/blend.h) ---------------------------------------------------------------
-Field blend_term(const Field& a, const Field& b, const BlendParams& params);   // f_AB, Eq. 22
+Field blend_term(const Field& a, const Field& b, const BlendParams& params);     // f_AB, Eq. 22
 Field blended_union(const Field& a, const Field& b, const BlendParams& params);  // Eq. 23
 
 }  // namespace asperity

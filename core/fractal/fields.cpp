@@ -20,10 +20,19 @@ const Rifs* fractal_system_of(const Field& field) {
   const Field* f = &field;
   for (;;) {
     const Op op = f->op();
-    if (op == Op::Neg) { f = &f->child(0); continue; }
+    if (op == Op::Neg) {
+      f = &f->child(0);
+      continue;
+    }
     if (op == Op::Add || op == Op::Sub || op == Op::Mul || op == Op::Div) {
-      if (f->child(1).is_const()) { f = &f->child(0); continue; }
-      if (f->child(0).is_const()) { f = &f->child(1); continue; }
+      if (f->child(1).is_const()) {
+        f = &f->child(0);
+        continue;
+      }
+      if (f->child(0).is_const()) {
+        f = &f->child(1);
+        continue;
+      }
     }
     break;
   }
@@ -31,7 +40,8 @@ const Rifs* fractal_system_of(const Field& field) {
 }
 
 const Rifs* distance_system_of(const Field& f) {
-  if (f.op() == Op::Sub && f.child(1).is_const()) return system_of_primitive(f.child(0), "ifs_distance");
+  if (f.op() == Op::Sub && f.child(1).is_const())
+    return system_of_primitive(f.child(0), "ifs_distance");
   return system_of_primitive(f, "ifs_distance");
 }
 

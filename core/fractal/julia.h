@@ -6,7 +6,6 @@
 
 #include <cmath>
 
-
 namespace asperity {
 
 inline constexpr int kJuliaDepth = 64;

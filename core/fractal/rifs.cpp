@@ -39,22 +39,28 @@ AffineMap compose(const AffineMap& outer, const AffineMap& inner) {  // outer �
 
 }  // namespace
 
-Rifs::Rifs(std::string name, int dimension, std::vector<AffineMap> maps, std::vector<std::pair<int, int>> edges)
-    : name_(std::move(name)), dimension_(dimension), maps_(std::move(maps)), complete_(edges.empty()) {
+Rifs::Rifs(std::string name, int dimension, std::vector<AffineMap> maps,
+           std::vector<std::pair<int, int>> edges)
+    : name_(std::move(name)),
+      dimension_(dimension),
+      maps_(std::move(maps)),
+      complete_(edges.empty()) {
   const int n = int(maps_.size());
   if (n == 0) throw std::invalid_argument("an IFS needs at least one map");
   for (int j = 0; j < n; ++j) {
     const AffineMap& w = maps_[j];
     const double det = determinant(w.m);
     if (!(std::abs(det) > 1e-12))
-      throw std::invalid_argument("map " + std::to_string(j) + " is not invertible (determinant " + fmt(det) + ")");
+      throw std::invalid_argument("map " + std::to_string(j) + " is not invertible (determinant " +
+                                  fmt(det) + ")");
     // For a 2-D map the z row is the embedding's; report the plane's own norm.
     Mat3 block = w.m;
     if (dimension_ == 2) block(2, 2) = 0;
     const double norm = spectral_norm(block);
     if (!(norm < 1))
-      throw std::invalid_argument("map " + std::to_string(j) + " is not contractive: its operator 2-norm is " +
-                                  fmt(norm) + " (it must be < 1)");
+      throw std::invalid_argument("map " + std::to_string(j) +
+                                  " is not contractive: its operator 2-norm is " + fmt(norm) +
+                                  " (it must be < 1)");
     contraction_.push_back(std::max(norm, spectral_norm(w.m)));
     inverses_.push_back(invert(w));
   }
@@ -65,13 +71,16 @@ Rifs::Rifs(std::string name, int dimension, std::vector<AffineMap> maps, std::ve
   } else {
     for (auto [i, j] : edges) {
       if (i < 0 || i >= n || j < 0 || j >= n)
-        throw std::invalid_argument("edge [" + std::to_string(i) + ", " + std::to_string(j) + "] names a map that does not exist (maps are 0.." +
+        throw std::invalid_argument("edge [" + std::to_string(i) + ", " + std::to_string(j) +
+                                    "] names a map that does not exist (maps are 0.." +
                                     std::to_string(n - 1) + ")");
       if (std::find(in_[j].begin(), in_[j].end(), i) == in_[j].end()) in_[j].push_back(i);
     }
     for (int j = 0; j < n; ++j)
       if (in_[j].empty())
-        throw std::invalid_argument("map " + std::to_string(j) + " has no incoming edge: its part of the attractor would be empty");
+        throw std::invalid_argument(
+            "map " + std::to_string(j) +
+            " has no incoming edge: its part of the attractor would be empty");
   }
 
   // Rice's bound about the mean of the fixed points: w_j(ball(c, R)) ⊆ ball(w_j(c), ρ_j R)
@@ -84,7 +93,8 @@ Rifs::Rifs(std::string name, int dimension, std::vector<AffineMap> maps, std::ve
     c = c + asperity::inverse(a) * w.t * (1.0 / n);
   }
   double radius = 0;
-  for (int j = 0; j < n; ++j) radius = std::max(radius, length(c - maps_[j].apply(c)) / (1 - contraction_[j]));
+  for (int j = 0; j < n; ++j)
+    radius = std::max(radius, length(c - maps_[j].apply(c)) / (1 - contraction_[j]));
   bound_ = {c, std::max(radius * (1 + 1e-9), 1e-12)};
 
   // A point of each A_j: walk the digraph forwards (j then a successor k of j, applying
@@ -147,8 +157,10 @@ struct EscapeSearch {
     for (int i : next) {
       const double rz = length(s.inverse(i).apply(y) - s.bound().center);
       double res;
-      if (ry < 1e-300) res = 1;  // at the very centre: as deep as a point of this level gets
-      else res = (std::log(R) - std::log(ry)) / (std::log(rz) - std::log(ry));
+      if (ry < 1e-300)
+        res = 1;  // at the very centre: as deep as a point of this level gets
+      else
+        res = (std::log(R) - std::log(ry)) / (std::log(rz) - std::log(ry));
       if (res > best || arg < 0) best = res, arg = i;
     }
     return {std::clamp(best, 0.0, 1.0), arg};
@@ -158,8 +170,10 @@ struct EscapeSearch {
   void visit(Vec3 y, int level, int j) {
     if (best_level >= depth) return;  // the cap is reached: nothing deeper to find
     if (++visits > fractal_cost_limits().escape_visits)
-      throw FractalCostError("escape: more than " + std::to_string(fractal_cost_limits().escape_visits) +
-                             " inverse-map steps for one evaluation (overlapping maps at this depth; lower it, or raise --escape-steps)");
+      throw FractalCostError("escape: more than " +
+                             std::to_string(fractal_cost_limits().escape_visits) +
+                             " inverse-map steps for one evaluation (overlapping maps at this "
+                             "depth; lower it, or raise --escape-steps)");
     static const std::vector<int> none;
     std::vector<int> all;
     const std::vector<int>* next;
@@ -183,7 +197,8 @@ struct EscapeSearch {
     }
     if (deeper) return;
     // y is a deepest point of its branch: a candidate x_{n−1} with n − 1 = level.
-    const auto [res, exit] = (continuous && level < depth) ? residual(y, *next) : std::pair{0.0, -1};
+    const auto [res, exit] =
+        (continuous && level < depth) ? residual(y, *next) : std::pair{0.0, -1};
     if (level > best_level || (level == best_level && res > best_res)) {
       best_level = level, best_res = res, best_path = path, best_exit = exit;
     }
@@ -204,7 +219,9 @@ EscapeResult escape_time(const Rifs& s, Vec3 x, int depth, bool continuous) {
   const int discrete = search.best_level + 1;  // smallest n with x ∉ wⁿ(B)
   // Continuous: (n − 1) + res, which is 0 on the boundary of B (continuous with the 0
   // outside) and reaches each next integer where the next level begins.
-  const double value = continuous ? search.best_level + (search.best_level < depth ? search.best_res : 0.0) : discrete;
+  const double value = continuous
+                           ? search.best_level + (search.best_level < depth ? search.best_res : 0.0)
+                           : discrete;
   return {value, discrete, search.best_path, search.best_exit};
 }
 
@@ -228,7 +245,9 @@ DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth
   thread_local std::vector<Open> open;
   cells.clear(), open.clear();
   const Ball& B = s.bound();
-  const auto lower_bound = [&](const AffineMap& w, double radius) { return length(x - w.apply(B.center)) - radius; };
+  const auto lower_bound = [&](const AffineMap& w, double radius) {
+    return length(x - w.apply(B.center)) - radius;
+  };
   const auto push = [&](double lower, const AffineMap& w, double radius, int last, int level) {
     open.push_back({lower, std::uint32_t(cells.size())});
     cells.push_back({w, radius, last, level});
@@ -247,8 +266,9 @@ DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth
     open.pop_back();
     const Cell c = cells[top.cell];  // a copy: pushing children may move the arena
     if (++best.visited > limit)
-      throw FractalCostError("ifs_distance: more than " + std::to_string(limit) +
-                             " cells for one evaluation (raise epsilon, lower max_depth, or raise --fractal-cells)");
+      throw FractalCostError(
+          "ifs_distance: more than " + std::to_string(limit) +
+          " cells for one evaluation (raise epsilon, lower max_depth, or raise --fractal-cells)");
     if (top.lower >= best.value) break;  // every remaining cell is at least as far
     if (c.radius <= leaf_radius || c.level >= max_depth) {
       best.value = top.lower;
@@ -267,28 +287,32 @@ DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth
 
 // ---- hierarchy queries --------------------------------------------------------------------
 
-int membership(const Rifs& s, Vec3 x, int depth, const std::function<void(const Ball&, int, bool)>& visit) {
+int membership(const Rifs& s, Vec3 x, int depth,
+               const std::function<void(const Ball&, int, bool)>& visit) {
   const Ball& B = s.bound();
   const bool in_b = length(x - B.center) <= B.radius;
   if (visit) visit(B, 0, in_b);
   if (!in_b) return -1;
   int deepest = 0;
   // Depth first over cells (composition, last map); a ball that does not hold x is a leaf.
-  std::function<void(const AffineMap&, double, int, int)> dfs = [&](const AffineMap& w, double r, int last, int level) {
+  std::function<void(const AffineMap&, double, int, int)> dfs = [&](const AffineMap& w, double r,
+                                                                    int last, int level) {
     const Ball ball{w.apply(B.center), r};
     const bool inside = length(x - ball.center) <= r;
     if (visit) visit(ball, level, inside);
     if (!inside) return;
     deepest = std::max(deepest, level);
     if (level >= depth || deepest >= depth) return;
-    for (int i : s.predecessors(last)) dfs(compose(w, s.map(i)), r * s.contraction(i), i, level + 1);
+    for (int i : s.predecessors(last))
+      dfs(compose(w, s.map(i)), r * s.contraction(i), i, level + 1);
   };
-  for (std::size_t j = 0; j < s.size() && deepest < depth; ++j) dfs(s.map(j), s.contraction(j) * B.radius, int(j), 1);
+  for (std::size_t j = 0; j < s.size() && deepest < depth; ++j)
+    dfs(s.map(j), s.contraction(j) * B.radius, int(j), 1);
   return deepest;
 }
 
-HierarchyHit hierarchy_hit(const Rifs& s, Vec3 o, Vec3 d, double t_min, double t_max, double footprint_at_1,
-                           double footprint_at_0, int max_depth) {
+HierarchyHit hierarchy_hit(const Rifs& s, Vec3 o, Vec3 d, double t_min, double t_max,
+                           double footprint_at_1, double footprint_at_0, int max_depth) {
   HierarchyHit best;
   best.t = t_max;
   const Ball& B = s.bound();
@@ -308,7 +332,8 @@ HierarchyHit hierarchy_hit(const Rifs& s, Vec3 o, Vec3 d, double t_min, double t
     double r;
     int last;
   };
-  std::function<void(const AffineMap&, double, int, int, double)> dfs = [&](const AffineMap& w, double r, int last,
+  std::function<void(const AffineMap&, double, int, int, double)> dfs = [&](const AffineMap& w,
+                                                                            double r, int last,
                                                                             int level, double t0) {
     const double entry = std::max(t0, t_min);
     if (entry >= best.t) return;

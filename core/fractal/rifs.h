@@ -48,13 +48,15 @@ class Rifs {
   std::size_t size() const { return maps_.size(); }
   const AffineMap& map(std::size_t j) const { return maps_[j]; }
   const AffineMap& inverse(std::size_t j) const { return inverses_[j]; }
-  double contraction(std::size_t j) const { return contraction_[j]; }  // operator 2-norm
+  double contraction(std::size_t j) const { return contraction_[j]; }           // operator 2-norm
   const std::vector<int>& predecessors(std::size_t j) const { return in_[j]; }  // i with ⟨i,j⟩
   bool complete() const { return complete_; }
 
   // B ⊇ A with w_j(B) ⊆ B for every j, and per vertex w_j(B) ⊇ A_j.
   const Ball& bound() const { return bound_; }
-  Ball vertex_bound(std::size_t j) const { return {maps_[j].apply(bound_.center), contraction_[j] * bound_.radius}; }
+  Ball vertex_bound(std::size_t j) const {
+    return {maps_[j].apply(bound_.center), contraction_[j] * bound_.radius};
+  }
   // A point of A_j for each vertex (the end of a chaos game that respects the digraph).
   Vec3 attractor_point(std::size_t j) const { return attractor_points_[j]; }
 
@@ -111,8 +113,8 @@ class FractalCostError : public std::runtime_error {
 
 struct DistanceResult {
   double value;
-  Ball ball;        // the frontier ball that attains it: value = ‖x − centre‖ − radius
-  long visited;     // cells examined
+  Ball ball;     // the frontier ball that attains it: value = ‖x − centre‖ − radius
+  long visited;  // cells examined
 };
 // Throws FractalCostError past fractal_cost_limits().distance_cells.
 DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth = 40);
@@ -120,7 +122,8 @@ DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth
 // Point membership by depth-first search through the hierarchy (Figure 2): calls `visit`
 // for every ball examined, with its level and whether x is inside it; returns the deepest
 // level whose ball contains x (−1 outside B), capped at depth.
-int membership(const Rifs& s, Vec3 x, int depth, const std::function<void(const Ball&, int level, bool inside)>& visit);
+int membership(const Rifs& s, Vec3 x, int depth,
+               const std::function<void(const Ball&, int level, bool inside)>& visit);
 
 // First hit of a ray with the attractor by depth-first search ordered by entry distance,
 // stopping at a ball smaller than the pixel footprint there (Hart & DeFanti 1991):

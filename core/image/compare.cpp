@@ -20,7 +20,9 @@ int channel(const Image& img, const char* name) {
   return -1;
 }
 
-bool covered(const Image& img, int alpha, int x, int y) { return alpha < 0 || img.at(x, y)[alpha] > 0.5f; }
+bool covered(const Image& img, int alpha, int x, int y) {
+  return alpha < 0 || img.at(x, y)[alpha] > 0.5f;
+}
 
 Vec3 normal_at(const Image& img, NormalSource src, int nx, int x, int y) {
   const float* p = img.at(x, y);
@@ -35,8 +37,10 @@ OIIO::ImageBuf rgb_buffer(const Image& img) {
   std::vector<float> rgb(std::size_t(img.width) * img.height * 3);
   for (int y = 0; y < img.height; ++y)
     for (int x = 0; x < img.width; ++x)
-      for (int c = 0; c < 3; ++c) rgb[(std::size_t(y) * img.width + x) * 3 + c] = c < img.channels ? img.at(x, y)[c] : 0.0f;
-  buf.set_pixels(OIIO::ROI(0, img.width, 0, img.height, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT, rgb.data());
+      for (int c = 0; c < 3; ++c)
+        rgb[(std::size_t(y) * img.width + x) * 3 + c] = c < img.channels ? img.at(x, y)[c] : 0.0f;
+  buf.set_pixels(OIIO::ROI(0, img.width, 0, img.height, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT,
+                 rgb.data());
   return buf;
 }
 
@@ -46,18 +50,21 @@ NormalSource normal_source_of(const Image& image) {
   return channel(image, "N.X") >= 0 ? NormalSource::Aov : NormalSource::Rgb;
 }
 
-ImageComparison compare_images(const Image& a, const Image& b, const CompareThresholds& t, NormalSource na,
-                               NormalSource nb) {
+ImageComparison compare_images(const Image& a, const Image& b, const CompareThresholds& t,
+                               NormalSource na, NormalSource nb) {
   if (a.width != b.width || a.height != b.height)
-    throw std::invalid_argument("the images differ in size: " + std::to_string(a.width) + "x" + std::to_string(a.height) +
-                                " and " + std::to_string(b.width) + "x" + std::to_string(b.height));
+    throw std::invalid_argument("the images differ in size: " + std::to_string(a.width) + "x" +
+                                std::to_string(a.height) + " and " + std::to_string(b.width) + "x" +
+                                std::to_string(b.height));
   ImageComparison r;
   r.pixels = long(a.width) * a.height;
   const int aa = channel(a, "A"), ab = channel(b, "A");
   const int nxa = channel(a, "N.X"), nxb = channel(b, "N.X");
   const int za = channel(a, "Z"), zb = channel(b, "Z");
-  if (na == NormalSource::Aov && nxa < 0) throw std::invalid_argument("the first image has no N.X N.Y N.Z channels");
-  if (nb == NormalSource::Aov && nxb < 0) throw std::invalid_argument("the second image has no N.X N.Y N.Z channels");
+  if (na == NormalSource::Aov && nxa < 0)
+    throw std::invalid_argument("the first image has no N.X N.Y N.Z channels");
+  if (nb == NormalSource::Aov && nxb < 0)
+    throw std::invalid_argument("the second image has no N.X N.Y N.Z channels");
   r.has_normals = na != NormalSource::None && nb != NormalSource::None;
   r.has_depth = za >= 0 && zb >= 0;
   std::vector<double> angles;
@@ -72,7 +79,8 @@ ImageComparison compare_images(const Image& a, const Image& b, const CompareThre
         const Vec3 u = normal_at(a, na, nxa, x, y), v = normal_at(b, nb, nxb, x, y);
         const double lu = length(u), lv = length(v);
         if (lu > 0 && lv > 0)
-          angles.push_back(std::acos(std::clamp(dot(u, v) / (lu * lv), -1.0, 1.0)) * 180 / std::numbers::pi);
+          angles.push_back(std::acos(std::clamp(dot(u, v) / (lu * lv), -1.0, 1.0)) * 180 /
+                           std::numbers::pi);
       }
       if (r.has_depth) {
         const double da = a.at(x, y)[za], db = b.at(x, y)[zb];
@@ -95,7 +103,8 @@ ImageComparison compare_images(const Image& a, const Image& b, const CompareThre
   }
   // Colour: OpenImageIO's comparison of R G B, as idiff and OIIO's testsuite count failures.
   const OIIO::ImageBuf ba = rgb_buffer(a), bb = rgb_buffer(b);
-  const OIIO::ImageBufAlgo::CompareResults c = OIIO::ImageBufAlgo::compare(ba, bb, t.failthresh, t.failthresh);
+  const OIIO::ImageBufAlgo::CompareResults c =
+      OIIO::ImageBufAlgo::compare(ba, bb, t.failthresh, t.failthresh);
   r.rmse = c.rms_error, r.psnr = c.PSNR, r.mean_error = c.meanerror, r.max_error = c.maxerror;
   r.fail_pixels = long(c.nfail);
   r.fail_percent = 100.0 * double(c.nfail) / double(r.pixels);
@@ -112,13 +121,16 @@ Vec3 heat_colour(double f) {
   return {lo.r + t * (hi.r - lo.r), lo.g + t * (hi.g - lo.g), lo.b + t * (hi.b - lo.b)};
 }
 
-Image difference_image(const Image& a, const Image& b, Mode what, double full_scale, NormalSource na,
-                       NormalSource nb) {
-  if (a.width != b.width || a.height != b.height) throw std::invalid_argument("the images differ in size");
+Image difference_image(const Image& a, const Image& b, Mode what, double full_scale,
+                       NormalSource na, NormalSource nb) {
+  if (a.width != b.width || a.height != b.height)
+    throw std::invalid_argument("the images differ in size");
   Image d(a.width, a.height, {"R", "G", "B"});
   const int aa = channel(a, "A"), ab = channel(b, "A");
-  const int nxa = channel(a, "N.X"), nxb = channel(b, "N.X"), za = channel(a, "Z"), zb = channel(b, "Z");
-  if (what == Mode::Normal && ((na == NormalSource::Aov && nxa < 0) || (nb == NormalSource::Aov && nxb < 0)))
+  const int nxa = channel(a, "N.X"), nxb = channel(b, "N.X"), za = channel(a, "Z"),
+            zb = channel(b, "Z");
+  if (what == Mode::Normal &&
+      ((na == NormalSource::Aov && nxa < 0) || (nb == NormalSource::Aov && nxb < 0)))
     throw std::invalid_argument("a normal difference needs N.X N.Y N.Z channels in both images");
   if (what == Mode::Depth && (za < 0 || zb < 0))
     throw std::invalid_argument("a depth difference needs a Z channel in both images");
@@ -136,7 +148,8 @@ Image difference_image(const Image& a, const Image& b, Mode what, double full_sc
       }
       double e = 0;
       if (what == Mode::Shaded) {
-        for (int c = 0; c < 3; ++c) e = std::max(e, double(std::abs(a.at(x, y)[c] - b.at(x, y)[c])));
+        for (int c = 0; c < 3; ++c)
+          e = std::max(e, double(std::abs(a.at(x, y)[c] - b.at(x, y)[c])));
       } else if (what == Mode::Normal) {
         const Vec3 u = normal_at(a, na, nxa, x, y), v = normal_at(b, nb, nxb, x, y);
         const double l = length(u) * length(v);
@@ -157,9 +170,11 @@ NormalAgreement compare_normals(const Image& ours, const Image& other) {
   const int status = channel(ref, "status"), alpha = channel(ref, "A");
   if (status >= 0 && alpha >= 0)
     for (int y = 0; y < ref.height; ++y)
-      for (int x = 0; x < ref.width; ++x) ref.at(x, y)[alpha] = ref.at(x, y)[status] == 1 ? 1.f : 0.f;
+      for (int x = 0; x < ref.width; ++x)
+        ref.at(x, y)[alpha] = ref.at(x, y)[status] == 1 ? 1.f : 0.f;
   const ImageComparison c = compare_images(ref, other, {}, NormalSource::Aov, NormalSource::Rgb);
-  return {double(c.coverage_differ) / double(c.pixels), c.normal_mean, c.normal_median, c.normal_max, c.covered_both};
+  return {double(c.coverage_differ) / double(c.pixels), c.normal_mean, c.normal_median,
+          c.normal_max, c.covered_both};
 }
 
 }  // namespace asperity

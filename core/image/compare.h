@@ -5,9 +5,9 @@
 
 #include <limits>
 
-#include "asperity/math/vec.h"
 #include "asperity/image/image.h"
 #include "asperity/image/pixels.h"
+#include "asperity/math/vec.h"
 
 namespace asperity {
 
@@ -29,21 +29,25 @@ struct ImageComparison {
   double fail_percent = 0;
   bool passed = true;
   bool has_normals = false;
-  double normal_mean = 0, normal_median = 0, normal_p99 = 0, normal_max = 0;  // degrees, both covered
+  double normal_mean = 0, normal_median = 0, normal_p99 = 0,
+         normal_max = 0;  // degrees, both covered
   bool has_depth = false;
   double depth_rel_mean = 0, depth_rel_max = 0;  // |Za − Zb| / Za, both covered
 };
 
 NormalSource normal_source_of(const Image& image);  // Aov if it has N.X N.Y N.Z, else Rgb
-ImageComparison compare_images(const Image& a, const Image& b, const CompareThresholds& thresholds = {},
-                               NormalSource normals_a = NormalSource::None, NormalSource normals_b = NormalSource::None);
+ImageComparison compare_images(const Image& a, const Image& b,
+                               const CompareThresholds& thresholds = {},
+                               NormalSource normals_a = NormalSource::None,
+                               NormalSource normals_b = NormalSource::None);
 
 // The error at each pixel both images cover, on a heat scale from black (0) to pale yellow
 // (full_scale and above): colour as the largest |ΔR|, |ΔG|, |ΔB|; normal as the angle in
 // degrees; depth as |Za − Zb| / Za. Coverage differences are magenta (a only) and green
 // (b only), pixels neither covers dark grey. The picture a person looks at.
-Image difference_image(const Image& a, const Image& b, Mode what = Mode::Shaded, double full_scale = 0.1,
-                       NormalSource normals_a = NormalSource::Aov, NormalSource normals_b = NormalSource::Aov);
+Image difference_image(const Image& a, const Image& b, Mode what = Mode::Shaded,
+                       double full_scale = 0.1, NormalSource normals_a = NormalSource::Aov,
+                       NormalSource normals_b = NormalSource::Aov);
 
 // The heat scale's colours (sRGB, 0..1) at fractions of full scale, linear in between, for a
 // colour bar that matches the picture.
@@ -51,9 +55,11 @@ struct HeatStop {
   double at;
   float r, g, b;
 };
-inline constexpr HeatStop kHeatScale[] = {
-    {0.00, 0.00f, 0.00f, 0.02f}, {0.25, 0.34f, 0.06f, 0.43f}, {0.50, 0.73f, 0.21f, 0.33f},
-    {0.75, 0.98f, 0.55f, 0.04f}, {1.00, 0.99f, 1.00f, 0.64f}};
+inline constexpr HeatStop kHeatScale[] = {{0.00, 0.00f, 0.00f, 0.02f},
+                                          {0.25, 0.34f, 0.06f, 0.43f},
+                                          {0.50, 0.73f, 0.21f, 0.33f},
+                                          {0.75, 0.98f, 0.55f, 0.04f},
+                                          {1.00, 0.99f, 1.00f, 0.64f}};
 Vec3 heat_colour(double fraction);  // fraction of full scale, clamped to [0, 1]
 
 // The agreement of another renderer's flat normal image (R G B = n·½ + ½, A = coverage)

@@ -13,13 +13,15 @@ namespace asperity {
 void write_image(const Image& image, const std::string& path) {
   const std::string ext = std::filesystem::path(path).extension().string();
   const bool png = ext == ".png";
-  if (!png && ext != ".exr") throw std::runtime_error(path + ": unknown image format (use .exr or .png)");
+  if (!png && ext != ".exr")
+    throw std::runtime_error(path + ": unknown image format (use .exr or .png)");
   const int channels = png ? std::min(image.channels, 4) : image.channels;
 
   write_through_temporary(path, [&](const std::string& temporary) {
     auto out = OIIO::ImageOutput::create(temporary);
     if (!out) throw std::runtime_error(path + ": " + OIIO::geterror());
-    OIIO::ImageSpec spec(image.width, image.height, channels, png ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::FLOAT);
+    OIIO::ImageSpec spec(image.width, image.height, channels,
+                         png ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::FLOAT);
     spec.channelnames.assign(image.channel_names.begin(), image.channel_names.begin() + channels);
     if (png) spec.attribute("oiio:ColorSpace", "linear");
     if (channels == 4) spec.alpha_channel = 3;

@@ -13,11 +13,16 @@ struct Image {
 
   Image() = default;
   Image(int w, int h, std::vector<std::string> names)
-      : width(w), height(h), channels(int(names.size())), channel_names(std::move(names)),
+      : width(w),
+        height(h),
+        channels(int(names.size())),
+        channel_names(std::move(names)),
         pixels(std::size_t(w) * h * channels, 0.0f) {}
 
   float* at(int x, int y) { return pixels.data() + (std::size_t(y) * width + x) * channels; }
-  const float* at(int x, int y) const { return pixels.data() + (std::size_t(y) * width + x) * channels; }
+  const float* at(int x, int y) const {
+    return pixels.data() + (std::size_t(y) * width + x) * channels;
+  }
 };
 
 // Writes by extension: .exr as float with every channel, .png as 16-bit (the first 3 or 4

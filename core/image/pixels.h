@@ -19,11 +19,13 @@ enum class Mode { Shaded, Normal, Depth, Evals, Status };
 
 // The modes every renderer can produce and the harness compares.
 inline constexpr Mode kComparedModes[] = {Mode::Shaded, Mode::Normal, Mode::Depth};
-inline constexpr Mode kAllModes[] = {Mode::Shaded, Mode::Normal, Mode::Depth, Mode::Evals, Mode::Status};
+inline constexpr Mode kAllModes[] = {Mode::Shaded, Mode::Normal, Mode::Depth, Mode::Evals,
+                                     Mode::Status};
 
 const char* mode_name(Mode mode);
 // One of `allowed` by its name; throws std::invalid_argument("unknown <what> 'x' (a, b or c)").
-Mode parse_mode(const std::string& name, std::span<const Mode> allowed = kComparedModes, const char* what = "mode");
+Mode parse_mode(const std::string& name, std::span<const Mode> allowed = kComparedModes,
+                const char* what = "mode");
 
 // asperity's render: every quantity in one image, in this channel order.
 namespace render_channel {

@@ -29,14 +29,18 @@ struct Interval {
   // sup |v| over the interval
   double magnitude() const { return std::max(std::abs(lo), std::abs(hi)); }
   // inf |v| over the interval
-  double mignitude() const { return (lo <= 0 && hi >= 0) ? 0.0 : std::min(std::abs(lo), std::abs(hi)); }
+  double mignitude() const {
+    return (lo <= 0 && hi >= 0) ? 0.0 : std::min(std::abs(lo), std::abs(hi));
+  }
 };
 
 inline Interval widen(Interval a) {
   constexpr double inf = std::numeric_limits<double>::infinity();
   return {std::nextafter(a.lo, -inf), std::nextafter(a.hi, inf)};
 }
-inline Interval hull(Interval a, Interval b) { return {std::min(a.lo, b.lo), std::max(a.hi, b.hi)}; }
+inline Interval hull(Interval a, Interval b) {
+  return {std::min(a.lo, b.lo), std::max(a.hi, b.hi)};
+}
 // NaN bounds (0·∞, ∞ − ∞) mean "unknown": widen them to everything.
 inline Interval sanitize(Interval a) {
   if (std::isnan(a.lo) || std::isnan(a.hi)) return Interval::everything();
@@ -90,7 +94,8 @@ inline Interval max(Interval a, Interval b) { return {std::max(a.lo, b.lo), std:
 // sin over [lo, hi]: the end values, and ±1 where a peak (π/2 + 2kπ) or trough lies inside.
 inline Interval sin(Interval a) {
   if (!(a.width() < 2 * std::numbers::pi)) return {-1, 1};
-  double lo = std::min(std::sin(a.lo), std::sin(a.hi)), hi = std::max(std::sin(a.lo), std::sin(a.hi));
+  double lo = std::min(std::sin(a.lo), std::sin(a.hi)),
+         hi = std::max(std::sin(a.lo), std::sin(a.hi));
   const auto contains_phase = [&](double phase) {  // some phase + 2kπ in [lo, hi]?
     const double k = std::ceil((a.lo - phase) / (2 * std::numbers::pi));
     return phase + k * 2 * std::numbers::pi <= a.hi;
@@ -102,7 +107,8 @@ inline Interval sin(Interval a) {
 }
 inline Interval cos(Interval a) {
   if (!(a.width() < 2 * std::numbers::pi)) return {-1, 1};
-  double lo = std::min(std::cos(a.lo), std::cos(a.hi)), hi = std::max(std::cos(a.lo), std::cos(a.hi));
+  double lo = std::min(std::cos(a.lo), std::cos(a.hi)),
+         hi = std::max(std::cos(a.lo), std::cos(a.hi));
   const auto contains_phase = [&](double phase) {
     const double k = std::ceil((a.lo - phase) / (2 * std::numbers::pi));
     return phase + k * 2 * std::numbers::pi <= a.hi;

@@ -15,10 +15,10 @@ Field noise(double frequency = 1, int seed = 0);
 
 struct FbmParams {
   int octaves = 4;
-  double H = 0.5;           // roughness: octave i has amplitude lacunarity^(−iH)
+  double H = 0.5;  // roughness: octave i has amplitude lacunarity^(−iH)
   double lacunarity = 2;
-  double frequency = 1;     // of octave 0
-  double amplitude = 1;     // of octave 0
+  double frequency = 1;  // of octave 0
+  double amplitude = 1;  // of octave 0
   int seed = 0;
 };
 // Eq. 15: fbm(p) = amplitude · Σ_{i<N} L^(−iH) · n(L^i · frequency · p).
@@ -26,8 +26,8 @@ Field fbm(const FbmParams& p);
 
 struct BarkParams {
   double amplitude = 0.05;
-  int frequency = 16;       // ridges around the axis (an integer keeps the field continuous)
-  int octaves = 1;          // octave i: frequency·2^i ridges, amplitude·gain^i
+  int frequency = 16;  // ridges around the axis (an integer keeps the field continuous)
+  int octaves = 1;     // octave i: frequency·2^i ridges, amplitude·gain^i
   double gain = 0.5;
   double inner_radius = 1;  // inside it the ridges fade linearly to 0 at the axis
   Vec3 axis{0, 1, 0};

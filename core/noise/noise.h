@@ -15,10 +15,10 @@ namespace asperity {
 
 // Bound of the noise's gradient magnitude per unit of input frequency. Over every possible
 // choice of corner gradients this gradient set and fade reach 3.75 (all eight aligned, at a
-// cell centre); this hash realises only some of them. The noise repeats every 289 units, and a search over
-// all 289³ cells of that period (bench/noise_lipschitz_search: a grid in every cell, then
-// hill-climbing the best 10⁵ cells) found no gradient above 3.3015, so 3.4 keeps a 3 %
-// margin and stays within 1.1× of the true maximum, as tests/noise checks by sampling.
+// cell centre); this hash realises only some of them. The noise repeats every 289 units, and a
+// search over all 289³ cells of that period (bench/noise_lipschitz_search: a grid in every cell,
+// then hill-climbing the best 10⁵ cells) found no gradient above 3.3015, so 3.4 keeps a 3 % margin
+// and stays within 1.1× of the true maximum, as tests/noise checks by sampling.
 inline constexpr double kNoiseLipschitz = 3.4;
 // |noise| ≤ 2 everywhere: a convex combination of corner terms g·d with |g·d| ≤ |d_u| + |d_v| ≤ 2.
 inline constexpr double kNoiseRange = 2.0;
@@ -28,7 +28,8 @@ inline constexpr double kNoiseRounding = 1e-14;
 
 namespace noise_detail {
 
-template <class V> struct ValueOf {
+template <class V>
+struct ValueOf {
   using type = V;
   static V get(V v) { return v; }
 };
@@ -38,7 +39,8 @@ template <class V> struct ValueOf {
 // gradient indices bit for bit, far faster than fmod.
 
 // M(a) = mod(mod(a, 289) + 289, 289) of an integer-valued lattice coordinate.
-template <class S> int mod289(S a) {
+template <class S>
+int mod289(S a) {
   if (std::abs(a) < S(4e15)) {
     const long long r = static_cast<long long>(a) % 289;
     return int(r < 0 ? r + 289 : r);
@@ -53,8 +55,9 @@ inline int permute(int a) { return ((34 * a + 1) * a) % 289; }
 
 // floor(a), bit for bit (−0 included), without the libm call that baseline x86-64 (no
 // SSE4.1 round instruction) makes for std::floor.
-template <class S> S floor_exact(S a) {
-  if (!(std::abs(a) < S(4e15))) return std::floor(a);  // huge, infinite or NaN
+template <class S>
+S floor_exact(S a) {
+  if (!(std::abs(a) < S(4e15))) return std::floor(a);     // huge, infinite or NaN
   const S t = static_cast<S>(static_cast<long long>(a));  // truncation toward zero
   const S f = t > a ? t - S(1) : t;
   return f == S(0) ? std::copysign(S(0), a) : f;
@@ -62,14 +65,21 @@ template <class S> S floor_exact(S a) {
 
 // Perlin 2002's grad(): gradient h·(dx, dy, dz) for h = hash mod 16, as selects on h so
 // that the POV-Ray twin is a few select() calls.
-template <class V> V grad(int h, V dx, V dy, V dz) {
+template <class V>
+V grad(int h, V dx, V dy, V dz) {
   const V u = h < 8 ? dx : dy;
   const V v = h < 4 ? dy : ((h == 12 || h == 14) ? dx : dz);
   return ((h & 1) == 0 ? u : -u) + ((h & 2) == 0 ? v : -v);
 }
 
-template <class V> V fade(V t) { return t * t * t * (t * (t * 6 - 15) + 10); }
-template <class V> V lerp(V t, V a, V b) { return a + t * (b - a); }
+template <class V>
+V fade(V t) {
+  return t * t * t * (t * (t * 6 - 15) + 10);
+}
+template <class V>
+V lerp(V t, V a, V b) {
+  return a + t * (b - a);
+}
 
 }  // namespace noise_detail
 
@@ -80,7 +90,8 @@ struct LatticeShift {
   int x = 0, y = 0, z = 0;
 };
 
-template <class V> V gradient_noise(V x, V y, V z, LatticeShift shift = {}) {
+template <class V>
+V gradient_noise(V x, V y, V z, LatticeShift shift = {}) {
   using namespace noise_detail;
   using S = typename ValueOf<V>::type;
   const S ix = floor_exact(ValueOf<V>::get(x));
@@ -94,7 +105,9 @@ template <class V> V gradient_noise(V x, V y, V z, LatticeShift shift = {}) {
   const int px0 = permute(x0), px1 = permute(x1);
   const int p00 = permute(px0 + y0), p01 = permute(px0 + y1);
   const int p10 = permute(px1 + y0), p11 = permute(px1 + y1);
-  auto corner = [&](int pxy, int zc, V dx, V dy, V dz) { return grad(permute(pxy + zc) % 16, dx, dy, dz); };
+  auto corner = [&](int pxy, int zc, V dx, V dy, V dz) {
+    return grad(permute(pxy + zc) % 16, dx, dy, dz);
+  };
   const V gx = fx - S(1), gy = fy - S(1), gz = fz - S(1);
   const V n000 = corner(p00, z0, fx, fy, fz), n100 = corner(p10, z0, gx, fy, fz);
   const V n010 = corner(p01, z0, fx, gy, fz), n110 = corner(p11, z0, gx, gy, fz);

@@ -49,8 +49,10 @@ std::vector<detail::NoiseKernel> supported_kernels() {
   std::vector<detail::NoiseKernel> k{{"baseline (SSE2, 4 lanes)", baseline::noise_batch}};
 #ifdef ASPERITY_NOISE_CLONES
   __builtin_cpu_init();
-  if (__builtin_cpu_supports("x86-64-v3")) k.push_back({"x86-64-v3 (AVX2, 8 lanes)", v3::noise_batch});
-  if (__builtin_cpu_supports("x86-64-v4")) k.push_back({"x86-64-v4 (AVX-512, 16 lanes)", v4::noise_batch});
+  if (__builtin_cpu_supports("x86-64-v3"))
+    k.push_back({"x86-64-v3 (AVX2, 8 lanes)", v3::noise_batch});
+  if (__builtin_cpu_supports("x86-64-v4"))
+    k.push_back({"x86-64-v4 (AVX-512, 16 lanes)", v4::noise_batch});
 #endif
   return k;
 }

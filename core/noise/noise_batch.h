@@ -20,7 +20,8 @@ namespace detail {
 // benchmarks).
 struct NoiseKernel {
   const char* name;
-  void (*run)(const float* x, const float* y, const float* z, float* out, std::size_t n, LatticeShift shift);
+  void (*run)(const float* x, const float* y, const float* z, float* out, std::size_t n,
+              LatticeShift shift);
 };
 std::vector<NoiseKernel> noise_kernels();
 const char* noise_kernel_name();

@@ -20,7 +20,7 @@ ASPERITY_INLINE I pick(I mask, I a, I b) { return (a & mask) | (b & ~mask); }
 ASPERITY_INLINE I mod289(I v) {
   const I q = __builtin_convertvector(__builtin_convertvector(v, F) * (1.0f / 289.0f), I);
   I r = v - q * 289;
-  r += 289 & (r >> 31);            // r < 0: + 289
+  r += 289 & (r >> 31);                   // r < 0: + 289
   return r - (289 & ~((r - 289) >> 31));  // r ≥ 289: − 289
 }
 // noise_detail::permute for 0 ≤ a < 578: (34a + 1)·a < 2^24.
@@ -35,7 +35,9 @@ ASPERITY_INLINE F grad(I h, F dx, F dy, F dz) {
 }
 // (reduced + shift) mod 289, for a sum below 578
 ASPERITY_INLINE I wrap(I v) { return v - (289 & ~((v - 289) >> 31)); }
-ASPERITY_INLINE F corner(I pxy, I zc, F dx, F dy, F dz) { return grad(permute(pxy + zc) & 15, dx, dy, dz); }
+ASPERITY_INLINE F corner(I pxy, I zc, F dx, F dy, F dz) {
+  return grad(permute(pxy + zc) & 15, dx, dy, dz);
+}
 ASPERITY_INLINE F fade(F t) { return t * t * t * (t * (t * 6.0f - 15.0f) + 10.0f); }
 ASPERITY_INLINE F lerp(F t, F a, F b) { return a + t * (b - a); }
 
@@ -82,7 +84,7 @@ ASPERITY_INLINE F noise_lanes(F x, F y, F z, LatticeShift s) {
 }
 
 void noise_batch(const float* x, const float* y, const float* z, float* out, std::size_t n,
-                          LatticeShift shift) {
+                 LatticeShift shift) {
   for (std::size_t start = 0; start < n; start += kLanes) {
     const std::size_t m = n - start < kLanes ? n - start : kLanes;
     F vx{}, vy{}, vz{};  // a short last group is padded with zeros
@@ -97,4 +99,3 @@ void noise_batch(const float* x, const float* y, const float* z, float* out, std
     }
   }
 }
-

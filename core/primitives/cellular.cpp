@@ -45,11 +45,14 @@ class Cellular final : public Primitive {
   static constexpr double kStart = 100;  // f1 and f2 before the first cell: above any distance
 
   Cellular(LatticeShift shift, Kind kind)
-      : shift_(shift), kind_(kind),
+      : shift_(shift),
+        kind_(kind),
         arguments_{{"shift", Vec3{double(shift.x), double(shift.y), double(shift.z)}},
                    {"kind", std::string(kind == Kind::F1 ? "f1" : "f2-f1")},
                    // for the exporters' twins
-                   {"margin", kMargin}, {"scale", kScale}, {"start", kStart}} {}
+                   {"margin", kMargin},
+                   {"scale", kScale},
+                   {"start", kStart}} {}
 
   std::string_view name() const override { return "cellular"; }
   const PrimitiveArguments& arguments() const override { return arguments_; }
@@ -62,7 +65,8 @@ class Cellular final : public Primitive {
   // The search on values; the distances to the two winning points again on duals.
   Dual gradient(const Dual& x, const Dual& y, const Dual& z) const override {
     const Nearest n = nearest({x.v, y.v, z.v});
-    if (n.first < 0 || n.second < 0) return Dual(kind_ == Kind::F1 ? n.f1 : n.f2 - n.f1);  // NaN coordinates
+    if (n.first < 0 || n.second < 0)
+      return Dual(kind_ == Kind::F1 ? n.f1 : n.f2 - n.f1);  // NaN coordinates
     const auto distance = [&](Vec3 q) { return semantics::length(x - q.x, y - q.y, z - q.z); };
     const Dual d1 = distance(n.points[n.first]);
     return kind_ == Kind::F1 ? d1 : distance(n.points[n.second]) - d1;
@@ -74,9 +78,12 @@ class Cellular final : public Primitive {
     for (int a = 0; a < 3; ++a)
       if (!std::isfinite(box.lo[a]) || !std::isfinite(box.hi[a])) return Interval::everything();
     const Interval x{box.lo.x, box.hi.x}, y{box.lo.y, box.hi.y}, z{box.lo.z, box.hi.z};
-    const double half_diagonal = 0.5 * std::sqrt(x.width() * x.width() + y.width() * y.width() + z.width() * z.width());
-    const double top = kind_ == Kind::F1 ? std::sqrt(3.0) * (1 - kMargin)
-                                         : std::sqrt((1.5 - kMargin) * (1.5 - kMargin) + 2 * (1 - kMargin) * (1 - kMargin));
+    const double half_diagonal =
+        0.5 * std::sqrt(x.width() * x.width() + y.width() * y.width() + z.width() * z.width());
+    const double top =
+        kind_ == Kind::F1
+            ? std::sqrt(3.0) * (1 - kMargin)
+            : std::sqrt((1.5 - kMargin) * (1.5 - kMargin) + 2 * (1 - kMargin) * (1 - kMargin));
     if (!std::isfinite(half_diagonal)) return {0, top};
     const double c = value({x.mid(), y.mid(), z.mid()});
     // The computed value strays from the exact one by the rounding of x − (c + o), a few
@@ -105,8 +112,9 @@ class Cellular final : public Primitive {
       for (int b = -1; b <= 1; ++b)
         for (int c = -1; c <= 1; ++c, ++k) {
           const double cx = ix + double(a), cy = iy + double(b), cz = iz + double(c);
-          const int h = permute(permute(permute((mod289(cx) + shift_.x) % 289) + (mod289(cy) + shift_.y) % 289) +
-                                (mod289(cz) + shift_.z) % 289);
+          const int h = permute(
+              permute(permute((mod289(cx) + shift_.x) % 289) + (mod289(cy) + shift_.y) % 289) +
+              (mod289(cz) + shift_.z) % 289);
           const Vec3 q{cx + offset(h), cy + offset(permute(h + 1)), cz + offset(permute(h + 2))};
           n.points[k] = q;
           const double d = semantics::length(p.x - q.x, p.y - q.y, p.z - q.z);
@@ -126,15 +134,18 @@ class Cellular final : public Primitive {
   PrimitiveArguments arguments_;
 };
 
-static_assert(Cellular::kMargin >= 0.2679491924311228, "the 27-cell search is exact only for m >= 2 - sqrt(3)");
+static_assert(Cellular::kMargin >= 0.2679491924311228,
+              "the 27-cell search is exact only for m >= 2 - sqrt(3)");
 
 [[maybe_unused]] const bool registered = register_scene_function(
     {"cellular",
-     {{"frequency", ArgumentKind::Number, 1.0}, {"seed", ArgumentKind::Integer, 0.0},
+     {{"frequency", ArgumentKind::Number, 1.0},
+      {"seed", ArgumentKind::Integer, 0.0},
       {"kind", ArgumentKind::Word, std::string("f1")}},
      [](const PrimitiveArguments& a) {
        const double frequency = a.number("frequency");
-       if (!(frequency > 0)) throw ArgumentError(0, "frequency must be > 0, got " + format_number(frequency));
+       if (!(frequency > 0))
+         throw ArgumentError(0, "frequency must be > 0, got " + format_number(frequency));
        const std::string& kind = a.word("kind");
        if (kind != "f1" && kind != "f2-f1")
          throw ArgumentError(2, "kind must be \"f1\" or \"f2-f1\", got \"" + kind + "\"");
@@ -143,7 +154,8 @@ static_assert(Cellular::kMargin >= 0.2679491924311228, "the 27-cell search is ex
        const int seed = a.integer("seed");
        const auto shift = [&](long long k) { return int(((seed * k) % 289 + 289) % 289); };
        const Field cells = primitive_field(std::make_shared<Cellular>(
-           LatticeShift{shift(53), shift(97), shift(29)}, kind == "f1" ? Cellular::Kind::F1 : Cellular::Kind::F2MinusF1));
+           LatticeShift{shift(53), shift(97), shift(29)},
+           kind == "f1" ? Cellular::Kind::F1 : Cellular::Kind::F2MinusF1));
        return remap(cells, Field::x() * frequency, Field::y() * frequency, Field::z() * frequency);
      }});
 

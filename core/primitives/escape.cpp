@@ -15,8 +15,12 @@ namespace {
 class EscapeTime final : public Primitive {
  public:
   EscapeTime(std::shared_ptr<const Rifs> system, int depth, bool continuous)
-      : system_(*system), depth_(depth), continuous_(continuous),
-        arguments_{{"system", std::move(system)}, {"depth", double(depth)}, {"continuous", continuous ? 1.0 : 0.0}} {}
+      : system_(*system),
+        depth_(depth),
+        continuous_(continuous),
+        arguments_{{"system", std::move(system)},
+                   {"depth", double(depth)},
+                   {"continuous", continuous ? 1.0 : 0.0}} {}
 
   std::string_view name() const override { return "escape"; }
   const PrimitiveArguments& arguments() const override { return arguments_; }
@@ -28,10 +32,12 @@ class EscapeTime final : public Primitive {
     const Rifs& s = system_;
     const Vec3 c = s.bound().center;
     const EscapeResult e = escape_time(s, {x.v, y.v, z.v}, depth_, continuous_);
-    if (!continuous_ || e.discrete == 0 || e.exit_map < 0) return Dual(e.value);  // piecewise constant here
-    const auto apply = [](const AffineMap& w, Dual (&v)[3]) {
+    if (!continuous_ || e.discrete == 0 || e.exit_map < 0)
+      return Dual(e.value);  // piecewise constant here
+    const auto apply = [](const AffineMap& w, Dual(&v)[3]) {
       Dual r[3];
-      for (int row = 0; row < 3; ++row) r[row] = v[0] * w.m(row, 0) + v[1] * w.m(row, 1) + v[2] * w.m(row, 2) + w.t[row];
+      for (int row = 0; row < 3; ++row)
+        r[row] = v[0] * w.m(row, 0) + v[1] * w.m(row, 1) + v[2] * w.m(row, 2) + w.t[row];
       for (int k = 0; k < 3; ++k) v[k] = r[k];
     };
     Dual v[3] = {x, y, z};
@@ -65,7 +71,9 @@ class EscapeTime final : public Primitive {
 
 [[maybe_unused]] const bool registered = register_scene_function(
     {"escape",
-     {{"system", ArgumentKind::System}, {"depth", ArgumentKind::Integer, 12.0}, {"continuous", ArgumentKind::Integer, 1.0}},
+     {{"system", ArgumentKind::System},
+      {"depth", ArgumentKind::Integer, 12.0},
+      {"continuous", ArgumentKind::Integer, 1.0}},
      [](const PrimitiveArguments& a) {
        if (a.integer("depth") < 1 || a.integer("depth") > kMaxFractalDepth)
          throw ArgumentError(1, "depth must be from 1 to " + std::to_string(kMaxFractalDepth));

@@ -31,7 +31,8 @@ ValueSlope fade(ValueSlope t) {
   const auto f = [](double x) { return x * x * x * (x * (x * 6 - 15) + 10); };
   const auto u = [](double x) { return x * (1 - x); };
   const double lo = std::max(t.v.lo, 0.0), hi = std::min(t.v.hi, 1.0);
-  const double u_lo = std::min(u(lo), u(hi)), u_hi = (lo <= 0.5 && hi >= 0.5) ? 0.25 : std::max(u(lo), u(hi));
+  const double u_lo = std::min(u(lo), u(hi)),
+               u_hi = (lo <= 0.5 && hi >= 0.5) ? 0.25 : std::max(u(lo), u(hi));
   // The point evaluator's rounded fade need not be monotone to the last ulp: a margin of a
   // few ulps of 1 (fade ≤ 1) keeps every rounded value inside.
   const Interval value{f(lo) - 1e-15, f(hi) + 1e-15};
@@ -57,12 +58,14 @@ ValueSlope lerp(ValueSlope t, ValueSlope a, ValueSlope b) {
 }  // namespace
 
 namespace noise_detail {
-template <> struct ValueOf<Dual> {
+template <>
+struct ValueOf<Dual> {
   using type = double;
   static double get(const Dual& v) { return v.v; }
 };
 // The lattice cell of the box (the caller makes sure there is only one).
-template <> struct ValueOf<ValueSlope> {
+template <>
+struct ValueOf<ValueSlope> {
   using type = double;
   static double get(const ValueSlope& s) { return s.v.lo; }
 };
@@ -75,18 +78,22 @@ Interval intersect(Interval a, Interval b) { return {std::max(a.lo, b.lo), std::
 class GradientNoise final : public Primitive {
  public:
   explicit GradientNoise(LatticeShift shift)
-      : shift_(shift), arguments_{{"shift", Vec3{double(shift.x), double(shift.y), double(shift.z)}}} {}
+      : shift_(shift),
+        arguments_{{"shift", Vec3{double(shift.x), double(shift.y), double(shift.z)}}} {}
 
   std::string_view name() const override { return "gradient_noise"; }
   const PrimitiveArguments& arguments() const override { return arguments_; }
 
   double value(Vec3 p) const override { return gradient_noise(p.x, p.y, p.z, shift_); }
-  void values(const float* x, const float* y, const float* z, float* out, std::size_t n) const override {
+  void values(const float* x, const float* y, const float* z, float* out,
+              std::size_t n) const override {
     gradient_noise_batch(x, y, z, out, n, shift_);
   }
   // Some thirty float steps on values below 2, each within half an ulp of 2.
   double float_error(double magnitude) const override { return 64 * 0x1p-24 + 0x1p-24 * magnitude; }
-  Dual gradient(const Dual& x, const Dual& y, const Dual& z) const override { return gradient_noise(x, y, z, shift_); }
+  Dual gradient(const Dual& x, const Dual& y, const Dual& z) const override {
+    return gradient_noise(x, y, z, shift_);
+  }
 
   Interval interval(const Box& box) const override {
     // NaN at ±∞ (a point there is NaN, not in [−2, 2]).
@@ -96,7 +103,8 @@ class GradientNoise final : public Primitive {
     // the noise's range.
     const Interval x{box.lo.x, box.hi.x}, y{box.lo.y, box.hi.y}, z{box.lo.z, box.hi.z};
     const Vec3 c{x.mid(), y.mid(), z.mid()};
-    const double half_diagonal = 0.5 * std::sqrt(x.width() * x.width() + y.width() * y.width() + z.width() * z.width());
+    const double half_diagonal =
+        0.5 * std::sqrt(x.width() * x.width() + y.width() * y.width() + z.width() * z.width());
     if (!std::isfinite(half_diagonal)) return {-kNoiseRange, kNoiseRange};
     const double v = gradient_noise(c.x, c.y, c.z, shift_);
     // The Lipschitz bound holds for the noise itself; the rounded value at a point may differ
@@ -133,8 +141,9 @@ class GradientNoise final : public Primitive {
     for (int i = 0; i < count[0]; ++i)
       for (int j = 0; j < count[1]; ++j)
         for (int k = 0; k < count[2]; ++k) {
-          const ValueSlope n = gradient_noise(ValueSlope(pieces[0][i], dx), ValueSlope(pieces[1][j], dy),
-                                              ValueSlope(pieces[2][k], dz), shift_);
+          const ValueSlope n =
+              gradient_noise(ValueSlope(pieces[0][i], dx), ValueSlope(pieces[1][j], dy),
+                             ValueSlope(pieces[2][k], dz), shift_);
           joined = first ? n : ValueSlope(hull(joined.v, n.v), hull(joined.d, n.d));
           first = false;
         }
@@ -155,13 +164,16 @@ class GradientNoise final : public Primitive {
      {{"frequency", ArgumentKind::Number, 1.0}, {"seed", ArgumentKind::Integer, 0.0}},
      [](const PrimitiveArguments& a) {
        if (!(a.number("frequency") > 0))
-         throw ArgumentError(0, "frequency must be > 0, got " + format_number(a.number("frequency")));
+         throw ArgumentError(0,
+                             "frequency must be > 0, got " + format_number(a.number("frequency")));
        return noise(a.number("frequency"), a.integer("seed"));
      }});
 
 }  // namespace
 
-Field gradient_noise_field(LatticeShift shift) { return primitive_field(std::make_shared<GradientNoise>(shift)); }
+Field gradient_noise_field(LatticeShift shift) {
+  return primitive_field(std::make_shared<GradientNoise>(shift));
+}
 
 Field noise(double frequency, int seed) {
   // A seed shifts the lattice hash by whole cells (an unrelated-looking pattern: the hash

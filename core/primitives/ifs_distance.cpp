@@ -14,24 +14,32 @@ namespace {
 class IfsDistance final : public Primitive {
  public:
   IfsDistance(std::shared_ptr<const Rifs> system, double epsilon, int max_depth)
-      : system_(*system), epsilon_(epsilon), max_depth_(max_depth),
-        arguments_{{"system", std::move(system)}, {"epsilon", epsilon}, {"max_depth", double(max_depth)}} {}
+      : system_(*system),
+        epsilon_(epsilon),
+        max_depth_(max_depth),
+        arguments_{
+            {"system", std::move(system)}, {"epsilon", epsilon}, {"max_depth", double(max_depth)}} {
+  }
 
   std::string_view name() const override { return "ifs_distance"; }
   const PrimitiveArguments& arguments() const override { return arguments_; }
 
-  double value(Vec3 p) const override { return ifs_distance(system_, p, epsilon_, max_depth_).value; }
+  double value(Vec3 p) const override {
+    return ifs_distance(system_, p, epsilon_, max_depth_).value;
+  }
 
   // The search runs on values; the distance to the winning ball is then taken on duals.
   Dual gradient(const Dual& x, const Dual& y, const Dual& z) const override {
     const DistanceResult d = ifs_distance(system_, {x.v, y.v, z.v}, epsilon_, max_depth_);
-    return semantics::length(x - d.ball.center.x, y - d.ball.center.y, z - d.ball.center.z) - d.ball.radius;
+    return semantics::length(x - d.ball.center.x, y - d.ball.center.y, z - d.ball.center.z) -
+           d.ball.radius;
   }
 
   // 1-Lipschitz: the value at the centre ± the half-diagonal.
   Interval interval(const Box& box) const override {
     const Interval x{box.lo.x, box.hi.x}, y{box.lo.y, box.hi.y}, z{box.lo.z, box.hi.z};
-    const double h = 0.5 * std::sqrt(x.width() * x.width() + y.width() * y.width() + z.width() * z.width());
+    const double h =
+        0.5 * std::sqrt(x.width() * x.width() + y.width() * y.width() + z.width() * z.width());
     if (!std::isfinite(h)) return Interval::everything();
     const double c = ifs_distance(system_, {x.mid(), y.mid(), z.mid()}, epsilon_, max_depth_).value;
     return widen({c - h, c + h});
@@ -49,13 +57,16 @@ class IfsDistance final : public Primitive {
 
 [[maybe_unused]] const bool registered = register_scene_function(
     {"ifs_distance",
-     {{"system", ArgumentKind::System}, {"epsilon", ArgumentKind::Number, 0.01}, {"max_depth", ArgumentKind::Integer, 40.0}},
+     {{"system", ArgumentKind::System},
+      {"epsilon", ArgumentKind::Number, 0.01},
+      {"max_depth", ArgumentKind::Integer, 40.0}},
      [](const PrimitiveArguments& a) {
        const int max_depth = a.integer("max_depth");
        if (max_depth < 1 || max_depth > kMaxFractalDepth)
          throw ArgumentError(2, "max_depth must be from 1 to " + std::to_string(kMaxFractalDepth));
        const double epsilon = a.number("epsilon");
-       if (!(epsilon > 0)) throw ArgumentError(1, "epsilon must be > 0, got " + format_number(epsilon));
+       if (!(epsilon > 0))
+         throw ArgumentError(1, "epsilon must be > 0, got " + format_number(epsilon));
        // Refuse a cost that would hang a render: probe on the attractor itself (the maps'
        // fixed points), where the search is deepest.
        const Rifs& s = *a.system("system");
@@ -67,7 +78,8 @@ class IfsDistance final : public Primitive {
          } catch (const FractalCostError&) {
            throw ArgumentError(1, "epsilon " + std::to_string(epsilon) + " needs more than " +
                                       std::to_string(fractal_cost_limits().distance_cells) +
-                                      " cells for one evaluation of this system's distance; raise it (or --fractal-cells)");
+                                      " cells for one evaluation of this system's distance; raise "
+                                      "it (or --fractal-cells)");
          }
        }
        return distance_field(a.system("system"), epsilon, max_depth);

@@ -6,7 +6,8 @@
 
 namespace asperity {
 
-PinholeCamera::PinholeCamera(const Camera& c, int width, int height) : c_(c), width_(width), height_(height) {
+PinholeCamera::PinholeCamera(const Camera& c, int width, int height)
+    : c_(c), width_(width), height_(height) {
   forward_ = normalize(c.look_at - c.eye);
   right_ = normalize(cross(forward_, c.up));  // right-handed: forward × up points right
   up_ = cross(right_, forward_);

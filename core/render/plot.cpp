@@ -62,7 +62,9 @@ void draw_rays(const Field& f, const PlotSettings& s, const Box& bounds, Canvas 
   const Tape tape = compile(f);
   auto tracer = make_tracer(tape, ts, bounds);
   const double sx = s.width / (s.max[0] - s.min[0]), sy = s.height / (s.max[1] - s.min[1]);
-  const auto px = [&](Vec3 p) { return std::pair{(p[ax.a] - s.min[0]) * sx, (s.max[1] - p[ax.b]) * sy}; };
+  const auto px = [&](Vec3 p) {
+    return std::pair{(p[ax.a] - s.min[0]) * sx, (s.max[1] - p[ax.b]) * sy};
+  };
   for (const auto& r : s.rays) {
     Vec3 o, d;
     o[ax.a] = r[0], o[ax.b] = r[1], o[ax.c] = s.slice;
@@ -72,7 +74,8 @@ void draw_rays(const Field& f, const PlotSettings& s, const Box& bounds, Canvas 
     const TraceResult hit = tracer->trace(ray, &steps);
     const Span span = clip(ray, bounds);
     const double t_end = hit.status == HitStatus::Hit ? hit.t : span.empty() ? 0 : span.exit;
-    const Vec3 ray_colour = hit.status == HitStatus::Hit ? Vec3{0.1, 0.5, 0.1} : Vec3{0.7, 0.1, 0.1};
+    const Vec3 ray_colour =
+        hit.status == HitStatus::Hit ? Vec3{0.1, 0.5, 0.1} : Vec3{0.7, 0.1, 0.1};
     for (const TraceStep& st : steps) {
       const auto [cx, cy] = px(ray.at(st.t));
       canvas.circle(cx, cy, st.radius * sx, {0.25, 0.25, 0.25});
@@ -99,7 +102,8 @@ void draw_membership(const Field& f, const PlotSettings& s, Canvas canvas) {
     canvas.circle((b.center[ax.a] - s.min[0]) * sx, (s.max[1] - b.center[ax.b]) * sy, b.radius * sx,
                   inside ? Vec3{0.05, 0.55, 0.1} : Vec3{0.75, 0.1, 0.1});
   });
-  canvas.disc(((*s.membership)[0] - s.min[0]) * sx, (s.max[1] - (*s.membership)[1]) * sy, 3, {0.9, 0.9, 0.1});
+  canvas.disc(((*s.membership)[0] - s.min[0]) * sx, (s.max[1] - (*s.membership)[1]) * sy, 3,
+              {0.9, 0.9, 0.1});
 }
 
 // Field values on the panel's pixel centres, row 0 at the top (largest second coordinate).
@@ -133,8 +137,15 @@ void draw_panel(const std::vector<double>& v, const PlotSettings& s, Image& img,
       } else {
         // Outside warm, inside cool, fading with distance from the surface.
         const double t = std::exp(-std::abs(f) * 0.7);
-        if (f > 0) { rgb[0] = float(0.95 - 0.15 * t); rgb[1] = float(0.85 - 0.35 * t); rgb[2] = float(0.7 - 0.4 * t); }
-        else { rgb[0] = float(0.6 - 0.4 * t); rgb[1] = float(0.75 - 0.3 * t); rgb[2] = float(0.95 - 0.1 * t); }
+        if (f > 0) {
+          rgb[0] = float(0.95 - 0.15 * t);
+          rgb[1] = float(0.85 - 0.35 * t);
+          rgb[2] = float(0.7 - 0.4 * t);
+        } else {
+          rgb[0] = float(0.6 - 0.4 * t);
+          rgb[1] = float(0.75 - 0.3 * t);
+          rgb[2] = float(0.95 - 0.1 * t);
+        }
       }
       // A contour or the zero set lies between this pixel and a right or lower neighbour.
       bool contour = false, zero = false;
@@ -146,7 +157,8 @@ void draw_panel(const std::vector<double>& v, const PlotSettings& s, Image& img,
         if ((f < 0) != (g < 0)) zero = true;
         if (dc + dr > 0 && band(f) != band(g)) contour = true;
       }
-      if (contour) for (float& c : rgb) c *= 0.55f;
+      if (contour)
+        for (float& c : rgb) c *= 0.55f;
       if (zero) rgb[0] = rgb[1] = rgb[2] = 0.0f;
       float* px = img.at(x0 + col, row);
       px[0] = rgb[0], px[1] = rgb[1], px[2] = rgb[2];

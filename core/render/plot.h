@@ -2,12 +2,12 @@
 // the zero set drawn bold. Several fields become panels side by side (Figure 1).
 #pragma once
 
-#include "asperity/field/field.h"
-#include "asperity/image/image.h"
 #include <array>
 #include <optional>
 #include <string>
 #include <vector>
+#include "asperity/field/field.h"
+#include "asperity/image/image.h"
 
 #include "asperity/math/vec.h"
 
@@ -19,7 +19,7 @@ struct PlotSettings {
   std::string plane = "xy";         // the two world axes of the slice: xy, xz or yz
   double slice = 0;                 // the third coordinate
   double min[2] = {-2, -2}, max[2] = {2, 2};
-  int width = 256, height = 256;    // of one panel; without `size`, height keeps pixels square
+  int width = 256, height = 256;  // of one panel; without `size`, height keeps pixels square
   double contour_spacing = 0.1;
   // Rays to sphere trace across the slice, drawn with their steps (Figure 3): origin and
   // direction in the plot's two coordinates.
@@ -33,6 +33,7 @@ struct PlotSettings {
 // One panel per field, at the settings' slice plane, region and size; a gap between panels.
 // The settings' rays are sphere traced within `bounds` and drawn with their steps: the
 // unbounding circle of radius f/λ at each step, the ray, and the hit (Figure 3).
-Image plot_fields(const std::vector<Field>& fields, const PlotSettings& settings, const Box& bounds);
+Image plot_fields(const std::vector<Field>& fields, const PlotSettings& settings,
+                  const Box& bounds);
 
 }  // namespace asperity

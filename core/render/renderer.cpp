@@ -1,7 +1,7 @@
 #include "asperity/render/renderer.h"
 
-#include <tbb/global_control.h>
 #include <tbb/enumerable_thread_specific.h>
+#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
 #include <atomic>
@@ -13,9 +13,7 @@
 #include <stdexcept>
 #include <thread>
 
-
 namespace asperity {
-
 
 void check_spp(int spp) {
   const int n = int(std::lround(std::sqrt(double(spp))));
@@ -51,9 +49,11 @@ class Progress {
     bool printed = false;
     std::unique_lock lock(m_);
     while (!cv_.wait_for(lock, std::chrono::milliseconds(500), [this] { return done_flag_; })) {
-      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const double s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       if (s < 1) continue;
-      std::fprintf(stderr, "\rrender: %3ld%% of %ld tiles, %.1f s", done_.load() * 100 / total_, total_, s);
+      std::fprintf(stderr, "\rrender: %3ld%% of %ld tiles, %.1f s", done_.load() * 100 / total_,
+                   total_, s);
       printed = true;
     }
     if (printed) std::fprintf(stderr, "\r%60s\r", "");
@@ -81,9 +81,11 @@ RenderResult render(const Field& surface, const View& view, const RenderOptions&
   if (tracer_settings.kind == TracerKind::Hierarchy && tracer_settings.footprint_at_1 == 0 &&
       tracer_settings.footprint_at_0 == 0) {
     // Stop at balls the size of a pixel where they are seen.
-    const double pixel = view.camera.orthographic ? view.camera.ortho_width / o.width
-                                                   : 2 * std::tan(view.camera.fov_degrees * M_PI / 360) / o.width;
-    (view.camera.orthographic ? tracer_settings.footprint_at_0 : tracer_settings.footprint_at_1) = 0.5 * pixel;
+    const double pixel = view.camera.orthographic
+                             ? view.camera.ortho_width / o.width
+                             : 2 * std::tan(view.camera.fov_degrees * M_PI / 360) / o.width;
+    (view.camera.orthographic ? tracer_settings.footprint_at_0 : tracer_settings.footprint_at_1) =
+        0.5 * pixel;
   }
   const Light& light = view.light;
   const Vec3 albedo = view.material.color;
@@ -117,78 +119,82 @@ RenderResult render(const Field& surface, const View& view, const RenderOptions&
   const long tiles = long(tiles_across) * ((o.height + side - 1) / side);
   {
     Progress progress(o.progress, tiles);
-    tbb::parallel_for(
-        long(0), tiles,
-        [&](long index) {
-          const int x0 = int(index % tiles_across) * side, y0 = int(index / tiles_across) * side;
-          const int x1 = std::min(o.width, x0 + side), y1 = std::min(o.height, y0 + side);
-          Tracer& tracer = *tracers.local();
-          tracer.begin_block();
-          Counts& c = counts.local();
-          TileRays& tr = tile_rays.local();
-          tr.rays.clear();
-          for (int j = y0; j < y1; ++j)
-            for (int i = x0; i < x1; ++i)
-              for (int sy = 0; sy < n; ++sy)
-                for (int sx = 0; sx < n; ++sx) tr.rays.push_back(camera.ray(i + (sx + 0.5) / n, j + (sy + 0.5) / n));
-          tr.free_to.assign(tr.rays.size(), -INFINITY);  // without packets: nothing proved yet
-          tr.evaluations.assign(tr.rays.size(), 0);
-          if (tr.packet) tr.packet->march(tr.rays.data(), tr.rays.size(), tr.free_to.data(), tr.evaluations.data());
-          std::size_t next_ray = 0;
-          for (int j = y0; j < y1; ++j)
-            for (int i = x0; i < x1; ++i) {
-              float* px = img.at(i, j);
-              Vec3 colour, normal_sum;
-              double depth_sum = 0;
-              int hits = 0, evals = 0, status = 0;
-              for (int sy = 0; sy < n; ++sy)
-                for (int sx = 0; sx < n; ++sx) {
-                  const std::size_t k = next_ray++;
-                  const Ray& ray = tr.rays[k];
-                  const TraceResult hit = tracer.trace_from(ray, tr.free_to[k]);
-                  ++c.rays;
-                  evals += hit.evaluations + tr.evaluations[k];
-                  if (hit.status == HitStatus::StepCap) {
-                    status = 2;
-                    colour = colour + Vec3{1, 0, 1};  // magenta: never silently a miss
-                    continue;
-                  }
-                  if (hit.status != HitStatus::Hit) continue;
-                  ++hits;
-                  status = std::max(status, 1);
-                  const Vec3 p = ray.at(hit.t);
-                  normal_sum = normal_sum + hit.normal;
-                  depth_sum += hit.t;
-                  Vec3 to_light = light.directional ? -normalize(light.direction) : normalize(light.position - p);
-                  double lit = std::max(0.0, dot(hit.normal, to_light));
-                  if (lit > 0 && light.shadows) {
-                    // Start the shadow ray off the surface by a few tolerances.
-                    const Ray shadow{p + hit.normal * (20 * o.tracer.hit_tolerance + 4 * o.tracer.accuracy), to_light};
-                    const TraceResult blocker = tracer.trace_shadow(shadow);
-                    evals += blocker.evaluations;
-                    const double light_t = light.directional ? INFINITY : length(light.position - p);
-                    if (blocker.status != HitStatus::Miss && blocker.t < light_t) lit = 0;
-                  }
-                  colour = colour + albedo * (light.ambient + light.intensity * lit);
-                }
-              const double inv = 1.0 / o.spp;
-              px[R] = float(colour.x * inv), px[G] = float(colour.y * inv), px[B] = float(colour.z * inv);
-              const int covered = hits + (status == 2 ? 1 : 0);
-              px[A] = float(std::min(1.0, covered * inv));
-              if (hits > 0) {
-                const double len = length(normal_sum);
-                const Vec3 nrm = len > 0 ? normal_sum * (1 / len) : Vec3{};
-                px[NX] = float(nrm.x), px[NY] = float(nrm.y), px[NZ] = float(nrm.z);
-                px[Z] = float(depth_sum / hits);
-                ++c.hits;
+    tbb::parallel_for(long(0), tiles, [&](long index) {
+      const int x0 = int(index % tiles_across) * side, y0 = int(index / tiles_across) * side;
+      const int x1 = std::min(o.width, x0 + side), y1 = std::min(o.height, y0 + side);
+      Tracer& tracer = *tracers.local();
+      tracer.begin_block();
+      Counts& c = counts.local();
+      TileRays& tr = tile_rays.local();
+      tr.rays.clear();
+      for (int j = y0; j < y1; ++j)
+        for (int i = x0; i < x1; ++i)
+          for (int sy = 0; sy < n; ++sy)
+            for (int sx = 0; sx < n; ++sx)
+              tr.rays.push_back(camera.ray(i + (sx + 0.5) / n, j + (sy + 0.5) / n));
+      tr.free_to.assign(tr.rays.size(), -INFINITY);  // without packets: nothing proved yet
+      tr.evaluations.assign(tr.rays.size(), 0);
+      if (tr.packet)
+        tr.packet->march(tr.rays.data(), tr.rays.size(), tr.free_to.data(), tr.evaluations.data());
+      std::size_t next_ray = 0;
+      for (int j = y0; j < y1; ++j)
+        for (int i = x0; i < x1; ++i) {
+          float* px = img.at(i, j);
+          Vec3 colour, normal_sum;
+          double depth_sum = 0;
+          int hits = 0, evals = 0, status = 0;
+          for (int sy = 0; sy < n; ++sy)
+            for (int sx = 0; sx < n; ++sx) {
+              const std::size_t k = next_ray++;
+              const Ray& ray = tr.rays[k];
+              const TraceResult hit = tracer.trace_from(ray, tr.free_to[k]);
+              ++c.rays;
+              evals += hit.evaluations + tr.evaluations[k];
+              if (hit.status == HitStatus::StepCap) {
+                status = 2;
+                colour = colour + Vec3{1, 0, 1};  // magenta: never silently a miss
+                continue;
               }
-              if (status == 2) ++c.caps;
-              px[Evals] = float(evals);
-              px[Status] = float(status);
-              c.evals += evals;
+              if (hit.status != HitStatus::Hit) continue;
+              ++hits;
+              status = std::max(status, 1);
+              const Vec3 p = ray.at(hit.t);
+              normal_sum = normal_sum + hit.normal;
+              depth_sum += hit.t;
+              Vec3 to_light =
+                  light.directional ? -normalize(light.direction) : normalize(light.position - p);
+              double lit = std::max(0.0, dot(hit.normal, to_light));
+              if (lit > 0 && light.shadows) {
+                // Start the shadow ray off the surface by a few tolerances.
+                const Ray shadow{
+                    p + hit.normal * (20 * o.tracer.hit_tolerance + 4 * o.tracer.accuracy),
+                    to_light};
+                const TraceResult blocker = tracer.trace_shadow(shadow);
+                evals += blocker.evaluations;
+                const double light_t = light.directional ? INFINITY : length(light.position - p);
+                if (blocker.status != HitStatus::Miss && blocker.t < light_t) lit = 0;
+              }
+              colour = colour + albedo * (light.ambient + light.intensity * lit);
             }
-          progress.advance();
-        });
+          const double inv = 1.0 / o.spp;
+          px[R] = float(colour.x * inv), px[G] = float(colour.y * inv),
+          px[B] = float(colour.z * inv);
+          const int covered = hits + (status == 2 ? 1 : 0);
+          px[A] = float(std::min(1.0, covered * inv));
+          if (hits > 0) {
+            const double len = length(normal_sum);
+            const Vec3 nrm = len > 0 ? normal_sum * (1 / len) : Vec3{};
+            px[NX] = float(nrm.x), px[NY] = float(nrm.y), px[NZ] = float(nrm.z);
+            px[Z] = float(depth_sum / hits);
+            ++c.hits;
+          }
+          if (status == 2) ++c.caps;
+          px[Evals] = float(evals);
+          px[Status] = float(status);
+          c.evals += evals;
+        }
+      progress.advance();
+    });
   }
 
   // Flat display modes replace R G B (the shaded colour stays available in the EXR only as
@@ -198,7 +204,8 @@ RenderResult render(const Field& surface, const View& view, const RenderOptions&
     for (int j = 0; j < o.height; ++j)
       for (int i = 0; i < o.width; ++i) {
         const float* px = img.at(i, j);
-        if (px[Status] == 1) zmin = std::min(zmin, double(px[Z])), zmax = std::max(zmax, double(px[Z]));
+        if (px[Status] == 1)
+          zmin = std::min(zmin, double(px[Z])), zmax = std::max(zmax, double(px[Z]));
         emax = std::max(emax, double(px[Evals]));
       }
     for (int j = 0; j < o.height; ++j)
@@ -207,22 +214,29 @@ RenderResult render(const Field& surface, const View& view, const RenderOptions&
         float v[3] = {0, 0, 0};
         switch (o.display) {
           case Mode::Normal:
-            if (px[Status] == 1) for (int k = 0; k < 3; ++k) v[k] = px[NX + k] * 0.5f + 0.5f;
+            if (px[Status] == 1)
+              for (int k = 0; k < 3; ++k) v[k] = px[NX + k] * 0.5f + 0.5f;
             break;
           case Mode::Depth:  // near is bright, far is dark
-            if (px[Status] == 1) v[0] = v[1] = v[2] = float(1 - 0.8 * (px[Z] - zmin) / std::max(zmax - zmin, 1e-12));
+            if (px[Status] == 1)
+              v[0] = v[1] = v[2] = float(1 - 0.8 * (px[Z] - zmin) / std::max(zmax - zmin, 1e-12));
             break;
           case Mode::Evals: v[0] = v[1] = v[2] = float(px[Evals] / emax); break;
-          default: v[0] = px[Status] == 2 ? 1.f : 0.f, v[1] = px[Status] == 1 ? 1.f : 0.f, v[2] = px[Status] == 2 ? 1.f : 0.f; break;
+          default:
+            v[0] = px[Status] == 2 ? 1.f : 0.f, v[1] = px[Status] == 1 ? 1.f : 0.f,
+            v[2] = px[Status] == 2 ? 1.f : 0.f;
+            break;
         }
-        if (px[Status] == 2 && o.display != Mode::Status && o.display != Mode::Evals) v[0] = 1, v[1] = 0, v[2] = 1;
+        if (px[Status] == 2 && o.display != Mode::Status && o.display != Mode::Evals)
+          v[0] = 1, v[1] = 0, v[2] = 1;
         px[R] = v[0], px[G] = v[1], px[B] = v[2];
         if (o.display == Mode::Evals || o.display == Mode::Status) px[A] = 1;
       }
   }
 
   RenderStats& st = result.stats;
-  for (const Counts& c : counts) st.rays += c.rays, st.hits += c.hits, st.step_cap_pixels += c.caps, st.evaluations += c.evals;
+  for (const Counts& c : counts)
+    st.rays += c.rays, st.hits += c.hits, st.step_cap_pixels += c.caps, st.evaluations += c.evals;
   st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   st.lipschitz = o.tracer.lipschitz;
   st.threads = int(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));

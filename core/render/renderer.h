@@ -13,17 +13,16 @@
 
 namespace asperity {
 
-
 // Samples per pixel: a square number (an n×n grid of subpixel samples) from 1 to 256. Throws
 // std::invalid_argument with the one message every caller shows.
 void check_spp(int spp);
 
 struct RenderOptions {
   int width = 256, height = 256;
-  int spp = 1;                 // a square number: an n×n grid of subpixel samples
+  int spp = 1;  // a square number: an n×n grid of subpixel samples
   TracerSettings tracer;
   Mode display = Mode::Shaded;  // what R G B show (any of kAllModes)
-  bool progress = false;       // a progress line on stderr for renders longer than a second
+  bool progress = false;        // a progress line on stderr for renders longer than a second
 };
 
 struct RenderStats {
@@ -32,7 +31,9 @@ struct RenderStats {
   long evaluations = 0;
   double lipschitz = 0;
   int threads = 0;
-  double evaluations_per_pixel(long pixels) const { return pixels ? double(evaluations) / pixels : 0; }
+  double evaluations_per_pixel(long pixels) const {
+    return pixels ? double(evaluations) / pixels : 0;
+  }
 };
 
 struct RenderResult {

@@ -12,7 +12,8 @@ namespace asperity {
 TracerKind parse_tracer_kind(const std::string& name) {
   for (TracerKind k : kTracerKinds)
     if (name == tracer_name(k)) return k;
-  throw std::invalid_argument("unknown tracer '" + name + "' (sphere, segment, march, pov or hierarchy)");
+  throw std::invalid_argument("unknown tracer '" + name +
+                              "' (sphere, segment, march, pov or hierarchy)");
 }
 
 const char* tracer_name(TracerKind k) {
@@ -31,8 +32,8 @@ namespace {
 // Shared by the tracers: counted evaluation, root refinement and the gradient normal.
 class TracerBase : public Tracer {
  public:
-  TracerBase(const Tape& tape, const TracerSettings& s, const Box& bounds) : ev_(tape), s_(s), bounds_(bounds) {}
-
+  TracerBase(const Tape& tape, const TracerSettings& s, const Box& bounds)
+      : ev_(tape), s_(s), bounds_(bounds) {}
 
  protected:
   double f(const Ray& r, double t) {
@@ -84,14 +85,17 @@ class TracerBase : public Tracer {
 
 class SphereTracer final : public TracerBase {
  public:
-  SphereTracer(const Tape& tape, const TracerSettings& s, const Box& bounds) : TracerBase(tape, s, bounds) {
+  SphereTracer(const Tape& tape, const TracerSettings& s, const Box& bounds)
+      : TracerBase(tape, s, bounds) {
     if (s.kind == TracerKind::Segment) {
       if (!s.ssa) throw std::invalid_argument("the segment tracer needs the surface's SSA tape");
       slopes_ = std::make_unique<SlopeEvaluator>(*s.ssa);
     }
   }
 
-  TraceResult trace(const Ray& r, std::vector<TraceStep>* steps) override { return trace_span(r, clip(r, bounds_), steps); }
+  TraceResult trace(const Ray& r, std::vector<TraceStep>* steps) override {
+    return trace_span(r, clip(r, bounds_), steps);
+  }
   TraceResult trace_from(const Ray& r, double start) override {
     Span span = clip(r, bounds_);
     span.enter = std::max(span.enter, start);
@@ -110,7 +114,9 @@ class SphereTracer final : public TracerBase {
   // every 4 probes, up to 128·tol), so a grazing pass costs tens of evaluations, not
   // thousands, and can miss at most a sliver of depth λ·64·tol. Returns the hit, or moves
   // t (and ft) to the probe.
-  double probe_length(int skimming) const { return 2 * s_.hit_tolerance * double(1 << std::min(skimming / 4, 6)); }
+  double probe_length(int skimming) const {
+    return 2 * s_.hit_tolerance * double(1 << std::min(skimming / 4, 6));
+  }
 
   std::optional<TraceResult> probe(const Ray& r, double& t, double& ft, int& skimming) {
     const double t2 = t + probe_length(skimming);
@@ -221,7 +227,8 @@ class MarchTracer final : public TracerBase {
     if (f(r, span.enter) < 0) return finish(hit_with_gradient_normal(r, span.enter));
     for (long first = 1; first <= total; first += kChunk) {
       const long count = std::min<long>(kChunk, total - first + 1);
-      const double ta = span.enter + (first - 1) * h, tb = std::min(span.enter + (first + count - 1) * h, span.exit);
+      const double ta = span.enter + (first - 1) * h,
+                   tb = std::min(span.enter + (first + count - 1) * h, span.exit);
       // Interval culling: if f > 0 over the chunk's box, none of its samples can be a hit.
       const Vec3 a = r.at(ta), b = r.at(tb);
       const Box box = Box::spanning(a, b);
@@ -274,36 +281,43 @@ class PovTracer final : public TracerBase {
     if (span.exit - span.enter < s_.accuracy) return finish({});
     // The cache: a ray near the last one that found nothing is taken to find nothing.
     const Vec3 start = r.at(span.enter), end = r.at(span.exit);
-    if (cache_ && least_ - gradient_ * std::max(length(start - cache_start_), length(end - cache_end_)) > 0)
+    if (cache_ &&
+        least_ - gradient_ * std::max(length(start - cache_start_), length(end - cache_end_)) > 0)
       return finish({});
     cache_ = false;
     const double f2 = f(r, span.exit);
     least_ = std::min(f1, f2);
     double t;
     // POV-Ray halves the width and steps from the left end (not the midpoint formula).
-    if (solve(r, span.enter, f1, span.exit, f2, span.exit - span.enter, gradient_ * (span.exit - span.enter), 0, t))
+    if (solve(r, span.enter, f1, span.exit, f2, span.exit - span.enter,
+              gradient_ * (span.exit - span.enter), 0, t))
       return finish(hit(r, t));
     if (!shadow) cache_ = true, cache_start_ = start, cache_end_ = end;
     return finish({});
   }
 
-  bool solve(const Ray& r, double t1, double f1, double t2, double f2, double width, double drop, int depth,
-             double& hit_t) {
+  bool solve(const Ray& r, double t1, double f1, double t2, double f2, double width, double drop,
+             int depth, double& hit_t) {
     if (width < s_.accuracy || depth > 60) {
-      if (f2 < 0) { hit_t = t2; return true; }
+      if (f2 < 0) {
+        hit_t = t2;
+        return true;
+      }
       return false;
     }
     if (f1 + f2 - drop >= 0) return false;  // cannot reach zero in between
     width *= 0.5, drop *= 0.5;
     const double tm = t1 + width, fm = f(r, tm);
     least_ = std::min(least_, fm);
-    return solve(r, t1, f1, tm, fm, width, drop, depth + 1, hit_t) || solve(r, tm, fm, t2, f2, width, drop, depth + 1, hit_t);
+    return solve(r, t1, f1, tm, fm, width, drop, depth + 1, hit_t) ||
+           solve(r, tm, fm, t2, f2, width, drop, depth + 1, hit_t);
   }
 
   TraceResult hit(const Ray& r, double t) {
     const Vec3 p = r.at(t);
     const double a = s_.accuracy, f0 = ev_.value(p);
-    const Vec3 g{ev_.value(p + Vec3{a, 0, 0}) - f0, ev_.value(p + Vec3{0, a, 0}) - f0, ev_.value(p + Vec3{0, 0, a}) - f0};
+    const Vec3 g{ev_.value(p + Vec3{a, 0, 0}) - f0, ev_.value(p + Vec3{0, a, 0}) - f0,
+                 ev_.value(p + Vec3{0, 0, a}) - f0};
     evals_ += 4;
     const double len = length(g);
     return {HitStatus::Hit, t, len > 0 ? g * (1 / len) : -r.dir, 0};
@@ -319,16 +333,18 @@ class PovTracer final : public TracerBase {
 class HierarchyTracer final : public Tracer {
  public:
   HierarchyTracer(const TracerSettings& s, const Box& bounds) : s_(s), bounds_(bounds) {
-    if (!s.system) throw std::invalid_argument("the hierarchy tracer needs a surface that is ifs_distance(...)");
+    if (!s.system)
+      throw std::invalid_argument("the hierarchy tracer needs a surface that is ifs_distance(...)");
   }
 
   TraceResult trace(const Ray& r, std::vector<TraceStep>*) override {
     const Span span = clip(r, bounds_);
     if (span.empty()) return {};
-    const HierarchyHit h = hierarchy_hit(*s_.system, r.origin, r.dir, span.enter, span.exit, s_.footprint_at_1,
-                                         s_.footprint_at_0);
+    const HierarchyHit h = hierarchy_hit(*s_.system, r.origin, r.dir, span.enter, span.exit,
+                                         s_.footprint_at_1, s_.footprint_at_0);
     TraceResult res;
-    res.evaluations = int(std::min<long>(h.visited, 1 << 30));  // balls tested stand in for evaluations
+    res.evaluations =
+        int(std::min<long>(h.visited, 1 << 30));  // balls tested stand in for evaluations
     if (!h.hit) return res;
     res.status = HitStatus::Hit;
     res.t = h.t;
@@ -343,7 +359,8 @@ class HierarchyTracer final : public Tracer {
 
 }  // namespace
 
-PacketSphereTracer::PacketSphereTracer(const Tape& tape, const TracerSettings& settings, const Box& bounds)
+PacketSphereTracer::PacketSphereTracer(const Tape& tape, const TracerSettings& settings,
+                                       const Box& bounds)
     : batch_(tape), s_(settings), bounds_(bounds) {}
 
 void PacketSphereTracer::march(const Ray* rays, std::size_t n, double* free_to, int* evaluations) {

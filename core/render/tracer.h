@@ -48,23 +48,24 @@ namespace asperity {
 class Rifs;
 
 enum class TracerKind { Sphere, Segment, March, Pov, Hierarchy };
-inline constexpr TracerKind kTracerKinds[] = {TracerKind::Sphere, TracerKind::Segment, TracerKind::March,
-                                              TracerKind::Pov, TracerKind::Hierarchy};
+inline constexpr TracerKind kTracerKinds[] = {TracerKind::Sphere, TracerKind::Segment,
+                                              TracerKind::March, TracerKind::Pov,
+                                              TracerKind::Hierarchy};
 TracerKind parse_tracer_kind(const std::string& name);  // throws std::invalid_argument
 const char* tracer_name(TracerKind k);
 
 struct TracerSettings {
   TracerKind kind = TracerKind::Sphere;
-  double lipschitz = 1;        // global bound over the scene bounds
-  double hit_tolerance = 1e-5; // sphere: distance (f/λ) that counts as reaching the surface
-  int max_steps = 2048;        // sphere: steps along one ray before StepCap (a march always
-                               // ends after (exit − entry)/march_step steps)
-  double relaxation = 1;       // sphere: ω in [1, 2); 1 = plain sphere tracing
-  bool packets = true;         // sphere (ω = 1): primary rays of a tile marched together
-                               // through the SIMD batch evaluator (PacketSphereTracer)
-  double march_step = 1e-3;    // march: step length
-  double accuracy = 1e-3;      // pov: POV-Ray's accuracy
-  double max_gradient = 0;     // pov: POV-Ray's max_gradient; 0 = the Lipschitz bound
+  double lipschitz = 1;         // global bound over the scene bounds
+  double hit_tolerance = 1e-5;  // sphere: distance (f/λ) that counts as reaching the surface
+  int max_steps = 2048;         // sphere: steps along one ray before StepCap (a march always
+                                // ends after (exit − entry)/march_step steps)
+  double relaxation = 1;        // sphere: ω in [1, 2); 1 = plain sphere tracing
+  bool packets = true;          // sphere (ω = 1): primary rays of a tile marched together
+                                // through the SIMD batch evaluator (PacketSphereTracer)
+  double march_step = 1e-3;     // march: step length
+  double accuracy = 1e-3;       // pov: POV-Ray's accuracy
+  double max_gradient = 0;      // pov: POV-Ray's max_gradient; 0 = the Lipschitz bound
   // hierarchy: the system, and the stopping radius footprint_at_1·t + footprint_at_0
   const Rifs* system = nullptr;
   // segment: the surface's SSA tape (compile_ssa), for the local bounds
@@ -76,10 +77,10 @@ enum class HitStatus : std::uint8_t { Miss = 0, Hit = 1, StepCap = 2 };
 
 struct TraceResult {
   HitStatus status = HitStatus::Miss;
-  double t = 0;        // ray distance to the hit
-  Vec3 normal;         // unit, outward (toward increasing f)
-  int evaluations = 0; // field evaluations spent on this ray: values, gradients, interval
-                       // bounds, and segment queries (a value with its segment bound)
+  double t = 0;         // ray distance to the hit
+  Vec3 normal;          // unit, outward (toward increasing f)
+  int evaluations = 0;  // field evaluations spent on this ray: values, gradients, interval
+                        // bounds, and segment queries (a value with its segment bound)
 };
 
 // One sphere-tracing step, for the Figure 3 picture: the point at t, f there and the radius
@@ -137,6 +138,7 @@ class PacketSphereTracer {
 };
 
 // A tracer owns evaluators with scratch space: make one per thread.
-std::unique_ptr<Tracer> make_tracer(const Tape& tape, const TracerSettings& settings, const Box& bounds);
+std::unique_ptr<Tracer> make_tracer(const Tape& tape, const TracerSettings& settings,
+                                    const Box& bounds);
 
 }  // namespace asperity

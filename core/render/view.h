@@ -9,9 +9,9 @@ namespace asperity {
 
 struct Camera {
   Vec3 eye{0, 0, 4}, look_at{0, 0, 0}, up{0, 1, 0};
-  double fov_degrees = 40;    // full horizontal field of view (POV-Ray's angle)
+  double fov_degrees = 40;  // full horizontal field of view (POV-Ray's angle)
   bool orthographic = false;
-  double ortho_width = 2;     // horizontal extent of an orthographic view
+  double ortho_width = 2;  // horizontal extent of an orthographic view
 };
 
 struct Light {

@@ -37,7 +37,8 @@ struct Param {
 
 class Args {
  public:
-  Args(const CallContext& ctx, std::vector<std::optional<Value>> values, std::vector<std::size_t> offsets)
+  Args(const CallContext& ctx, std::vector<std::optional<Value>> values,
+       std::vector<std::size_t> offsets)
       : ctx_(ctx), values_(std::move(values)), offsets_(std::move(offsets)) {}
 
   const Field& field(std::size_t i) const { return values_[i]->field(); }
@@ -50,7 +51,8 @@ class Args {
   std::size_t size() const { return values_.size(); }
 
   // Range checks that point at the offending argument.
-  void require(bool ok, std::size_t i, const std::string& message, const std::string& hint = {}) const {
+  void require(bool ok, std::size_t i, const std::string& message,
+               const std::string& hint = {}) const {
     if (!ok) ctx_.fail(offsets_[i], ctx_.function + ": " + message, hint);
   }
   double positive(std::size_t i, const char* what) const {
@@ -100,9 +102,12 @@ Builtin from_scene_function(const SceneFunction& function) {
   for (const ArgumentSpec& spec : function.params) {
     Param p{spec.name.c_str(), kind_of(spec.kind)};
     if (spec.fallback) {
-      if (const auto* d = std::get_if<double>(&*spec.fallback)) p.fallback = *d;
-      else if (const auto* v = std::get_if<Vec3>(&*spec.fallback)) p.fallback = *v;
-      else if (const auto* w = std::get_if<std::string>(&*spec.fallback)) p.fallback = *w;
+      if (const auto* d = std::get_if<double>(&*spec.fallback))
+        p.fallback = *d;
+      else if (const auto* v = std::get_if<Vec3>(&*spec.fallback))
+        p.fallback = *v;
+      else if (const auto* w = std::get_if<std::string>(&*spec.fallback))
+        p.fallback = *w;
     }
     b.params.push_back(p);
   }
@@ -111,7 +116,8 @@ Builtin from_scene_function(const SceneFunction& function) {
     for (std::size_t i = 0; i < function.params.size(); ++i) {
       const ArgumentSpec& spec = function.params[i];
       switch (spec.kind) {
-        case ArgumentKind::Number: case ArgumentKind::Integer: values.add(spec.name, a.number(i)); break;
+        case ArgumentKind::Number:
+        case ArgumentKind::Integer: values.add(spec.name, a.number(i)); break;
         case ArgumentKind::Vector: values.add(spec.name, a.vector(i)); break;
         case ArgumentKind::Word: values.add(spec.name, a.word(i)); break;
         case ArgumentKind::System: values.add(spec.name, a.system(i)); break;
@@ -132,10 +138,17 @@ const std::map<std::string, Builtin>& table() {
   static const std::map<std::string, Builtin> t = [] {
     std::map<std::string, Builtin> m;
     // ---- closed-form ---------------------------------------------------------------------
-    for (const auto& entry : std::initializer_list<std::pair<const char*, Field (*)(const Field&)>>{
-             {"abs", abs}, {"sqrt", sqrt}, {"square", square}, {"sin", sin}, {"cos", cos},
-             {"exp", exp}, {"log", log}, {"floor", floor}}) {
-      Field (*fn)(const Field&) = entry.second;  // a plain variable: clang 14 cannot capture a binding
+    for (const auto& entry :
+         std::initializer_list<std::pair<const char*, Field (*)(const Field&)>>{{"abs", abs},
+                                                                                {"sqrt", sqrt},
+                                                                                {"square", square},
+                                                                                {"sin", sin},
+                                                                                {"cos", cos},
+                                                                                {"exp", exp},
+                                                                                {"log", log},
+                                                                                {"floor", floor}}) {
+      Field (*fn)(const Field&) =
+          entry.second;  // a plain variable: clang 14 cannot capture a binding
       m[entry.first] = {{{"a", K::Field}}, [fn](const Args& a) { return unary_of(fn, a); }};
     }
     m["atan2"] = {{{"y", K::Field}, {"x", K::Field}},
@@ -162,48 +175,66 @@ const std::map<std::string, Builtin>& table() {
     // ---- shapes --------------------------------------------------------------------------
     m["sphere"] = {{{"radius", K::Number, 1.0}, {"center", K::Vector, Vec3{}}},
                    [](const Args& a) { return sphere(a.positive(0, "radius"), a.vector(1)); }};
-    m["box"] = {{{"size", K::Vector, Vec3{1, 1, 1}}, {"center", K::Vector, Vec3{}}}, [](const Args& a) {
+    m["box"] = {{{"size", K::Vector, Vec3{1, 1, 1}}, {"center", K::Vector, Vec3{}}},
+                [](const Args& a) {
                   const Vec3 s = a.vector(0);
                   a.require(s.x > 0 && s.y > 0 && s.z > 0, 0, "every edge length must be > 0");
                   return box(s, a.vector(1));
                 }};
     m["plane"] = {{{"normal", K::Vector, Vec3{0, 1, 0}}, {"offset", K::Number, 0.0}},
                   [](const Args& a) { return plane(a.nonzero_vector(0, "normal"), a.number(1)); }};
-    m["cylinder"] = {{{"radius", K::Number, 1.0}, {"axis", K::Vector, Vec3{0, 1, 0}}, {"center", K::Vector, Vec3{}}},
+    m["cylinder"] = {{{"radius", K::Number, 1.0},
+                      {"axis", K::Vector, Vec3{0, 1, 0}},
+                      {"center", K::Vector, Vec3{}}},
                      [](const Args& a) {
-                       return cylinder(a.positive(0, "radius"), a.nonzero_vector(1, "axis"), a.vector(2));
+                       return cylinder(a.positive(0, "radius"), a.nonzero_vector(1, "axis"),
+                                       a.vector(2));
                      }};
-    m["capped_cylinder"] = {{{"radius", K::Number, 1.0}, {"a", K::Vector, Vec3{0, -1, 0}}, {"b", K::Vector, Vec3{0, 1, 0}}},
-                            [](const Args& a) {
-                              a.require(length(a.vector(2) - a.vector(1)) > 0, 2, "the end points a and b must differ");
-                              return capped_cylinder(a.positive(0, "radius"), a.vector(1), a.vector(2));
-                            }};
-    m["torus"] = {{{"major", K::Number, 1.0}, {"minor", K::Number, 0.25}, {"axis", K::Vector, Vec3{0, 1, 0}},
+    m["capped_cylinder"] = {
+        {{"radius", K::Number, 1.0},
+         {"a", K::Vector, Vec3{0, -1, 0}},
+         {"b", K::Vector, Vec3{0, 1, 0}}},
+        [](const Args& a) {
+          a.require(length(a.vector(2) - a.vector(1)) > 0, 2, "the end points a and b must differ");
+          return capped_cylinder(a.positive(0, "radius"), a.vector(1), a.vector(2));
+        }};
+    m["torus"] = {{{"major", K::Number, 1.0},
+                   {"minor", K::Number, 0.25},
+                   {"axis", K::Vector, Vec3{0, 1, 0}},
                    {"center", K::Vector, Vec3{}}},
                   [](const Args& a) {
                     return torus(a.positive(0, "major radius"), a.positive(1, "minor radius"),
                                  a.nonzero_vector(2, "axis"), a.vector(3));
                   }};
-    m["capsule"] = {{{"a", K::Vector, Vec3{0, -1, 0}}, {"b", K::Vector, Vec3{0, 1, 0}}, {"radius", K::Number, 0.5}},
+    m["capsule"] = {{{"a", K::Vector, Vec3{0, -1, 0}},
+                     {"b", K::Vector, Vec3{0, 1, 0}},
+                     {"radius", K::Number, 0.5}},
                     [](const Args& a) {
-                      a.require(length(a.vector(1) - a.vector(0)) > 0, 1, "the end points a and b must differ");
+                      a.require(length(a.vector(1) - a.vector(0)) > 0, 1,
+                                "the end points a and b must differ");
                       return capsule(a.vector(0), a.vector(1), a.positive(2, "radius"));
                     }};
     // ---- transforms ----------------------------------------------------------------------
     m["translate"] = {{{"f", K::Field}, {"offset", K::Vector}},
                       [](const Args& a) { return translate(a.field(0), a.vector(1)); }};
-    m["scale"] = {{{"f", K::Field}, {"factor", K::NumberOrVector}}, [](const Args& a) {
-                    const Vec3 s = a.is_vector(1) ? a.vector(1) : Vec3{a.number(1), a.number(1), a.number(1)};
-                    a.require(s.x != 0 && s.y != 0 && s.z != 0, 1, "scale factors must not be 0");
-                    return scale(a.field(0), s);
-                  }};
+    m["scale"] = {
+        {{"f", K::Field}, {"factor", K::NumberOrVector}}, [](const Args& a) {
+          const Vec3 s = a.is_vector(1) ? a.vector(1) : Vec3{a.number(1), a.number(1), a.number(1)};
+          a.require(s.x != 0 && s.y != 0 && s.z != 0, 1, "scale factors must not be 0");
+          return scale(a.field(0), s);
+        }};
     m["rotate"] = {{{"f", K::Field}, {"axis", K::Vector}, {"angle", K::Number}}, [](const Args& a) {
-                     return rotate(a.field(0), a.nonzero_vector(1, "axis"), a.number(2) * std::numbers::pi / 180);
+                     return rotate(a.field(0), a.nonzero_vector(1, "axis"),
+                                   a.number(2) * std::numbers::pi / 180);
                    }};
-    m["stretch"] = {{{"f", K::Field}, {"axis", K::Vector}, {"factor", K::Number}}, [](const Args& a) {
-                      return stretch(a.field(0), a.nonzero_vector(1, "axis"), a.positive(2, "factor"));
-                    }};
-    m["transform"] = {{{"f", K::Field}, {"row0", K::Vector}, {"row1", K::Vector}, {"row2", K::Vector},
+    m["stretch"] = {
+        {{"f", K::Field}, {"axis", K::Vector}, {"factor", K::Number}}, [](const Args& a) {
+          return stretch(a.field(0), a.nonzero_vector(1, "axis"), a.positive(2, "factor"));
+        }};
+    m["transform"] = {{{"f", K::Field},
+                       {"row0", K::Vector},
+                       {"row1", K::Vector},
+                       {"row2", K::Vector},
                        {"offset", K::Vector, Vec3{}}},
                       [](const Args& a) {
                         Mat3 mt;
@@ -214,11 +245,15 @@ const std::map<std::string, Builtin>& table() {
                         return transform(a.field(0), mt, a.vector(4));
                       }};
     // ---- blends --------------------------------------------------------------------------
-    const std::vector<Param> blend_params{{"a", K::Field}, {"b", K::Field}, {"ra", K::Number},
-                                          {"rb", K::Number}, {"p", K::Number, 4.0}};
+    const std::vector<Param> blend_params{{"a", K::Field},
+                                          {"b", K::Field},
+                                          {"ra", K::Number},
+                                          {"rb", K::Number},
+                                          {"p", K::Number, 4.0}};
     const auto params_of = [](const Args& a) {
       return BlendParams{a.positive(2, "ra (the radius of influence of a)"),
-                         a.positive(3, "rb (the radius of influence of b)"), a.positive(4, "the degree p")};
+                         a.positive(3, "rb (the radius of influence of b)"),
+                         a.positive(4, "the degree p")};
     };
     m["blend"] = {blend_params, [params_of](const Args& a) {
                     return blended_union(a.field(0), a.field(1), params_of(a));
@@ -227,27 +262,38 @@ const std::map<std::string, Builtin>& table() {
                          return blend_term(a.field(0), a.field(1), params_of(a));
                        }};
     // ---- random fractals (the noise itself is a primitive: core/primitives) -----------------
-    m["fbm"] = {{{"octaves", K::Integer, 4.0}, {"H", K::Number, 0.5}, {"lacunarity", K::Number, 2.0},
-                 {"frequency", K::Number, 1.0}, {"amplitude", K::Number, 1.0}, {"seed", K::Integer, 0.0}},
+    m["fbm"] = {{{"octaves", K::Integer, 4.0},
+                 {"H", K::Number, 0.5},
+                 {"lacunarity", K::Number, 2.0},
+                 {"frequency", K::Number, 1.0},
+                 {"amplitude", K::Number, 1.0},
+                 {"seed", K::Integer, 0.0}},
                 [](const Args& a) {
                   a.require(a.integer(0) >= 1 && a.integer(0) <= 24, 0,
                             "octaves must be from 1 to 24, got " + Args::fmt(a.number(0)),
                             "octaves beyond 24 are finer than float precision at unit scale");
-                  a.require(a.number(2) > 1, 2, "lacunarity must be > 1, got " + Args::fmt(a.number(2)));
+                  a.require(a.number(2) > 1, 2,
+                            "lacunarity must be > 1, got " + Args::fmt(a.number(2)));
                   return fbm({a.integer(0), a.number(1), a.number(2), a.positive(3, "frequency"),
                               a.number(4), a.integer(5)});
                 }};
-    m["bark"] = {{{"amplitude", K::Number, 0.05}, {"frequency", K::Integer, 16.0}, {"octaves", K::Integer, 1.0},
-                  {"gain", K::Number, 0.5}, {"inner_radius", K::Number, 1.0}, {"axis", K::Vector, Vec3{0, 1, 0}},
-                  {"center", K::Vector, Vec3{}}},
-                 [](const Args& a) {
-                   a.require(a.integer(1) >= 1, 1, "frequency (ridges around the axis) must be >= 1");
-                   a.require(a.integer(2) >= 1 && a.integer(2) <= 24, 2, "octaves must be from 1 to 24");
-                   return bark({a.number(0), a.integer(1), a.integer(2), a.number(3),
-                                a.positive(4, "inner_radius"), a.nonzero_vector(5, "axis"), a.vector(6)});
-                 }};
+    m["bark"] = {
+        {{"amplitude", K::Number, 0.05},
+         {"frequency", K::Integer, 16.0},
+         {"octaves", K::Integer, 1.0},
+         {"gain", K::Number, 0.5},
+         {"inner_radius", K::Number, 1.0},
+         {"axis", K::Vector, Vec3{0, 1, 0}},
+         {"center", K::Vector, Vec3{}}},
+        [](const Args& a) {
+          a.require(a.integer(1) >= 1, 1, "frequency (ridges around the axis) must be >= 1");
+          a.require(a.integer(2) >= 1 && a.integer(2) <= 24, 2, "octaves must be from 1 to 24");
+          return bark({a.number(0), a.integer(1), a.integer(2), a.number(3),
+                       a.positive(4, "inner_radius"), a.nonzero_vector(5, "axis"), a.vector(6)});
+        }};
     // ---- primitives (core/primitives): each registers its own function ---------------------
-    for (const std::string& name : scene_function_names()) m.emplace(name, from_scene_function(*find_scene_function(name)));
+    for (const std::string& name : scene_function_names())
+      m.emplace(name, from_scene_function(*find_scene_function(name)));
     return m;
   }();
   return t;
@@ -258,7 +304,8 @@ bool fits(const Value& v, Kind k) {
     case Kind::Field: return v.is_field();
     case Kind::Number: return v.is_field() && v.field().is_const();
     case Kind::Integer:
-      return v.is_field() && v.field().is_const() && v.field().value() == std::floor(v.field().value()) &&
+      return v.is_field() && v.field().is_const() &&
+             v.field().value() == std::floor(v.field().value()) &&
              std::abs(v.field().value()) < 1e9;
     case Kind::Vector: return v.is_vector();
     case Kind::NumberOrVector: return v.is_vector() || (v.is_field() && v.field().is_const());
@@ -271,7 +318,8 @@ bool fits(const Value& v, Kind k) {
 std::string signature(const std::string& name, const Builtin& b) {
   if (b.variadic) return name + "(a, b, ...)";
   std::string s = name + "(";
-  for (std::size_t i = 0; i < b.params.size(); ++i) s += (i ? ", " : "") + std::string(b.params[i].name);
+  for (std::size_t i = 0; i < b.params.size(); ++i)
+    s += (i ? ", " : "") + std::string(b.params[i].name);
   return s + ")";
 }
 
@@ -288,7 +336,8 @@ std::vector<std::string> builtin_names() {
 Value call_builtin(const CallContext& ctx, const std::vector<CallArg>& args) {
   const Builtin& b = table().at(ctx.function);
   if (b.variadic) {
-    if (args.size() < 2) ctx.fail(ctx.offset, ctx.function + " takes two or more fields", signature(ctx.function, b));
+    if (args.size() < 2)
+      ctx.fail(ctx.offset, ctx.function + " takes two or more fields", signature(ctx.function, b));
     std::vector<std::optional<Value>> values;
     std::vector<std::size_t> offsets;
     for (const CallArg& a : args) {
@@ -309,7 +358,8 @@ Value call_builtin(const CallContext& ctx, const std::vector<CallArg>& args) {
     if (a.name.empty()) {
       if (named_seen) ctx.fail(a.value.offset, "a positional argument cannot follow a named one");
       if (positional >= b.params.size())
-        ctx.fail(a.value.offset, ctx.function + " takes at most " + std::to_string(b.params.size()) + " arguments",
+        ctx.fail(a.value.offset,
+                 ctx.function + " takes at most " + std::to_string(b.params.size()) + " arguments",
                  signature(ctx.function, b));
       slot = positional++;
     } else {
@@ -322,8 +372,9 @@ Value call_builtin(const CallContext& ctx, const std::vector<CallArg>& args) {
       }
       if (slot == b.params.size()) {
         const std::string near = closest_name(a.name, names);
-        ctx.fail(a.name_offset, ctx.function + " has no parameter '" + a.name + "'",
-                 (near.empty() ? "" : "did you mean '" + near + "'? ") + signature(ctx.function, b));
+        ctx.fail(
+            a.name_offset, ctx.function + " has no parameter '" + a.name + "'",
+            (near.empty() ? "" : "did you mean '" + near + "'? ") + signature(ctx.function, b));
       }
       if (values[slot]) ctx.fail(a.name_offset, "argument '" + a.name + "' given twice");
     }
@@ -337,10 +388,14 @@ Value call_builtin(const CallContext& ctx, const std::vector<CallArg>& args) {
     if (values[i]) continue;
     const auto& fallback = b.params[i].fallback;
     if (!fallback)
-      ctx.fail(ctx.offset, ctx.function + ": missing argument '" + b.params[i].name + "'", signature(ctx.function, b));
-    if (std::holds_alternative<double>(*fallback)) values[i] = Value{Field(std::get<double>(*fallback)), ctx.offset};
-    else if (std::holds_alternative<Vec3>(*fallback)) values[i] = Value{std::get<Vec3>(*fallback), ctx.offset};
-    else values[i] = Value{std::get<std::string>(*fallback), ctx.offset};
+      ctx.fail(ctx.offset, ctx.function + ": missing argument '" + b.params[i].name + "'",
+               signature(ctx.function, b));
+    if (std::holds_alternative<double>(*fallback))
+      values[i] = Value{Field(std::get<double>(*fallback)), ctx.offset};
+    else if (std::holds_alternative<Vec3>(*fallback))
+      values[i] = Value{std::get<Vec3>(*fallback), ctx.offset};
+    else
+      values[i] = Value{std::get<std::string>(*fallback), ctx.offset};
   }
   return {b.build(Args(ctx, std::move(values), std::move(offsets))), ctx.offset};
 }

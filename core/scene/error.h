@@ -14,15 +14,16 @@ struct SourcePos {
 
 class SceneError : public std::runtime_error {
  public:
-  SceneError(SourcePos pos, std::string message, std::string hint = {}, std::string source_line = {});
+  SceneError(SourcePos pos, std::string message, std::string hint = {},
+             std::string source_line = {});
 
   const SourcePos& pos() const { return pos_; }
   const std::string& message() const { return message_; }
   const std::string& hint() const { return hint_; }
 
  private:
-  static std::string format(const SourcePos& pos, const std::string& message, const std::string& hint,
-                            const std::string& source_line);
+  static std::string format(const SourcePos& pos, const std::string& message,
+                            const std::string& hint, const std::string& source_line);
   SourcePos pos_;
   std::string message_, hint_;
 };

@@ -8,7 +8,8 @@
 
 namespace asperity {
 
-SceneError::SceneError(SourcePos pos, std::string message, std::string hint, std::string source_line)
+SceneError::SceneError(SourcePos pos, std::string message, std::string hint,
+                       std::string source_line)
     : std::runtime_error(format(pos, message, hint, source_line)),
       pos_(std::move(pos)),
       message_(std::move(message)),
@@ -42,13 +43,15 @@ constexpr int kMaxNesting = 200;
 
 class Parser {
  public:
-  Parser(const ExprSource& src, const NameResolver& resolve) : src_(src), s_(src.text), resolve_(resolve) {}
+  Parser(const ExprSource& src, const NameResolver& resolve)
+      : src_(src), s_(src.text), resolve_(resolve) {}
 
   Value parse() {
     Value v = expr();
     skip_space();
-    if (pos_ < s_.size()) fail(pos_, "unexpected '" + std::string(1, s_[pos_]) + "' after the expression",
-                               "is an operator or a comma missing?");
+    if (pos_ < s_.size())
+      fail(pos_, "unexpected '" + std::string(1, s_[pos_]) + "' after the expression",
+           "is an operator or a comma missing?");
     return v;
   }
 
@@ -59,20 +62,27 @@ class Parser {
 
   void skip_space() {
     while (pos_ < s_.size()) {
-      if (std::isspace(static_cast<unsigned char>(s_[pos_]))) ++pos_;
+      if (std::isspace(static_cast<unsigned char>(s_[pos_])))
+        ++pos_;
       else if (s_[pos_] == '#') {  // comment to the end of the line
         while (pos_ < s_.size() && s_[pos_] != '\n') ++pos_;
-      } else break;
+      } else
+        break;
     }
   }
   bool accept(char c) {
     skip_space();
-    if (pos_ < s_.size() && s_[pos_] == c) { ++pos_; return true; }
+    if (pos_ < s_.size() && s_[pos_] == c) {
+      ++pos_;
+      return true;
+    }
     return false;
   }
   void expect(char c, const char* what) {
     if (!accept(c)) {
-      if (pos_ >= s_.size()) fail(pos_, std::string("expected '") + c + "' " + what + ", found the end of the expression");
+      if (pos_ >= s_.size())
+        fail(pos_,
+             std::string("expected '") + c + "' " + what + ", found the end of the expression");
       fail(pos_, std::string("expected '") + c + "' " + what + ", found '" + s_[pos_] + "'");
     }
   }
@@ -92,9 +102,11 @@ class Parser {
       fail(v.offset, std::string("a fractal system cannot be ") + role,
            "make a field of it with escape(system) or ifs_distance(system)");
     if (v.is_word())
-      fail(v.offset, std::string("a quoted word cannot be ") + role, "words are arguments such as kind = \"f1\"");
-    if (!v.is_field()) fail(v.offset, std::string("a vector cannot be ") + role,
-                            "vectors are arguments of functions such as translate(f, [x, y, z])");
+      fail(v.offset, std::string("a quoted word cannot be ") + role,
+           "words are arguments such as kind = \"f1\"");
+    if (!v.is_field())
+      fail(v.offset, std::string("a vector cannot be ") + role,
+           "vectors are arguments of functions such as translate(f, [x, y, z])");
     return v.field();
   }
 
@@ -104,9 +116,12 @@ class Parser {
     for (;;) {
       skip_space();
       const std::size_t at = pos_;
-      if (accept('+')) lhs = {as_field(lhs, "added") + as_field(term(), "added"), lhs.offset};
-      else if (accept('-')) lhs = {as_field(lhs, "subtracted") - as_field(term(), "subtracted"), lhs.offset};
-      else break;
+      if (accept('+'))
+        lhs = {as_field(lhs, "added") + as_field(term(), "added"), lhs.offset};
+      else if (accept('-'))
+        lhs = {as_field(lhs, "subtracted") - as_field(term(), "subtracted"), lhs.offset};
+      else
+        break;
       (void)at;
     }
     return lhs;
@@ -115,9 +130,12 @@ class Parser {
   Value term() {
     Value lhs = unary();
     for (;;) {
-      if (accept('*')) lhs = {as_field(lhs, "multiplied") * as_field(unary(), "multiplied"), lhs.offset};
-      else if (accept('/')) lhs = {as_field(lhs, "divided") / as_field(unary(), "divided"), lhs.offset};
-      else break;
+      if (accept('*'))
+        lhs = {as_field(lhs, "multiplied") * as_field(unary(), "multiplied"), lhs.offset};
+      else if (accept('/'))
+        lhs = {as_field(lhs, "divided") / as_field(unary(), "divided"), lhs.offset};
+      else
+        break;
     }
     return lhs;
   }
@@ -138,8 +156,9 @@ class Parser {
     const std::size_t at = pos_;
     if (!accept('^')) return base;
     const Value e = primary();
-    if (!e.is_field() || !e.field().is_const() || e.field().value() != std::floor(e.field().value()) ||
-        e.field().value() < 0 || e.field().value() > 16)
+    if (!e.is_field() || !e.field().is_const() ||
+        e.field().value() != std::floor(e.field().value()) || e.field().value() < 0 ||
+        e.field().value() > 16)
       fail(at + 1, "the exponent of '^' must be an integer constant from 0 to 16",
            "POV-Ray has no general power; use exp(b * log(a)) for others");
     const Field b = as_field(base, "raised to a power");
@@ -191,7 +210,8 @@ class Parser {
         fail(pos_, "a quoted word holds only letters, digits, '-', '_' and '.'");
       ++pos_;
     }
-    if (pos_ >= s_.size()) fail(at, "unterminated quoted word", std::string("close it with ") + quote);
+    if (pos_ >= s_.size())
+      fail(at, "unterminated quoted word", std::string("close it with ") + quote);
     ++pos_;
     return {std::string(s_.substr(start, pos_ - 1 - start)), at};
   }
@@ -206,7 +226,8 @@ class Parser {
       while (accept(','));
       expect(']', "to close the vector");
     }
-    if (items.size() != 3) fail(at, "a vector has 3 components, this one has " + std::to_string(items.size()));
+    if (items.size() != 3)
+      fail(at, "a vector has 3 components, this one has " + std::to_string(items.size()));
     Vec3 r;
     for (int i = 0; i < 3; ++i) {
       if (!items[i].is_field() || !items[i].field().is_const())
@@ -218,7 +239,9 @@ class Parser {
 
   std::string identifier() {
     const std::size_t start = pos_;
-    while (pos_ < s_.size() && (std::isalnum(static_cast<unsigned char>(s_[pos_])) || s_[pos_] == '_')) ++pos_;
+    while (pos_ < s_.size() &&
+           (std::isalnum(static_cast<unsigned char>(s_[pos_])) || s_[pos_] == '_'))
+      ++pos_;
     return std::string(s_.substr(start, pos_ - start));
   }
 
@@ -231,7 +254,8 @@ class Parser {
       Depth d(*this, at);
       if (!is_builtin(id)) {
         const std::string near = closest_name(id, builtin_names());
-        fail(at, "unknown function '" + id + "'", near.empty() ? "" : "did you mean '" + near + "'?");
+        fail(at, "unknown function '" + id + "'",
+             near.empty() ? "" : "did you mean '" + near + "'?");
       }
       std::vector<CallArg> args;
       if (!accept(')')) {
@@ -257,7 +281,8 @@ class Parser {
     skip_space();
     const std::size_t at = pos_;
     // name '=' expr, told apart from an expression by looking ahead for a lone '='.
-    if (pos_ < s_.size() && (std::isalpha(static_cast<unsigned char>(s_[pos_])) || s_[pos_] == '_')) {
+    if (pos_ < s_.size() &&
+        (std::isalpha(static_cast<unsigned char>(s_[pos_])) || s_[pos_] == '_')) {
       const std::size_t save = pos_;
       const std::string id = identifier();
       skip_space();
@@ -298,7 +323,10 @@ std::string closest_name(const std::string& name, const std::vector<std::string>
         diag = up;
       }
     }
-    if (row[c.size()] < best_d) { best_d = row[c.size()]; best = c; }
+    if (row[c.size()] < best_d) {
+      best_d = row[c.size()];
+      best = c;
+    }
   }
   return best;
 }

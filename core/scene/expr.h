@@ -40,7 +40,9 @@ struct Value {
   const std::string& word() const { return std::get<std::string>(v); }
   const Field& field() const { return std::get<Field>(v); }
   Vec3 vector() const { return std::get<Vec3>(v); }
-  const std::shared_ptr<const Rifs>& system() const { return std::get<std::shared_ptr<const Rifs>>(v); }
+  const std::shared_ptr<const Rifs>& system() const {
+    return std::get<std::shared_ptr<const Rifs>>(v);
+  }
 };
 
 // Where the expression text comes from: maps an offset in it to a file position.
@@ -52,7 +54,8 @@ struct ExprSource {
 
 // Resolves a name that is not built in (a named field or fractal system); nullopt if
 // unknown. May throw SceneError itself (a cycle, or an error inside the referenced field).
-using NameResolver = std::function<std::optional<Value>(const std::string& name, std::size_t offset)>;
+using NameResolver =
+    std::function<std::optional<Value>(const std::string& name, std::size_t offset)>;
 
 Value evaluate_expression(const ExprSource& source, const NameResolver& resolve);
 
@@ -67,7 +70,8 @@ struct CallContext {
   const ExprSource& source;
   std::string function;
   std::size_t offset;
-  [[noreturn]] void fail(std::size_t at, const std::string& message, const std::string& hint = {}) const;
+  [[noreturn]] void fail(std::size_t at, const std::string& message,
+                         const std::string& hint = {}) const;
 };
 
 bool is_builtin(const std::string& name);

@@ -20,5 +20,4 @@ RenderOptions render_options(const Scene& scene, const Field& surface) {
   return o;
 }
 
-
 }  // namespace asperity

@@ -30,7 +30,8 @@ std::vector<std::string> split_lines(const std::string& text) {
 
 class Loader {
  public:
-  Loader(const std::string& text, const std::string& path) : path_(path), lines_(split_lines(text)) {
+  Loader(const std::string& text, const std::string& path)
+      : path_(path), lines_(split_lines(text)) {
     try {
       root_ = toml::parse(text, path);
     } catch (const toml::parse_error& e) {
@@ -42,8 +43,9 @@ class Loader {
   Scene load() {
     Scene s;
     s.path = path_;
-    check_keys(root_, "", {"title", "description", "ifs", "fields", "render", "camera", "light", "material", "bounds",
-                           "plot", "expect", "harness"});
+    check_keys(root_, "",
+               {"title", "description", "ifs", "fields", "render", "camera", "light", "material",
+                "bounds", "plot", "expect", "harness"});
     s.title = get_string(root_, "title", "");
     s.description = get_string(root_, "description", "");
     if (auto* t = table(root_, "ifs")) load_systems(*t, s);
@@ -79,15 +81,18 @@ class Loader {
 
  private:
   // ---- errors -----------------------------------------------------------------------------
-  [[noreturn]] void fail_at(int line, int column, const std::string& message, const std::string& hint = {}) const {
+  [[noreturn]] void fail_at(int line, int column, const std::string& message,
+                            const std::string& hint = {}) const {
     const std::string src = (line >= 1 && line <= int(lines_.size())) ? lines_[line - 1] : "";
     throw SceneError({path_, line, column}, message, hint, src);
   }
-  [[noreturn]] void fail(const toml::node& n, const std::string& message, const std::string& hint = {}) const {
+  [[noreturn]] void fail(const toml::node& n, const std::string& message,
+                         const std::string& hint = {}) const {
     fail_at(int(n.source().begin.line), int(n.source().begin.column), message, hint);
   }
 
-  void check_keys(const toml::table& t, const std::string& where, std::initializer_list<const char*> allowed) const {
+  void check_keys(const toml::table& t, const std::string& where,
+                  std::initializer_list<const char*> allowed) const {
     std::vector<std::string> names(allowed.begin(), allowed.end());
     for (const auto& [key, node] : t) {
       const std::string k(key.str());
@@ -120,10 +125,14 @@ class Loader {
   }
   double number_of(const toml::node& n, const char* key) const {
     double v;
-    if (n.is_integer()) v = double(n.as_integer()->get());
-    else if (n.is_floating_point()) v = n.as_floating_point()->get();
-    else fail(n, std::string("'") + key + "' must be a number");
-    if (!std::isfinite(v)) fail(n, std::string("'") + key + "' must be finite, got " + (std::isnan(v) ? "nan" : "inf"));
+    if (n.is_integer())
+      v = double(n.as_integer()->get());
+    else if (n.is_floating_point())
+      v = n.as_floating_point()->get();
+    else
+      fail(n, std::string("'") + key + "' must be a number");
+    if (!std::isfinite(v))
+      fail(n, std::string("'") + key + "' must be finite, got " + (std::isnan(v) ? "nan" : "inf"));
     return v;
   }
   double get_number(const toml::table& t, const char* key, double fallback) const {
@@ -141,8 +150,8 @@ class Loader {
     if (!n->is_integer()) fail(*n, std::string("'") + key + "' must be an integer");
     const auto v = n->as_integer()->get();
     if (v < lo || v > hi)
-      fail(*n, std::string("'") + key + "' must be from " + std::to_string(lo) + " to " + std::to_string(hi) +
-                   ", got " + std::to_string(v));
+      fail(*n, std::string("'") + key + "' must be from " + std::to_string(lo) + " to " +
+                   std::to_string(hi) + ", got " + std::to_string(v));
     return int(v);
   }
   bool get_bool(const toml::table& t, const char* key, bool fallback) const {
@@ -154,7 +163,8 @@ class Loader {
   std::vector<double> get_numbers(const toml::table& t, const char* key, std::size_t count) const {
     const toml::node* n = t.get(key);
     if (!n->is_array() || n->as_array()->size() != count)
-      fail(*n, std::string("'") + key + "' must be an array of " + std::to_string(count) + " numbers");
+      fail(*n,
+           std::string("'") + key + "' must be an array of " + std::to_string(count) + " numbers");
     std::vector<double> v;
     for (const toml::node& e : *n->as_array()) v.push_back(number_of(e, key));
     return v;
@@ -169,7 +179,8 @@ class Loader {
     const auto v = get_numbers(t, "size", 2);
     for (double d : v)
       if (d != std::floor(d) || d < 1 || d > kMaxImageSide)
-        fail(*t.get("size"), "'size' must be two integers from 1 to " + std::to_string(kMaxImageSide),
+        fail(*t.get("size"),
+             "'size' must be two integers from 1 to " + std::to_string(kMaxImageSide),
              "larger images need an explicit limit on the command line");
     w = int(v[0]), h = int(v[1]);
   }
@@ -177,7 +188,8 @@ class Loader {
                          const std::vector<std::string>& choices) const {
     const std::string v = get_string(t, key, fallback);
     if (std::find(choices.begin(), choices.end(), v) == choices.end())
-      fail(*t.get(key), std::string("'") + key + "' must be one of: " + join(choices) + "; got '" + v + "'");
+      fail(*t.get(key),
+           std::string("'") + key + "' must be one of: " + join(choices) + "; got '" + v + "'");
     return v;
   }
 
@@ -190,7 +202,8 @@ class Loader {
       const std::string name(key.str());
       if (systems_.count(name)) {
         const auto& b = key.source().begin;
-        fail_at(int(b.line), int(b.column), "'" + name + "' already names a fractal system in [ifs]");
+        fail_at(int(b.line), int(b.column),
+                "'" + name + "' already names a fractal system in [ifs]");
       }
       if (name == "x" || name == "y" || name == "z" || name == "pi" || is_builtin(name)) {
         const auto& b = key.source().begin;
@@ -212,7 +225,8 @@ class Loader {
       check_keys(t, "ifs." + name, {"maps", "edges"});
       const toml::node* maps = t.get("maps");
       if (!maps || !maps->is_array() || maps->as_array()->empty())
-        fail(maps ? *maps : static_cast<const toml::node&>(t), "[ifs." + name + "] needs 'maps': an array of rows",
+        fail(maps ? *maps : static_cast<const toml::node&>(t),
+             "[ifs." + name + "] needs 'maps': an array of rows",
              "2-D rows are the paper's [a, b, c, d, e, f]");
       std::vector<AffineMap> list;
       int dimension = 0;
@@ -222,9 +236,13 @@ class Loader {
         std::vector<double> v;
         for (const toml::node& e : arr) v.push_back(number_of(e, "maps"));
         const int dim = v.size() == 6 ? 2 : v.size() == 12 ? 3 : 0;
-        if (!dim) fail(row, "a map has 6 numbers (2-D: a b c d e f) or 12 (3-D: a 3x4 matrix by rows), this one " +
-                                std::to_string(v.size()));
-        if (dimension && dim != dimension) fail(row, "all maps of a system have the same dimension");
+        if (!dim)
+          fail(row,
+               "a map has 6 numbers (2-D: a b c d e f) or 12 (3-D: a 3x4 matrix by rows), this "
+               "one " +
+                   std::to_string(v.size()));
+        if (dimension && dim != dimension)
+          fail(row, "all maps of a system have the same dimension");
         dimension = dim;
         if (dim == 2) {
           list.push_back(affine_2d(v[0], v[1], v[2], v[3], v[4], v[5]));
@@ -239,18 +257,20 @@ class Loader {
       }
       std::vector<std::pair<int, int>> edges;
       if (const toml::node* e = t.get("edges")) {
-        if (!e->is_array() || e->as_array()->empty()) fail(*e, "'edges' must be a non-empty array of [i, j] pairs",
-                                                           "leave it out for a plain IFS (every map follows every map)");
+        if (!e->is_array() || e->as_array()->empty())
+          fail(*e, "'edges' must be a non-empty array of [i, j] pairs",
+               "leave it out for a plain IFS (every map follows every map)");
         for (const toml::node& pair : *e->as_array()) {
-          if (!pair.is_array() || pair.as_array()->size() != 2 || !pair.as_array()->get(0)->is_integer() ||
-              !pair.as_array()->get(1)->is_integer())
+          if (!pair.is_array() || pair.as_array()->size() != 2 ||
+              !pair.as_array()->get(0)->is_integer() || !pair.as_array()->get(1)->is_integer())
             fail(pair, "an edge is a pair of map indices [i, j]: A_i feeds A_j");
           edges.emplace_back(int(pair.as_array()->get(0)->as_integer()->get()),
                              int(pair.as_array()->get(1)->as_integer()->get()));
         }
       }
       try {
-        s.systems[name] = std::make_shared<const Rifs>(name, dimension, std::move(list), std::move(edges));
+        s.systems[name] =
+            std::make_shared<const Rifs>(name, dimension, std::move(list), std::move(edges));
       } catch (const std::invalid_argument& err) {
         // Point at the map the message names, if it names one.
         const std::string msg = err.what();
@@ -281,12 +301,21 @@ class Loader {
     const char quote = raw(line, col);
     const bool multiline = raw(line, col + 1) == quote && raw(line, col + 2) == quote;
     col += multiline ? 3 : 1;
-    if (multiline && raw(line, col) == '\n') { ++line; col = 1; }  // TOML trims that newline
+    if (multiline && raw(line, col) == '\n') {
+      ++line;
+      col = 1;
+    }  // TOML trims that newline
     for (std::size_t i = 0; i < text.size(); ++i) {
       pos.emplace_back(line, col);
-      if (text[i] == '\n') { ++line; col = 1; continue; }
-      if (quote == '"' && raw(line, col) == '\\') col += 2;  // an escape: close enough
-      else ++col;
+      if (text[i] == '\n') {
+        ++line;
+        col = 1;
+        continue;
+      }
+      if (quote == '"' && raw(line, col) == '\\')
+        col += 2;  // an escape: close enough
+      else
+        ++col;
     }
     pos.emplace_back(line, col);
     ExprSource src;
@@ -295,7 +324,9 @@ class Loader {
       const auto& p = pos[std::min(offset, pos.size() - 1)];
       return SourcePos{path_, p.first, p.second};
     };
-    src.source_line = [this](int l) { return (l >= 1 && l <= int(lines_.size())) ? lines_[l - 1] : std::string(); };
+    src.source_line = [this](int l) {
+      return (l >= 1 && l <= int(lines_.size())) ? lines_[l - 1] : std::string();
+    };
     return src;
   }
 
@@ -307,16 +338,19 @@ class Loader {
         done_[name] = Field(number_of(*n, name.c_str()));
         return done_[name];
       }
-      fail(*n, "field '" + name + "' must be an expression in a string", "e.g. " + name + " = \"sphere(radius = 1)\"");
+      fail(*n, "field '" + name + "' must be an expression in a string",
+           "e.g. " + name + " = \"sphere(radius = 1)\"");
     }
     const ExprSource src = source_of(*n, n->as_string()->get());
     active_.push_back(name);
-    const NameResolver resolver = [&](const std::string& ref, std::size_t offset) -> std::optional<Value> {
+    const NameResolver resolver = [&](const std::string& ref,
+                                      std::size_t offset) -> std::optional<Value> {
       if (auto sys = systems_.find(ref); sys != systems_.end()) return Value{sys->second, offset};
       if (!fields_->get(ref)) return std::nullopt;
       if (std::find(active_.begin(), active_.end(), ref) != active_.end()) {
         std::string cycle;
-        for (auto it = std::find(active_.begin(), active_.end(), ref); it != active_.end(); ++it) cycle += *it + " -> ";
+        for (auto it = std::find(active_.begin(), active_.end(), ref); it != active_.end(); ++it)
+          cycle += *it + " -> ";
         const SourcePos p = src.locate(offset);
         throw SceneError(p, "fields refer to each other in a cycle: " + cycle + ref,
                          "a field cannot depend on itself", src.source_line(p.line));
@@ -327,8 +361,10 @@ class Loader {
     active_.pop_back();
     if (!v.is_field()) {
       const SourcePos p = src.locate(0);
-      throw SceneError(p, "field '" + name + "' is " + (v.is_word() ? "a quoted word" : "a vector") + ", not a field", "",
-                       src.source_line(p.line));
+      throw SceneError(p,
+                       "field '" + name + "' is " + (v.is_word() ? "a quoted word" : "a vector") +
+                           ", not a field",
+                       "", src.source_line(p.line));
     }
     done_[name] = v.field();
     return v.field();
@@ -339,7 +375,8 @@ class Loader {
     b.lo = get_vector(t, "min", b.lo);
     b.hi = get_vector(t, "max", b.hi);
     if (!(b.lo.x < b.hi.x && b.lo.y < b.hi.y && b.lo.z < b.hi.z))
-      fail(t.get("max") ? *t.get("max") : static_cast<const toml::node&>(t), "bounds: max must exceed min on every axis");
+      fail(t.get("max") ? *t.get("max") : static_cast<const toml::node&>(t),
+           "bounds: max must exceed min on every axis");
   }
 
   void load_camera(const toml::table& t, Camera& c) {
@@ -348,32 +385,40 @@ class Loader {
     c.look_at = get_vector(t, "look_at", c.look_at);
     c.up = get_vector(t, "up", c.up);
     c.fov_degrees = get_number(t, "fov", c.fov_degrees);
-    if (!(c.fov_degrees > 0 && c.fov_degrees < 180)) fail(*t.get("fov"), "'fov' must be between 0 and 180 degrees");
-    c.orthographic = get_choice(t, "projection", "perspective", {"perspective", "orthographic"}) == "orthographic";
+    if (!(c.fov_degrees > 0 && c.fov_degrees < 180))
+      fail(*t.get("fov"), "'fov' must be between 0 and 180 degrees");
+    c.orthographic = get_choice(t, "projection", "perspective", {"perspective", "orthographic"}) ==
+                     "orthographic";
     c.ortho_width = get_positive(t, "width", c.ortho_width);
     const Vec3 d = c.look_at - c.eye;
-    if (length(d) == 0) fail(t.get("look_at") ? *t.get("look_at") : static_cast<const toml::node&>(t), "camera: look_at equals eye");
+    if (length(d) == 0)
+      fail(t.get("look_at") ? *t.get("look_at") : static_cast<const toml::node&>(t),
+           "camera: look_at equals eye");
     if (length(cross(d, c.up)) < 1e-9 * length(d) * length(c.up))
-      fail(t.get("up") ? *t.get("up") : static_cast<const toml::node&>(t), "camera: 'up' is parallel to the view direction");
+      fail(t.get("up") ? *t.get("up") : static_cast<const toml::node&>(t),
+           "camera: 'up' is parallel to the view direction");
   }
 
   void load_light(const toml::table& t, Light& l) {
     check_keys(t, "light", {"direction", "position", "intensity", "ambient", "shadows"});
-    if (t.get("direction") && t.get("position")) fail(*t.get("position"), "a light has a direction or a position, not both");
+    if (t.get("direction") && t.get("position"))
+      fail(*t.get("position"), "a light has a direction or a position, not both");
     if (t.get("position")) {
       l.directional = false;
       l.position = get_vector(t, "position", l.position);
     }
     l.direction = get_vector(t, "direction", l.direction);
-    if (length(l.direction) == 0) fail(*t.get("direction"), "light direction must not be the zero vector");
+    if (length(l.direction) == 0)
+      fail(*t.get("direction"), "light direction must not be the zero vector");
     l.intensity = get_number(t, "intensity", l.intensity);
     l.ambient = get_number(t, "ambient", l.ambient);
     l.shadows = get_bool(t, "shadows", l.shadows);
   }
 
   void load_render(const toml::table& t, RenderSettings& r) {
-    check_keys(t, "render", {"field", "size", "tracer", "hit_tolerance", "max_steps", "relaxation", "march_step",
-                             "accuracy", "max_gradient", "spp"});
+    check_keys(t, "render",
+               {"field", "size", "tracer", "hit_tolerance", "max_steps", "relaxation", "march_step",
+                "accuracy", "max_gradient", "spp"});
     r.field = get_string(t, "field", r.field);
     get_size(t, r.width, r.height);
     std::vector<std::string> tracers;
@@ -382,11 +427,13 @@ class Loader {
     r.hit_tolerance = get_positive(t, "hit_tolerance", r.hit_tolerance);
     r.max_steps = get_int(t, "max_steps", r.max_steps, 1, 1 << 20);
     r.relaxation = get_number(t, "relaxation", r.relaxation);
-    if (!(r.relaxation >= 1 && r.relaxation < 2)) fail(*t.get("relaxation"), "'relaxation' must be in [1, 2)");
+    if (!(r.relaxation >= 1 && r.relaxation < 2))
+      fail(*t.get("relaxation"), "'relaxation' must be in [1, 2)");
     r.march_step = get_positive(t, "march_step", r.march_step);
     r.accuracy = get_positive(t, "accuracy", r.accuracy);
     r.max_gradient = get_number(t, "max_gradient", r.max_gradient);
-    if (r.max_gradient < 0) fail(*t.get("max_gradient"), "'max_gradient' must be >= 0 (0: the Lipschitz bound)");
+    if (r.max_gradient < 0)
+      fail(*t.get("max_gradient"), "'max_gradient' must be >= 0 (0: the Lipschitz bound)");
     r.spp = get_int(t, "spp", r.spp, 1, 256);
     try {
       check_spp(r.spp);
@@ -396,29 +443,37 @@ class Loader {
   }
 
   void load_expectations(const toml::table& expect, Scene& s) const {
-    const std::vector<std::string> renderers(std::begin(kComparedRenderers), std::end(kComparedRenderers));
-    const std::vector<std::string> metrics(std::begin(kComparisonMetrics), std::end(kComparisonMetrics));
+    const std::vector<std::string> renderers(std::begin(kComparedRenderers),
+                                             std::end(kComparedRenderers));
+    const std::vector<std::string> metrics(std::begin(kComparisonMetrics),
+                                           std::end(kComparisonMetrics));
     for (const auto& [key, node] : expect) {
       const std::string renderer(key.str());
       if (std::find(renderers.begin(), renderers.end(), renderer) == renderers.end()) {
         const auto& b = key.source().begin;
-        fail_at(int(b.line), int(b.column), "[expect." + renderer + "]: no such renderer to compare with",
-                "expectations are for " + join(renderers) + " (each against asperity's own render)");
+        fail_at(
+            int(b.line), int(b.column),
+            "[expect." + renderer + "]: no such renderer to compare with",
+            "expectations are for " + join(renderers) + " (each against asperity's own render)");
       }
-      if (!node.is_table()) fail(node, "'expect." + renderer + "' must be a table: [expect." + renderer + "]");
+      if (!node.is_table())
+        fail(node, "'expect." + renderer + "' must be a table: [expect." + renderer + "]");
       for (const auto& [mkey, value] : *node.as_table()) {
         const std::string metric(mkey.str());
         const auto& b = mkey.source().begin;
         if (std::find(metrics.begin(), metrics.end(), metric) == metrics.end()) {
           const std::string near = closest_name(metric, metrics);
-          fail_at(int(b.line), int(b.column), "unknown metric '" + metric + "' in [expect." + renderer + "]",
+          fail_at(int(b.line), int(b.column),
+                  "unknown metric '" + metric + "' in [expect." + renderer + "]",
                   near.empty() ? "metrics: " + join(metrics) : "did you mean '" + near + "'?");
         }
         Expectation e;
         e.renderer = renderer, e.metric = metric;
         e.where = path_ + ":" + std::to_string(b.line) + ":" + std::to_string(b.column);
-        const std::string hint = "write a comparison and a number, e.g. " + metric + " = \">= 0.999\"";
-        if (!value.is_string()) fail(value, "'" + metric + "' must be a string such as \">= 0.999\"", hint);
+        const std::string hint =
+            "write a comparison and a number, e.g. " + metric + " = \">= 0.999\"";
+        if (!value.is_string())
+          fail(value, "'" + metric + "' must be a string such as \">= 0.999\"", hint);
         std::string text = value.as_string()->get();
         std::size_t i = text.find_first_not_of(' ');
         for (const char* op : {">=", "<=", ">", "<"})
@@ -427,12 +482,14 @@ class Loader {
             i += e.op.size();
             break;
           }
-        if (e.op.empty()) fail(value, "'" + metric + "': the expectation must start with >=, <=, > or <", hint);
+        if (e.op.empty())
+          fail(value, "'" + metric + "': the expectation must start with >=, <=, > or <", hint);
         const std::string number = text.substr(i);
         char* end = nullptr;
         e.value = std::strtod(number.c_str(), &end);
         while (end && *end == ' ') ++end;
-        if (number.find_first_not_of(' ') == std::string::npos || !end || *end != '\0' || !std::isfinite(e.value))
+        if (number.find_first_not_of(' ') == std::string::npos || !end || *end != '\0' ||
+            !std::isfinite(e.value))
           fail(value, "'" + metric + "': '" + text + "' does not end in a finite number", hint);
         s.expectations.push_back(e);
       }
@@ -440,17 +497,20 @@ class Loader {
   }
 
   PlotSettings load_plot(const toml::table& t, const Scene& s) {
-    check_keys(t, "plot", {"fields", "plane", "slice", "min", "max", "size", "contour_spacing", "rays", "membership",
-                           "membership_depth"});
+    check_keys(t, "plot",
+               {"fields", "plane", "slice", "min", "max", "size", "contour_spacing", "rays",
+                "membership", "membership_depth"});
     PlotSettings p;
     if (const toml::node* f = t.get("fields")) {
-      if (!f->is_array() || f->as_array()->empty()) fail(*f, "'fields' must be a non-empty array of field names");
+      if (!f->is_array() || f->as_array()->empty())
+        fail(*f, "'fields' must be a non-empty array of field names");
       for (const toml::node& e : *f->as_array()) {
         if (!e.is_string()) fail(e, "'fields' entries must be strings");
         const std::string name = e.as_string()->get();
         if (!s.fields.count(name)) {
           const std::string near = closest_name(name, s.field_order);
-          fail(e, "no field named '" + name + "'", near.empty() ? "" : "did you mean '" + near + "'?");
+          fail(e, "no field named '" + name + "'",
+               near.empty() ? "" : "did you mean '" + near + "'?");
         }
         p.fields.push_back(name);
       }
@@ -459,13 +519,22 @@ class Loader {
     }
     p.plane = get_choice(t, "plane", p.plane, {"xy", "xz", "yz"});
     p.slice = get_number(t, "slice", p.slice);
-    if (t.get("min")) { auto v = get_numbers(t, "min", 2); p.min[0] = v[0], p.min[1] = v[1]; }
-    if (t.get("max")) { auto v = get_numbers(t, "max", 2); p.max[0] = v[0], p.max[1] = v[1]; }
+    if (t.get("min")) {
+      auto v = get_numbers(t, "min", 2);
+      p.min[0] = v[0], p.min[1] = v[1];
+    }
+    if (t.get("max")) {
+      auto v = get_numbers(t, "max", 2);
+      p.max[0] = v[0], p.max[1] = v[1];
+    }
     if (!(p.min[0] < p.max[0] && p.min[1] < p.max[1]))
-      fail(t.get("max") ? *t.get("max") : static_cast<const toml::node&>(t), "plot: max must exceed min on both axes");
+      fail(t.get("max") ? *t.get("max") : static_cast<const toml::node&>(t),
+           "plot: max must exceed min on both axes");
     get_size(t, p.width, p.height);
     if (!t.get("size"))  // square pixels: the height follows the region's aspect
-      p.height = std::clamp(int(std::lround(p.width * (p.max[1] - p.min[1]) / (p.max[0] - p.min[0]))), 1, kMaxImageSide);
+      p.height =
+          std::clamp(int(std::lround(p.width * (p.max[1] - p.min[1]) / (p.max[0] - p.min[0]))), 1,
+                     kMaxImageSide);
     p.contour_spacing = get_positive(t, "contour_spacing", p.contour_spacing);
     if (t.get("membership")) {
       const auto v = get_numbers(t, "membership", 2);
@@ -498,7 +567,8 @@ class Loader {
 
 Scene parse_scene(const std::string& text, const std::string& path) {
   if (text.size() > kMaxSceneBytes)
-    throw SceneError({path, 1, 1}, "the scene is larger than " + std::to_string(kMaxSceneBytes >> 20) + " MiB");
+    throw SceneError({path, 1, 1},
+                     "the scene is larger than " + std::to_string(kMaxSceneBytes >> 20) + " MiB");
   return Loader(text, path).load();
 }
 
@@ -516,8 +586,9 @@ Scene load_scene(const std::string& path) {
   std::error_code ec;
   const auto bytes = std::filesystem::file_size(path, ec);
   if (!ec && bytes > kMaxSceneBytes)
-    throw SceneError({path, 1, 1}, "the scene file is larger than " + std::to_string(kMaxSceneBytes >> 20) + " MiB (" +
-                                       std::to_string(bytes) + " bytes)",
+    throw SceneError({path, 1, 1},
+                     "the scene file is larger than " + std::to_string(kMaxSceneBytes >> 20) +
+                         " MiB (" + std::to_string(bytes) + " bytes)",
                      "scene files hold fields as expressions, not data");
   std::ostringstream ss;
   ss << in.rdbuf();

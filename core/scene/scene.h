@@ -35,14 +35,15 @@ namespace asperity {
 struct RenderSettings {
   std::string field = "surface";
   int width = 256, height = 256;
-  TracerKind tracer = TracerKind::Sphere;  // resolved here once: sphere | segment | march | pov | hierarchy
-  double hit_tolerance = 1e-5;    // sphere: f/λ below this is the surface
-  int max_steps = 2048;           // sphere: steps per ray before it counts as step-capped
-  double relaxation = 1;          // sphere: over-relaxation ω in [1, 2)
-  double march_step = 1e-3;       // march: step length
-  double accuracy = 1e-3;         // pov: POV-Ray's isosurface accuracy
-  double max_gradient = 0;        // pov: POV-Ray's max_gradient; 0 = the Lipschitz bound
-  int spp = 1;                    // samples per pixel: a square number
+  TracerKind tracer =
+      TracerKind::Sphere;       // resolved here once: sphere | segment | march | pov | hierarchy
+  double hit_tolerance = 1e-5;  // sphere: f/λ below this is the surface
+  int max_steps = 2048;         // sphere: steps per ray before it counts as step-capped
+  double relaxation = 1;        // sphere: over-relaxation ω in [1, 2)
+  double march_step = 1e-3;     // march: step length
+  double accuracy = 1e-3;       // pov: POV-Ray's isosurface accuracy
+  double max_gradient = 0;      // pov: POV-Ray's max_gradient; 0 = the Lipschitz bound
+  int spp = 1;                  // samples per pixel: a square number
 };
 
 // [expect.RENDERER] in a scene file: what the harness must measure between asperity's render
@@ -54,22 +55,28 @@ struct RenderSettings {
 struct Expectation {
   std::string renderer, metric, op;  // op: >=, <=, >, <
   double value = 0;
-  std::string where;                 // file:line:column of the line, for messages
+  std::string where;  // file:line:column of the line, for messages
   bool holds(double measured) const;
 };
 
 // The metrics an expectation may name (harness/compare: asperity against one renderer).
-inline constexpr const char* kComparisonMetrics[] = {
-    "coverage_iou",        "coverage_differ_percent", "normal_mean_degrees", "normal_p99_degrees",
-    "normal_max_degrees",  "depth_rel_mean",          "depth_rel_max",       "rmse",
-    "psnr",                "fail_percent"};
+inline constexpr const char* kComparisonMetrics[] = {"coverage_iou",
+                                                     "coverage_differ_percent",
+                                                     "normal_mean_degrees",
+                                                     "normal_p99_degrees",
+                                                     "normal_max_degrees",
+                                                     "depth_rel_mean",
+                                                     "depth_rel_max",
+                                                     "rmse",
+                                                     "psnr",
+                                                     "fail_percent"};
 inline constexpr const char* kComparedRenderers[] = {"povray", "blender"};
 
 // [harness]: how the comparison harness exports this scene, where its defaults would be too
 // slow (a fractal distance costs microseconds per sample) or too coarse. 0: the default.
 struct HarnessSettings {
   int voxel_divisions = 0;  // Blender: voxel size = the bounds' longest side / this
-  int pov_samples = 0;      // POV-Ray df3 samples along the longest side (fields with no function form)
+  int pov_samples = 0;  // POV-Ray df3 samples along the longest side (fields with no function form)
 };
 
 class Rifs;
@@ -77,7 +84,7 @@ class Rifs;
 struct Scene {
   std::string path, title, description;
   std::map<std::string, std::shared_ptr<const Rifs>> systems;  // [ifs.NAME]
-  std::map<std::string, Field> fields;  // every named field
+  std::map<std::string, Field> fields;                         // every named field
   std::vector<std::string> field_order;  // sorted by name (TOML tables are unordered)
   std::optional<Field> surface;          // render.field, if the scene has one
   Box bounds{{-2, -2, -2}, {2, 2, 2}};

@@ -57,14 +57,16 @@ namespace {
 // A process killed by SIGKILL (which nothing catches) leaves its temporaries behind: the next
 // write of the same file removes those whose process no longer runs (".<stem>.tmp<pid>",
 // whatever follows: POV-Ray's ".pov-state" beside the image's temporary).
-void remove_temporaries_of_ended_processes(const std::filesystem::path& target, const std::string& prefix) {
+void remove_temporaries_of_ended_processes(const std::filesystem::path& target,
+                                           const std::string& prefix) {
   namespace fs = std::filesystem;
   std::error_code error;
   const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
   for (fs::directory_iterator it(folder, error), end; !error && it != end; it.increment(error)) {
     const std::string name = it->path().filename().string();
     if (name.compare(0, prefix.size(), prefix) != 0) continue;
-    const std::size_t digits = std::min(name.find_first_not_of("0123456789", prefix.size()), name.size()) - prefix.size();
+    const std::size_t digits =
+        std::min(name.find_first_not_of("0123456789", prefix.size()), name.size()) - prefix.size();
     if (digits == 0 || digits > 9) continue;
     const pid_t pid = pid_t(std::stol(name.substr(prefix.size(), digits)));
     std::error_code ignored;  // another process may have removed it first
@@ -74,7 +76,8 @@ void remove_temporaries_of_ended_processes(const std::filesystem::path& target, 
 
 }  // namespace
 
-void write_through_temporary(const std::string& path, const std::function<void(const std::string&)>& write) {
+void write_through_temporary(const std::string& path,
+                             const std::function<void(const std::string&)>& write) {
   namespace fs = std::filesystem;
   const fs::path target(path);
   std::string prefix = ".";  // appended piece by piece: GCC 12 warns falsely on "." + a string

@@ -12,7 +12,8 @@ namespace asperity {
 // choose a format by it, and the pid keeps two processes apart), then renames it into place.
 // If `write` throws, the temporary file is removed and `path` is untouched; if the process is
 // interrupted meanwhile, remove_temporary_files() removes it (it is a TemporaryFile).
-void write_through_temporary(const std::string& path, const std::function<void(const std::string& temporary)>& write);
+void write_through_temporary(const std::string& path,
+                             const std::function<void(const std::string& temporary)>& write);
 
 void write_file_atomically(const std::string& path, const std::string& contents);
 

@@ -5,7 +5,8 @@
 // will not clone a member function declared before it is marked; the fuzz build uses Clang).
 #pragma once
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(ASPERITY_NO_MULTIVERSION)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(ASPERITY_NO_MULTIVERSION)
 #if __has_attribute(target_clones)
 #define ASPERITY_MULTIVERSION __attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
 #endif

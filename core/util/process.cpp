@@ -68,24 +68,31 @@ std::string last_lines(const std::string& text, int n) {
   std::istringstream in(text);
   for (std::string l; std::getline(in, l);) lines.push_back(l);
   std::string out;
-  for (std::size_t i = lines.size() > std::size_t(n) ? lines.size() - n : 0; i < lines.size(); ++i) out += "\n  " + lines[i];
+  for (std::size_t i = lines.size() > std::size_t(n) ? lines.size() - n : 0; i < lines.size(); ++i)
+    out += "\n  " + lines[i];
   return out;
 }
 
-std::string renderer_failure(const ProcessResult& p, const std::string& name, const std::string& executable,
-                             const std::string& input, double timeout_seconds, int log_lines) {
+std::string renderer_failure(const ProcessResult& p, const std::string& name,
+                             const std::string& executable, const std::string& input,
+                             double timeout_seconds, int log_lines) {
   if (p.interrupted) return name + " was interrupted";
   if (p.timed_out)
-    return name + " did not finish within " + std::to_string(int(timeout_seconds)) + " s" + last_lines(p.output, log_lines);
+    return name + " did not finish within " + std::to_string(int(timeout_seconds)) + " s" +
+           last_lines(p.output, log_lines);
   if (p.not_found)
-    return name + " ('" + executable + "') is not installed or not on PATH; scripts/install-deps.sh installs it";
+    return name + " ('" + executable +
+           "') is not installed or not on PATH; scripts/install-deps.sh installs it";
   if (p.exit_status != 0)
-    return name + " failed (" + (p.signal ? "signal " + std::to_string(p.signal) : "exit status " + std::to_string(p.exit_status)) +
+    return name + " failed (" +
+           (p.signal ? "signal " + std::to_string(p.signal)
+                     : "exit status " + std::to_string(p.exit_status)) +
            ") on " + input + ":" + last_lines(p.output, log_lines);
   return "";
 }
 
-ProcessResult run_process(const std::vector<std::string>& args, const std::string& cwd, double timeout_seconds) {
+ProcessResult run_process(const std::vector<std::string>& args, const std::string& cwd,
+                          double timeout_seconds) {
   std::vector<std::string> argv_storage = args;
   std::vector<char*> argv;
   for (std::string& a : argv_storage) argv.push_back(a.data());
@@ -135,7 +142,8 @@ ProcessResult run_process(const std::vector<std::string>& args, const std::strin
       kill(-pid, SIGTERM);
       const auto asked = std::chrono::steady_clock::now();
       bool ended = false;
-      while (!(ended = wait4(pid, &status, WNOHANG, &usage) == pid) && seconds_since(asked) < kTerminateGraceSeconds)
+      while (!(ended = wait4(pid, &status, WNOHANG, &usage) == pid) &&
+             seconds_since(asked) < kTerminateGraceSeconds)
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
       kill(-pid, SIGKILL);  // what is left of the group
       if (!ended) wait4(pid, &status, 0, &usage);
@@ -151,7 +159,8 @@ ProcessResult run_process(const std::vector<std::string>& args, const std::strin
                   1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
   char buffer[1 << 16];
   lseek(log_fd, 0, SEEK_SET);
-  for (ssize_t n; (n = read(log_fd, buffer, sizeof buffer)) > 0;) r.output.append(buffer, std::size_t(n));
+  for (ssize_t n; (n = read(log_fd, buffer, sizeof buffer)) > 0;)
+    r.output.append(buffer, std::size_t(n));
   close(log_fd);
   if (WIFEXITED(status)) r.exit_status = WEXITSTATUS(status);
   if (WIFSIGNALED(status)) r.signal = WTERMSIG(status);

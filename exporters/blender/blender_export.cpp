@@ -4,9 +4,9 @@
 
 #include <filesystem>
 
-#include "blender/render_script.h"  // generated
-#include "asperity/util/process.h"
 #include "asperity/util/files.h"
+#include "asperity/util/process.h"
+#include "blender/render_script.h"  // generated
 
 namespace asperity {
 
@@ -16,13 +16,16 @@ nlohmann::json vec(Vec3 v) { return {v.x, v.y, v.z}; }
 
 }  // namespace
 
-BlenderExport export_blender(const Scene& scene, const std::string& field_name, const BlenderExportOptions& o,
-                             const std::string& dir, const std::string& stem) {
+BlenderExport export_blender(const Scene& scene, const std::string& field_name,
+                             const BlenderExportOptions& o, const std::string& dir,
+                             const std::string& stem) {
   namespace fs = std::filesystem;
   if (o.blender_mode != "surface" && o.blender_mode != "volume")
-    throw std::invalid_argument("blender mode must be surface or volume, not '" + o.blender_mode + "'");
+    throw std::invalid_argument("blender mode must be surface or volume, not '" + o.blender_mode +
+                                "'");
   if (o.mode == Mode::Evals || o.mode == Mode::Status)
-    throw std::invalid_argument(std::string("Blender has no ") + mode_name(o.mode) + " mode (shaded, normal or depth)");
+    throw std::invalid_argument(std::string("Blender has no ") + mode_name(o.mode) +
+                                " mode (shaded, normal or depth)");
   fs::create_directories(dir);
   const fs::path base = fs::absolute(dir);
   BlenderExport e;
@@ -32,7 +35,8 @@ BlenderExport export_blender(const Scene& scene, const std::string& field_name, 
   e.output = (base / (stem + "-blender.exr")).string();
 
   if (!o.vdb_file.empty()) {
-    if (!fs::is_regular_file(o.vdb_file)) throw std::invalid_argument("no VDB file '" + o.vdb_file + "'");
+    if (!fs::is_regular_file(o.vdb_file))
+      throw std::invalid_argument("no VDB file '" + o.vdb_file + "'");
     e.vdb = fs::absolute(o.vdb_file).string();
   } else {
     VdbExportOptions vo;
@@ -54,10 +58,20 @@ BlenderExport export_blender(const Scene& scene, const std::string& field_name, 
       {"mode", mode_name(o.mode)},
       {"blender_mode", o.blender_mode},
       {"voxel_size", o.voxel_size},
-      {"camera", {{"eye", vec(c.eye)}, {"look_at", vec(c.look_at)}, {"up", vec(c.up)}, {"fov_degrees", c.fov_degrees},
-                  {"orthographic", c.orthographic}, {"ortho_width", c.ortho_width}}},
-      {"light", {{"directional", l.directional}, {"direction", vec(l.direction)}, {"position", vec(l.position)},
-                 {"intensity", l.intensity}, {"ambient", l.ambient}, {"shadows", l.shadows}}},
+      {"camera",
+       {{"eye", vec(c.eye)},
+        {"look_at", vec(c.look_at)},
+        {"up", vec(c.up)},
+        {"fov_degrees", c.fov_degrees},
+        {"orthographic", c.orthographic},
+        {"ortho_width", c.ortho_width}}},
+      {"light",
+       {{"directional", l.directional},
+        {"direction", vec(l.direction)},
+        {"position", vec(l.position)},
+        {"intensity", l.intensity},
+        {"ambient", l.ambient},
+        {"shadows", l.shadows}}},
       {"material", {{"color", vec(scene.material.color)}}},
   };
   write_file_atomically(e.params, p.dump(2) + "\n");
@@ -65,16 +79,18 @@ BlenderExport export_blender(const Scene& scene, const std::string& field_name, 
   return e;
 }
 
-BlenderRun run_blender(const BlenderExport& e, double timeout_seconds, const std::string& executable) {
+BlenderRun run_blender(const BlenderExport& e, double timeout_seconds,
+                       const std::string& executable) {
   namespace fs = std::filesystem;
   // Blender renders to a temporary name (the script's second argument), renamed into place
   // when it succeeds: a render killed or failed mid-way leaves an earlier image intact.
   ProcessResult p;
   write_through_temporary(e.output, [&](const std::string& temporary) {
-    p = run_process({executable, "-b", "--factory-startup", "--python-exit-code", "1", "--python", e.script, "--",
-                     e.params, temporary},
+    p = run_process({executable, "-b", "--factory-startup", "--python-exit-code", "1", "--python",
+                     e.script, "--", e.params, temporary},
                     fs::path(e.script).parent_path().string(), timeout_seconds);
-    if (const std::string failure = renderer_failure(p, "Blender", executable, e.script, timeout_seconds, 10);
+    if (const std::string failure =
+            renderer_failure(p, "Blender", executable, e.script, timeout_seconds, 10);
         !failure.empty())
       throw BlenderError(failure);
   });

@@ -14,10 +14,11 @@ namespace asperity {
 
 struct BlenderExportOptions {
   double voxel_size = 0.01;
-  std::string blender_mode = "surface";  // surface (Volume to Mesh on the level set) | volume (Principled Volume)
-  Mode mode = Mode::Shaded;              // one of kComparedModes (normal and depth: flat, for comparison)
+  std::string blender_mode =
+      "surface";  // surface (Volume to Mesh on the level set) | volume (Principled Volume)
+  Mode mode = Mode::Shaded;  // one of kComparedModes (normal and depth: flat, for comparison)
   int width = 256, height = 256;
-  int samples = 1;                       // Cycles samples; sample 0 is the pixel centre
+  int samples = 1;  // Cycles samples; sample 0 is the pixel centre
   // An existing VDB of this field (from `asperity export vdb` at the same voxel size) to render
   // instead of sampling the field again, so that several modes share one export.
   std::string vdb_file;
@@ -29,8 +30,9 @@ struct BlenderExport {
 };
 
 // Writes <dir>/<stem>.vdb, <dir>/render.py and <dir>/<stem>.blender.json.
-BlenderExport export_blender(const Scene& scene, const std::string& field_name, const BlenderExportOptions& options,
-                             const std::string& dir, const std::string& stem);
+BlenderExport export_blender(const Scene& scene, const std::string& field_name,
+                             const BlenderExportOptions& options, const std::string& dir,
+                             const std::string& stem);
 
 struct BlenderRun {
   Image image;  // R G B A: shaded colour, normal·½ + ½, or the ray length in R (depth)
@@ -43,9 +45,9 @@ class BlenderError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Runs `blender -b --factory-startup --python-exit-code 1 --python render.py -- params.json TEMPORARY`
-// and renames the image it writes into place (exported.output) once Blender has succeeded.
-// Throws BlenderError with Blender's last lines when it is missing, fails or times out.
+// Runs `blender -b --factory-startup --python-exit-code 1 --python render.py -- params.json
+// TEMPORARY` and renames the image it writes into place (exported.output) once Blender has
+// succeeded. Throws BlenderError with Blender's last lines when it is missing, fails or times out.
 BlenderRun run_blender(const BlenderExport& exported, double timeout_seconds = 600,
                        const std::string& executable = "blender");
 

@@ -29,7 +29,8 @@ std::uint16_t encode(double f, double band) {
 }  // namespace
 
 DensityGrid density_layout(const Field& f, const Box& bounds, int resolution) {
-  if (resolution < 8 || resolution > 1024) throw std::invalid_argument("the df3 resolution must be from 8 to 1024");
+  if (resolution < 8 || resolution > 1024)
+    throw std::invalid_argument("the df3 resolution must be from 8 to 1024");
   DensityGrid g;
   const Vec3 size = bounds.size();
   g.spacing = std::max({size.x, size.y, size.z}) / resolution;
@@ -38,7 +39,8 @@ DensityGrid density_layout(const Field& f, const Box& bounds, int resolution) {
   g.nx = int(std::ceil(size.x / g.spacing)) + 3;
   g.ny = int(std::ceil(size.y / g.spacing)) + 3;
   g.nz = int(std::ceil(size.z / g.spacing)) + 3;
-  if (long(g.nx) * g.ny * g.nz > 1L << 28) throw std::invalid_argument("the df3 grid would exceed 2^28 samples");
+  if (long(g.nx) * g.ny * g.nz > 1L << 28)
+    throw std::invalid_argument("the df3 grid would exceed 2^28 samples");
   const double lambda = lipschitz_bound(f, bounds);
   g.band = kBandVoxels * g.spacing * (std::isfinite(lambda) ? lambda : 1.0);
   return g;
@@ -49,18 +51,23 @@ DensityGrid sample_density(const Field& f, const Box& bounds, int resolution) {
   const double lambda = lipschitz_bound(f, bounds);
   g.values.assign(std::size_t(g.nx) * g.ny * g.nz, 0);
   const Tape tape = compile(f);
-  const int bx = (g.nx + kBlock - 1) / kBlock, by = (g.ny + kBlock - 1) / kBlock, bz = (g.nz + kBlock - 1) / kBlock;
+  const int bx = (g.nx + kBlock - 1) / kBlock, by = (g.ny + kBlock - 1) / kBlock,
+            bz = (g.nz + kBlock - 1) / kBlock;
   std::atomic<long> evaluated{0};
   tbb::parallel_for(0, bx * by * bz, [&](int b) {
     PointEvaluator ev(tape);
     const int i0 = (b % bx) * kBlock, j0 = ((b / bx) % by) * kBlock, k0 = (b / (bx * by)) * kBlock;
-    const int i1 = std::min(i0 + kBlock, g.nx), j1 = std::min(j0 + kBlock, g.ny), k1 = std::min(k0 + kBlock, g.nz);
-    const auto at = [&](int i, int j, int k) { return g.origin + Vec3{double(i), double(j), double(k)} * g.spacing; };
+    const int i1 = std::min(i0 + kBlock, g.nx), j1 = std::min(j0 + kBlock, g.ny),
+              k1 = std::min(k0 + kBlock, g.nz);
+    const auto at = [&](int i, int j, int k) {
+      return g.origin + Vec3{double(i), double(j), double(k)} * g.spacing;
+    };
     // A block whose centre is farther from the surface than its half-diagonal plus the band
     // (by the Lipschitz bound) is uniformly 0 or 1: no need to sample it.
     if (std::isfinite(lambda)) {
       const Vec3 c = (at(i0, j0, k0) + at(i1 - 1, j1 - 1, k1 - 1)) * 0.5;
-      const double reach = lambda * 0.5 * length(at(i1 - 1, j1 - 1, k1 - 1) - at(i0, j0, k0)) + g.band;
+      const double reach =
+          lambda * 0.5 * length(at(i1 - 1, j1 - 1, k1 - 1) - at(i0, j0, k0)) + g.band;
       const double fc = ev.value(c);
       if (std::abs(fc) > reach) {
         const std::uint16_t v = encode(fc, g.band);
@@ -73,7 +80,8 @@ DensityGrid sample_density(const Field& f, const Box& bounds, int resolution) {
     }
     for (int k = k0; k < k1; ++k)
       for (int j = j0; j < j1; ++j)
-        for (int i = i0; i < i1; ++i) g.values[(std::size_t(k) * g.ny + j) * g.nx + i] = encode(ev.value(at(i, j, k)), g.band);
+        for (int i = i0; i < i1; ++i)
+          g.values[(std::size_t(k) * g.ny + j) * g.nx + i] = encode(ev.value(at(i, j, k)), g.band);
     evaluated += long(i1 - i0) * (j1 - j0) * (k1 - k0);
   });
   // The border stays outside so that the wrap-around at the far faces adds no surface.
@@ -87,7 +95,8 @@ DensityGrid sample_density(const Field& f, const Box& bounds, int resolution) {
 }
 
 void write_df3(const DensityGrid& g, const std::string& path) {
-  if (g.nx > 65535 || g.ny > 65535 || g.nz > 65535) throw std::invalid_argument("df3 sizes are 16-bit");
+  if (g.nx > 65535 || g.ny > 65535 || g.nz > 65535)
+    throw std::invalid_argument("df3 sizes are 16-bit");
   write_through_temporary(path, [&](const std::string& temporary) {
     std::ofstream out(temporary, std::ios::binary);
     const auto u16 = [&](unsigned v) {
@@ -120,11 +129,14 @@ DensityGrid read_df3(const std::string& path) {
 std::string df3_isosurface_function(const DensityGrid& g, const std::string& df3_name) {
   // Unit-cube coordinate of world point p along an axis: (p − origin)/(n·spacing).
   const auto axis = [&](const char* c, double origin, int n) {
-    return "((" + std::string(c) + " - " + pov_number(origin) + ")*" + pov_number(1.0 / (n * g.spacing)) + ")";
+    return "((" + std::string(c) + " - " + pov_number(origin) + ")*" +
+           pov_number(1.0 / (n * g.spacing)) + ")";
   };
-  std::string s = "#declare asp_density = function { pattern { density_file df3 \"" + df3_name + "\" interpolate 1 } }\n";
-  s += "#declare F_sampled = function(x, y, z) { (0.5 - asp_density(" + axis("x", g.origin.x, g.nx) + ", " +
-       axis("y", g.origin.y, g.ny) + ", " + axis("z", g.origin.z, g.nz) + ")) }\n";
+  std::string s = "#declare asp_density = function { pattern { density_file df3 \"" + df3_name +
+                  "\" interpolate 1 } }\n";
+  s += "#declare F_sampled = function(x, y, z) { (0.5 - asp_density(" +
+       axis("x", g.origin.x, g.nx) + ", " + axis("y", g.origin.y, g.ny) + ", " +
+       axis("z", g.origin.z, g.nz) + ")) }\n";
   return s;
 }
 

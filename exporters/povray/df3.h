@@ -1,7 +1,7 @@
 // Sampled export for fields that POV-Ray functions cannot express (or should not): the field
 // on a grid over the scene bounds as a POV-Ray density file (df3, 16-bit), and the SDL that
-// makes an isosurface of it, placed and sampled as docs/renderers.md measured: sample i of n sits at
-// i/n of the unit cube, trilinear interpolation wraps at the far faces (so the grid keeps a
+// makes an isosurface of it, placed and sampled as docs/renderers.md measured: sample i of n sits
+// at i/n of the unit cube, trilinear interpolation wraps at the far faces (so the grid keeps a
 // border of outside values).
 #pragma once
 
@@ -17,9 +17,9 @@ namespace asperity {
 
 struct DensityGrid {
   int nx = 0, ny = 0, nz = 0;
-  Vec3 origin;       // world position of sample (0, 0, 0)
-  double spacing = 0;  // between samples, world units
-  double band = 0;     // field units from the surface to density 0 or 1
+  Vec3 origin;                        // world position of sample (0, 0, 0)
+  double spacing = 0;                 // between samples, world units
+  double band = 0;                    // field units from the surface to density 0 or 1
   std::vector<std::uint16_t> values;  // x fastest; density = value/65535 = clamp(0.5 − f/(2·band))
   long evaluated = 0;  // samples evaluated (the rest lay in blocks proven far from the surface)
 };

@@ -19,13 +19,15 @@ namespace {
 
 // ---- gradient noise (core/primitives/gradient_noise.cpp) ------------------------------------
 
-const char* kLattice = R"SDL(// the lattice hash of core/noise/noise.h: mod 289 and the permutation polynomial
+const char* kLattice =
+    R"SDL(// the lattice hash of core/noise/noise.h: mod 289 and the permutation polynomial
 #declare asp_m289 = function(p0) { mod((mod(p0, 289) + 289), 289) }
 #declare asp_wrap = function(p0, p1) { mod((p0 + p1), 289) }
 #declare asp_perm = function(p0) { mod((((34*p0) + 1)*p0), 289) }
 )SDL";
 
-const char* kGradientNoise = R"SDL(// gradient noise (core/noise/noise.h): Perlin 2002 gradients, quintic fade
+const char* kGradientNoise =
+    R"SDL(// gradient noise (core/noise/noise.h): Perlin 2002 gradients, quintic fade
 #declare asp_fade = function(p0) { (((p0*p0)*p0)*((p0*((p0*6) - 15)) + 10)) }
 #declare asp_lerp = function(p0, p1, p2) { (p1 + (p0*(p2 - p1))) }
 #declare asp_grad_v = function(p_h, p_dx, p_dy, p_dz) { select((p_h - 4), p_dy, select(((p_h - 12)*(p_h - 14)), p_dz, p_dx, p_dz)) }
@@ -64,7 +66,8 @@ std::string gradient_noise(const Primitive& p, PovFunctionWriter& w) {
   w.require("lattice", kLattice);
   w.require("gradient_noise", kGradientNoise);
   const Vec3 shift = p.arguments().vector("shift");
-  return "asp_noise(x, y, z, " + pov_number(shift.x) + ", " + pov_number(shift.y) + ", " + pov_number(shift.z) + ")";
+  return "asp_noise(x, y, z, " + pov_number(shift.x) + ", " + pov_number(shift.y) + ", " +
+         pov_number(shift.z) + ")";
 }
 
 // ---- cellular noise (core/primitives/cellular.cpp) ------------------------------------------
@@ -76,23 +79,33 @@ std::string cellular_library(double margin, double scale, double start) {
   const std::string cell = "x, y, z, p_ix, p_iy, p_iz, p_sx, p_sy, p_sz";
   std::ostringstream os;
   os << "// cellular noise: the nearest two of one feature point per cell, 27 cells around\n";
-  os << "#declare asp_cel_o = function(p_h) { ((p_h*" << pov_number(scale) << ") + " << pov_number(margin) << ") }\n";
-  os << "#declare asp_cel_dh = function(x, y, z, p_cx, p_cy, p_cz, p_h) { asp_len3((x - (p_cx + asp_cel_o(p_h))), "
-        "(y - (p_cy + asp_cel_o(asp_perm((p_h + 1))))), (z - (p_cz + asp_cel_o(asp_perm((p_h + 2)))))) }\n";
-  os << "#declare asp_cel_d = function(x, y, z, p_cx, p_cy, p_cz, p_sx, p_sy, p_sz) { asp_cel_dh(x, y, z, p_cx, p_cy, "
-        "p_cz, asp_perm((asp_perm((asp_perm(asp_wrap(asp_m289(p_cx), p_sx)) + asp_wrap(asp_m289(p_cy), p_sy))) + "
+  os << "#declare asp_cel_o = function(p_h) { ((p_h*" << pov_number(scale) << ") + "
+     << pov_number(margin) << ") }\n";
+  os << "#declare asp_cel_dh = function(x, y, z, p_cx, p_cy, p_cz, p_h) { asp_len3((x - (p_cx + "
+        "asp_cel_o(p_h))), "
+        "(y - (p_cy + asp_cel_o(asp_perm((p_h + 1))))), (z - (p_cz + asp_cel_o(asp_perm((p_h + "
+        "2)))))) }\n";
+  os << "#declare asp_cel_d = function(x, y, z, p_cx, p_cy, p_cz, p_sx, p_sy, p_sz) { "
+        "asp_cel_dh(x, y, z, p_cx, p_cy, "
+        "p_cz, asp_perm((asp_perm((asp_perm(asp_wrap(asp_m289(p_cx), p_sx)) + "
+        "asp_wrap(asp_m289(p_cy), p_sy))) + "
         "asp_wrap(asp_m289(p_cz), p_sz)))) }\n";
-  os << "#declare asp_cel_s27 = function(" << cell << ", p_f1, p_f2, p_k) { select(p_k, p_f1, (p_f2 - p_f1)) }\n";
+  os << "#declare asp_cel_s27 = function(" << cell
+     << ", p_f1, p_f2, p_k) { select(p_k, p_f1, (p_f2 - p_f1)) }\n";
   for (int n = 26; n >= 0; --n) {
     const int a = n / 9 - 1, b = (n / 3) % 3 - 1, c = n % 3 - 1;
-    os << "#declare asp_cel_u" << n << " = function(" << cell << ", p_f1, p_f2, p_k, p_d) { asp_cel_s" << n + 1 << "("
-       << cell << ", asp_min(p_f1, p_d), asp_min(p_f2, asp_max(p_f1, p_d)), p_k) }\n";
-    os << "#declare asp_cel_s" << n << " = function(" << cell << ", p_f1, p_f2, p_k) { asp_cel_u" << n << "(" << cell
-       << ", p_f1, p_f2, p_k, asp_cel_d(x, y, z, (p_ix + " << pov_number(a) << "), (p_iy + " << pov_number(b)
-       << "), (p_iz + " << pov_number(c) << "), p_sx, p_sy, p_sz)) }\n";
+    os << "#declare asp_cel_u" << n << " = function(" << cell
+       << ", p_f1, p_f2, p_k, p_d) { asp_cel_s" << n + 1 << "(" << cell
+       << ", asp_min(p_f1, p_d), asp_min(p_f2, asp_max(p_f1, p_d)), p_k) }\n";
+    os << "#declare asp_cel_s" << n << " = function(" << cell << ", p_f1, p_f2, p_k) { asp_cel_u"
+       << n << "(" << cell << ", p_f1, p_f2, p_k, asp_cel_d(x, y, z, (p_ix + " << pov_number(a)
+       << "), (p_iy + " << pov_number(b) << "), (p_iz + " << pov_number(c)
+       << "), p_sx, p_sy, p_sz)) }\n";
   }
-  os << "#declare asp_cellular = function(x, y, z, p_sx, p_sy, p_sz, p_k) { asp_cel_s0(x, y, z, floor(x), floor(y), "
-        "floor(z), p_sx, p_sy, p_sz, " << pov_number(start) << ", " << pov_number(start) << ", p_k) }\n";
+  os << "#declare asp_cellular = function(x, y, z, p_sx, p_sy, p_sz, p_k) { asp_cel_s0(x, y, z, "
+        "floor(x), floor(y), "
+        "floor(z), p_sx, p_sy, p_sz, "
+     << pov_number(start) << ", " << pov_number(start) << ", p_k) }\n";
   return os.str();
 }
 
@@ -101,8 +114,8 @@ std::string cellular(const Primitive& p, PovFunctionWriter& w) {
   w.require("lattice", kLattice);
   w.require("cellular", cellular_library(a.number("margin"), a.number("scale"), a.number("start")));
   const Vec3 shift = a.vector("shift");
-  return "asp_cellular(x, y, z, " + pov_number(shift.x) + ", " + pov_number(shift.y) + ", " + pov_number(shift.z) +
-         ", " + (a.word("kind") == "f1" ? "(-1)" : "1") + ")";
+  return "asp_cellular(x, y, z, " + pov_number(shift.x) + ", " + pov_number(shift.y) + ", " +
+         pov_number(shift.z) + ", " + (a.word("kind") == "f1" ? "(-1)" : "1") + ")";
 }
 
 // ---- linear fractals (core/primitives/escape.cpp, ifs_distance.cpp) -------------------------
@@ -119,28 +132,33 @@ std::string escape_chain(const Primitive& p, PovFunctionWriter& w) {
   const bool continuous = p.arguments().number("continuous") != 0;
   // POV-Ray aborts on call chains deeper than about 1024; each level nests about 4 calls.
   if (depth * 4 + 16 > 900)
-    throw std::invalid_argument("escape depth " + std::to_string(depth) + " would exceed POV-Ray's call-depth limit");
+    throw std::invalid_argument("escape depth " + std::to_string(depth) +
+                                " would exceed POV-Ray's call-depth limit");
   const std::string id = w.fresh_name("asp_esc");
   const Vec3 c = s.bound().center;
   const std::string R = pov_number(s.bound().radius);
   const auto affine = [&](const AffineMap& w, int row) {
-    return "((((" + pov_number(w.m(row, 0)) + "*x) + (" + pov_number(w.m(row, 1)) + "*y)) + (" + pov_number(w.m(row, 2)) +
-           "*z)) + " + pov_number(w.t[row]) + ")";
+    return "((((" + pov_number(w.m(row, 0)) + "*x) + (" + pov_number(w.m(row, 1)) + "*y)) + (" +
+           pov_number(w.m(row, 2)) + "*z)) + " + pov_number(w.t[row]) + ")";
   };
   const auto mapped = [&](int i) {
     const AffineMap& w = s.inverse(i);
     return affine(w, 0) + ", " + affine(w, 1) + ", " + affine(w, 2);
   };
   const auto radius_at = [&](const std::string& args) {  // ‖p − c‖ of the point (args)
-    return "asp_len3_at(" + args + ", " + pov_number(c.x) + ", " + pov_number(c.y) + ", " + pov_number(c.z) + ")";
+    return "asp_len3_at(" + args + ", " + pov_number(c.x) + ", " + pov_number(c.y) + ", " +
+           pov_number(c.z) + ")";
   };
   std::ostringstream os;
-  os << "#declare asp_len3_at = function(x, y, z, p_cx, p_cy, p_cz) { asp_len3((x - p_cx), (y - p_cy), (z - p_cz)) }\n";
+  os << "#declare asp_len3_at = function(x, y, z, p_cx, p_cy, p_cz) { asp_len3((x - p_cx), (y - "
+        "p_cy), (z - p_cz)) }\n";
   const int n = int(s.size());
   const auto next_of = [&](int j) {
     std::vector<int> v;
-    if (j < 0) for (int i = 0; i < n; ++i) v.push_back(i);
-    else v = s.predecessors(j);
+    if (j < 0)
+      for (int i = 0; i < n; ++i) v.push_back(i);
+    else
+      v = s.predecessors(j);
     return v;
   };
   // Residual of the point (x, y, z) whose next inverse maps all leave B (rifs.cpp: residual).
@@ -154,16 +172,19 @@ std::string escape_chain(const Primitive& p, PovFunctionWriter& w) {
         const std::string r = "p_r" + std::to_string(k);
         args += ", " + r;
         call += ", " + radius_at(mapped(next[k]));
-        const std::string ratio = "((" + pov_number(std::log(s.bound().radius)) + " - ln(p_ry)) / (ln(" + r + ") - ln(p_ry)))";
+        const std::string ratio = "((" + pov_number(std::log(s.bound().radius)) +
+                                  " - ln(p_ry)) / (ln(" + r + ") - ln(p_ry)))";
         m = m.empty() ? ratio : "asp_max(" + m + ", " + ratio + ")";
       }
-      os << "#declare " << residual_name(j) << "_v = function(" << args << ") { select((p_ry - 1e-300), 1, asp_min(asp_max("
-         << m << ", 0), 1)) }\n";
+      os << "#declare " << residual_name(j) << "_v = function(" << args
+         << ") { select((p_ry - 1e-300), 1, asp_min(asp_max(" << m << ", 0), 1)) }\n";
       os << "#declare " << residual_name(j) << " = function(x, y, z) { " << call << ") }\n";
     }
   }
   // E_j_k: level functions from k = 0 up; j = n stands for the root (all maps next).
-  const auto level_name = [&](int j, int k) { return id + "_" + std::to_string(j < 0 ? n : j) + "_" + std::to_string(k); };
+  const auto level_name = [&](int j, int k) {
+    return id + "_" + std::to_string(j < 0 ? n : j) + "_" + std::to_string(k);
+  };
   for (int k = 0; k <= depth; ++k)
     for (int j = (k == depth ? -1 : 0); j < (k == depth ? 0 : n); ++j) {
       if (k == 0) {
@@ -175,32 +196,37 @@ std::string escape_chain(const Primitive& p, PovFunctionWriter& w) {
       std::string m;
       for (int i : next) {
         const std::string child = level_name(i, k - 1) + "_in";
-        m = m.empty() ? child + "(" + mapped(i) + ")" : "asp_max(" + m + ", " + child + "(" + mapped(i) + "))";
+        m = m.empty() ? child + "(" + mapped(i) + ")"
+                      : "asp_max(" + m + ", " + child + "(" + mapped(i) + "))";
       }
       if (continuous)
-        os << "#declare " << level_name(j, k) << " = function(x, y, z) { asp_pick(" << m << ", " << residual_name(j)
-           << "(x, y, z)) }\n";
+        os << "#declare " << level_name(j, k) << " = function(x, y, z) { asp_pick(" << m << ", "
+           << residual_name(j) << "(x, y, z)) }\n";
       else
         os << "#declare " << level_name(j, k) << " = function(x, y, z) { " << m << " }\n";
       if (k < depth)
-        os << "#declare " << level_name(j, k) << "_in = function(x, y, z) { select((" << radius_at("x, y, z") << " - " << R
-           << "), (1 + " << level_name(j, k) << "(x, y, z)), " << (continuous ? "(-1)" : "0") << ") }\n";
+        os << "#declare " << level_name(j, k) << "_in = function(x, y, z) { select(("
+           << radius_at("x, y, z") << " - " << R << "), (1 + " << level_name(j, k) << "(x, y, z)), "
+           << (continuous ? "(-1)" : "0") << ") }\n";
     }
   // Level-0 functions are also reached through "_in" (a child at the cap): declare those.
   std::string head;
   for (int j = 0; j < n; ++j)
-    head += "#declare " + level_name(j, 0) + "_in = function(x, y, z) { select((" + radius_at("x, y, z") + " - " + R +
-            "), 1, " + (continuous ? "(-1)" : "0") + ") }\n";
+    head += "#declare " + level_name(j, 0) + "_in = function(x, y, z) { select((" +
+            radius_at("x, y, z") + " - " + R + "), 1, " + (continuous ? "(-1)" : "0") + ") }\n";
   std::string text = os.str();
   // Insert the level-0 "_in" helpers right after the level-0 functions (before their users).
   const std::string marker = "#declare " + level_name(0, 1) + " ";
   const std::size_t at = text.find(marker);
   text.insert(at == std::string::npos ? text.size() : at, head);
   const std::string root = id;
-  text += "#declare " + root + " = function(x, y, z) { select((" + radius_at("x, y, z") + " - " + R + "), " +
-          (continuous ? level_name(-1, depth) + "(x, y, z)" : "(1 + " + level_name(-1, depth) + "(x, y, z))") + ", 0) }\n";
-  w.add_declaration("// escape time to depth " + std::to_string(depth) + (continuous ? ", continuous" : ", discrete") +
-                          "\n" + text);
+  text += "#declare " + root + " = function(x, y, z) { select((" + radius_at("x, y, z") + " - " +
+          R + "), " +
+          (continuous ? level_name(-1, depth) + "(x, y, z)"
+                      : "(1 + " + level_name(-1, depth) + "(x, y, z))") +
+          ", 0) }\n";
+  w.add_declaration("// escape time to depth " + std::to_string(depth) +
+                    (continuous ? ", continuous" : ", discrete") + "\n" + text);
   return root + "(x, y, z)";
 }
 
@@ -227,21 +253,28 @@ std::string distance_chain(const Primitive& p, PovFunctionWriter& w) {
   double largest = 0;
   for (int i = 0; i < n; ++i) largest = std::max(largest, s.contraction(i));
   int deepest = 1;
-  for (double r = B.radius * largest; deepest < max_depth && !(r < half_epsilon * (1 - 1e-9)); r *= largest) ++deepest;
+  for (double r = B.radius * largest; deepest < max_depth && !(r < half_epsilon * (1 - 1e-9));
+       r *= largest)
+    ++deepest;
   // Per level: a parent's fold and greedy step, a child's entry (E → V → C); about 5 calls.
   if (deepest * 6 + 16 > 900)
-    throw std::invalid_argument("ifs_distance depth " + std::to_string(deepest) + " would exceed POV-Ray's call-depth limit");
+    throw std::invalid_argument("ifs_distance depth " + std::to_string(deepest) +
+                                " would exceed POV-Ray's call-depth limit");
   const std::string id = w.fresh_name("asp_dist");
 
   // A cell's arguments: the point, its map W (rows of m, then t) and its radius.
-  const std::string cell = "x, y, z, p_m00, p_m01, p_m02, p_m10, p_m11, p_m12, p_m20, p_m21, p_m22, p_t0, p_t1, p_t2, p_r";
+  const std::string cell =
+      "x, y, z, p_m00, p_m01, p_m02, p_m10, p_m11, p_m12, p_m20, p_m21, p_m22, p_t0, p_t1, p_t2, "
+      "p_r";
   const auto m = [](int r, int c) { return "p_m" + std::to_string(r) + std::to_string(c); };
   const auto t = [](int r) { return "p_t" + std::to_string(r); };
   // Σ_k terms[k]·W.m(row, k) (+ W.t(row)), skipping zero constants (x·0 adds nothing).
   const auto row_times = [&](int row, Vec3 v, bool plus_t) {
     std::string e;
     for (int k = 0; k < 3; ++k)
-      if (v[k] != 0) e = e.empty() ? "(" + m(row, k) + "*" + pov_number(v[k]) + ")" : "(" + e + " + (" + m(row, k) + "*" + pov_number(v[k]) + "))";
+      if (v[k] != 0)
+        e = e.empty() ? "(" + m(row, k) + "*" + pov_number(v[k]) + ")"
+                      : "(" + e + " + (" + m(row, k) + "*" + pov_number(v[k]) + "))";
     if (plus_t) e = e.empty() ? t(row) : "(" + e + " + " + t(row) + ")";
     return e.empty() ? std::string("0") : e;
   };
@@ -250,27 +283,32 @@ std::string distance_chain(const Primitive& p, PovFunctionWriter& w) {
     const AffineMap& w = s.map(i);
     std::string a = "x, y, z";
     for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) a += ", " + row_times(r, {w.m(0, c), w.m(1, c), w.m(2, c)}, false);
+      for (int c = 0; c < 3; ++c)
+        a += ", " + row_times(r, {w.m(0, c), w.m(1, c), w.m(2, c)}, false);
     for (int r = 0; r < 3; ++r) a += ", " + row_times(r, w.t, true);
     return a + ", (p_r*" + pov_number(s.contraction(i)) + ")";
   };
   const auto lower = [&](int i) { return id + "_l" + std::to_string(i) + "(" + cell + ")"; };
-  const auto name = [&](const char* kind, int i, int k) { return id + "_" + kind + std::to_string(i) + "_" + std::to_string(k); };
+  const auto name = [&](const char* kind, int i, int k) {
+    return id + "_" + kind + std::to_string(i) + "_" + std::to_string(k);
+  };
   std::ostringstream os;
-  os << "// geometric distance: the ε-frontier of radius " << pov_number(half_epsilon) << " within " << deepest
-     << " levels, depth first from a greedy bound\n";
+  os << "// geometric distance: the ε-frontier of radius " << pov_number(half_epsilon) << " within "
+     << deepest << " levels, depth first from a greedy bound\n";
   // Lower bound of child i of a cell: ‖x − W(w_i(c))‖ − r·s_i.
   for (int i = 0; i < n; ++i) {
     const Vec3 c = s.map(i).apply(B.center);
-    os << "#declare " << id << "_l" << i << " = function(" << cell << ") { (asp_len3((x - " << row_times(0, c, true)
-       << "), (y - " << row_times(1, c, true) << "), (z - " << row_times(2, c, true) << ")) - (p_r*"
-       << pov_number(s.contraction(i)) << ")) }\n";
+    os << "#declare " << id << "_l" << i << " = function(" << cell << ") { (asp_len3((x - "
+       << row_times(0, c, true) << "), (y - " << row_times(1, c, true) << "), (z - "
+       << row_times(2, c, true) << ")) - (p_r*" << pov_number(s.contraction(i)) << ")) }\n";
   }
   // The children of a cell whose last map is j (all maps for the root, j = −1).
   const auto children = [&](int j) {
     std::vector<int> v;
-    if (j < 0) for (int i = 0; i < n; ++i) v.push_back(i);
-    else v = s.predecessors(j);
+    if (j < 0)
+      for (int i = 0; i < n; ++i) v.push_back(i);
+    else
+      v = s.predecessors(j);
     return v;
   };
   // Per list of children at level k (shared by the parents that have it: all of them for
@@ -280,7 +318,8 @@ std::string distance_chain(const Primitive& p, PovFunctionWriter& w) {
   std::map<std::pair<std::vector<int>, int>, std::string> parent_tags;
   const auto parent_functions = [&](int j, int k) {
     const std::vector<int> kids = children(j);
-    auto [it, fresh] = parent_tags.try_emplace({kids, k}, std::to_string(parent_tags.size()) + "_" + std::to_string(k));
+    auto [it, fresh] = parent_tags.try_emplace(
+        {kids, k}, std::to_string(parent_tags.size()) + "_" + std::to_string(k));
     const std::string& tag = it->second;
     if (!fresh) return tag;
     std::string fold = "p_u", nearest, greedy;
@@ -291,10 +330,14 @@ std::string distance_chain(const Primitive& p, PovFunctionWriter& w) {
     // The first child whose lower bound is the minimum (a NaN takes the last branch: descend).
     for (std::size_t q = kids.size(); q-- > 0;) {
       const std::string enter = name("g", kids[q], k + 1) + "(" + child_cell(kids[q]) + ", p_m)";
-      greedy = greedy.empty() ? enter : "select((p_m - " + lower(kids[q]) + "), " + greedy + ", " + enter + ")";
+      greedy = greedy.empty()
+                   ? enter
+                   : "select((p_m - " + lower(kids[q]) + "), " + greedy + ", " + enter + ")";
     }
-    os << "#declare " << id << "_f" << tag << " = function(" << cell << ", p_u) { " << fold << " }\n";
-    os << "#declare " << id << "_gm" << tag << " = function(" << cell << ", p_m) { " << greedy << " }\n";
+    os << "#declare " << id << "_f" << tag << " = function(" << cell << ", p_u) { " << fold
+       << " }\n";
+    os << "#declare " << id << "_gm" << tag << " = function(" << cell << ", p_m) { " << greedy
+       << " }\n";
     os << "#declare " << id << "_n" << tag << " = function(" << cell << ") { " << nearest << " }\n";
     return tag;
   };
@@ -310,26 +353,31 @@ std::string distance_chain(const Primitive& p, PovFunctionWriter& w) {
       if (k < deepest) {
         const std::string tag = parent_functions(i, k);
         inner = unless_frontier(id + "_f" + tag + "(" + cell + ", p_u)");
-        greedy = unless_frontier(id + "_gm" + tag + "(" + cell + ", " + id + "_n" + tag + "(" + cell + "))");
+        greedy = unless_frontier(id + "_gm" + tag + "(" + cell + ", " + id + "_n" + tag + "(" +
+                                 cell + "))");
       }
-      os << "#declare " << name("c", i, k) << " = function(" << cell << ", p_u, p_l) { " << inner << " }\n";
-      os << "#declare " << name("g", i, k) << " = function(" << cell << ", p_l) { " << greedy << " }\n";
+      os << "#declare " << name("c", i, k) << " = function(" << cell << ", p_u, p_l) { " << inner
+         << " }\n";
+      os << "#declare " << name("g", i, k) << " = function(" << cell << ", p_l) { " << greedy
+         << " }\n";
       // Entering child i of a parent cell: pruned unless its ball is nearer than the best.
-      os << "#declare " << name("v", i, k) << " = function(" << cell << ", p_u, p_l) { select((p_l - p_u), "
-         << name("c", i, k) << "(" << child_cell(i) << ", p_u, p_l), p_u) }\n";
-      os << "#declare " << name("e", i, k) << " = function(" << cell << ", p_u) { " << name("v", i, k) << "(" << cell
-         << ", p_u, " << lower(i) << ") }\n";
+      os << "#declare " << name("v", i, k) << " = function(" << cell
+         << ", p_u, p_l) { select((p_l - p_u), " << name("c", i, k) << "(" << child_cell(i)
+         << ", p_u, p_l), p_u) }\n";
+      os << "#declare " << name("e", i, k) << " = function(" << cell << ", p_u) { "
+         << name("v", i, k) << "(" << cell << ", p_u, " << lower(i) << ") }\n";
     }
   }
   const std::string root = parent_functions(-1, 0);
-  const std::string identity = "x, y, z, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, " + pov_number(B.radius);
-  os << "#declare " << id << "_from = function(" << cell << ") { " << id << "_f" << root << "(" << cell << ", " << id
-     << "_gm" << root << "(" << cell << ", " << id << "_n" << root << "(" << cell << "))) }\n";
+  const std::string identity =
+      "x, y, z, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, " + pov_number(B.radius);
+  os << "#declare " << id << "_from = function(" << cell << ") { " << id << "_f" << root << "("
+     << cell << ", " << id << "_gm" << root << "(" << cell << ", " << id << "_n" << root << "("
+     << cell << "))) }\n";
   os << "#declare " << id << " = function(x, y, z) { " << id << "_from(" << identity << ") }\n";
   w.add_declaration(os.str());
   return id + "(x, y, z)";
 }
-
 
 }  // namespace
 

@@ -13,7 +13,7 @@ struct PovStats {
   double trace_seconds = 0, cpu_seconds = 0;
   int threads = 0;
   long function_vm_calls = 0, isosurface_roots = 0;
-  bool holes_warning = false;          // "The isosurface may contain holes!": max_gradient too low
+  bool holes_warning = false;  // "The isosurface may contain holes!": max_gradient too low
   double found_gradient = 0, set_gradient = 0;  // from POV-Ray's max_gradient warning, if any
 };
 

@@ -17,11 +17,11 @@
 
 namespace asperity {
 
-
 namespace {
 
 // The helpers every export may use: operands evaluated once, ties and NaN as in semantics.h.
-const char* kLibrary = R"SDL(// ---- asperity's function library: the twins of core/field/semantics.h ----
+const char* kLibrary =
+    R"SDL(// ---- asperity's function library: the twins of core/field/semantics.h ----
 #declare asp_sq = function(p0) { (p0*p0) }
 #declare asp_min = function(p0, p1) { select((p0 - p1), p0, p1) }
 #declare asp_max = function(p0, p1) { select((p1 - p0), p0, p1) }
@@ -53,13 +53,16 @@ void PovFunctionWriter::count_parents(const Field& f) {
   for (const Field& c : f.children()) count_parents(c);
 }
 
-void PovFunctionWriter::name(const Field& f, const std::string& identifier) { names_.emplace(f.id(), identifier); }
+void PovFunctionWriter::name(const Field& f, const std::string& identifier) {
+  names_.emplace(f.id(), identifier);
+}
 void PovFunctionWriter::count(const Field& root) { count_parents(root); }
 
 std::string PovFunctionWriter::declare(const Field& f) {
   if (auto it = declared_.find(f.id()); it != declared_.end()) return it->second;
   const auto named = names_.find(f.id());
-  const std::string name = named != names_.end() ? named->second : "asp_f" + std::to_string(next_id_++);
+  const std::string name =
+      named != names_.end() ? named->second : "asp_f" + std::to_string(next_id_++);
   declared_[f.id()] = name;
   const Node* saved = defining_;
   defining_ = f.id();
@@ -69,7 +72,6 @@ std::string PovFunctionWriter::declare(const Field& f) {
   return name;
 }
 
-
 std::string PovFunctionWriter::blend_helper(const Field& f) {
   if (auto it = blend_helpers_.find(f.id()); it != blend_helpers_.end()) return it->second;
   uses_library_ = true;
@@ -77,13 +79,16 @@ std::string PovFunctionWriter::blend_helper(const Field& f) {
   const std::string id = "asp_blend" + std::to_string(next_id_++);
   std::ostringstream os;
   os << "#declare " << id << "_g = function(p_a, p_b, p_ga, p_gb) { select((-(p_ga + p_gb)), "
-     << "((((" << pov_number(b.ra) << "*p_ga) + (" << pov_number(b.rb) << "*p_gb)) / (p_ga + p_gb))*(1 - "
+     << "((((" << pov_number(b.ra) << "*p_ga) + (" << pov_number(b.rb)
+     << "*p_gb)) / (p_ga + p_gb))*(1 - "
      << root_text("(" + power_text("p_ga", b.p) + " + " + power_text("p_gb", b.p) + ")", b.p)
      << ")), asp_min(p_a, p_b)) }\n";
   os << "#declare " << id << " = function(p_a, p_b) { " << id << "_g(p_a, p_b, asp_max((1 - (p_a*"
-     << pov_number(1.0 / b.ra) << ")), 0), asp_max((1 - (p_b*" << pov_number(1.0 / b.rb) << ")), 0)) }\n";
+     << pov_number(1.0 / b.ra) << ")), 0), asp_max((1 - (p_b*" << pov_number(1.0 / b.rb)
+     << ")), 0)) }\n";
   if (f.op() == Op::BlendUnion)
-    os << "#declare " << id << "_u = function(p_a, p_b) { asp_min(asp_min(p_a, p_b), " << id << "(p_a, p_b)) }\n";
+    os << "#declare " << id << "_u = function(p_a, p_b) { asp_min(asp_min(p_a, p_b), " << id
+       << "(p_a, p_b)) }\n";
   declarations_.push_back(os.str());
   const std::string name = f.op() == Op::BlendUnion ? id + "_u" : id;
   blend_helpers_[f.id()] = name;
@@ -93,7 +98,8 @@ std::string PovFunctionWriter::blend_helper(const Field& f) {
 std::string PovFunctionWriter::expr(const Field& f) {
   // Shared subgraphs (and named fields) are functions of their own.
   const bool trivial = f.op() == Op::X || f.op() == Op::Y || f.op() == Op::Z || f.op() == Op::Const;
-  if (!trivial && f.id() != defining_ && (declared_.count(f.id()) || names_.count(f.id()) || parents_[f.id()] > 1))
+  if (!trivial && f.id() != defining_ &&
+      (declared_.count(f.id()) || names_.count(f.id()) || parents_[f.id()] > 1))
     return declare(f) + "(x, y, z)";
   const auto c = [&](std::size_t i) { return expr(f.child(i)); };
   const auto call = [&](const char* fn, std::initializer_list<std::size_t> kids) {
@@ -136,8 +142,9 @@ std::string PovFunctionWriter::expr(const Field& f) {
     case Op::LipschitzHint: return c(0);
     case Op::Primitive: return primitive_call(*f.primitive());
     default:
-      throw std::invalid_argument(std::string("the ") + std::string(op_name(f.op())) +
-                                  " node has no POV-Ray function yet; export it sampled (--sampled)");
+      throw std::invalid_argument(
+          std::string("the ") + std::string(op_name(f.op())) +
+          " node has no POV-Ray function yet; export it sampled (--sampled)");
   }
 }
 
@@ -145,7 +152,9 @@ std::string PovFunctionWriter::primitive_call(const Primitive& p) {
   if (auto it = primitive_calls_.find(&p); it != primitive_calls_.end()) return it->second;
   const PovPrimitiveWriter writer = pov_primitive_writer(p.name());
   if (!writer)
-    throw std::invalid_argument("the " + std::string(p.name()) + " primitive has no POV-Ray function yet; export it sampled (--sampled)");
+    throw std::invalid_argument(
+        "the " + std::string(p.name()) +
+        " primitive has no POV-Ray function yet; export it sampled (--sampled)");
   const std::string call = writer(p, *this);
   primitive_calls_.emplace(&p, call);
   return call;
@@ -158,9 +167,13 @@ void PovFunctionWriter::require(const std::string& key, const std::string& sdl) 
   requirements_.emplace_back(key, sdl);
 }
 
-std::string PovFunctionWriter::fresh_name(const std::string& prefix) { return prefix + std::to_string(next_id_++); }
+std::string PovFunctionWriter::fresh_name(const std::string& prefix) {
+  return prefix + std::to_string(next_id_++);
+}
 
-void PovFunctionWriter::add_declaration(std::string sdl) { declarations_.push_back(std::move(sdl)); }
+void PovFunctionWriter::add_declaration(std::string sdl) {
+  declarations_.push_back(std::move(sdl));
+}
 
 std::string PovFunctionWriter::text() const {
   std::string s = uses_library_ ? kLibrary : "";
@@ -174,7 +187,9 @@ std::string PovFunctionWriter::text() const {
 
 namespace {
 
-std::string vec(Vec3 v) { return "<" + pov_number(v.x) + ", " + pov_number(v.y) + ", " + pov_number(v.z) + ">"; }
+std::string vec(Vec3 v) {
+  return "<" + pov_number(v.x) + ", " + pov_number(v.y) + ", " + pov_number(v.z) + ">";
+}
 
 // A comment line: no newlines or control characters can leave it.
 std::string comment(const std::string& text) {
@@ -189,7 +204,8 @@ double pov_depth_scale(const Scene& scene) {
   // Farther than any point of the bounds from the eye, so that t / scale < 1.
   double far = 0;
   for (int k = 0; k < 8; ++k) {
-    const Vec3 corner{k & 1 ? scene.bounds.hi.x : scene.bounds.lo.x, k & 2 ? scene.bounds.hi.y : scene.bounds.lo.y,
+    const Vec3 corner{k & 1 ? scene.bounds.hi.x : scene.bounds.lo.x,
+                      k & 2 ? scene.bounds.hi.y : scene.bounds.lo.y,
                       k & 4 ? scene.bounds.hi.z : scene.bounds.lo.z};
     far = std::max(far, length(corner - scene.camera.eye));
   }
@@ -207,10 +223,11 @@ Vec3 decode_pov_normal(float r, float g, float b) {
   return {dec(r), dec(g), dec(b)};
 }
 
-std::string export_pov_scene(const Scene& scene, const std::string& surface_name, const PovExportOptions& o,
-                             DensityGrid* grid) {
+std::string export_pov_scene(const Scene& scene, const std::string& surface_name,
+                             const PovExportOptions& o, DensityGrid* grid) {
   if (o.mode == Mode::Evals || o.mode == Mode::Status)
-    throw std::invalid_argument(std::string("POV-Ray has no ") + mode_name(o.mode) + " mode (shaded, normal or depth)");
+    throw std::invalid_argument(std::string("POV-Ray has no ") + mode_name(o.mode) +
+                                " mode (shaded, normal or depth)");
   const Field& surface = scene.fields.at(surface_name);
   const double lambda = lipschitz_bound(surface, scene.bounds);
   std::string function_text, surface_id;
@@ -219,13 +236,15 @@ std::string export_pov_scene(const Scene& scene, const std::string& surface_name
     if (!grid) throw std::invalid_argument("a sampled export needs a grid to write");
     for (char ch : o.df3_file)
       if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.'))
-        throw std::invalid_argument("the df3 file name may hold only letters, digits, '_', '-' and '.'");
+        throw std::invalid_argument(
+            "the df3 file name may hold only letters, digits, '_', '-' and '.'");
     if (o.samples) {
       *grid = density_layout(surface, scene.bounds, o.sampled_resolution);
       if (o.samples->nx != grid->nx || o.samples->ny != grid->ny || o.samples->nz != grid->nz)
-        throw std::invalid_argument("the given samples (" + std::to_string(o.samples->nx) + "x" + std::to_string(o.samples->ny) +
-                                    "x" + std::to_string(o.samples->nz) + ") are not this field's grid at " +
-                                    std::to_string(o.sampled_resolution) + " samples");
+        throw std::invalid_argument(
+            "the given samples (" + std::to_string(o.samples->nx) + "x" +
+            std::to_string(o.samples->ny) + "x" + std::to_string(o.samples->nz) +
+            ") are not this field's grid at " + std::to_string(o.sampled_resolution) + " samples");
       grid->values = o.samples->values;
     } else {
       *grid = sample_density(surface, scene.bounds, o.sampled_resolution);
@@ -234,7 +253,8 @@ std::string export_pov_scene(const Scene& scene, const std::string& surface_name
     surface_id = "F_sampled";
     // Neighbouring samples differ by at most λ·h/(2·band) = 1/6 (1 where λ is unknown), so
     // the trilinear interpolant's slope is at most √3 times that per sample spacing.
-    sampled_gradient = 1.05 * std::sqrt(3.0) * (std::isfinite(lambda) ? 1.0 / 6 : 1.0) / grid->spacing;
+    sampled_gradient =
+        1.05 * std::sqrt(3.0) * (std::isfinite(lambda) ? 1.0 / 6 : 1.0) / grid->spacing;
   } else {
     // Named fields become named functions where the surface needs them (fields it does not
     // reach are not written); the surface's own name last.
@@ -247,9 +267,12 @@ std::string export_pov_scene(const Scene& scene, const std::string& surface_name
     function_text = functions.text();
   }
 
-  const double max_gradient = o.max_gradient > 0 ? o.max_gradient : sampled_gradient > 0 ? sampled_gradient : lambda;
+  const double max_gradient = o.max_gradient > 0     ? o.max_gradient
+                              : sampled_gradient > 0 ? sampled_gradient
+                                                     : lambda;
   if (!std::isfinite(max_gradient))
-    throw std::invalid_argument("field '" + surface_name + "' has no finite Lipschitz bound: give a max_gradient");
+    throw std::invalid_argument("field '" + surface_name +
+                                "' has no finite Lipschitz bound: give a max_gradient");
   const double accuracy = o.accuracy > 0 ? o.accuracy : scene.render.accuracy;
   // How tight the bound is: the largest gradient found at random points of the bounds.
   double sampled = 0;
@@ -261,7 +284,8 @@ std::string export_pov_scene(const Scene& scene, const std::string& surface_name
       return double(state >> 11) / double(1ULL << 53);
     };
     for (int i = 0; i < 20000; ++i) {
-      const Vec3 p{scene.bounds.lo.x + uniform() * scene.bounds.size().x, scene.bounds.lo.y + uniform() * scene.bounds.size().y,
+      const Vec3 p{scene.bounds.lo.x + uniform() * scene.bounds.size().x,
+                   scene.bounds.lo.y + uniform() * scene.bounds.size().y,
                    scene.bounds.lo.z + uniform() * scene.bounds.size().z};
       const double g = length(ev.gradient(p).d);
       if (std::isfinite(g)) sampled = std::max(sampled, g);
@@ -275,8 +299,9 @@ std::string export_pov_scene(const Scene& scene, const std::string& surface_name
                 std::to_string(o.height) + " -D -A +FN16 File_Gamma=1.0 +UA");
   os << "#version 3.7;\nglobal_settings { assumed_gamma 1.0 ambient_light 1 }\n\n";
   if (o.sampled_resolution > 0)
-    os << "// sampled: " << grid->nx << "x" << grid->ny << "x" << grid->nz << " samples " << pov_number(grid->spacing)
-       << " apart in " << o.df3_file << ", density 0.5 at the surface\n";
+    os << "// sampled: " << grid->nx << "x" << grid->ny << "x" << grid->nz << " samples "
+       << pov_number(grid->spacing) << " apart in " << o.df3_file
+       << ", density 0.5 at the surface\n";
   os << function_text << "\n";
 
   const Camera& c = scene.camera;
@@ -284,38 +309,48 @@ std::string export_pov_scene(const Scene& scene, const std::string& surface_name
   os << "// asperity's primary rays: a right-handed scene needs the negated right vector\n";
   const char* right = o.test_mirror_camera ? " right x*" : " right -x*";
   if (c.orthographic) {
-    os << "camera { orthographic location " << vec(c.eye) << right << pov_number(c.ortho_width) << " up y*"
-       << pov_number(c.ortho_width / aspect) << " sky " << vec(c.up) << " look_at " << vec(c.look_at) << " }\n";
+    os << "camera { orthographic location " << vec(c.eye) << right << pov_number(c.ortho_width)
+       << " up y*" << pov_number(c.ortho_width / aspect) << " sky " << vec(c.up) << " look_at "
+       << vec(c.look_at) << " }\n";
   } else {
-    os << "camera { perspective location " << vec(c.eye) << right << pov_number(aspect) << " up y sky "
-       << vec(c.up) << " angle " << pov_number(c.fov_degrees) << " look_at " << vec(c.look_at) << " }\n";
+    os << "camera { perspective location " << vec(c.eye) << right << pov_number(aspect)
+       << " up y sky " << vec(c.up) << " angle " << pov_number(c.fov_degrees) << " look_at "
+       << vec(c.look_at) << " }\n";
   }
   const Light& l = scene.light;
   if (o.mode == Mode::Shaded) {
     if (l.directional)
-      os << "light_source { " << vec(c.look_at - normalize(l.direction) * 100) << " color rgb " << pov_number(l.intensity)
-         << " parallel point_at " << vec(c.look_at) << (l.shadows ? "" : " shadowless") << " }\n";
+      os << "light_source { " << vec(c.look_at - normalize(l.direction) * 100) << " color rgb "
+         << pov_number(l.intensity) << " parallel point_at " << vec(c.look_at)
+         << (l.shadows ? "" : " shadowless") << " }\n";
     else
       os << "light_source { " << vec(l.position) << " color rgb " << pov_number(l.intensity)
          << (l.shadows ? "" : " shadowless") << " }\n";
   }
   os << "\nisosurface {\n  function { " << surface_id << "(x, y, z) }\n";
-  os << "  contained_by { box { " << vec(scene.bounds.lo) << ", " << vec(scene.bounds.hi) << " } }\n";
+  os << "  contained_by { box { " << vec(scene.bounds.lo) << ", " << vec(scene.bounds.hi)
+     << " } }\n";
   os << "  threshold 0\n";
   char tight[200];
   if (o.sampled_resolution > 0)
-    std::snprintf(tight, sizeof tight, "  // the interpolated density's slope bound (the field's Lipschitz bound is %.6g)\n", lambda);
+    std::snprintf(
+        tight, sizeof tight,
+        "  // the interpolated density's slope bound (the field's Lipschitz bound is %.6g)\n",
+        lambda);
   else
-    std::snprintf(tight, sizeof tight, "  // asperity's Lipschitz bound %.6g; largest gradient at 20000 random points %.6g (bound/sampled %.3g)\n",
+    std::snprintf(tight, sizeof tight,
+                  "  // asperity's Lipschitz bound %.6g; largest gradient at 20000 random points "
+                  "%.6g (bound/sampled %.3g)\n",
                   lambda, sampled, sampled > 0 ? lambda / sampled : 0.0);
   os << tight;
-  os << "  max_gradient " << pov_number(max_gradient) << "\n  accuracy " << pov_number(accuracy) << "\n";
+  os << "  max_gradient " << pov_number(max_gradient) << "\n  accuracy " << pov_number(accuracy)
+     << "\n";
   switch (o.mode) {
     case Mode::Evals:
     case Mode::Status: break;  // refused above
     case Mode::Shaded:
-      os << "  texture { pigment { rgb " << vec(scene.material.color) << " } finish { ambient " << pov_number(l.ambient)
-         << " diffuse 1 } }\n";
+      os << "  texture { pigment { rgb " << vec(scene.material.color) << " } finish { ambient "
+         << pov_number(l.ambient) << " diffuse 1 } }\n";
       break;
     case Mode::Normal:
       // slope { axis } is (asin(n·axis)/(π/2) + 1)/2; the average divides by 3.
@@ -329,14 +364,17 @@ std::string export_pov_scene(const Scene& scene, const std::string& surface_name
       // Ray distance t from the eye, as q = t/scale·65536 split into floor(q)/65535 (red)
       // and frac(q) (green); the average divides by 2.
       const double scale = pov_depth_scale(scene);
-      const std::string dist = "sqrt(((((x - " + pov_number(c.eye.x) + ")*(x - " + pov_number(c.eye.x) + ")) + ((y - " +
-                               pov_number(c.eye.y) + ")*(y - " + pov_number(c.eye.y) + "))) + ((z - " +
+      const std::string dist = "sqrt(((((x - " + pov_number(c.eye.x) + ")*(x - " +
+                               pov_number(c.eye.x) + ")) + ((y - " + pov_number(c.eye.y) +
+                               ")*(y - " + pov_number(c.eye.y) + "))) + ((z - " +
                                pov_number(c.eye.z) + ")*(z - " + pov_number(c.eye.z) + "))))";
       const std::string q = "((" + dist + "*" + pov_number(65536.0 / scale) + "))";
       os << "  // depth scale " << pov_number(scale) << "\n";
       os << "  texture { pigment { average pigment_map {\n"
-         << "    [1 function { (floor(" << q << ") / 65535) } color_map { [0 rgb 0] [1 rgb <2, 0, 0>] }]\n"
-         << "    [1 function { (" << q << " - floor(" << q << ")) } color_map { [0 rgb 0] [1 rgb <0, 2, 0>] }] } }\n"
+         << "    [1 function { (floor(" << q
+         << ") / 65535) } color_map { [0 rgb 0] [1 rgb <2, 0, 0>] }]\n"
+         << "    [1 function { (" << q << " - floor(" << q
+         << ")) } color_map { [0 rgb 0] [1 rgb <0, 2, 0>] }] } }\n"
          << "    finish { ambient 0 emission 1 diffuse 0 } }\n";
       break;
     }

@@ -28,7 +28,6 @@ namespace asperity {
 
 struct DensityGrid;
 
-
 struct PovExportOptions {
   Mode mode = Mode::Shaded;  // one of kComparedModes
   int width = 256, height = 256;
@@ -82,7 +81,8 @@ class PovFunctionWriter {
   std::map<const Node*, std::string> names_;
   std::map<const Node*, std::string> declared_;
   std::map<const Node*, std::string> blend_helpers_;
-  std::map<const Primitive*, std::string> primitive_calls_;  // the text that evaluates each at (x, y, z)
+  std::map<const Primitive*, std::string>
+      primitive_calls_;  // the text that evaluates each at (x, y, z)
   std::vector<std::pair<std::string, std::string>> requirements_;
   std::vector<std::string> declarations_;
   bool uses_library_ = false;
@@ -90,11 +90,10 @@ class PovFunctionWriter {
   const Node* defining_ = nullptr;
 };
 
-
 // The whole .pov file for a scene's surface (named fields become functions). For a sampled
 // export, `grid` receives the samples that the caller writes to options.df3_file.
-std::string export_pov_scene(const Scene& scene, const std::string& surface_name, const PovExportOptions& options,
-                             DensityGrid* grid = nullptr);
+std::string export_pov_scene(const Scene& scene, const std::string& surface_name,
+                             const PovExportOptions& options, DensityGrid* grid = nullptr);
 
 // Depth in the PNG's R and G channels (Mode::Depth): v = t / depth_scale split into a
 // high and a low 16-bit part; decode_pov_depth inverts it.

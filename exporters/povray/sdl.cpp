@@ -8,7 +8,8 @@
 namespace asperity {
 
 std::string pov_number(double v) {
-  if (!std::isfinite(v)) throw std::invalid_argument("a constant is not finite: POV-Ray functions cannot hold it");
+  if (!std::isfinite(v))
+    throw std::invalid_argument("a constant is not finite: POV-Ray functions cannot hold it");
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.17g", v);
   return v < 0 || std::signbit(v) ? "(" + std::string(buf) + ")" : buf;

@@ -20,20 +20,23 @@
 
 namespace asperity {
 
-VdbExportStats export_vdb(const Field& f, const Box& bounds, const VdbExportOptions& o, const std::string& path) {
+VdbExportStats export_vdb(const Field& f, const Box& bounds, const VdbExportOptions& o,
+                          const std::string& path) {
   const auto start = std::chrono::steady_clock::now();
   openvdb::initialize();
   const double h = o.voxel_size;
   if (!(h > 0)) throw std::invalid_argument("the voxel size must be > 0");
   const Vec3 size = bounds.size();
-  const long nx = long(std::ceil(size.x / h)) + 1, ny = long(std::ceil(size.y / h)) + 1, nz = long(std::ceil(size.z / h)) + 1;
+  const long nx = long(std::ceil(size.x / h)) + 1, ny = long(std::ceil(size.y / h)) + 1,
+             nz = long(std::ceil(size.z / h)) + 1;
   if (double(nx) * ny * nz > double(o.max_voxels))
-    throw std::invalid_argument("voxel size " + std::to_string(h) + " gives " + std::to_string(nx) + "x" +
-                                std::to_string(ny) + "x" + std::to_string(nz) + " voxels, over the limit of " +
-                                std::to_string(o.max_voxels));
+    throw std::invalid_argument("voxel size " + std::to_string(h) + " gives " + std::to_string(nx) +
+                                "x" + std::to_string(ny) + "x" + std::to_string(nz) +
+                                " voxels, over the limit of " + std::to_string(o.max_voxels));
   const double lambda = lipschitz_bound(f, bounds);
   if (!std::isfinite(lambda))
-    throw std::invalid_argument("the field has no finite Lipschitz bound over the bounds: it cannot become a level set");
+    throw std::invalid_argument(
+        "the field has no finite Lipschitz bound over the bounds: it cannot become a level set");
   const float band = float(o.half_width * h);
   const Tape tape = compile(f);
 
@@ -53,7 +56,9 @@ VdbExportStats export_vdb(const Field& f, const Box& bounds, const VdbExportOpti
   });
   tbb::enumerable_thread_specific<PointEvaluator> evaluators([&] { return PointEvaluator(tape); });
   tbb::enumerable_thread_specific<BatchEvaluator> batches([&] { return BatchEvaluator(tape); });
-  const auto world = [&](long i, long j, long k) { return bounds.lo + Vec3{double(i), double(j), double(k)} * h; };
+  const auto world = [&](long i, long j, long k) {
+    return bounds.lo + Vec3{double(i), double(j), double(k)} * h;
+  };
   tbb::parallel_for(0L, bx * by * bz, [&](long b) {
     Local& local = locals.local();
     PointEvaluator& ev = evaluators.local();
@@ -62,7 +67,8 @@ VdbExportStats export_vdb(const Field& f, const Box& bounds, const VdbExportOpti
     // farther from the surface than its half-diagonal plus the band (|f|/λ is a distance
     // lower bound); otherwise its eight halves are tried, down to cubes of 2³ voxels, whose
     // voxels are then sampled together by the SIMD batch evaluator.
-    const std::function<void(long, long, long, long)> visit = [&](long i0, long j0, long k0, long s) {
+    const std::function<void(long, long, long, long)> visit = [&](long i0, long j0, long k0,
+                                                                  long s) {
       if (i0 >= nx || j0 >= ny || k0 >= nz) return;
       if (s > 2) {
         const double half = 0.5 * double(s - 1);
@@ -71,7 +77,8 @@ VdbExportStats export_vdb(const Field& f, const Box& bounds, const VdbExportOpti
         if (std::abs(fc) / lambda - std::sqrt(3.0) * half * h > band) return;
         const long c = s / 2;
         for (int octant = 0; octant < 8; ++octant)
-          visit(i0 + (octant & 1) * c, j0 + ((octant >> 1) & 1) * c, k0 + ((octant >> 2) & 1) * c, c);
+          visit(i0 + (octant & 1) * c, j0 + ((octant >> 1) & 1) * c, k0 + ((octant >> 2) & 1) * c,
+                c);
         return;
       }
       for (long k = k0; k < std::min(k0 + s, nz); ++k)
@@ -79,7 +86,8 @@ VdbExportStats export_vdb(const Field& f, const Box& bounds, const VdbExportOpti
           for (long i = i0; i < std::min(i0 + s, nx); ++i) {
             const Vec3 p = world(i, j, k);
             local.voxels.emplace_back(int(i), int(j), int(k));
-            local.x.push_back(float(p.x)), local.y.push_back(float(p.y)), local.z.push_back(float(p.z));
+            local.x.push_back(float(p.x)), local.y.push_back(float(p.y)),
+                local.z.push_back(float(p.z));
           }
     };
     visit((b % bx) * B, ((b / bx) % by) * B, (b / (bx * by)) * B, B);

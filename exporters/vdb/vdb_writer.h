@@ -23,7 +23,7 @@ struct VdbExportOptions {
 
 struct VdbExportStats {
   long active_voxels = 0;
-  long samples = 0;        // field evaluations
+  long samples = 0;                             // field evaluations
   long blocks_skipped = 0, blocks_sampled = 0;  // 8³ blocks with no voxel in the band, and the rest
   double seconds = 0;
   long file_bytes = 0;
@@ -31,6 +31,7 @@ struct VdbExportStats {
 
 // Writes `path` (through a temporary file renamed into place). Throws std::invalid_argument
 // for an impossible request (voxel count, a field without a finite Lipschitz bound).
-VdbExportStats export_vdb(const Field& f, const Box& bounds, const VdbExportOptions& options, const std::string& path);
+VdbExportStats export_vdb(const Field& f, const Box& bounds, const VdbExportOptions& options,
+                          const std::string& path);
 
 }  // namespace asperity

@@ -77,29 +77,52 @@ std::vector<NodeCase> cases() {
       {"select", select(X, Y, Z), [](Vec3 p) { return p.x < 0 ? p.y : p.z; }},
       {"length2", length(X, Y * 2.0), [](Vec3 p) { return std::hypot(p.x, 2 * p.y); }},
       {"length3", length(X, Y, Z), [](Vec3 p) { return length(p); }},
-      {"remap", remap(sin(X) * Y, Y * 2.0, X + Z, Z), [](Vec3 p) { return std::sin(2 * p.y) * (p.x + p.z); }},
+      {"remap", remap(sin(X) * Y, Y * 2.0, X + Z, Z),
+       [](Vec3 p) { return std::sin(2 * p.y) * (p.x + p.z); }},
       {"noise", gradient_noise_field(), [](Vec3 p) { return gradient_noise(p.x, p.y, p.z); }},
       {"blend", blend_term(a, b, bp), [=](Vec3 p) { return blend_ref(fa(p), fb(p), 0.5, 0.8, 4); }},
       {"blend_union", blended_union(a, b, bp),
-       [=](Vec3 p) { return std::min({fa(p), fb(p), blend_ref(fa(p), fb(p), 0.5, 0.8, 4)}); }},
+       [=](Vec3 p) {
+         return std::min({fa(p), fb(p), blend_ref(fa(p), fb(p), 0.5, 0.8, 4)});
+       }},
       {"lipschitz_hint", lipschitz_hint(X * 2.0 + Y, 3.0), [](Vec3 p) { return 2 * p.x + p.y; }},
       // sugar: shapes, transforms, noise
-      {"sphere", sphere(1.2, {0.1, 0.2, 0.3}), [](Vec3 p) { return length(p - Vec3{0.1, 0.2, 0.3}) - 1.2; }},
-      {"box", box({1.0, 2.0, 0.6}), [](Vec3 p) { return box_sdf(p, {0.5, 1.0, 0.3}); }},
-      {"plane", plane({1, 2, 2}, 0.5), [](Vec3 p) { return dot(p, Vec3{1, 2, 2}) / 3 - 0.5; }},
+      {"sphere", sphere(1.2, {0.1, 0.2, 0.3}),
+       [](Vec3 p) {
+         return length(p - Vec3{0.1, 0.2, 0.3}) - 1.2;
+       }},
+      {"box", box({1.0, 2.0, 0.6}),
+       [](Vec3 p) {
+         return box_sdf(p, {0.5, 1.0, 0.3});
+       }},
+      {"plane", plane({1, 2, 2}, 0.5),
+       [](Vec3 p) {
+         return dot(p, Vec3{1, 2, 2}) / 3 - 0.5;
+       }},
       {"cylinder", cylinder(0.5, {0, 0, 1}), [](Vec3 p) { return std::hypot(p.x, p.y) - 0.5; }},
       {"capped_cylinder", capped_cylinder(0.4, {0, -1, 0}, {0, 1, 0}),
        [](Vec3 p) {
          const double dr = std::hypot(p.x, p.z) - 0.4, dh = std::abs(p.y) - 1;
          return std::hypot(std::max(dr, 0.0), std::max(dh, 0.0)) + std::min(std::max(dr, dh), 0.0);
        }},
-      {"torus", torus(1.0, 0.3), [](Vec3 p) { return std::hypot(std::hypot(p.x, p.z) - 1, p.y) - 0.3; }},
+      {"torus", torus(1.0, 0.3),
+       [](Vec3 p) { return std::hypot(std::hypot(p.x, p.z) - 1, p.y) - 0.3; }},
       {"capsule", capsule({-1, 0, 0}, {1, 0.5, 0}, 0.3),
-       [](Vec3 p) { return segment_distance(p, {-1, 0, 0}, {1, 0.5, 0}) - 0.3; }},
-      {"translate", translate(sphere(1.0), {0.5, 0, 0}), [](Vec3 p) { return length(p - Vec3{0.5, 0, 0}) - 1; }},
-      {"scale", scale(sphere(1.0), {2, 1, 1}), [](Vec3 p) { return length(Vec3{p.x / 2, p.y, p.z}) - 1; }},
+       [](Vec3 p) {
+         return segment_distance(p, {-1, 0, 0}, {1, 0.5, 0}) - 0.3;
+       }},
+      {"translate", translate(sphere(1.0), {0.5, 0, 0}),
+       [](Vec3 p) {
+         return length(p - Vec3{0.5, 0, 0}) - 1;
+       }},
+      {"scale", scale(sphere(1.0), {2, 1, 1}),
+       [](Vec3 p) {
+         return length(Vec3{p.x / 2, p.y, p.z}) - 1;
+       }},
       {"rotate", rotate(box({1.0, 0.5, 0.8}), {1, 2, 0.5}, 0.7),
-       [=](Vec3 p) { return box_sdf(transpose(rot) * p, {0.5, 0.25, 0.4}); }},
+       [=](Vec3 p) {
+         return box_sdf(transpose(rot) * p, {0.5, 0.25, 0.4});
+       }},
       {"stretch", stretch(gradient_noise_field(), {0, 1, 0}, 4),
        [](Vec3 p) { return gradient_noise(p.x, p.y / 4, p.z); }},
       {"fbm", fbm({4, 0.5, 2, 2, 0.3, 0}),
@@ -129,7 +152,8 @@ TEST_P(NodeTest, ValueMatchesClosedForm) {
     const double want = c.reference(p);
     // The tape evaluates in its own order (e.g. multiplication by a reciprocal), so allow
     // rounding; the POV-Ray exactness is pinned separately in values_test.
-    EXPECT_NEAR(ev.value(p), want, 1e-12 * (1 + std::abs(want))) << c.name << " at " << p.x << "," << p.y << "," << p.z;
+    EXPECT_NEAR(ev.value(p), want, 1e-12 * (1 + std::abs(want)))
+        << c.name << " at " << p.x << "," << p.y << "," << p.z;
   }
 }
 
@@ -151,7 +175,8 @@ TEST_P(NodeTest, GradientMatchesFiniteDifference) {
     EXPECT_NEAR(d.v, ev.value(p), 0) << c.name;
     // 1e-6: at h = 5e-6 the difference is accurate to ~1e-8 (rounding ~1e-11, and the C²
     // joins of noise cells ~h²·|f'''| ≤ 1e-7 at the highest octave tested).
-    EXPECT_LT(length(d.d - fd), 1e-6 * (1 + length(fd))) << c.name << " at " << p.x << "," << p.y << "," << p.z;
+    EXPECT_LT(length(d.d - fd), 1e-6 * (1 + length(fd)))
+        << c.name << " at " << p.x << "," << p.y << "," << p.z;
   }
   EXPECT_GT(checked, 1600) << c.name << ": too few smooth points to judge the gradient";
 }
@@ -164,11 +189,13 @@ TEST_P(NodeTest, IntervalsContainEverySampledValue) {
     const Box box = rng.sub_box(c.domain, i % 2 ? 0.05 : 1.0);
     const Interval iv = ev.interval(box);
     for (int k = 0; k < 16; ++k) {
-      const Vec3 p = k < 8 ? Vec3{k & 1 ? box.hi.x : box.lo.x, k & 2 ? box.hi.y : box.lo.y, k & 4 ? box.hi.z : box.lo.z}
+      const Vec3 p = k < 8 ? Vec3{k & 1 ? box.hi.x : box.lo.x, k & 2 ? box.hi.y : box.lo.y,
+                                  k & 4 ? box.hi.z : box.lo.z}
                            : rng.in_box(box);
       const double v = ev.value(p);
       if (std::isnan(v)) continue;
-      ASSERT_TRUE(iv.contains(v)) << c.name << ": " << v << " outside [" << iv.lo << ", " << iv.hi << "]";
+      ASSERT_TRUE(iv.contains(v)) << c.name << ": " << v << " outside [" << iv.lo << ", " << iv.hi
+                                  << "]";
     }
   }
 }
@@ -195,8 +222,8 @@ TEST_P(NodeTest, LipschitzBoundHoldsForRandomPairs) {
   // A relative 1e-9 absorbs the rounding of the two values.
   EXPECT_LE(worst, lambda * (1 + 1e-9)) << c.name;
   // Affine fields and exact distances are bounded exactly, not loosely.
-  if (c.name == "x" || c.name == "plane" || c.name == "sphere" || c.name == "rotate" || c.name == "translate" ||
-      c.name == "cylinder") {
+  if (c.name == "x" || c.name == "plane" || c.name == "sphere" || c.name == "rotate" ||
+      c.name == "translate" || c.name == "cylinder") {
     EXPECT_NEAR(lambda, 1.0, 1e-9) << c.name;  // all of them have slope 1
   }
   RecordProperty("lipschitz_bound", std::to_string(lambda));

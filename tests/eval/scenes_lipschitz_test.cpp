@@ -14,7 +14,8 @@ namespace {
 class SceneLipschitz : public ::testing::TestWithParam<std::string> {};
 
 // Points near the zero set: Newton steps p ← p − f·∇f/|∇f|² from random starts.
-std::vector<Vec3> near_surface(PointEvaluator& ev, const Box& bounds, test::Random& rng, int count) {
+std::vector<Vec3> near_surface(PointEvaluator& ev, const Box& bounds, test::Random& rng,
+                               int count) {
   std::vector<Vec3> out;
   for (int tries = 0; tries < count * 20 && int(out.size()) < count; ++tries) {
     Vec3 p = rng.in_box(bounds);
@@ -36,7 +37,8 @@ struct Segment {
   Vec3 start, dir;
   double length;
 };
-Segment random_segment(test::Random& rng, const std::vector<Vec3>& near, const Box& bounds, int i, double longest) {
+Segment random_segment(test::Random& rng, const std::vector<Vec3>& near, const Box& bounds, int i,
+                       double longest) {
   const Vec3 a = (i % 2 && !near.empty()) ? near[std::size_t(i) % near.size()] : rng.in_box(bounds);
   const Vec3 dir = rng.direction();
   return {a, dir, std::exp(rng.uniform(std::log(1e-4), std::log(longest)))};
@@ -60,7 +62,8 @@ TEST_P(SceneLipschitz, NoDifferenceQuotientExceedsTheBound) {
       check(p, p + rng.direction() * (i % 2 ? rng.uniform(1e-4, 0.02) : rng.uniform(0.02, 1)));
     }
     for (const Vec3& p : near_surface(ev, scene.bounds, rng, 500))
-      for (int k = 0; k < 20; ++k) check(p - rng.direction() * 0.01, p + rng.direction() * rng.uniform(1e-4, 0.05));
+      for (int k = 0; k < 20; ++k)
+        check(p - rng.direction() * 0.01, p + rng.direction() * rng.uniform(1e-4, 0.05));
     EXPECT_LE(worst, lambda * (1 + 1e-9)) << GetParam() << " field " << name;
     std::printf("%-28s %-14s bound %8.3f  sampled %8.3f  ratio %5.2f\n",
                 std::filesystem::path(GetParam()).stem().c_str(), name.c_str(), lambda, worst,
@@ -94,11 +97,12 @@ TEST_P(SceneLipschitz, LocalSegmentBoundsHold) {
         const double v = ev.value(p);
         if (std::isnan(v)) continue;
         ++checked;
-        EXPECT_TRUE(s.value.lo <= v && v <= s.value.hi) << name << ": value " << v << " outside [" << s.value.lo << ", "
-                                                          << s.value.hi << "]";
+        EXPECT_TRUE(s.value.lo <= v && v <= s.value.hi)
+            << name << ": value " << v << " outside [" << s.value.lo << ", " << s.value.hi << "]";
         if (std::isfinite(lambda)) {
           const double dd = dot(ev.gradient(p).d, dir);
-          EXPECT_LE(std::abs(dd), lambda) << name << ": directional derivative outside the slope bound";
+          EXPECT_LE(std::abs(dd), lambda)
+              << name << ": directional derivative outside the slope bound";
           if (k > 0) {
             EXPECT_LE(std::abs(v - prev_v), lambda * (t - prev_t) * (1 + 1e-9) + 1e-12) << name;
           }
@@ -108,7 +112,8 @@ TEST_P(SceneLipschitz, LocalSegmentBoundsHold) {
       if (HasFailure()) return;
     }
     std::printf("%-28s %-14s %ld points checked, %.0f %% of segments with a finite local bound\n",
-                std::filesystem::path(GetParam()).stem().c_str(), name.c_str(), checked, 100.0 * bounded / 4000);
+                std::filesystem::path(GetParam()).stem().c_str(), name.c_str(), checked,
+                100.0 * bounded / 4000);
   }
 }
 
@@ -137,12 +142,14 @@ TEST_P(SceneLipschitz, SegmentFreeLengthHolds) {
         const double t = b.free_length * k / 64;
         const double v = ev.value(a + dir * t);
         // The proof is about f, not about its rounding: 1e-12 of slack, as above.
-        ASSERT_TRUE(v > -1e-12) << name << ": f = " << v << " at " << t << " of a segment proved free for "
-                                << b.free_length << " (length " << len << ", f at its start " << v0 << ")";
+        ASSERT_TRUE(v > -1e-12) << name << ": f = " << v << " at " << t
+                                << " of a segment proved free for " << b.free_length << " (length "
+                                << len << ", f at its start " << v0 << ")";
       }
     }
-    std::printf("%-28s %-14s proved free: %.0f %% of the length asked\n", std::filesystem::path(GetParam()).stem().c_str(),
-                name.c_str(), asked > 0 ? 100 * proved / asked : 0.0);
+    std::printf("%-28s %-14s proved free: %.0f %% of the length asked\n",
+                std::filesystem::path(GetParam()).stem().c_str(), name.c_str(),
+                asked > 0 ? 100 * proved / asked : 0.0);
   }
 }
 

@@ -1,9 +1,10 @@
 // Pinned exact values and the batch evaluator's measured difference from them.
 //
 // tests/eval/pinned_values.txt holds the bits of 480 exact values of fields that cover every
-// node kind (defined here, not read from scenes/, so that editing a scene moves no pin). Any change to the arithmetic, its order or the
-// compiler flags (FMA contraction) shows up here before it breaks POV-Ray's agreement.
-// After an intended change, regenerate with ASPERITY_WRITE_PINNED=1 and say why in the commit.
+// node kind (defined here, not read from scenes/, so that editing a scene moves no pin). Any change
+// to the arithmetic, its order or the compiler flags (FMA contraction) shows up here before it
+// breaks POV-Ray's agreement. After an intended change, regenerate with ASPERITY_WRITE_PINNED=1 and
+// say why in the commit.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -29,15 +30,18 @@ std::vector<std::pair<std::string, Field>> pinned_fields() {
       {"fbm4", fbm({4, 0.5, 2, 3, 0.12, 0})},
       {"fbm8", fbm({8, 0.5, 2, 1.3, 0.7, 3})},
       {"hypertexture", sphere(1.0) + fbm({4, 0.5, 2, 3, 0.12, 0})},
-      {"blend_union", blended_union(sphere(1.0), box({1.5, 0.3, 1.5}, {0, -0.8, 0}), {0.4, 0.3, 4})},
+      {"blend_union",
+       blended_union(sphere(1.0), box({1.5, 0.3, 1.5}, {0, -0.8, 0}), {0.4, 0.3, 4})},
       {"blend_term", blend_term(sphere(1.0), plane({0, 1, 0}, -0.5), {0.5, 2, 2.5})},
       {"bark", bark({0.05, 16, 3, 0.5, 1.0, {0, 1, 0}, {}})},
-      {"ramiform", blended_union(trunk + stretch(fbm({4, 0.6, 2, 6, 0.05, 0}), {0, 1, 0}, 6),
-                                 branch + stretch(fbm({4, 0.6, 2, 6, 0.05, 1}), {1, 1, 0}, 6), {0.5, 0.5, 4})},
+      {"ramiform",
+       blended_union(trunk + stretch(fbm({4, 0.6, 2, 6, 0.05, 0}), {0, 1, 0}, 6),
+                     branch + stretch(fbm({4, 0.6, 2, 6, 0.05, 1}), {1, 1, 0}, 6), {0.5, 0.5, 4})},
       {"torus_rotated", rotate(rotate(torus(0.8, 0.3), {1, 0, 0}, 0.87), {0, 0, 1}, 0.35)},
       {"capsule", capsule({-1, 0, 0}, {1, 0.5, 0.2}, 0.3)},
-      {"closed_forms", select(X, sin(Y * 3.0) * exp(Z * 0.5), cos(atan2(Y, X + 3.0))) + sqrt(abs(X * Y) + 1.0) -
-                           log(square(Z) + 2.0) / (floor(X * 2.0) + 5.0) + min(X, max(Y, Z))},
+      {"closed_forms", select(X, sin(Y * 3.0) * exp(Z * 0.5), cos(atan2(Y, X + 3.0))) +
+                           sqrt(abs(X * Y) + 1.0) - log(square(Z) + 2.0) / (floor(X * 2.0) + 5.0) +
+                           min(X, max(Y, Z))},
   };
 }
 
@@ -58,20 +62,23 @@ TEST(ExactEvaluator, PinnedValuesAreBitIdentical) {
   std::size_t count = 0;
   for (const auto& [name, field] : pinned_fields()) {
     PointEvaluator ev(compile(field));
-    test::Random rng(std::hash<std::string>{}(name) & 0xffff);
+    test::Random rng(std::hash<std::string>{}(name)&0xffff);
     for (int i = 0; i < 40; ++i) {
       const Vec3 p = rng.in_box({{-1.7, -1.7, -1.7}, {1.7, 1.7, 1.7}});
       char key[160], value[40];
       std::snprintf(key, sizeof key, "%s %a %a %a", name.c_str(), p.x, p.y, p.z);
       std::snprintf(value, sizeof value, "%a", ev.value(p));
       ++count;
-      if (write) out << key << ' ' << value << '\n';
-      else EXPECT_EQ(want[key], value) << key;
+      if (write)
+        out << key << ' ' << value << '\n';
+      else
+        EXPECT_EQ(want[key], value) << key;
     }
   }
   EXPECT_GE(count, 300u);
   if (write) {
-    std::ofstream(file) << "# field x y z value, all as C99 hex floats (see values_test.cpp)\n" << out.str();
+    std::ofstream(file) << "# field x y z value, all as C99 hex floats (see values_test.cpp)\n"
+                        << out.str();
     GTEST_SKIP() << "wrote " << count << " values to " << file;
   }
 }
@@ -112,7 +119,8 @@ TEST(BatchEvaluator, HandlesPartialBatchesAndLongArrays) {
     std::vector<float> x(n), y(n), z(n), out(n);
     for (std::size_t i = 0; i < n; ++i) x[i] = float(i) * 0.01f, y[i] = 0.3f, z[i] = -0.2f;
     batch.values(x.data(), y.data(), z.data(), out.data(), n);
-    for (std::size_t i = 0; i < n; ++i) EXPECT_NEAR(out[i], exact.value({x[i], y[i], z[i]}), 1e-5) << n << " " << i;
+    for (std::size_t i = 0; i < n; ++i)
+      EXPECT_NEAR(out[i], exact.value({x[i], y[i], z[i]}), 1e-5) << n << " " << i;
   }
 }
 

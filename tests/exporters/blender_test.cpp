@@ -21,7 +21,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-NormalAgreement compare_with_blender(const std::string& scene_path, double voxel, int size, double shift_voxels = 0) {
+NormalAgreement compare_with_blender(const std::string& scene_path, double voxel, int size,
+                                     double shift_voxels = 0) {
   Scene s = load_scene(scene_path);
   BlenderExportOptions o;
   o.voxel_size = voxel;
@@ -32,7 +33,8 @@ NormalAgreement compare_with_blender(const std::string& scene_path, double voxel
   // A deliberately wrong export (the half-voxel bug): the field moved by part of a voxel.
   if (shift_voxels != 0) {
     const Vec3 d{shift_voxels * voxel, shift_voxels * voxel, shift_voxels * voxel};
-    exported.fields[s.render.field] = remap(*s.surface, Field::x() - d.x, Field::y() - d.y, Field::z() - d.z);
+    exported.fields[s.render.field] =
+        remap(*s.surface, Field::x() - d.x, Field::y() - d.y, Field::z() - d.z);
   }
   const BlenderExport e = export_blender(exported, s.render.field, o, dir.string(), "scene");
   const BlenderRun b = run_blender(e, 300);
@@ -47,10 +49,13 @@ class BlenderAnalytic : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(BlenderAnalytic, SilhouetteAndNormalsMatchAsperity) {
   // The case: voxel 0.01 of a unit-sized object, 256².
-  const NormalAgreement a = compare_with_blender(test::source_path("scenes/analytic/" + GetParam() + ".toml"), 0.01, 256);
-  std::printf("%-12s Blender vs asperity: silhouette differs on %.3f %% of pixels, normal error mean %.3f deg, "
-              "median %.3f deg (%ld px)\n", GetParam().c_str(), 100 * a.coverage_mismatch, a.mean_degrees,
-              a.median_degrees, a.both);
+  const NormalAgreement a =
+      compare_with_blender(test::source_path("scenes/analytic/" + GetParam() + ".toml"), 0.01, 256);
+  std::printf(
+      "%-12s Blender vs asperity: silhouette differs on %.3f %% of pixels, normal error mean %.3f "
+      "deg, "
+      "median %.3f deg (%ld px)\n",
+      GetParam().c_str(), 100 * a.coverage_mismatch, a.mean_degrees, a.median_degrees, a.both);
   EXPECT_LE(a.coverage_mismatch, 0.002);  // the thresholds
   if (GetParam() == "box-rotated") {
     // A sharp edge sampled at voxel h is rounded over about h, a pixel here, where the mesh's
@@ -64,17 +69,21 @@ TEST_P(BlenderAnalytic, SilhouetteAndNormalsMatchAsperity) {
   EXPECT_GT(a.both, 2000);
 }
 
-INSTANTIATE_TEST_SUITE_P(Shapes, BlenderAnalytic, ::testing::Values("sphere", "torus", "box-rotated"));
+INSTANTIATE_TEST_SUITE_P(Shapes, BlenderAnalytic,
+                         ::testing::Values("sphere", "torus", "box-rotated"));
 
 TEST(BlenderExport, AHalfVoxelShiftIsCaught) {
-  const NormalAgreement a = compare_with_blender(test::source_path("scenes/analytic/sphere.toml"), 0.01, 256, 0.5);
-  std::printf("shifted by half a voxel: silhouette differs on %.3f %% of pixels\n", 100 * a.coverage_mismatch);
+  const NormalAgreement a =
+      compare_with_blender(test::source_path("scenes/analytic/sphere.toml"), 0.01, 256, 0.5);
+  std::printf("shifted by half a voxel: silhouette differs on %.3f %% of pixels\n",
+              100 * a.coverage_mismatch);
   EXPECT_GT(a.coverage_mismatch, 0.002);
 }
 
 TEST(VdbExport, GridsCarryClassNamesAndMetadata) {
   const Scene s = load_scene(test::source_path("scenes/analytic/sphere.toml"));
-  const fs::path path = fs::temp_directory_path() / ("asperity-vdb-" + std::to_string(getpid()) + ".vdb");
+  const fs::path path =
+      fs::temp_directory_path() / ("asperity-vdb-" + std::to_string(getpid()) + ".vdb");
   VdbExportOptions o;
   o.voxel_size = 0.05;
   o.scene = s.path;
@@ -134,16 +143,18 @@ TEST_P(BlenderBundled, RendersFromItsExport) {
   o.voxel_size = std::max({s.bounds.size().x, s.bounds.size().y, s.bounds.size().z}) / 64;
   o.mode = Mode::Normal;
   o.width = o.height = 64;
-  const fs::path dir = fs::temp_directory_path() / ("asperity-blender-all-" + std::to_string(getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("asperity-blender-all-" + std::to_string(getpid()));
   const BlenderExport e = export_blender(s, s.render.field, o, dir.string(), "scene");
   const BlenderRun b = run_blender(e, 300);
   RenderOptions ro = render_options(s, *s.surface);
   ro.width = ro.height = 64;
   const RenderResult ours = render(*s.surface, s.view(), ro);
   const NormalAgreement a = compare_normals(ours.image, b.image);
-  std::printf("%-26s voxel %.4f: %ld active voxels, coverage differs on %.2f %%, normals %.2f deg mean\n",
-              fs::path(GetParam()).stem().c_str(), o.voxel_size, e.vdb_stats.active_voxels, 100 * a.coverage_mismatch,
-              a.mean_degrees);
+  std::printf(
+      "%-26s voxel %.4f: %ld active voxels, coverage differs on %.2f %%, normals %.2f deg mean\n",
+      fs::path(GetParam()).stem().c_str(), o.voxel_size, e.vdb_stats.active_voxels,
+      100 * a.coverage_mismatch, a.mean_degrees);
   EXPECT_EQ(b.image.width, 64);
   // Attractors fattened by about a voxel or less at this coarse size (the gasket, the pair and
   // the tetrahedron, by 0.01 to 0.02) lose their detail; every other scene must show most of

@@ -19,7 +19,8 @@ namespace fs = std::filesystem;
 
 // A scene whose every string tries to break out: quotes, newlines, POV-Ray directives that
 // read and write files, Python that runs a shell.
-const char* kHostileScene = R"toml(title = "x\")\n#include \"/etc/passwd\"\n#fopen Pwned \"pwned.txt\" write\n#declare A = 1; '''); __import__('os').system('touch pwned') #"
+const char* kHostileScene =
+    R"toml(title = "x\")\n#include \"/etc/passwd\"\n#fopen Pwned \"pwned.txt\" write\n#declare A = 1; '''); __import__('os').system('touch pwned') #"
 description = "*/ #fopen Pwned2 \"pwned2.txt\" write /* \n\"\"\"\nimport os; os.system('touch pwned')"
 [fields]
 "evil\")\n#include \"/etc/passwd\"\nimport os" = "sphere(radius = 1)"
@@ -28,7 +29,8 @@ field = "evil\")\n#include \"/etc/passwd\"\nimport os"
 )toml";
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("asperity-injection-" + name + "-" + std::to_string(getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("asperity-injection-" + name + "-" + std::to_string(getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -49,15 +51,16 @@ TEST(Injection, SceneStringsStayCommentsInPovRayExports) {
   // Every line that mentions a directive from the scene is a comment.
   std::istringstream lines(text);
   for (std::string line; std::getline(lines, line);) {
-    if (line.find("#include \"/etc") != std::string::npos || line.find("#fopen") != std::string::npos ||
-        line.find("import os") != std::string::npos) {
+    if (line.find("#include \"/etc") != std::string::npos ||
+        line.find("#fopen") != std::string::npos || line.find("import os") != std::string::npos) {
       EXPECT_EQ(line.rfind("//", 0), 0u) << "not a comment: " << line;
     }
   }
   // POV-Ray renders it and writes no file of the scene's choosing.
   const fs::path dir = fresh_dir("pov");
   std::ofstream(dir / "scene.pov") << text;
-  const PovRun run = run_povray((dir / "scene.pov").string(), (dir / "scene.png").string(), 8, 8, 120);
+  const PovRun run =
+      run_povray((dir / "scene.pov").string(), (dir / "scene.png").string(), 8, 8, 120);
   EXPECT_FALSE(fs::exists(dir / "pwned.txt"));
   EXPECT_FALSE(fs::exists(dir / "pwned2.txt"));
   EXPECT_EQ(run.image.width, 8);
@@ -65,7 +68,8 @@ TEST(Injection, SceneStringsStayCommentsInPovRayExports) {
 }
 
 TEST(Injection, SceneStringsAreOnlyDataForBlender) {
-  const Scene s = parse_scene(kHostileScene, "hostile'); __import__('os').system('touch pwned') #.toml");
+  const Scene s =
+      parse_scene(kHostileScene, "hostile'); __import__('os').system('touch pwned') #.toml");
   BlenderExportOptions o;
   o.voxel_size = 0.1;
   o.mode = Mode::Normal;

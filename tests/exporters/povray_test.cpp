@@ -22,7 +22,8 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("asperity-pov-" + name + "-" + std::to_string(getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("asperity-pov-" + name + "-" + std::to_string(getpid()));
   fs::create_directories(d);
   return d;
 }
@@ -43,7 +44,8 @@ class PovValues : public ::testing::TestWithParam<std::string> {};
 // POV-Ray's values of f at the points, compared with the exact evaluator's by POV-Ray's exact
 // '!=' (the literals parse to the same doubles: 17 digits). Returns what POV-Ray wrote: the
 // mismatches, then "mismatches N"; `checked` counts the points with a finite value.
-std::string pov_value_mismatches(const Field& f, const std::vector<Vec3>& points, const std::string& name, int& checked) {
+std::string pov_value_mismatches(const Field& f, const std::vector<Vec3>& points,
+                                 const std::string& name, int& checked) {
   PovFunctionWriter w;
   w.name(f, "F_surface");
   w.count(f);
@@ -57,9 +59,11 @@ std::string pov_value_mismatches(const Field& f, const std::vector<Vec3>& points
     const double v = ev.value(p);
     if (!std::isfinite(v)) continue;
     ++checked;
-    pov << "#if (F_surface(" << pov_number(p.x) << ", " << pov_number(p.y) << ", " << pov_number(p.z) << ") != "
-        << pov_number(v) << ") #declare Bad = Bad + 1; #write (Out, \"" << i << " \", str(F_surface("
-        << pov_number(p.x) << ", " << pov_number(p.y) << ", " << pov_number(p.z) << "), 0, 20), \"\\n\") #end\n";
+    pov << "#if (F_surface(" << pov_number(p.x) << ", " << pov_number(p.y) << ", "
+        << pov_number(p.z) << ") != " << pov_number(v)
+        << ") #declare Bad = Bad + 1; #write (Out, \"" << i << " \", str(F_surface("
+        << pov_number(p.x) << ", " << pov_number(p.y) << ", " << pov_number(p.z)
+        << "), 0, 20), \"\\n\") #end\n";
   }
   pov << "#write (Out, \"mismatches \", str(Bad, 0, 0), \"\\n\")\n#fclose Out\n"
          "camera { location <0, 0, -1> look_at <0, 0, 0> }\n";
@@ -87,14 +91,17 @@ TEST_P(PovValues, ParseTimeValuesEqualTheExactEvaluatorBitForBit) {
 // The cellular primitive's twin (pov_primitives.cpp), both kinds and a seed, at 1000 points
 // each over several cells, 10 cells away from the origin too (larger lattice indices).
 TEST(PovPrimitives, CellularNoiseEqualsTheExactEvaluatorBitForBit) {
-  for (const char* expression : {"cellular(2, kind = 'f1')", "cellular(1.5, seed = 4, kind = 'f2-f1')"}) {
-    const Scene s = parse_scene(std::string("[fields]\nsurface = \"") + expression + "\"\n", "cellular.toml");
+  for (const char* expression :
+       {"cellular(2, kind = 'f1')", "cellular(1.5, seed = 4, kind = 'f2-f1')"}) {
+    const Scene s =
+        parse_scene(std::string("[fields]\nsurface = \"") + expression + "\"\n", "cellular.toml");
     test::Random rng(37);
     std::vector<Vec3> points;
     for (int i = 0; i < 1000; ++i) points.push_back(rng.in_box({{-3, -3, -3}, {7, 7, 7}}));
     int checked = 0;
     const std::string got = pov_value_mismatches(*s.surface, points, "cellular", checked);
-    EXPECT_NE(got.find("mismatches 0\n"), std::string::npos) << expression << ":\n" << got.substr(0, 2000);
+    EXPECT_NE(got.find("mismatches 0\n"), std::string::npos) << expression << ":\n"
+                                                             << got.substr(0, 2000);
     EXPECT_EQ(checked, 1000);
   }
 }
@@ -112,7 +119,8 @@ TEST_P(PovRender, PovRayMatchesThePovCompatibleTracer) {
   o.width = o.height = n;
   const fs::path dir = temp_dir("render-" + stem(GetParam()));
   std::ofstream(dir / "scene.pov") << export_pov_scene(s, s.render.field, o);
-  const PovRun pov = run_povray((dir / "scene.pov").string(), (dir / "scene.png").string(), n, n, 600);
+  const PovRun pov =
+      run_povray((dir / "scene.pov").string(), (dir / "scene.png").string(), n, n, 600);
   EXPECT_FALSE(pov.stats.holes_warning) << "POV-Ray says the isosurface may contain holes";
 
   RenderOptions ro = render_options(s, *s.surface);
@@ -135,14 +143,18 @@ TEST_P(PovRender, PovRayMatchesThePovCompatibleTracer) {
       coverage_vs_sphere += pov_hit != sphere_hit;
       if (pov_hit && our_hit) {
         ++both;
-        worst_depth = std::max(worst_depth, std::abs(decode_pov_depth(p[0], p[1], scale) - ours.image.at(i, j)[7]));
+        worst_depth = std::max(
+            worst_depth, std::abs(decode_pov_depth(p[0], p[1], scale) - ours.image.at(i, j)[7]));
       }
     }
   const double px = n * n;
-  std::printf("%-26s POV-Ray %.2f s trace: coverage differs on %ld px vs pov tracer (%ld hit by POV-Ray only), "
-              "%ld vs sphere tracer; worst depth difference %.2e over %ld px\n", stem(GetParam()).c_str(),
-              pov.stats.trace_seconds, coverage_vs_pov, pov_only, coverage_vs_sphere, worst_depth, both);
-  EXPECT_LE(coverage_vs_pov / px, 0.001);    // the issue's thresholds
+  std::printf(
+      "%-26s POV-Ray %.2f s trace: coverage differs on %ld px vs pov tracer (%ld hit by POV-Ray "
+      "only), "
+      "%ld vs sphere tracer; worst depth difference %.2e over %ld px\n",
+      stem(GetParam()).c_str(), pov.stats.trace_seconds, coverage_vs_pov, pov_only,
+      coverage_vs_sphere, worst_depth, both);
+  EXPECT_LE(coverage_vs_pov / px, 0.001);  // the issue's thresholds
   EXPECT_LE(coverage_vs_sphere / px, 0.005);
   // Our Z is stored as float (2⁻²⁴ relative ≈ 3e-7 at t ≈ 5); POV-Ray's depth is decoded from
   // 32 bits of a [0, scale) range (≈ 2e-9): together well inside the 1e-6 asked for.
@@ -158,7 +170,8 @@ TEST(PovRunner, MissingPovRayIsAClearError) {
   const fs::path dir = temp_dir("missing");
   std::ofstream(dir / "a.pov") << "camera { location <0,0,-1> look_at 0 }\n";
   try {
-    run_povray((dir / "a.pov").string(), (dir / "a.png").string(), 1, 1, 10, "povray-that-does-not-exist");
+    run_povray((dir / "a.pov").string(), (dir / "a.png").string(), 1, 1, 10,
+               "povray-that-does-not-exist");
     FAIL();
   } catch (const PovError& e) {
     EXPECT_NE(std::string(e.what()).find("not installed"), std::string::npos) << e.what();
@@ -174,11 +187,12 @@ TEST(PovRunner, MissingPovRayIsAClearError) {
 }
 
 TEST(PovRunner, ParsesWrappedStatistics) {
-  const PovStats s = parse_pov_stats("Function VM calls:           12345\nIsosurface roots:     77\n"
-                                     "Trace Time:       0 hours  0 minutes  1 seconds (1.234 seconds)\n"
-                                     "              using 2 thread(s) with 2.400 CPU-seconds total\n"
-                                     "Warning: The maximum gradient found was 3.500, but max_gradient of\nthe isosurface "
-                                     "was set to 2.000. The isosurface may contain holes!\n");
+  const PovStats s = parse_pov_stats(
+      "Function VM calls:           12345\nIsosurface roots:     77\n"
+      "Trace Time:       0 hours  0 minutes  1 seconds (1.234 seconds)\n"
+      "              using 2 thread(s) with 2.400 CPU-seconds total\n"
+      "Warning: The maximum gradient found was 3.500, but max_gradient of\nthe isosurface "
+      "was set to 2.000. The isosurface may contain holes!\n");
   EXPECT_EQ(s.function_vm_calls, 12345);
   EXPECT_EQ(s.isosurface_roots, 77);
   EXPECT_DOUBLE_EQ(s.trace_seconds, 1.234);
@@ -220,17 +234,21 @@ double sampled_agreement(const Scene& s, const Field& f, int resolution, int siz
   EXPECT_EQ(back.values, grid.values);
   EXPECT_EQ(fs::file_size(dir / "grid.df3"), 6 + 2 * grid.values.size());
   EXPECT_EQ(back.values.front(), 0);
-  const PovRun pov = run_povray((dir / "scene.pov").string(), (dir / "scene.png").string(), size, size, 300);
+  const PovRun pov =
+      run_povray((dir / "scene.pov").string(), (dir / "scene.png").string(), size, size, 300);
   RenderOptions ro = render_options(scene, f);
   ro.width = ro.height = size;
   const RenderResult ours = render(f, scene.view(), ro);
   long differ = 0;
   for (int j = 0; j < size; ++j)
-    for (int i = 0; i < size; ++i) differ += (pov.image.at(i, j)[3] > 0.5f) != (ours.image.at(i, j)[9] == 1);
+    for (int i = 0; i < size; ++i)
+      differ += (pov.image.at(i, j)[3] > 0.5f) != (ours.image.at(i, j)[9] == 1);
   fs::remove_all(dir);
   const double agreement = 1 - double(differ) / (size * size);
-  std::printf("sampled export at %d samples: coverage agrees on %.4f of %dx%d px (%ld of %zu samples evaluated)\n",
-              resolution, agreement, size, size, grid.evaluated, grid.values.size());
+  std::printf(
+      "sampled export at %d samples: coverage agrees on %.4f of %dx%d px (%ld of %zu samples "
+      "evaluated)\n",
+      resolution, agreement, size, size, grid.evaluated, grid.values.size());
   return agreement;
 }
 
@@ -243,7 +261,8 @@ TEST(PovSampled, HypertextureRendersFromItsDensityFile) {
 
 TEST(PovSampled, FractalsExportSampled) {
   const Scene s = load_scene(test::source_path("scenes/sierpinski-tetrahedron.toml"));
-  const Field fat = distance_field(s.systems.at("tetrahedron"), 0.01) - 0.03;  // thicker than a sample
+  const Field fat =
+      distance_field(s.systems.at("tetrahedron"), 0.01) - 0.03;  // thicker than a sample
   EXPECT_GE(sampled_agreement(s, fat, 96, 96), 0.98);
 }
 
@@ -261,8 +280,9 @@ TEST(PovFractals, EscapeTimeChainsMatchTheSearch) {
     int depth;
     bool continuous;
   };
-  for (const Case& c : {Case{"figure4-leaf-stem", "leaf", 8, true}, Case{"figure4-leaf-stem", "leaf", 8, false},
-                        Case{"figure2-gasket", "gasket", 6, true}, Case{"rifs-two-components", "pair", 7, true}}) {
+  for (const Case& c :
+       {Case{"figure4-leaf-stem", "leaf", 8, true}, Case{"figure4-leaf-stem", "leaf", 8, false},
+        Case{"figure2-gasket", "gasket", 6, true}, Case{"rifs-two-components", "pair", 7, true}}) {
     const Scene s = load_scene(test::source_path("scenes/" + c.scene + ".toml"));
     const Field f = escape_field(s.systems.at(c.system), c.depth, c.continuous);
     PovFunctionWriter w;
@@ -276,21 +296,27 @@ TEST(PovFractals, EscapeTimeChainsMatchTheSearch) {
     pov << "#version 3.7;\n" << w.text() << "#fopen Out \"values.txt\" write\n#declare Bad = 0;\n";
     int nonzero = 0;
     for (int i = 0; i < 1000; ++i) {
-      const Vec3 p = b.center + Vec3{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-0.2, 0.2)} * b.radius;
+      const Vec3 p =
+          b.center +
+          Vec3{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-0.2, 0.2)} * b.radius;
       const double v = ev.value(p);
       nonzero += v > 0;
-      pov << "#declare V = F_escape(" << pov_number(p.x) << ", " << pov_number(p.y) << ", " << pov_number(p.z) << ");\n"
-          << "#if (abs(V - " << pov_number(v) << ") > 1e-12) #declare Bad = Bad + 1; #write (Out, \"" << i
+      pov << "#declare V = F_escape(" << pov_number(p.x) << ", " << pov_number(p.y) << ", "
+          << pov_number(p.z) << ");\n"
+          << "#if (abs(V - " << pov_number(v)
+          << ") > 1e-12) #declare Bad = Bad + 1; #write (Out, \"" << i
           << " \", str(V, 0, 16), \" want " << v << "\\n\") #end\n";
     }
-    pov << "#write (Out, \"mismatches \", str(Bad, 0, 0), \"\\n\")\n#fclose Out\ncamera { location <0, 0, -1> look_at <0, 0, 0> }\n";
+    pov << "#write (Out, \"mismatches \", str(Bad, 0, 0), \"\\n\")\n#fclose Out\ncamera { location "
+           "<0, 0, -1> look_at <0, 0, 0> }\n";
     const fs::path dir = temp_dir("escape");
     std::ofstream(dir / "values.pov") << pov.str();
     run_povray((dir / "values.pov").string(), (dir / "values.png").string(), 1, 1, 300);
     std::ifstream in(dir / "values.txt");
     std::stringstream got;
     got << in.rdbuf();
-    EXPECT_NE(got.str().find("mismatches 0\n"), std::string::npos) << c.system << ":\n" << got.str().substr(0, 2000);
+    EXPECT_NE(got.str().find("mismatches 0\n"), std::string::npos) << c.system << ":\n"
+                                                                   << got.str().substr(0, 2000);
     EXPECT_GT(nonzero, 300) << "the points should mostly lie in the bounding ball";
     fs::remove_all(dir);
   }

@@ -19,9 +19,7 @@ TEST(FieldGraph, EqualExpressionsAreOneNode) {
   EXPECT_EQ((s * s).node_count(), s.node_count() + 1);
 }
 
-TEST(FieldGraph, ZeroAndNegativeZeroStayDistinct) {
-  EXPECT_FALSE(Field(0.0) == Field(-0.0));
-}
+TEST(FieldGraph, ZeroAndNegativeZeroStayDistinct) { EXPECT_FALSE(Field(0.0) == Field(-0.0)); }
 
 TEST(FieldGraph, ConstantsFoldWithTheEvaluatorsArithmetic) {
   const Field f = Field(0.1) + Field(0.2);
@@ -58,7 +56,7 @@ TEST(FieldGraph, RemapSubstitutesLeavesAndComposes) {
   const Field inner = remap(sin(X), X + 1.0, Y, Z);
   const Field outer = remap(inner, X * 2.0, Y, Z);
   ASSERT_EQ(outer.op(), Op::Remap);
-  EXPECT_EQ(outer.child(0), sin(X));        // one remap, not two
+  EXPECT_EQ(outer.child(0), sin(X));  // one remap, not two
   EXPECT_EQ(outer.child(1), X * 2.0 + 1.0);
 }
 

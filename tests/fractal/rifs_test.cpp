@@ -20,8 +20,9 @@ std::shared_ptr<const Rifs> system_of(const std::string& scene, const std::strin
 }
 
 std::shared_ptr<const Rifs> cantor_dust() {  // the middle-thirds Cantor set on [0, 1] × {0}
-  return std::make_shared<Rifs>("cantor", 2, std::vector{affine_2d(1.0 / 3, 0, 0, 0, 1.0 / 3, 0),
-                                                         affine_2d(1.0 / 3, 0, 2.0 / 3, 0, 1.0 / 3, 0)});
+  return std::make_shared<Rifs>("cantor", 2,
+                                std::vector{affine_2d(1.0 / 3, 0, 0, 0, 1.0 / 3, 0),
+                                            affine_2d(1.0 / 3, 0, 2.0 / 3, 0, 1.0 / 3, 0)});
 }
 
 // Distance from t to the Cantor set, by its own recursion (not the IFS code).
@@ -32,7 +33,10 @@ double cantor_distance_1d(double t, int depth = 40) {
     if (t >= hi) return t - hi;
     const double a = lo + (hi - lo) / 3, b = hi - (hi - lo) / 3;
     if (t > a && t < b) return std::min(t - a, b - t);
-    if (t <= a) hi = a; else lo = b;
+    if (t <= a)
+      hi = a;
+    else
+      lo = b;
   }
   return 0;
 }
@@ -46,22 +50,32 @@ TEST(Rifs, RejectsNonContractiveSingularAndUnfedMaps) {
       EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
     }
   };
-  expect_error([] { Rifs("s", 2, {affine_2d(0.5, 0, 0, 0, 0.5, 0), affine_2d(1.2, 0, 0, 0, 0.3, 0)}); },
-               "map 1 is not contractive: its operator 2-norm is 1.2");
-  expect_error([] { Rifs("s", 2, {affine_2d(0.5, 0.5, 0, 0.5, 0.5, 0)}); }, "map 0 is not invertible");
-  expect_error([] { Rifs("s", 2, {affine_2d(0.5, 0, 0, 0, 0.5, 0), affine_2d(0.5, 0, 1, 0, 0.5, 0)}, {{0, 0}, {0, 0}}); },
-               "map 1 has no incoming edge");
+  expect_error(
+      [] {
+        Rifs("s", 2, {affine_2d(0.5, 0, 0, 0, 0.5, 0), affine_2d(1.2, 0, 0, 0, 0.3, 0)});
+      },
+      "map 1 is not contractive: its operator 2-norm is 1.2");
+  expect_error([] { Rifs("s", 2, {affine_2d(0.5, 0.5, 0, 0.5, 0.5, 0)}); },
+               "map 0 is not invertible");
+  expect_error(
+      [] {
+        Rifs("s", 2, {affine_2d(0.5, 0, 0, 0, 0.5, 0), affine_2d(0.5, 0, 1, 0, 0.5, 0)},
+             {{0, 0}, {0, 0}});
+      },
+      "map 1 has no incoming edge");
   expect_error([] { Rifs("s", 2, {affine_2d(0.5, 0, 0, 0, 0.5, 0)}, {{0, 3}}); }, "does not exist");
 }
 
 TEST(Rifs, BoundingBallHoldsEveryImageAndTheAttractor) {
-  for (const auto& [scene, name] : {std::pair{"figure4-leaf-stem", "leaf"}, std::pair{"figure2-gasket", "gasket"},
-                                    std::pair{"menger-sponge", "sponge"}, std::pair{"rifs-two-components", "pair"}}) {
+  for (const auto& [scene, name] :
+       {std::pair{"figure4-leaf-stem", "leaf"}, std::pair{"figure2-gasket", "gasket"},
+        std::pair{"menger-sponge", "sponge"}, std::pair{"rifs-two-components", "pair"}}) {
     const auto s = system_of(scene, name);
     const Ball& B = s->bound();
     for (std::size_t j = 0; j < s->size(); ++j) {
       const Ball b = s->vertex_bound(j);
-      EXPECT_LE(length(b.center - B.center) + b.radius, B.radius * (1 + 1e-9)) << name << " map " << j;
+      EXPECT_LE(length(b.center - B.center) + b.radius, B.radius * (1 + 1e-9))
+          << name << " map " << j;
     }
     for (const Vec3& p : s->chaos_game(2000)) EXPECT_LE(length(p - B.center), B.radius) << name;
   }
@@ -70,9 +84,10 @@ TEST(Rifs, BoundingBallHoldsEveryImageAndTheAttractor) {
 TEST(Rifs, ChaosGamePointsEscapeAtTheCapAndLieWithinEpsilon) {
   const double eps = 0.01;
   const int depth = 10;
-  for (const auto& [scene, name] : {std::pair{"figure4-leaf-stem", "leaf"}, std::pair{"figure4-leaf-stem", "stem"},
-                                    std::pair{"figure2-gasket", "gasket"}, std::pair{"sierpinski-tetrahedron", "tetrahedron"},
-                                    std::pair{"menger-sponge", "sponge"}, std::pair{"rifs-two-components", "pair"}}) {
+  for (const auto& [scene, name] :
+       {std::pair{"figure4-leaf-stem", "leaf"}, std::pair{"figure4-leaf-stem", "stem"},
+        std::pair{"figure2-gasket", "gasket"}, std::pair{"sierpinski-tetrahedron", "tetrahedron"},
+        std::pair{"menger-sponge", "sponge"}, std::pair{"rifs-two-components", "pair"}}) {
     const auto s = system_of(scene, name);
     const auto points = s->chaos_game(name == std::string("sponge") ? 20000 : 100000, 3);
     int off = 0;
@@ -138,11 +153,13 @@ TEST(Rifs, ContinuousEscapeTimeHasNoJumpAboveItsBound) {
   for (double x = -0.9; x <= 0.9; x += 2e-5) {
     const double e = escape_time(*leaf, {x, 0.3, 0}, depth, true).value;
     const double d = escape_time(*leaf, {x, 0.3, 0}, depth, false).value;
-    if (e < depth && prev < depth) worst = std::max(worst, std::abs(e - prev));  // off the attractor
+    if (e < depth && prev < depth)
+      worst = std::max(worst, std::abs(e - prev));  // off the attractor
     worst_discrete = std::max(worst_discrete, std::abs(d - prev_d));
     prev = e, prev_d = d;
   }
-  std::printf("continuous escape time: largest step %.3f (discrete: %.0f)\n", worst, worst_discrete);
+  std::printf("continuous escape time: largest step %.3f (discrete: %.0f)\n", worst,
+              worst_discrete);
   EXPECT_LE(worst, kEscapeJumpBound);
   EXPECT_GE(worst_discrete, 1.0);  // the line does cross levels
 }
@@ -157,7 +174,8 @@ TEST(Rifs, EscapeGradientMatchesFiniteDifference) {
     const Vec3 fd = test::finite_difference_gradient(ev, p, 1e-7);
     const Vec3 fd2 = test::finite_difference_gradient(ev, p, 5e-8);
     const double v = ev.value(p);
-    if (v >= 8 || length(fd - fd2) > 1e-4 * (1 + length(fd))) continue;  // at a switch or on the attractor
+    if (v >= 8 || length(fd - fd2) > 1e-4 * (1 + length(fd)))
+      continue;  // at a switch or on the attractor
     ++checked;
     EXPECT_LT(length(ev.gradient(p).d - fd), 1e-4 * (1 + length(fd))) << p.x << "," << p.y;
   }
@@ -183,9 +201,12 @@ double hierarchy_agreement(const std::string& scene, const std::string& name, do
       differ += a != b;
       covered += a;
     }
-  std::printf("%s: hierarchy vs sphere tracing, %ld of 65536 px differ (%ld covered); %.1f evaluations vs %.1f balls "
-              "per pixel\n", name.c_str(), differ, covered, traced.stats.evaluations_per_pixel(65536),
-              walked.stats.evaluations_per_pixel(65536));
+  std::printf(
+      "%s: hierarchy vs sphere tracing, %ld of 65536 px differ (%ld covered); %.1f evaluations vs "
+      "%.1f balls "
+      "per pixel\n",
+      name.c_str(), differ, covered, traced.stats.evaluations_per_pixel(65536),
+      walked.stats.evaluations_per_pixel(65536));
   EXPECT_GT(covered, 5000);
   return 1 - differ / 65536.0;
 }
@@ -206,7 +227,8 @@ namespace {
 
 TEST(FractalNodes, IntervalsContainSampledValuesAndDistanceGradientIsExact) {
   const auto leaf = system_of("figure4-leaf-stem", "leaf");
-  for (const Field& f : {escape_field(leaf, 6, true), escape_field(leaf, 6, false), distance_field(leaf, 0.01)}) {
+  for (const Field& f :
+       {escape_field(leaf, 6, true), escape_field(leaf, 6, false), distance_field(leaf, 0.01)}) {
     PointEvaluator ev(compile(f));
     test::Random rng(23);
     const Box domain{{-1, -0.6, -0.3}, {1, 1.4, 0.3}};
@@ -224,7 +246,8 @@ TEST(FractalNodes, IntervalsContainSampledValuesAndDistanceGradientIsExact) {
   for (int i = 0; i < 500; ++i) {
     const Vec3 p{rng.uniform(-1, 1), rng.uniform(-0.6, 1.4), rng.uniform(-0.3, 0.3)};
     const Vec3 fd = test::finite_difference_gradient(ev, p, 1e-6);
-    if (length(fd - test::finite_difference_gradient(ev, p, 5e-7)) > 1e-6) continue;  // where the nearest ball changes
+    if (length(fd - test::finite_difference_gradient(ev, p, 5e-7)) > 1e-6)
+      continue;  // where the nearest ball changes
     EXPECT_LT(length(ev.gradient(p).d - fd), 1e-6);
   }
 }
@@ -240,7 +263,8 @@ namespace {
 TEST(JuliaEscape, CountOfSquaringIsTheClosedFormIterativeDistanceToTheCircle) {
   // |qⁿ(z)| = |z|^(2ⁿ), so the count is floor(log2(log(1/ε)/|log|z||)) + 1 (Hart 1995, §1).
   const Scene s = load_scene(test::source_path("scenes/figure1-circle-distances.toml"));
-  PointEvaluator iterated(compile(s.fields.at("iterated"))), closed(compile(s.fields.at("iterative")));
+  PointEvaluator iterated(compile(s.fields.at("iterated"))),
+      closed(compile(s.fields.at("iterative")));
   test::Random rng(25);
   int compared = 0;
   for (int i = 0; i < 20000; ++i) {

@@ -40,7 +40,8 @@ TEST(Compare, CountsCoverageColourAndNormalDifferences) {
   const Image a = disc(64, 20, 0.5f);
   const double tilt = 2 * std::numbers::pi / 180;  // 2° about y
   const Image b = disc(64, 22, 0.53f, {std::sin(tilt), 0, std::cos(tilt)});
-  const ImageComparison c = compare_images(a, b, {0.02f, 1, INFINITY}, NormalSource::Aov, NormalSource::Aov);
+  const ImageComparison c =
+      compare_images(a, b, {0.02f, 1, INFINITY}, NormalSource::Aov, NormalSource::Aov);
   EXPECT_EQ(c.coverage_differ, c.covered_b - c.covered_a);  // a's disc lies inside b's
   EXPECT_NEAR(c.coverage_iou, double(c.covered_a) / c.covered_b, 1e-12);
   EXPECT_NEAR(c.normal_mean, 2.0, 1e-4);
@@ -57,7 +58,8 @@ TEST(Compare, RgbEncodedNormalsDecode) {
   Image b = a;
   for (int y = 0; y < 16; ++y)
     for (int x = 0; x < 16; ++x)
-      if (b.at(x, y)[3] > 0) b.at(x, y)[0] = 0.5f, b.at(x, y)[1] = 1.0f, b.at(x, y)[2] = 0.5f;  // n = (0, 1, 0)
+      if (b.at(x, y)[3] > 0)
+        b.at(x, y)[0] = 0.5f, b.at(x, y)[1] = 1.0f, b.at(x, y)[2] = 0.5f;  // n = (0, 1, 0)
   const ImageComparison c = compare_images(a, b, {}, NormalSource::Aov, NormalSource::Rgb);
   EXPECT_TRUE(c.has_normals);
   EXPECT_NEAR(c.normal_max, 0, 1e-4);

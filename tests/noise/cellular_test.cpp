@@ -31,11 +31,13 @@ TEST(CellularNoise, SampledGradientsStayWithinTheBoundAndReach1Point2xOfIt) {
   for (const Kind& k : kKinds) {
     const Field f = field_of(k.expression);
     const Box domain{{-6, -6, -6}, {6, 6, 6}};
-    EXPECT_NEAR(lipschitz_bound(f, domain), k.lambda, 1e-9 * k.lambda) << k.expression;  // spectral_norm rounds up
+    EXPECT_NEAR(lipschitz_bound(f, domain), k.lambda, 1e-9 * k.lambda)
+        << k.expression;  // spectral_norm rounds up
     PointEvaluator ev(compile(f));
     test::Random rng(7);
     double largest = 0;
-    for (int i = 0; i < 40000; ++i) largest = std::max(largest, length(ev.gradient(rng.in_box(domain)).d));
+    for (int i = 0; i < 40000; ++i)
+      largest = std::max(largest, length(ev.gradient(rng.in_box(domain)).d));
     EXPECT_LE(largest, k.lambda * (1 + 1e-12)) << k.expression;
     EXPECT_GE(largest, k.lambda / 1.2) << k.expression;  // the tightness bar
   }
@@ -82,7 +84,8 @@ TEST(CellularNoise, GradientMatchesFiniteDifferencesAndValuesExactly) {
       const Vec3 fd2 = test::finite_difference_gradient(ev, p, 2e-5);
       if (length(fd - fd2) > 1e-6) continue;
       ++compared;
-      EXPECT_NEAR(length(d.d - fd), 0, 1e-6) << k.expression << " at " << p.x << ", " << p.y << ", " << p.z;
+      EXPECT_NEAR(length(d.d - fd), 0, 1e-6)
+          << k.expression << " at " << p.x << ", " << p.y << ", " << p.z;
     }
     EXPECT_GT(compared, 1800) << "most points lie away from the kinks";
   }
@@ -95,7 +98,8 @@ TEST(CellularNoise, IntervalsHoldEveryValueInTheirBox) {
     for (int b = 0; b < 200; ++b) {
       const Box box = rng.sub_box({{-8, -8, -8}, {8, 8, 8}}, b % 2 ? 0.05 : 1.5);
       const Interval iv = ev.interval(box);
-      EXPECT_LE(iv.width(), 2 * k.lambda * length(box.size()) + 1e-12) << "as tight as the bound allows";
+      EXPECT_LE(iv.width(), 2 * k.lambda * length(box.size()) + 1e-12)
+          << "as tight as the bound allows";
       for (int i = 0; i < 50; ++i) {
         const Vec3 p = rng.in_box(box);
         const double v = ev.value(p);
@@ -106,7 +110,8 @@ TEST(CellularNoise, IntervalsHoldEveryValueInTheirBox) {
 }
 
 TEST(CellularNoise, SeedsAndKindsAreDistinctFieldsAndEqualCallsTheSame) {
-  EXPECT_EQ(field_of("cellular(3, seed = 2)"), field_of("cellular(frequency = 3, seed = 2, kind = \\\"f1\\\")"));
+  EXPECT_EQ(field_of("cellular(3, seed = 2)"),
+            field_of("cellular(frequency = 3, seed = 2, kind = \\\"f1\\\")"));
   EXPECT_FALSE(field_of("cellular(3, seed = 2)") == field_of("cellular(3, seed = 3)"));
   EXPECT_FALSE(field_of("cellular(3)") == field_of("cellular(3, kind = 'f2-f1')"));
 }

@@ -34,7 +34,11 @@ double largest_sampled_gradient(PointEvaluator& ev, int starts, std::uint64_t se
     for (double step = 0.05; step > 1e-6;) {
       const Vec3 q = p + rng.direction() * step;
       const double gq = length(ev.gradient(q).d);
-      if (gq > g) { g = gq; p = q; } else step *= 0.9;
+      if (gq > g) {
+        g = gq;
+        p = q;
+      } else
+        step *= 0.9;
     }
     top = std::max(top, g);
   }
@@ -48,8 +52,8 @@ TEST(Noise, SingleOctaveBoundIsSoundAndWithinTenPercent) {
   // The tightness requirement: bound ≤ 1.1 × the largest gradient found.
   EXPECT_LE(kNoiseLipschitz, 1.1 * sampled) << "sampled max " << sampled;
   RecordProperty("sampled_max_gradient", std::to_string(sampled));
-  std::printf("noise: bound %.4f, largest sampled gradient %.4f, ratio %.3f\n", kNoiseLipschitz, sampled,
-              kNoiseLipschitz / sampled);
+  std::printf("noise: bound %.4f, largest sampled gradient %.4f, ratio %.3f\n", kNoiseLipschitz,
+              sampled, kNoiseLipschitz / sampled);
 }
 
 TEST(Noise, FbmBoundOverSampledMaximum) {
@@ -61,10 +65,11 @@ TEST(Noise, FbmBoundOverSampledMaximum) {
     PointEvaluator ev(compile(f));
     Random rng(5);
     double sampled = 0;
-    for (int i = 0; i < 200000; ++i) sampled = std::max(sampled, length(ev.gradient(rng.in_box(d)).d));
+    for (int i = 0; i < 200000; ++i)
+      sampled = std::max(sampled, length(ev.gradient(rng.in_box(d)).d));
     EXPECT_LE(sampled, bound);
-    std::printf("fbm %d octaves: bound %.3f, sampled max %.3f, bound/sampled %.2f\n", octaves, bound, sampled,
-                bound / sampled);
+    std::printf("fbm %d octaves: bound %.3f, sampled max %.3f, bound/sampled %.2f\n", octaves,
+                bound, sampled, bound / sampled);
   }
 }
 
@@ -76,14 +81,15 @@ TEST(Noise, RangeAndZerosAtLatticePoints) {
     peak = std::max(peak, std::abs(gradient_noise(p.x, p.y, p.z)));
   }
   EXPECT_LE(peak, kNoiseRange);
-  EXPECT_GT(peak, 0.5);  // not degenerate
+  EXPECT_GT(peak, 0.5);                             // not degenerate
   EXPECT_EQ(gradient_noise(3.0, -7.0, 12.0), 0.0);  // gradient noise vanishes on the lattice
 }
 
 TEST(Noise, PeriodIs289) {
   Random rng(7);
   for (int i = 0; i < 1000; ++i) {
-    const double x = std::floor(rng.uniform(-50, 50)) + 0.25, y = rng.uniform(-50, 50), z = rng.uniform(-50, 50);
+    const double x = std::floor(rng.uniform(-50, 50)) + 0.25, y = rng.uniform(-50, 50),
+                 z = rng.uniform(-50, 50);
     // fx is exact for x = k + 0.25, so the two values agree to rounding of y and z only.
     EXPECT_NEAR(gradient_noise(x, y, z), gradient_noise(x + 289, y, z), 1e-12);
   }
@@ -105,14 +111,15 @@ TEST(Noise, FloatAndDoubleAgreeToFloatPrecision) {
 TEST(Noise, SimdBatchIsTheScalarFloatNoiseBitForBit) {
   // The batch evaluator's noise runs many lanes at once on the CPU's widest instruction set
   // (chosen at run time) and must give the bits of gradient_noise<float>, lane by lane:
-  // every kernel this CPU can run (the baseline, and AVX2 and AVX-512 where present). The points mix
-  // random ones over two periods with the cases that take other paths: lattice points, signed
+  // every kernel this CPU can run (the baseline, and AVX2 and AVX-512 where present). The points
+  // mix random ones over two periods with the cases that take other paths: lattice points, signed
   // zeros, values just below integers, huge, infinite and NaN coordinates (a group holding one
   // falls back to the scalar code), and a length that leaves a short last group.
   Random rng(21);
   std::vector<float> x, y, z;
-  const float special[] = {0.f, -0.f, 1.f, -1.f, 288.f, 289.f, -289.f, 0.99999994f, -0.99999994f,
-                           8388607.f, 8388608.f, -8388609.f, 3e9f, INFINITY, -INFINITY, NAN, 1e-30f};
+  const float special[] = {0.f,    -0.f,        1.f,          -1.f,      288.f,     289.f,
+                           -289.f, 0.99999994f, -0.99999994f, 8388607.f, 8388608.f, -8388609.f,
+                           3e9f,   INFINITY,    -INFINITY,    NAN,       1e-30f};
   for (int i = 0; i < 20011; ++i) {
     const Vec3 p = rng.in_box({{-300, -300, -300}, {300, 300, 300}});
     x.push_back(float(p.x)), y.push_back(float(p.y)), z.push_back(float(p.z));
@@ -122,17 +129,19 @@ TEST(Noise, SimdBatchIsTheScalarFloatNoiseBitForBit) {
   const LatticeShift shift{37, 71, 13};
   const auto kernels = detail::noise_kernels();
   ASSERT_FALSE(kernels.empty());
-  std::printf("batch noise kernels on this CPU: %zu (chosen: %s)\n", kernels.size(), detail::noise_kernel_name());
+  std::printf("batch noise kernels on this CPU: %zu (chosen: %s)\n", kernels.size(),
+              detail::noise_kernel_name());
   int differ = 0;
   for (const detail::NoiseKernel& kernel : kernels) {
     std::vector<float> got(x.size());
     kernel.run(x.data(), y.data(), z.data(), got.data(), x.size(), shift);
     for (std::size_t i = 0; i < x.size(); ++i) {
       const float want = gradient_noise(x[i], y[i], z[i], shift);
-      if (std::memcmp(&got[i], &want, sizeof want) == 0 || (std::isnan(got[i]) && std::isnan(want))) continue;
+      if (std::memcmp(&got[i], &want, sizeof want) == 0 || (std::isnan(got[i]) && std::isnan(want)))
+        continue;
       if (++differ <= 5)
-        ADD_FAILURE() << kernel.name << " at (" << x[i] << ", " << y[i] << ", " << z[i] << "): " << got[i]
-                      << ", scalar " << want;
+        ADD_FAILURE() << kernel.name << " at (" << x[i] << ", " << y[i] << ", " << z[i]
+                      << "): " << got[i] << ", scalar " << want;
     }
   }
   // And the entry point the batch evaluator calls.
@@ -140,7 +149,8 @@ TEST(Noise, SimdBatchIsTheScalarFloatNoiseBitForBit) {
   gradient_noise_batch(x.data(), y.data(), z.data(), dispatched.data(), x.size(), shift);
   for (std::size_t i = 0; i < x.size(); ++i) {
     const float want = gradient_noise(x[i], y[i], z[i], shift);
-    differ += !(std::memcmp(&dispatched[i], &want, sizeof want) == 0 || (std::isnan(dispatched[i]) && std::isnan(want)));
+    differ += !(std::memcmp(&dispatched[i], &want, sizeof want) == 0 ||
+                (std::isnan(dispatched[i]) && std::isnan(want)));
   }
   EXPECT_EQ(differ, 0);
 }

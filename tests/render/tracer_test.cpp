@@ -45,13 +45,15 @@ TEST(Camera, PixelRayHitsATinySphereAtExactlyThatPixel) {
   for (auto [i, j] : {std::pair{5, 7}, std::pair{40, 30}, std::pair{63, 0}, std::pair{0, 47}}) {
     // A sphere far smaller than a pixel's footprint, centred on the pixel's ray.
     const Vec3 c = pc.pixel_ray(i, j).at(4.0);
-    const Scene s = scene_with(sphere(0.004, c), cam, {c - Vec3{0.01, 0.01, 0.01}, c + Vec3{0.01, 0.01, 0.01}});
+    const Scene s =
+        scene_with(sphere(0.004, c), cam, {c - Vec3{0.01, 0.01, 0.01}, c + Vec3{0.01, 0.01, 0.01}});
     RenderOptions o = render_options(s, *s.surface);
     o.width = w, o.height = h;
     const RenderResult r = render(*s.surface, s.view(), o);
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x)
-        EXPECT_EQ(r.image.at(x, y)[STATUS], (x == i && y == j) ? 1.0f : 0.0f) << "pixel " << x << "," << y;
+        EXPECT_EQ(r.image.at(x, y)[STATUS], (x == i && y == j) ? 1.0f : 0.0f)
+            << "pixel " << x << "," << y;
   }
 }
 
@@ -125,7 +127,8 @@ Exact plane_hit(const Ray& r, Vec3 n, double offset) {
 Exact torus_hit(const Ray& r, double R, double rr) {
   using LD = long double;
   const auto q = [&](LD t) {
-    const LD x = r.origin.x + t * r.dir.x, y = r.origin.y + t * r.dir.y, z = r.origin.z + t * r.dir.z;
+    const LD x = r.origin.x + t * r.dir.x, y = r.origin.y + t * r.dir.y,
+             z = r.origin.z + t * r.dir.z;
     const LD s = x * x + y * y + z * z + R * R - rr * rr;
     return s * s - 4 * R * R * (x * x + z * z);
   };
@@ -178,45 +181,54 @@ TEST_P(AnalyticTest, HitsAndNormalsMatchTheExactIntersection) {
   const Scene s = scene_with(c.field, cam, {{-2, -2, -2}, {2, 2, 2}});
   // Sphere tracing (with packets, the default) and segment tracing (per ray, local bounds).
   for (const TracerKind kind : {TracerKind::Sphere, TracerKind::Segment}) {
-  RenderOptions o = render_options(s, *s.surface);
-  o.width = o.height = 512;
-  o.tracer.kind = kind;
-  const RenderResult res = render(*s.surface, s.view(), o);
-  const PinholeCamera pc(cam, o.width, o.height);
-  long covered = 0, coverage_mismatch = 0, slivers = 0;
-  double worst_t = 0, worst_angle = 0;
-  for (int j = 0; j < o.height; ++j)
-    for (int i = 0; i < o.width; ++i) {
-      const Ray world = pc.pixel_ray(i, j);
-      const Span span = clip(world, s.bounds);
-      const Ray local = c.place.to_local(world);
-      Exact e = c.exact(local);
-      if (e.hit && (span.empty() || e.t < span.enter || e.t > span.exit)) e.hit = false;
-      const float* px = res.image.at(i, j);
-      ASSERT_NE(px[STATUS], 2.0f) << c.name << ": step cap at " << i << "," << j;
-      if (e.hit != (px[STATUS] == 1)) {
-        // A ray inside the solid for less than 2·hit_tolerance may be taken either way: the
-        // tracer's crossing probe looks 2·tolerance ahead (tracer.h).
-        if (e.hit && e.chord < 2 * o.tracer.hit_tolerance) ++slivers; else ++coverage_mismatch;
-        continue;
+    RenderOptions o = render_options(s, *s.surface);
+    o.width = o.height = 512;
+    o.tracer.kind = kind;
+    const RenderResult res = render(*s.surface, s.view(), o);
+    const PinholeCamera pc(cam, o.width, o.height);
+    long covered = 0, coverage_mismatch = 0, slivers = 0;
+    double worst_t = 0, worst_angle = 0;
+    for (int j = 0; j < o.height; ++j)
+      for (int i = 0; i < o.width; ++i) {
+        const Ray world = pc.pixel_ray(i, j);
+        const Span span = clip(world, s.bounds);
+        const Ray local = c.place.to_local(world);
+        Exact e = c.exact(local);
+        if (e.hit && (span.empty() || e.t < span.enter || e.t > span.exit)) e.hit = false;
+        const float* px = res.image.at(i, j);
+        ASSERT_NE(px[STATUS], 2.0f) << c.name << ": step cap at " << i << "," << j;
+        if (e.hit != (px[STATUS] == 1)) {
+          // A ray inside the solid for less than 2·hit_tolerance may be taken either way: the
+          // tracer's crossing probe looks 2·tolerance ahead (tracer.h).
+          if (e.hit && e.chord < 2 * o.tracer.hit_tolerance)
+            ++slivers;
+          else
+            ++coverage_mismatch;
+          continue;
+        }
+        if (!e.hit) continue;
+        ++covered;
+        worst_t = std::max(worst_t, std::abs(double(px[Z]) - e.t));
+        const Vec3 n = c.place.normal_to_world(e.normal);
+        const Vec3 got{px[NX], px[NY], px[NZ]};
+        worst_angle =
+            std::max(worst_angle, std::acos(std::clamp(dot(n, got) / length(got), -1.0, 1.0)) *
+                                      180 / std::numbers::pi);
       }
-      if (!e.hit) continue;
-      ++covered;
-      worst_t = std::max(worst_t, std::abs(double(px[Z]) - e.t));
-      const Vec3 n = c.place.normal_to_world(e.normal);
-      const Vec3 got{px[NX], px[NY], px[NZ]};
-      worst_angle = std::max(worst_angle, std::acos(std::clamp(dot(n, got) / length(got), -1.0, 1.0)) * 180 / std::numbers::pi);
-    }
-  const std::string what = c.name + ", " + tracer_name(kind) + " tracer";
-  EXPECT_EQ(coverage_mismatch, 0) << what;
-  EXPECT_LE(slivers, 4) << what;  // edge-grazing rays: a handful of the 262144 at most
-  EXPECT_GT(covered, 1000) << what;
-  // Issue thresholds: hit distance within 1e-5 (Z is stored as float: ~5e-7 at t ≈ 5), normals within 0.01°.
-  EXPECT_LE(worst_t, 1e-5) << what;
-  EXPECT_LE(worst_angle, 0.01) << what;
-  std::printf("%-8s %-7s covered %ld px (%ld sliver px either way), worst |t - exact| %.2e, worst normal %.2e deg, "
-              "%.1f evaluations/pixel\n", c.name.c_str(), tracer_name(kind), covered, slivers, worst_t, worst_angle,
-              res.stats.evaluations_per_pixel(o.width * o.height));
+    const std::string what = c.name + ", " + tracer_name(kind) + " tracer";
+    EXPECT_EQ(coverage_mismatch, 0) << what;
+    EXPECT_LE(slivers, 4) << what;  // edge-grazing rays: a handful of the 262144 at most
+    EXPECT_GT(covered, 1000) << what;
+    // Issue thresholds: hit distance within 1e-5 (Z is stored as float: ~5e-7 at t ≈ 5), normals
+    // within 0.01°.
+    EXPECT_LE(worst_t, 1e-5) << what;
+    EXPECT_LE(worst_angle, 0.01) << what;
+    std::printf(
+        "%-8s %-7s covered %ld px (%ld sliver px either way), worst |t - exact| %.2e, worst normal "
+        "%.2e deg, "
+        "%.1f evaluations/pixel\n",
+        c.name.c_str(), tracer_name(kind), covered, slivers, worst_t, worst_angle,
+        res.stats.evaluations_per_pixel(o.width * o.height));
   }
 }
 
@@ -225,11 +237,22 @@ std::vector<AnalyticCase> analytic_cases() {
   const Vec3 off{0.15, -0.1, 0.2};
   const Placed placed{rot, off};
   return {
-      {"sphere", translate(sphere(1.0), off), {Mat3{}, off}, [](const Ray& r) { return sphere_hit(r, 1.0); }},
-      {"box", transform(box({1.2, 0.8, 1.0}), rot, off), placed, [](const Ray& r) { return box_hit(r, {0.6, 0.4, 0.5}); }},
-      {"torus", transform(torus(0.8, 0.3), rot, off), placed, [](const Ray& r) { return torus_hit(r, 0.8, 0.3); }},
-      {"plane", rotate(plane({0, 1, 0}, -0.3), {1, 0, 0.3}, 0.4), {rotation({1, 0, 0.3}, 0.4), {}},
-       [](const Ray& r) { return plane_hit(r, {0, 1, 0}, -0.3); }},
+      {"sphere",
+       translate(sphere(1.0), off),
+       {Mat3{}, off},
+       [](const Ray& r) { return sphere_hit(r, 1.0); }},
+      {"box", transform(box({1.2, 0.8, 1.0}), rot, off), placed,
+       [](const Ray& r) {
+         return box_hit(r, {0.6, 0.4, 0.5});
+       }},
+      {"torus", transform(torus(0.8, 0.3), rot, off), placed,
+       [](const Ray& r) { return torus_hit(r, 0.8, 0.3); }},
+      {"plane",
+       rotate(plane({0, 1, 0}, -0.3), {1, 0, 0.3}, 0.4),
+       {rotation({1, 0, 0.3}, 0.4), {}},
+       [](const Ray& r) {
+         return plane_hit(r, {0, 1, 0}, -0.3);
+       }},
   };
 }
 
@@ -258,9 +281,12 @@ TEST_P(RoughSceneTest, NoStepCapAndCoverageAgreesWithFineMarch) {
       covered += a;
     }
   const double agree = 1 - double(differ) / (o.width * o.height);
-  std::printf("%s: coverage agreement %.5f (%ld of %d px differ, %ld covered); %.1f vs %.1f evaluations/pixel\n",
-              GetParam().c_str(), agree, differ, o.width * o.height, covered,
-              sphere.stats.evaluations_per_pixel(o.width * o.height), march.stats.evaluations_per_pixel(o.width * o.height));
+  std::printf(
+      "%s: coverage agreement %.5f (%ld of %d px differ, %ld covered); %.1f vs %.1f "
+      "evaluations/pixel\n",
+      GetParam().c_str(), agree, differ, o.width * o.height, covered,
+      sphere.stats.evaluations_per_pixel(o.width * o.height),
+      march.stats.evaluations_per_pixel(o.width * o.height));
   EXPECT_GE(agree, 0.999);  // the issue's threshold
   EXPECT_GT(covered, 500);
 }
@@ -284,7 +310,10 @@ TEST_P(RoughSceneTest, PacketsAgreeWithPerRayDoubleTracing) {
     for (int i = 0; i < o.width; ++i) {
       const float* a = packets.image.at(i, j);
       const float* b = per_ray.image.at(i, j);
-      if ((a[STATUS] == 1) != (b[STATUS] == 1)) { ++differ; continue; }
+      if ((a[STATUS] == 1) != (b[STATUS] == 1)) {
+        ++differ;
+        continue;
+      }
       if (a[STATUS] != 1) continue;
       ++both;
       worst_depth = std::max(worst_depth, std::abs(double(a[Z]) - b[Z]) / b[Z]);
@@ -292,13 +321,17 @@ TEST_P(RoughSceneTest, PacketsAgreeWithPerRayDoubleTracing) {
       worst_normal = std::max(worst_normal, std::acos(std::min(1.0, c)) * 180 / M_PI);
     }
   const long pixels = o.width * o.height;
-  std::printf("%s: packets vs per ray: %ld of %ld px differ in coverage; depth rel. max %.2e, normal max %.3g deg; "
-              "%.1f vs %.1f evaluations/pixel\n", GetParam().c_str(), differ, pixels, worst_depth, worst_normal,
-              packets.stats.evaluations_per_pixel(pixels), per_ray.stats.evaluations_per_pixel(pixels));
+  std::printf(
+      "%s: packets vs per ray: %ld of %ld px differ in coverage; depth rel. max %.2e, normal max "
+      "%.3g deg; "
+      "%.1f vs %.1f evaluations/pixel\n",
+      GetParam().c_str(), differ, pixels, worst_depth, worst_normal,
+      packets.stats.evaluations_per_pixel(pixels), per_ray.stats.evaluations_per_pixel(pixels));
   EXPECT_LE(differ, pixels / 2000);  // ≤ 0.05 %: 8 pixels of 16384
   EXPECT_GT(both, 1000);
   EXPECT_LT(worst_depth, 1e-5);
-  EXPECT_NEAR(packets.stats.evaluations_per_pixel(pixels), per_ray.stats.evaluations_per_pixel(pixels),
+  EXPECT_NEAR(packets.stats.evaluations_per_pixel(pixels),
+              per_ray.stats.evaluations_per_pixel(pixels),
               0.05 * per_ray.stats.evaluations_per_pixel(pixels));
 }
 
@@ -320,14 +353,19 @@ TEST_P(RoughSceneTest, SegmentTracingAgreesWithSphereTracingInFewerEvaluations) 
     for (int i = 0; i < o.width; ++i) {
       const float* a = sphere.image.at(i, j);
       const float* b = segment.image.at(i, j);
-      if ((a[STATUS] == 1) != (b[STATUS] == 1)) { ++differ; continue; }
+      if ((a[STATUS] == 1) != (b[STATUS] == 1)) {
+        ++differ;
+        continue;
+      }
       if (a[STATUS] == 1) worst_depth = std::max(worst_depth, std::abs(double(a[Z]) - b[Z]) / a[Z]);
     }
   const long pixels = o.width * o.height;
-  const double e_sphere = sphere.stats.evaluations_per_pixel(pixels), e_segment = segment.stats.evaluations_per_pixel(pixels);
-  std::printf("%s: segment vs sphere tracing: %ld of %ld px differ in coverage, depth rel. max %.2e; "
-              "%.1f vs %.1f evaluations/pixel (%.2fx)\n", GetParam().c_str(), differ, pixels, worst_depth, e_segment,
-              e_sphere, e_sphere / e_segment);
+  const double e_sphere = sphere.stats.evaluations_per_pixel(pixels),
+               e_segment = segment.stats.evaluations_per_pixel(pixels);
+  std::printf(
+      "%s: segment vs sphere tracing: %ld of %ld px differ in coverage, depth rel. max %.2e; "
+      "%.1f vs %.1f evaluations/pixel (%.2fx)\n",
+      GetParam().c_str(), differ, pixels, worst_depth, e_segment, e_sphere, e_sphere / e_segment);
   EXPECT_EQ(segment.stats.step_cap_pixels, 0);
   EXPECT_LE(differ, pixels / 2000);  // ≤ 0.05 %
   EXPECT_LT(worst_depth, 1e-5);
@@ -335,16 +373,19 @@ TEST_P(RoughSceneTest, SegmentTracingAgreesWithSphereTracingInFewerEvaluations) 
 }
 
 INSTANTIATE_TEST_SUITE_P(Bundled, RoughSceneTest,
-                         ::testing::Values("hypertexture-sphere", "figure5-ramiform", "figure6-fir-branch"),
+                         ::testing::Values("hypertexture-sphere", "figure5-ramiform",
+                                           "figure6-fir-branch"),
                          [](const auto& info) {
                            std::string n = info.param;
-                           for (char& ch : n) if (ch == '-') ch = '_';
+                           for (char& ch : n)
+                             if (ch == '-') ch = '_';
                            return n;
                          });
 
 TEST(PovTracer, AgreesWithSphereTracingOnASphereWithinItsAccuracy) {
   const RenderResult a = render_unit_sphere(64);
-  const RenderResult b = render_unit_sphere(64, [](RenderOptions& o) { o.tracer.kind = TracerKind::Pov; });
+  const RenderResult b =
+      render_unit_sphere(64, [](RenderOptions& o) { o.tracer.kind = TracerKind::Pov; });
   const double accuracy = TracerSettings{}.accuracy;
   for (int j = 0; j < 64; ++j)
     for (int i = 0; i < 64; ++i) {
@@ -366,7 +407,8 @@ TEST(SphereTracer, OverRelaxationKeepsTheImageAndSavesSteps) {
   const RenderResult relaxed = render(*s.surface, s.view(), o);
   long differ = 0;
   for (int j = 0; j < 64; ++j)
-    for (int i = 0; i < 64; ++i) differ += plain.image.at(i, j)[STATUS] != relaxed.image.at(i, j)[STATUS];
+    for (int i = 0; i < 64; ++i)
+      differ += plain.image.at(i, j)[STATUS] != relaxed.image.at(i, j)[STATUS];
   EXPECT_LE(differ, 4);  // the safe fallback never oversteps; a few grazing pixels may flip
   EXPECT_LT(relaxed.stats.evaluations, plain.stats.evaluations);
 }
@@ -420,7 +462,8 @@ TEST(Shading, ShadowRaysDarkenWhatTheyShouldAndNothingElse) {
   Camera cam;
   cam.eye = {0, 3, 4};
   cam.look_at = {0, 0, 0};
-  Scene s = scene_with(csg_union(sphere(0.5, {0, 0.8, 0}), plane({0, 1, 0}, 0)), cam, {{-3, -0.5, -3}, {3, 2, 3}});
+  Scene s = scene_with(csg_union(sphere(0.5, {0, 0.8, 0}), plane({0, 1, 0}, 0)), cam,
+                       {{-3, -0.5, -3}, {3, 2, 3}});
   s.light.direction = {0, -1, 0};  // straight down: the shadow is the disc under the ball
   RenderOptions o = render_options(s, *s.surface);
   o.width = o.height = 96;
@@ -434,7 +477,8 @@ TEST(Shading, ShadowRaysDarkenWhatTheyShouldAndNothingElse) {
       const float a = lit.image.at(i, j)[R], b = shadowed.image.at(i, j)[R];
       const Ray ray = pc.pixel_ray(i, j);
       const Vec3 p = ray.at(shadowed.image.at(i, j)[Z]);
-      const bool under_ball = shadowed.image.at(i, j)[STATUS] == 1 && p.y < 0.01 && std::hypot(p.x, p.z) < 0.49;
+      const bool under_ball =
+          shadowed.image.at(i, j)[STATUS] == 1 && p.y < 0.01 && std::hypot(p.x, p.z) < 0.49;
       if (b < a - 1e-6) ++darkened;
       if ((b < a - 1e-6) != under_ball && std::abs(std::hypot(p.x, p.z) - 0.5) > 0.02) ++wrong;
     }

@@ -25,7 +25,8 @@ TEST(Scene, ExpressionsBuildTheExpectedField) {
 r = "0.5 * 2"
 ball = "sphere(radius = r, center = [1, 0, 0])"
 surface = "translate(ball, [0, 1, 0]) + 0 * x"
-)TOML", "t.toml");
+)TOML",
+                              "t.toml");
   PointEvaluator ev(compile(*s.surface));
   EXPECT_NEAR(ev.value({1, 1, 0}), -1, 1e-15);
   EXPECT_NEAR(ev.value({3, 1, 0}), 1, 1e-15);
@@ -36,8 +37,9 @@ surface = "translate(ball, [0, 1, 0]) + 0 * x"
 // "segment" while the command line could).
 TEST(Scene, EveryTracerTheCommandLineKnowsIsAcceptedInAFile) {
   for (TracerKind k : kTracerKinds) {
-    const Scene s = parse_scene(std::string("[fields]\nsurface = \"x\"\n[render]\ntracer = \"") + tracer_name(k) + "\"\n",
-                                "t.toml");
+    const Scene s = parse_scene(
+        std::string("[fields]\nsurface = \"x\"\n[render]\ntracer = \"") + tracer_name(k) + "\"\n",
+        "t.toml");
     EXPECT_EQ(s.render.tracer, k) << tracer_name(k);
   }
 }
@@ -61,60 +63,105 @@ TEST_P(BadSceneTest, ErrorPointsAtTheProblem) {
     EXPECT_EQ(e.pos().column, c.column) << e.what();
     EXPECT_NE(std::string(e.what()).find(c.message), std::string::npos) << e.what();
     // The display names the file position first, as compilers do.
-    EXPECT_EQ(std::string(e.what()).rfind("bad.toml:" + std::to_string(c.line) + ":", 0), 0u) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("bad.toml:" + std::to_string(c.line) + ":", 0), 0u)
+        << e.what();
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Catalogue, BadSceneTest, ::testing::Values(
-    BadScene{"toml_syntax", "[fields\nsurface = \"x\"\n", 1, 8, ""},
-    BadScene{"unknown_top_key", "titel = \"a\"\n[fields]\nsurface = \"x\"\n", 1, 1, "unknown key 'titel'"},
-    BadScene{"unknown_camera_key", "[fields]\nsurface = \"x\"\n[camera]\nfvo = 40\n", 4, 1, "unknown key 'fvo' in [camera]"},
-    BadScene{"wrong_type", "[fields]\nsurface = \"x\"\n[camera]\nfov = \"wide\"\n", 4, 7, "'fov' must be a number"},
-    BadScene{"unknown_name", "[fields]\nsurface = \"sphere(1) + bump\"\n", 2, 24, "unknown name 'bump'"},
-    BadScene{"unknown_function", "[fields]\nsurface = \"sphre(radius = 1)\"\n", 2, 12, "did you mean"},
-    BadScene{"unknown_argument", "[fields]\nsurface = \"sphere(raduis = 1)\"\n", 2, 19, "no parameter 'raduis'"},
-    BadScene{"negative_radius", "[fields]\nsurface = \"sphere(radius = -1)\"\n", 2, 28, "radius must be > 0"},
-    BadScene{"blend_degree", "[fields]\nsurface = \"blend(x, y, ra = 1, rb = 1, p = 0)\"\n", 2, 44, "degree p must be > 0"},
-    BadScene{"octaves", "[fields]\nsurface = \"fbm(octaves = 25)\"\n", 2, 26, "octaves must be from 1 to 24"},
-    BadScene{"cycle", "[fields]\na = \"b + 1\"\nb = \"sin(a)\"\nsurface = \"a\"\n", 3, 10, "cycle"},
-    BadScene{"syntax_in_expression", "[fields]\nsurface = \"sphere(1) +\"\n", 2, 23, "expected a value"},
-    BadScene{"vector_size", "[fields]\nsurface = \"translate(x, [1, 2])\"\n", 2, 25, "3 components"},
-    BadScene{"field_as_number", "[fields]\nsurface = \"sphere(radius = x)\"\n", 2, 28, "must be a constant number"},
-    BadScene{"missing_surface", "[fields]\nbody = \"x\"\n[render]\nfield = \"bod\"\n", 4, 9, "no field named 'bod'"},
-    BadScene{"image_too_big", "[fields]\nsurface = \"x\"\n[render]\nsize = [100000, 10]\n", 4, 8, "'size' must be two integers"},
-    BadScene{"nan_number", "[fields]\nsurface = \"x\"\n[camera]\nfov = nan\n", 4, 7, "must be finite"},
-    BadScene{"bad_bounds", "[fields]\nsurface = \"x\"\n[bounds]\nmin = [1, 1, 1]\nmax = [0, 2, 2]\n", 5, 7, "max must exceed min"},
-    BadScene{"deep_nesting", "[fields]\nsurface = \"" + std::string(300, '(') + "x" + std::string(300, ')') + "\"\n", 2, 212, "nested deeper"},
-    BadScene{"multiline_position", "[fields]\nsurface = \"\"\"\nsphere(1)\n  + oops\"\"\"\n", 4, 5, "unknown name 'oops'"},
-    BadScene{"reserved_name", "[fields]\nsin = \"x\"\nsurface = \"x\"\n", 2, 1, "reserved"},
-    BadScene{"ifs_not_contractive", "[ifs.a]\nmaps = [[0.5, 0, 0, 0, 0.5, 0],\n        [1.5, 0, 0, 0, 0.2, 0]]\n[fields]\nsurface = \"escape(a)\"\n",
-             3, 9, "map 1 is not contractive: its operator 2-norm is 1.5"},
-    BadScene{"ifs_singular", "[ifs.a]\nmaps = [[0.5, 0.5, 0, 0.5, 0.5, 0]]\n[fields]\nsurface = \"escape(a)\"\n", 2, 9,
-             "map 0 is not invertible"},
-    BadScene{"ifs_unfed_vertex", "[ifs.a]\nmaps = [[0.5, 0, 0, 0, 0.5, 0], [0.5, 0, 1, 0, 0.5, 0]]\nedges = [[0, 0]]\n[fields]\nsurface = \"escape(a)\"\n",
-             2, 33, "map 1 has no incoming edge"},
-    BadScene{"ifs_edge_range", "[ifs.a]\nmaps = [[0.5, 0, 0, 0, 0.5, 0]]\nedges = [[0, 2]]\n[fields]\nsurface = \"escape(a)\"\n", 3, 9,
-             "does not exist"},
-    BadScene{"ifs_map_size", "[ifs.a]\nmaps = [[0.5, 0, 0, 0.5]]\n[fields]\nsurface = \"escape(a)\"\n", 2, 9, "6 numbers"},
-    BadScene{"ifs_as_field", "[ifs.a]\nmaps = [[0.5, 0, 0, 0, 0.5, 0]]\n[fields]\nsurface = \"a + 1\"\n", 4, 12,
-             "a fractal system cannot be added"},
-    BadScene{"ifs_depth", "[ifs.a]\nmaps = [[0.5, 0, 0, 0, 0.5, 0]]\n[fields]\nsurface = \"escape(a, depth = 100)\"\n", 4, 30,
-             "depth must be from 1 to 64"},
-    BadScene{"tracer_choice", "[fields]\nsurface = \"x\"\n[render]\ntracer = \"magic\"\n", 4, 10, "must be one of"},
-    // The harness's tables.
-    BadScene{"expect_renderer", "[fields]\nsurface = \"x\"\n[expect.mitsuba]\ncoverage_iou = \">= 1\"\n", 3, 9,
-             "[expect.mitsuba]: no such renderer"},
-    BadScene{"expect_metric", "[fields]\nsurface = \"x\"\n[expect.povray]\ncoverage_iuo = \">= 1\"\n", 4, 1,
-             "did you mean 'coverage_iou'"},
-    BadScene{"expect_not_string", "[fields]\nsurface = \"x\"\n[expect.povray]\npsnr = 40\n", 4, 8, "must be a string"},
-    BadScene{"expect_operator", "[fields]\nsurface = \"x\"\n[expect.blender]\npsnr = \"= 40\"\n", 4, 8,
-             "must start with >=, <=, > or <"},
-    BadScene{"expect_number", "[fields]\nsurface = \"x\"\n[expect.blender]\npsnr = \">= forty\"\n", 4, 8,
-             "does not end in a finite number"},
-    BadScene{"expect_nan", "[fields]\nsurface = \"x\"\n[expect.blender]\npsnr = \">= nan\"\n", 4, 8,
-             "does not end in a finite number"},
-    BadScene{"harness_voxels", "[fields]\nsurface = \"x\"\n[harness]\nvoxel_divisions = 100000\n", 4, 19,
-             "'voxel_divisions' must be from 8 to 2048"}),
+INSTANTIATE_TEST_SUITE_P(
+    Catalogue, BadSceneTest,
+    ::testing::Values(
+        BadScene{"toml_syntax", "[fields\nsurface = \"x\"\n", 1, 8, ""},
+        BadScene{"unknown_top_key", "titel = \"a\"\n[fields]\nsurface = \"x\"\n", 1, 1,
+                 "unknown key 'titel'"},
+        BadScene{"unknown_camera_key", "[fields]\nsurface = \"x\"\n[camera]\nfvo = 40\n", 4, 1,
+                 "unknown key 'fvo' in [camera]"},
+        BadScene{"wrong_type", "[fields]\nsurface = \"x\"\n[camera]\nfov = \"wide\"\n", 4, 7,
+                 "'fov' must be a number"},
+        BadScene{"unknown_name", "[fields]\nsurface = \"sphere(1) + bump\"\n", 2, 24,
+                 "unknown name 'bump'"},
+        BadScene{"unknown_function", "[fields]\nsurface = \"sphre(radius = 1)\"\n", 2, 12,
+                 "did you mean"},
+        BadScene{"unknown_argument", "[fields]\nsurface = \"sphere(raduis = 1)\"\n", 2, 19,
+                 "no parameter 'raduis'"},
+        BadScene{"negative_radius", "[fields]\nsurface = \"sphere(radius = -1)\"\n", 2, 28,
+                 "radius must be > 0"},
+        BadScene{"blend_degree", "[fields]\nsurface = \"blend(x, y, ra = 1, rb = 1, p = 0)\"\n", 2,
+                 44, "degree p must be > 0"},
+        BadScene{"octaves", "[fields]\nsurface = \"fbm(octaves = 25)\"\n", 2, 26,
+                 "octaves must be from 1 to 24"},
+        BadScene{"cycle", "[fields]\na = \"b + 1\"\nb = \"sin(a)\"\nsurface = \"a\"\n", 3, 10,
+                 "cycle"},
+        BadScene{"syntax_in_expression", "[fields]\nsurface = \"sphere(1) +\"\n", 2, 23,
+                 "expected a value"},
+        BadScene{"vector_size", "[fields]\nsurface = \"translate(x, [1, 2])\"\n", 2, 25,
+                 "3 components"},
+        BadScene{"field_as_number", "[fields]\nsurface = \"sphere(radius = x)\"\n", 2, 28,
+                 "must be a constant number"},
+        BadScene{"missing_surface", "[fields]\nbody = \"x\"\n[render]\nfield = \"bod\"\n", 4, 9,
+                 "no field named 'bod'"},
+        BadScene{"image_too_big", "[fields]\nsurface = \"x\"\n[render]\nsize = [100000, 10]\n", 4,
+                 8, "'size' must be two integers"},
+        BadScene{"nan_number", "[fields]\nsurface = \"x\"\n[camera]\nfov = nan\n", 4, 7,
+                 "must be finite"},
+        BadScene{"bad_bounds",
+                 "[fields]\nsurface = \"x\"\n[bounds]\nmin = [1, 1, 1]\nmax = [0, 2, 2]\n", 5, 7,
+                 "max must exceed min"},
+        BadScene{
+            "deep_nesting",
+            "[fields]\nsurface = \"" + std::string(300, '(') + "x" + std::string(300, ')') + "\"\n",
+            2, 212, "nested deeper"},
+        BadScene{"multiline_position", "[fields]\nsurface = \"\"\"\nsphere(1)\n  + oops\"\"\"\n", 4,
+                 5, "unknown name 'oops'"},
+        BadScene{"reserved_name", "[fields]\nsin = \"x\"\nsurface = \"x\"\n", 2, 1, "reserved"},
+        BadScene{"ifs_not_contractive",
+                 "[ifs.a]\nmaps = [[0.5, 0, 0, 0, 0.5, 0],\n        [1.5, 0, 0, 0, 0.2, "
+                 "0]]\n[fields]\nsurface = \"escape(a)\"\n",
+                 3, 9, "map 1 is not contractive: its operator 2-norm is 1.5"},
+        BadScene{
+            "ifs_singular",
+            "[ifs.a]\nmaps = [[0.5, 0.5, 0, 0.5, 0.5, 0]]\n[fields]\nsurface = \"escape(a)\"\n", 2,
+            9, "map 0 is not invertible"},
+        BadScene{"ifs_unfed_vertex",
+                 "[ifs.a]\nmaps = [[0.5, 0, 0, 0, 0.5, 0], [0.5, 0, 1, 0, 0.5, 0]]\nedges = [[0, "
+                 "0]]\n[fields]\nsurface = \"escape(a)\"\n",
+                 2, 33, "map 1 has no incoming edge"},
+        BadScene{"ifs_edge_range",
+                 "[ifs.a]\nmaps = [[0.5, 0, 0, 0, 0.5, 0]]\nedges = [[0, 2]]\n[fields]\nsurface = "
+                 "\"escape(a)\"\n",
+                 3, 9, "does not exist"},
+        BadScene{"ifs_map_size",
+                 "[ifs.a]\nmaps = [[0.5, 0, 0, 0.5]]\n[fields]\nsurface = \"escape(a)\"\n", 2, 9,
+                 "6 numbers"},
+        BadScene{"ifs_as_field",
+                 "[ifs.a]\nmaps = [[0.5, 0, 0, 0, 0.5, 0]]\n[fields]\nsurface = \"a + 1\"\n", 4, 12,
+                 "a fractal system cannot be added"},
+        BadScene{"ifs_depth",
+                 "[ifs.a]\nmaps = [[0.5, 0, 0, 0, 0.5, 0]]\n[fields]\nsurface = \"escape(a, depth "
+                 "= 100)\"\n",
+                 4, 30, "depth must be from 1 to 64"},
+        BadScene{"tracer_choice", "[fields]\nsurface = \"x\"\n[render]\ntracer = \"magic\"\n", 4,
+                 10, "must be one of"},
+        // The harness's tables.
+        BadScene{"expect_renderer",
+                 "[fields]\nsurface = \"x\"\n[expect.mitsuba]\ncoverage_iou = \">= 1\"\n", 3, 9,
+                 "[expect.mitsuba]: no such renderer"},
+        BadScene{"expect_metric",
+                 "[fields]\nsurface = \"x\"\n[expect.povray]\ncoverage_iuo = \">= 1\"\n", 4, 1,
+                 "did you mean 'coverage_iou'"},
+        BadScene{"expect_not_string", "[fields]\nsurface = \"x\"\n[expect.povray]\npsnr = 40\n", 4,
+                 8, "must be a string"},
+        BadScene{"expect_operator",
+                 "[fields]\nsurface = \"x\"\n[expect.blender]\npsnr = \"= 40\"\n", 4, 8,
+                 "must start with >=, <=, > or <"},
+        BadScene{"expect_number",
+                 "[fields]\nsurface = \"x\"\n[expect.blender]\npsnr = \">= forty\"\n", 4, 8,
+                 "does not end in a finite number"},
+        BadScene{"expect_nan", "[fields]\nsurface = \"x\"\n[expect.blender]\npsnr = \">= nan\"\n",
+                 4, 8, "does not end in a finite number"},
+        BadScene{"harness_voxels",
+                 "[fields]\nsurface = \"x\"\n[harness]\nvoxel_divisions = 100000\n", 4, 19,
+                 "'voxel_divisions' must be from 8 to 2048"}),
     [](const auto& info) { return info.param.name; });
 
 }  // namespace

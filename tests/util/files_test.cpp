@@ -33,7 +33,8 @@ TEST(Files, AFailedWriteLeavesTheEarlierFileAndNoTemporary) {
   write_file_atomically(target.string(), "earlier");
   EXPECT_THROW(write_through_temporary(target.string(),
                                        [](const std::string& temporary) {
-                                         // The temporary keeps the extension (libraries pick the format by it).
+                                         // The temporary keeps the extension (libraries pick the
+                                         // format by it).
                                          EXPECT_EQ(fs::path(temporary).extension(), ".png");
                                          std::ofstream(temporary) << "half";
                                          throw std::runtime_error("renderer failed");
@@ -69,8 +70,9 @@ TEST(Files, TheNextWriteRemovesTemporariesOfEndedProcesses) {
   ASSERT_GT(ended, 0);
   ASSERT_EQ(waitpid(ended, nullptr, 0), ended);
   const std::string tmp = ".image.tmp";
-  for (const std::string& name : {tmp + std::to_string(ended) + ".png", tmp + std::to_string(ended) + ".pov-state",
-                                 tmp + std::to_string(getppid()) + ".png", ".other.tmp" + std::to_string(ended) + ".png"})
+  for (const std::string& name :
+       {tmp + std::to_string(ended) + ".png", tmp + std::to_string(ended) + ".pov-state",
+        tmp + std::to_string(getppid()) + ".png", ".other.tmp" + std::to_string(ended) + ".png"})
     std::ofstream(dir / name) << "left";
   write_file_atomically((dir / "image.png").string(), "new");
   EXPECT_FALSE(fs::exists(dir / (tmp + std::to_string(ended) + ".png")));
@@ -89,7 +91,9 @@ TEST(Files, AnUnwritableFolderIsAClearError) {
     write_file_atomically("/nonexistent-folder/out.json", "{}");
     FAIL() << "no error";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent-folder/out.json: cannot write"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("/nonexistent-folder/out.json: cannot write"),
+              std::string::npos)
+        << e.what();
   }
 }
 
