@@ -188,7 +188,9 @@ std::string PovFunctionWriter::text() const {
 namespace {
 
 std::string vec(Vec3 v) {
-  return "<" + pov_number(v.x) + ", " + pov_number(v.y) + ", " + pov_number(v.z) + ">";
+  std::string s = "<";  // appended: GCC 12 warns falsely (-Wrestrict) on "<" + std::string
+  s += pov_number(v.x) + ", " + pov_number(v.y) + ", " + pov_number(v.z);
+  return s + ">";
 }
 
 // A comment line: no newlines or control characters can leave it.

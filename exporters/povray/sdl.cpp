@@ -11,8 +11,10 @@ std::string pov_number(double v) {
   if (!std::isfinite(v))
     throw std::invalid_argument("a constant is not finite: POV-Ray functions cannot hold it");
   char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return v < 0 || std::signbit(v) ? "(" + std::string(buf) + ")" : buf;
+  const bool negative = v < 0 || std::signbit(v);
+  // Appended, not "(" + std::string(buf): GCC 12 warns falsely (-Wrestrict) on that form.
+  std::snprintf(buf, sizeof buf, negative ? "(%.17g)" : "%.17g", v);
+  return buf;
 }
 
 std::string pov_identifier(const std::string& name) {
