@@ -150,7 +150,9 @@ struct SceneFunction {
 // A number as errors print it ("%g").
 std::string format_number(double v);
 
-// Called from a static initialiser in the primitive's file.
+// Called from a static initialiser in the primitive's file. libasperity is a shared library,
+// so every such initialiser runs when it loads; linked as a static archive it would need
+// --whole-archive, or the linker drops the primitives' objects that nothing references.
 bool register_scene_function(SceneFunction function);
 const SceneFunction* find_scene_function(std::string_view name);
 std::vector<std::string> scene_function_names();
