@@ -120,6 +120,15 @@ std::string cellular(const Primitive& p, PovFunctionWriter& w) {
 
 // ---- linear fractals (core/primitives/escape.cpp, ifs_distance.cpp) -------------------------
 
+// The maps that may follow map j in the hierarchy (its predecessors in the digraph), or every
+// map at the root (j = −1).
+std::vector<int> maps_after(const Rifs& s, int j) {
+  if (j >= 0) return s.predecessors(j);
+  std::vector<int> all(s.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = int(i);
+  return all;
+}
+
 // Escape time as chains of functions (fractal/rifs.cpp's search, level by level): for each
 // map j and remaining depth k, E_j_k is the deepest level reached below a point that lies in
 // w_j's part of the hierarchy. Children are tried through select() on the bounding ball, so
@@ -153,19 +162,11 @@ std::string escape_chain(const Primitive& p, PovFunctionWriter& w) {
   os << "#declare asp_len3_at = function(x, y, z, p_cx, p_cy, p_cz) { asp_len3((x - p_cx), (y - "
         "p_cy), (z - p_cz)) }\n";
   const int n = int(s.size());
-  const auto next_of = [&](int j) {
-    std::vector<int> v;
-    if (j < 0)
-      for (int i = 0; i < n; ++i) v.push_back(i);
-    else
-      v = s.predecessors(j);
-    return v;
-  };
   // Residual of the point (x, y, z) whose next inverse maps all leave B (rifs.cpp: residual).
   const auto residual_name = [&](int j) { return id + "_res" + std::to_string(j < 0 ? n : j); };
   if (continuous) {
     for (int j = -1; j < n; ++j) {
-      const std::vector<int> next = next_of(j);
+      const std::vector<int> next = maps_after(s, j);
       std::string args = "p_ry", call = residual_name(j) + "_v(" + radius_at("x, y, z");
       std::string m;
       for (std::size_t k = 0; k < next.size(); ++k) {
@@ -191,7 +192,7 @@ std::string escape_chain(const Primitive& p, PovFunctionWriter& w) {
         os << "#declare " << level_name(j, 0) << " = function(x, y, z) { 0 }\n";
         continue;
       }
-      const std::vector<int> next = next_of(j);
+      const std::vector<int> next = maps_after(s, j);
       // Each child: 1 + its level if the mapped point is in B, else −1 (continuous) or 0.
       std::string m;
       for (int i : next) {
@@ -302,22 +303,13 @@ std::string distance_chain(const Primitive& p, PovFunctionWriter& w) {
        << row_times(0, c, true) << "), (y - " << row_times(1, c, true) << "), (z - "
        << row_times(2, c, true) << ")) - (p_r*" << pov_number(s.contraction(i)) << ")) }\n";
   }
-  // The children of a cell whose last map is j (all maps for the root, j = −1).
-  const auto children = [&](int j) {
-    std::vector<int> v;
-    if (j < 0)
-      for (int i = 0; i < n; ++i) v.push_back(i);
-    else
-      v = s.predecessors(j);
-    return v;
-  };
   // Per list of children at level k (shared by the parents that have it: all of them for
   // a plain IFS): the fold over the children, min(p_u, their frontier minimum), and the
   // greedy step into the nearest child (p_m: that child's lower bound, the minimum).
   // Declared when first needed; returns the functions' tag.
   std::map<std::pair<std::vector<int>, int>, std::string> parent_tags;
   const auto parent_functions = [&](int j, int k) {
-    const std::vector<int> kids = children(j);
+    const std::vector<int> kids = maps_after(s, j);
     auto [it, fresh] = parent_tags.try_emplace(
         {kids, k}, std::to_string(parent_tags.size()) + "_" + std::to_string(k));
     const std::string& tag = it->second;
