@@ -51,35 +51,39 @@ double times(double a, double b) { return (a == 0 || b == 0) ? 0.0 : a * b; }
 
 double blend_lipschitz(const BlendParams& b, double lambda_a, double lambda_b, Interval fa,
                        Interval fb, bool union_only) {
+  if (!(b.p >= 1)) return kInf;  // below 1 the norm's partials grow without limit at g → 0
+  if (b.ra > b.rb)
+    return blend_lipschitz({b.rb, b.ra, b.p}, lambda_b, lambda_a, fb, fa, union_only);
   const double base = std::max(lambda_a, lambda_b);
-  // The reachable range of g = 1 − f/r; a cap keeps the grid finite for unbounded operands
-  // (deep inside, f_AB ≈ −R·N follows the components and the partials settle).
-  const double u_max = std::min(std::max(1 - fa.lo / b.ra, 0.0), 1e3);
-  const double v_max = std::min(std::max(1 - fb.lo / b.rb, 0.0), 1e3);
-  if (u_max <= 0 || v_max <= 0) return base;  // the blend region lies outside the domain
-  if (!union_only && b.ra != b.rb && fa.hi >= b.ra && fb.hi >= b.rb) return kInf;
-
-  constexpr int kSteps = 400;
+  const double u_lo = std::max(1 - fa.hi / b.ra, 0.0), u_hi = std::max(1 - fa.lo / b.ra, 0.0);
+  const double v_lo = std::max(1 - fb.hi / b.rb, 0.0), v_hi = std::max(1 - fb.lo / b.rb, 0.0);
+  if (u_hi <= 0 || v_hi <= 0) return base;  // the blend region lies outside the domain
+  const double rho_a = lambda_a / b.ra, rho_b = lambda_b / b.rb, dr = b.rb - b.ra;
+  const double s_lo = u_lo + v_lo;  // s = u + v over the domain
+  if (!union_only && dr > 0 && s_lo == 0) return kInf;
+  auto c = [&](double t) { return std::pow(std::pow(1 - t, b.p) + std::pow(t, b.p), 1 / b.p); };
+  auto n_u = [&](double t) { return std::pow((1 - t) / c(t), b.p - 1); };
+  auto n_v = [&](double t) { return std::pow(t / c(t), b.p - 1); };
+  auto h = [&](double t) { return (c(t) - (1 - t)) / t; };  // rising, for t > 0
+  auto k = [&](double t) { return (c(t) - t) / (1 - t); };  // falling, for t < 1
+  const double near_edge = s_lo > 0 ? dr / s_lo : kInf;     // dr·(1/s − c) ≤ dr/s
+  constexpr int kPieces = 4096;
   double sup = 0;
-  for (int i = 1; i <= kSteps; ++i) {
-    const double s = double(i) / kSteps;
-    const double u = u_max * s * s * s;  // dense near g = 0, where the partials change fastest
-    for (int j = 1; j <= kSteps; ++j) {
-      const double t = double(j) / kSteps;
-      const double v = v_max * t * t * t;
-      const double r = (b.ra * u + b.rb * v) / (u + v);
-      const double n = std::pow(std::pow(u, b.p) + std::pow(v, b.p), 1 / b.p);
-      const double f = r * (1 - n);
-      if (union_only && !(f < std::min(b.ra * (1 - u), b.rb * (1 - v)))) continue;
-      const double w = (u + v) * (u + v);
-      const double r_u = (b.ra - b.rb) * v / w, r_v = (b.rb - b.ra) * u / w;
-      const double n_u = std::pow(u / n, b.p - 1), n_v = std::pow(v / n, b.p - 1);
-      const double df_dfa = std::abs(r_u * (1 - n) - r * n_u) / b.ra;
-      const double df_dfb = std::abs(r_v * (1 - n) - r * n_v) / b.rb;
-      sup = std::max(sup, times(df_dfa, lambda_a) + times(df_dfb, lambda_b));
+  for (int i = 0; i < kPieces; ++i) {
+    const double t0 = double(i) / kPieces, t1 = double(i + 1) / kPieces;
+    const double first = (b.ra + dr * t1) * (n_u(t0) * rho_a + n_v(t1) * rho_b);
+    double cross = 0;  // dr·|1 − N|/s·(t·ρ_A + (1 − t)·ρ_B)
+    if (dr > 0) {
+      const double c_hi = std::max(c(t0), c(t1));
+      // dr·|1 − N|/s: inside N ≤ 1 it is dr·(1/s − c), beyond it dr·(c − 1/s).
+      const double inner = union_only ? std::min(b.ra * h(t1), near_edge) : near_edge;
+      const double outer = union_only ? std::min(dr * c_hi, b.rb * k(t0)) : dr * c_hi;
+      const double w = std::max(t0 * rho_a + (1 - t0) * rho_b, t1 * rho_a + (1 - t1) * rho_b);
+      cross = std::max(inner, outer) * w;
     }
+    sup = std::max(sup, first + cross);
   }
-  return std::max(base, 1.05 * sup);
+  return std::max(base, sup * (1 + 1e-12));
 }
 
 double lipschitz_bound(const Field& f, const Box& domain) {

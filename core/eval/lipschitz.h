@@ -22,15 +22,28 @@ namespace asperity {
 
 double lipschitz_bound(const Field& f, const Box& domain);
 
-// The blend's rule, derived by the chain rule through (g_A, g_B): with u = g_A, v = g_B,
-//   ∂f_AB/∂f_A = −(1/r_A)·(R_u·(1 − N) − R·N_u),  R_u = (r_A − r_B)·v/(u + v)²,
-//   N_u = (u/N)^(p−1),
-// and likewise for B, so |∇f_AB| ≤ |∂f_AB/∂f_A|·λ_A + |∂f_AB/∂f_B|·λ_B. The supremum of the
-// right side is taken over the (u, v) that the operand ranges allow, on a grid dense near
-// the blend's edge, with a 5 % margin for the grid; for the blended union only where f_AB
-// is the minimum (elsewhere the union follows f_A or f_B). The bare blend term f_AB jumps
-// at g_A = g_B = 0 when r_A ≠ r_B (its weighted radius has no limit there), so its bound
-// is infinite when that corner lies in the domain.
+// The blend's rule, a proof rather than a search. With u = g_A, v = g_B, s = u + v,
+// t = v/s, c(t) = ‖(1 − t, t)‖_p, N = ‖(u, v)‖_p = s·c and R = (r_A·u + r_B·v)/s:
+//   ∂f_AB/∂f_A = −(1/r_A)·(R_u·(1 − N) − R·N_u),  R_u = (r_A − r_B)·t/s,  N_u = ((1 − t)/c)^(p−1)
+// and likewise for B (R_v = (r_B − r_A)·(1 − t)/s, N_v = (t/c)^(p−1)), so
+//   |∇f_AB| ≤ R·(N_u·λ_A/r_A + N_v·λ_B/r_B) + |r_A − r_B|·(|1 − N|/s)·(t·λ_A/r_A + (1 −
+//   t)·λ_B/r_B).
+// Requires p ≥ 1 (then 0 ≤ N_u, N_v ≤ 1; below 1 they grow without limit as g → 0, and the
+// scene language rejects such blends). Every factor of the first term is a function of t
+// alone and monotone in it (R linear, (1 − t)/c falling, t/c rising), so splitting t ∈ [0, 1]
+// into pieces and taking each factor at its worse end bounds it from above; c is convex, so
+// its larger end value bounds it on a piece. For the cross term, N ≤ s gives |1 − N|/s ≤
+// max(1/s − c, c − 1/s) ≤ max(1/s, c), with s ≥ u_lo + v_lo from the operand ranges. For the
+// blended union, with r_A < r_B (else swap), f_AB is the minimum only where
+//   f_AB < f_A:  (r_B − r_A)·(1/s − c) < r_A·h(t),  h = (c − 1 + t)/t, rising in t;
+//   f_AB < f_B:  (r_B − r_A)·(c − 1/s) < r_B·k(t),  k = (c − t)/(1 − t), falling in t;
+// (expand each inequality; h(t) = (‖(1, τ)‖_p − 1)/τ with τ = t/(1 − t), a convex function
+// vanishing at 0 divided by τ, so rising; k(t) = h(1 − t)), bounds that hold however close to
+// the blend's edge or deep inside. Equal radii have no cross term (R_u = 0), and the first term is
+// then at most ‖(λ_A, λ_B)‖_p, which two aligned unit-slope operands reach
+// (tests/field/blend_test). The bare blend term f_AB jumps at g_A = g_B = 0 when r_A ≠ r_B
+// (its weighted radius has no limit there), so its bound is infinite when that corner lies in
+// the domain (s can reach 0).
 double blend_lipschitz(const BlendParams& b, double lambda_a, double lambda_b, Interval fa,
                        Interval fb, bool union_only);
 

@@ -59,6 +59,11 @@ class Args {
     require(number(i) > 0, i, std::string(what) + " must be > 0, got " + fmt(number(i)));
     return number(i);
   }
+  double at_least(std::size_t i, double lowest, const char* what) const {
+    require(number(i) >= lowest, i,
+            std::string(what) + " must be ≥ " + fmt(lowest) + ", got " + fmt(number(i)));
+    return number(i);
+  }
   Vec3 nonzero_vector(std::size_t i, const char* what) const {
     require(length(vector(i)) > 0, i, std::string(what) + " must not be the zero vector");
     return vector(i);
@@ -253,7 +258,7 @@ const std::map<std::string, Builtin>& table() {
     const auto params_of = [](const Args& a) {
       return BlendParams{a.positive(2, "ra (the radius of influence of a)"),
                          a.positive(3, "rb (the radius of influence of b)"),
-                         a.positive(4, "the degree p")};
+                         a.at_least(4, 1.0, "the degree p")};
     };
     m["blend"] = {blend_params, [params_of](const Args& a) {
                     return blended_union(a.field(0), a.field(1), params_of(a));

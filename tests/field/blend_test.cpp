@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+#include <vector>
+
 #include "asperity/eval/lipschitz.h"
 #include "asperity/field/shapes.h"
 #include "support.h"
@@ -58,6 +61,50 @@ TEST(Blend, DistanceUnderestimateClaimIsTestedNumerically) {
     EXPECT_GT(worst, 1.0) << "p=" << p << ": the blend is steeper than its components";
     std::printf("blend p=%g: largest slope %.3f, bound %.3f\n", p, worst, bound);
   }
+}
+
+// The rule in lipschitz.h is a proof; here sampling checks it from below. Gradients of the
+// blended union are sampled where the blend is active, for equal and unequal radii (Figure 4
+// uses 0.03 and 0.24), aligned and crossing operands. The bound must hold at every sample,
+// and for equal radii it must be tight: two copies of one unit plane reach
+// ‖(1, 1)‖_p = 2^(1/p) everywhere in the blend.
+TEST(Blend, LipschitzBoundHoldsForEveryDegreeAndRadii) {
+  const Field plane_a = Field::x(), plane_b = Field::x() * 0.8 + Field::y() * 0.6;
+  const Field ball = sphere(0.5, {0, 0, 0}), slab = Field::y() + 0.4;
+  struct Case {
+    Field a, b;
+    double ra, rb;
+    bool aligned;
+  };
+  const std::vector<Case> cases{
+      {plane_a, Field::x(), 0.5, 0.5, true}, {plane_a, plane_b, 0.5, 0.5, false},
+      {ball, slab, 0.4, 0.4, false},         {plane_a, plane_b, 0.03, 0.24, false},
+      {ball, slab, 0.4, 0.1, false},         {plane_a, plane_b, 0.5, 4, false}};
+  const Box d{{-1, -1, -1}, {1, 1, 1}};
+  for (double p : {1.0, 1.5, 2.0, 4.0, 8.0}) {
+    for (const Case& c : cases) {
+      const Field f = blended_union(c.a, c.b, {c.ra, c.rb, p});
+      const double bound = lipschitz_bound(f, d);
+      PointEvaluator ev(compile(f));
+      test::Random rng(11);
+      double worst = 0;
+      for (int i = 0; i < 200000; ++i)
+        worst = std::max(worst, length(ev.gradient(rng.in_box(d)).d));
+      EXPECT_LE(worst, bound) << "p=" << p << " ra=" << c.ra << " rb=" << c.rb;
+      // 2 % covers the samples missing the exact maximum at the blend's diagonal.
+      if (c.aligned) EXPECT_LE(bound, 1.02 * worst) << "p=" << p << ": the bound loosened";
+      std::printf("p=%g ra=%g rb=%g: largest sampled slope %.4f, bound %.4f\n", p, c.ra, c.rb,
+                  worst, bound);
+    }
+  }
+}
+
+TEST(Blend, DegreeBelowOneHasNoBound) {
+  // At p = 0.5 difference quotients near f_A = r_A reach 1.5e7 where a grid search gave 8 400.
+  EXPECT_EQ(blend_lipschitz({1, 1, 0.5}, 1, 1, {-1, 1}, {-1, 1}, true),
+            std::numeric_limits<double>::infinity());
+  const Field f = blended_union(Field::x(), Field::y(), {1, 1, 0.5});
+  EXPECT_EQ(lipschitz_bound(f, {{-1, -1, -1}, {1, 1, 1}}), std::numeric_limits<double>::infinity());
 }
 
 }  // namespace

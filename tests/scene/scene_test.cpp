@@ -87,7 +87,11 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"negative_radius", "[fields]\nsurface = \"sphere(radius = -1)\"\n", 2, 28,
                  "radius must be > 0"},
         BadScene{"blend_degree", "[fields]\nsurface = \"blend(x, y, ra = 1, rb = 1, p = 0)\"\n", 2,
-                 44, "degree p must be > 0"},
+                 44, "degree p must be ≥ 1, got 0"},
+        // Below 1 the blend has no Lipschitz bound (its partials grow without limit).
+        BadScene{"blend_degree_half",
+                 "[fields]\nsurface = \"blend(x, y, ra = 1, rb = 1, p = 0.5)\"\n", 2, 44,
+                 "degree p must be ≥ 1, got 0.5"},
         BadScene{"octaves", "[fields]\nsurface = \"fbm(octaves = 25)\"\n", 2, 26,
                  "octaves must be from 1 to 24"},
         BadScene{"cycle", "[fields]\na = \"b + 1\"\nb = \"sin(a)\"\nsurface = \"a\"\n", 3, 10,
