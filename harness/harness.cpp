@@ -40,7 +40,9 @@ std::map<std::string, double> mode_metrics(const Image& a, const Image& b, Mode 
                      normal ? NormalSource::Aov : NormalSource::None);
   std::map<std::string, double> m = {
       {"coverage_iou", c.coverage_iou},
-      {"coverage_differ_percent", 100.0 * double(c.coverage_differ) / double(c.pixels)}};
+      {"coverage_differ_percent", 100.0 * double(c.coverage_differ) / double(c.pixels)},
+      {"covered_percent_a", 100.0 * c.covered_share_a},
+      {"covered_percent_b", 100.0 * c.covered_share_b}};
   if (mode == Mode::Shaded)
     m.insert({{"rmse", c.rmse}, {"psnr", c.psnr}, {"fail_percent", c.fail_percent}});
   if (normal && c.has_normals)
@@ -99,6 +101,13 @@ void compare_scene(SceneResult& s, const std::vector<Job>& jobs, const std::stri
         return &jobs[i];
     return nullptr;
   };
+  // asperity's own coverage, from the mode with exact alpha: an image that covers nothing would
+  // pass every comparison with another empty one.
+  for (Mode m : {Mode::Normal, Mode::Depth, Mode::Shaded})
+    if (const Job* j = find(Renderer::Asperity, m)) {
+      s.asperity_covered_percent = 100.0 * covered_share(read_image(j->image));
+      break;
+    }
   const std::pair<Renderer, Renderer> pairs[] = {{Renderer::Asperity, Renderer::Povray},
                                                  {Renderer::Asperity, Renderer::Blender},
                                                  {Renderer::Povray, Renderer::Blender}};
@@ -114,9 +123,12 @@ void compare_scene(SceneResult& s, const std::vector<Job>& jobs, const std::stri
       if (coverage_rank(m) < coverage_from) {
         coverage_from = coverage_rank(m);
         p.metrics["coverage_iou"] = metrics["coverage_iou"];
-        p.metrics["coverage_differ_percent"] = metrics["coverage_differ_percent"];
+        for (const char* m : {"coverage_differ_percent", "covered_percent_a", "covered_percent_b"})
+          p.metrics[m] = metrics[m];
       }
-      metrics.erase("coverage_iou"), metrics.erase("coverage_differ_percent");
+      for (const char* m :
+           {"coverage_iou", "coverage_differ_percent", "covered_percent_a", "covered_percent_b"})
+        metrics.erase(m);
       p.metrics.insert(metrics.begin(), metrics.end());
       const std::string rel = "scenes/" + s.stem + "/diff-" + name_of(ra) + "-" + name_of(rb) +
                               "-" + mode_name(m) + ".png";
@@ -155,6 +167,16 @@ void check_expectations(SceneResult& s, const Scene& scene, const HarnessOptions
         if (auto it = p.metrics.find(e.metric); it != p.metrics.end())
           r.measured = true, r.value = it->second;
     r.holds = r.measured && e.holds(r.value);
+    s.expectations.push_back(r);
+  }
+  // Every scene, whatever it expects: asperity's image shows something.
+  if (asked(Renderer::Asperity)) {
+    ExpectationResult r;
+    r.expectation = {"asperity", "covered_percent", ">", 0,
+                     s.path + " (every scene: asperity's image must cover some pixels)"};
+    r.measured = s.asperity_covered_percent.has_value();
+    r.value = s.asperity_covered_percent.value_or(0);
+    r.holds = r.measured && r.expectation.holds(r.value);
     s.expectations.push_back(r);
   }
 }

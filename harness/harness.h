@@ -4,6 +4,7 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,8 +44,9 @@ struct SceneResult {
   std::string path, stem, title;
   std::vector<std::size_t> jobs;  // indices into HarnessResult::jobs
   std::vector<PairResult> pairs;
-  std::vector<ExpectationResult> expectations;
-  bool passed() const;  // every expectation was measured and holds
+  std::vector<ExpectationResult> expectations;     // the scene's, then the implicit ones
+  std::optional<double> asperity_covered_percent;  // of asperity's image, when it rendered
+  bool passed() const;                             // every expectation was measured and holds
 };
 
 struct HarnessResult {

@@ -38,7 +38,7 @@ std::string fmt(const char* f, double v) {
 // How a metric is printed, and its unit.
 std::string metric_text(const std::string& name, double v) {
   if (name == "coverage_iou") return fmt("%.5f", v);
-  if (name == "coverage_differ_percent" || name == "fail_percent") return fmt("%.3f %%", v);
+  if (name.find("percent") != std::string::npos) return fmt("%.3f %%", v);
   if (name.find("degrees") != std::string::npos) return fmt("%.3f°", v);
   if (name == "psnr") return fmt("%.1f dB", v);
   return fmt("%.3g", v);

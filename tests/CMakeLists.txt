@@ -27,7 +27,8 @@ gtest_discover_tests(asperity_tests DISCOVERY_TIMEOUT 60)
 
 # The command line: bad input exits 2 with file:line:column and writes nothing; the main
 # subcommands work on every bundled scene.
-add_test(NAME cli.bad_input COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input.sh $<TARGET_FILE:asperity_cli>)
+add_test(NAME cli.bad_input COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input.sh $<TARGET_FILE:asperity_cli>
+         ${PROJECT_SOURCE_DIR})
 # The catalogue of bad and hostile scene files (tests/bad-scenes) through the command line.
 add_test(NAME cli.bad_scenes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_scenes.sh $<TARGET_FILE:asperity_cli>
          ${CMAKE_CURRENT_SOURCE_DIR}/bad-scenes)
@@ -46,10 +47,11 @@ add_test(NAME install.find_package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/c
 set_tests_properties(install.find_package PROPERTIES TIMEOUT 300)
 
 # The harness end to end with the real POV-Ray and Blender (tests/harness/harness_test.py):
-# two tiny scenes through all three renderers, a broken exporter caught twice, a renderer
+# two tiny scenes through all three renderers, a broken exporter caught twice, an empty view
+# caught, a renderer
 # killed and the harness interrupted without damage to earlier outputs, global options
 # passed on to the jobs.
-foreach(case all mirror halfvoxel missing kill options)
+foreach(case all mirror halfvoxel empty missing kill options)
   add_test(NAME harness.${case} COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/harness/harness_test.py
            $<TARGET_FILE:asperity_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/harness-work ${case})
   set_tests_properties(harness.${case} PROPERTIES TIMEOUT 900 LABELS renderers)

@@ -90,8 +90,16 @@ ImageComparison compare_images(const Image& a, const Image& b, const CompareThre
       }
     }
   const long either = r.covered_a + r.covered_b - r.covered_both;
-  r.coverage_iou = either ? double(r.covered_both) / double(either) : 1.0;
-  if (r.has_depth && r.covered_both) r.depth_rel_mean = depth_sum / double(r.covered_both);
+  // Two empty images agree on nothing a person would look at: IoU 0, and the normal and depth
+  // errors, having no pixel to measure, NaN, so that no expectation on them can hold.
+  r.coverage_iou = either ? double(r.covered_both) / double(either) : 0.0;
+  r.covered_share_a = double(r.covered_a) / double(r.pixels);
+  r.covered_share_b = double(r.covered_b) / double(r.pixels);
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  if (r.has_depth) r.depth_rel_mean = r.covered_both ? depth_sum / double(r.covered_both) : kNaN;
+  if (r.has_depth && !r.covered_both) r.depth_rel_max = kNaN;
+  if (r.has_normals && angles.empty())
+    r.normal_mean = r.normal_median = r.normal_p99 = r.normal_max = kNaN;
   if (!angles.empty()) {
     double sum = 0;
     for (double v : angles) sum += v;
@@ -104,12 +112,23 @@ ImageComparison compare_images(const Image& a, const Image& b, const CompareThre
   // Colour: OpenImageIO's comparison of R G B, as idiff and OIIO's testsuite count failures.
   const OIIO::ImageBuf ba = rgb_buffer(a), bb = rgb_buffer(b);
   const OIIO::ImageBufAlgo::CompareResults c =
-      OIIO::ImageBufAlgo::compare(ba, bb, t.failthresh, t.failthresh);
+      OIIO::ImageBufAlgo::compare(ba, bb, t.failthresh, t.warnthresh);
   r.rmse = c.rms_error, r.psnr = c.PSNR, r.mean_error = c.meanerror, r.max_error = c.maxerror;
   r.fail_pixels = long(c.nfail);
   r.fail_percent = 100.0 * double(c.nfail) / double(r.pixels);
+  r.warn_pixels = long(c.nwarn);
+  r.warn_percent = 100.0 * double(c.nwarn) / double(r.pixels);
   r.passed = r.fail_percent <= t.failpercent && r.max_error <= t.hardfail;
+  r.warned = r.passed && r.warn_percent > t.warnpercent;
   return r;
+}
+
+double covered_share(const Image& image) {
+  const int alpha = channel(image, "A");
+  long n = 0;
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x) n += covered(image, alpha, x, y);
+  return image.width && image.height ? double(n) / (double(image.width) * image.height) : 0.0;
 }
 
 Vec3 heat_colour(double f) {

@@ -19,23 +19,34 @@ struct CompareThresholds {
   float failthresh = 0.02f;  // a channel differing by more than this fails the pixel
   float failpercent = 1;     // the comparison fails when more than this % of pixels fail
   float hardfail = std::numeric_limits<float>::infinity();  // or when any channel differs by more
+  // idiff's warning level: more than warnpercent % of pixels with a channel beyond warnthresh
+  // (one step of an 8-bit image) is a warning.
+  float warnthresh = 0.004f;
+  float warnpercent = 0;
 };
 
 struct ImageComparison {
   long pixels = 0, covered_a = 0, covered_b = 0, covered_both = 0, coverage_differ = 0;
-  double coverage_iou = 1;
+  double covered_share_a = 0, covered_share_b = 0;  // covered pixels / pixels
+  // Intersection over union of the covered pixels; 0 when neither image covers any (an empty
+  // image is a fault to find, not an agreement). IoU ≤ min/max of the two shares, so a bar on
+  // it also bounds how far the shares may differ.
+  double coverage_iou = 0;
   double rmse = 0, psnr = 0, mean_error = 0, max_error = 0;  // R G B
-  long fail_pixels = 0;
-  double fail_percent = 0;
-  bool passed = true;
+  long fail_pixels = 0, warn_pixels = 0;
+  double fail_percent = 0, warn_percent = 0;
+  bool passed = true;   // within the fail thresholds
+  bool warned = false;  // passed, but beyond the warning thresholds
   bool has_normals = false;
-  double normal_mean = 0, normal_median = 0, normal_p99 = 0,
-         normal_max = 0;  // degrees, both covered
+  // Degrees, over the pixels both cover; NaN when there are none.
+  double normal_mean = 0, normal_median = 0, normal_p99 = 0, normal_max = 0;
   bool has_depth = false;
-  double depth_rel_mean = 0, depth_rel_max = 0;  // |Za − Zb| / Za, both covered
+  double depth_rel_mean = 0, depth_rel_max = 0;  // |Za − Zb| / Za, both covered; NaN if none
 };
 
-NormalSource normal_source_of(const Image& image);  // Aov if it has N.X N.Y N.Z, else Rgb
+NormalSource normal_source_of(const Image& image);
+double covered_share(const Image& image);  // pixels with alpha > ½ (all if no A) / pixels  // Aov
+                                           // if it has N.X N.Y N.Z, else Rgb
 ImageComparison compare_images(const Image& a, const Image& b,
                                const CompareThresholds& thresholds = {},
                                NormalSource normals_a = NormalSource::None,

@@ -59,9 +59,12 @@ struct Expectation {
   bool holds(double measured) const;
 };
 
-// The metrics an expectation may name (harness/compare: asperity against one renderer).
+// The metrics an expectation may name (harness/compare: asperity against one renderer);
+// covered_percent_a is asperity's covered share of the image, covered_percent_b the other's.
 inline constexpr const char* kComparisonMetrics[] = {"coverage_iou",
                                                      "coverage_differ_percent",
+                                                     "covered_percent_a",
+                                                     "covered_percent_b",
                                                      "normal_mean_degrees",
                                                      "normal_p99_degrees",
                                                      "normal_max_degrees",

@@ -9,6 +9,8 @@ CASE is one of:
              Chromium without console errors (screenshot in WORK_DIR/report.png)
   mirror     POV-Ray's camera mirrored on purpose: the harness must fail the ball's expectation
   halfvoxel  the VDB shifted by half a voxel on purpose: the harness must fail the ball's expectation
+  empty      the ball's camera turned away: both images empty; the harness must fail the scene
+             (an empty image once passed every expectation: IoU 1, mean errors 0)
   missing    POV-Ray and Blender not on PATH: their jobs fail with that reason, asperity's run
   kill       a renderer killed mid-job, then the whole harness interrupted (on a scene POV-Ray
              is slow on, tests/harness/slow): earlier outputs stay
@@ -107,6 +109,26 @@ elif case in ("mirror", "halfvoxel"):
     if not failures:
         fail(f"the broken {renderer} export passed every expectation")
     print("caught:", [(e["metric"], e["op"], e["value"], e["measured_value"]) for e in failures])
+
+elif case == "empty":
+    out = fresh("empty")
+    os.makedirs(out, exist_ok=True)
+    away = os.path.join(work, "ball-looking-away.toml")
+    with open(ball) as f:
+        text = f.read()
+    turned = text.replace("look_at = [0, 0, 0]", "look_at = [0, 0.3, 7]")  # behind the eye
+    if turned == text:
+        fail("the ball scene's camera line changed; update this test")
+    with open(away, "w") as f:
+        f.write(turned)
+    _, summary = harness(out, away, "--renderers", "asperity", "povray", "--modes", "normal", "depth",
+                         expect_status=1)
+    failed = {e["metric"] for _, e in failed_expectations(summary)}
+    # asperity covers nothing; IoU of two empty images is 0; normal and depth errors have no pixel.
+    for metric in ("covered_percent", "coverage_iou", "normal_mean_degrees", "depth_rel_mean"):
+        if metric not in failed:
+            fail(f"{metric} held on two empty images; failed: {sorted(failed)}")
+    print("caught:", sorted(failed))
 
 elif case == "missing":
     out = fresh("missing")

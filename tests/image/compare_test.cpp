@@ -53,6 +53,34 @@ TEST(Compare, CountsCoverageColourAndNormalDifferences) {
   EXPECT_TRUE(lax.passed);
 }
 
+// Two empty images (a camera looking away, bounds that miss) must not pass as agreeing.
+TEST(Compare, EmptyImagesAgreeOnNothing) {
+  const Image empty = disc(32, 0, 0.5f);
+  const ImageComparison c = compare_images(empty, empty, {}, NormalSource::Aov, NormalSource::Aov);
+  EXPECT_EQ(c.covered_a + c.covered_b, 0);
+  EXPECT_EQ(c.coverage_iou, 0.0);
+  EXPECT_EQ(c.covered_share_a, 0.0);
+  EXPECT_TRUE(std::isnan(c.normal_mean) && std::isnan(c.normal_max));  // no "<= 1°" can hold
+  const Image a = disc(32, 10, 0.5f);
+  EXPECT_NEAR(compare_images(a, empty).covered_share_a, covered_share(a), 1e-15);
+  EXPECT_GT(covered_share(a), 0.2);  // π·10²/32² = 0.31
+}
+
+// depth_rel_mean and depth_rel_max on a known offset: the right half of b lies 0.1 % deeper.
+TEST(Compare, DepthMetricsMeasureAKnownOffset) {
+  Image a(20, 10, {"R", "G", "B", "A", "Z"}), b = a;
+  for (int y = 0; y < 10; ++y)
+    for (int x = 0; x < 20; ++x) {
+      a.at(x, y)[3] = b.at(x, y)[3] = 1;
+      a.at(x, y)[4] = 2.0f;
+      b.at(x, y)[4] = x < 10 ? 2.0f : 2.002f;
+    }
+  const ImageComparison c = compare_images(a, b);
+  ASSERT_TRUE(c.has_depth);
+  EXPECT_NEAR(c.depth_rel_max, 1e-3, 1e-6);  // float Z: 2.002f is 2.002 to 1e-7
+  EXPECT_NEAR(c.depth_rel_mean, 0.5e-3, 1e-6);
+}
+
 TEST(Compare, RgbEncodedNormalsDecode) {
   Image a = disc(16, 6, 0.5f, {0, 1, 0});
   Image b = a;
