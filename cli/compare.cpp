@@ -1,5 +1,5 @@
 // asperity compare a.exr b.exr [-o diff.png]: coverage, colour (OpenImageIO's compare),
-// normals and depth of two renders; exit status 1 when they differ beyond the thresholds.
+// normals and depth of two renders, with idiff's exit status (kCompare* below).
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -26,14 +26,23 @@ NormalSource parse_normal_source(const std::string& s, const Image& img) {
   throw UsageError("normals must be auto, aov, rgb or none, not '" + s + "'");
 }
 
-// Exit status like idiff's: 0 when the images agree within the thresholds, 1 when not.
+// OpenImageIO's idiff's exit status, so that scripts written for idiff read ours.
+constexpr int kCompareOk = 0, kCompareWarning = 1, kCompareFailure = 2, kCompareSizeMismatch = 3,
+              kCompareFileError = 4;
+
 int compare_cmd(const CompareArgs& a) {
   Image ia, ib;
   try {
     ia = read_image(a.a);
     ib = read_image(a.b);
   } catch (const std::runtime_error& e) {
-    throw UsageError(e.what());
+    std::cerr << "asperity: error: " << e.what() << '\n';
+    return kCompareFileError;
+  }
+  if (ia.width != ib.width || ia.height != ib.height) {
+    std::cerr << "asperity: error: the images differ in size: " << a.a << " is " << ia.width << "x"
+              << ia.height << ", " << a.b << " " << ib.width << "x" << ib.height << '\n';
+    return kCompareSizeMismatch;
   }
   ImageComparison c;
   try {
@@ -54,7 +63,9 @@ int compare_cmd(const CompareArgs& a) {
                         {"max_error", c.max_error},
                         {"fail_pixels", c.fail_pixels},
                         {"fail_percent", c.fail_percent},
-                        {"passed", c.passed}};
+                        {"warn_pixels", c.warn_pixels},
+                        {"passed", c.passed},
+                        {"warned", c.warned}};
     if (c.has_normals)
       j["normal_degrees"] = {{"mean", c.normal_mean},
                              {"median", c.normal_median},
@@ -74,9 +85,9 @@ int compare_cmd(const CompareArgs& a) {
     if (c.has_depth)
       std::printf("depth      relative error mean %.3g, max %.3g\n", c.depth_rel_mean,
                   c.depth_rel_max);
-    std::printf("%s\n", c.passed ? "PASS" : "FAIL");
+    std::printf("%s\n", !c.passed ? "FAIL" : c.warned ? "WARNING" : "PASS");
   }
-  return c.passed ? 0 : 1;
+  return !c.passed ? kCompareFailure : c.warned ? kCompareWarning : kCompareOk;
 }
 
 }  // namespace
@@ -86,7 +97,8 @@ std::vector<Command> add_compare(CLI::App& app) {
   CLI::App* cmd =
       app.add_subcommand("compare",
                          "compare two images: coverage, colour (OpenImageIO's compare), "
-                         "normals and depth; exit 1 when they differ beyond the thresholds");
+                         "normals and depth; exit status as idiff's: 0 agree, 1 warning, "
+                         "2 failure (or bad options), 3 sizes differ, 4 a file cannot be read");
   cmd->add_option("a", a->a, "first image (.exr or .png)")->required();
   cmd->add_option("b", a->b, "second image")->required();
   cmd->add_option("-o,--diff", a->diff, "write a difference picture (.png or .exr)");
@@ -96,6 +108,10 @@ std::vector<Command> add_compare(CLI::App& app) {
                   "fail when more than this % of pixels fail (1)");
   cmd->add_option("--hardfail", a->thresholds.hardfail,
                   "fail when any channel differs by more (off)");
+  cmd->add_option("--warnthresh", a->thresholds.warnthresh,
+                  "a channel differing by more warns for its pixel (0.004)");
+  cmd->add_option("--warnpercent", a->thresholds.warnpercent,
+                  "warn when more than this % of pixels warn (0)");
   cmd->add_option("--normals-a", a->normals_a,
                   "where a keeps normals: auto (N.X.. if present, else RGB), aov, rgb, none");
   cmd->add_option("--normals-b", a->normals_b, "the same for b");

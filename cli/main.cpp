@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "asperity: rough implicit surfaces (Hart 1995) - evaluate, plot, inspect and render fields"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", "asperity " ASPERITY_VERSION);
   int threads = 0;
   app.add_option("--threads", threads,
                  "worker threads for rendering and sampling (default: one per core)")

@@ -3,6 +3,7 @@ add_library(asperity SHARED
   math/vec.cpp
   util/files.cpp
   util/process.cpp
+  util/progress.cpp
   field/field.cpp
   field/shapes.cpp
   field/primitive.cpp

@@ -1,17 +1,15 @@
 #include "asperity/render/renderer.h"
 
+#include "asperity/util/progress.h"
+
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <cstdio>
-#include <mutex>
 #include <stdexcept>
-#include <thread>
 
 namespace asperity {
 
@@ -26,46 +24,6 @@ namespace {
 using namespace render_channel;
 
 constexpr int kTile = 16;
-
-// Progress on stderr once a render has run for a second, updated twice a second.
-class Progress {
- public:
-  Progress(bool enabled, long total) : total_(total) {
-    if (enabled) thread_ = std::thread([this] { run(); });
-  }
-  ~Progress() {
-    {
-      std::lock_guard lock(m_);
-      done_flag_ = true;
-    }
-    cv_.notify_all();
-    if (thread_.joinable()) thread_.join();
-  }
-  void advance() { ++done_; }
-
- private:
-  void run() {
-    const auto start = std::chrono::steady_clock::now();
-    bool printed = false;
-    std::unique_lock lock(m_);
-    while (!cv_.wait_for(lock, std::chrono::milliseconds(500), [this] { return done_flag_; })) {
-      const double s =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      if (s < 1) continue;
-      std::fprintf(stderr, "\rrender: %3ld%% of %ld tiles, %.1f s", done_.load() * 100 / total_,
-                   total_, s);
-      printed = true;
-    }
-    if (printed) std::fprintf(stderr, "\r%60s\r", "");
-  }
-
-  long total_;
-  std::atomic<long> done_{0};
-  std::mutex m_;
-  std::condition_variable cv_;
-  bool done_flag_ = false;
-  std::thread thread_;
-};
 
 }  // namespace
 
@@ -118,7 +76,7 @@ RenderResult render(const Field& surface, const View& view, const RenderOptions&
   const int tiles_across = (o.width + side - 1) / side;
   const long tiles = long(tiles_across) * ((o.height + side - 1) / side);
   {
-    Progress progress(o.progress, tiles);
+    Progress progress(o.progress, "render", tiles, "tiles");
     tbb::parallel_for(long(0), tiles, [&](long index) {
       const int x0 = int(index % tiles_across) * side, y0 = int(index / tiles_across) * side;
       const int x1 = std::min(o.width, x0 + side), y1 = std::min(o.height, y0 + side);

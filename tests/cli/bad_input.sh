@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Bad input: exit status 2, a file:line:column message, and no output file left behind.
+# Bad input: exit status 2, a file:line:column message, and no output file left behind; then
+# compare's exit statuses and the progress line.   bad_input.sh ASPERITY SOURCE_DIR
 set -u
 asperity=$1
+source_dir=$2
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 fail=0
@@ -51,7 +53,7 @@ else
   echo "FAIL good_render:"; cat "$work/stderr"; fail=$((fail + 1))
 fi
 
-# compare: 0 when images agree, 1 when not, 2 for bad input.
+# compare: idiff's statuses: 0 agree, 1 warning, 2 failure, 3 sizes differ, 4 unreadable file.
 "$asperity" render "$work/good.toml" --size 32 24 -q -o "$work/a.exr" 2>/dev/null
 printf '[fields]\nsurface = "sphere(radius = 1.3)"\n' >"$work/big.toml"
 "$asperity" render "$work/big.toml" --size 32 24 -q -o "$work/b.exr" 2>/dev/null
@@ -64,9 +66,26 @@ check_status() {  # name, wanted status, command...
   if [ "$got" -eq "$want" ]; then pass=$((pass + 1)); else echo "FAIL $name: status $got, want $want"; cat "$work/stderr"; fail=$((fail + 1)); fi
 }
 check_status compare_same 0 "$asperity" compare "$work/a.exr" "$work/a.exr"
-check_status compare_different 1 "$asperity" compare "$work/a.exr" "$work/b.exr" -o "$work/diff.png"
-check_status compare_sizes 2 "$asperity" compare "$work/a.exr" "$work/c.exr"
-check_status compare_missing 2 "$asperity" compare "$work/a.exr" "$work/nope.exr"
+check_status compare_different 2 "$asperity" compare "$work/a.exr" "$work/b.exr" -o "$work/diff.png"
+check_status compare_warning 1 "$asperity" compare "$work/a.exr" "$work/b.exr" --failthresh 1.01
+check_status compare_sizes 3 "$asperity" compare "$work/a.exr" "$work/c.exr"
+check_status compare_missing 4 "$asperity" compare "$work/a.exr" "$work/nope.exr"
+check_status compare_bad_option 2 "$asperity" compare "$work/a.exr" "$work/a.exr" --failthresh x
+check_status version 0 "$asperity" --version
+grep -qx "asperity [0-9]*\.[0-9]*\.[0-9]*" "$work/stdout" || { echo "FAIL version: $(cat "$work/stdout")"; fail=$((fail + 1)); }
+
+# Progress: on a terminal a line rewritten with \r; in a log plain lines, at most one every
+# 10 s (a 200x240 fractal render once wrote ~400 \r updates into a log). The render takes
+# about 4 s on one thread here, so the terminal shows a few updates and the log one line.
+slow=(--threads 1 render "$source_dir/scenes/figure4-leaf-stem.toml" --size 100 100)
+"$asperity" "${slow[@]}" -o "$work/slow.exr" 2>"$work/log"
+progress_lines=$(grep -c "% of .* tiles" "$work/log")
+if grep -q $'\r' "$work/log" || [ "$progress_lines" -gt 1 ]; then
+  echo "FAIL progress_in_log: $progress_lines progress lines:"; cat -A "$work/log" | head -5; fail=$((fail + 1))
+else pass=$((pass + 1)); fi
+script -qec "$(printf '%q ' "$asperity" "${slow[@]}" -o "$work/slow.exr")" /dev/null >"$work/tty" 2>&1
+if grep -q $'\rrender: .*% of .* tiles' "$work/tty"; then pass=$((pass + 1)); else
+  echo "FAIL progress_on_terminal:"; cat -A "$work/tty" | head -5; fail=$((fail + 1)); fi
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
