@@ -3,9 +3,10 @@ find_package(benchmark REQUIRED)
 add_executable(eval_bench eval_bench.cpp)
 target_link_libraries(eval_bench PRIVATE asperity benchmark::benchmark)
 
-# The search behind kNoiseLipschitz (a few minutes; not part of the tests).
-add_executable(noise_lipschitz_search noise_lipschitz_search.cpp)
-target_include_directories(noise_lipschitz_search PRIVATE ${ASPERITY_INCLUDE_ROOT})
+# The proof behind kNoiseLipschitz (seconds to minutes; run by hand, its output cited there).
+add_executable(noise_lipschitz_proof noise_lipschitz_proof.cpp)
+target_include_directories(noise_lipschitz_proof PRIVATE ${ASPERITY_INCLUDE_ROOT})
+
 
 add_executable(render_bench render_bench.cpp)
 target_link_libraries(render_bench PRIVATE asperity benchmark::benchmark TBB::tbb)

@@ -13,13 +13,14 @@
 
 namespace asperity {
 
-// Bound of the noise's gradient magnitude per unit of input frequency. Over every possible
-// choice of corner gradients this gradient set and fade reach 3.75 (all eight aligned, at a
-// cell centre); this hash realises only some of them. The noise repeats every 289 units, and a
-// search over all 289³ cells of that period (bench/noise_lipschitz_search: a grid in every cell,
-// then hill-climbing the best 10⁵ cells) found no gradient above 3.3015, so 3.4 keeps a 3 % margin
-// and stays within 1.1× of the true maximum, as tests/noise checks by sampling.
-inline constexpr double kNoiseLipschitz = 3.4;
+// Bound of the noise's gradient magnitude per unit of input frequency, for every choice of
+// corner gradients from this set (so for any hash and seed): proved by interval branch and
+// bound over the cell and the gradient's direction (bench/noise_lipschitz_proof, 92 s on
+// 2026-12-17: "PROVED: |grad n| <= 3.800000"). The supremum is at least 3.7500, reached at a
+// cell centre when every corner's gradient is an edge orthogonal to the gradient's direction
+// with its sign chosen to match (the program's lower bound, 3.74996, approaches it). This hash
+// realises only some configurations: a search of all 289³ cells found no gradient above 3.30.
+inline constexpr double kNoiseLipschitz = 3.8;
 // |noise| ≤ 2 everywhere: a convex combination of corner terms g·d with |g·d| ≤ |d_u| + |d_v| ≤ 2.
 inline constexpr double kNoiseRange = 2.0;
 // How far the double evaluation of the noise may round from the exact function: some thirty
