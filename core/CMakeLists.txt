@@ -14,6 +14,7 @@ add_library(asperity SHARED
   eval/tape.cpp
   eval/evaluator.cpp
   eval/lipschitz.cpp
+  eval/float_error.cpp
   eval/slope.cpp
   eval/summary.cpp
   scene/expr.cpp

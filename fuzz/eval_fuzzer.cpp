@@ -7,6 +7,8 @@
 //     largest subexpression;
 //   - segment tracing's local bounds (eval/slope.h) over that box and a direction hold the
 //     value and the gradient evaluator's directional derivative;
+//   - the batch lies within float_error_bound (the packet tracer's margin) of the exact value;
+//   - the Lipschitz bound over the segment's box holds for the difference quotient along it;
 // and nothing crashes, hangs or trips a sanitizer.
 #include <algorithm>
 #include <cmath>
@@ -16,6 +18,8 @@
 #include <vector>
 
 #include "asperity/eval/evaluator.h"
+#include "asperity/eval/float_error.h"
+#include "asperity/eval/lipschitz.h"
 #include "asperity/eval/slope.h"
 #include "asperity/eval/tape.h"
 #include "asperity/field/blend.h"
@@ -126,33 +130,17 @@ const Tape* current_tape = nullptr;  // printed with a failure
 }
 
 // The float batch rounds every step to float. The SSA tape's intervals at the point, each
-// widened after its rule by that step's rounding, hold every value the batch can compute
-// there: by induction, a step's float operands lie in their intervals, and its result is the
-// exact operation's on them up to its rounding — 4 ulps of its magnitude (libm's float
-// functions are within 2), what the noise's and the blend's float formulas round inside, and
-// float's least normal number (exp(−190) underflows to 0 in float, and a log of it is −∞).
+// widened after its rule by that step's rounding (float_step_rounding), hold every value the
+// batch can compute there: by induction, a step's float operands lie in their intervals, and
+// its result is the exact operation's on them up to its rounding.
 // Jumps (floor, a select's switch) and poles need no special case: the widened operand
 // interval reaches both sides.
 std::vector<Interval> float_intervals(const Tape& ssa, Vec3 p) {
-  constexpr double ulp = 0x1p-24;
   std::vector<Interval> r(ssa.registers);
   r[Tape::kX] = p.x, r[Tape::kY] = p.y, r[Tape::kZ] = p.z;
   for (const Instr& ins : ssa.code) {
     const Interval exact = interval_rule(ins, r);
-    double rounding = 4 * ulp * exact.magnitude() + 0x1p-126;
-    if (ins.op == Op::Primitive)
-      rounding += ins.primitive->float_error(exact.magnitude());  // its own formula's
-    // length() squares its operands inside: below 2^-63 those squares underflow float.
-    if (ins.op == Op::Length) rounding += 2 * 0x1p-63;
-    if (ins.op == Op::Blend || ins.op == Op::BlendUnion) {
-      // 1 − f/r rounds to ulps of 1 + |f|/r, the norm N keeps that, and R·(1 − N) scales it
-      // by R ≤ max r (R itself, a weighted mean of the radii, is only known to lie between them).
-      // N's powers g^p underflow float below g = 2^(−126/p), which leaves N off by up to 2g.
-      const double ra = ins.imm[0], rb = ins.imm[1], degree = ins.imm[2];
-      const double f = std::max(r[ins.in[0]].magnitude(), r[ins.in[1]].magnitude());
-      rounding +=
-          std::max(ra, rb) * (64 * ulp * (1 + f / std::min(ra, rb)) + 2 * std::exp2(-126 / degree));
-    }
+    const double rounding = float_step_rounding(ins, r, exact);
     r[ins.out] = sanitize({exact.lo - rounding, exact.hi + rounding});
   }
   return r;
@@ -327,6 +315,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       const double w = exact.value(p + dir * t);
       if (w <= -rounding) fail("f below 0 where the segment query proved it positive", p, t, w);
     }
+    // The Lipschitz bound over a box holds for every difference quotient inside it (up to the
+    // same rounding): the bound that sphere tracing divides by, checked from below.
+    const Vec3 q = p + dir * len;
+    const double lambda = lipschitz_bound(f, Box::spanning(p, q));
+    const double wq = exact.value(q);
+    double largest_pq = 0;
+    for (const Interval& r : every_subexpression.interval_registers(Box::spanning(p, q)))
+      largest_pq = std::max({largest_pq, std::abs(r.lo), std::abs(r.hi)});
+    const double rounding_pq = 1e-12 * (1 + std::abs(v) + std::abs(wq)) + 0x1p-40 * largest_pq;
+    if (std::isfinite(lambda) && std::isfinite(wq) &&
+        std::abs(wq - v) > lambda * length(q - p) * (1 + 1e-12) + rounding_pq)
+      fail("a difference quotient exceeds the Lipschitz bound", p, (wq - v) / length(q - p),
+           lambda);
     const double dd = dot(d.d, dir);
     // The two evaluators' derivatives agree up to the rounding of the chain rule's terms: a
     // few ulps of the register's scale (derivative_scales), or, for the gradient's dot product
@@ -390,6 +391,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                    range.hi);
       fail("batch outside the interval with float's rounding", p, b, v);
     }
+    // The packet tracer's margin: the forward error bound holds at the point.
+    const double error_bound = float_error_bound(ssa, {p, p});
+    if (std::isfinite(v) && !(std::abs(b - v) <= error_bound))
+      fail("batch farther from the exact value than float_error_bound", p, b - v, error_bound);
   }
   return 0;
 }

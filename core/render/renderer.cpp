@@ -1,5 +1,6 @@
 #include "asperity/render/renderer.h"
 
+#include "asperity/eval/float_error.h"
 #include "asperity/util/progress.h"
 
 #include <tbb/enumerable_thread_specific.h>
@@ -32,7 +33,9 @@ RenderResult render(const Field& surface, const View& view, const RenderOptions&
   const int n = int(std::lround(std::sqrt(double(o.spp))));
   const auto start = std::chrono::steady_clock::now();
   const Tape tape = compile(surface);
-  const Tape ssa = o.tracer.kind == TracerKind::Segment ? compile_ssa(surface) : Tape{};
+  const bool packets = PacketSphereTracer::applies(o.tracer);
+  const Tape ssa = o.tracer.kind == TracerKind::Segment || packets ? compile_ssa(surface) : Tape{};
+  const double float_error = packets ? float_error_bound(ssa, view.bounds) : 0.0;
   const PinholeCamera camera(view.camera, o.width, o.height);
   TracerSettings tracer_settings = o.tracer;
   if (tracer_settings.kind == TracerKind::Segment) tracer_settings.ssa = &ssa;
@@ -59,8 +62,9 @@ RenderResult render(const Field& surface, const View& view, const RenderOptions&
   };
   tbb::enumerable_thread_specific<TileRays> tile_rays([&] {
     TileRays t;
-    if (PacketSphereTracer::applies(tracer_settings))
-      t.packet = std::make_unique<PacketSphereTracer>(tape, tracer_settings, view.bounds);
+    if (packets)
+      t.packet =
+          std::make_unique<PacketSphereTracer>(tape, float_error, tracer_settings, view.bounds);
     return t;
   });
   struct Counts {

@@ -359,9 +359,9 @@ class HierarchyTracer final : public Tracer {
 
 }  // namespace
 
-PacketSphereTracer::PacketSphereTracer(const Tape& tape, const TracerSettings& settings,
-                                       const Box& bounds)
-    : batch_(tape), s_(settings), bounds_(bounds) {}
+PacketSphereTracer::PacketSphereTracer(const Tape& tape, double float_error,
+                                       const TracerSettings& settings, const Box& bounds)
+    : batch_(tape), float_error_(float_error), s_(settings), bounds_(bounds) {}
 
 void PacketSphereTracer::march(const Ray* rays, std::size_t n, double* free_to, int* evaluations) {
   active_.clear();
@@ -378,22 +378,22 @@ void PacketSphereTracer::march(const Ray* rays, std::size_t n, double* free_to, 
   x_.resize(n), y_.resize(n), z_.resize(n), f_.resize(n);
   for (int step = 0; step < s_.max_steps && !active_.empty(); ++step) {
     const std::size_t m = active_.size();
-    double largest = 0;  // the largest coordinate, for the rounding margin
     for (std::size_t k = 0; k < m; ++k) {
       const std::uint32_t i = active_[k];
       const Vec3 p = rays[i].at(t_[i]);
       x_[k] = float(p.x), y_[k] = float(p.y), z_[k] = float(p.z);
-      largest = std::max({largest, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
     }
     batch_.values(x_.data(), y_.data(), z_.data(), f_.data(), m);
-    // Float rounding of the point (half an ulp of the largest coordinate) and of the value
-    // (a few ulps of its terms) could make f look larger than it is: step on f − margin.
-    const double margin = 4e-7 * (1 + largest);
+    // No step can pass the surface: the batch's value at the float-rounded point lies within
+    // float_error_ of the exact f at p (float_error.h), so f_batch − float_error_ ≤ f(p), and
+    // for f(p) > 0 the ball of radius f(p)/λ around p holds no zero of f (λ bounds the slope
+    // over the bounds). A ray that reaches this step inside the bounds is therefore free of
+    // the surface up to t + radius, and hands over to the exact tracer once radius < tol.
     std::size_t kept = 0;
     for (std::size_t k = 0; k < m; ++k) {
       const std::uint32_t i = active_[k];
       ++evaluations[i];
-      const double radius = (double(f_[k]) - margin) * inv_lambda;
+      const double radius = (double(f_[k]) - float_error_) * inv_lambda;
       // Near the surface, inside it, or NaN: the exact tracer takes over here.
       if (!(radius >= tol)) {
         free_to[i] = t_[i];

@@ -118,7 +118,10 @@ inline constexpr int kPovBlock = 32;
 // the exact value would allow by more than that rounding.
 class PacketSphereTracer {
  public:
-  PacketSphereTracer(const Tape& tape, const TracerSettings& settings, const Box& bounds);
+  // float_error: how far the batch evaluator may lie from the exact field over the bounds
+  // (float_error_bound, eval/float_error.h); each step is (f − float_error)/λ.
+  PacketSphereTracer(const Tape& tape, double float_error, const TracerSettings& settings,
+                     const Box& bounds);
   // For rays[0..n): free_to[i] = the distance up to which ray i is free of the surface
   // (INFINITY if it leaves the bounds without coming near it), evaluations[i] the field
   // evaluations spent on it.
@@ -130,6 +133,7 @@ class PacketSphereTracer {
 
  private:
   BatchEvaluator batch_;
+  double float_error_;
   TracerSettings s_;
   Box bounds_;
   std::vector<std::uint32_t> active_;

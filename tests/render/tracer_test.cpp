@@ -5,8 +5,10 @@
 #include <cmath>
 #include <numbers>
 
+#include "asperity/eval/float_error.h"
 #include "asperity/eval/lipschitz.h"
 #include "asperity/field/shapes.h"
+#include "asperity/noise/fbm.h"
 #include "asperity/render/renderer.h"
 #include "asperity/scene/scene.h"
 #include "support.h"
@@ -333,6 +335,64 @@ TEST_P(RoughSceneTest, PacketsAgreeWithPerRayDoubleTracing) {
   EXPECT_NEAR(packets.stats.evaluations_per_pixel(pixels),
               per_ray.stats.evaluations_per_pixel(pixels),
               0.05 * per_ray.stats.evaluations_per_pixel(pixels));
+}
+
+// The packet marcher steps on (f_batch − E)/λ with E = float_error_bound over the bounds.
+// Where float rounding matters most (8-octave fBm, top frequency 512, a thousand units from
+// the origin, where float spaces its coordinates 6e-5 apart and x·frequency 0.03 apart), E
+// must hold at every sampled point, the old fixed margin 4e-7·(1 + |x|) must be seen to fall
+// short (so this test fails on it), and packets must give the per-ray double image.
+TEST(PacketTracer, FloatMarginHoldsForHighFrequencyFbmFarFromTheOrigin) {
+  FbmParams fp;
+  fp.octaves = 8, fp.frequency = 4;
+  const Field surface = translate(Field::y() - fbm(fp) * 0.1, {1000, 0, 0});
+  const Box bounds{{999, -0.4, -1}, {1001, 0.4, 1}};
+  const Tape ssa = compile_ssa(surface);
+  const double bound = float_error_bound(ssa, bounds);
+  PointEvaluator exact(compile(surface));
+  BatchEvaluator batch(compile(surface));
+  test::Random rng(21);
+  constexpr int kPoints = 20000;
+  std::vector<float> x(kPoints), y(kPoints), z(kPoints), out(kPoints);
+  std::vector<Vec3> p(kPoints);
+  for (int i = 0; i < kPoints; ++i) {
+    p[i] = rng.in_box(bounds);
+    x[i] = float(p[i].x), y[i] = float(p[i].y), z[i] = float(p[i].z);
+  }
+  batch.values(x.data(), y.data(), z.data(), out.data(), kPoints);
+  double worst = 0, worst_over_old = 0;
+  for (int i = 0; i < kPoints; ++i) {
+    const double error = std::abs(double(out[i]) - exact.value(p[i]));
+    worst = std::max(worst, error);
+    worst_over_old = std::max(worst_over_old, error / (4e-7 * (1 + std::abs(p[i].x))));
+  }
+  std::printf("float error: largest %.3g, bound %.3g (%.1fx); %.1fx the old margin\n", worst, bound,
+              bound / worst, worst_over_old);
+  EXPECT_LE(worst, bound);
+  EXPECT_GT(worst_over_old, 1) << "the old fixed margin held here: the test lost its point";
+  // A bound 100x too loose would still be safe but would stall the packets.
+  EXPECT_LT(bound, 100 * worst);
+
+  Camera cam;
+  cam.eye = {1000, 0.9, 2.2}, cam.look_at = {1000, 0, 0}, cam.fov_degrees = 40;
+  const Scene s = scene_with(surface, cam, bounds);
+  RenderOptions o = render_options(s, *s.surface);
+  o.width = o.height = 48;
+  const RenderResult packets = render(*s.surface, s.view(), o);
+  o.tracer.packets = false;
+  const RenderResult per_ray = render(*s.surface, s.view(), o);
+  long differ = 0, hits = 0;
+  double worst_depth = 0;
+  for (int j = 0; j < o.height; ++j)
+    for (int i = 0; i < o.width; ++i) {
+      const float *a = packets.image.at(i, j), *b = per_ray.image.at(i, j);
+      if (a[STATUS] != b[STATUS]) ++differ;
+      if (a[STATUS] == 1 && b[STATUS] == 1)
+        ++hits, worst_depth = std::max(worst_depth, std::abs(double(a[Z]) - b[Z]) / b[Z]);
+    }
+  EXPECT_GT(hits, 1000);  // the surface fills most of the view
+  EXPECT_LE(differ, 2);   // a grazing ray's probes may fall differently (as on the rough scenes)
+  EXPECT_LT(worst_depth, 1e-5);
 }
 
 TEST_P(RoughSceneTest, SegmentTracingAgreesWithSphereTracingInFewerEvaluations) {
