@@ -86,9 +86,11 @@ double float_error_bound(const Tape& ssa, const Box& box) {
       case Op::Floor:  // exact in float; the operand's error can move it across an integer
         err = std::floor(a.lo) == std::floor(a.hi) ? 0.0 : ea + 1;
         break;
-      case Op::Atan2: {  // (1/ρ)-Lipschitz in (y, x), ρ the distance from the origin
+      case Op::Atan2: {  // (1/ρ)-Lipschitz in (y, x), ρ the distance from the origin, but
+                         // across its cut (y = 0, x < 0) the float result may land 2π away
         const double rho = std::hypot(mignitude(a), mignitude(b));
-        if (rho > 0) err = (ea + eb) / rho;
+        const bool cut = b.lo < 0 && a.lo <= 0 && a.hi >= 0;
+        if (rho > 0) err = (ea + eb) / rho + (cut ? 2 * M_PI : 0.0);
         break;
       }
       case Op::Select: {

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <numbers>
 
 #include "asperity/eval/lipschitz.h"
@@ -228,6 +229,21 @@ TEST_P(NodeTest, LipschitzBoundHoldsForRandomPairs) {
   }
   RecordProperty("lipschitz_bound", std::to_string(lambda));
   RecordProperty("sampled_max", std::to_string(worst));
+}
+
+// atan2 jumps by 2π across its cut (y = 0, x < 0): a box that meets the cut has no bound (the
+// eval fuzzer found the rule giving 12.4 where a difference quotient reached 15.7), one beside
+// it keeps 1/r.
+TEST(Lipschitz, Atan2HasNoBoundAcrossItsCut) {
+  const Field f = atan2(Y, X);
+  EXPECT_EQ(lipschitz_bound(f, {{-2, -0.1, -1}, {-1, 0.1, 1}}),
+            std::numeric_limits<double>::infinity());
+  EXPECT_EQ(lipschitz_bound(f, {{-2, 0, -1}, {-1, 0.1, 1}}),
+            std::numeric_limits<double>::infinity());
+  EXPECT_NEAR(lipschitz_bound(f, {{1, -0.1, -1}, {2, 0.1, 1}}), 1.0, 1e-9);  // 1/r, r ≥ 1
+  PointEvaluator ev(compile(f));
+  const double jump = ev.value({-1.5, 1e-9, 0}) - ev.value({-1.5, -1e-9, 0});
+  EXPECT_NEAR(jump, 2 * M_PI, 1e-6);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllNodes, NodeTest, ::testing::ValuesIn(cases()),
