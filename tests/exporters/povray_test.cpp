@@ -132,7 +132,7 @@ TEST_P(PovRender, PovRayMatchesThePovCompatibleTracer) {
 
   const double scale = pov_depth_scale(s);
   long coverage_vs_pov = 0, coverage_vs_sphere = 0, both = 0, pov_only = 0;
-  double worst_depth = 0;
+  double worst_depth = 0;  // relative
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
       const float* p = pov.image.at(i, j);
@@ -143,21 +143,25 @@ TEST_P(PovRender, PovRayMatchesThePovCompatibleTracer) {
       coverage_vs_sphere += pov_hit != sphere_hit;
       if (pov_hit && our_hit) {
         ++both;
-        worst_depth = std::max(
-            worst_depth, std::abs(decode_pov_depth(p[0], p[1], scale) - ours.image.at(i, j)[7]));
+        const double z = ours.image.at(i, j)[7];
+        worst_depth = std::max(worst_depth, std::abs(decode_pov_depth(p[0], p[1], scale) - z) / z);
       }
     }
   const double px = n * n;
   std::printf(
       "%-26s POV-Ray %.2f s trace: coverage differs on %ld px vs pov tracer (%ld hit by POV-Ray "
       "only), "
-      "%ld vs sphere tracer; worst depth difference %.2e over %ld px\n",
+      "%ld vs sphere tracer; worst relative depth difference %.2e over %ld px\n",
       stem(GetParam()).c_str(), pov.stats.trace_seconds, coverage_vs_pov, pov_only,
       coverage_vs_sphere, worst_depth, both);
-  EXPECT_LE(coverage_vs_pov / px, 0.001);  // the thresholds
+  // The pov tracer predicts POV-Ray pixel for pixel: 0 differ on every scene but
+  // rifs-two-components, where 1 pixel does (2026-12-17; its cause is not yet found). One
+  // pixel is the bar, so a second is a regression.
+  EXPECT_LE(coverage_vs_pov, 1);
+  // The sphere tracer is another method: up to 41 px (the gasket's frontier) of 16384.
   EXPECT_LE(coverage_vs_sphere / px, 0.005);
-  // Our Z is stored as float (2⁻²⁴ relative ≈ 3e-7 at t ≈ 5); POV-Ray's depth is decoded from
-  // 32 bits of a [0, scale) range (≈ 2e-9): together well inside the 1e-6 asked for.
+  // Our Z is stored as float (2⁻²⁴ relative); POV-Ray's depth is decoded from 32 bits of a
+  // [0, scale) range (≈ 2e-9): measured ≤ 1e-7 relative; the bar is 1e-6.
   EXPECT_LE(worst_depth, 1e-6);
   EXPECT_GT(both, 500);
   fs::remove_all(dir);

@@ -164,6 +164,60 @@ TEST(Rifs, ContinuousEscapeTimeHasNoJumpAboveItsBound) {
   EXPECT_GE(worst_discrete, 1.0);  // the line does cross levels
 }
 
+// A single map that halves about its fixed point c has nested balls B_k = (c, R/2^k), so the
+// escape time has a closed form: x at distance ρ from c leaves after n = ⌊log2(R/ρ)⌋ + 1
+// inverse maps, and Eq. 14's residual makes the continuous version exactly log2(R/ρ); the
+// Figure 2 membership search returns the deepest level holding x, ⌊log2(R/ρ)⌋, visiting
+// B_0 … B_level (inside) and then B_level+1 (outside). The attractor is the point c, so
+// Rice's bound is its floor radius, 1e-12; the closed form does not care about the scale, and
+// with c at the origin the points and their inverse images (doublings) are exact in double.
+std::shared_ptr<const Rifs> halving_map(Vec3 c) {
+  AffineMap m;
+  m.m.m = {0.5, 0, 0, 0, 0.5, 0, 0, 0, 0.5};
+  m.t = c * 0.5;  // w(x) = c + (x − c)/2
+  return std::make_shared<Rifs>("halving", 3, std::vector{m});
+}
+
+TEST(Rifs, Eq14ContinuousEscapeIsLog2OfTheRadiusRatioForOneHalvingMap) {
+  const Vec3 c{0, 0, 0};
+  const auto s = halving_map(c);
+  ASSERT_EQ(length(s->bound().center - c), 0) << "the bound is not centred at c";
+  const double R = s->bound().radius;
+  const int depth = 12;
+  test::Random rng(31);
+  for (int i = 0; i < 2000; ++i) {
+    const double rho = R * std::exp2(-rng.uniform(0.01, depth - 0.01));  // inside, off the cap
+    const Vec3 x = c + rng.direction() * rho;
+    const EscapeResult e = escape_time(*s, x, depth, true);
+    EXPECT_NEAR(e.value, std::log2(R / rho), 1e-9) << "rho = " << rho;
+    EXPECT_EQ(escape_time(*s, x, depth, false).value, std::floor(std::log2(R / rho)) + 1);
+  }
+  EXPECT_EQ(escape_time(*s, c + Vec3{R * 1.01, 0, 0}, depth, true).value, 0.0);  // outside B
+}
+
+TEST(Rifs, Figure2MembershipVisitsTheNestedBallsToTheDeepestHoldingThePoint) {
+  const Vec3 c{0, 0, 0};
+  const auto s = halving_map(c);
+  const double R = s->bound().radius;
+  test::Random rng(32);
+  for (int i = 0; i < 500; ++i) {
+    const double rho = R * std::exp2(-rng.uniform(0.01, 9.99));
+    const Vec3 x = c + rng.direction() * rho;
+    const int want = int(std::floor(std::log2(R / rho)));
+    std::vector<std::pair<int, bool>> visited;
+    const int got = membership(*s, x, 20, [&](const Ball& b, int level, bool inside) {
+      EXPECT_EQ(length(b.center - c), 0);
+      EXPECT_NEAR(b.radius, R * std::exp2(-level), 1e-12 * R);
+      visited.push_back({level, inside});
+    });
+    EXPECT_EQ(got, want) << "rho = " << rho;
+    ASSERT_EQ(int(visited.size()), want + 2);
+    for (int k = 0; k <= want; ++k) EXPECT_EQ(visited[k], std::make_pair(k, true));
+    EXPECT_EQ(visited.back(), std::make_pair(want + 1, false));
+  }
+  EXPECT_EQ(membership(*s, c + Vec3{0, 2 * R, 0}, 20, [](const Ball&, int, bool) {}), -1);
+}
+
 TEST(Rifs, EscapeGradientMatchesFiniteDifference) {
   const auto leaf = system_of("figure4-leaf-stem", "leaf");
   PointEvaluator ev(compile(escape_field(leaf, 8, true)));

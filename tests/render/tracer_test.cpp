@@ -221,10 +221,11 @@ TEST_P(AnalyticTest, HitsAndNormalsMatchTheExactIntersection) {
     EXPECT_EQ(coverage_mismatch, 0) << what;
     EXPECT_LE(slivers, 4) << what;  // edge-grazing rays: a handful of the 262144 at most
     EXPECT_GT(covered, 1000) << what;
-    // Issue thresholds: hit distance within 1e-5 (Z is stored as float: ~5e-7 at t ≈ 5), normals
-    // within 0.01°.
-    EXPECT_LE(worst_t, 1e-5) << what;
-    EXPECT_LE(worst_angle, 0.01) << what;
+    // The stored images' precision, which the tracers reach (measured 2.39e-7 and 3.0e-6°):
+    // Z is a float, within half an ulp (2^-24·8 = 4.8e-7) at the hits' t < 8; N.X N.Y N.Z are
+    // floats, each within 2^-24 relative, ≈ 1e-7 rad ≈ 6e-6° on the angle.
+    EXPECT_LE(worst_t, 4.8e-7) << what;
+    EXPECT_LE(worst_angle, 1e-5) << what;
     std::printf(
         "%-8s %-7s covered %ld px (%ld sliver px either way), worst |t - exact| %.2e, worst normal "
         "%.2e deg, "
@@ -456,6 +457,38 @@ TEST(PovTracer, AgreesWithSphereTracingOnASphereWithinItsAccuracy) {
       EXPECT_GE(pb[Z], pa[Z] - 1e-6);
       EXPECT_LE(pb[Z], pa[Z] + accuracy + 1e-6);
     }
+}
+
+// Figure 3's step record: a ray past the unit sphere at offset 0.5 from its centre line. Each
+// recorded step holds f at its point and the radius f/λ, the next step starts that far on,
+// the radii shrink toward the hit, and the last point lies at the analytic hit 3 − √0.75.
+TEST(SphereTracer, Figure3StepRecordFollowsTheUnboundingSpheres) {
+  const Field f = sphere(1.0);
+  TracerSettings ts;
+  ts.lipschitz = 1;
+  ts.packets = false;
+  const Box bounds{{-2, -2, -4}, {2, 2, 2}};
+  auto tracer = make_tracer(compile(f), ts, bounds);
+  const Ray ray{{0.5, 0, -3}, {0, 0, 1}};
+  std::vector<TraceStep> steps;
+  const TraceResult hit = tracer->trace(ray, &steps);
+  ASSERT_EQ(hit.status, HitStatus::Hit);
+  const double t_hit = 3 - std::sqrt(0.75);
+  EXPECT_NEAR(hit.t, t_hit, 1e-5);
+  ASSERT_GE(steps.size(), 4u);
+  PointEvaluator ev(compile(f));
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    const TraceStep& st = steps[k];
+    EXPECT_DOUBLE_EQ(st.f, ev.value(ray.at(st.t))) << k;
+    EXPECT_DOUBLE_EQ(st.radius, st.f / ts.lipschitz) << k;
+    EXPECT_LE(st.t, t_hit + 1e-12) << k << ": a step passed the surface";
+    if (k + 1 < steps.size() && st.radius >= ts.hit_tolerance) {
+      EXPECT_NEAR(steps[k + 1].t, st.t + st.radius, 1e-12) << k;
+      EXPECT_LT(steps[k + 1].radius, st.radius) << k;
+    }
+  }
+  EXPECT_EQ(steps.front().t, 0.0);  // the ray enters the bounds at its origin (z = −3 > −4)
+  EXPECT_NEAR(steps.back().t, t_hit, 1e-5);
 }
 
 TEST(SphereTracer, OverRelaxationKeepsTheImageAndSavesSteps) {
