@@ -89,6 +89,9 @@ int main(int argc, char** argv) {
   } catch (const UsageError& e) {
     std::cerr << "asperity: error: " << e.what() << '\n';
     return 2;
+  } catch (const OutputPathError& e) {
+    std::cerr << "asperity: error: " << e.what() << '\n';
+    return 2;
   } catch (const BlenderError& e) {
     std::cerr << "asperity: blender: " << e.what() << '\n';
     return 1;

@@ -57,6 +57,7 @@ int render_cmd(const RenderArgs& a) {
                      "sphere traced; use --tracer march or --tracer pov");
   o.progress = !a.quiet;
   if (out.empty()) out = std::filesystem::path(path).stem().string() + ".exr";
+  check_image_path(out);  // before the render, which may take minutes
   const RenderResult r = render(surface, scene.view(), o);
   write_image(r.image, out);
   const long pixels = long(o.width) * o.height;

@@ -10,11 +10,16 @@
 
 namespace asperity {
 
-void write_image(const Image& image, const std::string& path) {
+void check_image_path(const std::string& path) {
   const std::string ext = std::filesystem::path(path).extension().string();
-  const bool png = ext == ".png";
-  if (!png && ext != ".exr")
-    throw std::runtime_error(path + ": unknown image format (use .exr or .png)");
+  if (ext != ".png" && ext != ".exr")
+    throw OutputPathError(path + ": unknown image format (use .exr or .png)");
+  check_output_path(path);
+}
+
+void write_image(const Image& image, const std::string& path) {
+  check_image_path(path);
+  const bool png = std::filesystem::path(path).extension() == ".png";
   const int channels = png ? std::min(image.channels, 4) : image.channels;
 
   write_through_temporary(path, [&](const std::string& temporary) {

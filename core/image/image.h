@@ -30,6 +30,9 @@ struct Image {
 // not at all: it is written to a temporary name in the same folder and renamed into place.
 // Throws std::runtime_error with OpenImageIO's message on failure.
 void write_image(const Image& image, const std::string& path);
+// Throws OutputPathError (util/files.h) unless `path` is a usable .exr or .png output: what
+// write_image checks first, and what a command checks before long work.
+void check_image_path(const std::string& path);
 Image read_image(const std::string& path);
 
 }  // namespace asperity

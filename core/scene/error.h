@@ -3,6 +3,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace asperity {
 
@@ -27,5 +28,14 @@ class SceneError : public std::runtime_error {
   SourcePos pos_;
   std::string message_, hint_;
 };
+
+// The character that starts at s[at], for a message: 'c', or 'ü' (U+00FC) beyond ASCII, or
+// U+0007 (a control character), never the raw byte.
+std::string describe_character(std::string_view s, std::size_t at);
+// The text with control characters written as \u{7}, for quoting a user's string.
+std::string printable(std::string_view s);
+// A name a field or system may have: ASCII letters, digits and '_', not starting with a digit
+// (what expressions can refer to, and what POV-Ray identifiers can hold).
+bool is_name(std::string_view s);
 
 }  // namespace asperity

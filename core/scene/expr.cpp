@@ -3,6 +3,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <sstream>
 
@@ -30,6 +31,65 @@ std::string SceneError::format(const SourcePos& pos, const std::string& message,
   return os.str();
 }
 
+namespace {
+
+// The code point of the UTF-8 sequence at s[at] and its length (1 for a stray byte).
+std::pair<unsigned, std::size_t> decode_utf8(std::string_view s, std::size_t at) {
+  const unsigned char c = static_cast<unsigned char>(s[at]);
+  const std::size_t n = c < 0x80         ? 1
+                        : (c >> 5) == 6  ? 2
+                        : (c >> 4) == 14 ? 3
+                        : (c >> 3) == 30 ? 4
+                                         : 1;
+  if (n == 1 || at + n > s.size()) return {c, 1};
+  unsigned cp = c & (0x7f >> n);
+  for (std::size_t k = 1; k < n; ++k) {
+    const unsigned char t = static_cast<unsigned char>(s[at + k]);
+    if ((t >> 6) != 2) return {c, 1};
+    cp = (cp << 6) | (t & 0x3f);
+  }
+  return {cp, n};
+}
+
+std::string code_point_name(unsigned cp) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "U+%04X", cp);
+  return buf;
+}
+
+}  // namespace
+
+std::string describe_character(std::string_view s, std::size_t at) {
+  const auto [cp, n] = decode_utf8(s, at);
+  if (cp < 0x20 || cp == 0x7f) return code_point_name(cp) + " (a control character)";
+  if (cp < 0x80) return "'" + std::string(1, char(cp)) + "'";
+  return "'" + std::string(s.substr(at, n)) + "' (" + code_point_name(cp) + ")";
+}
+
+std::string printable(std::string_view s) {
+  std::string out;
+  for (char c : s) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f) {
+      char buf[12];
+      std::snprintf(buf, sizeof buf, "\\u{%x}", u);
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+bool is_name(std::string_view s) {
+  if (s.empty() || std::isdigit(static_cast<unsigned char>(s[0]))) return false;
+  for (char c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_') ||
+        static_cast<unsigned char>(c) >= 0x80)
+      return false;
+  return true;
+}
+
 [[noreturn]] void CallContext::fail(std::size_t at, const std::string& message,
                                     const std::string& hint) const {
   const SourcePos pos = source.locate(at);
@@ -50,7 +110,7 @@ class Parser {
     Value v = expr();
     skip_space();
     if (pos_ < s_.size())
-      fail(pos_, "unexpected '" + std::string(1, s_[pos_]) + "' after the expression",
+      fail(pos_, "unexpected " + describe_character(s_, pos_) + " after the expression",
            "is an operator or a comma missing?");
     return v;
   }
@@ -183,13 +243,15 @@ class Parser {
     if (c == '[') return vector();
     if (c == '"' || c == '\'') return word();
     if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') return name();
-    fail(at, std::string("unexpected '") + c + "'", "expected a number, a name, '(' or '['");
+    fail(at, "unexpected " + describe_character(s_, at), "expected a number, a name, '(' or '['");
   }
 
   Value number() {
     const std::size_t at = pos_;
     double v = 0;
     const auto [end, ec] = std::from_chars(s_.data() + pos_, s_.data() + s_.size(), v);
+    if (ec == std::errc::result_out_of_range)
+      fail(at, "number out of range", "numbers must be finite doubles (below 1.8e308)");
     if (ec != std::errc()) fail(at, "malformed number");
     pos_ = end - s_.data();
     if (!std::isfinite(v)) fail(at, "number out of range", "numbers must be finite doubles");
@@ -242,6 +304,9 @@ class Parser {
     while (pos_ < s_.size() &&
            (std::isalnum(static_cast<unsigned char>(s_[pos_])) || s_[pos_] == '_'))
       ++pos_;
+    if (pos_ < s_.size() && static_cast<unsigned char>(s_[pos_]) >= 0x80)
+      fail(pos_, "unexpected " + describe_character(s_, pos_) + " in a name",
+           "names are ASCII letters, digits and '_'");
     return std::string(s_.substr(start, pos_ - start));
   }
 

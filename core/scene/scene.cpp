@@ -46,7 +46,7 @@ class Loader {
     check_keys(root_, "",
                {"title", "description", "ifs", "fields", "render", "camera", "light", "material",
                 "bounds", "plot", "expect", "harness"});
-    s.title = get_string(root_, "title", "");
+    s.title = get_line(root_, "title");
     s.description = get_string(root_, "description", "");
     if (auto* t = table(root_, "ifs")) load_systems(*t, s);
     load_fields(s);
@@ -56,6 +56,9 @@ class Loader {
     if (auto* t = table(root_, "material")) {
       check_keys(*t, "material", {"color"});
       s.material.color = get_vector(*t, "color", s.material.color);
+      const Vec3& c = s.material.color;
+      if (!(c.x >= 0 && c.x <= 1 && c.y >= 0 && c.y <= 1 && c.z >= 0 && c.z <= 1))
+        fail(*t->get("color"), "'color' components must be from 0 to 1 (a reflectance)");
     }
     const toml::table* render = table(root_, "render");
     if (render) load_render(*render, s.render);
@@ -122,6 +125,16 @@ class Loader {
     if (!n) return fallback;
     if (!n->is_string()) fail(*n, std::string("'") + key + "' must be a string");
     return n->as_string()->get();
+  }
+  // A one-line string: no control characters (a description may have line breaks).
+  std::string get_line(const toml::table& t, const char* key) const {
+    const std::string v = get_string(t, key, "");
+    for (unsigned char c : v)
+      if (c < 0x20 || c == 0x7f)
+        fail(*t.get(key),
+             std::string("'") + key + "' holds a control character: \"" + printable(v) + "\"",
+             "a title is one line of text");
+    return v;
   }
   double number_of(const toml::node& n, const char* key) const {
     double v;
@@ -205,6 +218,12 @@ class Loader {
         fail_at(int(b.line), int(b.column),
                 "'" + name + "' already names a fractal system in [ifs]");
       }
+      if (!is_name(name)) {
+        const auto& b = key.source().begin;
+        fail_at(int(b.line), int(b.column),
+                "the field name \"" + printable(name) + "\" is not a name",
+                "field names are ASCII letters, digits and '_', not starting with a digit");
+      }
       if (name == "x" || name == "y" || name == "z" || name == "pi" || is_builtin(name)) {
         const auto& b = key.source().begin;
         fail_at(int(b.line), int(b.column), "the field name '" + name + "' is reserved",
@@ -220,6 +239,12 @@ class Loader {
   void load_systems(const toml::table& ifs, Scene& s) {
     for (const auto& [key, node] : ifs) {
       const std::string name(key.str());
+      if (!is_name(name)) {
+        const auto& b = key.source().begin;
+        fail_at(int(b.line), int(b.column),
+                "the system name \"" + printable(name) + "\" is not a name",
+                "system names are ASCII letters, digits and '_', not starting with a digit");
+      }
       if (!node.is_table()) fail(node, "[ifs." + name + "] must be a table with 'maps'");
       const toml::table& t = *node.as_table();
       check_keys(t, "ifs." + name, {"maps", "edges"});
@@ -228,6 +253,14 @@ class Loader {
         fail(maps ? *maps : static_cast<const toml::node&>(t),
              "[ifs." + name + "] needs 'maps': an array of rows",
              "2-D rows are the paper's [a, b, c, d, e, f]");
+      // The escape-time search branches over every map at every level; the bundled systems
+      // have at most 20 maps, and thousands would make one evaluation cost seconds.
+      constexpr std::size_t kMaxMaps = 1024;
+      if (maps->as_array()->size() > kMaxMaps)
+        fail(*maps,
+             "[ifs." + name + "] has " + std::to_string(maps->as_array()->size()) +
+                 " maps; at most " + std::to_string(kMaxMaps) + " are allowed",
+             "a system of many maps is better written as fewer maps under a digraph");
       std::vector<AffineMap> list;
       int dimension = 0;
       for (const toml::node& row : *maps->as_array()) {

@@ -76,9 +76,25 @@ void remove_temporaries_of_ended_processes(const std::filesystem::path& target,
 
 }  // namespace
 
+void check_output_path(const std::string& path) {
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  std::error_code ec;
+  const fs::file_status st = fs::symlink_status(target, ec);
+  if (fs::is_symlink(st))
+    throw OutputPathError(path +
+                          ": is a symbolic link; asperity replaces files whole and would "
+                          "replace the link itself, so give the path it points to");
+  if (fs::is_directory(st)) throw OutputPathError(path + ": is a folder; give a file name in it");
+  const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+  if (!fs::is_directory(folder, ec))
+    throw OutputPathError(path + ": the folder " + folder.string() + " does not exist");
+}
+
 void write_through_temporary(const std::string& path,
                              const std::function<void(const std::string&)>& write) {
   namespace fs = std::filesystem;
+  check_output_path(path);
   const fs::path target(path);
   std::string prefix = ".";  // appended piece by piece: GCC 12 warns falsely on "." + a string
   prefix += target.stem().string();
@@ -87,8 +103,22 @@ void write_through_temporary(const std::string& path,
   std::string name = prefix + std::to_string(getpid());
   name += target.extension().string();
   const TemporaryFile temporary((target.parent_path() / name).string());
-  write(temporary.path());
-  fs::rename(temporary.path(), target);
+  // A library's message names the file it was given: the user gave `path`.
+  const auto naming_path = [&](std::string message) {
+    for (std::size_t at; (at = message.find(temporary.path())) != std::string::npos;)
+      message.replace(at, temporary.path().size(), path);
+    for (std::size_t at; (at = message.find(name)) != std::string::npos;)
+      message.replace(at, name.size(), target.filename().string());
+    return message;
+  };
+  try {
+    write(temporary.path());
+  } catch (const std::exception& e) {
+    throw std::runtime_error(naming_path(e.what()));
+  }
+  std::error_code ec;
+  fs::rename(temporary.path(), target, ec);
+  if (ec) throw std::runtime_error(path + ": cannot write (" + ec.message() + ")");
 }
 
 void write_file_atomically(const std::string& path, const std::string& contents) {

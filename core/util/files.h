@@ -3,15 +3,29 @@
 #pragma once
 
 #include <functional>
+#include <stdexcept>
 #include <string>
 
 namespace asperity {
+
+// An output path that cannot be used as given (a folder, a symbolic link, a missing folder):
+// bad input, reported before any work is done.
+class OutputPathError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+// Throws OutputPathError unless `path` names a file that can be created or replaced whole: not
+// a folder, not a symbolic link (replacing the file would replace the link, not what it points
+// to, so asperity refuses rather than guess), in a folder that exists.
+void check_output_path(const std::string& path);
 
 // Writes `path` through `write`, which is given the temporary path to write
 // (".<stem>.tmp<pid><extension>" in the same folder: the extension is kept for libraries that
 // choose a format by it, and the pid keeps two processes apart), then renames it into place.
 // If `write` throws, the temporary file is removed and `path` is untouched; if the process is
-// interrupted meanwhile, remove_temporary_files() removes it (it is a TemporaryFile).
+// interrupted meanwhile, remove_temporary_files() removes it (it is a TemporaryFile). The path
+// is checked first (check_output_path), and errors name `path`, never the temporary.
 void write_through_temporary(const std::string& path,
                              const std::function<void(const std::string& temporary)>& write);
 

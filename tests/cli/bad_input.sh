@@ -43,7 +43,22 @@ expect render_bad_aov 2 "unknown AOV" "$asperity" render "$work/good.toml" --aov
 # (a run-time failure, status 1, that names the setting).
 expect fractal_cells_limit 1 "more than 50 cells .*--fractal-cells" "$asperity" --fractal-cells 50 info "$(dirname "$0")/../../scenes/menger-sponge.toml"
 expect bad_threads 2 "--threads" "$asperity" --threads 0 info "$work/good.toml"
-expect bad_format 1 "unknown image format" "$asperity" plot "$work/good.toml" -o "$work/out.jpg"
+# Output paths that cannot be used: said before rendering, naming the path given (never a
+# temporary), and nothing written.
+mkdir -p "$work/folder.exr"
+expect output_is_folder 2 "folder.exr: is a folder" "$asperity" render "$work/good.toml" -o "$work/folder.exr"
+rmdir "$work/folder.exr"
+expect output_no_format 2 "out_image: unknown image format" "$asperity" render "$work/good.toml" -o "$work/out_image"
+expect output_folder_missing 2 "the folder .*/nonexist/dir does not exist" "$asperity" render "$work/good.toml" -o "$work/nonexist/dir/x.exr"
+echo old >"$work/target.txt"
+ln -s "$work/target.txt" "$work/link.exr"
+expect output_is_symlink 2 "link.exr: is a symbolic link" "$asperity" render "$work/good.toml" -o "$work/link.exr"
+rm -f "$work/link.exr"
+[ "$(cat "$work/target.txt")" = old ] || { echo "FAIL output_is_symlink: the link's target changed"; fail=$((fail + 1)); }
+# Unwritable even for root: /proc takes no new files. A run-time failure (1), naming the path.
+expect output_unwritable 1 "^asperity: error: /proc/out.exr: " "$asperity" render "$work/good.toml" --size 8 8 -q -o /proc/out.exr
+grep -q "tmp" "$work/stderr" && { echo "FAIL output_unwritable names a temporary: $(cat "$work/stderr")"; fail=$((fail + 1)); }
+expect bad_format 2 "unknown image format" "$asperity" plot "$work/good.toml" -o "$work/out.jpg"
 
 # A good render writes the EXR with every AOV and reports its summary.
 if "$asperity" render "$work/good.toml" --size 32 24 -q -o "$work/good.exr" 2>"$work/stderr" &&

@@ -46,10 +46,13 @@ w = sys.argv[1]
 open(f"{w}/deep-expression.toml", "w").write('[fields]\nsurface = "' + "(" * 1000000 + "x" + ")" * 1000000 + '"\n')
 open(f"{w}/deep-toml-arrays.toml", "w").write("[fields]\nsurface = \"x\"\n[plot]\nrays = " + "[" * 1000000 + "]" * 1000000 + "\n")
 open(f"{w}/huge-string.toml", "w").write('title = "' + "a" * (100 << 20) + '"\n[fields]\nsurface = "x"\n')
+rows = ",\n".join(f"[0.01, 0, {i * 1e-4:g}, 0, 0.01, 0]" for i in range(10000))
+open(f"{w}/ten-thousand-maps.toml", "w").write("[ifs.a]\nmaps = [" + rows + "]\n[fields]\nsurface = \"ifs_distance(a)\"\n")
 PY
 check "$work/deep-expression.toml" "2:" "nested deeper"
 check "$work/deep-toml-arrays.toml" "4:" ""
 check "$work/huge-string.toml" "1:1" "larger than"
+check "$work/ten-thousand-maps.toml" "2:8" "has 10000 maps; at most 1024"
 
 # Output names come from the scene file's name with anything but letters, digits, '-' and
 # '_' replaced: a hostile name cannot put files outside the output folder.
@@ -66,4 +69,5 @@ else
 fi
 
 echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ] && [ "$pass" -ge 40 ]
+# The catalogue's 74 files, the 4 generated scenes and the hostile file name.
+[ "$fail" -eq 0 ] && [ "$pass" -ge 79 ]

@@ -86,14 +86,27 @@ TEST(Files, TheNextWriteRemovesTemporariesOfEndedProcesses) {
   EXPECT_FALSE(fs::exists(dir / (".notes.tmp" + std::to_string(ended))));
 }
 
-TEST(Files, AnUnwritableFolderIsAClearError) {
+TEST(Files, AMissingFolderIsAClearError) {
   try {
     write_file_atomically("/nonexistent-folder/out.json", "{}");
     FAIL() << "no error";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent-folder/out.json: cannot write"),
+  } catch (const OutputPathError& e) {
+    EXPECT_NE(std::string(e.what()).find(
+                  "/nonexistent-folder/out.json: the folder /nonexistent-folder does not exist"),
               std::string::npos)
         << e.what();
+  }
+}
+
+// /proc takes no new files, even from root: the error names the path given, not the temporary.
+TEST(Files, AnUnwritableFolderIsAClearErrorNamingThePathGiven) {
+  try {
+    write_file_atomically("/proc/out.json", "{}");
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("/proc/out.json: cannot write"), std::string::npos) << what;
+    EXPECT_EQ(what.find("tmp"), std::string::npos) << what;
   }
 }
 
