@@ -65,8 +65,8 @@ double objective(const std::array<V, 3>& f, const std::array<V, 3>& u) {
       off[a] = f[a] - V(double(b));
     }
     const V weight = w[0] * w[1] * w[2];
-    const V d_dot_grad_w = d[0] * dw[0] * w[1] * w[2] + d[1] * w[0] * dw[1] * w[2] +
-                           d[2] * w[0] * w[1] * dw[2];
+    const V d_dot_grad_w =
+        d[0] * dw[0] * w[1] * w[2] + d[1] * w[0] * dw[1] * w[2] + d[2] * w[0] * w[1] * dw[2];
     std::array<double, 3> m;
     for (int a = 0; a < 3; ++a) {
       const V v = d_dot_grad_w * off[a] + weight * d[a];
@@ -136,9 +136,10 @@ int main(int argc, char** argv) {
     if (boxes % 50000000 == 0)
       std::fprintf(stderr, "%ld boxes, %zu open, largest F %.6f\n", boxes, stack.size(), largest);
   }
-  std::printf("%ld boxes; the largest F found is %.6f, at f = (%.4f, %.4f, %.4f), d ∝ (%.4f, "
-              "%.4f, %.4f)\n",
-              boxes, largest, where[0], where[1], where[2], where[3], where[4], where[5]);
+  std::printf(
+      "%ld boxes; the largest F found is %.6f, at f = (%.4f, %.4f, %.4f), d ∝ (%.4f, "
+      "%.4f, %.4f)\n",
+      boxes, largest, where[0], where[1], where[2], where[3], where[4], where[5]);
   std::printf("PROVED: |grad n| <= %.6f for every choice of corner gradients\n", constant);
   return 0;
 }
