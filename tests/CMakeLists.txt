@@ -18,10 +18,12 @@ add_executable(asperity_tests
   exporters/blender_test.cpp
   exporters/injection_test.cpp
   util/files_test.cpp
+  harness/expectations_test.cpp
 )
 target_include_directories(asperity_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(OpenVDB REQUIRED)
-target_link_libraries(asperity_tests PRIVATE asperity asperity_exporters GTest::gtest_main OpenVDB::openvdb)
+target_link_libraries(asperity_tests PRIVATE asperity asperity_exporters asperity_harness GTest::gtest_main
+                      OpenVDB::openvdb)
 target_compile_definitions(asperity_tests PRIVATE ASPERITY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(asperity_tests DISCOVERY_TIMEOUT 60)
 
