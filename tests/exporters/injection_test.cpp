@@ -1,6 +1,8 @@
 // Strings from a scene (its title, description, field names, its own path) must not become
 // SDL directives in a .pov file or code in the Blender script: the obvious attacks, through
-// the real POV-Ray and Blender, which must neither run them nor fail on them.
+// the real POV-Ray and Blender, which must neither run them nor fail on them. (A title is one
+// line: a line break in it is a scene error, tests/bad-scenes/control-in-title; the description
+// keeps its line breaks here.)
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -20,13 +22,27 @@ namespace fs = std::filesystem;
 // A scene whose every string tries to break out: quotes, newlines, POV-Ray directives that
 // read and write files, Python that runs a shell.
 const char* kHostileScene =
-    R"toml(title = "x\")\n#include \"/etc/passwd\"\n#fopen Pwned \"pwned.txt\" write\n#declare A = 1; '''); __import__('os').system('touch pwned') #"
+    R"toml(title = "x\") #include \"/etc/passwd\" */ #fopen Pwned \"pwned.txt\" write #declare A = 1; '''); __import__('os').system('touch pwned') #"
 description = "*/ #fopen Pwned2 \"pwned2.txt\" write /* \n\"\"\"\nimport os; os.system('touch pwned')"
 [fields]
-"evil\")\n#include \"/etc/passwd\"\nimport os" = "sphere(radius = 1)"
+evil = "sphere(radius = 1)"
 [render]
-field = "evil\")\n#include \"/etc/passwd\"\nimport os"
+field = "evil"
 )toml";
+
+// Field names were a way in until names had to be ASCII identifiers: now such a name is a
+// scene error at its key, and no exporter ever sees it.
+TEST(Injection, AHostileFieldNameIsAnErrorAtItsKey) {
+  try {
+    parse_scene("[fields]\n\"evil\\\")\\n#include \\\"/etc/passwd\\\"\" = \"x\"\nsurface = \"x\"\n",
+                "hostile.toml");
+    FAIL() << "accepted";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.pos().line, 2);
+    EXPECT_EQ(e.pos().column, 1);
+    EXPECT_NE(e.message().find("is not a name"), std::string::npos) << e.what();
+  }
+}
 
 fs::path fresh_dir(const std::string& name) {
   const fs::path d =
