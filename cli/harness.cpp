@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <memory>
 
+#include "asperity/util/files.h"
 #include "asperity/util/process.h"
 #include "cli/commands.h"
 #include "harness/harness.h"
@@ -24,7 +25,7 @@ struct HarnessArgs {
   std::vector<std::string> renderers, modes;
   int size = 96, jobs = 0, voxel_divisions = 256, pov_samples = 128;
   double timeout = 600;
-  bool rerun = false, quiet = false;
+  bool rerun = false, quiet = false, wait = false;
   std::string fault;
 };
 
@@ -65,6 +66,17 @@ int harness_cmd(const HarnessArgs& a, const GlobalOptions& globals) {
   o.timeout_seconds = a.timeout;
   o.rerun = a.rerun;
   o.progress = !a.quiet;
+  // The report folder belongs to this run until it ends: two runs would overwrite each
+  // other's job images and reports.
+  std::unique_ptr<FolderLock> lock;
+  try {
+    lock = std::make_unique<FolderLock>(o.output, a.wait, [&](long pid) {
+      std::fprintf(stderr, "harness: waiting for process %ld, which is running in %s\n", pid,
+                   o.output.c_str());
+    });
+  } catch (const FolderBusy& e) {
+    throw UsageError(e.what());
+  }
   std::signal(SIGINT, on_harness_interrupt);
   std::signal(SIGTERM, on_harness_interrupt);
   harness::HarnessResult r;
@@ -114,6 +126,8 @@ std::vector<Command> add_harness(CLI::App& app, const GlobalOptions& globals) {
          "(a Julia escape count; default 128)")
       ->check(CLI::Range(8, 1024));
   cmd->add_flag("--rerun", a->rerun, "run every job, even those whose inputs have not changed");
+  cmd->add_flag("--wait", a->wait,
+                "if another run holds the report folder, wait for it to end (default: exit 2)");
   cmd->add_flag("-q,--quiet", a->quiet, "no progress lines");
   cmd->add_option("--fault", a->fault)
       ->group("");  // hidden: break an exporter on purpose (self-test)

@@ -48,6 +48,15 @@ add_test(NAME install.find_package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/c
          ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer)
 set_tests_properties(install.find_package PROPERTIES TIMEOUT 300)
 
+# Real folders (tests/cli/real_folders_test.py): every command that starts POV-Ray or Blender
+# with hostile folder and file names; one harness run per report folder; a killed run leaves
+# the previous report.
+foreach(case names lock kill)
+  add_test(NAME cli.real_folders.${case} COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/real_folders_test.py
+           $<TARGET_FILE:asperity_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/real-folders-work ${case})
+  set_tests_properties(cli.real_folders.${case} PROPERTIES TIMEOUT 900 LABELS renderers)
+endforeach()
+
 # The harness end to end with the real POV-Ray and Blender (tests/harness/harness_test.py):
 # two tiny scenes through all three renderers, a broken exporter caught twice, an empty view
 # caught, a renderer

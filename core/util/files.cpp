@@ -1,12 +1,15 @@
 #include "asperity/util/files.h"
 
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -52,16 +55,10 @@ TemporaryFile::~TemporaryFile() {
   if (slot_ >= 0) temporaries[slot_].state.store(kFree);
 }
 
-namespace {
-
-// A process killed by SIGKILL (which nothing catches) leaves its temporaries behind: the next
-// write of the same file removes those whose process no longer runs (".<stem>.tmp<pid>",
-// whatever follows: POV-Ray's ".pov-state" beside the image's temporary).
-void remove_temporaries_of_ended_processes(const std::filesystem::path& target,
-                                           const std::string& prefix) {
+void remove_files_of_ended_processes(const std::string& folder_name, const std::string& prefix) {
   namespace fs = std::filesystem;
   std::error_code error;
-  const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+  const fs::path folder = folder_name.empty() ? fs::path(".") : fs::path(folder_name);
   for (fs::directory_iterator it(folder, error), end; !error && it != end; it.increment(error)) {
     const std::string name = it->path().filename().string();
     if (name.compare(0, prefix.size(), prefix) != 0) continue;
@@ -73,8 +70,6 @@ void remove_temporaries_of_ended_processes(const std::filesystem::path& target,
     if (pid != getpid() && kill(pid, 0) != 0 && errno == ESRCH) fs::remove(it->path(), ignored);
   }
 }
-
-}  // namespace
 
 void check_output_path(const std::string& path) {
   namespace fs = std::filesystem;
@@ -99,7 +94,9 @@ void write_through_temporary(const std::string& path,
   std::string prefix = ".";  // appended piece by piece: GCC 12 warns falsely on "." + a string
   prefix += target.stem().string();
   prefix += ".tmp";
-  remove_temporaries_of_ended_processes(target, prefix);
+  // A process killed by SIGKILL (which nothing catches) leaves its temporaries behind: the next
+  // write of the same file removes them (POV-Ray's ".pov-state" beside the image's too).
+  remove_files_of_ended_processes(target.parent_path().string(), prefix);
   std::string name = prefix + std::to_string(getpid());
   name += target.extension().string();
   const TemporaryFile temporary((target.parent_path() / name).string());
@@ -114,11 +111,24 @@ void write_through_temporary(const std::string& path,
   try {
     write(temporary.path());
   } catch (const std::exception& e) {
-    throw std::runtime_error(naming_path(e.what()));
+    const std::string message = naming_path(e.what());
+    if (message == e.what()) throw;  // keeps its type (a renderer's error, say)
+    throw std::runtime_error(message);
   }
   std::error_code ec;
   fs::rename(temporary.path(), target, ec);
   if (ec) throw std::runtime_error(path + ": cannot write (" + ec.message() + ")");
+}
+
+void move_file(const std::string& from, const std::string& to) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::rename(from, to, ec);
+  if (!ec) return;
+  if (ec != std::errc::cross_device_link)
+    throw std::runtime_error(to + ": cannot move " + from + " there (" + ec.message() + ")");
+  fs::copy_file(from, to, fs::copy_options::overwrite_existing);
+  fs::remove(from);
 }
 
 void write_file_atomically(const std::string& path, const std::string& contents) {
@@ -133,6 +143,42 @@ void write_file_atomically(const std::string& path, const std::string& contents)
 void remove_temporary_files() {
   for (TemporarySlot& s : temporaries)
     if (s.state.load() == kHeld) unlink(s.path);
+}
+
+FolderLock::FolderLock(const std::string& folder, bool wait,
+                       const std::function<void(long pid)>& waiting) {
+  namespace fs = std::filesystem;
+  fs::create_directories(folder);
+  const std::string path = (fs::path(folder) / ".asperity-lock").string();
+  fd_ = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw std::runtime_error(path + ": cannot open (" + std::strerror(errno) + ")");
+  if (flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    if (errno != EWOULDBLOCK) {
+      close(fd_);
+      throw std::runtime_error(path + ": cannot lock (" + std::strerror(errno) + ")");
+    }
+    char buf[32] = {};
+    const ssize_t n = pread(fd_, buf, sizeof buf - 1, 0);
+    const long holder = n > 0 ? std::atol(buf) : 0;
+    if (!wait) {
+      close(fd_);
+      throw FolderBusy(folder + " is in use by another run (process " + std::to_string(holder) +
+                       "); wait for it, pass --wait, or choose another folder");
+    }
+    if (waiting) waiting(holder);
+    while (flock(fd_, LOCK_EX) != 0)
+      if (errno != EINTR) {
+        close(fd_);
+        throw std::runtime_error(path + ": cannot lock (" + std::strerror(errno) + ")");
+      }
+  }
+  // The note of who holds it, for a second run's message (the lock holds without it).
+  const std::string pid = std::to_string(getpid()) + "\n";
+  if (ftruncate(fd_, 0) == 0) (void)!pwrite(fd_, pid.data(), pid.size(), 0);
+}
+
+FolderLock::~FolderLock() {
+  if (fd_ >= 0) close(fd_);  // closing releases the lock
 }
 
 std::string safe_file_stem(const std::string& path) {

@@ -31,8 +31,15 @@ void write_through_temporary(const std::string& path,
 
 void write_file_atomically(const std::string& path, const std::string& contents);
 
+// Renames `from` to `to`, or copies and removes it when they lie on different file systems.
+void move_file(const std::string& from, const std::string& to);
+
 // The whole file as bytes; throws std::runtime_error naming the path when it cannot be read.
 std::string read_text(const std::string& path);
+
+// Removes the files in `folder` named PREFIX<pid>… whose process no longer runs: what a
+// process killed by SIGKILL (which nothing catches) left behind of its temporaries.
+void remove_files_of_ended_processes(const std::string& folder, const std::string& prefix);
 
 // A file that must not outlive the work that makes it (a temporary output, a renderer's
 // scratch file): removed when the guard ends, or by remove_temporary_files() if the process
@@ -53,6 +60,26 @@ class TemporaryFile {
 // Removes every TemporaryFile still held: what a SIGINT or SIGTERM handler calls before the
 // process ends. Async-signal-safe.
 void remove_temporary_files();
+
+// An advisory lock on a folder, so that one run at a time owns it: flock(2) on
+// FOLDER/.asperity-lock, which holds the owner's process id. The kernel releases it when the
+// object ends or the process dies, however it dies (a crash or SIGKILL leaves no stale lock).
+class FolderBusy : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+class FolderLock {
+ public:
+  // Creates the folder if needed. Without `wait`, throws FolderBusy naming the folder and the
+  // process that holds it; with it, calls `waiting(pid)` once and blocks until it is free.
+  FolderLock(const std::string& folder, bool wait, const std::function<void(long pid)>& waiting);
+  ~FolderLock();
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
 
 // A path's stem with everything but letters, digits, '-' and '_' turned into '_': the name
 // every export derives its files from.

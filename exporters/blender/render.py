@@ -5,9 +5,13 @@
 #   blender -b --factory-startup --python-exit-code 1 --python render.py -- params.json [OUTPUT]
 # OUTPUT (default: the JSON's "output") is where the image goes; asperity passes a temporary
 # name that it renames into place once Blender has succeeded.
+import atexit
 import json
 import math
+import os
+import shutil
 import sys
+import tempfile
 
 import bpy
 import mathutils
@@ -19,9 +23,18 @@ image_path = arguments[1] if len(arguments) > 1 else params["output"]
 bpy.ops.wm.read_factory_settings(use_empty=True)
 scene = bpy.context.scene
 
+# Blender rewrites a backslash in a file path as a folder separator, even on Linux, so it
+# gets only paths of our making: a private folder holding a link to the VDB and the image's
+# name, which is moved to image_path once written. Python handles any path the user has.
+scratch = tempfile.mkdtemp(prefix="asperity-blender-")
+atexit.register(shutil.rmtree, scratch, True)
+vdb_link = os.path.join(scratch, "field.vdb")
+os.symlink(os.path.abspath(params["vdb"]), vdb_link)
+scratch_image = os.path.join(scratch, "image.exr")
+
 # ---- the volume, with Blender's half-voxel offset undone on this side (docs/renderers.md) ----
 volume = bpy.data.volumes.new("asperity")
-volume.filepath = params["vdb"]
+volume.filepath = vdb_link
 volume.grids.load()
 volume_object = bpy.data.objects.new("asperity_volume", volume)
 scene.collection.objects.link(volume_object)
@@ -184,6 +197,7 @@ scene.view_settings.view_transform = "Raw"
 scene.render.image_settings.file_format = "OPEN_EXR"
 scene.render.image_settings.color_mode = "RGBA"
 scene.render.image_settings.color_depth = "32"
-scene.render.filepath = image_path
+scene.render.filepath = scratch_image
 bpy.ops.render.render(write_still=True)
+shutil.move(scratch_image, image_path)
 print("asperity: wrote", image_path)

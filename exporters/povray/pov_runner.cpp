@@ -1,5 +1,7 @@
 #include "asperity/povray/pov_runner.h"
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <regex>
 #include <sstream>
@@ -41,21 +43,39 @@ PovRun run_povray(const std::string& pov_file, const std::string& png_file, int 
                   double timeout_seconds, const std::string& executable) {
   namespace fs = std::filesystem;
   const fs::path pov = fs::absolute(pov_file), png = fs::absolute(png_file);
-  // POV-Ray writes its image to a temporary name, renamed into place when it succeeds: a
-  // render killed or failed mid-way leaves an earlier image intact.
+  // POV-Ray splits its command line at spaces and reads quotes, ';' and a leading '-' its own
+  // way, and no quoting survives every character a folder may hold. So POV-Ray runs in the
+  // .pov's folder (its file restrictions allow the current folder anyway) and gets only
+  // names of our making, relative to it: a symbolic link to the scene and an output name
+  // (letters, digits, '.', '-'). The image is then moved to its temporary name beside
+  // png_file and renamed into place when POV-Ray succeeds, so a render killed or failed
+  // mid-way leaves an earlier image intact.
+  const fs::path folder = pov.parent_path();
+  remove_files_of_ended_processes(folder.string(), ".asperity-povray-");
+  const std::string own = ".asperity-povray-" + std::to_string(getpid());
+  const TemporaryFile input((folder / (own + ".pov")).string());
+  const TemporaryFile output((folder / (own + ".png")).string());
+  // POV-Ray keeps its render state for +C (continue) beside the image until it finishes.
+  const TemporaryFile render_state((folder / (own + ".pov-state")).string());
+  std::error_code ec;
+  fs::remove(input.path(), ec);
+  fs::create_symlink(pov.filename(), input.path(), ec);
+  if (ec) throw PovError("cannot link " + pov.string() + " for POV-Ray: " + ec.message());
   ProcessResult p;
   write_through_temporary(png.string(), [&](const std::string& temporary) {
-    // POV-Ray keeps its render state for +C (continue) beside the image until it finishes.
-    const TemporaryFile render_state(fs::path(temporary).replace_extension(".pov-state").string());
-    // POV-Ray's file restrictions allow the current folder: run it in the export's.
     p = run_process(
-        {executable, "+I" + pov.string(), "+O" + temporary, "+W" + std::to_string(width),
+        {executable, "+I" + own + ".pov", "+O" + own + ".png", "+W" + std::to_string(width),
          "+H" + std::to_string(height), "-D", "-A", "+FN16", "File_Gamma=1.0", "+UA"},
-        pov.parent_path().string(), timeout_seconds);
-    if (const std::string failure =
+        folder.string(), timeout_seconds);
+    if (std::string failure =
             renderer_failure(p, "POV-Ray", executable, pov.string(), timeout_seconds, 8);
-        !failure.empty())
+        !failure.empty()) {
+      // POV-Ray's messages name the link: the user knows the scene's own name.
+      for (std::size_t at; (at = failure.find(own + ".pov")) != std::string::npos;)
+        failure.replace(at, own.size() + 4, pov.filename().string());
       throw PovError(failure);
+    }
+    move_file(output.path(), temporary);
   });
   PovRun run;
   run.wall_seconds = p.wall_seconds;

@@ -48,7 +48,24 @@ def snapshot(folder):
 
 
 def running(pattern):
+    """Processes whose command line matches PATTERN; or, for ("povray", FOLDER), the POV-Ray
+    processes working in FOLDER (asperity runs POV-Ray there with names of its own)."""
+    if isinstance(pattern, tuple):
+        return povray_in(pattern[1])
     return subprocess.run(["pgrep", "-f", pattern], capture_output=True, text=True).stdout.split()
+
+
+def povray_in(folder):
+    pids = subprocess.run(["pgrep", "-f", "^povray [+]I[.]asperity-povray-"], capture_output=True,
+                          text=True).stdout.split()
+    found = []
+    for pid in pids:
+        try:
+            if os.path.realpath(f"/proc/{pid}/cwd") == os.path.realpath(folder):
+                found.append(pid)
+        except OSError:
+            pass  # ended meanwhile
+    return found
 
 
 def catches_sigint(pid):
@@ -116,7 +133,7 @@ elif case.startswith("povray-"):
     export = ["export", "pov", slow_scene, "-o", folder, "--render", "--size"]
     run(export + ["16", "16"])
     before = snapshot(folder)
-    povray = "^povray [+]I" + folder + "/"
+    povray = ("povray", folder)
     status, stderr = interrupt(export + ["512", "512"], sig, povray)
     check(folder, before, status, expected, stderr, povray, leftovers_allowed=sig == signal.SIGKILL)
     if sig == signal.SIGKILL:

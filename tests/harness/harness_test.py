@@ -29,9 +29,22 @@ scenes = os.path.join(source, "tests", "harness", "scenes")
 ball = os.path.join(scenes, "ball.toml")
 slow = os.path.join(source, "tests", "harness", "slow", "rough-ball.toml")
 SIZE = ["--size", "48"]  # small: the whole file runs in about a minute on 2 cores
-# POV-Ray rendering an export of this test's harness run (not the harness asking its version,
-# not another test's POV-Ray: ctest runs them side by side).
-RENDERING = "^povray [+]I" + os.path.join(work, "kill") + "/"
+KILL_FOLDER = os.path.join(work, "kill")
+
+
+def povray_rendering():
+    """POV-Ray processes at work on an export of this test's harness run: asperity runs POV-Ray
+    in the job's folder with names of its own, so the folder tells them from other tests'."""
+    pids = subprocess.run(["pgrep", "-f", "^povray [+]I[.]asperity-povray-"], capture_output=True,
+                          text=True).stdout.split()
+    found = []
+    for pid in pids:
+        try:
+            if os.path.realpath(f"/proc/{pid}/cwd").startswith(os.path.realpath(KILL_FOLDER) + "/"):
+                found.append(pid)
+        except OSError:
+            pass  # ended meanwhile
+    return found
 
 
 def fail(message):
@@ -160,8 +173,7 @@ elif case == "kill":
     killed = False
     deadline = time.time() + 60
     while time.time() < deadline and not killed:
-        r = subprocess.run(["pgrep", "-f", RENDERING], capture_output=True, text=True)
-        for pid in r.stdout.split():
+        for pid in povray_rendering():
             os.kill(int(pid), signal.SIGKILL)
             killed = True
         time.sleep(0.02)
@@ -184,7 +196,7 @@ elif case == "kill":
     before = {path: read(path) for path in (*before, slow_image)}  # the asperity job ran again: keep its new image
     h = subprocess.Popen(slow_run + ["--size", "48"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 60
-    while time.time() < deadline and not subprocess.run(["pgrep", "-f", RENDERING], capture_output=True).stdout:
+    while time.time() < deadline and not povray_rendering():
         time.sleep(0.02)
     h.send_signal(signal.SIGINT)
     stdout, stderr = h.communicate(timeout=120)
@@ -192,7 +204,7 @@ elif case == "kill":
         fail(f"after SIGINT the harness exited {h.returncode}:\n{stdout}\n{stderr}")
     # SIGKILL went to POV-Ray's process group; give the kernel a moment to take it down.
     deadline = time.time() + 5
-    while subprocess.run(["pgrep", "-f", RENDERING], capture_output=True).stdout:
+    while povray_rendering():
         if time.time() > deadline:
             fail("POV-Ray still runs after the harness was interrupted")
         time.sleep(0.05)
