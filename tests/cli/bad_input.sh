@@ -91,11 +91,14 @@ grep -qx "asperity [0-9]*\.[0-9]*\.[0-9]*" "$work/stdout" || { echo "FAIL versio
 
 # Progress: on a terminal a line rewritten with \r; in a log plain lines, at most one every
 # 10 s (a 200x240 fractal render once wrote ~400 \r updates into a log). The render takes
-# about 4 s on one thread here, so the terminal shows a few updates and the log one line.
+# about 4 s on one thread here, so the terminal shows a few updates.
 slow=(--threads 1 render "$source_dir/scenes/figure4-leaf-stem.toml" --size 100 100)
+started=$(date +%s)
 "$asperity" "${slow[@]}" -o "$work/slow.exr" 2>"$work/log"
+elapsed=$(($(date +%s) - started))
 progress_lines=$(grep -c "% of .* tiles" "$work/log")
-if grep -q $'\r' "$work/log" || [ "$progress_lines" -gt 1 ]; then
+# One line at 1 s, then one every 10 s (under the sanitizers the render takes ~25 s).
+if grep -q $'\r' "$work/log" || [ "$progress_lines" -gt $((1 + elapsed / 10)) ]; then
   echo "FAIL progress_in_log: $progress_lines progress lines:"; cat -A "$work/log" | head -5; fail=$((fail + 1))
 else pass=$((pass + 1)); fi
 script -qec "$(printf '%q ' "$asperity" "${slow[@]}" -o "$work/slow.exr")" /dev/null >"$work/tty" 2>&1

@@ -45,7 +45,7 @@ double largest_sampled_gradient(PointEvaluator& ev, int starts, std::uint64_t se
   return top;
 }
 
-TEST(Noise, SingleOctaveBoundIsSoundAndWithinTenPercent) {
+TEST(Noise, SingleOctaveBoundIsSoundAndWithinTwentyPercent) {
   PointEvaluator ev(compile(noise()));
   const double sampled = largest_sampled_gradient(ev, 200, 11);
   EXPECT_LE(sampled, kNoiseLipschitz);
