@@ -120,15 +120,14 @@ void compare_scene(SceneResult& s, const std::vector<Job>& jobs, const std::stri
       if (!ja || !jb) continue;
       const Image ia = read_image(ja->image), ib = read_image(jb->image);
       std::map<std::string, double> metrics = mode_metrics(ia, ib, m);
-      if (coverage_rank(m) < coverage_from) {
-        coverage_from = coverage_rank(m);
-        p.metrics["coverage_iou"] = metrics["coverage_iou"];
-        for (const char* m : {"coverage_differ_percent", "covered_percent_a", "covered_percent_b"})
-          p.metrics[m] = metrics[m];
+      // Every mode measures coverage: the pair keeps the figures of the best-ranked mode.
+      const bool better_coverage = coverage_rank(m) < coverage_from;
+      for (const char* name :
+           {"coverage_iou", "coverage_differ_percent", "covered_percent_a", "covered_percent_b"}) {
+        if (better_coverage) p.metrics[name] = metrics[name];
+        metrics.erase(name);
       }
-      for (const char* m :
-           {"coverage_iou", "coverage_differ_percent", "covered_percent_a", "covered_percent_b"})
-        metrics.erase(m);
+      if (better_coverage) coverage_from = coverage_rank(m);
       p.metrics.insert(metrics.begin(), metrics.end());
       const std::string rel = "scenes/" + s.stem + "/diff-" + name_of(ra) + "-" + name_of(rb) +
                               "-" + mode_name(m) + ".png";

@@ -15,11 +15,6 @@ namespace {
 constexpr double kUlp = 0x1p-24;  // float's relative rounding (half an ulp of 1 is 2^-24)
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// The smallest |v| over an interval (0 if it holds 0).
-double mignitude(Interval a) {
-  return (a.lo <= 0 && a.hi >= 0) ? 0.0 : std::min(std::abs(a.lo), std::abs(a.hi));
-}
-
 }  // namespace
 
 double float_step_rounding(const Instr& ins, const std::vector<Interval>& r, Interval exact) {
@@ -71,7 +66,7 @@ double float_error_bound(const Tape& ssa, const Box& box) {
       case Op::Max: err = std::max(ea, eb); break;
       case Op::Mul: err = b.magnitude() * ea + a.magnitude() * eb + ea * eb; break;
       case Op::Div: {
-        const double below = mignitude(b);  // of the float divisor's range
+        const double below = b.mignitude();  // of the float divisor's range
         if (below > 0) err = (ea + (a.magnitude() / below) * eb) / below;
         break;
       }
@@ -88,9 +83,8 @@ double float_error_bound(const Tape& ssa, const Box& box) {
         break;
       case Op::Atan2: {  // (1/ρ)-Lipschitz in (y, x), ρ the distance from the origin, but
                          // across its cut (y = 0, x < 0) the float result may land 2π away
-        const double rho = std::hypot(mignitude(a), mignitude(b));
-        const bool cut = b.lo < 0 && a.lo <= 0 && a.hi >= 0;
-        if (rho > 0) err = (ea + eb) / rho + (cut ? 2 * M_PI : 0.0);
+        const double rho = std::hypot(a.mignitude(), b.mignitude());
+        if (rho > 0) err = (ea + eb) / rho + (meets_atan2_cut(a, b) ? 2 * M_PI : 0.0);
         break;
       }
       case Op::Select: {

@@ -142,8 +142,8 @@ double lipschitz_bound(const Field& f, const Box& domain) {
         // |∇atan2(y, x)| = 1/r: the vector rule over (y, x) divided by the least radius; but
         // across its cut (y = 0, x < 0) atan2 jumps by 2π, and no bound holds.
         const double r_min = std::sqrt(square(ra).lo + square(rb).lo);
-        const bool cut = rb.lo < 0 && ra.lo <= 0 && ra.hi >= 0;
-        s = Slope::bound(cut ? kInf : times(vector_lipschitz({a, b}), 1 / r_min));
+        s = Slope::bound(meets_atan2_cut(ra, rb) ? kInf
+                                                 : times(vector_lipschitz({a, b}), 1 / r_min));
         break;
       }
       case Op::Select: {

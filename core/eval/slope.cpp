@@ -277,8 +277,8 @@ SlopeInterval SlopeEvaluator::over(const Box& box, Vec3 dir) {
       case Op::Atan2: {  // atan2(y = a, x = b): (x·y' − y·x')/(x² + y²), unless the box meets the
                          // cut
         const Interval den = square(ra) + square(rb);
-        const bool cut = rb.lo < 0 && ra.lo <= 0 && ra.hi >= 0;
-        if (!cut && den.lo > 0 && den.hi < INFINITY) s = (rb * da - ra * db) / den;
+        if (!meets_atan2_cut(ra, rb) && den.lo > 0 && den.hi < INFINITY)
+          s = (rb * da - ra * db) / den;
         break;
       }
       case Op::Select: {  // a condition that changes sign in the box may make f jump

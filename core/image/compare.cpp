@@ -96,8 +96,10 @@ ImageComparison compare_images(const Image& a, const Image& b, const CompareThre
   r.covered_share_a = double(r.covered_a) / double(r.pixels);
   r.covered_share_b = double(r.covered_b) / double(r.pixels);
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-  if (r.has_depth) r.depth_rel_mean = r.covered_both ? depth_sum / double(r.covered_both) : kNaN;
-  if (r.has_depth && !r.covered_both) r.depth_rel_max = kNaN;
+  if (r.has_depth && r.covered_both)
+    r.depth_rel_mean = depth_sum / double(r.covered_both);
+  else if (r.has_depth)
+    r.depth_rel_mean = r.depth_rel_max = kNaN;
   if (r.has_normals && angles.empty())
     r.normal_mean = r.normal_median = r.normal_p99 = r.normal_max = kNaN;
   if (!angles.empty()) {

@@ -44,9 +44,8 @@ struct ImageComparison {
   double depth_rel_mean = 0, depth_rel_max = 0;  // |Za − Zb| / Za, both covered; NaN if none
 };
 
-NormalSource normal_source_of(const Image& image);
-double covered_share(const Image& image);  // pixels with alpha > ½ (all if no A) / pixels  // Aov
-                                           // if it has N.X N.Y N.Z, else Rgb
+NormalSource normal_source_of(const Image& image);  // Aov if it has N.X N.Y N.Z, else Rgb
+double covered_share(const Image& image);           // pixels with alpha > ½ (all if no A) / pixels
 ImageComparison compare_images(const Image& a, const Image& b,
                                const CompareThresholds& thresholds = {},
                                NormalSource normals_a = NormalSource::None,

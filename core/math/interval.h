@@ -34,6 +34,10 @@ struct Interval {
   }
 };
 
+// Whether atan2(y, x) over these ranges may cross its cut (y = 0, x < 0), where it jumps by 2π:
+// then no Lipschitz or slope bound holds, and a rounded operand may land the result 2π away.
+inline bool meets_atan2_cut(Interval y, Interval x) { return x.lo < 0 && y.lo <= 0 && y.hi >= 0; }
+
 inline Interval widen(Interval a) {
   constexpr double inf = std::numeric_limits<double>::infinity();
   return {std::nextafter(a.lo, -inf), std::nextafter(a.hi, inf)};

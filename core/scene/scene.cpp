@@ -126,6 +126,15 @@ class Loader {
     if (!n->is_string()) fail(*n, std::string("'") + key + "' must be a string");
     return n->as_string()->get();
   }
+  // Field and system names are what expressions refer to and exporters write as identifiers.
+  void check_name(const toml::key& key, const char* what) const {
+    if (is_name(key.str())) return;
+    const auto& b = key.source().begin;
+    fail_at(
+        int(b.line), int(b.column),
+        std::string("the ") + what + " name \"" + printable(key.str()) + "\" is not a name",
+        std::string(what) + " names are ASCII letters, digits and '_', not starting with a digit");
+  }
   // A one-line string: no control characters (a description may have line breaks).
   std::string get_line(const toml::table& t, const char* key) const {
     const std::string v = get_string(t, key, "");
@@ -218,12 +227,7 @@ class Loader {
         fail_at(int(b.line), int(b.column),
                 "'" + name + "' already names a fractal system in [ifs]");
       }
-      if (!is_name(name)) {
-        const auto& b = key.source().begin;
-        fail_at(int(b.line), int(b.column),
-                "the field name \"" + printable(name) + "\" is not a name",
-                "field names are ASCII letters, digits and '_', not starting with a digit");
-      }
+      check_name(key, "field");
       if (name == "x" || name == "y" || name == "z" || name == "pi" || is_builtin(name)) {
         const auto& b = key.source().begin;
         fail_at(int(b.line), int(b.column), "the field name '" + name + "' is reserved",
@@ -239,12 +243,7 @@ class Loader {
   void load_systems(const toml::table& ifs, Scene& s) {
     for (const auto& [key, node] : ifs) {
       const std::string name(key.str());
-      if (!is_name(name)) {
-        const auto& b = key.source().begin;
-        fail_at(int(b.line), int(b.column),
-                "the system name \"" + printable(name) + "\" is not a name",
-                "system names are ASCII letters, digits and '_', not starting with a digit");
-      }
+      check_name(key, "system");
       if (!node.is_table()) fail(node, "[ifs." + name + "] must be a table with 'maps'");
       const toml::table& t = *node.as_table();
       check_keys(t, "ifs." + name, {"maps", "edges"});
