@@ -26,6 +26,7 @@ struct ExportArgs {
   std::string fault;
   std::vector<int> size;
   bool render = false;
+  int pov_threads = 0;  // POV-Ray's +WT; 0 = its default
   int sampled = 0;
   double voxel = 0.01;
 };
@@ -169,7 +170,8 @@ int export_pov(const ExportArgs& a) {
                     {"field_evaluations", grid.evaluated}};
   if (a.render) {
     const std::filesystem::path png = std::filesystem::path(out_dir) / (stem + ".png");
-    const PovRun run = run_povray(pov.string(), png.string(), o.width, o.height);
+    const PovRun run =
+        run_povray(pov.string(), png.string(), o.width, o.height, {.threads = a.pov_threads});
     std::fprintf(
         stderr, "povray: %s, trace %.2f s, %.2f CPU-s on %d threads, %ld function VM calls%s\n",
         png.c_str(), run.stats.trace_seconds, run.stats.cpu_seconds, run.stats.threads,
@@ -205,6 +207,11 @@ std::vector<Command> add_export(CLI::App& app) {
                   "shaded (light and material), normal or depth (flat, for comparison)");
   pov->add_option("--size", a->size, "image size the export is set up for: W H")->expected(2);
   pov->add_flag("--render", a->render, "also run POV-Ray on it (writes <scene>.png next to it)");
+  pov->add_option("--pov-threads", a->pov_threads,
+                  "POV-Ray's render threads (default: one per core). Its isosurface ray cache "
+                  "carries between the blocks each thread takes, so only --pov-threads 1 gives "
+                  "the same image on every run, the one --tracer pov predicts pixel for pixel")
+      ->check(CLI::Range(1, 512));
   pov->add_option("--sampled", a->sampled,
                   "sample the field into <scene>.df3 with N samples along the "
                   "longest side instead of writing functions (any field, "

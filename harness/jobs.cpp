@@ -241,8 +241,12 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id,
           j.method = std::string(tracer_name(scene.render.tracer)) + " tracer";
           break;
         case Renderer::Povray:
-          j.argv = {s.executable, "export", "pov",  scene_file, "-o",       dir,       "--mode",
-                    mode_name(m), "--size", size_w, size_h,     "--render", "--stats", stats};
+          // One POV-Ray thread: only then is its image the same on every run (its ray cache
+          // carries between blocks in the order its threads take them). Jobs run side by
+          // side, so the machine's cores stay busy.
+          j.argv = {s.executable,    "export",     "pov",     scene_file, "-o",   dir,
+                    "--mode",        mode_name(m), "--size",  size_w,     size_h, "--render",
+                    "--pov-threads", "1",          "--stats", stats};
           if (sampled)
             j.argv.insert(j.argv.end(),
                           {"--sampled", std::to_string(pov_samples), "--df3", shared});

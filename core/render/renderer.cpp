@@ -81,11 +81,10 @@ RenderResult render(const Field& surface, const View& view, const RenderOptions&
   const long tiles = long(tiles_across) * ((o.height + side - 1) / side);
   {
     Progress progress(o.progress, "render", tiles, "tiles");
-    tbb::parallel_for(long(0), tiles, [&](long index) {
+    auto trace_tile = [&](long index) {
       const int x0 = int(index % tiles_across) * side, y0 = int(index / tiles_across) * side;
       const int x1 = std::min(o.width, x0 + side), y1 = std::min(o.height, y0 + side);
       Tracer& tracer = *tracers.local();
-      tracer.begin_block();
       Counts& c = counts.local();
       TileRays& tr = tile_rays.local();
       tr.rays.clear();
@@ -156,7 +155,13 @@ RenderResult render(const Field& surface, const View& view, const RenderOptions&
           c.evals += evals;
         }
       progress.advance();
-    });
+    };
+    // The pov tracer's ray cache carries from block to block as in POV-Ray's one thread, so
+    // its blocks go in that order on one thread; the other tracers' rays are independent.
+    if (tracer_settings.kind == TracerKind::Pov)
+      for (long index = 0; index < tiles; ++index) trace_tile(index);
+    else
+      tbb::parallel_for(long(0), tiles, trace_tile);
   }
 
   // Flat display modes replace R G B (the shaded colour stays available in the EXR only as
@@ -201,7 +206,10 @@ RenderResult render(const Field& surface, const View& view, const RenderOptions&
     st.rays += c.rays, st.hits += c.hits, st.step_cap_pixels += c.caps, st.evaluations += c.evals;
   st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   st.lipschitz = o.tracer.lipschitz;
-  st.threads = int(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+  st.threads =
+      tracer_settings.kind == TracerKind::Pov
+          ? 1
+          : int(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
   return result;
 }
 

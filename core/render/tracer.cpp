@@ -268,7 +268,6 @@ class PovTracer final : public TracerBase {
 
   TraceResult trace(const Ray& r, std::vector<TraceStep>*) override { return find(r, false); }
   TraceResult trace_shadow(const Ray& r) override { return find(r, true); }
-  void begin_block() override { cache_ = false; }
 
  private:
   TraceResult find(const Ray& r, bool shadow) {
@@ -324,7 +323,8 @@ class PovTracer final : public TracerBase {
   }
 
   double gradient_ = 1;
-  // The last primary ray that found no root: its span's ends and the least value it saw.
+  // The last primary ray that found no root: its span's ends and the least value it saw
+  // (kept from block to block, as POV-Ray's thread keeps it).
   bool cache_ = false;
   Vec3 cache_start_, cache_end_;
   double least_ = 0;

@@ -29,8 +29,11 @@
 //           root, the next rays whose span ends lie within fmax/max_gradient of that ray's
 //           (fmax: the least value it evaluated) are misses without evaluation. That is not
 //           sound (fmax is a minimum over samples, not over the ray) and shows as holes in
-//           fine detail; the cache lives per render thread, so the renderer traces POV-Ray's
-//           32×32 blocks row by row, starting each block with an empty cache.
+//           fine detail. The cache lives per POV-Ray thread and carries from each 32×32
+//           block to the next that thread takes, so the renderer traces POV-Ray's blocks in
+//           its one-thread order (row by row, on one thread of ours too), which predicts
+//           POV-Ray run with +WT1 pixel for pixel; with more threads POV-Ray's own image
+//           changes from run to run where the cache crosses a block's first rays.
 //
 // A ray that runs out of steps is reported as StepCap, never as a miss.
 #pragma once
@@ -99,14 +102,13 @@ class Tracer {
     (void)start;
     return trace(ray);
   }
-  // A shadow ray (POV-Ray's cache treats those apart), and the start of a block of primary
-  // rays traced in order: only the pov tracer keeps state between rays.
+  // A shadow ray (POV-Ray's cache treats those apart; only the pov tracer keeps state
+  // between rays).
   virtual TraceResult trace_shadow(const Ray& ray) { return trace(ray); }
-  virtual void begin_block() {}
 };
 
-// The square blocks in which POV-Ray renders (its default Render_Block_Size), for the pov
-// tracer's ray cache.
+// The square blocks in which POV-Ray renders (its default Render_Block_Size), in whose order
+// the pov tracer's ray cache runs.
 inline constexpr int kPovBlock = 32;
 
 // Sphere tracing of many rays at once, in float through the SIMD batch evaluator: every

@@ -40,7 +40,9 @@ PovStats parse_pov_stats(const std::string& log) {
 }
 
 PovRun run_povray(const std::string& pov_file, const std::string& png_file, int width, int height,
-                  double timeout_seconds, const std::string& executable) {
+                  const PovRunOptions& options) {
+  const double timeout_seconds = options.timeout_seconds;
+  const std::string& executable = options.executable;
   namespace fs = std::filesystem;
   const fs::path pov = fs::absolute(pov_file), png = fs::absolute(png_file);
   // POV-Ray splits its command line at spaces and reads quotes, ';' and a leading '-' its own
@@ -63,10 +65,18 @@ PovRun run_povray(const std::string& pov_file, const std::string& png_file, int 
   if (ec) throw PovError("cannot link " + pov.string() + " for POV-Ray: " + ec.message());
   ProcessResult p;
   write_through_temporary(png.string(), [&](const std::string& temporary) {
-    p = run_process(
-        {executable, "+I" + own + ".pov", "+O" + own + ".png", "+W" + std::to_string(width),
-         "+H" + std::to_string(height), "-D", "-A", "+FN16", "File_Gamma=1.0", "+UA"},
-        folder.string(), timeout_seconds);
+    std::vector<std::string> argv = {executable,
+                                     "+I" + own + ".pov",
+                                     "+O" + own + ".png",
+                                     "+W" + std::to_string(width),
+                                     "+H" + std::to_string(height),
+                                     "-D",
+                                     "-A",
+                                     "+FN16",
+                                     "File_Gamma=1.0",
+                                     "+UA"};
+    if (options.threads > 0) argv.push_back("+WT" + std::to_string(options.threads));
+    p = run_process(argv, folder.string(), timeout_seconds);
     if (std::string failure =
             renderer_failure(p, "POV-Ray", executable, pov.string(), timeout_seconds, 8);
         !failure.empty()) {

@@ -29,10 +29,20 @@ class PovError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+struct PovRunOptions {
+  double timeout_seconds = 600;
+  // POV-Ray's render threads (+WT); 0 = its default, one per core. Its isosurface ray cache
+  // lives per thread and carries from one 32×32 block to the next that thread takes, so
+  // only with one thread is the image the same on every run (and the pov tracer's
+  // prediction, which follows the one-thread block order, exact).
+  int threads = 0;
+  std::string executable = "povray";
+};
+
 // Renders `pov_file` to `png_file` (both paths; POV-Ray runs in the pov file's folder).
 // Throws PovError with POV-Ray's last lines when it is missing, fails or times out.
 PovRun run_povray(const std::string& pov_file, const std::string& png_file, int width, int height,
-                  double timeout_seconds = 600, const std::string& executable = "povray");
+                  const PovRunOptions& options = {});
 
 PovStats parse_pov_stats(const std::string& log);
 

@@ -75,8 +75,8 @@ TEST(Injection, SceneStringsStayCommentsInPovRayExports) {
   // POV-Ray renders it and writes no file of the scene's choosing.
   const fs::path dir = fresh_dir("pov");
   std::ofstream(dir / "scene.pov") << text;
-  const PovRun run =
-      run_povray((dir / "scene.pov").string(), (dir / "scene.png").string(), 8, 8, 120);
+  const PovRun run = run_povray((dir / "scene.pov").string(), (dir / "scene.png").string(), 8, 8,
+                                {.timeout_seconds = 120});
   EXPECT_FALSE(fs::exists(dir / "pwned.txt"));
   EXPECT_FALSE(fs::exists(dir / "pwned2.txt"));
   EXPECT_EQ(run.image.width, 8);

@@ -69,7 +69,8 @@ std::string pov_value_mismatches(const Field& f, const std::vector<Vec3>& points
          "camera { location <0, 0, -1> look_at <0, 0, 0> }\n";
   const fs::path dir = temp_dir("values-" + name);
   std::ofstream(dir / "values.pov") << pov.str();
-  run_povray((dir / "values.pov").string(), (dir / "values.png").string(), 1, 1, 300);
+  run_povray((dir / "values.pov").string(), (dir / "values.png").string(), 1, 1,
+             {.timeout_seconds = 300});
   std::ifstream in(dir / "values.txt");
   std::stringstream got;
   got << in.rdbuf();
@@ -120,7 +121,8 @@ TEST_P(PovRender, PovRayMatchesThePovCompatibleTracer) {
   const fs::path dir = temp_dir("render-" + stem(GetParam()));
   std::ofstream(dir / "scene.pov") << export_pov_scene(s, s.render.field, o);
   const PovRun pov =
-      run_povray((dir / "scene.pov").string(), (dir / "scene.png").string(), n, n, 600);
+      run_povray((dir / "scene.pov").string(), (dir / "scene.png").string(), n, n,
+                 {.timeout_seconds = 600, .threads = 1});  // one thread: see PovRunOptions
   EXPECT_FALSE(pov.stats.holes_warning) << "POV-Ray says the isosurface may contain holes";
 
   RenderOptions ro = render_options(s, *s.surface);
@@ -154,10 +156,10 @@ TEST_P(PovRender, PovRayMatchesThePovCompatibleTracer) {
       "%ld vs sphere tracer; worst relative depth difference %.2e over %ld px\n",
       stem(GetParam()).c_str(), pov.stats.trace_seconds, coverage_vs_pov, pov_only,
       coverage_vs_sphere, worst_depth, both);
-  // The pov tracer predicts POV-Ray pixel for pixel: 0 differ on every scene but
-  // rifs-two-components, where 1 pixel does (2026-12-17; its cause is not yet found). One
-  // pixel is the bar, so a second is a regression.
-  EXPECT_LE(coverage_vs_pov, 1);
+  // The pov tracer predicts POV-Ray pixel for pixel (with one POV-Ray thread; with two,
+  // rifs-two-components differs on 0–2 pixels from run to run, as POV-Ray's ray cache
+  // carries between blocks in the order its threads happen to take them).
+  EXPECT_EQ(coverage_vs_pov, 0);
   // The sphere tracer is another method: up to 41 px (the gasket's frontier) of 16384.
   EXPECT_LE(coverage_vs_sphere / px, 0.005);
   // Our Z is stored as float (2⁻²⁴ relative); POV-Ray's depth is decoded from 32 bits of a
@@ -174,15 +176,16 @@ TEST(PovRunner, MissingPovRayIsAClearError) {
   const fs::path dir = temp_dir("missing");
   std::ofstream(dir / "a.pov") << "camera { location <0,0,-1> look_at 0 }\n";
   try {
-    run_povray((dir / "a.pov").string(), (dir / "a.png").string(), 1, 1, 10,
-               "povray-that-does-not-exist");
+    run_povray((dir / "a.pov").string(), (dir / "a.png").string(), 1, 1,
+               {.timeout_seconds = 10, .executable = "povray-that-does-not-exist"});
     FAIL();
   } catch (const PovError& e) {
     EXPECT_NE(std::string(e.what()).find("not installed"), std::string::npos) << e.what();
   }
   std::ofstream(dir / "bad.pov") << "camera { locatoin <0,0,-1> }\n";
   try {
-    run_povray((dir / "bad.pov").string(), (dir / "bad.png").string(), 1, 1, 30);
+    run_povray((dir / "bad.pov").string(), (dir / "bad.png").string(), 1, 1,
+               {.timeout_seconds = 30});
     FAIL();
   } catch (const PovError& e) {
     EXPECT_NE(std::string(e.what()).find("POV-Ray failed"), std::string::npos) << e.what();
@@ -238,8 +241,8 @@ double sampled_agreement(const Scene& s, const Field& f, int resolution, int siz
   EXPECT_EQ(back.values, grid.values);
   EXPECT_EQ(fs::file_size(dir / "grid.df3"), 6 + 2 * grid.values.size());
   EXPECT_EQ(back.values.front(), 0);
-  const PovRun pov =
-      run_povray((dir / "scene.pov").string(), (dir / "scene.png").string(), size, size, 300);
+  const PovRun pov = run_povray((dir / "scene.pov").string(), (dir / "scene.png").string(), size,
+                                size, {.timeout_seconds = 300});
   RenderOptions ro = render_options(scene, f);
   ro.width = ro.height = size;
   const RenderResult ours = render(f, scene.view(), ro);
@@ -315,7 +318,8 @@ TEST(PovFractals, EscapeTimeChainsMatchTheSearch) {
            "<0, 0, -1> look_at <0, 0, 0> }\n";
     const fs::path dir = temp_dir("escape");
     std::ofstream(dir / "values.pov") << pov.str();
-    run_povray((dir / "values.pov").string(), (dir / "values.png").string(), 1, 1, 300);
+    run_povray((dir / "values.pov").string(), (dir / "values.png").string(), 1, 1,
+               {.timeout_seconds = 300});
     std::ifstream in(dir / "values.txt");
     std::stringstream got;
     got << in.rdbuf();

@@ -3,7 +3,7 @@
 // noise seed) must each break at least one of the scene's [expect.povray] lines, while the
 // scene itself meets all of them. POV-Ray's stand-in is asperity's pov tracer, which
 // predicts POV-Ray's image pixel for pixel (tests/exporters/povray_test: 0 pixels differ on
-// every scene but one, where 1 does), so the test needs no POV-Ray run per mutation; the
+// every scene), so the test needs no POV-Ray run per mutation; the
 // images have the harness's size and tracer, and the metrics are the harness's own.
 #include <gtest/gtest.h>
 

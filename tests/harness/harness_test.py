@@ -9,6 +9,9 @@ CASE is one of:
              Chromium without console errors (screenshot in WORK_DIR/report.png)
   mirror     POV-Ray's camera mirrored on purpose: the harness must fail the ball's expectation
   halfvoxel  the VDB shifted by half a voxel on purpose: the harness must fail the ball's expectation
+  mutations  every bundled rough or fractal scene at the harness's own size, its VDB shifted by
+             half a voxel: each meets its Blender expectations unshifted and breaks one shifted
+             (tests/harness/expectations_test.cpp does the same for POV-Ray's)
   empty      the ball's camera turned away: both images empty; the harness must fail the scene
              (an empty image once passed every expectation: IoU 1, mean errors 0)
   missing    POV-Ray and Blender not on PATH: their jobs fail with that reason, asperity's run
@@ -18,6 +21,7 @@ CASE is one of:
 """
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -52,8 +56,8 @@ def fail(message):
     sys.exit(1)
 
 
-def harness(out, *args, expect_status=None):
-    cmd = [asperity, "harness", *args, "-o", out, *SIZE]
+def harness(out, *args, expect_status=None, size=SIZE):
+    cmd = [asperity, "harness", *args, "-o", out, *size]
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
     print("$", " ".join(cmd), "->", p.returncode)
     print(p.stdout)
@@ -122,6 +126,29 @@ elif case in ("mirror", "halfvoxel"):
     if not failures:
         fail(f"the broken {renderer} export passed every expectation")
     print("caught:", [(e["metric"], e["op"], e["value"], e["measured_value"]) for e in failures])
+
+elif case == "mutations":
+    # The scenes whose Blender bars guard fine detail (noise or a fractal system); their
+    # bars were measured at the harness's default size, so no --size here.
+    rough = re.compile(r"(fbm|noise|cellular|bark)\(|^\[ifs\.", re.M)
+    bundled = sorted(os.path.join(source, "scenes", f) for f in os.listdir(os.path.join(source, "scenes"))
+                     if f.endswith(".toml"))
+    chosen = [f for f in bundled if rough.search(open(f).read()) and "[expect.blender]" in open(f).read()]
+    if len(chosen) < 8:  # ten on 2026-12-17: the selection itself must not quietly shrink
+        fail(f"only {len(chosen)} rough or fractal scenes with Blender expectations: {chosen}")
+    out = fresh("mutations")
+    common = ["--renderers", "asperity", "blender", "--modes", "normal", "depth"]
+    harness(out, *chosen, *common, expect_status=0, size=[])
+    _, summary = harness(out, *chosen, *common, "--fault", "blender:half-voxel", expect_status=1, size=[])
+    caught = {}
+    for sid, e in failed_expectations(summary):
+        if e["renderer"] == "blender" and e["measured"]:
+            caught.setdefault(sid, []).append(f"{e['metric']} {e['op']} {e['value']}: {e['measured_value']:.4g}")
+    missed = [s["id"] for s in summary["scenes"] if s["id"] not in caught]
+    for sid, lines in sorted(caught.items()):
+        print(f"{sid}: {'; '.join(lines)}")
+    if missed:
+        fail(f"the half-voxel shift passed every Blender expectation of {missed}")
 
 elif case == "empty":
     out = fresh("empty")
