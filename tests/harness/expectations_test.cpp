@@ -1,8 +1,8 @@
 // A regression baseline that cannot fail says nothing. For every bundled rough or fractal
-// scene, mutated copies (the surface moved half a Blender voxel; one octave fewer; another
-// noise seed) must each break at least one of the scene's [expect.povray] lines, while the
-// scene itself meets all of them. POV-Ray's stand-in is asperity's pov tracer, which
-// predicts POV-Ray's image pixel for pixel (tests/exporters/povray_test: 0 pixels differ on
+// scene, mutated copies (the surface moved half a Blender voxel; the camera mirrored; one
+// octave fewer; another noise seed) must each break at least one of the scene's [expect.povray]
+// lines, while the scene itself meets all of them. POV-Ray's stand-in is asperity's pov tracer,
+// which predicts POV-Ray's image pixel for pixel (tests/exporters/povray_test: 0 pixels differ on
 // every scene), so the test needs no POV-Ray run per mutation; the
 // images have the harness's size and tracer, and the metrics are the harness's own.
 #include <gtest/gtest.h>
@@ -39,7 +39,16 @@ std::vector<std::string> rough_or_fractal_scenes() {
 struct Mutation {
   std::string what;
   Field surface;
+  bool mirrored = false;  // the image left for right, as a camera of the other handedness sees it
 };
+
+Image mirrored(const Image& in) {
+  Image out = in;
+  for (int j = 0; j < in.height; ++j)
+    for (int i = 0; i < in.width; ++i)
+      std::copy_n(in.at(in.width - 1 - i, j), in.channels, out.at(i, j));
+  return out;
+}
 
 // The text with the last `key = N` (N ≥ lowest) changed by delta, or "" when there is none.
 std::string mutate_last(const std::string& text, const std::string& key, int lowest, int delta) {
@@ -59,6 +68,7 @@ std::vector<Mutation> mutations_of(const Scene& s, const std::string& text) {
   const double side = std::max({s.bounds.size().x, s.bounds.size().y, s.bounds.size().z});
   const double voxel = side / harness::JobSettings{}.voxel_divisions;
   out.push_back({"moved half a voxel", translate(*s.surface, {voxel / 2, 0, 0})});
+  out.push_back({"mirrored camera", *s.surface, true});
   for (const auto& [what, mutated] :
        {std::pair{"one octave fewer", mutate_last(text, "octaves", 2, -1)},
         std::pair{"another seed", mutate_last(text, "seed", 0, 1)}}) {
@@ -104,8 +114,9 @@ TEST_P(Baselines, RejectMutatedCopiesOfTheScene) {
       failing(s, harness_metrics(ours, render(*s.surface, s.view(), pov).image));
   EXPECT_TRUE(control.empty()) << "the scene itself fails: " << ::testing::PrintToString(control);
   for (const Mutation& m : mutations_of(s, read_text(GetParam()))) {
+    const Image theirs = render(m.surface, s.view(), pov).image;
     const std::vector<std::string> caught =
-        failing(s, harness_metrics(ours, render(m.surface, s.view(), pov).image));
+        failing(s, harness_metrics(ours, m.mirrored ? mirrored(theirs) : theirs));
     EXPECT_FALSE(caught.empty()) << m.what << ": every [expect.povray] line still holds";
     std::printf("%-26s %-20s caught by %zu: %s\n", test::scene_test_name(GetParam()).c_str(),
                 m.what.c_str(), caught.size(), caught.empty() ? "-" : caught[0].c_str());
