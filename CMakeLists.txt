@@ -29,6 +29,7 @@ set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRE
 find_package(TBB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
 
 # The exact evaluator must round like POV-Ray's function VM: no FMA contraction anywhere
 # in the library, and no fast-math.

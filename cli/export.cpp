@@ -1,11 +1,15 @@
 // asperity export pov|vdb|blender scene.toml -o DIR: the scene for POV-Ray (isosurface
 // functions or a sampled df3), as an OpenVDB file, or as the VDB and a script for Blender; with
-// --render, the renderer run on it.
+// --render, the renderer run on it. asperity export mesh scene.toml -o FILE: the surface as a
+// dual-contoured mesh file.
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 
 #include "asperity/blender/blender_export.h"
+#include "asperity/eval/lipschitz.h"
+#include "asperity/mesh/dual_contour.h"
+#include "asperity/mesh_formats/mesh_writer.h"
 #include "asperity/povray/df3.h"
 #include "asperity/povray/pov_runner.h"
 #include "asperity/povray/pov_writer.h"
@@ -29,6 +33,8 @@ struct ExportArgs {
   int pov_threads = 0;  // POV-Ray's +WT; 0 = its default
   int sampled = 0;
   double voxel = 0.01;
+  double cell = 0;  // mesh: 0 = the bounds' longest side / 256
+  bool quiet = false;
 };
 
 // The scene as a broken volume export would see it (--fault half-voxel: the field moved by half
@@ -66,6 +72,52 @@ int export_vdb_cmd(const ExportArgs& a) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(path + ": " + e.what());
   }
+  return 0;
+}
+
+int export_mesh_cmd(const ExportArgs& a) {
+  const std::string& path = a.scene;
+  const Scene scene = load_scene(path);
+  const std::string field_name = a.field.empty() ? scene.render.field : a.field;
+  const Field f = named_field(scene, field_name);
+  const std::string out = a.out.empty() ? safe_file_stem(path) + ".ply" : a.out;
+  if (!mesh_format_of(out)) {
+    std::string known;
+    for (const MeshFormat& m : mesh_formats())
+      known += std::string(known.empty() ? "" : ", ") + m.extension;
+    throw UsageError(out + ": the mesh file's extension must be one of " + known);
+  }
+  check_output_path(out);
+  const Vec3 size = scene.bounds.size();
+  MeshOptions o;
+  o.cell = a.cell > 0 ? a.cell : std::max({size.x, size.y, size.z}) / 256;
+  o.progress = !a.quiet;
+  MeshStats st;
+  Mesh mesh;
+  try {
+    mesh = mesh_field(f, scene.bounds, o, &st);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(path + ": " + e.what());
+  }
+  const MeshFileStats file = write_mesh(mesh, out);
+  std::fprintf(stderr,
+               "mesh: %s, cell %.4g (%ldx%ldx%ld grid), %ld surface cells, %ld vertices, %ld "
+               "triangles, %ld on sharp features, %ld field evaluations, %.2f s, %ld bytes\n",
+               out.c_str(), o.cell, st.grid[0], st.grid[1], st.grid[2], st.surface_cells,
+               file.vertices, file.triangles, st.feature_vertices, st.evaluations, st.seconds,
+               file.bytes);
+  write_stats(a.stats, {{"mesh", out},
+                        {"cell", o.cell},
+                        {"grid", {st.grid[0], st.grid[1], st.grid[2]}},
+                        {"surface_cells", st.surface_cells},
+                        {"vertices", file.vertices},
+                        {"triangles", file.triangles},
+                        {"feature_vertices", st.feature_vertices},
+                        {"field_evaluations", st.evaluations},
+                        {"lipschitz", std::isfinite(st.lipschitz) ? nlohmann::json(st.lipschitz)
+                                                                  : nlohmann::json()},
+                        {"seconds", st.seconds},
+                        {"bytes", file.bytes}});
   return 0;
 }
 
@@ -256,7 +308,22 @@ std::vector<Command> add_export(CLI::App& app) {
   blender->add_option("--stats", a->stats,
                       "also write the export's and Blender's numbers to this JSON file");
   blender->add_option("--fault", a->fault)->group("");  // hidden: the harness's self-test
+  CLI::App* mesh = export_cmd->add_subcommand(
+      "mesh",
+      "a closed, manifold triangle mesh of the surface by dual contouring, with sharp edges "
+      "kept and the field's exact normals (binary PLY, OBJ, binary STL, glTF .glb or 3MF by "
+      "the file's extension)");
+  mesh->add_option("scene", a->scene, "scene file (.toml)")->required();
+  mesh->add_option("-o,--output", a->out, "mesh file to write (default: <scene>.ply)");
+  mesh->add_option("--field", a->field, "field to mesh (default: render.field)");
+  mesh->add_option("--cell", a->cell,
+                   "cell size in scene units (default: the bounds' longest side / 256); the "
+                   "mesh lies within about a cell of the surface, closer where it is smooth")
+      ->check(CLI::PositiveNumber);
+  mesh->add_flag("-q,--quiet", a->quiet, "no progress line");
+  mesh->add_option("--stats", a->stats, "also write the mesher's numbers to this JSON file");
   return {{pov, [a] { return export_pov(*a); }},
+          {mesh, [a] { return export_mesh_cmd(*a); }},
           {vdb, [a] { return export_vdb_cmd(*a); }},
           {blender, [a] { return export_blender_cmd(*a); }}};
 }

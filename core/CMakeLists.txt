@@ -1,4 +1,4 @@
-# libasperity: fields, evaluation, noise, scene files, rendering.
+# libasperity: fields, evaluation, noise, scene files, rendering, meshing.
 add_library(asperity SHARED
   math/vec.cpp
   util/files.cpp
@@ -28,6 +28,9 @@ add_library(asperity SHARED
   render/tracer.cpp
   render/renderer.cpp
   image/compare.cpp
+  mesh/qef.cpp
+  mesh/mesh.cpp
+  mesh/dual_contour.cpp
 )
 # The primitives (core/primitives): one file each, registering itself; adding a file adds it.
 file(GLOB ASPERITY_PRIMITIVES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/primitives/*.cpp)
@@ -38,7 +41,7 @@ set_target_properties(asperity PROPERTIES OUTPUT_NAME asperity VERSION ${PROJECT
 target_include_directories(asperity PUBLIC
   $<BUILD_INTERFACE:${ASPERITY_INCLUDE_ROOT}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(asperity PRIVATE tomlplusplus::tomlplusplus OpenImageIO::OpenImageIO TBB::tbb)
+target_link_libraries(asperity PRIVATE tomlplusplus::tomlplusplus OpenImageIO::OpenImageIO TBB::tbb Eigen3::Eigen)
 
 install(TARGETS asperity EXPORT asperityTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

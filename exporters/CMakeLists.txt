@@ -1,6 +1,7 @@
-# libasperity_exporters: the field as POV-Ray scenes and OpenVDB volumes, and running POV-Ray
-# and Blender on them. Above libasperity (which knows nothing of them); OpenVDB stays private.
+# libasperity_exporters: the field as POV-Ray scenes, OpenVDB volumes and mesh files, and running POV-Ray
+# and Blender on them. Above libasperity (which knows nothing of them); OpenVDB and Assimp stay private.
 find_package(OpenVDB REQUIRED)
+find_package(assimp REQUIRED)
 add_library(asperity_exporters SHARED
   povray/sdl.cpp
   povray/pov_writer.cpp
@@ -9,11 +10,12 @@ add_library(asperity_exporters SHARED
   povray/df3.cpp
   vdb/vdb_writer.cpp
   blender/blender_export.cpp
+  mesh_formats/mesh_writer.cpp
 )
 add_library(asperity::exporters ALIAS asperity_exporters)
 set_target_properties(asperity_exporters PROPERTIES OUTPUT_NAME asperity_exporters VERSION ${PROJECT_VERSION}
   SOVERSION ${PROJECT_VERSION_MAJOR})
-target_link_libraries(asperity_exporters PUBLIC asperity PRIVATE OpenVDB::openvdb nlohmann_json::nlohmann_json)
+target_link_libraries(asperity_exporters PUBLIC asperity PRIVATE OpenVDB::openvdb assimp::assimp nlohmann_json::nlohmann_json)
 
 # The Blender script ships inside the library (exporters/blender/render.py → a header).
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/blender/render.py ASPERITY_BLENDER_SCRIPT)

@@ -13,6 +13,8 @@ packages=(
   libtbb-dev
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev python3
+  # meshes: the QEF solver (Eigen), the five mesh formats (Assimp), STL checks in the tests (admesh)
+  libeigen3-dev libassimp-dev admesh
   # the renderers under comparison
   povray blender python3-openvdb
   # the harness report's screenshot test: headless Chromium

@@ -54,6 +54,17 @@ inline Dual pow(Dual a, Dual b) {  // b constant
   return {r, a.d * (b.v * std::pow(a.v, b.v - 1))};
 }
 inline Dual floor(Dual a) { return {std::floor(a.v)}; }
+// At a tie the derivative is undefined; take the mean of the two gradients, an element of
+// the (Clarke) subdifferential. The value is the same either way; the gradient of a box's
+// distance exactly on its surface, where min(max(q), 0) ties, is then its normal (half its
+// length), not 0 (which the tie's second operand, the constant, would give).
+// Otherwise (NaN included) the values are semantics.h's: a < b ? a : b.
+inline Dual min(Dual a, Dual b) {
+  return a.v == b.v ? Dual(a.v, (a.d + b.d) * 0.5) : a.v < b.v ? a : b;
+}
+inline Dual max(Dual a, Dual b) {
+  return a.v == b.v ? Dual(a.v, (a.d + b.d) * 0.5) : a.v > b.v ? a : b;
+}
 inline Dual atan2(Dual y, Dual x) {
   const double r2 = x.v * x.v + y.v * y.v;
   return {std::atan2(y.v, x.v), (y.d * x.v - x.d * y.v) * (1.0 / r2)};

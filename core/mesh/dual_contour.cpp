@@ -1,0 +1,409 @@
+#include "asperity/mesh/dual_contour.h"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "asperity/eval/evaluator.h"
+#include "asperity/eval/lipschitz.h"
+#include "asperity/mesh/qef.h"
+#include "asperity/util/progress.h"
+
+namespace asperity {
+namespace {
+
+// Corners of a cell: index x + 2y + 4z. Edges: 4·axis + (offset along the lower other axis)
+// + 2·(offset along the higher other axis), from corner kEdgeCorner[e][0] to [1] (+axis).
+constexpr int kEdgeCorner[12][2] = {{0, 1}, {2, 3}, {4, 5}, {6, 7},   // x, offsets (y, z)
+                                    {0, 2}, {1, 3}, {4, 6}, {5, 7},   // y, offsets (x, z)
+                                    {0, 4}, {1, 5}, {2, 6}, {3, 7}};  // z, offsets (x, y)
+constexpr int other_axes[3][2] = {{1, 2}, {0, 2}, {0, 1}};
+
+int edge_index(int axis, const int offset[3]) {
+  return 4 * axis + offset[other_axes[axis][0]] + 2 * offset[other_axes[axis][1]];
+}
+
+// A cell face: the four corners in the order (u, v) = (0,0), (1,0), (0,1), (1,1) over the
+// face's two axes in increasing order, and its four edges: v = 0, v = 1 (along u), u = 0,
+// u = 1 (along v).
+struct Face {
+  int corner[4];
+  int edge[4];
+};
+constexpr Face make_face(int axis, int side) {
+  Face f{};
+  const int u = other_axes[axis][0], v = other_axes[axis][1];
+  for (int k = 0; k < 4; ++k) {
+    int offset[3] = {0, 0, 0};
+    offset[axis] = side, offset[u] = k & 1, offset[v] = k >> 1;
+    f.corner[k] = offset[0] + 2 * offset[1] + 4 * offset[2];
+  }
+  for (int k = 0; k < 2; ++k) {
+    int along_u[3] = {0, 0, 0}, along_v[3] = {0, 0, 0};
+    along_u[axis] = side, along_u[v] = k;
+    along_v[axis] = side, along_v[u] = k;
+    f.edge[k] = 4 * u + along_u[other_axes[u][0]] + 2 * along_u[other_axes[u][1]];
+    f.edge[2 + k] = 4 * v + along_v[other_axes[v][0]] + 2 * along_v[other_axes[v][1]];
+  }
+  return f;
+}
+constexpr Face kFaces[6] = {make_face(0, 0), make_face(0, 1), make_face(1, 0),
+                            make_face(1, 1), make_face(2, 0), make_face(2, 1)};
+
+constexpr int kBrick = 8;  // cells along a brick's side
+const double kCreaseCosine = std::cos(2 * M_PI / 180);
+constexpr int kKeyBits = 21;
+
+std::uint64_t key_of(long i, long j, long k) {
+  return (std::uint64_t(k) << (2 * kKeyBits)) | (std::uint64_t(j) << kKeyBits) | std::uint64_t(i);
+}
+
+struct Cell {
+  std::uint64_t key;
+  double value[8];         // at the corners
+  Vec3 point[3], normal[3];  // crossings of the cell's own edges (x, y, z from corner 0)
+  std::uint32_t first_vertex = 0;
+  std::int8_t component[12];  // per crossing edge: its patch (vertex first_vertex + it)
+  std::int8_t components = 0;
+};
+
+bool inside(double v) { return v < 0; }
+
+struct Evaluators {
+  PointEvaluator ev;
+  long evaluations = 0;
+};
+
+// Where f crosses zero between a (fa) and b (fb) of opposite signs: false position with the
+// Illinois modification, to 1e-9 of the edge.
+Vec3 crossing(Evaluators& e, Vec3 a, double fa, Vec3 b, double fb) {
+  double t0 = 0, t1 = 1, f0 = fa, f1 = fb;
+  int side = 0;
+  for (int it = 0; it < 60 && t1 - t0 > 1e-9; ++it) {
+    double t = (t0 * f1 - t1 * f0) / (f1 - f0);
+    if (!(t > t0 && t < t1)) t = 0.5 * (t0 + t1);
+    const double ft = e.ev.value(a + (b - a) * t);
+    ++e.evaluations;
+    if (ft == 0) return a + (b - a) * t;
+    if (inside(ft) == inside(f0)) {
+      t0 = t, f0 = ft;
+      if (side == -1) f1 *= 0.5;
+      side = -1;
+    } else {
+      t1 = t, f1 = ft;
+      if (side == 1) f0 *= 0.5;
+      side = 1;
+    }
+  }
+  return a + (b - a) * (0.5 * (t0 + t1));
+}
+
+Vec3 unit_gradient(Evaluators& e, Vec3 p, Vec3 fallback) {
+  const Dual d = e.ev.gradient(p);
+  ++e.evaluations;
+  const double len = length(d.d);
+  return len > 0 && std::isfinite(len) ? d.d * (1 / len) : fallback;
+}
+
+}  // namespace
+
+Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, MeshStats* stats) {
+  const auto start = std::chrono::steady_clock::now();
+  const double c = o.cell;
+  if (!(c > 0) || !std::isfinite(c))
+    throw std::invalid_argument("the cell size must be a positive number");
+  const Vec3 size = bounds.size();
+  long n[3];
+  double cells = 1;
+  for (int a = 0; a < 3; ++a) {
+    // One cell more than the bounds need, centred: the outermost corners lie at least half a
+    // cell outside the bounds, where the clipped field is positive, so no crossing edge lies
+    // on the grid's boundary and every surface cell has its neighbours.
+    n[a] = long(std::ceil(size[a] / c)) + 1;
+    cells *= double(n[a]);
+  }
+  if (cells > double(o.max_cells) || std::max({n[0], n[1], n[2]}) >= (1L << kKeyBits) - 1)
+    throw std::invalid_argument("cell size " + std::to_string(c) + " gives " + std::to_string(n[0]) +
+                                "x" + std::to_string(n[1]) + "x" + std::to_string(n[2]) +
+                                " cells, over the limit of " + std::to_string(o.max_cells));
+  const Vec3 origin = bounds.center() - Vec3{double(n[0]), double(n[1]), double(n[2])} * (0.5 * c);
+  const Box grid_box{origin, origin + Vec3{double(n[0]), double(n[1]), double(n[2])} * c};
+  const Vec3 half = size * 0.5, mid = bounds.center();
+  const Field g = max(max(field, max(abs(Field::x() - mid.x) - half.x, abs(Field::y() - mid.y) - half.y)),
+                      abs(Field::z() - mid.z) - half.z);
+  const double lambda = lipschitz_bound(g, grid_box);
+  const Tape tape = compile(g);
+  tbb::enumerable_thread_specific<Evaluators> evaluators([&] { return Evaluators{PointEvaluator(tape)}; });
+  auto corner_position = [&](long i, long j, long k) {
+    return origin + Vec3{double(i), double(j), double(k)} * c;
+  };
+
+  // 1. Bricks: prune, evaluate the corners that remain, keep the cells whose signs change,
+  //    and find the crossings on each kept cell's own three edges.
+  const long nb[3] = {(n[0] + kBrick - 1) / kBrick, (n[1] + kBrick - 1) / kBrick,
+                      (n[2] + kBrick - 1) / kBrick};
+  const long bricks = nb[0] * nb[1] * nb[2];
+  std::vector<std::vector<Cell>> found(static_cast<std::size_t>(bricks));
+  std::vector<char> skipped(static_cast<std::size_t>(bricks), 0);
+  {
+    Progress progress(o.progress, "mesh", bricks, "bricks");
+    tbb::parallel_for(0L, bricks, [&](long b) {
+      Evaluators& e = evaluators.local();
+      const long bi = (b % nb[0]) * kBrick, bj = ((b / nb[0]) % nb[1]) * kBrick,
+                 bk = (b / (nb[0] * nb[1])) * kBrick;
+      constexpr int L = kBrick + 1;
+      std::array<double, L * L * L> lattice;
+      lattice.fill(std::numeric_limits<double>::quiet_NaN());
+      auto value_at = [&](long i, long j, long k) {
+        double& v = lattice[std::size_t(((k - bk) * L + (j - bj)) * L + (i - bi))];
+        if (std::isnan(v)) v = e.ev.value(corner_position(i, j, k)), ++e.evaluations;
+        return v;
+      };
+      std::vector<Cell>& out = found[std::size_t(b)];
+      auto proved_empty = [&](long i0, long j0, long k0, long s) {
+        const Box box{corner_position(i0, j0, k0), corner_position(i0 + s, j0 + s, k0 + s)};
+        if (std::isfinite(lambda)) {
+          const double fc = e.ev.value(box.center());
+          ++e.evaluations;
+          if (std::abs(fc) > lambda * 0.5 * length(box.size())) return true;
+          if (s < 4) return false;
+        }
+        const Interval r = e.ev.interval(box);
+        ++e.evaluations;
+        return r.lo > 0 || r.hi < 0;
+      };
+      auto visit = [&](auto&& self, long i0, long j0, long k0, long s) -> void {
+        if (i0 >= n[0] || j0 >= n[1] || k0 >= n[2]) return;
+        if (proved_empty(i0, j0, k0, s)) return;
+        if (s > 2) {
+          const long h = s / 2;
+          for (int octant = 0; octant < 8; ++octant)
+            self(self, i0 + (octant & 1) * h, j0 + ((octant >> 1) & 1) * h,
+                 k0 + ((octant >> 2) & 1) * h, h);
+          return;
+        }
+        for (long k = k0; k < std::min(k0 + s, n[2]); ++k)
+          for (long j = j0; j < std::min(j0 + s, n[1]); ++j)
+            for (long i = i0; i < std::min(i0 + s, n[0]); ++i) {
+              Cell cell;
+              int in = 0;
+              for (int q = 0; q < 8; ++q) {
+                cell.value[q] = value_at(i + (q & 1), j + ((q >> 1) & 1), k + (q >> 2));
+                in += inside(cell.value[q]);
+              }
+              if (in == 0 || in == 8) continue;
+              cell.key = key_of(i, j, k);
+              for (int axis = 0; axis < 3; ++axis) {
+                const int to = 1 << axis;  // corner 0 → the corner one step along the axis
+                if (inside(cell.value[0]) == inside(cell.value[to])) continue;
+                const Vec3 a = corner_position(i, j, k),
+                           b2 = corner_position(i + (to & 1), j + ((to >> 1) & 1), k + (to >> 2));
+                cell.point[axis] = crossing(e, a, cell.value[0], b2, cell.value[to]);
+                Vec3 along{};
+                along[axis] = inside(cell.value[0]) ? 1 : -1;
+                cell.normal[axis] = unit_gradient(e, cell.point[axis], along);
+              }
+              out.push_back(cell);
+            }
+      };
+      visit(visit, bi, bj, bk, kBrick);
+      if (out.empty()) skipped[std::size_t(b)] = 1;
+      progress.advance();
+    });
+  }
+  std::vector<Cell> cells_found;
+  for (auto& v : found) cells_found.insert(cells_found.end(), v.begin(), v.end()), v = {};
+  std::sort(cells_found.begin(), cells_found.end(),
+            [](const Cell& a, const Cell& b) { return a.key < b.key; });
+  std::vector<std::uint64_t> keys(cells_found.size());
+  for (std::size_t q = 0; q < keys.size(); ++q) keys[q] = cells_found[q].key;
+  auto find_cell = [&](long i, long j, long k) -> const Cell& {
+    const auto it = std::lower_bound(keys.begin(), keys.end(), key_of(i, j, k));
+    return cells_found[std::size_t(it - keys.begin())];  // present: the callers know it crosses
+  };
+  auto unkey = [](std::uint64_t key, long& i, long& j, long& k) {
+    const std::uint64_t mask = (std::uint64_t(1) << kKeyBits) - 1;
+    i = long(key & mask), j = long((key >> kKeyBits) & mask), k = long(key >> (2 * kKeyBits));
+  };
+
+  // 2. Patches: within each cell, the crossing edges that the cube's faces join into one loop.
+  //    A face with four crossings joins them around the corners its saddle separates.
+  tbb::parallel_for(std::size_t(0), cells_found.size(), [&](std::size_t q) {
+    Cell& cell = cells_found[q];
+    int parent[12];
+    for (int e = 0; e < 12; ++e) parent[e] = e;
+    auto root = [&](int e) {
+      while (parent[e] != e) e = parent[e];
+      return e;
+    };
+    auto join = [&](int a, int b) { parent[root(a)] = root(b); };
+    auto crosses = [&](int e) {
+      return inside(cell.value[kEdgeCorner[e][0]]) != inside(cell.value[kEdgeCorner[e][1]]);
+    };
+    for (const Face& f : kFaces) {
+      int crossing_edges[4], count = 0;
+      for (int e : f.edge)
+        if (crosses(e)) crossing_edges[count++] = e;
+      if (count == 2) {
+        join(crossing_edges[0], crossing_edges[1]);
+      } else if (count == 4) {
+        const double v00 = cell.value[f.corner[0]], v10 = cell.value[f.corner[1]],
+                     v01 = cell.value[f.corner[2]], v11 = cell.value[f.corner[3]];
+        // The bilinear interpolant's value at its saddle: where it has the sign of the (0,0)
+        // and (1,1) corners, those two connect across the face and the loops cut off the
+        // other two corners.
+        const double saddle = (v00 * v11 - v10 * v01) / (v00 + v11 - v10 - v01);
+        const bool diagonal_connects = inside(saddle) == inside(v00);
+        // Edges: [0] v = 0, [1] v = 1, [2] u = 0, [3] u = 1; corner (1,0) lies on [0] and
+        // [3], corner (0,1) on [1] and [2].
+        if (diagonal_connects)
+          join(f.edge[0], f.edge[3]), join(f.edge[1], f.edge[2]);
+        else
+          join(f.edge[0], f.edge[2]), join(f.edge[1], f.edge[3]);
+      }
+    }
+    int label[12];
+    std::fill(label, label + 12, -1);
+    cell.components = 0;
+    for (int e = 0; e < 12; ++e) {
+      cell.component[e] = -1;
+      if (!crosses(e)) continue;
+      const int r = root(e);
+      if (label[r] < 0) label[r] = cell.components++;
+      cell.component[e] = std::int8_t(label[r]);
+    }
+  });
+  std::uint32_t vertex_count = 0;
+  for (Cell& cell : cells_found) cell.first_vertex = vertex_count, vertex_count += cell.components;
+
+  // 3. Vertices: each patch's QEF over its crossings, kept inside its cell.
+  Mesh mesh;
+  mesh.positions.resize(vertex_count);
+  mesh.normals.resize(vertex_count);
+  std::vector<char> feature(vertex_count, 0);
+  tbb::parallel_for(std::size_t(0), cells_found.size(), [&](std::size_t q) {
+    Evaluators& e = evaluators.local();
+    const Cell& cell = cells_found[q];
+    long i, j, k;
+    unkey(cell.key, i, j, k);
+    Qef qef[6];
+    for (int edge = 0; edge < 12; ++edge) {
+      if (cell.component[edge] < 0) continue;
+      const int axis = edge / 4, lo = kEdgeCorner[edge][0];
+      // The edge belongs to the cell whose corner 0 is its start.
+      const Cell& owner = find_cell(i + (lo & 1), j + ((lo >> 1) & 1), k + (lo >> 2));
+      qef[cell.component[edge]].add(owner.point[axis], owner.normal[axis]);
+    }
+    const Vec3 lo = corner_position(i, j, k), hi = corner_position(i + 1, j + 1, k + 1);
+    // No two cells' vertices may coincide, in double or in a file's float.
+    const double inset =
+        std::max(1e-3 * c, 64 * double(std::numeric_limits<float>::epsilon()) *
+                               std::max({std::abs(lo.x), std::abs(lo.y), std::abs(lo.z), 1.0}));
+    for (int p = 0; p < cell.components; ++p) {
+      const Qef::Solution s = qef[p].solve({lo, hi});
+      Vec3 v = s.point;  // inside the cell; the inset keeps it off the cell's faces
+      for (int a = 0; a < 3; ++a) v[a] = std::clamp(v[a], lo[a] + inset, hi[a] - inset);
+      const std::uint32_t id = cell.first_vertex + std::uint32_t(p);
+      mesh.positions[id] = v;
+      mesh.normals[id] = unit_gradient(e, v, normalize(qef[p].mass_point() - (lo + hi) * 0.5));
+      feature[id] = s.rank >= 2;
+    }
+  });
+
+  // 4. Faces: around every crossing edge, the four cells' patches make a quad, turned so that
+  //    it faces out; of its two diagonals the one whose middle lies nearer the surface splits it.
+  constexpr std::size_t kChunk = 4096;
+  const std::size_t chunks = (cells_found.size() + kChunk - 1) / kChunk;
+  std::vector<std::vector<std::array<std::uint32_t, 3>>> triangles(chunks);
+  tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t chunk) {
+    Evaluators& e = evaluators.local();
+    auto& out = triangles[chunk];
+    for (std::size_t q = chunk * kChunk; q < std::min(cells_found.size(), (chunk + 1) * kChunk); ++q) {
+      const Cell& cell = cells_found[q];
+      long i, j, k;
+      unkey(cell.key, i, j, k);
+      for (int axis = 0; axis < 3; ++axis) {
+        const int to = 1 << axis;
+        if (inside(cell.value[0]) == inside(cell.value[to])) continue;
+        const int u = other_axes[axis][0], v = other_axes[axis][1];
+        // Counter-clockwise about +axis when (u, v, axis) is right-handed: the quadrants
+        // (−,−), (+,−), (+,+), (−,+) of the plane (u, v) around the edge.
+        const bool right_handed = axis != 1;  // (y, z, x) and (x, y, z) are; (x, z, y) is not
+        std::uint32_t quad[4];
+        const int du[4] = {-1, 0, 0, -1}, dv[4] = {-1, -1, 0, 0};
+        for (int corner = 0; corner < 4; ++corner) {
+          long at[3] = {i, j, k};
+          at[u] += du[corner], at[v] += dv[corner];
+          int offset[3] = {0, 0, 0};
+          offset[u] = -du[corner], offset[v] = -dv[corner];
+          const Cell& around = find_cell(at[0], at[1], at[2]);
+          quad[corner] = around.first_vertex + std::uint32_t(around.component[edge_index(axis, offset)]);
+        }
+        // Outward is +axis when the edge runs from inside to outside.
+        if (inside(cell.value[0]) != right_handed) std::swap(quad[1], quad[3]);
+        const Vec3 p0 = mesh.positions[quad[0]], p1 = mesh.positions[quad[1]],
+                   p2 = mesh.positions[quad[2]], p3 = mesh.positions[quad[3]];
+        // A split whose smaller triangle is a sliver (three vertices on one crease) loses.
+        const double a02 = std::min(length(cross(p1 - p0, p2 - p0)), length(cross(p2 - p0, p3 - p0))),
+                     a13 = std::min(length(cross(p1 - p0, p3 - p0)), length(cross(p2 - p1, p3 - p1)));
+        const double sliver = 1e-6 * c * c;
+        bool split02;
+        if ((a02 > sliver) != (a13 > sliver)) {
+          split02 = a02 > sliver;
+        } else {
+          split02 = std::abs(e.ev.value((p0 + p2) * 0.5)) <= std::abs(e.ev.value((p1 + p3) * 0.5));
+          e.evaluations += 2;
+        }
+        if (split02)
+          out.push_back({quad[0], quad[1], quad[2]}), out.push_back({quad[0], quad[2], quad[3]});
+        else
+          out.push_back({quad[0], quad[1], quad[3]}), out.push_back({quad[1], quad[2], quad[3]});
+      }
+    }
+  });
+  for (auto& t : triangles) mesh.triangles.insert(mesh.triangles.end(), t.begin(), t.end()), t = {};
+
+  // 5. Corner normals: at a vertex on a sharp feature each triangle takes the gradient a
+  //    little way into itself, on its own side of the edge, where that differs from the
+  //    vertex's by more than 2° (a crease, not curvature); elsewhere the vertex's own.
+  mesh.corner_normals.resize(mesh.triangles.size());
+  tbb::parallel_for(std::size_t(0), mesh.triangles.size(), [&](std::size_t t) {
+    const auto& tri = mesh.triangles[t];
+    const Vec3 centre =
+        (mesh.positions[tri[0]] + mesh.positions[tri[1]] + mesh.positions[tri[2]]) * (1.0 / 3);
+    for (int corner = 0; corner < 3; ++corner) {
+      const std::uint32_t v = tri[corner];
+      Vec3 n = mesh.normals[v];
+      if (feature[v]) {
+        const Vec3 side = unit_gradient(evaluators.local(),
+                                        mesh.positions[v] + (centre - mesh.positions[v]) * 0.01, n);
+        if (dot(side, n) < kCreaseCosine) n = side;
+      }
+      mesh.corner_normals[t][corner] = n;
+    }
+  });
+
+  if (stats) {
+    *stats = {};
+    for (int a = 0; a < 3; ++a) stats->grid[a] = n[a];
+    stats->lipschitz = lambda;
+    stats->bricks = bricks;
+    for (char s : skipped) stats->bricks_skipped += s;
+    stats->surface_cells = long(cells_found.size());
+    for (const Evaluators& e : evaluators) stats->evaluations += e.evaluations;
+    for (char f : feature) stats->feature_vertices += f;
+    stats->seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  return mesh;
+}
+
+}  // namespace asperity

@@ -1,0 +1,42 @@
+// Dual contouring of a field's zero set (Ju, Losasso, Schaefer & Warren 2002) with one vertex
+// per surface patch of a cell, as in Nielson's dual marching cubes (2004) and manifold dual
+// contouring (Schaefer, Ju & Warren 2007): the mesh is closed and manifold by construction,
+// and each vertex sits where the planes of the exact crossings and gradients meet (qef.h),
+// so sharp edges and corners stay sharp.
+//
+// The field is meshed inside the bounds (clipped by the bounds' box, so a surface that leaves
+// them is closed by flat caps). The grid of cells is sparse in work: bricks of 8³ cells and
+// their octants down to 2³ are skipped where the Lipschitz bound (or, without one, the
+// interval bound) proves the surface absent; only cells whose corners change sign are kept.
+// Corner values and crossings use the exact evaluator, so neighbouring cells agree on every
+// sign, and a face with four crossings is split by the asymptotic decider from its four
+// corner values in a fixed order, so both cells that share it split it alike.
+#pragma once
+
+#include "asperity/field/field.h"
+#include "asperity/math/vec.h"
+#include "asperity/mesh/mesh.h"
+
+namespace asperity {
+
+struct MeshOptions {
+  double cell = 0;            // cell edge length in scene units (> 0)
+  long max_cells = 1L << 33;  // of the dense grid the cells tile (2048³): a guard for the machine
+  bool progress = false;      // a progress line on stderr
+};
+
+struct MeshStats {
+  long grid[3] = {0, 0, 0};  // cells along x, y, z of the dense grid
+  double lipschitz = 0;      // of the clipped field over the grid (∞: intervals prune instead)
+  long bricks = 0, bricks_skipped = 0;
+  long surface_cells = 0;
+  long evaluations = 0;       // values and gradients of the field
+  long feature_vertices = 0;  // on a sharp edge or corner (the crossings' normals span ≥ 2 directions)
+  double seconds = 0;
+};
+
+// Throws std::invalid_argument for a cell size that is not positive or a grid over the limit.
+Mesh mesh_field(const Field& f, const Box& bounds, const MeshOptions& options,
+                MeshStats* stats = nullptr);
+
+}  // namespace asperity
