@@ -68,7 +68,7 @@ std::uint64_t key_of(long i, long j, long k) {
 
 struct Cell {
   std::uint64_t key;
-  double value[8];         // at the corners
+  double value[8];           // at the corners
   Vec3 point[3], normal[3];  // crossings of the cell's own edges (x, y, z from corner 0)
   std::uint32_t first_vertex = 0;
   std::int8_t component[12];  // per crossing edge: its patch (vertex first_vertex + it)
@@ -76,6 +76,37 @@ struct Cell {
 };
 
 bool inside(double v) { return v < 0; }
+
+bool crosses(const double value[8], int edge) {
+  return inside(value[kEdgeCorner[edge][0]]) != inside(value[kEdgeCorner[edge][1]]);
+}
+
+// The segments in which the surface crosses a face, as pairs of the face's edge slots (0–3,
+// Face::edge): none, one, or two when all four edges cross. Two are split by the asymptotic
+// decider: where the bilinear interpolant's saddle has the sign of the (0,0) and (1,1)
+// corners, those two connect across the face and the segments cut off the other two. The
+// answer depends only on the face's four corner values in a fixed order, so both cells that
+// share the face get the same.
+int face_segments(const double value[8], const Face& f, int segment[2][2]) {
+  int slots[4], count = 0;
+  for (int k = 0; k < 4; ++k)
+    if (crosses(value, f.edge[k])) slots[count++] = k;
+  if (count == 2) {
+    segment[0][0] = slots[0], segment[0][1] = slots[1];
+    return 1;
+  }
+  if (count != 4) return 0;
+  const double v00 = value[f.corner[0]], v10 = value[f.corner[1]], v01 = value[f.corner[2]],
+               v11 = value[f.corner[3]];
+  const double saddle = (v00 * v11 - v10 * v01) / (v00 + v11 - v10 - v01);
+  // Slots: 0 v = 0, 1 v = 1, 2 u = 0, 3 u = 1; corner (1,0) lies on slots 0 and 3, (0,1) on 1
+  // and 2, (0,0) on 0 and 2, (1,1) on 1 and 3.
+  if (inside(saddle) == inside(v00))
+    segment[0][0] = 0, segment[0][1] = 3, segment[1][0] = 1, segment[1][1] = 2;
+  else
+    segment[0][0] = 0, segment[0][1] = 2, segment[1][0] = 1, segment[1][1] = 3;
+  return 2;
+}
 
 struct Evaluators {
   PointEvaluator ev;
@@ -115,6 +146,13 @@ Vec3 unit_gradient(Evaluators& e, Vec3 p, Vec3 fallback) {
 
 }  // namespace
 
+Field clipped_to_bounds(const Field& f, const Box& bounds) {
+  const Vec3 half = bounds.size() * 0.5, mid = bounds.center();
+  const Field slabs = max(max(abs(Field::x() - mid.x) - half.x, abs(Field::y() - mid.y) - half.y),
+                          abs(Field::z() - mid.z) - half.z);
+  return max(f, slabs);
+}
+
 Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, MeshStats* stats) {
   const auto start = std::chrono::steady_clock::now();
   const double c = o.cell;
@@ -131,17 +169,17 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
     cells *= double(n[a]);
   }
   if (cells > double(o.max_cells) || std::max({n[0], n[1], n[2]}) >= (1L << kKeyBits) - 1)
-    throw std::invalid_argument("cell size " + std::to_string(c) + " gives " + std::to_string(n[0]) +
-                                "x" + std::to_string(n[1]) + "x" + std::to_string(n[2]) +
-                                " cells, over the limit of " + std::to_string(o.max_cells));
+    throw std::invalid_argument("cell size " + std::to_string(c) + " gives " +
+                                std::to_string(n[0]) + "x" + std::to_string(n[1]) + "x" +
+                                std::to_string(n[2]) + " cells, over the limit of " +
+                                std::to_string(o.max_cells));
   const Vec3 origin = bounds.center() - Vec3{double(n[0]), double(n[1]), double(n[2])} * (0.5 * c);
   const Box grid_box{origin, origin + Vec3{double(n[0]), double(n[1]), double(n[2])} * c};
-  const Vec3 half = size * 0.5, mid = bounds.center();
-  const Field g = max(max(field, max(abs(Field::x() - mid.x) - half.x, abs(Field::y() - mid.y) - half.y)),
-                      abs(Field::z() - mid.z) - half.z);
+  const Field g = clipped_to_bounds(field, bounds);
   const double lambda = lipschitz_bound(g, grid_box);
   const Tape tape = compile(g);
-  tbb::enumerable_thread_specific<Evaluators> evaluators([&] { return Evaluators{PointEvaluator(tape)}; });
+  tbb::enumerable_thread_specific<Evaluators> evaluators(
+      [&] { return Evaluators{PointEvaluator(tape)}; });
   auto corner_position = [&](long i, long j, long k) {
     return origin + Vec3{double(i), double(j), double(k)} * c;
   };
@@ -235,7 +273,6 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
   };
 
   // 2. Patches: within each cell, the crossing edges that the cube's faces join into one loop.
-  //    A face with four crossings joins them around the corners its saddle separates.
   tbb::parallel_for(std::size_t(0), cells_found.size(), [&](std::size_t q) {
     Cell& cell = cells_found[q];
     int parent[12];
@@ -245,37 +282,17 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
       return e;
     };
     auto join = [&](int a, int b) { parent[root(a)] = root(b); };
-    auto crosses = [&](int e) {
-      return inside(cell.value[kEdgeCorner[e][0]]) != inside(cell.value[kEdgeCorner[e][1]]);
-    };
     for (const Face& f : kFaces) {
-      int crossing_edges[4], count = 0;
-      for (int e : f.edge)
-        if (crosses(e)) crossing_edges[count++] = e;
-      if (count == 2) {
-        join(crossing_edges[0], crossing_edges[1]);
-      } else if (count == 4) {
-        const double v00 = cell.value[f.corner[0]], v10 = cell.value[f.corner[1]],
-                     v01 = cell.value[f.corner[2]], v11 = cell.value[f.corner[3]];
-        // The bilinear interpolant's value at its saddle: where it has the sign of the (0,0)
-        // and (1,1) corners, those two connect across the face and the loops cut off the
-        // other two corners.
-        const double saddle = (v00 * v11 - v10 * v01) / (v00 + v11 - v10 - v01);
-        const bool diagonal_connects = inside(saddle) == inside(v00);
-        // Edges: [0] v = 0, [1] v = 1, [2] u = 0, [3] u = 1; corner (1,0) lies on [0] and
-        // [3], corner (0,1) on [1] and [2].
-        if (diagonal_connects)
-          join(f.edge[0], f.edge[3]), join(f.edge[1], f.edge[2]);
-        else
-          join(f.edge[0], f.edge[2]), join(f.edge[1], f.edge[3]);
-      }
+      int segment[2][2];
+      const int n = face_segments(cell.value, f, segment);
+      for (int q2 = 0; q2 < n; ++q2) join(f.edge[segment[q2][0]], f.edge[segment[q2][1]]);
     }
     int label[12];
     std::fill(label, label + 12, -1);
     cell.components = 0;
     for (int e = 0; e < 12; ++e) {
       cell.component[e] = -1;
-      if (!crosses(e)) continue;
+      if (!crosses(cell.value, e)) continue;
       const int r = root(e);
       if (label[r] < 0) label[r] = cell.components++;
       cell.component[e] = std::int8_t(label[r]);
@@ -318,58 +335,153 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
     }
   });
 
-  // 4. Faces: around every crossing edge, the four cells' patches make a quad, turned so that
-  //    it faces out; of its two diagonals the one whose middle lies nearer the surface splits it.
+  // 4. Faces: around every crossing edge c the four cells' patches make a ring, turned so
+  //    that it faces out (a quad; of its two diagonals the one whose middle lies nearer the
+  //    surface splits it). Where two patches of neighbouring cells meet along both segments of
+  //    one face (a loop of each that crosses the face twice: a tunnel thinner than a cell),
+  //    that quad edge would belong to four triangles; those segments are split instead
+  //    (Kobbelt et al.'s extended marching cubes, locally): each patch takes a triangle to the
+  //    segment's two crossing points, which become vertices, and the ring takes c between the
+  //    two patches. Each edge then lies in exactly two triangles.
+  const std::uint32_t crossing_base = vertex_count;  // crossing (cell q, axis a): base + 3q + a
+  auto cell_index = [&](const Cell& cell) { return std::uint32_t(&cell - cells_found.data()); };
+  // Whether the segment through `slot` of the face between `a` and its neighbour `b` (at
+  // `face` of a) is split, and the slot of the segment's other end.
+  auto split_segment = [&](const Cell& a, const Cell& b, int face, int slot, int& other_slot) {
+    int segment[2][2];
+    const Face& fa = kFaces[face];
+    if (face_segments(a.value, fa, segment) != 2) return false;
+    const Face& fb = kFaces[face ^ 1];
+    auto same_patch_twice = [&](const Cell& cell, const Face& f) {
+      return cell.component[f.edge[segment[0][0]]] == cell.component[f.edge[segment[1][0]]];
+    };
+    if (!same_patch_twice(a, fa) || !same_patch_twice(b, fb)) return false;
+    for (const auto& seg : segment)
+      if (seg[0] == slot || seg[1] == slot) other_slot = seg[0] == slot ? seg[1] : seg[0];
+    return true;
+  };
   constexpr std::size_t kChunk = 4096;
   const std::size_t chunks = (cells_found.size() + kChunk - 1) / kChunk;
   std::vector<std::vector<std::array<std::uint32_t, 3>>> triangles(chunks);
   tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t chunk) {
     Evaluators& e = evaluators.local();
     auto& out = triangles[chunk];
-    for (std::size_t q = chunk * kChunk; q < std::min(cells_found.size(), (chunk + 1) * kChunk); ++q) {
+    for (std::size_t q = chunk * kChunk; q < std::min(cells_found.size(), (chunk + 1) * kChunk);
+         ++q) {
       const Cell& cell = cells_found[q];
       long i, j, k;
       unkey(cell.key, i, j, k);
       for (int axis = 0; axis < 3; ++axis) {
         const int to = 1 << axis;
         if (inside(cell.value[0]) == inside(cell.value[to])) continue;
+        const std::uint32_t c_id = crossing_base + 3 * std::uint32_t(q) + std::uint32_t(axis);
         const int u = other_axes[axis][0], v = other_axes[axis][1];
         // Counter-clockwise about +axis when (u, v, axis) is right-handed: the quadrants
         // (−,−), (+,−), (+,+), (−,+) of the plane (u, v) around the edge.
         const bool right_handed = axis != 1;  // (y, z, x) and (x, y, z) are; (x, z, y) is not
-        std::uint32_t quad[4];
-        const int du[4] = {-1, 0, 0, -1}, dv[4] = {-1, -1, 0, 0};
-        for (int corner = 0; corner < 4; ++corner) {
-          long at[3] = {i, j, k};
-          at[u] += du[corner], at[v] += dv[corner];
-          int offset[3] = {0, 0, 0};
-          offset[u] = -du[corner], offset[v] = -dv[corner];
-          const Cell& around = find_cell(at[0], at[1], at[2]);
-          quad[corner] = around.first_vertex + std::uint32_t(around.component[edge_index(axis, offset)]);
-        }
+        int du[4] = {-1, 0, 0, -1}, dv[4] = {-1, -1, 0, 0};
         // Outward is +axis when the edge runs from inside to outside.
-        if (inside(cell.value[0]) != right_handed) std::swap(quad[1], quad[3]);
-        const Vec3 p0 = mesh.positions[quad[0]], p1 = mesh.positions[quad[1]],
-                   p2 = mesh.positions[quad[2]], p3 = mesh.positions[quad[3]];
-        // A split whose smaller triangle is a sliver (three vertices on one crease) loses.
-        const double a02 = std::min(length(cross(p1 - p0, p2 - p0)), length(cross(p2 - p0, p3 - p0))),
-                     a13 = std::min(length(cross(p1 - p0, p3 - p0)), length(cross(p2 - p1, p3 - p1)));
-        const double sliver = 1e-6 * c * c;
-        bool split02;
-        if ((a02 > sliver) != (a13 > sliver)) {
-          split02 = a02 > sliver;
-        } else {
-          split02 = std::abs(e.ev.value((p0 + p2) * 0.5)) <= std::abs(e.ev.value((p1 + p3) * 0.5));
-          e.evaluations += 2;
+        if (inside(cell.value[0]) != right_handed) std::swap(du[1], du[3]), std::swap(dv[1], dv[3]);
+        const Cell* ring[4];
+        int local_edge[4];
+        for (int r = 0; r < 4; ++r) {
+          long at[3] = {i, j, k};
+          at[u] += du[r], at[v] += dv[r];
+          int offset[3] = {0, 0, 0};
+          offset[u] = -du[r], offset[v] = -dv[r];
+          ring[r] = &find_cell(at[0], at[1], at[2]);
+          local_edge[r] = edge_index(axis, offset);
         }
-        if (split02)
-          out.push_back({quad[0], quad[1], quad[2]}), out.push_back({quad[0], quad[2], quad[3]});
-        else
-          out.push_back({quad[0], quad[1], quad[3]}), out.push_back({quad[1], quad[2], quad[3]});
+        auto patch = [&](int r) {
+          return ring[r]->first_vertex + std::uint32_t(ring[r]->component[local_edge[r]]);
+        };
+        // The ring with c wherever the segment from ring[r] to ring[r + 1] is split.
+        std::uint32_t seq[8];
+        int n = 0;
+        bool any_split = false;
+        for (int r = 0; r < 4; ++r) {
+          seq[n++] = patch(r);
+          const int r1 = (r + 1) % 4;
+          const int d = du[r1] != du[r] ? u : v;  // the axis the two cells differ along
+          const int side = (d == u ? du[r1] - du[r] : dv[r1] - dv[r]) > 0 ? 1 : 0;
+          const int face = 2 * d + side;
+          int slot = 0;
+          while (kFaces[face].edge[slot] != local_edge[r]) ++slot;
+          int other_slot = -1;
+          if (!split_segment(*ring[r], *ring[r1], face, slot, other_slot)) continue;
+          seq[n++] = c_id;
+          any_split = true;
+          // The segment's far end: a crossing of ring[r]'s edge in that slot.
+          const int far_edge = kFaces[face].edge[other_slot], lo = kEdgeCorner[far_edge][0];
+          long at[3];
+          unkey(ring[r]->key, at[0], at[1], at[2]);
+          const Cell& owner =
+              find_cell(at[0] + (lo & 1), at[1] + ((lo >> 1) & 1), at[2] + (lo >> 2));
+          const std::uint32_t far_id =
+              crossing_base + 3 * cell_index(owner) + std::uint32_t(far_edge / 4);
+          // Each split segment's two triangles, once (from its lower-numbered end).
+          if (c_id < far_id)
+            out.push_back({c_id, patch(r), far_id}), out.push_back({patch(r1), c_id, far_id});
+        }
+        if (!any_split) {
+          const std::uint32_t quad[4] = {seq[0], seq[1], seq[2], seq[3]};
+          const Vec3 p0 = mesh.positions[quad[0]], p1 = mesh.positions[quad[1]],
+                     p2 = mesh.positions[quad[2]], p3 = mesh.positions[quad[3]];
+          // A split whose smaller triangle is a sliver (three vertices on one crease) loses.
+          const double a02 = std::min(length(cross(p1 - p0, p2 - p0)),
+                                      length(cross(p2 - p0, p3 - p0))),
+                       a13 = std::min(length(cross(p1 - p0, p3 - p0)),
+                                      length(cross(p2 - p1, p3 - p1)));
+          const double sliver = 1e-6 * c * c;
+          bool split02;
+          if ((a02 > sliver) != (a13 > sliver)) {
+            split02 = a02 > sliver;
+          } else {
+            split02 =
+                std::abs(e.ev.value((p0 + p2) * 0.5)) <= std::abs(e.ev.value((p1 + p3) * 0.5));
+            e.evaluations += 2;
+          }
+          if (split02)
+            out.push_back({quad[0], quad[1], quad[2]}), out.push_back({quad[0], quad[2], quad[3]});
+          else
+            out.push_back({quad[0], quad[1], quad[3]}), out.push_back({quad[1], quad[2], quad[3]});
+          continue;
+        }
+        // Cut the ring at each c; each piece c, X1 … Xm (m ≥ 2) is a fan from c.
+        int first_c = 0;
+        while (seq[first_c] != c_id) ++first_c;
+        for (int at = first_c, steps = 0; steps < n;) {
+          int next = (at + 1) % n, m = 0;
+          std::uint32_t piece[8];
+          while (seq[next] != c_id) piece[m++] = seq[next], next = (next + 1) % n;
+          for (int t = 0; t + 1 < m; ++t) out.push_back({c_id, piece[t], piece[t + 1]});
+          steps += m + 1;
+          at = next;
+        }
       }
     }
   });
   for (auto& t : triangles) mesh.triangles.insert(mesh.triangles.end(), t.begin(), t.end()), t = {};
+
+  // The crossings that became vertices, numbered after the patches' in order; the rest dropped.
+  {
+    std::vector<std::uint32_t> renumber(cells_found.size() * 3, 0);
+    for (const auto& tri : mesh.triangles)
+      for (std::uint32_t v : tri)
+        if (v >= crossing_base) renumber[v - crossing_base] = 1;
+    std::uint32_t next = crossing_base;
+    for (std::size_t x = 0; x < renumber.size(); ++x)
+      if (renumber[x]) {
+        renumber[x] = next++;
+        const Cell& owner = cells_found[x / 3];
+        mesh.positions.push_back(owner.point[x % 3]);
+        mesh.normals.push_back(owner.normal[x % 3]);
+        feature.push_back(0);
+      }
+    for (auto& tri : mesh.triangles)
+      for (std::uint32_t& v : tri)
+        if (v >= crossing_base) v = renumber[v - crossing_base];
+  }
 
   // 5. Corner normals: at a vertex on a sharp feature each triangle takes the gradient a
   //    little way into itself, on its own side of the edge, where that differs from the

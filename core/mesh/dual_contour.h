@@ -30,10 +30,15 @@ struct MeshStats {
   double lipschitz = 0;      // of the clipped field over the grid (∞: intervals prune instead)
   long bricks = 0, bricks_skipped = 0;
   long surface_cells = 0;
-  long evaluations = 0;       // values and gradients of the field
-  long feature_vertices = 0;  // on a sharp edge or corner (the crossings' normals span ≥ 2 directions)
+  long evaluations = 0;  // values and gradients of the field
+  long feature_vertices =
+      0;  // on a sharp edge or corner (the crossings' normals span ≥ 2 directions)
   double seconds = 0;
 };
+
+// The field the mesher meshes: f inside the bounds, and positive (outside) beyond them:
+// max(f, the bounds' box as a max of three slabs).
+Field clipped_to_bounds(const Field& f, const Box& bounds);
 
 // Throws std::invalid_argument for a cell size that is not positive or a grid over the limit.
 Mesh mesh_field(const Field& f, const Box& bounds, const MeshOptions& options,

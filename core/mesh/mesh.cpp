@@ -56,9 +56,8 @@ MeshTopology check_topology(const Mesh& mesh) {
       ++fan_count[u];
     }
   }
-  std::sort(edges.begin(), edges.end(), [](const Edge& a, const Edge& b) {
-    return a.lo != b.lo ? a.lo < b.lo : a.hi < b.hi;
-  });
+  std::sort(edges.begin(), edges.end(),
+            [](const Edge& a, const Edge& b) { return a.lo != b.lo ? a.lo < b.lo : a.hi < b.hi; });
   long unique_edges = 0;
   for (std::size_t i = 0; i < edges.size();) {
     std::size_t j = i;
@@ -130,7 +129,8 @@ MeshAccuracy measure_accuracy(const Mesh& mesh, const Field& f, double lipschitz
     const Vec3 centre = (a + b + c) * (1.0 / 3), area_normal = cross(b - a, c - a);
     const Dual d = evaluators.local().gradient(centre);
     Worst& w = worst.local();
-    w.a.centre_lipschitz_distance = std::max(w.a.centre_lipschitz_distance, std::abs(d.v) / lipschitz);
+    w.a.centre_lipschitz_distance =
+        std::max(w.a.centre_lipschitz_distance, std::abs(d.v) / lipschitz);
     w.a.centre_newton_distance = std::max(w.a.centre_newton_distance, std::abs(d.v) / length(d.d));
     if (!(dot(area_normal, d.d) > 0)) ++w.a.inward_triangles;
     const double area = 0.5 * length(area_normal);
@@ -140,9 +140,11 @@ MeshAccuracy measure_accuracy(const Mesh& mesh, const Field& f, double lipschitz
   Worst all;
   worst.combine_each([&](const Worst& w) {
     MeshAccuracy& a = all.a;
-    a.vertex_lipschitz_distance = std::max(a.vertex_lipschitz_distance, w.a.vertex_lipschitz_distance);
+    a.vertex_lipschitz_distance =
+        std::max(a.vertex_lipschitz_distance, w.a.vertex_lipschitz_distance);
     a.vertex_newton_distance = std::max(a.vertex_newton_distance, w.a.vertex_newton_distance);
-    a.centre_lipschitz_distance = std::max(a.centre_lipschitz_distance, w.a.centre_lipschitz_distance);
+    a.centre_lipschitz_distance =
+        std::max(a.centre_lipschitz_distance, w.a.centre_lipschitz_distance);
     a.centre_newton_distance = std::max(a.centre_newton_distance, w.a.centre_newton_distance);
     a.worst_vertex_normal_degrees =
         std::max(a.worst_vertex_normal_degrees, w.a.worst_vertex_normal_degrees);

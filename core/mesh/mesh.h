@@ -44,10 +44,10 @@ MeshTopology check_topology(const Mesh& mesh);
 // centre: |f|/λ (a lower bound on the distance for a Lipschitz bound λ) and |f|/|∇f| (the
 // first Newton step along the gradient, the distance where f is locally linear).
 struct MeshAccuracy {
-  double vertex_lipschitz_distance = 0, vertex_newton_distance = 0;      // the largest
-  double centre_lipschitz_distance = 0, centre_newton_distance = 0;      // the largest
-  double worst_vertex_normal_degrees = 0;  // stored normal against the gradient there
-  long inward_triangles = 0;               // geometric normal against the gradient at the centre
+  double vertex_lipschitz_distance = 0, vertex_newton_distance = 0;  // the largest
+  double centre_lipschitz_distance = 0, centre_newton_distance = 0;  // the largest
+  double worst_vertex_normal_degrees = 0;   // stored normal against the gradient there
+  long inward_triangles = 0;                // geometric normal against the gradient at the centre
   double mean_triangle_normal_degrees = 0;  // geometric normal against the gradient, area-weighted
 };
 

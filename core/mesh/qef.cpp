@@ -86,7 +86,8 @@ Qef::Solution Qef::solve(const Box& within, double truncation) const {
     if (!inside(y)) continue;
     const Vec3 p{y(0), y(1), y(2)};
     const double e = error(p);
-    if (e < best_error) best = {p, r + int(fixed[0]) + int(fixed[1]) + int(fixed[2])}, best_error = e;
+    if (e < best_error)
+      best = {p, r + int(fixed[0]) + int(fixed[1]) + int(fixed[2])}, best_error = e;
   }
   // The rank says how many directions the planes fix: a constrained point still sits on a
   // feature when the planes' own rank is 2 or 3.

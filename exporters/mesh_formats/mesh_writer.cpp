@@ -1,8 +1,8 @@
 #include "asperity/mesh_formats/mesh_writer.h"
 
-#include <assimp/Exporter.hpp>
 #include <assimp/material.h>
 #include <assimp/scene.h>
+#include <assimp/Exporter.hpp>
 
 #include <algorithm>
 #include <filesystem>
@@ -14,10 +14,8 @@ namespace asperity {
 
 const std::vector<MeshFormat>& mesh_formats() {
   static const std::vector<MeshFormat> formats = {
-      {".ply", "plyb", "binary PLY"},
-      {".obj", "objnomtl", "Wavefront OBJ"},
-      {".stl", "stlb", "binary STL"},
-      {".glb", "glb2", "glTF 2 binary"},
+      {".ply", "plyb", "binary PLY"}, {".obj", "objnomtl", "Wavefront OBJ"},
+      {".stl", "stlb", "binary STL"}, {".glb", "glb2", "glTF 2 binary"},
       {".3mf", "3mf", "3MF"},
   };
   return formats;
@@ -25,7 +23,8 @@ const std::vector<MeshFormat>& mesh_formats() {
 
 const MeshFormat* mesh_format_of(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   for (const MeshFormat& f : mesh_formats())
     if (ext == f.extension) return &f;
   return nullptr;
@@ -79,7 +78,8 @@ Split faceted(const Mesh& m) {
     const Vec3 n = cross(b - a, c - a);
     const double len = length(n);
     const std::uint32_t first = std::uint32_t(s.positions.size());
-    for (Vec3 p : {a, b, c}) s.positions.push_back(p), s.normals.push_back(len > 0 ? n * (1 / len) : n);
+    for (Vec3 p : {a, b, c})
+      s.positions.push_back(p), s.normals.push_back(len > 0 ? n * (1 / len) : n);
     s.triangles.push_back({first, first + 1, first + 2});
   }
   return s;
@@ -91,10 +91,13 @@ MeshFileStats write_mesh(const Mesh& mesh, const std::string& path) {
   const MeshFormat* format = mesh_format_of(path);
   if (!format) {
     std::string known;
-    for (const MeshFormat& f : mesh_formats()) known += std::string(known.empty() ? "" : ", ") + f.extension;
-    throw MeshWriteError(path + ": unknown mesh format (the extension must be one of " + known + ")");
+    for (const MeshFormat& f : mesh_formats())
+      known += std::string(known.empty() ? "" : ", ") + f.extension;
+    throw MeshWriteError(path + ": unknown mesh format (the extension must be one of " + known +
+                         ")");
   }
-  const Split s = std::string(format->extension) == ".stl" ? faceted(mesh) : split_at_features(mesh);
+  const Split s =
+      std::string(format->extension) == ".stl" ? faceted(mesh) : split_at_features(mesh);
 
   auto scene = std::make_unique<aiScene>();
   // The mesh hangs from a child of the root: Assimp's 3MF exporter writes the root's children.
@@ -105,9 +108,9 @@ MeshFileStats write_mesh(const Mesh& mesh, const std::string& path) {
   node->mMeshes = new unsigned[1]{0};
   scene->mRootNode->addChildren(1, &node);
   scene->mNumMaterials = 1;
-  scene->mMaterials = new aiMaterial*[1]{new aiMaterial()};
+  scene->mMaterials = new aiMaterial* [1] { new aiMaterial() };
   scene->mNumMeshes = 1;
-  scene->mMeshes = new aiMesh*[1]{new aiMesh()};
+  scene->mMeshes = new aiMesh* [1] { new aiMesh() };
   aiMesh& out = *scene->mMeshes[0];
   out.mName = "surface";
   out.mMaterialIndex = 0;
@@ -116,8 +119,10 @@ MeshFileStats write_mesh(const Mesh& mesh, const std::string& path) {
   out.mVertices = new aiVector3D[out.mNumVertices];
   out.mNormals = new aiVector3D[out.mNumVertices];
   for (unsigned v = 0; v < out.mNumVertices; ++v) {
-    out.mVertices[v] = aiVector3D(float(s.positions[v].x), float(s.positions[v].y), float(s.positions[v].z));
-    out.mNormals[v] = aiVector3D(float(s.normals[v].x), float(s.normals[v].y), float(s.normals[v].z));
+    out.mVertices[v] =
+        aiVector3D(float(s.positions[v].x), float(s.positions[v].y), float(s.positions[v].z));
+    out.mNormals[v] =
+        aiVector3D(float(s.normals[v].x), float(s.normals[v].y), float(s.normals[v].z));
   }
   out.mNumFaces = unsigned(s.triangles.size());
   out.mFaces = new aiFace[out.mNumFaces];
@@ -130,8 +135,8 @@ MeshFileStats write_mesh(const Mesh& mesh, const std::string& path) {
   write_through_temporary(path, [&](const std::string& temporary) {
     Assimp::Exporter exporter;
     if (exporter.Export(scene.get(), format->assimp_id, temporary) != AI_SUCCESS)
-      throw MeshWriteError(path + ": Assimp could not write the " + format->name + " file: " +
-                           exporter.GetErrorString());
+      throw MeshWriteError(path + ": Assimp could not write the " + format->name +
+                           " file: " + exporter.GetErrorString());
   });
   MeshFileStats st;
   st.vertices = long(s.positions.size());

@@ -50,3 +50,38 @@ TEST(DualContour, AnalyticShapesAreClosedManifoldsNearTheSurface) {
 
 }  // namespace
 }  // namespace asperity
+
+namespace asperity {
+namespace {
+
+class BundledMesh : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(BundledMesh, IsClosedAndManifoldOnSmallCells) {
+  const Scene s = load_scene(GetParam());
+  const Vec3 size = s.bounds.size();
+  MeshOptions o;
+  // 48 cells along the longest side, and 8 across the thinnest (the RIFS plate is 0.04 thick
+  // in bounds 0.2 deep).
+  o.cell =
+      std::min(std::max({size.x, size.y, size.z}) / 48, std::min({size.x, size.y, size.z}) / 8);
+  MeshStats st;
+  const Mesh m = mesh_field(*s.surface, s.bounds, o, &st);
+  const MeshTopology t = check_topology(m);
+  const MeshAccuracy a = measure_accuracy(m, clipped_to_bounds(*s.surface, s.bounds), st.lipschitz);
+  print(test::scene_test_name(GetParam()).c_str(), m, t, a, st);
+  EXPECT_TRUE(t.closed_manifold());
+  EXPECT_GT(m.triangles.size(), 100u);
+}
+
+std::vector<std::string> scenes_with_a_surface() {
+  std::vector<std::string> out;
+  for (const std::string& path : test::bundled_scenes())
+    if (load_scene(path).surface) out.push_back(path);
+  return out;
+}
+
+INSTANTIATE_TEST_SUITE_P(Bundled, BundledMesh, ::testing::ValuesIn(scenes_with_a_surface()),
+                         [](const auto& info) { return test::scene_test_name(info.param); });
+
+}  // namespace
+}  // namespace asperity
