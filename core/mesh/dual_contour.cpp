@@ -301,7 +301,17 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
   std::uint32_t vertex_count = 0;
   for (Cell& cell : cells_found) cell.first_vertex = vertex_count, vertex_count += cell.components;
 
-  // 3. Vertices: each patch's QEF over its crossings, kept inside its cell.
+  // 3. Vertices: each patch's QEF over its crossings (qef.h: in its cell, or on an edge
+  //    within half a cell of it).
+  auto patch_qefs = [&](const Cell& cell, long i, long j, long k, Qef qef[6]) {
+    for (int edge = 0; edge < 12; ++edge) {
+      if (cell.component[edge] < 0) continue;
+      const int axis = edge / 4, lo = kEdgeCorner[edge][0];
+      // The edge belongs to the cell whose corner 0 is its start.
+      const Cell& owner = find_cell(i + (lo & 1), j + ((lo >> 1) & 1), k + (lo >> 2));
+      qef[cell.component[edge]].add(owner.point[axis], owner.normal[axis]);
+    }
+  };
   Mesh mesh;
   mesh.positions.resize(vertex_count);
   mesh.normals.resize(vertex_count);
@@ -312,22 +322,18 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
     long i, j, k;
     unkey(cell.key, i, j, k);
     Qef qef[6];
-    for (int edge = 0; edge < 12; ++edge) {
-      if (cell.component[edge] < 0) continue;
-      const int axis = edge / 4, lo = kEdgeCorner[edge][0];
-      // The edge belongs to the cell whose corner 0 is its start.
-      const Cell& owner = find_cell(i + (lo & 1), j + ((lo >> 1) & 1), k + (lo >> 2));
-      qef[cell.component[edge]].add(owner.point[axis], owner.normal[axis]);
-    }
+    patch_qefs(cell, i, j, k, qef);
     const Vec3 lo = corner_position(i, j, k), hi = corner_position(i + 1, j + 1, k + 1);
+    const Box cell_box{lo, hi}, reach{lo - Vec3{c, c, c} * 0.5, hi + Vec3{c, c, c} * 0.5};
     // No two cells' vertices may coincide, in double or in a file's float.
     const double inset =
         std::max(1e-3 * c, 64 * double(std::numeric_limits<float>::epsilon()) *
                                std::max({std::abs(lo.x), std::abs(lo.y), std::abs(lo.z), 1.0}));
     for (int p = 0; p < cell.components; ++p) {
-      const Qef::Solution s = qef[p].solve({lo, hi});
-      Vec3 v = s.point;  // inside the cell; the inset keeps it off the cell's faces
-      for (int a = 0; a < 3; ++a) v[a] = std::clamp(v[a], lo[a] + inset, hi[a] - inset);
+      const Qef::Solution s = qef[p].solve(cell_box, reach);
+      Vec3 v = s.point;  // in the cell, the inset keeping it off the cell's faces, or on an edge
+      if (cell_box.contains(v))
+        for (int a = 0; a < 3; ++a) v[a] = std::clamp(v[a], lo[a] + inset, hi[a] - inset);
       const std::uint32_t id = cell.first_vertex + std::uint32_t(p);
       mesh.positions[id] = v;
       mesh.normals[id] = unit_gradient(e, v, normalize(qef[p].mass_point() - (lo + hi) * 0.5));

@@ -2,7 +2,9 @@
 // per surface patch of a cell, as in Nielson's dual marching cubes (2004) and manifold dual
 // contouring (Schaefer, Ju & Warren 2007): the mesh is closed and manifold by construction,
 // and each vertex sits where the planes of the exact crossings and gradients meet (qef.h),
-// so sharp edges and corners stay sharp.
+// so sharp edges and corners stay sharp: in its cell, or on an edge of the surface within
+// half a cell of it (where a crease passes just outside a cell whose crossings see both of
+// its sides). Every vertex therefore lies within a cell's diagonal of the surface.
 //
 // The field is meshed inside the bounds (clipped by the bounds' box, so a surface that leaves
 // them is closed by flat caps). The grid of cells is sparse in work: bricks of 8³ cells and

@@ -56,7 +56,7 @@ int solve_free(const Eigen::Matrix3d& a, const Eigen::Vector3d& b, const Eigen::
 
 }  // namespace
 
-Qef::Solution Qef::solve(const Box& within, double truncation) const {
+Qef::Solution Qef::solve(const Box& within, const Box& reach, double truncation) const {
   Eigen::Matrix3d a;
   a << ata_[0], ata_[1], ata_[2], ata_[1], ata_[3], ata_[4], ata_[2], ata_[4], ata_[5];
   const Vec3 mp = mass_point();
@@ -70,7 +70,8 @@ Qef::Solution Qef::solve(const Box& within, double truncation) const {
   Eigen::Vector3d x;
   const bool none[3] = {false, false, false};
   const int rank = solve_free(a, b, m, none, m, truncation, x);
-  if (inside(x)) return {{x(0), x(1), x(2)}, rank};
+  const Vec3 free_point{x(0), x(1), x(2)};
+  if (inside(x) || (rank <= 2 && reach.contains(free_point))) return {free_point, rank};
   // Every face, edge and corner of the box: fix the coordinates it fixes, solve the rest.
   Solution best{mp, 0};
   double best_error = error(mp);

@@ -21,12 +21,14 @@ class Qef {
   // The minimiser nearest the mass point, by the eigen-decomposition of AᵀA (symmetric, so
   // its SVD) with eigenvalues below `truncation` × the largest treated as zero: nearly
   // parallel normals then do not throw the point far along the direction they barely fix.
-  // If that point lies outside `within`, the least error over the box instead (near a
-  // corner that lies in the next cell: the point of this cell nearest to it on the edge
-  // through this one): the box-constrained minimum of a convex quadratic lies inside one of
-  // the box's 27 faces, edges, corners or its interior, so each is solved with its fixed
-  // coordinates and the best that keeps the free ones inside is taken.
-  Solution solve(const Box& within, double truncation = 0.1) const;
+  // It is taken if it lies in `cell`, or if it is a point of an edge (rank ≤ 2) within
+  // `reach`: a crease that passes just outside a cell whose edges cross both its sides is
+  // where the surface is, and the cell beside holds the same crease. (A corner, rank 3,
+  // lies in one cell only, so that two cells never put their vertices on the same point.)
+  // Otherwise the least error over `cell`: the box-constrained minimum of a convex quadratic
+  // lies inside one of the box's 27 faces, edges, corners or its interior, so each is
+  // solved with its fixed coordinates and the best that keeps the free ones inside is taken.
+  Solution solve(const Box& cell, const Box& reach, double truncation = 0.1) const;
   // Σ (n_i·(x − p_i))².
   double error(Vec3 x) const;
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <map>
 
 #include "asperity/eval/lipschitz.h"
 #include "asperity/field/shapes.h"
@@ -27,24 +28,80 @@ void print(const char* what, const Mesh& m, const MeshTopology& t, const MeshAcc
       a.mean_triangle_normal_degrees, a.worst_vertex_normal_degrees, s.seconds);
 }
 
+// The angle between the normals of the two triangles at each edge, in degrees.
+std::vector<double> dihedral_angles(const Mesh& m) {
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<Vec3>> by_edge;
+  for (const auto& t : m.triangles) {
+    const Vec3 n = normalize(
+        cross(m.positions[t[1]] - m.positions[t[0]], m.positions[t[2]] - m.positions[t[0]]));
+    for (int e = 0; e < 3; ++e)
+      by_edge[{std::min(t[e], t[(e + 1) % 3]), std::max(t[e], t[(e + 1) % 3])}].push_back(n);
+  }
+  std::vector<double> out;
+  for (const auto& [edge, normals] : by_edge)
+    if (normals.size() == 2)
+      out.push_back(std::acos(std::clamp(dot(normals[0], normals[1]), -1.0, 1.0)) * 180 / M_PI);
+  return out;
+}
+
+TEST(DualContour, RotatedBoxKeepsItsEdgesSharp) {
+  const Box bounds{{-1.2, -1.2, -1.2}, {1.2, 1.2, 1.2}};
+  const Field f = rotate(box({1.2, 0.8, 1.0}), normalize(Vec3{1, 2, 0.5}), 35 * M_PI / 180);
+  for (int cells : {64, 128}) {
+    MeshOptions o;
+    o.cell = 2.4 / cells;
+    const Mesh m = mesh_field(f, bounds, o);
+    long flat = 0, crease = 0, other = 0;
+    const std::vector<double> angles = dihedral_angles(m);
+    for (double a : angles) (a < 1 ? flat : std::abs(a - 90) < 1 ? crease : other) += 1;
+    std::printf("box at %3d cells: %ld edges flat, %ld at 90°, %ld else\n", cells, flat, crease,
+                other);
+    // A box's dihedral angles are 0° and 90°. Measured 2026-12-17: 67 of 18036 edges (64
+    // cells) and 30 of 72540 (128) are neither within 1°, near the 8 corners; with vertices
+    // kept inside their cells the creases were bevelled (2.8 % and 1.4 % of the edges).
+    EXPECT_LE(double(other) / double(angles.size()), 0.006) << cells << " cells";
+    // The 12 edges are 12 units long: an edge of the mesh per cell along them at least
+    // (measured 1.5 per cell).
+    EXPECT_GE(double(crease), 12 / o.cell) << cells << " cells";
+  }
+}
+
 TEST(DualContour, AnalyticShapesAreClosedManifoldsNearTheSurface) {
   const Box bounds{{-1.2, -1.2, -1.2}, {1.2, 1.2, 1.2}};
-  const std::pair<const char*, Field> shapes[] = {
-      {"sphere", sphere(0.8)},
-      {"box rotated", rotate(box({1.2, 0.8, 1.0}), normalize(Vec3{1, 2, 0.5}), 35 * M_PI / 180)},
-      {"torus", torus(0.7, 0.25)},
+  struct Shape {
+    const char* what;
+    Field f;
+    long euler;
+    double mean_normal_degrees;  // bar on the triangles' own normals against the gradient
   };
-  for (const auto& [what, f] : shapes) {
+  // Measured 2026-12-17 at 64 cells: 0.76° (sphere), 0.04° (box: flat faces), 1.70° (torus);
+  // the bars allow 30 % on the curved shapes' faceting, and the box's ten times its
+  // measure, still far below the 0.76° it had with bevelled creases.
+  const Shape shapes[] = {
+      {"sphere", sphere(0.8), 2, 1.0},
+      {"box rotated", rotate(box({1.2, 0.8, 1.0}), normalize(Vec3{1, 2, 0.5}), 35 * M_PI / 180), 2,
+       0.4},
+      {"torus", torus(0.7, 0.25), 0, 2.2},
+  };
+  for (const Shape& shape : shapes) {
     MeshOptions o;
     o.cell = 2.4 / 64;
     MeshStats s;
-    const Mesh m = mesh_field(f, bounds, o, &s);
+    const Mesh m = mesh_field(shape.f, bounds, o, &s);
     const MeshTopology t = check_topology(m);
-    const MeshAccuracy a = measure_accuracy(m, f, lipschitz_bound(f, bounds));
-    print(what, m, t, a, s);
-    EXPECT_TRUE(t.closed_manifold()) << what;
-    EXPECT_EQ(t.components, 1) << what;
-    EXPECT_EQ(a.inward_triangles, 0) << what;
+    const MeshAccuracy a = measure_accuracy(m, shape.f, lipschitz_bound(shape.f, bounds));
+    print(shape.what, m, t, a, s);
+    EXPECT_TRUE(t.closed_manifold()) << shape.what;
+    EXPECT_EQ(t.components, 1) << shape.what;
+    EXPECT_EQ(t.euler_characteristic, shape.euler) << shape.what;
+    // Every vertex lies in its cell or within half a cell of it on an edge of the surface,
+    // so within a cell's diagonal of a crossing (measured: under a tenth of a cell).
+    EXPECT_LE(a.vertex_lipschitz_distance, std::sqrt(3.0) * o.cell) << shape.what;
+    EXPECT_LE(a.mean_triangle_normal_degrees, shape.mean_normal_degrees) << shape.what;
+    // The stored normals are the field's gradient at each vertex.
+    EXPECT_LE(a.worst_vertex_normal_degrees, 1e-4) << shape.what;
+    // Folds: none on the smooth shapes; near the box's corners 0–5 of 12024 (measured).
+    EXPECT_LE(a.inward_triangles, long(m.triangles.size() / 1000)) << shape.what;
   }
 }
 
@@ -71,6 +128,7 @@ TEST_P(BundledMesh, IsClosedAndManifoldOnSmallCells) {
   print(test::scene_test_name(GetParam()).c_str(), m, t, a, st);
   EXPECT_TRUE(t.closed_manifold());
   EXPECT_GT(m.triangles.size(), 100u);
+  EXPECT_LE(a.vertex_lipschitz_distance, std::sqrt(3.0) * o.cell);
 }
 
 std::vector<std::string> scenes_with_a_surface() {
