@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "asperity/mesh_formats/mesh_writer.h"
 #include "asperity/scene/scene.h"
 #include "asperity/vdb/vdb_writer.h"
 
@@ -46,6 +47,8 @@ void check_size(const std::vector<int>& size);
 void write_stats(const std::string& path, const nlohmann::json& stats);
 nlohmann::json vdb_stats_json(const VdbExportStats& s);
 void print_vdb_stats(const std::string& path, const VdbExportStats& s);
+nlohmann::json mesh_stats_json(double cell, const MeshExportStats& s);
+void print_mesh_stats(const std::string& path, double cell, const MeshExportStats& s);
 // The scene's field of that name, or a UsageError naming --field.
 const Field& named_field(const Scene& scene, const std::string& name);
 

@@ -1,3 +1,4 @@
+#include <cmath>
 #include <cstdio>
 
 #include "asperity/util/files.h"
@@ -38,6 +39,32 @@ void print_vdb_stats(const std::string& path, const VdbExportStats& s) {
                "blocks skipped)\n",
                path.c_str(), s.active_voxels, s.file_bytes / 1e6, s.seconds, s.samples,
                s.blocks_skipped, s.blocks_skipped + s.blocks_sampled);
+}
+
+nlohmann::json mesh_stats_json(double cell, const MeshExportStats& s) {
+  const MeshStats& m = s.mesher;
+  return {
+      {"cell", cell},
+      {"grid", {m.grid[0], m.grid[1], m.grid[2]}},
+      {"surface_cells", m.surface_cells},
+      {"vertices", s.file.vertices},
+      {"triangles", s.file.triangles},
+      {"feature_vertices", m.feature_vertices},
+      {"field_evaluations", m.evaluations},
+      {"lipschitz", std::isfinite(m.lipschitz) ? nlohmann::json(m.lipschitz) : nlohmann::json()},
+      {"seconds", m.seconds},
+      {"file_bytes", s.file.bytes}};
+}
+
+void print_mesh_stats(const std::string& path, double cell, const MeshExportStats& s) {
+  const MeshStats& m = s.mesher;
+  std::fprintf(stderr,
+               "mesh: %s: cell %.4g (%ldx%ldx%ld grid), %ld surface cells, %ld vertices, %ld "
+               "triangles (%ld vertices on sharp features), %.1f MB, %.2f s (%ld field "
+               "evaluations)\n",
+               path.c_str(), cell, m.grid[0], m.grid[1], m.grid[2], m.surface_cells,
+               s.file.vertices, s.file.triangles, m.feature_vertices, s.file.bytes / 1e6, m.seconds,
+               m.evaluations);
 }
 
 }  // namespace asperity::cli

@@ -7,7 +7,6 @@
 #include <memory>
 
 #include "asperity/blender/blender_export.h"
-#include "asperity/eval/lipschitz.h"
 #include "asperity/mesh/dual_contour.h"
 #include "asperity/mesh_formats/mesh_writer.h"
 #include "asperity/povray/df3.h"
@@ -23,8 +22,8 @@ namespace {
 
 struct ExportArgs {
   std::string scene, out, field, mode = "shaded", blender_mode = "surface", stats;
-  std::string reuse_df3,
-      reuse_vdb;  // samples of an earlier export to use instead of sampling again
+  // samples or a mesh of an earlier export to use instead of sampling again
+  std::string reuse_df3, reuse_vdb, reuse_mesh;
   // A deliberately broken export, for the harness's own test that it catches one:
   // mirror-camera (POV-Ray: the handedness bug), half-voxel (Blender: the offset bug).
   std::string fault;
@@ -81,43 +80,20 @@ int export_mesh_cmd(const ExportArgs& a) {
   const std::string field_name = a.field.empty() ? scene.render.field : a.field;
   const Field f = named_field(scene, field_name);
   const std::string out = a.out.empty() ? safe_file_stem(path) + ".ply" : a.out;
-  if (!mesh_format_of(out)) {
-    std::string known;
-    for (const MeshFormat& m : mesh_formats())
-      known += std::string(known.empty() ? "" : ", ") + m.extension;
-    throw UsageError(out + ": the mesh file's extension must be one of " + known);
-  }
-  check_output_path(out);
   const Vec3 size = scene.bounds.size();
   MeshOptions o;
   o.cell = a.cell > 0 ? a.cell : std::max({size.x, size.y, size.z}) / 256;
   o.progress = !a.quiet;
-  MeshStats st;
-  Mesh mesh;
+  MeshExportStats st;
   try {
-    mesh = mesh_field(f, scene.bounds, o, &st);
+    st = export_mesh(f, scene.bounds, o, out);
   } catch (const std::invalid_argument& e) {
     throw UsageError(path + ": " + e.what());
+  } catch (const MeshWriteError& e) {
+    throw UsageError(e.what());
   }
-  const MeshFileStats file = write_mesh(mesh, out);
-  std::fprintf(stderr,
-               "mesh: %s, cell %.4g (%ldx%ldx%ld grid), %ld surface cells, %ld vertices, %ld "
-               "triangles, %ld on sharp features, %ld field evaluations, %.2f s, %ld bytes\n",
-               out.c_str(), o.cell, st.grid[0], st.grid[1], st.grid[2], st.surface_cells,
-               file.vertices, file.triangles, st.feature_vertices, st.evaluations, st.seconds,
-               file.bytes);
-  write_stats(a.stats, {{"mesh", out},
-                        {"cell", o.cell},
-                        {"grid", {st.grid[0], st.grid[1], st.grid[2]}},
-                        {"surface_cells", st.surface_cells},
-                        {"vertices", file.vertices},
-                        {"triangles", file.triangles},
-                        {"feature_vertices", st.feature_vertices},
-                        {"field_evaluations", st.evaluations},
-                        {"lipschitz", std::isfinite(st.lipschitz) ? nlohmann::json(st.lipschitz)
-                                                                  : nlohmann::json()},
-                        {"seconds", st.seconds},
-                        {"bytes", file.bytes}});
+  print_mesh_stats(out, o.cell, st);
+  write_stats(a.stats, {{"mesh", out}, {"export", mesh_stats_json(o.cell, st)}});
   return 0;
 }
 
@@ -131,9 +107,15 @@ int export_blender_cmd(const ExportArgs& a) {
   BlenderExportOptions o;
   o.voxel_size = a.voxel;
   o.vdb_file = a.reuse_vdb;
-  if (!a.reuse_vdb.empty() && !a.fault.empty())
-    throw UsageError("--fault changes the field: it cannot reuse a --vdb");
+  o.mesh_file = a.reuse_mesh;
+  o.cell = a.cell;
+  if ((!a.reuse_vdb.empty() || !a.reuse_mesh.empty()) && !a.fault.empty())
+    throw UsageError("--fault changes the field: it cannot reuse a --vdb or --mesh");
   o.blender_mode = a.blender_mode;
+  if (!a.reuse_mesh.empty() && o.blender_mode != "mesh")
+    throw UsageError("--mesh is for --blender-mode mesh");
+  if (!a.reuse_vdb.empty() && o.blender_mode == "mesh")
+    throw UsageError("--vdb is for --blender-mode surface or volume");
   try {
     o.mode = parse_mode(a.mode);
   } catch (const std::invalid_argument& e) {
@@ -149,13 +131,17 @@ int export_blender_cmd(const ExportArgs& a) {
   } catch (const std::invalid_argument& err) {
     throw UsageError(path + ": " + err.what());
   }
-  if (a.reuse_vdb.empty()) print_vdb_stats(e.vdb, e.vdb_stats);
+  const bool meshed = o.blender_mode == "mesh" && a.reuse_mesh.empty(),
+             sampled = o.blender_mode != "mesh" && a.reuse_vdb.empty();
+  if (meshed) print_mesh_stats(e.mesh, o.cell > 0 ? o.cell : o.voxel_size, e.mesh_stats);
+  if (sampled) print_vdb_stats(e.vdb, e.vdb_stats);
   std::fprintf(stderr,
                "export: %s and %s\nrender: blender -b --factory-startup --python-exit-code 1 "
                "--python %s -- %s\n",
                e.script.c_str(), e.params.c_str(), e.script.c_str(), e.params.c_str());
   nlohmann::json stats = {{"voxel_size", a.voxel}, {"image", e.output}};
-  if (a.reuse_vdb.empty()) stats["export"] = vdb_stats_json(e.vdb_stats);
+  if (meshed) stats["export"] = mesh_stats_json(o.cell > 0 ? o.cell : o.voxel_size, e.mesh_stats);
+  if (sampled) stats["export"] = vdb_stats_json(e.vdb_stats);
   if (a.render) {
     const BlenderRun r = run_blender(e);
     std::fprintf(stderr, "blender: %s in %.2f s\n", e.output.c_str(), r.wall_seconds);
@@ -298,7 +284,13 @@ std::vector<Command> add_export(CLI::App& app) {
   blender->add_option("--voxel", a->voxel, "voxel size in scene units (default 0.01)")
       ->check(CLI::PositiveNumber);
   blender->add_option("--blender-mode", a->blender_mode,
-                      "surface (mesh of the level set) or volume (fog)");
+                      "surface (Blender's Volume to Mesh of the VDB's level set), mesh "
+                      "(asperity's dual-contoured mesh with its exact normals) or volume (fog)");
+  blender->add_option("--cell", a->cell, "mesh: cell size in scene units (default: --voxel)")
+      ->check(CLI::PositiveNumber);
+  blender->add_option("--mesh", a->reuse_mesh,
+                      "mesh: render this .ply (from `asperity export mesh`) instead of "
+                      "meshing the field again");
   blender->add_option("--mode", a->mode, "shaded, normal or depth");
   blender->add_option("--size", a->size, "image size: W H")->expected(2);
   blender->add_flag("--render", a->render, "also run Blender (writes <scene>-blender.exr)");

@@ -20,9 +20,9 @@ BlenderExport export_blender(const Scene& scene, const std::string& field_name,
                              const BlenderExportOptions& o, const std::string& dir,
                              const std::string& stem) {
   namespace fs = std::filesystem;
-  if (o.blender_mode != "surface" && o.blender_mode != "volume")
-    throw std::invalid_argument("blender mode must be surface or volume, not '" + o.blender_mode +
-                                "'");
+  if (o.blender_mode != "surface" && o.blender_mode != "mesh" && o.blender_mode != "volume")
+    throw std::invalid_argument("blender mode must be surface, mesh or volume, not '" +
+                                o.blender_mode + "'");
   if (o.mode == Mode::Evals || o.mode == Mode::Status)
     throw std::invalid_argument(std::string("Blender has no ") + mode_name(o.mode) +
                                 " mode (shaded, normal or depth)");
@@ -34,7 +34,19 @@ BlenderExport export_blender(const Scene& scene, const std::string& field_name,
   e.params = (base / (stem + ".blender.json")).string();
   e.output = (base / (stem + "-blender.exr")).string();
 
-  if (!o.vdb_file.empty()) {
+  if (o.blender_mode == "mesh") {
+    e.vdb.clear();
+    if (!o.mesh_file.empty()) {
+      if (!fs::is_regular_file(o.mesh_file))
+        throw std::invalid_argument("no mesh file '" + o.mesh_file + "'");
+      e.mesh = fs::absolute(o.mesh_file).string();
+    } else {
+      e.mesh = (base / (stem + ".ply")).string();
+      MeshOptions mo;
+      mo.cell = o.cell > 0 ? o.cell : o.voxel_size;
+      e.mesh_stats = export_mesh(scene.fields.at(field_name), scene.bounds, mo, e.mesh);
+    }
+  } else if (!o.vdb_file.empty()) {
     if (!fs::is_regular_file(o.vdb_file))
       throw std::invalid_argument("no VDB file '" + o.vdb_file + "'");
     e.vdb = fs::absolute(o.vdb_file).string();
@@ -50,6 +62,7 @@ BlenderExport export_blender(const Scene& scene, const std::string& field_name,
   const Light& l = scene.light;
   nlohmann::json p = {
       {"vdb", e.vdb},
+      {"mesh", e.mesh},
       {"grid", o.blender_mode == "surface" ? "surface" : "density"},
       {"output", e.output},
       {"width", o.width},

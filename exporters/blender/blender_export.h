@@ -7,6 +7,7 @@
 
 #include "asperity/image/image.h"
 #include "asperity/image/pixels.h"
+#include "asperity/mesh_formats/mesh_writer.h"
 #include "asperity/scene/scene.h"
 #include "asperity/vdb/vdb_writer.h"
 
@@ -14,22 +15,29 @@ namespace asperity {
 
 struct BlenderExportOptions {
   double voxel_size = 0.01;
-  std::string blender_mode =
-      "surface";  // surface (Volume to Mesh on the level set) | volume (Principled Volume)
+  // surface (Volume to Mesh on the VDB's level set) | mesh (asperity's dual-contoured mesh,
+  // its exact normals as custom split normals) | volume (Principled Volume on the fog)
+  std::string blender_mode = "surface";
+  double cell = 0;           // mesh: the cell size; 0 = the voxel size
   Mode mode = Mode::Shaded;  // one of kComparedModes (normal and depth: flat, for comparison)
   int width = 256, height = 256;
   int samples = 1;  // Cycles samples; sample 0 is the pixel centre
   // An existing VDB of this field (from `asperity export vdb` at the same voxel size) to render
   // instead of sampling the field again, so that several modes share one export.
   std::string vdb_file;
+  std::string mesh_file;  // the same for the mesh (a .ply from `asperity export mesh`)
 };
 
 struct BlenderExport {
-  std::string vdb, script, params, output;  // paths (output: the EXR the script renders)
-  VdbExportStats vdb_stats;
+  // Paths: the VDB (surface and volume modes) or the mesh (mesh mode), the script, its
+  // parameters and the EXR it renders.
+  std::string vdb, mesh, script, params, output;
+  VdbExportStats vdb_stats;    // when the VDB was written here
+  MeshExportStats mesh_stats;  // when the mesh was
 };
 
-// Writes <dir>/<stem>.vdb, <dir>/render.py and <dir>/<stem>.blender.json.
+// Writes <dir>/<stem>.vdb (or <dir>/<stem>.ply in mesh mode), <dir>/render.py and
+// <dir>/<stem>.blender.json.
 BlenderExport export_blender(const Scene& scene, const std::string& field_name,
                              const BlenderExportOptions& options, const std::string& dir,
                              const std::string& stem);

@@ -1,5 +1,5 @@
-# asperity's Blender scene: imports the VDB that `asperity export blender` wrote and renders
-# it headless with asperity's camera. Everything scene-specific comes from the JSON file
+# asperity's Blender scene: imports the VDB (Volume to Mesh, or a volume) or the mesh that
+# `asperity export blender` wrote and renders it headless with asperity's camera. Everything scene-specific comes from the JSON file
 # named after "--", never from text pasted into this script, so no scene string can
 # become code here.
 #   blender -b --factory-startup --python-exit-code 1 --python render.py -- params.json [OUTPUT]
@@ -28,21 +28,7 @@ scene = bpy.context.scene
 # name, which is moved to image_path once written. Python handles any path the user has.
 scratch = tempfile.mkdtemp(prefix="asperity-blender-")
 atexit.register(shutil.rmtree, scratch, True)
-vdb_link = os.path.join(scratch, "field.vdb")
-os.symlink(os.path.abspath(params["vdb"]), vdb_link)
 scratch_image = os.path.join(scratch, "image.exr")
-
-# ---- the volume, with Blender's half-voxel offset undone on this side (docs/renderers.md) ----
-volume = bpy.data.volumes.new("asperity")
-volume.filepath = vdb_link
-volume.grids.load()
-volume_object = bpy.data.objects.new("asperity_volume", volume)
-scene.collection.objects.link(volume_object)
-grid = volume.grids[params["grid"]]
-index_to_object = mathutils.Matrix(grid.matrix_object).to_3x3()
-volume_object.location = index_to_object @ mathutils.Vector((-0.5, -0.5, -0.5))
-bpy.context.view_layer.update()
-
 mode = params["mode"]  # shaded | normal | depth
 
 
@@ -59,22 +45,9 @@ def emission_material(name, build):
     return material
 
 
-if params["blender_mode"] == "surface":
-    mesh = bpy.data.meshes.new("asperity_surface")
-    surface = bpy.data.objects.new("asperity_surface", mesh)
-    scene.collection.objects.link(surface)
-    modifier = surface.modifiers.new("volume_to_mesh", "VOLUME_TO_MESH")
-    modifier.object = volume_object
-    modifier.grid_name = params["grid"]
-    modifier.resolution_mode = "GRID"
-    modifier.threshold = 0.0
-    modifier.adaptivity = 0.0
-    modifier.use_smooth_shade = True
-    # Smooth where the surface curves, sharp where it folds (a box's edges): interpolated
-    # normals across a 90° edge would be wrong by up to 45° there.
-    mesh.use_auto_smooth = True
-    mesh.auto_smooth_angle = math.radians(params.get("auto_smooth_degrees", 30.0))
-    volume_object.hide_render = True
+def surface_material():
+    """The material of a surface in this mode: its normal or ray length as emission, or
+    asperity's shading."""
     if mode == "normal":
         def normal_colour(nodes, links, colour):
             geometry = nodes.new("ShaderNodeNewGeometry")
@@ -84,50 +57,128 @@ if params["blender_mode"] == "surface":
             scale.inputs[2].default_value = (0.5, 0.5, 0.5)
             links.new(geometry.outputs["Normal"], scale.inputs[0])
             links.new(scale.outputs["Vector"], colour)
-        surface.data.materials.append(emission_material("asperity_normal", normal_colour))
-    elif mode == "depth":
+        return emission_material("asperity_normal", normal_colour)
+    if mode == "depth":
         def ray_length(nodes, links, colour):
             path = nodes.new("ShaderNodeLightPath")
             links.new(path.outputs["Ray Length"], colour)
-        surface.data.materials.append(emission_material("asperity_depth", ray_length))
-    else:
-        # asperity's shading exactly: Lambert (Diffuse BSDF at roughness 0; the Principled
-        # BSDF's diffuse brightens towards grazing angles) plus the ambient term as emission
-        # (a white world would add it only after many samples, and with occlusion).
-        material = bpy.data.materials.new("asperity_material")
-        material.use_nodes = True
-        nodes, links = material.node_tree.nodes, material.node_tree.links
-        nodes.clear()
-        output = nodes.new("ShaderNodeOutputMaterial")
-        colour = (*params["material"]["color"], 1.0)
-        diffuse = nodes.new("ShaderNodeBsdfDiffuse")
-        diffuse.inputs["Color"].default_value = colour
-        diffuse.inputs["Roughness"].default_value = 0.0
-        ambient = nodes.new("ShaderNodeEmission")
-        ambient.inputs["Color"].default_value = colour
-        ambient.inputs["Strength"].default_value = params["light"]["ambient"]
-        add = nodes.new("ShaderNodeAddShader")
-        links.new(diffuse.outputs["BSDF"], add.inputs[0])
-        links.new(ambient.outputs["Emission"], add.inputs[1])
-        links.new(add.outputs["Shader"], output.inputs["Surface"])
-        # Not a light: sampled as one, the emissive mesh would compete with the sun for the
-        # single sample and the image would be noise.
-        if hasattr(material.cycles, "sample_as_light"):  # Blender 3.4
-            material.cycles.sample_as_light = False
-        else:  # 3.5 and later
-            material.cycles.emission_sampling = "NONE"
-        surface.data.materials.append(material)
-else:
-    material = bpy.data.materials.new("asperity_volume")
+        return emission_material("asperity_depth", ray_length)
+    # asperity's shading exactly: Lambert (Diffuse BSDF at roughness 0; the Principled
+    # BSDF's diffuse brightens towards grazing angles) plus the ambient term as emission
+    # (a white world would add it only after many samples, and with occlusion).
+    material = bpy.data.materials.new("asperity_material")
     material.use_nodes = True
-    nodes = material.node_tree.nodes
+    nodes, links = material.node_tree.nodes, material.node_tree.links
     nodes.clear()
     output = nodes.new("ShaderNodeOutputMaterial")
-    principled = nodes.new("ShaderNodeVolumePrincipled")
-    principled.inputs["Color"].default_value = (*params["material"]["color"], 1.0)
-    principled.inputs["Density"].default_value = params.get("density_scale", 50.0)
-    material.node_tree.links.new(principled.outputs["Volume"], output.inputs["Volume"])
-    volume.materials.append(material)
+    colour = (*params["material"]["color"], 1.0)
+    diffuse = nodes.new("ShaderNodeBsdfDiffuse")
+    diffuse.inputs["Color"].default_value = colour
+    diffuse.inputs["Roughness"].default_value = 0.0
+    ambient = nodes.new("ShaderNodeEmission")
+    ambient.inputs["Color"].default_value = colour
+    ambient.inputs["Strength"].default_value = params["light"]["ambient"]
+    add = nodes.new("ShaderNodeAddShader")
+    links.new(diffuse.outputs["BSDF"], add.inputs[0])
+    links.new(ambient.outputs["Emission"], add.inputs[1])
+    links.new(add.outputs["Shader"], output.inputs["Surface"])
+    # Not a light: sampled as one, the emissive mesh would compete with the sun for the
+    # single sample and the image would be noise.
+    if hasattr(material.cycles, "sample_as_light"):  # Blender 3.4
+        material.cycles.sample_as_light = False
+    else:  # 3.5 and later
+        material.cycles.emission_sampling = "NONE"
+    return material
+
+
+def read_ply(path):
+    """The vertices (x y z nx ny nz) and triangles of the binary PLY that asperity writes
+    (through Assimp): numpy arrays, read whole."""
+    import numpy
+    with open(path, "rb") as f:
+        header = []
+        while True:
+            line = f.readline()
+            if not line:
+                raise RuntimeError(f"{path}: no end_header")
+            header.append(line.decode("ascii").strip())
+            if header[-1] == "end_header":
+                break
+        counts = {w[1]: int(w[2]) for w in (h.split() for h in header) if w[0] == "element"}
+        expected = ["format binary_little_endian 1.0", "property float x", "property float y",
+                    "property float z", "property float nx", "property float ny",
+                    "property float nz", "property list uchar int vertex_index"]
+        missing = [e for e in expected if e not in header]
+        if missing:
+            raise RuntimeError(f"{path}: not asperity's PLY layout (no {missing[0]!r})")
+        vertices = numpy.fromfile(f, dtype="<f4", count=6 * counts["vertex"]).reshape(-1, 6)
+        faces = numpy.fromfile(f, dtype=[("n", "u1"), ("v", "<i4", 3)], count=counts["face"])
+    if len(faces) and (faces["n"] != 3).any():
+        raise RuntimeError(f"{path}: faces that are not triangles")
+    return vertices, faces["v"]
+
+
+if params["blender_mode"] == "mesh":
+    # asperity's mesh, its exact normals as custom split normals (the file splits a vertex
+    # where its triangles' normals differ: along sharp edges).
+    import numpy
+    vertices, triangles = read_ply(params["mesh"])
+    mesh = bpy.data.meshes.new("asperity_mesh")
+    mesh.vertices.add(len(vertices))
+    mesh.vertices.foreach_set("co", vertices[:, :3].ravel())
+    mesh.loops.add(3 * len(triangles))
+    mesh.loops.foreach_set("vertex_index", triangles.astype(numpy.int32).ravel())
+    mesh.polygons.add(len(triangles))
+    mesh.polygons.foreach_set("loop_start", numpy.arange(0, 3 * len(triangles), 3, dtype=numpy.int32))
+    mesh.polygons.foreach_set("loop_total", numpy.full(len(triangles), 3, dtype=numpy.int32))
+    mesh.polygons.foreach_set("use_smooth", numpy.ones(len(triangles), dtype=bool))
+    mesh.update(calc_edges=True)
+    mesh.use_auto_smooth = True  # Blender 3.4 uses custom normals only with auto smooth on
+    mesh.normals_split_custom_set_from_vertices(vertices[:, 3:6].tolist())
+    surface = bpy.data.objects.new("asperity_mesh", mesh)
+    scene.collection.objects.link(surface)
+    surface.data.materials.append(surface_material())
+else:
+    # ---- the VDB, with Blender's half-voxel offset undone on this side (docs/renderers.md) ----
+    vdb_link = os.path.join(scratch, "field.vdb")
+    os.symlink(os.path.abspath(params["vdb"]), vdb_link)
+    volume = bpy.data.volumes.new("asperity")
+    volume.filepath = vdb_link
+    volume.grids.load()
+    volume_object = bpy.data.objects.new("asperity_volume", volume)
+    scene.collection.objects.link(volume_object)
+    grid = volume.grids[params["grid"]]
+    index_to_object = mathutils.Matrix(grid.matrix_object).to_3x3()
+    volume_object.location = index_to_object @ mathutils.Vector((-0.5, -0.5, -0.5))
+    bpy.context.view_layer.update()
+    if params["blender_mode"] == "surface":
+        mesh = bpy.data.meshes.new("asperity_surface")
+        surface = bpy.data.objects.new("asperity_surface", mesh)
+        scene.collection.objects.link(surface)
+        modifier = surface.modifiers.new("volume_to_mesh", "VOLUME_TO_MESH")
+        modifier.object = volume_object
+        modifier.grid_name = params["grid"]
+        modifier.resolution_mode = "GRID"
+        modifier.threshold = 0.0
+        modifier.adaptivity = 0.0
+        modifier.use_smooth_shade = True
+        # Smooth where the surface curves, sharp where it folds (a box's edges): interpolated
+        # normals across a 90° edge would be wrong by up to 45° there.
+        mesh.use_auto_smooth = True
+        mesh.auto_smooth_angle = math.radians(params.get("auto_smooth_degrees", 30.0))
+        volume_object.hide_render = True
+        surface.data.materials.append(surface_material())
+    else:
+        material = bpy.data.materials.new("asperity_volume")
+        material.use_nodes = True
+        nodes = material.node_tree.nodes
+        nodes.clear()
+        output = nodes.new("ShaderNodeOutputMaterial")
+        principled = nodes.new("ShaderNodeVolumePrincipled")
+        principled.inputs["Color"].default_value = (*params["material"]["color"], 1.0)
+        principled.inputs["Density"].default_value = params.get("density_scale", 50.0)
+        material.node_tree.links.new(principled.outputs["Volume"], output.inputs["Volume"])
+        volume.materials.append(material)
 
 # ---- the camera: asperity's primary rays ------------------------------------------------------
 cam = params["camera"]

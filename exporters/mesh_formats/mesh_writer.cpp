@@ -145,4 +145,14 @@ MeshFileStats write_mesh(const Mesh& mesh, const std::string& path) {
   return st;
 }
 
+MeshExportStats export_mesh(const Field& f, const Box& bounds, const MeshOptions& options,
+                            const std::string& path) {
+  if (!mesh_format_of(path)) write_mesh({}, path);  // the unknown-extension error, before the work
+  check_output_path(path);
+  MeshExportStats st;
+  const Mesh mesh = mesh_field(f, bounds, options, &st.mesher);
+  st.file = write_mesh(mesh, path);
+  return st;
+}
+
 }  // namespace asperity

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "asperity/mesh/dual_contour.h"
 #include "asperity/mesh/mesh.h"
 
 namespace asperity {
@@ -35,5 +36,14 @@ struct MeshFileStats {
 // Writes `path` through a temporary renamed into place. Throws MeshWriteError for an unknown
 // extension or when Assimp fails, naming the path.
 MeshFileStats write_mesh(const Mesh& mesh, const std::string& path);
+
+struct MeshExportStats {
+  MeshStats mesher;
+  MeshFileStats file;
+};
+
+// The field's surface meshed (mesh_field) and written to `path` (write_mesh).
+MeshExportStats export_mesh(const Field& f, const Box& bounds, const MeshOptions& options,
+                            const std::string& path);
 
 }  // namespace asperity
