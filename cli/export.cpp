@@ -78,11 +78,14 @@ int export_mesh_cmd(const ExportArgs& a) {
   const std::string& path = a.scene;
   const Scene scene = load_scene(path);
   const std::string field_name = a.field.empty() ? scene.render.field : a.field;
-  const Field f = named_field(scene, field_name);
+  named_field(scene, field_name);
   const std::string out = a.out.empty() ? safe_file_stem(path) + ".ply" : a.out;
   const Vec3 size = scene.bounds.size();
   MeshOptions o;
   o.cell = a.cell > 0 ? a.cell : std::max({size.x, size.y, size.z}) / 256;
+  ExportArgs shifted = a;
+  shifted.voxel = o.cell;  // --fault half-voxel: half a cell
+  const Field f = with_voxel_fault(scene, field_name, shifted).fields.at(field_name);
   o.progress = !a.quiet;
   MeshExportStats st;
   try {
@@ -314,6 +317,7 @@ std::vector<Command> add_export(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   mesh->add_flag("-q,--quiet", a->quiet, "no progress line");
   mesh->add_option("--stats", a->stats, "also write the mesher's numbers to this JSON file");
+  mesh->add_option("--fault", a->fault)->group("");  // hidden: the harness's self-test
   return {{pov, [a] { return export_pov(*a); }},
           {mesh, [a] { return export_mesh_cmd(*a); }},
           {vdb, [a] { return export_vdb_cmd(*a); }},

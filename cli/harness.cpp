@@ -55,8 +55,11 @@ int harness_cmd(const HarnessArgs& a, const GlobalOptions& globals) {
       o.job.povray_fault = fault;
     else if (renderer == "blender")
       o.job.blender_fault = fault;
+    else if (renderer == "blender-mesh")
+      o.job.blender_mesh_fault = fault;
     else
-      throw UsageError("--fault takes povray:mirror-camera or blender:half-voxel");
+      throw UsageError(
+          "--fault takes povray:mirror-camera, blender:half-voxel or blender-mesh:half-voxel");
   }
   o.job.voxel_divisions = a.voxel_divisions;
   o.job.pov_samples = a.pov_samples;
@@ -110,7 +113,9 @@ std::vector<Command> add_harness(CLI::App& app, const GlobalOptions& globals) {
                   "pixels on the longer side of each image; a scene keeps the aspect ratio "
                   "of its [render] size (default 96)")
       ->check(CLI::Range(8, 4096));
-  cmd->add_option("--renderers", a->renderers, "asperity, povray, blender (default: all three)");
+  cmd->add_option("--renderers", a->renderers,
+                  "asperity, povray, blender (Volume to Mesh of the VDB), blender-mesh "
+                  "(asperity's mesh in Blender) (default: all four)");
   cmd->add_option("--modes", a->modes, "shaded, normal, depth (default: all three)");
   cmd->add_option("-j,--jobs", a->jobs, "jobs at a time (default: the core count)")
       ->check(CLI::Range(1, 256));

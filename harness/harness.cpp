@@ -108,10 +108,7 @@ void compare_scene(SceneResult& s, const std::vector<Job>& jobs, const std::stri
       s.asperity_covered_percent = 100.0 * covered_share(read_image(j->image));
       break;
     }
-  const std::pair<Renderer, Renderer> pairs[] = {{Renderer::Asperity, Renderer::Povray},
-                                                 {Renderer::Asperity, Renderer::Blender},
-                                                 {Renderer::Povray, Renderer::Blender}};
-  for (auto [ra, rb] : pairs) {
+  for (auto [ra, rb] : kComparedPairs) {
     PairResult p;
     p.a = ra, p.b = rb;
     int coverage_from = 99;
@@ -221,7 +218,7 @@ HarnessResult run_harness(const HarnessOptions& o) {
   run_jobs(result.jobs, scene_of_job, parallel, o.rerun, o.timeout_seconds,
            [&](const Job& j, int done, int total) {
              if (!o.progress) return;
-             std::fprintf(stderr, "[%3d/%d] %-15s %-28s %-11s %7.2f s%s%s\n", done, total,
+             std::fprintf(stderr, "[%3d/%d] %-20s %-28s %-11s %7.2f s%s%s\n", done, total,
                           j.label().c_str(), j.scene_id.c_str(), name_of(j.status), j.wall_seconds,
                           j.ok() ? "" : "  ", j.ok() ? "" : j.failure.c_str());
            });

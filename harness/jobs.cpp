@@ -27,6 +27,7 @@ const char* name_of(Renderer r) {
     case Renderer::Asperity: return "asperity";
     case Renderer::Povray: return "povray";
     case Renderer::Blender: return "blender";
+    case Renderer::BlenderMesh: return "blender-mesh";
   }
   return "?";
 }
@@ -36,6 +37,7 @@ const char* title_of(Renderer r) {
     case Renderer::Asperity: return "asperity";
     case Renderer::Povray: return "POV-Ray";
     case Renderer::Blender: return "Blender";
+    case Renderer::BlenderMesh: return "Blender mesh";
   }
   return "?";
 }
@@ -54,7 +56,8 @@ const char* name_of(Job::Status s) {
 Renderer parse_renderer(const std::string& n) {
   for (Renderer r : kRenderers)
     if (n == name_of(r)) return r;
-  throw std::invalid_argument("renderer must be asperity, povray or blender, not '" + n + "'");
+  throw std::invalid_argument("renderer must be asperity, povray, blender or blender-mesh, not '" +
+                              n + "'");
 }
 
 namespace {
@@ -175,18 +178,22 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id,
       key.add(versions.povray).add(std::to_string(sampled ? pov_samples : 0)).add(s.povray_fault);
     if (r == Renderer::Blender)
       key.add(versions.blender).add(number_text(voxel)).add(s.blender_fault);
+    if (r == Renderer::BlenderMesh)
+      key.add(versions.blender).add(number_text(voxel)).add(s.blender_mesh_fault);
     return key;
   };
   auto job_dir = [&](const std::string& name) {
     return (fs::path(report_dir) / "scenes" / scene_id / name).string();
   };
   // POV-Ray is the slowest, Blender next: start them first so the matrix ends sooner.
-  for (Renderer r : {Renderer::Povray, Renderer::Blender, Renderer::Asperity}) {
+  for (Renderer r :
+       {Renderer::Povray, Renderer::Blender, Renderer::BlenderMesh, Renderer::Asperity}) {
     if (std::find(renderers.begin(), renderers.end(), r) == renderers.end()) continue;
     // Sampling a field costs the same for every mode: one export job, shared.
     std::string shared;
     std::vector<std::size_t> after;
-    if (r == Renderer::Blender || (r == Renderer::Povray && sampled)) {
+    if (r == Renderer::Blender || r == Renderer::BlenderMesh ||
+        (r == Renderer::Povray && sampled)) {
       Job e;
       e.scene_path = scene.path, e.scene_id = scene_id, e.renderer = r, e.is_export = true;
       e.dir = job_dir(std::string(name_of(r)) + "-export");
@@ -198,6 +205,13 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id,
         if (!s.blender_fault.empty()) e.argv.insert(e.argv.end(), {"--fault", s.blender_fault});
         e.method = "VDB, voxel " + number_text(voxel);
         shared = (fs::path(dir) / (file_stem + ".vdb")).string();
+      } else if (r == Renderer::BlenderMesh) {
+        shared = (fs::path(dir) / (file_stem + ".ply")).string();
+        e.argv = {s.executable, "export",           "mesh", scene_file, "-o", shared,
+                  "--cell",     number_text(voxel), "-q",   "--stats",  stats};
+        if (!s.blender_mesh_fault.empty())
+          e.argv.insert(e.argv.end(), {"--fault", s.blender_mesh_fault});
+        e.method = "dual contouring, cell " + number_text(voxel);
       } else {
         e.argv = {s.executable, "export", "pov",       scene_file,
                   "-o",         dir,      "--sampled", std::to_string(pov_samples),
@@ -259,6 +273,12 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id,
                     "--mode",           mode_name(m), "--size",  size_w,     size_h,    "--voxel",
                     number_text(voxel), "--vdb",      shared,    "--render", "--stats", stats};
           j.method = "mesh of the VDB, voxel " + number_text(voxel);
+          break;
+        case Renderer::BlenderMesh:
+          j.argv = {s.executable, "export",     "blender", scene_file, "-o",      dir,
+                    "--mode",     mode_name(m), "--size",  size_w,     size_h,    "--blender-mode",
+                    "mesh",       "--mesh",     shared,    "--render", "--stats", stats};
+          j.method = "asperity's mesh, cell " + number_text(voxel);
           break;
       }
       j.image = j.product = (fs::path(dir) / "image.exr").string();
@@ -418,7 +438,8 @@ Image canonical_image(const Job& j, const Scene& scene) {
   switch (j.renderer) {
     case Renderer::Asperity: raw_path = (fs::path(j.dir) / "render.exr").string(); break;
     case Renderer::Povray:
-    case Renderer::Blender: raw_path = j.stats.at("image").get<std::string>(); break;
+    case Renderer::Blender:
+    case Renderer::BlenderMesh: raw_path = j.stats.at("image").get<std::string>(); break;
   }
   const Image raw = read_image(raw_path);
   auto channel = [&](const char* n) {

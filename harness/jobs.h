@@ -9,6 +9,7 @@
 
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "asperity/image/image.h"
@@ -17,10 +18,21 @@
 
 namespace asperity::harness {
 
-enum class Renderer { Asperity, Povray, Blender };
-inline constexpr Renderer kRenderers[] = {Renderer::Asperity, Renderer::Povray, Renderer::Blender};
-const char* name_of(Renderer r);   // as on the command line: asperity, povray, blender
-const char* title_of(Renderer r);  // as people write it: asperity, POV-Ray, Blender
+// Blender renders the field two ways: Volume to Mesh of the VDB's level set (Blender), and
+// asperity's dual-contoured mesh with its exact normals (BlenderMesh).
+enum class Renderer { Asperity, Povray, Blender, BlenderMesh };
+inline constexpr Renderer kRenderers[] = {Renderer::Asperity, Renderer::Povray, Renderer::Blender,
+                                          Renderer::BlenderMesh};
+// The renderers compared with asperity, and the pairs the harness measures.
+inline constexpr Renderer kOtherRenderers[] = {Renderer::Povray, Renderer::Blender,
+                                               Renderer::BlenderMesh};
+inline constexpr std::pair<Renderer, Renderer> kComparedPairs[] = {
+    {Renderer::Asperity, Renderer::Povray},
+    {Renderer::Asperity, Renderer::Blender},
+    {Renderer::Asperity, Renderer::BlenderMesh},
+    {Renderer::Povray, Renderer::Blender}};
+const char* name_of(Renderer r);  // as on the command line: asperity, povray, blender, blender-mesh
+const char* title_of(Renderer r);  // as people write it: asperity, POV-Ray, Blender, Blender mesh
 Renderer parse_renderer(const std::string& name);  // throw std::invalid_argument
 
 struct JobSettings {
@@ -32,7 +44,8 @@ struct JobSettings {
   // Global options every asperity job gets before its subcommand (--threads,
   // --fractal-cells, --escape-steps as the harness was given them); part of the jobs' keys.
   std::vector<std::string> child_options;
-  std::string povray_fault, blender_fault;  // deliberate breakage, for the harness's self-test
+  // Deliberate breakage, for the harness's self-test.
+  std::string povray_fault, blender_fault, blender_mesh_fault;
 };
 
 struct Job {

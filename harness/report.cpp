@@ -192,7 +192,7 @@ double job_seconds(const HarnessResult& r, const SceneResult& s, Renderer ren) {
 }
 
 // The numbers a job's cost row shows: field evaluations (asperity), function VM calls and
-// trace time (POV-Ray), export time and active voxels (Blender).
+// trace time (POV-Ray), export time and active voxels or triangles (Blender).
 std::string cost_detail(const Job& j) {
   const nlohmann::json& s = j.stats;
   std::ostringstream os;
@@ -210,8 +210,14 @@ std::string cost_detail(const Job& j) {
       os << s["df3"]["field_evaluations"].get<long>() << " field evaluations for "
          << s["df3"]["samples"][0].get<int>() << "×" << s["df3"]["samples"][1].get<int>() << "×"
          << s["df3"]["samples"][2].get<int>() << " samples";
-    if (j.renderer == Renderer::Blender && s.contains("blender"))
+    const bool blender = j.renderer == Renderer::Blender || j.renderer == Renderer::BlenderMesh;
+    if (blender && s.contains("blender"))
       os << "Blender " << fmt("%.2f", s["blender"]["wall_seconds"].get<double>()) << " s";
+    if (j.renderer == Renderer::BlenderMesh && s.contains("export"))
+      os << fmt("%.2f", s["export"]["seconds"].get<double>()) << " s, "
+         << s["export"]["field_evaluations"].get<long>() << " field evaluations, "
+         << s["export"]["triangles"].get<long>() << " triangles, "
+         << fmt("%.1f", s["export"]["file_bytes"].get<double>() / 1e6) << " MB";
     if (j.renderer == Renderer::Blender && s.contains("export"))
       os << fmt("%.2f", s["export"]["seconds"].get<double>()) << " s, "
          << s["export"]["field_evaluations"].get<long>() << " field evaluations, "
@@ -262,24 +268,31 @@ void write_report(const HarnessResult& r, const HarnessOptions& o) {
     << "</p>\n";
 
   // Summary table.
-  h << "<table><tr><th>scene</th><th colspan=\"3\">asperity vs POV-Ray</th><th "
-       "colspan=\"3\">asperity vs Blender</th>"
-       "<th>expectations</th><th colspan=\"3\">wall seconds (all modes)</th></tr>\n<tr><th></th>"
-       "<th>coverage IoU</th><th>normal mean</th><th>depth rel. mean</th><th>coverage "
-       "IoU</th><th>normal mean</th>"
-       "<th>depth rel. mean</th><th></th><th>asperity</th><th>POV-Ray</th><th>Blender</th></tr>\n";
+  h << "<table><tr><th>scene</th>";
+  for (Renderer other : kOtherRenderers)
+    h << "<th colspan=\"3\">asperity vs " << title_of(other) << "</th>";
+  h << "<th>expectations</th><th colspan=\"" << std::size(kRenderers)
+    << "\">wall seconds (all modes)</th></tr>\n<tr><th></th>";
+  for (Renderer other : kOtherRenderers) {
+    (void)other;
+    h << "<th>coverage IoU</th><th>normal mean</th><th>depth rel. mean</th>";
+  }
+  h << "<th></th>";
+  for (Renderer ren : kRenderers) h << "<th>" << title_of(ren) << "</th>";
+  h << "</tr>\n";
   for (const SceneResult& s : r.scenes) {
-    const PairResult *pov = find_pair(s, Renderer::Asperity, Renderer::Povray),
-                     *bl = find_pair(s, Renderer::Asperity, Renderer::Blender);
     const int held = int(std::count_if(s.expectations.begin(), s.expectations.end(),
                                        [](auto& e) { return e.holds && !e.skipped; }));
     const int checked = int(std::count_if(s.expectations.begin(), s.expectations.end(),
                                           [](auto& e) { return !e.skipped; }));
-    h << "<tr><td><a href=\"#" << html_escape(s.stem) << "\">" << html_escape(s.stem) << "</a></td>"
-      << metric_cell(pov, "coverage_iou") << metric_cell(pov, "normal_mean_degrees")
-      << metric_cell(pov, "depth_rel_mean") << metric_cell(bl, "coverage_iou")
-      << metric_cell(bl, "normal_mean_degrees") << metric_cell(bl, "depth_rel_mean")
-      << "<td class=\"" << (s.passed() ? "pass" : "fail") << "\">" << held << " / " << checked
+    h << "<tr><td><a href=\"#" << html_escape(s.stem) << "\">" << html_escape(s.stem)
+      << "</a></td>";
+    for (Renderer other : kOtherRenderers) {
+      const PairResult* p = find_pair(s, Renderer::Asperity, other);
+      h << metric_cell(p, "coverage_iou") << metric_cell(p, "normal_mean_degrees")
+        << metric_cell(p, "depth_rel_mean");
+    }
+    h << "<td class=\"" << (s.passed() ? "pass" : "fail") << "\">" << held << " / " << checked
       << "</td>";
     for (Renderer ren : kRenderers) h << "<td>" << fmt("%.2f", job_seconds(r, s, ren)) << "</td>";
     h << "</tr>\n";
@@ -293,7 +306,9 @@ void write_report(const HarnessResult& r, const HarnessOptions& o) {
     // Images: a row per mode; asperity, POV-Ray, Blender, then the two heat maps against asperity.
     h << "<div class=\"grid\"><span></span>";
     for (Renderer ren : kRenderers) h << "<span class=\"h\">" << title_of(ren) << "</span>";
-    h << "<span class=\"h\">asperity − POV-Ray</span><span class=\"h\">asperity − Blender</span>\n";
+    for (Renderer other : kOtherRenderers)
+      h << "<span class=\"h\">asperity − " << title_of(other) << "</span>";
+    h << "\n";
     for (Mode m : kComparedModes) {
       if (std::find(o.modes.begin(), o.modes.end(), m) == o.modes.end()) continue;
       h << "<span class=\"h\">" << mode_name(m) << "</span>";
@@ -306,7 +321,7 @@ void write_report(const HarnessResult& r, const HarnessOptions& o) {
           h << "<span class=\"" << (j ? "fail" : "dim") << "\">" << (j ? "failed" : "not run")
             << "</span>";
       }
-      for (Renderer other : {Renderer::Povray, Renderer::Blender}) {
+      for (Renderer other : kOtherRenderers) {
         const PairResult* p = find_pair(s, Renderer::Asperity, other);
         auto it = p ? p->heatmaps.find(mode_name(m)) : decltype(p->heatmaps.end()){};
         if (p && it != p->heatmaps.end())
@@ -319,12 +334,13 @@ void write_report(const HarnessResult& r, const HarnessOptions& o) {
     }
     h << "</div>\n";
     // Metrics with the expectations on them.
-    h << "<table><tr><th>metric</th><th>asperity vs POV-Ray</th><th>expected</th><th>asperity vs "
-         "Blender</th>"
-         "<th>expected</th><th>POV-Ray vs Blender</th></tr>\n";
+    h << "<table><tr><th>metric</th>";
+    for (Renderer other : kOtherRenderers)
+      h << "<th>asperity vs " << title_of(other) << "</th><th>expected</th>";
+    h << "<th>POV-Ray vs Blender</th></tr>\n";
     for (const char* metric : kComparisonMetrics) {
       h << "<tr><td>" << metric << "</td>";
-      for (Renderer other : {Renderer::Povray, Renderer::Blender}) {
+      for (Renderer other : kOtherRenderers) {
         h << metric_cell(find_pair(s, Renderer::Asperity, other), metric) << "<td>";
         for (const ExpectationResult& e : s.expectations)
           if (e.expectation.metric == metric && e.expectation.renderer == name_of(other))
@@ -365,10 +381,15 @@ void write_report(const HarnessResult& r, const HarnessOptions& o) {
 }
 
 void print_summary(const HarnessResult& r, std::FILE* out) {
-  std::fprintf(out, "\n%-28s %-23s %-23s %s\n", "", "asperity vs POV-Ray", "asperity vs Blender",
-               "");
-  std::fprintf(out, "%-28s %9s %13s %9s %13s %s\n", "scene", "IoU", "normal mean", "IoU",
-               "normal mean", "expectations");
+  std::fprintf(out, "\n%-28s", "");
+  for (Renderer other : kOtherRenderers)
+    std::fprintf(out, " %-23s", ("asperity vs " + std::string(title_of(other))).c_str());
+  std::fprintf(out, "\n%-28s", "scene");
+  for (Renderer other : kOtherRenderers) {
+    (void)other;
+    std::fprintf(out, " %9s %13s", "IoU", "normal mean");
+  }
+  std::fprintf(out, " expectations\n");
   for (const SceneResult& s : r.scenes) {
     auto cell = [&](Renderer other, const char* metric, const char* f) {
       const PairResult* p = find_pair(s, Renderer::Asperity, other);
@@ -379,12 +400,11 @@ void print_summary(const HarnessResult& r, std::FILE* out) {
                                        [](auto& e) { return e.holds && !e.skipped; }));
     const int checked = int(std::count_if(s.expectations.begin(), s.expectations.end(),
                                           [](auto& e) { return !e.skipped; }));
-    std::fprintf(out, "%-28s %9s %12s° %9s %12s° %d/%d %s\n", s.stem.c_str(),
-                 cell(Renderer::Povray, "coverage_iou", "%.5f").c_str(),
-                 cell(Renderer::Povray, "normal_mean_degrees", "%.3f").c_str(),
-                 cell(Renderer::Blender, "coverage_iou", "%.5f").c_str(),
-                 cell(Renderer::Blender, "normal_mean_degrees", "%.3f").c_str(), held, checked,
-                 s.passed() ? "ok" : "FAIL");
+    std::fprintf(out, "%-28s", s.stem.c_str());
+    for (Renderer other : kOtherRenderers)
+      std::fprintf(out, " %9s %12s°", cell(other, "coverage_iou", "%.5f").c_str(),
+                   cell(other, "normal_mean_degrees", "%.3f").c_str());
+    std::fprintf(out, " %d/%d %s\n", held, checked, s.passed() ? "ok" : "FAIL");
     for (const ExpectationResult& e : s.expectations)
       if (!e.holds)
         std::fprintf(out, "  %s: expected %s %s %s %g, %s\n", e.expectation.where.c_str(),

@@ -59,13 +59,19 @@ foreach(case names lock kill)
 endforeach()
 
 # The harness end to end with the real POV-Ray and Blender (tests/harness/harness_test.py):
-# two tiny scenes through all three renderers, a broken exporter caught twice (and on every
+# two tiny scenes through all four renderers, a broken exporter caught three times (and on every
 # rough or fractal scene against Blender's bars), an empty view
 # caught, a renderer
 # killed and the harness interrupted without damage to earlier outputs, global options
 # passed on to the jobs.
-foreach(case all mirror halfvoxel mutations empty missing kill options)
+foreach(case all mirror halfvoxel meshvoxel mutations empty missing kill options)
   add_test(NAME harness.${case} COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/harness/harness_test.py
            $<TARGET_FILE:asperity_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/harness-work ${case})
   set_tests_properties(harness.${case} PROPERTIES TIMEOUT 900 LABELS renderers)
 endforeach()
+
+# Mesh files (tests/mesh/formats_test.py): the five formats opened by Blender, admesh and a
+# zip reader.
+add_test(NAME mesh.formats COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/mesh/formats_test.py
+         $<TARGET_FILE:asperity_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/mesh-formats-work)
+set_tests_properties(mesh.formats PROPERTIES TIMEOUT 600 LABELS renderers)

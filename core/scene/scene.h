@@ -73,7 +73,7 @@ inline constexpr const char* kComparisonMetrics[] = {"coverage_iou",
                                                      "rmse",
                                                      "psnr",
                                                      "fail_percent"};
-inline constexpr const char* kComparedRenderers[] = {"povray", "blender"};
+inline constexpr const char* kComparedRenderers[] = {"povray", "blender", "blender-mesh"};
 
 // [harness]: how the comparison harness exports this scene, where its defaults would be too
 // slow (a fractal distance costs microseconds per sample) or too coarse. 0: the default.

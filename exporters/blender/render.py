@@ -92,9 +92,10 @@ def surface_material():
 
 
 def read_ply(path):
-    """The vertices (x y z nx ny nz) and triangles of the binary PLY that asperity writes
-    (through Assimp): numpy arrays, read whole."""
-    import numpy
+    """The vertices (x y z nx ny nz, as one flat array of floats) and the triangles' vertex
+    indices (flat) of the binary PLY that asperity writes through Assimp. Standard library
+    only: Blender's Python may not see the system's numpy (under pyenv, for one)."""
+    import array
     with open(path, "rb") as f:
         header = []
         while True:
@@ -109,32 +110,41 @@ def read_ply(path):
                     "property float z", "property float nx", "property float ny",
                     "property float nz", "property list uchar int vertex_index"]
         missing = [e for e in expected if e not in header]
-        if missing:
-            raise RuntimeError(f"{path}: not asperity's PLY layout (no {missing[0]!r})")
-        vertices = numpy.fromfile(f, dtype="<f4", count=6 * counts["vertex"]).reshape(-1, 6)
-        faces = numpy.fromfile(f, dtype=[("n", "u1"), ("v", "<i4", 3)], count=counts["face"])
-    if len(faces) and (faces["n"] != 3).any():
+        if missing or sys.byteorder != "little":
+            raise RuntimeError(f"{path}: not asperity's PLY layout (no {missing[0]!r})"
+                               if missing else "a big-endian machine")
+        vertices = array.array("f")
+        vertices.frombytes(f.read(4 * 6 * counts["vertex"]))
+        # Each face: a count byte (3) and three int32 indices; drop the count bytes.
+        faces = bytearray(f.read(13 * counts["face"]))
+    if len(vertices) != 6 * counts["vertex"] or len(faces) != 13 * counts["face"]:
+        raise RuntimeError(f"{path}: shorter than its header says")
+    if any(faces[i] != 3 for i in range(0, len(faces), 13)):
         raise RuntimeError(f"{path}: faces that are not triangles")
-    return vertices, faces["v"]
+    del faces[::13]
+    triangles = array.array("i")
+    triangles.frombytes(bytes(faces))
+    return vertices, triangles
 
 
 if params["blender_mode"] == "mesh":
     # asperity's mesh, its exact normals as custom split normals (the file splits a vertex
     # where its triangles' normals differ: along sharp edges).
-    import numpy
-    vertices, triangles = read_ply(params["mesh"])
+    vertices, indices = read_ply(params["mesh"])
+    n_vertices, n_triangles = len(vertices) // 6, len(indices) // 3
     mesh = bpy.data.meshes.new("asperity_mesh")
-    mesh.vertices.add(len(vertices))
-    mesh.vertices.foreach_set("co", vertices[:, :3].ravel())
-    mesh.loops.add(3 * len(triangles))
-    mesh.loops.foreach_set("vertex_index", triangles.astype(numpy.int32).ravel())
-    mesh.polygons.add(len(triangles))
-    mesh.polygons.foreach_set("loop_start", numpy.arange(0, 3 * len(triangles), 3, dtype=numpy.int32))
-    mesh.polygons.foreach_set("loop_total", numpy.full(len(triangles), 3, dtype=numpy.int32))
-    mesh.polygons.foreach_set("use_smooth", numpy.ones(len(triangles), dtype=bool))
+    mesh.vertices.add(n_vertices)
+    mesh.vertices.foreach_set("co", [vertices[6 * v + k] for v in range(n_vertices) for k in range(3)])
+    mesh.loops.add(3 * n_triangles)
+    mesh.loops.foreach_set("vertex_index", indices)
+    mesh.polygons.add(n_triangles)
+    mesh.polygons.foreach_set("loop_start", range(0, 3 * n_triangles, 3))
+    mesh.polygons.foreach_set("loop_total", [3] * n_triangles)
+    mesh.polygons.foreach_set("use_smooth", [True] * n_triangles)
     mesh.update(calc_edges=True)
     mesh.use_auto_smooth = True  # Blender 3.4 uses custom normals only with auto smooth on
-    mesh.normals_split_custom_set_from_vertices(vertices[:, 3:6].tolist())
+    mesh.normals_split_custom_set_from_vertices(
+        [vertices[6 * v + 3:6 * v + 6] for v in range(n_vertices)])
     surface = bpy.data.objects.new("asperity_mesh", mesh)
     scene.collection.objects.link(surface)
     surface.data.materials.append(surface_material())

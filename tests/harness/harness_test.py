@@ -4,11 +4,12 @@
     harness_test.py ASPERITY SOURCE_DIR WORK_DIR CASE
 
 CASE is one of:
-  all        both scenes x 3 renderers x 3 modes: no failed job, every expectation holds, the
+  all        both scenes x 4 renderers x 3 modes: no failed job, every expectation holds, the
              report's images exist; a second run reuses every job; the report opens in headless
              Chromium without console errors (screenshot in WORK_DIR/report.png)
   mirror     POV-Ray's camera mirrored on purpose: the harness must fail the ball's expectation
   halfvoxel  the VDB shifted by half a voxel on purpose: the harness must fail the ball's expectation
+  meshvoxel  asperity's mesh for Blender shifted by half a cell on purpose: the same
   mutations  every bundled rough or fractal scene at the harness's own size, its VDB shifted by
              half a voxel: each meets its Blender expectations unshifted and breaks one shifted
              (tests/harness/expectations_test.cpp does the same for POV-Ray's)
@@ -86,9 +87,10 @@ if case == "all":
     out = fresh("all")
     _, summary = harness(out, scenes, expect_status=0)
     jobs = [j for s in summary["scenes"] for j in s["jobs"]]
-    # 2 scenes x (3 renderers x 3 modes + Blender's shared VDB export); no df3 (both have functions).
-    if len(summary["scenes"]) != 2 or len(jobs) != 20:
-        fail(f"{len(summary['scenes'])} scenes and {len(jobs)} jobs; expected 2 and 20")
+    # 2 scenes x (4 renderers x 3 modes + Blender's shared VDB export and mesh export); no df3
+    # (both have functions).
+    if len(summary["scenes"]) != 2 or len(jobs) != 28:
+        fail(f"{len(summary['scenes'])} scenes and {len(jobs)} jobs; expected 2 and 28")
     bad = [j for j in jobs if j["status"] != "done"]
     if bad:
         fail(f"jobs not done: {bad}")
@@ -96,7 +98,8 @@ if case == "all":
         if not s["expectations"]:
             fail(f"{s['id']} has no expectations to check")
         pairs = {(c["a"], c["b"]) for c in s["comparisons"]}
-        if pairs != {("asperity", "povray"), ("asperity", "blender"), ("povray", "blender")}:
+        if pairs != {("asperity", "povray"), ("asperity", "blender"), ("asperity", "blender-mesh"),
+                     ("povray", "blender")}:
             fail(f"{s['id']}: compared {pairs}")
     if failed_expectations(summary):
         fail(f"expectations failed: {failed_expectations(summary)}")
@@ -113,9 +116,10 @@ if case == "all":
     if os.path.getsize(shot) < 20000:  # a blank page is a few kB; the report with its images far more
         fail("the screenshot looks empty")
 
-elif case in ("mirror", "halfvoxel"):
-    renderer = "povray" if case == "mirror" else "blender"
-    fault = "povray:mirror-camera" if case == "mirror" else "blender:half-voxel"
+elif case in ("mirror", "halfvoxel", "meshvoxel"):
+    renderer = {"mirror": "povray", "halfvoxel": "blender", "meshvoxel": "blender-mesh"}[case]
+    fault = {"mirror": "povray:mirror-camera", "halfvoxel": "blender:half-voxel",
+             "meshvoxel": "blender-mesh:half-voxel"}[case]
     out = fresh(case)
     # The same scene without the fault passes (so the failure below is the fault's doing)...
     harness(out, ball, "--renderers", "asperity", renderer, "--modes", "normal", "depth", expect_status=0)
@@ -182,7 +186,7 @@ elif case == "missing":
         fail(f"exit status {p.returncode} with the renderers missing")
     if jobs[("asperity", "normal")]["status"] != "done":
         fail("asperity's own job did not run on")
-    for key in (("povray", "normal"), ("blender", "normal")):
+    for key in (("povray", "normal"), ("blender", "normal"), ("blender-mesh", "normal")):
         if jobs[key]["status"] != "failed" or "not installed" not in jobs[key]["failure"]:
             fail(f"{key}: {jobs[key]['status']}: {jobs[key]['failure']}")
     if "POV-Ray missing" not in open(os.path.join(out, "index.html")).read():
