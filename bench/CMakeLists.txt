@@ -15,3 +15,9 @@ target_compile_definitions(render_bench PRIVATE ASPERITY_SOURCE_DIR="${PROJECT_S
 add_executable(fractal_bench fractal_bench.cpp)
 target_link_libraries(fractal_bench PRIVATE asperity benchmark::benchmark)
 target_compile_definitions(fractal_bench PRIVATE ASPERITY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# asperity's mesher against OpenVDB's volumeToMesh on the same grid.
+find_package(OpenVDB REQUIRED)
+add_executable(mesh_bench mesh_bench.cpp)
+target_link_libraries(mesh_bench PRIVATE asperity asperity_exporters benchmark::benchmark OpenVDB::openvdb)
+target_compile_definitions(mesh_bench PRIVATE ASPERITY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

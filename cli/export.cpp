@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "asperity/blender/blender_export.h"
+#include "asperity/eval/lipschitz.h"
 #include "asperity/mesh/dual_contour.h"
 #include "asperity/mesh_formats/mesh_writer.h"
 #include "asperity/povray/df3.h"
@@ -80,9 +81,15 @@ int export_mesh_cmd(const ExportArgs& a) {
   const std::string field_name = a.field.empty() ? scene.render.field : a.field;
   named_field(scene, field_name);
   const std::string out = a.out.empty() ? safe_file_stem(path) + ".ply" : a.out;
-  const Vec3 size = scene.bounds.size();
+  const Field& surface = scene.fields.at(field_name);
   MeshOptions o;
-  o.cell = a.cell > 0 ? a.cell : std::max({size.x, size.y, size.z}) / 256;
+  o.cell = a.cell > 0 ? a.cell : default_mesh_cell(surface, scene.bounds);
+  // Nyquist: a cell wider than half the finest wavelength aliases the detail.
+  if (const double wavelength = detail_wavelength(surface, scene.bounds); o.cell > wavelength / 2)
+    std::fprintf(stderr,
+                 "mesh: warning: cell %.4g cannot resolve the field's finest detail (wavelength "
+                 "%.4g); --cell %.4g or less would\n",
+                 o.cell, wavelength, wavelength / 2);
   ExportArgs shifted = a;
   shifted.voxel = o.cell;  // --fault half-voxel: half a cell
   const Field f = with_voxel_fault(scene, field_name, shifted).fields.at(field_name);
@@ -312,8 +319,9 @@ std::vector<Command> add_export(CLI::App& app) {
   mesh->add_option("-o,--output", a->out, "mesh file to write (default: <scene>.ply)");
   mesh->add_option("--field", a->field, "field to mesh (default: render.field)");
   mesh->add_option("--cell", a->cell,
-                   "cell size in scene units (default: the bounds' longest side / 256); the "
-                   "mesh lies within about a cell of the surface, closer where it is smooth")
+                   "cell size in scene units (default: the bounds' longest side / 256, or a "
+                   "quarter of the finest noise wavelength down to / 1024); every vertex lies "
+                   "within a cell's diagonal of the surface, much closer where it is smooth")
       ->check(CLI::PositiveNumber);
   mesh->add_flag("-q,--quiet", a->quiet, "no progress line");
   mesh->add_option("--stats", a->stats, "also write the mesher's numbers to this JSON file");

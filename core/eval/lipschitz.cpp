@@ -86,8 +86,10 @@ double blend_lipschitz(const BlendParams& b, double lambda_a, double lambda_b, I
   return std::max(base, sup * (1 + 1e-12));
 }
 
-double lipschitz_bound(const Field& f, const Box& domain) {
-  const Tape ssa = compile_ssa(f);
+namespace {
+
+// The bound of every register of the SSA tape over the domain.
+std::vector<Slope> register_slopes(const Tape& ssa, const Box& domain) {
   PointEvaluator ranges_eval(ssa);
   const std::vector<Interval> range = ranges_eval.interval_registers(domain);
   std::vector<Slope> slope(ssa.registers);
@@ -183,7 +185,26 @@ double lipschitz_bound(const Field& f, const Box& domain) {
     if (std::isnan(s.lambda)) s = Slope::bound(kInf);
     slope[ins.out] = s;
   }
-  return slope[ssa.result].lambda;
+  return slope;
+}
+
+}  // namespace
+
+double lipschitz_bound(const Field& f, const Box& domain) {
+  const Tape ssa = compile_ssa(f);
+  return register_slopes(ssa, domain)[ssa.result].lambda;
+}
+
+double detail_wavelength(const Field& f, const Box& domain) {
+  const Tape ssa = compile_ssa(f);
+  const std::vector<Slope> slope = register_slopes(ssa, domain);
+  double shortest = kInf;
+  for (const Instr& ins : ssa.code) {
+    if (ins.op != Op::Primitive) continue;
+    const double rate = vector_lipschitz({slope[ins.in[0]], slope[ins.in[1]], slope[ins.in[2]]});
+    if (rate > 0) shortest = std::min(shortest, ins.primitive->detail_wavelength() / rate);
+  }
+  return shortest;
 }
 
 }  // namespace asperity

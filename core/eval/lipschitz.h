@@ -22,6 +22,12 @@ namespace asperity {
 
 double lipschitz_bound(const Field& f, const Box& domain);
 
+// The shortest wavelength of detail in f over the domain, in world units: for each
+// primitive with a scale of its own (Primitive::detail_wavelength), that wavelength divided
+// by the Lipschitz bound of its coordinate map (an fBm octave at frequency 24: 1/24), the
+// least of them; ∞ when no primitive has a scale. A lower bound: detail may be coarser.
+double detail_wavelength(const Field& f, const Box& domain);
+
 // The blend's rule, a proof rather than a search. With u = g_A, v = g_B, s = u + v,
 // t = v/s, c(t) = ‖(1 − t, t)‖_p, N = ‖(u, v)‖_p = s·c and R = (r_A·u + r_B·v)/s:
 //   ∂f_AB/∂f_A = −(1/r_A)·(R_u·(1 − N) − R·N_u),  R_u = (r_A − r_B)·t/s,  N_u = ((1 − t)/c)^(p−1)

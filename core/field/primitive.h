@@ -20,6 +20,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -108,6 +109,10 @@ class Primitive {
   virtual SlopeInterval slope(const Box& box, Interval dx, Interval dy, Interval dz) const;
   // λ with |f(p) − f(q)| ≤ λ‖p − q‖ for p, q in the box: derived, not sampled; ∞ if none.
   virtual double lipschitz(const Box& box) const = 0;
+  // The wavelength of the finest detail it adds, in its own coordinates (a noise lattice's
+  // spacing, 1), which a sampling grid must resolve; ∞ for a primitive without such a scale
+  // (a fractal's detail has none, and no grid resolves it all).
+  virtual double detail_wavelength() const { return std::numeric_limits<double>::infinity(); }
 
   std::size_t hash() const;
   bool equals(const Primitive& other) const {

@@ -146,6 +146,12 @@ Vec3 unit_gradient(Evaluators& e, Vec3 p, Vec3 fallback) {
 
 }  // namespace
 
+double default_mesh_cell(const Field& f, const Box& bounds) {
+  const Vec3 size = bounds.size();
+  const double longest = std::max({size.x, size.y, size.z});
+  return std::clamp(detail_wavelength(f, bounds) / 4, longest / 1024, longest / 256);
+}
+
 Field clipped_to_bounds(const Field& f, const Box& bounds) {
   const Vec3 half = bounds.size() * 0.5, mid = bounds.center();
   const Field slabs = max(max(abs(Field::x() - mid.x) - half.x, abs(Field::y() - mid.y) - half.y),

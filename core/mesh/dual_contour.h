@@ -38,6 +38,11 @@ struct MeshStats {
   double seconds = 0;
 };
 
+// The cell to mesh with unless told: the bounds' longest side / 256, or finer where the field
+// has finer detail (detail_wavelength, eval/lipschitz.h): four cells to its shortest
+// wavelength, down to the longest side / 1024 (a 1024³ grid at most).
+double default_mesh_cell(const Field& f, const Box& bounds);
+
 // The field the mesher meshes: f inside the bounds, and positive (outside) beyond them:
 // max(f, the bounds' box as a max of three slabs).
 Field clipped_to_bounds(const Field& f, const Box& bounds);

@@ -94,6 +94,7 @@ class Cellular final : public Primitive {
     return {std::max(c - spread, -rounding), std::min(c + spread, top + rounding)};
   }
 
+  double detail_wavelength() const override { return 1; }  // the unit lattice
   double lipschitz(const Box&) const override { return kind_ == Kind::F1 ? 1 : 2; }
 
  private:

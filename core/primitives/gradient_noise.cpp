@@ -152,6 +152,7 @@ class GradientNoise final : public Primitive {
     return {joined.v, std::isfinite(global.lo) ? intersect(global, joined.d) : global};
   }
 
+  double detail_wavelength() const override { return 1; }  // the unit lattice
   double lipschitz(const Box&) const override { return kNoiseLipschitz; }
 
  private:

@@ -8,6 +8,7 @@
 #include "asperity/eval/lipschitz.h"
 #include "asperity/field/shapes.h"
 #include "asperity/mesh/dual_contour.h"
+#include "asperity/noise/fbm.h"
 #include "asperity/scene/scene.h"
 #include "support.h"
 
@@ -64,6 +65,22 @@ TEST(DualContour, RotatedBoxKeepsItsEdgesSharp) {
     // (measured 1.5 per cell).
     EXPECT_GE(double(crease), 12 / o.cell) << cells << " cells";
   }
+}
+
+TEST(DetailWavelength, IsTheFinestOctaveInWorldUnits) {
+  const Box bounds{{-2, -2, -2}, {2, 2, 2}};
+  FbmParams p;
+  p.octaves = 4, p.frequency = 3;  // lacunarity 2: the finest octave at frequency 24
+  const Field rough = sphere(1) + fbm(p);
+  EXPECT_NEAR(detail_wavelength(rough, bounds), 1.0 / 24, 1e-12);
+  // Scaled up by 2 (the field read at p/2), the detail is twice as long.
+  EXPECT_NEAR(detail_wavelength(scale(rough, {2, 2, 2}), bounds), 2.0 / 24, 1e-12);
+  EXPECT_TRUE(std::isinf(detail_wavelength(sphere(1), bounds)));
+  // The mesher's default: four cells to the wavelength, between bounds / 1024 and / 256.
+  EXPECT_NEAR(default_mesh_cell(rough, bounds), 1.0 / 96, 1e-12);
+  EXPECT_NEAR(default_mesh_cell(sphere(1), bounds), 4.0 / 256, 1e-12);
+  p.octaves = 12;
+  EXPECT_NEAR(default_mesh_cell(fbm(p), bounds), 4.0 / 1024, 1e-12);
 }
 
 TEST(DualContour, AnalyticShapesAreClosedManifoldsNearTheSurface) {
