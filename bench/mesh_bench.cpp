@@ -87,14 +87,14 @@ void BM_VolumeToMesh(benchmark::State& state, const std::string& name) {
 }  // namespace
 
 // Once each: a run takes seconds, and the counters are the point.
-#define MESH_BENCH(id, scene)                                                              \
-  BENCHMARK_CAPTURE(BM_DualContour, id, scene)                                             \
-      ->Unit(benchmark::kSecond)                                                           \
-      ->UseRealTime()                                                                      \
-      ->Iterations(1);                                                                     \
-  BENCHMARK_CAPTURE(BM_VolumeToMesh, id, scene)                                            \
-      ->Unit(benchmark::kSecond)                                                           \
-      ->UseRealTime()                                                                      \
+#define MESH_BENCH(id, scene)                   \
+  BENCHMARK_CAPTURE(BM_DualContour, id, scene)  \
+      ->Unit(benchmark::kSecond)                \
+      ->UseRealTime()                           \
+      ->Iterations(1);                          \
+  BENCHMARK_CAPTURE(BM_VolumeToMesh, id, scene) \
+      ->Unit(benchmark::kSecond)                \
+      ->UseRealTime()                           \
       ->Iterations(1)
 
 MESH_BENCH(hypertexture_sphere, "hypertexture-sphere");

@@ -1,5 +1,6 @@
 // The Blender export against the real Blender 3.4: the VDB's level set, meshed by Volume to
-// Mesh with the half-voxel fix, matches asperity's render of the same field.
+// Mesh with the half-voxel fix, and asperity's own mesh, each match asperity's render of the
+// same field.
 #include <gtest/gtest.h>
 
 #include <openvdb/openvdb.h>
@@ -22,10 +23,12 @@ namespace {
 namespace fs = std::filesystem;
 
 NormalAgreement compare_with_blender(const std::string& scene_path, double voxel, int size,
-                                     double shift_voxels = 0) {
+                                     double shift_voxels = 0,
+                                     const std::string& blender_mode = "surface") {
   Scene s = load_scene(scene_path);
   BlenderExportOptions o;
   o.voxel_size = voxel;
+  o.blender_mode = blender_mode;
   o.mode = Mode::Normal;
   o.width = o.height = size;
   const fs::path dir = fs::temp_directory_path() / ("asperity-blender-" + std::to_string(getpid()));
@@ -70,6 +73,28 @@ TEST_P(BlenderAnalytic, SilhouetteAndNormalsMatchAsperity) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Shapes, BlenderAnalytic,
+                         ::testing::Values("sphere", "torus", "box-rotated"));
+
+// #6's criterion on the third path: asperity's mesh (cell = the voxel) with its exact normals.
+class BlenderMeshAnalytic : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(BlenderMeshAnalytic, SilhouetteAndNormalsMatchAsperity) {
+  const NormalAgreement a = compare_with_blender(
+      test::source_path("scenes/analytic/" + GetParam() + ".toml"), 0.01, 256, 0, "mesh");
+  std::printf(
+      "%-12s Blender mesh vs asperity: silhouette differs on %.4f %% of pixels, normal error "
+      "mean %.5f deg, median %.5f deg (%ld px)\n",
+      GetParam().c_str(), 100 * a.coverage_mismatch, a.mean_degrees, a.median_degrees, a.both);
+  // The bars: 0.2 % of pixels; 0.3° on the box, 0.1° on the smooth shapes.
+  EXPECT_LE(a.coverage_mismatch, 0.002);
+  EXPECT_LE(a.mean_degrees, GetParam() == "box-rotated" ? 0.3 : 0.1);
+  // And what was measured (2026-12-17: box 0.0002°, sphere and torus 0.006°) with room
+  // for a few times that: a regression to bevelled edges or face normals (0.8°) fails.
+  EXPECT_LE(a.mean_degrees, 0.03);
+  EXPECT_GT(a.both, 2000);
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, BlenderMeshAnalytic,
                          ::testing::Values("sphere", "torus", "box-rotated"));
 
 TEST(BlenderExport, AHalfVoxelShiftIsCaught) {

@@ -11,7 +11,8 @@ CASE is one of:
   halfvoxel  the VDB shifted by half a voxel on purpose: the harness must fail the ball's expectation
   meshvoxel  asperity's mesh for Blender shifted by half a cell on purpose: the same
   mutations  every bundled rough or fractal scene at the harness's own size, its VDB shifted by
-             half a voxel: each meets its Blender expectations unshifted and breaks one shifted
+             half a voxel: each meets its Blender expectations unshifted and breaks one shifted;
+             the same for asperity's mesh in Blender on the noise scenes
              (tests/harness/expectations_test.cpp does the same for POV-Ray's)
   empty      the ball's camera turned away: both images empty; the harness must fail the scene
              (an empty image once passed every expectation: IoU 1, mean errors 0)
@@ -153,6 +154,22 @@ elif case == "mutations":
         print(f"{sid}: {'; '.join(lines)}")
     if missed:
         fail(f"the half-voxel shift passed every Blender expectation of {missed}")
+    # The same for asperity's mesh in Blender, on the noise scenes (meshing the fractals at
+    # the harness's cell takes minutes until region pruning, #24; the main job runs them).
+    noisy = [f for f in chosen if not re.search(r"^\[ifs\.", open(f).read(), re.M)]
+    out = fresh("mutations-mesh")
+    common = ["--renderers", "asperity", "blender-mesh", "--modes", "normal", "depth"]
+    harness(out, *noisy, *common, expect_status=0, size=[])
+    _, summary = harness(out, *noisy, *common, "--fault", "blender-mesh:half-voxel", expect_status=1, size=[])
+    caught = {}
+    for sid, e in failed_expectations(summary):
+        if e["renderer"] == "blender-mesh" and e["measured"]:
+            caught.setdefault(sid, []).append(f"{e['metric']} {e['op']} {e['value']}: {e['measured_value']:.4g}")
+    for sid, lines in sorted(caught.items()):
+        print(f"mesh {sid}: {'; '.join(lines)}")
+    missed = [s["id"] for s in summary["scenes"] if s["id"] not in caught]
+    if missed:
+        fail(f"the half-cell shift passed every Blender mesh expectation of {missed}")
 
 elif case == "empty":
     out = fresh("empty")
