@@ -60,15 +60,10 @@ constexpr Face kFaces[6] = {make_face(0, 0), make_face(0, 1), make_face(1, 0),
 
 constexpr int kBrick = 8;  // cells along a brick's side
 const double kCreaseCosine = std::cos(2 * M_PI / 180);
-constexpr int kKeyBits = 21;
-
-std::uint64_t key_of(long i, long j, long k) {
-  return (std::uint64_t(k) << (2 * kKeyBits)) | (std::uint64_t(j) << kKeyBits) | std::uint64_t(i);
-}
 
 struct Cell {
   std::uint64_t key;
-  double value[8];           // at the corners
+  float value[8];            // at the corners (the batch evaluator's)
   Vec3 point[3], normal[3];  // crossings of the cell's own edges (x, y, z from corner 0)
   std::uint32_t first_vertex = 0;
   std::int8_t component[12];  // per crossing edge: its patch (vertex first_vertex + it)
@@ -77,7 +72,7 @@ struct Cell {
 
 bool inside(double v) { return v < 0; }
 
-bool crosses(const double value[8], int edge) {
+bool crosses(const float value[8], int edge) {
   return inside(value[kEdgeCorner[edge][0]]) != inside(value[kEdgeCorner[edge][1]]);
 }
 
@@ -87,7 +82,7 @@ bool crosses(const double value[8], int edge) {
 // corners, those two connect across the face and the segments cut off the other two. The
 // answer depends only on the face's four corner values in a fixed order, so both cells that
 // share the face get the same.
-int face_segments(const double value[8], const Face& f, int segment[2][2]) {
+int face_segments(const float value[8], const Face& f, int segment[2][2]) {
   int slots[4], count = 0;
   for (int k = 0; k < 4; ++k)
     if (crosses(value, f.edge[k])) slots[count++] = k;
@@ -97,7 +92,7 @@ int face_segments(const double value[8], const Face& f, int segment[2][2]) {
   }
   if (count != 4) return 0;
   const double v00 = value[f.corner[0]], v10 = value[f.corner[1]], v01 = value[f.corner[2]],
-               v11 = value[f.corner[3]];
+               v11 = value[f.corner[3]];  // in double: the same for both cells either way
   const double saddle = (v00 * v11 - v10 * v01) / (v00 + v11 - v10 - v01);
   // Slots: 0 v = 0, 1 v = 1, 2 u = 0, 3 u = 1; corner (1,0) lies on slots 0 and 3, (0,1) on 1
   // and 2, (0,0) on 0 and 2, (1,1) on 1 and 3.
@@ -110,31 +105,81 @@ int face_segments(const double value[8], const Face& f, int segment[2][2]) {
 
 struct Evaluators {
   PointEvaluator ev;
+  BatchEvaluator batch;
   long evaluations = 0;
 };
 
-// Where f crosses zero between a (fa) and b (fb) of opposite signs: false position with the
-// Illinois modification, to 1e-9 of the edge.
-Vec3 crossing(Evaluators& e, Vec3 a, double fa, Vec3 b, double fb) {
-  double t0 = 0, t1 = 1, f0 = fa, f1 = fb;
-  int side = 0;
-  for (int it = 0; it < 60 && t1 - t0 > 1e-9; ++it) {
-    double t = (t0 * f1 - t1 * f0) / (f1 - f0);
-    if (!(t > t0 && t < t1)) t = 0.5 * (t0 + t1);
-    const double ft = e.ev.value(a + (b - a) * t);
-    ++e.evaluations;
-    if (ft == 0) return a + (b - a) * t;
-    if (inside(ft) == inside(f0)) {
-      t0 = t, f0 = ft;
-      if (side == -1) f1 *= 0.5;
-      side = -1;
-    } else {
-      t1 = t, f1 = ft;
-      if (side == 1) f0 *= 0.5;
-      side = 1;
+// Per thread: a brick's lattice and the work lists the batch evaluator runs over.
+struct BrickScratch {
+  struct Edge {
+    std::size_t cell;  // in the brick's list
+    int axis;
+    Vec3 a, b;
+    float fa, fb;
+    double t = 0.5;  // the crossing a + (b − a)·t
+  };
+  std::vector<char> wanted;
+  std::vector<float> lattice;
+  std::vector<std::array<long, 3>> nodes;
+  std::vector<float> x, y, z, f;
+  std::vector<std::uint32_t> at;
+  std::vector<Edge> edges;
+  std::vector<double> t0, t1;
+  std::vector<float> f0, f1;
+  std::vector<int> side;
+  std::vector<std::size_t> active;
+};
+
+// Where f crosses zero along each edge of w.edges: false position with the Illinois
+// modification, every edge still open evaluated in one batch per step, to 1e-7 of the edge
+// or 24 steps (the linear interpolation of the last bracket then).
+void find_crossings(Evaluators& e, BrickScratch& w) {
+  const std::size_t n = w.edges.size();
+  w.t0.assign(n, 0), w.t1.assign(n, 1), w.side.assign(n, 0);
+  w.f0.resize(n), w.f1.resize(n);
+  w.active.resize(n);
+  for (std::size_t q = 0; q < n; ++q)
+    w.f0[q] = w.edges[q].fa, w.f1[q] = w.edges[q].fb, w.active[q] = q;
+  std::vector<double> t(n);
+  for (int step = 0; step < 24 && !w.active.empty(); ++step) {
+    w.x.clear(), w.y.clear(), w.z.clear();
+    for (std::size_t q : w.active) {
+      double tq = (w.t0[q] * w.f1[q] - w.t1[q] * w.f0[q]) / (double(w.f1[q]) - w.f0[q]);
+      if (!(tq > w.t0[q] && tq < w.t1[q])) tq = 0.5 * (w.t0[q] + w.t1[q]);
+      t[q] = tq;
+      const Vec3 p = w.edges[q].a + (w.edges[q].b - w.edges[q].a) * tq;
+      w.x.push_back(float(p.x)), w.y.push_back(float(p.y)), w.z.push_back(float(p.z));
     }
+    w.f.resize(w.x.size());
+    e.batch.values(w.x.data(), w.y.data(), w.z.data(), w.f.data(), w.x.size());
+    e.evaluations += long(w.x.size());
+    std::size_t still = 0;
+    for (std::size_t r = 0; r < w.active.size(); ++r) {
+      const std::size_t q = w.active[r];
+      const float ft = w.f[r];
+      if (ft == 0) {
+        w.t0[q] = w.t1[q] = t[q];
+        continue;
+      }
+      if (inside(ft) == inside(w.f0[q])) {
+        w.t0[q] = t[q], w.f0[q] = ft;
+        if (w.side[q] == -1) w.f1[q] *= 0.5f;
+        w.side[q] = -1;
+      } else {
+        w.t1[q] = t[q], w.f1[q] = ft;
+        if (w.side[q] == 1) w.f0[q] *= 0.5f;
+        w.side[q] = 1;
+      }
+      if (w.t1[q] - w.t0[q] > 1e-7) w.active[still++] = q;
+    }
+    w.active.resize(still);
   }
-  return a + (b - a) * (0.5 * (t0 + t1));
+  for (std::size_t q = 0; q < n; ++q) {
+    const double d = double(w.f1[q]) - w.f0[q];
+    double tq = d != 0 ? (w.t0[q] * w.f1[q] - w.t1[q] * w.f0[q]) / d : 0.5 * (w.t0[q] + w.t1[q]);
+    if (!(tq >= w.t0[q] && tq <= w.t1[q])) tq = 0.5 * (w.t0[q] + w.t1[q]);
+    w.edges[q].t = tq;
+  }
 }
 
 Vec3 unit_gradient(Evaluators& e, Vec3 p, Vec3 fallback) {
@@ -174,7 +219,7 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
     n[a] = long(std::ceil(size[a] / c)) + 1;
     cells *= double(n[a]);
   }
-  if (cells > double(o.max_cells) || std::max({n[0], n[1], n[2]}) >= (1L << kKeyBits) - 1)
+  if (cells > double(o.max_cells))
     throw std::invalid_argument("cell size " + std::to_string(c) + " gives " +
                                 std::to_string(n[0]) + "x" + std::to_string(n[1]) + "x" +
                                 std::to_string(n[2]) + " cells, over the limit of " +
@@ -184,34 +229,49 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
   const Field g = clipped_to_bounds(field, bounds);
   const double lambda = lipschitz_bound(g, grid_box);
   const Tape tape = compile(g);
-  tbb::enumerable_thread_specific<Evaluators> evaluators(
-      [&] { return Evaluators{PointEvaluator(tape)}; });
+  tbb::enumerable_thread_specific<Evaluators> evaluators([&] {
+    return Evaluators{PointEvaluator(tape), BatchEvaluator(tape)};
+  });
+  tbb::enumerable_thread_specific<BrickScratch> scratch;
   auto corner_position = [&](long i, long j, long k) {
     return origin + Vec3{double(i), double(j), double(k)} * c;
   };
 
-  // 1. Bricks: prune, evaluate the corners that remain, keep the cells whose signs change,
-  //    and find the crossings on each kept cell's own three edges.
+  // 1. Bricks: prune; evaluate the corners that remain and find the crossings on each kept
+  //    cell's own three edges, both through the SIMD batch evaluator (in float; it gives a
+  //    point the same value in any lane, tests/noise/noise_test.cpp, so two bricks that share
+  //    a corner agree on its sign); keep the cells whose signs change.
   const long nb[3] = {(n[0] + kBrick - 1) / kBrick, (n[1] + kBrick - 1) / kBrick,
                       (n[2] + kBrick - 1) / kBrick};
   const long bricks = nb[0] * nb[1] * nb[2];
+  // A cell's key: its brick's index, then its place in the brick; cells sorted by key are in
+  // brick order, so the bricks' lists need no global sort.
+  auto key_of = [&](long i, long j, long k) {
+    const long brick = (i / kBrick) + nb[0] * ((j / kBrick) + nb[1] * (k / kBrick));
+    return (std::uint64_t(brick) << 9) |
+           std::uint64_t((k % kBrick) * 64 + (j % kBrick) * 8 + (i % kBrick));
+  };
+  auto unkey = [&](std::uint64_t key, long& i, long& j, long& k) {
+    const long brick = long(key >> 9), local = long(key & 511);
+    i = (brick % nb[0]) * kBrick + local % 8;
+    j = ((brick / nb[0]) % nb[1]) * kBrick + (local / 8) % 8;
+    k = (brick / (nb[0] * nb[1])) * kBrick + local / 64;
+  };
   std::vector<std::vector<Cell>> found(static_cast<std::size_t>(bricks));
   std::vector<char> skipped(static_cast<std::size_t>(bricks), 0);
   {
     Progress progress(o.progress, "mesh", bricks, "bricks");
     tbb::parallel_for(0L, bricks, [&](long b) {
       Evaluators& e = evaluators.local();
+      BrickScratch& w = scratch.local();
       const long bi = (b % nb[0]) * kBrick, bj = ((b / nb[0]) % nb[1]) * kBrick,
                  bk = (b / (nb[0] * nb[1])) * kBrick;
       constexpr int L = kBrick + 1;
-      std::array<double, L * L * L> lattice;
-      lattice.fill(std::numeric_limits<double>::quiet_NaN());
-      auto value_at = [&](long i, long j, long k) {
-        double& v = lattice[std::size_t(((k - bk) * L + (j - bj)) * L + (i - bi))];
-        if (std::isnan(v)) v = e.ev.value(corner_position(i, j, k)), ++e.evaluations;
-        return v;
+      auto lattice_index = [&](long i, long j, long k) {
+        return std::size_t(((k - bk) * L + (j - bj)) * L + (i - bi));
       };
-      std::vector<Cell>& out = found[std::size_t(b)];
+      w.wanted.assign(std::size_t(L * L * L), 0);
+      w.nodes.clear();
       auto proved_empty = [&](long i0, long j0, long k0, long s) {
         const Box box{corner_position(i0, j0, k0), corner_position(i0 + s, j0 + s, k0 + s)};
         if (std::isfinite(lambda)) {
@@ -224,6 +284,7 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
         ++e.evaluations;
         return r.lo > 0 || r.hi < 0;
       };
+      // The octree descent: the 2³ nodes that may hold the surface, and their corners.
       auto visit = [&](auto&& self, long i0, long j0, long k0, long s) -> void {
         if (i0 >= n[0] || j0 >= n[1] || k0 >= n[2]) return;
         if (proved_empty(i0, j0, k0, s)) return;
@@ -234,13 +295,45 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
                  k0 + ((octant >> 2) & 1) * h, h);
           return;
         }
-        for (long k = k0; k < std::min(k0 + s, n[2]); ++k)
-          for (long j = j0; j < std::min(j0 + s, n[1]); ++j)
-            for (long i = i0; i < std::min(i0 + s, n[0]); ++i) {
+        w.nodes.push_back({i0, j0, k0});
+        for (long k = k0; k <= std::min(k0 + s, n[2]); ++k)
+          for (long j = j0; j <= std::min(j0 + s, n[1]); ++j)
+            for (long i = i0; i <= std::min(i0 + s, n[0]); ++i)
+              w.wanted[lattice_index(i, j, k)] = 1;
+      };
+      visit(visit, bi, bj, bk, kBrick);
+      std::vector<Cell>& out = found[std::size_t(b)];
+      if (w.nodes.empty()) {
+        skipped[std::size_t(b)] = 1;
+        progress.advance();
+        return;
+      }
+      // Corner values, batched.
+      w.x.clear(), w.y.clear(), w.z.clear(), w.at.clear();
+      for (long k = bk; k <= std::min(bk + kBrick, n[2]); ++k)
+        for (long j = bj; j <= std::min(bj + kBrick, n[1]); ++j)
+          for (long i = bi; i <= std::min(bi + kBrick, n[0]); ++i)
+            if (w.wanted[lattice_index(i, j, k)]) {
+              const Vec3 p = corner_position(i, j, k);
+              w.x.push_back(float(p.x)), w.y.push_back(float(p.y)), w.z.push_back(float(p.z));
+              w.at.push_back(std::uint32_t(lattice_index(i, j, k)));
+            }
+      w.f.resize(w.x.size());
+      e.batch.values(w.x.data(), w.y.data(), w.z.data(), w.f.data(), w.x.size());
+      e.evaluations += long(w.x.size());
+      w.lattice.resize(std::size_t(L * L * L));
+      for (std::size_t q = 0; q < w.at.size(); ++q) w.lattice[w.at[q]] = w.f[q];
+      // The cells whose signs change, and their own edges' crossings to find.
+      w.edges.clear();
+      for (const auto& node : w.nodes)
+        for (long k = node[2]; k < std::min(node[2] + 2, n[2]); ++k)
+          for (long j = node[1]; j < std::min(node[1] + 2, n[1]); ++j)
+            for (long i = node[0]; i < std::min(node[0] + 2, n[0]); ++i) {
               Cell cell;
               int in = 0;
               for (int q = 0; q < 8; ++q) {
-                cell.value[q] = value_at(i + (q & 1), j + ((q >> 1) & 1), k + (q >> 2));
+                cell.value[q] =
+                    w.lattice[lattice_index(i + (q & 1), j + ((q >> 1) & 1), k + (q >> 2))];
                 in += inside(cell.value[q]);
               }
               if (in == 0 || in == 8) continue;
@@ -248,34 +341,47 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
               for (int axis = 0; axis < 3; ++axis) {
                 const int to = 1 << axis;  // corner 0 → the corner one step along the axis
                 if (inside(cell.value[0]) == inside(cell.value[to])) continue;
-                const Vec3 a = corner_position(i, j, k),
-                           b2 = corner_position(i + (to & 1), j + ((to >> 1) & 1), k + (to >> 2));
-                cell.point[axis] = crossing(e, a, cell.value[0], b2, cell.value[to]);
-                Vec3 along{};
-                along[axis] = inside(cell.value[0]) ? 1 : -1;
-                cell.normal[axis] = unit_gradient(e, cell.point[axis], along);
+                w.edges.push_back(
+                    {out.size(), axis, corner_position(i, j, k),
+                     corner_position(i + (to & 1), j + ((to >> 1) & 1), k + (to >> 2)),
+                     cell.value[0], cell.value[to]});
               }
               out.push_back(cell);
             }
-      };
-      visit(visit, bi, bj, bk, kBrick);
-      if (out.empty()) skipped[std::size_t(b)] = 1;
+      find_crossings(e, w);
+      // (sorted below, once the crossings know their cells' places)
+      // The normals: the exact gradient (double) at each crossing, whose value also takes the
+      // float root one Newton step along the edge, to double precision where f is smooth.
+      for (const BrickScratch::Edge& edge : w.edges) {
+        Cell& cell = out[edge.cell];
+        const Vec3 along_edge = edge.b - edge.a;
+        const Vec3 p = edge.a + along_edge * edge.t;
+        const Dual d = e.ev.gradient(p);
+        ++e.evaluations;
+        const double slope = dot(d.d, along_edge), len = length(d.d);
+        const double t = edge.t - (slope != 0 ? d.v / slope : 0);
+        cell.point[edge.axis] =
+            std::abs(t - edge.t) < 1e-4 && t >= 0 && t <= 1 ? edge.a + along_edge * t : p;
+        Vec3 fallback{};
+        fallback[edge.axis] = inside(edge.fa) ? 1 : -1;
+        cell.normal[edge.axis] = len > 0 && std::isfinite(len) ? d.d * (1 / len) : fallback;
+      }
+      std::sort(out.begin(), out.end(), [](const Cell& x, const Cell& y) { return x.key < y.key; });
       progress.advance();
     });
   }
   std::vector<Cell> cells_found;
-  for (auto& v : found) cells_found.insert(cells_found.end(), v.begin(), v.end()), v = {};
-  std::sort(cells_found.begin(), cells_found.end(),
-            [](const Cell& a, const Cell& b) { return a.key < b.key; });
+  {
+    std::size_t total = 0;
+    for (const auto& v : found) total += v.size();
+    cells_found.reserve(total);
+    for (auto& v : found) cells_found.insert(cells_found.end(), v.begin(), v.end()), v = {};
+  }
   std::vector<std::uint64_t> keys(cells_found.size());
   for (std::size_t q = 0; q < keys.size(); ++q) keys[q] = cells_found[q].key;
   auto find_cell = [&](long i, long j, long k) -> const Cell& {
     const auto it = std::lower_bound(keys.begin(), keys.end(), key_of(i, j, k));
     return cells_found[std::size_t(it - keys.begin())];  // present: the callers know it crosses
-  };
-  auto unkey = [](std::uint64_t key, long& i, long& j, long& k) {
-    const std::uint64_t mask = (std::uint64_t(1) << kKeyBits) - 1;
-    i = long(key & mask), j = long((key >> kKeyBits) & mask), k = long(key >> (2 * kKeyBits));
   };
 
   // 2. Patches: within each cell, the crossing edges that the cube's faces join into one loop.
@@ -348,13 +454,12 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
   });
 
   // 4. Faces: around every crossing edge c the four cells' patches make a ring, turned so
-  //    that it faces out (a quad; of its two diagonals the one whose middle lies nearer the
-  //    surface splits it). Where two patches of neighbouring cells meet along both segments of
-  //    one face (a loop of each that crosses the face twice: a tunnel thinner than a cell),
-  //    that quad edge would belong to four triangles; those segments are split instead
-  //    (Kobbelt et al.'s extended marching cubes, locally): each patch takes a triangle to the
-  //    segment's two crossing points, which become vertices, and the ring takes c between the
-  //    two patches. Each edge then lies in exactly two triangles.
+  //    that it faces out (a quad, split along a diagonal). Where two patches of neighbouring cells
+  //    meet along both segments of one face (a loop of each that crosses the face twice: a tunnel
+  //    thinner than a cell), that quad edge would belong to four triangles; those segments are
+  //    split instead (Kobbelt et al.'s extended marching cubes, locally): each patch takes a
+  //    triangle to the segment's two crossing points, which become vertices, and the ring takes c
+  //    between the two patches. Each edge then lies in exactly two triangles.
   const std::uint32_t crossing_base = vertex_count;  // crossing (cell q, axis a): base + 3q + a
   auto cell_index = [&](const Cell& cell) { return std::uint32_t(&cell - cells_found.data()); };
   // Whether the segment through `slot` of the face between `a` and its neighbour `b` (at
@@ -376,8 +481,8 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
   const std::size_t chunks = (cells_found.size() + kChunk - 1) / kChunk;
   std::vector<std::vector<std::array<std::uint32_t, 3>>> triangles(chunks);
   tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t chunk) {
-    Evaluators& e = evaluators.local();
     auto& out = triangles[chunk];
+    std::vector<std::array<std::uint32_t, 4>> quads;
     for (std::size_t q = chunk * kChunk; q < std::min(cells_found.size(), (chunk + 1) * kChunk);
          ++q) {
       const Cell& cell = cells_found[q];
@@ -436,27 +541,7 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
             out.push_back({c_id, patch(r), far_id}), out.push_back({patch(r1), c_id, far_id});
         }
         if (!any_split) {
-          const std::uint32_t quad[4] = {seq[0], seq[1], seq[2], seq[3]};
-          const Vec3 p0 = mesh.positions[quad[0]], p1 = mesh.positions[quad[1]],
-                     p2 = mesh.positions[quad[2]], p3 = mesh.positions[quad[3]];
-          // A split whose smaller triangle is a sliver (three vertices on one crease) loses.
-          const double a02 = std::min(length(cross(p1 - p0, p2 - p0)),
-                                      length(cross(p2 - p0, p3 - p0))),
-                       a13 = std::min(length(cross(p1 - p0, p3 - p0)),
-                                      length(cross(p2 - p1, p3 - p1)));
-          const double sliver = 1e-6 * c * c;
-          bool split02;
-          if ((a02 > sliver) != (a13 > sliver)) {
-            split02 = a02 > sliver;
-          } else {
-            split02 =
-                std::abs(e.ev.value((p0 + p2) * 0.5)) <= std::abs(e.ev.value((p1 + p3) * 0.5));
-            e.evaluations += 2;
-          }
-          if (split02)
-            out.push_back({quad[0], quad[1], quad[2]}), out.push_back({quad[0], quad[2], quad[3]});
-          else
-            out.push_back({quad[0], quad[1], quad[3]}), out.push_back({quad[1], quad[2], quad[3]});
+          quads.push_back({seq[0], seq[1], seq[2], seq[3]});
           continue;
         }
         // Cut the ring at each c; each piece c, X1 … Xm (m ≥ 2) is a fan from c.
@@ -471,6 +556,35 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
           at = next;
         }
       }
+    }
+    // Each quad's two triangles: a split whose smaller triangle is a sliver (three vertices
+    // on one crease) loses; otherwise the diagonal whose middle lies nearer the surface (on
+    // a crease, the one along it), the middles evaluated in one batch.
+    Evaluators& e = evaluators.local();
+    BrickScratch& w = scratch.local();
+    w.x.clear(), w.y.clear(), w.z.clear();
+    auto middle = [&](std::uint32_t a, std::uint32_t b) {
+      const Vec3 m = (mesh.positions[a] + mesh.positions[b]) * 0.5;
+      w.x.push_back(float(m.x)), w.y.push_back(float(m.y)), w.z.push_back(float(m.z));
+    };
+    for (const auto& q : quads) middle(q[0], q[2]), middle(q[1], q[3]);
+    w.f.resize(w.x.size());
+    e.batch.values(w.x.data(), w.y.data(), w.z.data(), w.f.data(), w.x.size());
+    e.evaluations += long(w.x.size());
+    const double sliver = 1e-6 * c * c;
+    for (std::size_t t = 0; t < quads.size(); ++t) {
+      const auto& q = quads[t];
+      const Vec3 p0 = mesh.positions[q[0]], p1 = mesh.positions[q[1]], p2 = mesh.positions[q[2]],
+                 p3 = mesh.positions[q[3]];
+      const double a02 = std::min(length(cross(p1 - p0, p2 - p0)), length(cross(p2 - p0, p3 - p0))),
+                   a13 = std::min(length(cross(p1 - p0, p3 - p0)), length(cross(p2 - p1, p3 - p1)));
+      const bool split02 = (a02 > sliver) != (a13 > sliver)
+                               ? a02 > sliver
+                               : std::abs(w.f[2 * t]) <= std::abs(w.f[2 * t + 1]);
+      if (split02)
+        out.push_back({q[0], q[1], q[2]}), out.push_back({q[0], q[2], q[3]});
+      else
+        out.push_back({q[0], q[1], q[3]}), out.push_back({q[1], q[2], q[3]});
     }
   });
   for (auto& t : triangles) mesh.triangles.insert(mesh.triangles.end(), t.begin(), t.end()), t = {};
