@@ -10,6 +10,7 @@
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/VolumeToMesh.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 
@@ -56,8 +57,10 @@ void BM_VolumeToMesh(benchmark::State& state, const std::string& name) {
   openvdb::initialize();
   VdbExportOptions o;
   o.voxel_size = cell_of(s);
+  std::string stem = name;
+  std::replace(stem.begin(), stem.end(), '/', '-');
   const std::string path =
-      (std::filesystem::temp_directory_path() / ("mesh_bench_" + name + ".vdb")).string();
+      (std::filesystem::temp_directory_path() / ("mesh_bench_" + stem + ".vdb")).string();
   Mesh m;
   double sampling = 0;
   for (auto _ : state) {

@@ -34,20 +34,23 @@ int solve_free(const Eigen::Matrix3d& a, const Eigen::Vector3d& b, const Eigen::
     if (!fixed[i]) free_index[nf++] = i;
   }
   if (nf == 0) return 0;
-  Eigen::MatrixXd aff(nf, nf);
-  Eigen::VectorXd rf(nf);
+  // At most 3×3: sizes fixed at compile time keep the solver off the heap.
+  using Block = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3>;
+  using Column = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1>;
+  Block aff(nf, nf);
+  Column rf(nf);
   for (int r = 0; r < nf; ++r) {
     // r = b − A x at x (the mass point in the free coordinates, the fixed values elsewhere).
     rf(r) = b(free_index[r]) - a.row(free_index[r]).dot(x);
     for (int c = 0; c < nf; ++c) aff(r, c) = a(free_index[r], free_index[c]);
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(aff);
+  const Eigen::SelfAdjointEigenSolver<Block> eig(aff);
   const double largest = eig.eigenvalues()(nf - 1);
   int rank = 0;
   for (int i = nf - 1; i >= 0; --i) {
     if (!(largest > 0) || eig.eigenvalues()(i) < truncation * largest) break;
-    const Eigen::VectorXd v = eig.eigenvectors().col(i);
-    const Eigen::VectorXd step = v * (v.dot(rf) / eig.eigenvalues()(i));
+    const Column v = eig.eigenvectors().col(i);
+    const Column step = v * (v.dot(rf) / eig.eigenvalues()(i));
     for (int r = 0; r < nf; ++r) x(free_index[r]) += step(r);
     ++rank;
   }
