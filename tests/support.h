@@ -10,6 +10,7 @@
 
 #include "asperity/eval/evaluator.h"
 #include "asperity/math/vec.h"
+#include "asperity/scene/scene.h"
 
 namespace asperity::test {
 
@@ -22,6 +23,14 @@ inline std::vector<std::string> bundled_scenes() {
   for (const auto& e : std::filesystem::recursive_directory_iterator(source_path("scenes")))
     if (e.path().extension() == ".toml") out.push_back(e.path().string());
   std::sort(out.begin(), out.end());
+  return out;
+}
+
+// The bundled scenes that have a surface (the 2-D plots have none).
+inline std::vector<std::string> bundled_scenes_with_a_surface() {
+  std::vector<std::string> out;
+  for (const std::string& path : bundled_scenes())
+    if (load_scene(path).surface) out.push_back(path);
   return out;
 }
 

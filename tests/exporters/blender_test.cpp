@@ -190,14 +190,8 @@ TEST_P(BlenderBundled, RendersFromItsExport) {
   fs::remove_all(dir);
 }
 
-std::vector<std::string> scenes_with_surfaces() {
-  std::vector<std::string> out;
-  for (const std::string& p : test::bundled_scenes())
-    if (load_scene(p).surface) out.push_back(p);
-  return out;
-}
-
-INSTANTIATE_TEST_SUITE_P(Bundled, BlenderBundled, ::testing::ValuesIn(scenes_with_surfaces()),
+INSTANTIATE_TEST_SUITE_P(Bundled, BlenderBundled,
+                         ::testing::ValuesIn(test::bundled_scenes_with_a_surface()),
                          [](const auto& info) { return test::scene_test_name(info.param); });
 
 }  // namespace

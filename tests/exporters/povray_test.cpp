@@ -30,15 +30,6 @@ fs::path temp_dir(const std::string& name) {
 
 std::string stem(const std::string& path) { return fs::path(path).stem().string(); }
 
-// Every bundled scene with a surface: all of them export as functions (a node without a
-// function form throws in the test, and so fails it).
-std::vector<std::string> scenes_with_a_surface() {
-  std::vector<std::string> out;
-  for (const std::string& path : test::bundled_scenes())
-    if (load_scene(path).surface) out.push_back(path);
-  return out;
-}
-
 class PovValues : public ::testing::TestWithParam<std::string> {};
 
 // POV-Ray's values of f at the points, compared with the exact evaluator's by POV-Ray's exact
@@ -107,7 +98,8 @@ TEST(PovPrimitives, CellularNoiseEqualsTheExactEvaluatorBitForBit) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Bundled, PovValues, ::testing::ValuesIn(scenes_with_a_surface()),
+INSTANTIATE_TEST_SUITE_P(Bundled, PovValues,
+                         ::testing::ValuesIn(test::bundled_scenes_with_a_surface()),
                          [](const auto& info) { return test::scene_test_name(info.param); });
 
 class PovRender : public ::testing::TestWithParam<std::string> {};
@@ -169,7 +161,8 @@ TEST_P(PovRender, PovRayMatchesThePovCompatibleTracer) {
   fs::remove_all(dir);
 }
 
-INSTANTIATE_TEST_SUITE_P(Bundled, PovRender, ::testing::ValuesIn(scenes_with_a_surface()),
+INSTANTIATE_TEST_SUITE_P(Bundled, PovRender,
+                         ::testing::ValuesIn(test::bundled_scenes_with_a_surface()),
                          [](const auto& info) { return test::scene_test_name(info.param); });
 
 TEST(PovRunner, MissingPovRayIsAClearError) {

@@ -73,6 +73,24 @@ def failed_expectations(summary):
     return [(s["id"], e) for s in summary["scenes"] for e in s["expectations"] if not e["holds"]]
 
 
+def caught_by_each_scene(name, chosen, renderer, fault):
+    """The scenes meet their expectations against the renderer, and each breaks at least one of
+    them with the fault; at the harness's own size (the expectations were measured there)."""
+    out = fresh(name)
+    common = ["--renderers", "asperity", renderer, "--modes", "normal", "depth"]
+    harness(out, *chosen, *common, expect_status=0, size=[])
+    _, summary = harness(out, *chosen, *common, "--fault", fault, expect_status=1, size=[])
+    caught = {}
+    for sid, e in failed_expectations(summary):
+        if e["renderer"] == renderer and e["measured"]:
+            caught.setdefault(sid, []).append(f"{e['metric']} {e['op']} {e['value']}: {e['measured_value']:.4g}")
+    for sid, lines in sorted(caught.items()):
+        print(f"{renderer} {sid}: {'; '.join(lines)}")
+    missed = [s["id"] for s in summary["scenes"] if s["id"] not in caught]
+    if missed:
+        fail(f"{fault} passed every {renderer} expectation of {missed}")
+
+
 def read(path):
     with open(path, "rb") as f:
         return f.read()
@@ -141,35 +159,11 @@ elif case == "mutations":
     chosen = [f for f in bundled if rough.search(open(f).read()) and "[expect.blender]" in open(f).read()]
     if len(chosen) < 8:  # ten on 2026-12-17: the selection itself must not quietly shrink
         fail(f"only {len(chosen)} rough or fractal scenes with Blender expectations: {chosen}")
-    out = fresh("mutations")
-    common = ["--renderers", "asperity", "blender", "--modes", "normal", "depth"]
-    harness(out, *chosen, *common, expect_status=0, size=[])
-    _, summary = harness(out, *chosen, *common, "--fault", "blender:half-voxel", expect_status=1, size=[])
-    caught = {}
-    for sid, e in failed_expectations(summary):
-        if e["renderer"] == "blender" and e["measured"]:
-            caught.setdefault(sid, []).append(f"{e['metric']} {e['op']} {e['value']}: {e['measured_value']:.4g}")
-    missed = [s["id"] for s in summary["scenes"] if s["id"] not in caught]
-    for sid, lines in sorted(caught.items()):
-        print(f"{sid}: {'; '.join(lines)}")
-    if missed:
-        fail(f"the half-voxel shift passed every Blender expectation of {missed}")
+    caught_by_each_scene("mutations", chosen, "blender", "blender:half-voxel")
     # The same for asperity's mesh in Blender, on the noise scenes (meshing the fractals at
     # the harness's cell takes minutes until region pruning, #24; the main job runs them).
     noisy = [f for f in chosen if not re.search(r"^\[ifs\.", open(f).read(), re.M)]
-    out = fresh("mutations-mesh")
-    common = ["--renderers", "asperity", "blender-mesh", "--modes", "normal", "depth"]
-    harness(out, *noisy, *common, expect_status=0, size=[])
-    _, summary = harness(out, *noisy, *common, "--fault", "blender-mesh:half-voxel", expect_status=1, size=[])
-    caught = {}
-    for sid, e in failed_expectations(summary):
-        if e["renderer"] == "blender-mesh" and e["measured"]:
-            caught.setdefault(sid, []).append(f"{e['metric']} {e['op']} {e['value']}: {e['measured_value']:.4g}")
-    for sid, lines in sorted(caught.items()):
-        print(f"mesh {sid}: {'; '.join(lines)}")
-    missed = [s["id"] for s in summary["scenes"] if s["id"] not in caught]
-    if missed:
-        fail(f"the half-cell shift passed every Blender mesh expectation of {missed}")
+    caught_by_each_scene("mutations-mesh", noisy, "blender-mesh", "blender-mesh:half-voxel")
 
 elif case == "empty":
     out = fresh("empty")

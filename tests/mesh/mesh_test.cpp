@@ -148,14 +148,8 @@ TEST_P(BundledMesh, IsClosedAndManifoldOnSmallCells) {
   EXPECT_LE(a.vertex_lipschitz_distance, std::sqrt(3.0) * o.cell);
 }
 
-std::vector<std::string> scenes_with_a_surface() {
-  std::vector<std::string> out;
-  for (const std::string& path : test::bundled_scenes())
-    if (load_scene(path).surface) out.push_back(path);
-  return out;
-}
-
-INSTANTIATE_TEST_SUITE_P(Bundled, BundledMesh, ::testing::ValuesIn(scenes_with_a_surface()),
+INSTANTIATE_TEST_SUITE_P(Bundled, BundledMesh,
+                         ::testing::ValuesIn(test::bundled_scenes_with_a_surface()),
                          [](const auto& info) { return test::scene_test_name(info.param); });
 
 }  // namespace
