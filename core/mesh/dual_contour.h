@@ -10,9 +10,11 @@
 // them is closed by flat caps). The grid of cells is sparse in work: bricks of 8³ cells and
 // their octants down to 2³ are skipped where the Lipschitz bound (or, without one, the
 // interval bound) proves the surface absent; only cells whose corners change sign are kept.
-// Corner values and crossings use the exact evaluator, so neighbouring cells agree on every
-// sign, and a face with four crossings is split by the asymptotic decider from its four
-// corner values in a fixed order, so both cells that share it split it alike.
+// Corner values and crossings come from the SIMD batch evaluator, which gives a point the
+// same float value in any lane, so neighbouring cells agree on every sign; each crossing is
+// then taken one Newton step by the exact gradient. A face with four crossings is split by
+// the asymptotic decider from its four corner values in a fixed order, so both cells that
+// share it split it alike.
 #pragma once
 
 #include "asperity/field/field.h"
