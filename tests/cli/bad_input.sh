@@ -43,6 +43,11 @@ expect render_bad_aov 2 "unknown AOV" "$asperity" render "$work/good.toml" --aov
 # (a run-time failure, status 1, that names the setting).
 expect fractal_cells_limit 1 "more than 50 cells .*--fractal-cells" "$asperity" --fractal-cells 50 info "$(dirname "$0")/../../scenes/menger-sponge.toml"
 expect bad_threads 2 "--threads" "$asperity" --threads 0 info "$work/good.toml"
+# Meshes: an unknown format, a cell over the grid limit, a missing folder; nothing written.
+expect mesh_format 2 "out.xyz: unknown mesh format .*\.ply, \.obj, \.stl, \.glb, \.3mf" "$asperity" export mesh "$work/good.toml" -o "$work/out.xyz" -q
+expect mesh_cell_limit 2 "good.toml: cell size .* cells, over the limit" "$asperity" export mesh "$work/good.toml" -o "$work/out.ply" --cell 0.00001 -q
+expect mesh_no_folder 2 "the folder .*/nowhere does not exist" "$asperity" export mesh "$work/good.toml" -o "$work/nowhere/out.ply" -q
+expect mesh_bad_cell 2 "--cell" "$asperity" export mesh "$work/good.toml" -o "$work/out.ply" --cell -1
 # Output paths that cannot be used: said before rendering, naming the path given (never a
 # temporary), and nothing written.
 mkdir -p "$work/folder.exr"
