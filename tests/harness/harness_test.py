@@ -73,11 +73,11 @@ def failed_expectations(summary):
     return [(s["id"], e) for s in summary["scenes"] for e in s["expectations"] if not e["holds"]]
 
 
-def caught_by_each_scene(name, chosen, renderer, fault):
+def caught_by_each_scene(name, chosen, renderer, fault, modes=("normal", "depth")):
     """The scenes meet their expectations against the renderer, and each breaks at least one of
     them with the fault; at the harness's own size (the expectations were measured there)."""
     out = fresh(name)
-    common = ["--renderers", "asperity", renderer, "--modes", "normal", "depth"]
+    common = ["--renderers", "asperity", renderer, "--modes", *modes]
     harness(out, *chosen, *common, expect_status=0, size=[])
     _, summary = harness(out, *chosen, *common, "--fault", fault, expect_status=1, size=[])
     caught = {}
@@ -163,7 +163,9 @@ elif case == "mutations":
     # The same for asperity's mesh in Blender, on the noise scenes (meshing the fractals at
     # the harness's cell takes minutes until region pruning, #24; the main job runs them).
     noisy = [f for f in chosen if not re.search(r"^\[ifs\.", open(f).read(), re.M)]
-    caught_by_each_scene("mutations-mesh", noisy, "blender-mesh", "blender-mesh:half-voxel")
+    # (The normal mode alone catches each: coverage and normals, 2026-12-17; Volume to Mesh
+    # needs depth too, figure6 breaks only its depth bar.)
+    caught_by_each_scene("mutations-mesh", noisy, "blender-mesh", "blender-mesh:half-voxel", modes=("normal",))
 
 elif case == "empty":
     out = fresh("empty")
