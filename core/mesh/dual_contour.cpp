@@ -13,6 +13,7 @@
 #include <string>
 
 #include "asperity/eval/evaluator.h"
+#include "asperity/eval/float_error.h"
 #include "asperity/eval/lipschitz.h"
 #include "asperity/mesh/qef.h"
 #include "asperity/util/progress.h"
@@ -228,6 +229,10 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
   const Box grid_box{origin, origin + Vec3{double(n[0]), double(n[1]), double(n[2])} * c};
   const Field g = clipped_to_bounds(field, bounds);
   const double lambda = lipschitz_bound(g, grid_box);
+  // The corners' signs come from the batch evaluator (float), which may lie this far from
+  // the exact value; a cube is skipped only when even the float values cannot change sign
+  // in it, so that no cell beside a skipped one sees a sign change the skipped one lacks.
+  const double float_error = float_error_bound(compile_ssa(g), grid_box);
   const Tape tape = compile(g);
   tbb::enumerable_thread_specific<Evaluators> evaluators([&] {
     return Evaluators{PointEvaluator(tape), BatchEvaluator(tape)};
@@ -277,12 +282,12 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
         if (std::isfinite(lambda)) {
           const double fc = e.ev.value(box.center());
           ++e.evaluations;
-          if (std::abs(fc) > lambda * 0.5 * length(box.size())) return true;
+          if (std::abs(fc) - float_error > lambda * 0.5 * length(box.size())) return true;
           if (s < 4) return false;
         }
         const Interval r = e.ev.interval(box);
         ++e.evaluations;
-        return r.lo > 0 || r.hi < 0;
+        return r.lo > float_error || r.hi < -float_error;
       };
       // The octree descent: the 2³ nodes that may hold the surface, and their corners.
       auto visit = [&](auto&& self, long i0, long j0, long k0, long s) -> void {
