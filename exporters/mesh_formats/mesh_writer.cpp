@@ -85,17 +85,19 @@ Split faceted(const Mesh& m) {
   return s;
 }
 
+// The path's format, or a MeshWriteError that lists the known extensions.
+const MeshFormat& required_format(const std::string& path) {
+  if (const MeshFormat* format = mesh_format_of(path)) return *format;
+  std::string known;
+  for (const MeshFormat& f : mesh_formats())
+    known += std::string(known.empty() ? "" : ", ") + f.extension;
+  throw MeshWriteError(path + ": unknown mesh format (the extension must be one of " + known + ")");
+}
+
 }  // namespace
 
 MeshFileStats write_mesh(const Mesh& mesh, const std::string& path) {
-  const MeshFormat* format = mesh_format_of(path);
-  if (!format) {
-    std::string known;
-    for (const MeshFormat& f : mesh_formats())
-      known += std::string(known.empty() ? "" : ", ") + f.extension;
-    throw MeshWriteError(path + ": unknown mesh format (the extension must be one of " + known +
-                         ")");
-  }
+  const MeshFormat* format = &required_format(path);
   const Split s =
       std::string(format->extension) == ".stl" ? faceted(mesh) : split_at_features(mesh);
 
@@ -147,7 +149,7 @@ MeshFileStats write_mesh(const Mesh& mesh, const std::string& path) {
 
 MeshExportStats export_mesh(const Field& f, const Box& bounds, const MeshOptions& options,
                             const std::string& path) {
-  if (!mesh_format_of(path)) write_mesh({}, path);  // the unknown-extension error, before the work
+  required_format(path);  // before the work
   check_output_path(path);
   MeshExportStats st;
   const Mesh mesh = mesh_field(f, bounds, options, &st.mesher);
