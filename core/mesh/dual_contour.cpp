@@ -60,6 +60,10 @@ constexpr Face kFaces[6] = {make_face(0, 0), make_face(0, 1), make_face(1, 0),
                             make_face(1, 1), make_face(2, 0), make_face(2, 1)};
 
 constexpr int kBrick = 8;  // cells along a brick's side
+// False position stops at a bracket this wide (of the edge): a Newton step from within it
+// lands at double precision where f is smooth, and one outside the bracket is refused.
+constexpr double kBracket = 1e-4;
+constexpr int kLeaf = 2;  // the smallest node the pruning tries
 const double kCreaseCosine = std::cos(2 * M_PI / 180);
 
 struct Cell {
@@ -117,11 +121,12 @@ struct BrickScratch {
     int axis;
     Vec3 a, b;
     float fa, fb;
-    double t = 0.5;  // the crossing a + (b − a)·t
+    double t = 0.5;         // the crossing a + (b − a)·t
+    double lo = 0, hi = 1;  // the bracket it was found in
   };
   std::vector<char> wanted;
   std::vector<float> lattice;
-  std::vector<std::array<long, 3>> nodes;
+  std::vector<std::array<long, 3>> nodes, level, next;
   std::vector<float> x, y, z, f;
   std::vector<std::uint32_t> at;
   std::vector<Edge> edges;
@@ -132,8 +137,9 @@ struct BrickScratch {
 };
 
 // Where f crosses zero along each edge of w.edges: false position with the Illinois
-// modification, every edge still open evaluated in one batch per step, to 1e-7 of the edge
-// or 24 steps (the linear interpolation of the last bracket then).
+// modification, every edge still open evaluated in one batch per step, to a bracket of
+// kBracket of the edge or 24 steps (the linear interpolation of the last bracket then). The
+// double Newton step that follows takes the root the rest of the way.
 void find_crossings(Evaluators& e, BrickScratch& w) {
   const std::size_t n = w.edges.size();
   w.t0.assign(n, 0), w.t1.assign(n, 1), w.side.assign(n, 0);
@@ -171,7 +177,7 @@ void find_crossings(Evaluators& e, BrickScratch& w) {
         if (w.side[q] == 1) w.f0[q] *= 0.5f;
         w.side[q] = 1;
       }
-      if (w.t1[q] - w.t0[q] > 1e-7) w.active[still++] = q;
+      if (w.t1[q] - w.t0[q] > kBracket) w.active[still++] = q;
     }
     w.active.resize(still);
   }
@@ -179,7 +185,7 @@ void find_crossings(Evaluators& e, BrickScratch& w) {
     const double d = double(w.f1[q]) - w.f0[q];
     double tq = d != 0 ? (w.t0[q] * w.f1[q] - w.t1[q] * w.f0[q]) / d : 0.5 * (w.t0[q] + w.t1[q]);
     if (!(tq >= w.t0[q] && tq <= w.t1[q])) tq = 0.5 * (w.t0[q] + w.t1[q]);
-    w.edges[q].t = tq;
+    w.edges[q].t = tq, w.edges[q].lo = w.t0[q], w.edges[q].hi = w.t1[q];
   }
 }
 
@@ -277,36 +283,53 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
       };
       w.wanted.assign(std::size_t(L * L * L), 0);
       w.nodes.clear();
-      auto proved_empty = [&](long i0, long j0, long k0, long s) {
-        const Box box{corner_position(i0, j0, k0), corner_position(i0 + s, j0 + s, k0 + s)};
+      // The octree descent, a level at a time so that each level's centre values are one
+      // batch: the 2³ nodes that may hold the surface, and their corners. A node is empty
+      // when its centre's value, less the batch's error twice (once for the centre, once for
+      // the corners to come), is further from zero than λ times its half-diagonal; or, for
+      // nodes of 4³ and more (or without a finite λ), when its interval excludes zero by the
+      // batch's error.
+      w.level.assign(1, {bi, bj, bk});
+      for (long s = kBrick; s >= kLeaf && !w.level.empty(); s /= 2) {
+        const double reach = lambda * 0.5 * std::sqrt(3.0) * double(s) * c;
         if (std::isfinite(lambda)) {
-          const double fc = e.ev.value(box.center());
-          ++e.evaluations;
-          if (std::abs(fc) - float_error > lambda * 0.5 * length(box.size())) return true;
-          if (s < 4) return false;
+          w.x.clear(), w.y.clear(), w.z.clear();
+          for (const auto& node : w.level) {
+            const Vec3 m =
+                corner_position(node[0], node[1], node[2]) + Vec3{1, 1, 1} * (0.5 * double(s) * c);
+            w.x.push_back(float(m.x)), w.y.push_back(float(m.y)), w.z.push_back(float(m.z));
+          }
+          w.f.resize(w.x.size());
+          e.batch.values(w.x.data(), w.y.data(), w.z.data(), w.f.data(), w.x.size());
+          e.evaluations += long(w.x.size());
         }
-        const Interval r = e.ev.interval(box);
-        ++e.evaluations;
-        return r.lo > float_error || r.hi < -float_error;
-      };
-      // The octree descent: the 2³ nodes that may hold the surface, and their corners.
-      auto visit = [&](auto&& self, long i0, long j0, long k0, long s) -> void {
-        if (i0 >= n[0] || j0 >= n[1] || k0 >= n[2]) return;
-        if (proved_empty(i0, j0, k0, s)) return;
-        if (s > 2) {
-          const long h = s / 2;
-          for (int octant = 0; octant < 8; ++octant)
-            self(self, i0 + (octant & 1) * h, j0 + ((octant >> 1) & 1) * h,
-                 k0 + ((octant >> 2) & 1) * h, h);
-          return;
+        w.next.clear();
+        for (std::size_t r = 0; r < w.level.size(); ++r) {
+          const long i0 = w.level[r][0], j0 = w.level[r][1], k0 = w.level[r][2];
+          if (std::isfinite(lambda) && std::abs(double(w.f[r])) - 2 * float_error > reach) continue;
+          if (s >= 4 || !std::isfinite(lambda)) {
+            const Interval range = e.ev.interval(
+                Box{corner_position(i0, j0, k0), corner_position(i0 + s, j0 + s, k0 + s)});
+            ++e.evaluations;
+            if (range.lo > float_error || range.hi < -float_error) continue;
+          }
+          if (s > kLeaf) {
+            const long h = s / 2;
+            for (int octant = 0; octant < 8; ++octant) {
+              const long ci = i0 + (octant & 1) * h, cj = j0 + ((octant >> 1) & 1) * h,
+                         ck = k0 + ((octant >> 2) & 1) * h;
+              if (ci < n[0] && cj < n[1] && ck < n[2]) w.next.push_back({ci, cj, ck});
+            }
+            continue;
+          }
+          w.nodes.push_back({i0, j0, k0});
+          for (long k = k0; k <= std::min(k0 + s, n[2]); ++k)
+            for (long j = j0; j <= std::min(j0 + s, n[1]); ++j)
+              for (long i = i0; i <= std::min(i0 + s, n[0]); ++i)
+                w.wanted[lattice_index(i, j, k)] = 1;
         }
-        w.nodes.push_back({i0, j0, k0});
-        for (long k = k0; k <= std::min(k0 + s, n[2]); ++k)
-          for (long j = j0; j <= std::min(j0 + s, n[1]); ++j)
-            for (long i = i0; i <= std::min(i0 + s, n[0]); ++i)
-              w.wanted[lattice_index(i, j, k)] = 1;
-      };
-      visit(visit, bi, bj, bk, kBrick);
+        std::swap(w.level, w.next);
+      }
       std::vector<Cell>& out = found[std::size_t(b)];
       if (w.nodes.empty()) {
         skipped[std::size_t(b)] = 1;
@@ -331,9 +354,9 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
       // The cells whose signs change, and their own edges' crossings to find.
       w.edges.clear();
       for (const auto& node : w.nodes)
-        for (long k = node[2]; k < std::min(node[2] + 2, n[2]); ++k)
-          for (long j = node[1]; j < std::min(node[1] + 2, n[1]); ++j)
-            for (long i = node[0]; i < std::min(node[0] + 2, n[0]); ++i) {
+        for (long k = node[2]; k < std::min(node[2] + kLeaf, n[2]); ++k)
+          for (long j = node[1]; j < std::min(node[1] + kLeaf, n[1]); ++j)
+            for (long i = node[0]; i < std::min(node[0] + kLeaf, n[0]); ++i) {
               Cell cell;
               int in = 0;
               for (int q = 0; q < 8; ++q) {
@@ -366,7 +389,9 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
         const double slope = dot(d.d, along_edge), len = length(d.d);
         const double t = edge.t - (slope != 0 ? d.v / slope : 0);
         cell.point[edge.axis] =
-            std::abs(t - edge.t) < 1e-4 && t >= 0 && t <= 1 ? edge.a + along_edge * t : p;
+            t >= std::max(0.0, edge.lo - kBracket) && t <= std::min(1.0, edge.hi + kBracket)
+                ? edge.a + along_edge * t
+                : p;
         Vec3 fallback{};
         fallback[edge.axis] = inside(edge.fa) ? 1 : -1;
         cell.normal[edge.axis] = len > 0 && std::isfinite(len) ? d.d * (1 / len) : fallback;
