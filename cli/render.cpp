@@ -1,5 +1,5 @@
 // asperity render scene.toml [-o out.exr]: the surface through asperity's own tracers, every
-// AOV in one image.
+// AOV in one image; with --volume, the scene's medium through the volume renderer.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -7,6 +7,7 @@
 
 #include "asperity/image/image.h"
 #include "asperity/render/renderer.h"
+#include "asperity/render/volume.h"
 #include "cli/commands.h"
 
 namespace asperity::cli {
@@ -17,13 +18,61 @@ struct RenderArgs {
   std::string scene, out, field, tracer, aov, stats;
   std::vector<int> size;
   int spp = 0;
-  bool quiet = false, no_packets = false;
+  double step = 0;
+  bool quiet = false, no_packets = false, volume = false;
 };
+
+int render_volume_cmd(const RenderArgs& a, const Scene& scene) {
+  if (!a.field.empty() || !a.tracer.empty() || !a.aov.empty() || a.spp || a.no_packets)
+    throw UsageError(
+        "--volume renders the scene's [volume] medium: --field, --tracer, --aov, --spp and "
+        "--no-packets are for surfaces");
+  if (a.step < 0) throw UsageError("--step must be > 0");
+  Medium medium;
+  try {
+    medium = scene_medium(scene);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  VolumeRenderOptions o;
+  o.width = scene.render.width, o.height = scene.render.height;
+  check_size(a.size);
+  if (!a.size.empty()) o.width = a.size[0], o.height = a.size[1];
+  o.step = a.step > 0 ? a.step : volume_step(scene);
+  o.progress = !a.quiet;
+  const std::string out =
+      a.out.empty() ? std::filesystem::path(a.scene).stem().string() + ".exr" : a.out;
+  check_image_path(out);
+  RenderResult r;
+  try {
+    r = render_volume(medium, scene.view(), o);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  write_image(r.image, out);
+  const long pixels = long(o.width) * o.height;
+  std::fprintf(stderr,
+               "render: %s, %dx%d volume, step %.4g, %.2f s on %d threads, %.1f "
+               "evaluations/pixel, %ld pixels with medium -> %s\n",
+               a.scene.c_str(), o.width, o.height, o.step, r.stats.seconds, r.stats.threads,
+               r.stats.evaluations_per_pixel(pixels), r.stats.hits, out.c_str());
+  write_stats(a.stats, {{"renderer", "volume"},
+                        {"width", o.width},
+                        {"height", o.height},
+                        {"step", o.step},
+                        {"seconds", r.stats.seconds},
+                        {"threads", r.stats.threads},
+                        {"field_evaluations", r.stats.evaluations},
+                        {"evaluations_per_pixel", r.stats.evaluations_per_pixel(pixels)},
+                        {"pixels_with_medium", r.stats.hits}});
+  return 0;
+}
 
 int render_cmd(const RenderArgs& a) {
   const std::string& path = a.scene;
   std::string out = a.out;
   const Scene scene = load_scene(path);
+  if (a.volume) return render_volume_cmd(a, scene);
   const std::string field_name = a.field.empty() ? scene.render.field : a.field;
   if (a.field.empty() && !scene.surface)
     throw UsageError("the scene has no surface to render; name one with --field");
@@ -111,6 +160,13 @@ std::vector<Command> add_render(CLI::App& app) {
                 "sphere tracer: trace every ray on its own in double "
                 "(by default a tile's rays march together through the SIMD "
                 "float evaluator, then each is finished in double)");
+  cmd->add_flag("--volume", a->volume,
+                "render the scene's medium ([volume]; without one, a soft shell of the "
+                "surface): R G B its light, A = 1 - transmittance, Z the "
+                "transmittance-weighted depth");
+  cmd->add_option("--step", a->step,
+                  "--volume: the march step along camera and shadow rays (default: [volume] "
+                  "step, else the bounds' longest side / 512)");
   cmd->add_flag("-q,--quiet", a->quiet, "no progress line");
   cmd->add_option("--stats", a->stats,
                   "also write the run's numbers (time, evaluations, hits) to this JSON file");

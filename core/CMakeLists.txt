@@ -27,6 +27,7 @@ add_library(asperity SHARED
   render/camera.cpp
   render/tracer.cpp
   render/renderer.cpp
+  render/volume.cpp
   image/compare.cpp
   mesh/qef.cpp
   mesh/mesh.cpp

@@ -12,6 +12,7 @@ add_executable(asperity_tests
   noise/cellular_test.cpp
   scene/scene_test.cpp
   render/tracer_test.cpp
+  render/volume_test.cpp
   image/compare_test.cpp
   fractal/rifs_test.cpp
   exporters/povray_test.cpp

@@ -171,6 +171,8 @@ const std::map<std::string, Builtin>& table() {
         return r;
       };
     };
+    m["clamp"] = {{{"a", K::Field}, {"lo", K::Field, 0.0}, {"hi", K::Field, 1.0}},
+                  [](const Args& a) { return min(max(a.field(0), a.field(1)), a.field(2)); }};
     m["min"] = {{}, fold(min), true};
     m["max"] = {{}, fold(max), true};
     m["union"] = {{}, fold(csg_union), true};

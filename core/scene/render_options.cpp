@@ -2,6 +2,9 @@
 #include "asperity/fractal/fields.h"
 #include "asperity/scene/scene.h"
 
+#include <algorithm>
+#include <stdexcept>
+
 namespace asperity {
 
 RenderOptions render_options(const Scene& scene, const Field& surface) {
@@ -18,6 +21,40 @@ RenderOptions render_options(const Scene& scene, const Field& surface) {
   // The hierarchy tracer reads the fractal system of a surface ifs_distance(...) − c.
   o.tracer.system = distance_system_of(surface);
   return o;
+}
+
+namespace {
+
+double default_shell(const Scene& scene) {
+  const Vec3 size = scene.bounds.size();
+  return std::max({size.x, size.y, size.z}) / 64;
+}
+
+}  // namespace
+
+Medium scene_medium(const Scene& scene) {
+  const VolumeSettings& v = scene.volume;
+  Medium m;
+  const double shell = v.shell > 0 ? v.shell : default_shell(scene);
+  if (v.density) {
+    m.density = *v.density;
+  } else {
+    if (!scene.surface)
+      throw std::invalid_argument(
+          "the scene has no [volume] density and no surface to make a soft shell of");
+    m.density = -*scene.surface * Field(1 / shell);
+  }
+  m.scale = v.scale > 0 ? v.scale : 8 / shell;
+  m.color = v.color.value_or(scene.material.color);
+  m.absorption_color = v.absorption_color;
+  m.emission_color = v.emission_color;
+  m.emission = v.emission;
+  return m;
+}
+
+double volume_step(const Scene& scene) {
+  const VolumeSettings& v = scene.volume;
+  return v.step > 0 ? v.step : (v.shell > 0 && !v.density ? v.shell : default_shell(scene)) / 8;
 }
 
 }  // namespace asperity

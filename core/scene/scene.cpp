@@ -45,7 +45,7 @@ class Loader {
     s.path = path_;
     check_keys(root_, "",
                {"title", "description", "ifs", "fields", "render", "camera", "light", "material",
-                "bounds", "plot", "expect", "harness"});
+                "bounds", "plot", "expect", "harness", "volume"});
     s.title = get_line(root_, "title");
     s.description = get_string(root_, "description", "");
     if (auto* t = table(root_, "ifs")) load_systems(*t, s);
@@ -69,6 +69,7 @@ class Loader {
       s.harness.voxel_divisions = get_int(*t, "voxel_divisions", 0, 8, 2048);
       s.harness.pov_samples = get_int(*t, "pov_samples", 0, 8, 1024);
     }
+    if (auto* t = table(root_, "volume")) load_volume(*t, s.volume);
     const toml::node* field_key = render ? render->get("field") : nullptr;
     if (auto it = s.fields.find(s.render.field); it != s.fields.end()) {
       s.surface = it->second;
@@ -373,12 +374,21 @@ class Loader {
       fail(*n, "field '" + name + "' must be an expression in a string",
            "e.g. " + name + " = \"sphere(radius = 1)\"");
     }
-    const ExprSource src = source_of(*n, n->as_string()->get());
     active_.push_back(name);
+    const Field f = expression_field(*n, "field '" + name + "'");
+    active_.pop_back();
+    done_[name] = f;
+    return f;
+  }
+
+  // The string node's expression as a field (`what` names it in errors); names in it refer to
+  // [ifs] systems and [fields].
+  Field expression_field(const toml::node& n, const std::string& what) {
+    const ExprSource src = source_of(n, n.as_string()->get());
     const NameResolver resolver = [&](const std::string& ref,
                                       std::size_t offset) -> std::optional<Value> {
       if (auto sys = systems_.find(ref); sys != systems_.end()) return Value{sys->second, offset};
-      if (!fields_->get(ref)) return std::nullopt;
+      if (!fields_ || !fields_->get(ref)) return std::nullopt;
       if (std::find(active_.begin(), active_.end(), ref) != active_.end()) {
         std::string cycle;
         for (auto it = std::find(active_.begin(), active_.end(), ref); it != active_.end(); ++it)
@@ -390,15 +400,13 @@ class Loader {
       return Value{resolve(ref), offset};
     };
     const Value v = evaluate_expression(src, resolver);
-    active_.pop_back();
     if (!v.is_field()) {
       const SourcePos p = src.locate(0);
       throw SceneError(p,
-                       "field '" + name + "' is " + (v.is_word() ? "a quoted word" : "a vector") +
+                       what + " is " + (v.is_word() ? "a quoted word" : "a vector") +
                            ", not a field",
                        "", src.source_line(p.line));
     }
-    done_[name] = v.field();
     return v.field();
   }
 
@@ -445,6 +453,37 @@ class Loader {
     l.intensity = get_number(t, "intensity", l.intensity);
     l.ambient = get_number(t, "ambient", l.ambient);
     l.shadows = get_bool(t, "shadows", l.shadows);
+  }
+
+  void load_volume(const toml::table& t, VolumeSettings& v) {
+    check_keys(t, "volume",
+               {"density", "shell", "scale", "color", "absorption_color", "emission_color",
+                "emission", "step"});
+    if (const toml::node* n = t.get("density")) {
+      if (!n->is_string())
+        fail(*n, "'density' must be an expression in a string",
+             "e.g. density = \"clamp(-surface / 0.05, 0, 1)\"");
+      v.density = expression_field(*n, "the density");
+    }
+    if (t.get("density") && t.get("shell"))
+      fail(*t.get("shell"), "'shell' is the default density's width; this scene names a density");
+    v.shell = get_number(t, "shell", 0);
+    if (t.get("shell") && !(v.shell > 0)) fail(*t.get("shell"), "'shell' must be > 0");
+    v.scale = get_number(t, "scale", 0);
+    if (t.get("scale") && !(v.scale > 0)) fail(*t.get("scale"), "'scale' must be > 0");
+    v.step = get_number(t, "step", 0);
+    if (t.get("step") && !(v.step > 0)) fail(*t.get("step"), "'step' must be > 0");
+    auto colour = [&](const char* key, Vec3 fallback) {
+      const Vec3 c = get_vector(t, key, fallback);
+      if (!(c.x >= 0 && c.x <= 1 && c.y >= 0 && c.y <= 1 && c.z >= 0 && c.z <= 1))
+        fail(*t.get(key), std::string("'") + key + "' components must be from 0 to 1");
+      return c;
+    };
+    if (t.get("color")) v.color = colour("color", {});
+    v.absorption_color = colour("absorption_color", v.absorption_color);
+    v.emission_color = colour("emission_color", v.emission_color);
+    v.emission = get_number(t, "emission", 0);
+    if (v.emission < 0) fail(*t.get("emission"), "'emission' must be >= 0");
   }
 
   void load_render(const toml::table& t, RenderSettings& r) {

@@ -28,6 +28,7 @@
 #include "asperity/render/plot.h"
 #include "asperity/render/renderer.h"
 #include "asperity/render/view.h"
+#include "asperity/render/volume.h"
 #include "asperity/scene/error.h"
 
 namespace asperity {
@@ -82,6 +83,24 @@ struct HarnessSettings {
   int pov_samples = 0;  // POV-Ray df3 samples along the longest side (fields with no function form)
 };
 
+// [volume]: the medium the volume renders show (render/volume.h, docs/volumes.md).
+//   [volume]
+//   density = "clamp(-surface / 0.05, 0, 1)"  # an expression; clamped to [0, 1] when used
+//   scale = 40                  # extinction per unit length at density 1
+//   color = [0.8, 0.6, 0.4]     # scattering colour (default: the material's)
+//   absorption_color = [0, 0, 0], emission_color = [1, 1, 1], emission = 0
+//   step = 0.005                # asperity's march step
+// Without a density, a soft shell of the surface, clamp(−surface / shell, 0, 1); the other
+// defaults follow the bounds: shell = their longest side / 64, scale = 8 / shell (the shell's
+// ramp then stops 98 % of the light that crosses it), step = shell / 8.
+struct VolumeSettings {
+  std::optional<Field> density;
+  double shell = 0, scale = 0, step = 0;  // 0: the defaults above
+  std::optional<Vec3> color;
+  Vec3 absorption_color{0, 0, 0}, emission_color{1, 1, 1};
+  double emission = 0;
+};
+
 class Rifs;
 
 struct Scene {
@@ -98,6 +117,7 @@ struct Scene {
   std::optional<PlotSettings> plot;
   std::vector<Expectation> expectations;
   HarnessSettings harness;
+  VolumeSettings volume;
 
   // What a render needs of the scene besides the field.
   View view() const { return {camera, light, material, bounds}; }
@@ -106,6 +126,11 @@ struct Scene {
 // The render options the scene asks for, for one of its fields: its size, spp and tracer
 // settings, with the field's Lipschitz bound over the bounds (scene/render_options.cpp).
 RenderOptions render_options(const Scene& scene, const Field& surface);
+
+// The scene's medium with the defaults filled in, and asperity's march step for it. Throws
+// std::invalid_argument when the scene has neither a density nor a surface to shell.
+Medium scene_medium(const Scene& scene);
+double volume_step(const Scene& scene);
 
 // Throws SceneError for anything wrong with the file.
 Scene load_scene(const std::string& path);

@@ -1,0 +1,278 @@
+#include "asperity/render/volume.h"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+#include "asperity/eval/evaluator.h"
+#include "asperity/render/camera.h"
+#include "asperity/util/progress.h"
+
+namespace asperity {
+
+Vec3 Medium::absorption() const {
+  Vec3 r;
+  for (int k = 0; k < 3; ++k)
+    r[k] = scale * std::max(0.0, 1 - color[k]) * std::max(0.0, 1 - std::sqrt(absorption_color[k]));
+  return r;
+}
+
+Field Medium::clamped_density() const { return max(min(density, Field(1.0)), Field(0.0)); }
+
+namespace {
+
+using namespace render_channel;
+
+constexpr int kTile = 16;
+// Samples a ray takes per round of the wavefront (each round is one batch over the tile).
+constexpr int kRound = 8;
+
+double mean(Vec3 v) { return (v.x + v.y + v.z) / 3; }
+
+// Which cells of a grid over the bounds may hold density: a cell whose interval of the
+// clamped density is ≤ 0 holds none, and its samples are skipped.
+class Occupancy {
+ public:
+  Occupancy(const Tape& tape, const Box& bounds, int divisions) : lo_(bounds.lo) {
+    const Vec3 size = bounds.size();
+    cell_ = std::max({size.x, size.y, size.z}) / divisions;
+    for (int a = 0; a < 3; ++a) n_[a] = std::max(1L, long(std::ceil(size[a] / cell_ - 1e-9)));
+    occupied_.assign(std::size_t(n_[0] * n_[1] * n_[2]), 0);
+    // Blocks of 4³ cells first: most of the bounds is proved empty a block at a time.
+    constexpr long kBlock = 4;
+    const long nb[3] = {(n_[0] + kBlock - 1) / kBlock, (n_[1] + kBlock - 1) / kBlock,
+                        (n_[2] + kBlock - 1) / kBlock};
+    tbb::enumerable_thread_specific<PointEvaluator> evaluators([&] { return PointEvaluator(tape); });
+    tbb::parallel_for(0L, nb[0] * nb[1] * nb[2], [&](long b) {
+      PointEvaluator& ev = evaluators.local();
+      const long bi = (b % nb[0]) * kBlock, bj = ((b / nb[0]) % nb[1]) * kBlock,
+                 bk = (b / (nb[0] * nb[1])) * kBlock;
+      const long ei = std::min(bi + kBlock, n_[0]), ej = std::min(bj + kBlock, n_[1]),
+                 ek = std::min(bk + kBlock, n_[2]);
+      if (ev.interval(box(bi, bj, bk, ei, ej, ek)).hi <= 0) return;
+      for (long k = bk; k < ek; ++k)
+        for (long j = bj; j < ej; ++j)
+          for (long i = bi; i < ei; ++i)
+            if (ev.interval(box(i, j, k, i + 1, j + 1, k + 1)).hi > 0)
+              occupied_[std::size_t((k * n_[1] + j) * n_[0] + i)] = 1;
+    });
+  }
+
+  bool occupied(Vec3 p) const {
+    long c[3];
+    for (int a = 0; a < 3; ++a)
+      c[a] = std::clamp(long(std::floor((p[a] - lo_[a]) / cell_)), 0L, n_[a] - 1);
+    return occupied_[std::size_t((c[2] * n_[1] + c[1]) * n_[0] + c[0])];
+  }
+
+ private:
+  Box box(long i0, long j0, long k0, long i1, long j1, long k1) const {
+    // A little wider than the cell: a sample on its face may round into either neighbour.
+    const Vec3 pad = Vec3{1, 1, 1} * (1e-9 * cell_);
+    return {lo_ + Vec3{double(i0), double(j0), double(k0)} * cell_ - pad,
+            lo_ + Vec3{double(i1), double(j1), double(k1)} * cell_ + pad};
+  }
+  Vec3 lo_;
+  double cell_ = 1;
+  long n_[3] = {1, 1, 1};
+  std::vector<char> occupied_;
+};
+
+// A march along one ray in equal steps: the span [enter, enter + steps·dt] cut into `steps`
+// pieces, sampled at their midpoints; `next` is the next step to take.
+struct March {
+  Vec3 origin, dir;
+  double enter = 0, dt = 0;
+  long steps = 0, next = 0;
+  Vec3 transmittance{1, 1, 1};  // camera rays: T before step `next`; shadow rays: unused
+  Vec3 depth{0, 0, 0};          // shadow rays: optical depth so far
+  bool done = false;
+  Vec3 midpoint(long k) const { return origin + dir * (enter + (double(k) + 0.5) * dt); }
+};
+
+March make_march(Vec3 origin, Vec3 dir, double enter, double exit, double step) {
+  March m;
+  m.origin = origin, m.dir = dir, m.enter = enter;
+  if (!(exit > enter)) {
+    m.done = true;
+    return m;
+  }
+  m.steps = std::max(1L, long(std::ceil((exit - enter) / step)));
+  m.dt = (exit - enter) / double(m.steps);
+  return m;
+}
+
+// One camera-ray step where the medium is: which ray, where, its density, and T before it.
+struct Sample {
+  std::uint32_t ray;
+  double t, dt, density;
+  Vec3 transmittance;
+  Vec3 light{0, 0, 0};  // the light's transmittance from the sample (shadow ray)
+};
+
+// Per thread: the batch evaluator and its buffers.
+struct Worker {
+  explicit Worker(const Tape& tape) : batch(tape) {}
+  BatchEvaluator batch;
+  std::vector<float> x, y, z, f;
+  std::vector<std::uint32_t> owner;  // the march each lane belongs to
+  std::vector<long> step;            // and its step
+  std::vector<March> rays, shadows;
+  std::vector<Sample> samples;
+  long evaluations = 0;
+
+  // One wavefront: every march takes up to kRound occupied steps per round, all evaluated in
+  // one batch, and `take(march, step, density)` consumes them in order; it returns false to
+  // stop that march (the rest of its round is dropped).
+  template <class Take>
+  void run(std::vector<March>& marches, const Occupancy& occupancy, Take&& take) {
+    for (;;) {
+      x.clear(), y.clear(), z.clear(), owner.clear(), step.clear();
+      for (std::uint32_t m = 0; m < marches.size(); ++m) {
+        March& r = marches[m];
+        int taken = 0;
+        while (!r.done && taken < kRound && r.next < r.steps) {
+          const Vec3 p = r.midpoint(r.next);
+          if (occupancy.occupied(p)) {
+            x.push_back(float(p.x)), y.push_back(float(p.y)), z.push_back(float(p.z));
+            owner.push_back(m), step.push_back(r.next), ++taken;
+          }
+          ++r.next;
+        }
+        if (r.next >= r.steps && taken == 0) r.done = true;
+      }
+      if (x.empty()) return;
+      f.resize(x.size());
+      batch.values(x.data(), y.data(), z.data(), f.data(), x.size());
+      evaluations += long(x.size());
+      for (std::size_t q = 0; q < x.size(); ++q) {
+        March& r = marches[owner[q]];
+        if (r.done) continue;
+        if (!take(owner[q], r, step[q], std::clamp(double(f[q]), 0.0, 1.0))) r.done = true;
+      }
+    }
+  }
+};
+
+}  // namespace
+
+RenderResult render_volume(const Medium& medium, const View& view, const VolumeRenderOptions& o) {
+  if (o.width < 1 || o.height < 1) throw std::invalid_argument("the image size must be positive");
+  if (!(o.step > 0) || !std::isfinite(o.step))
+    throw std::invalid_argument("the volume step must be a positive number");
+  if (!(o.cutoff > 0 && o.cutoff < 1))
+    throw std::invalid_argument("the transmittance cutoff must be between 0 and 1");
+  const Vec3 size = view.bounds.size();
+  if (std::max({size.x, size.y, size.z}) / o.step > 1e6)
+    throw std::invalid_argument("the volume step is under a millionth of the bounds");
+  const auto start = std::chrono::steady_clock::now();
+  const Tape tape = compile(medium.clamped_density());
+  const Occupancy occupancy(tape, view.bounds, std::max(1, o.occupancy_divisions));
+  const PinholeCamera camera(view.camera, o.width, o.height);
+  const Light& light = view.light;
+  const Vec3 scattering = medium.scattering(), extinction = medium.extinction(),
+             emitted = medium.emitted();
+  const double stop_depth = -std::log(o.cutoff);  // optical depth where a shadow ray stops
+  const bool lit = light.intensity != 0 && mean(scattering) > 0;
+
+  RenderResult result;
+  result.image = Image(o.width, o.height, render_channel_names());
+  Image& img = result.image;
+  tbb::enumerable_thread_specific<Worker> workers([&] { return Worker(tape); });
+  const int tiles_across = (o.width + kTile - 1) / kTile;
+  const long tiles = long(tiles_across) * ((o.height + kTile - 1) / kTile);
+  {
+    Progress progress(o.progress, "volume", tiles, "tiles");
+    tbb::parallel_for(0L, tiles, [&](long index) {
+      Worker& w = workers.local();
+      const long before = w.evaluations;
+      const int x0 = int(index % tiles_across) * kTile, y0 = int(index / tiles_across) * kTile;
+      const int x1 = std::min(o.width, x0 + kTile), y1 = std::min(o.height, y0 + kTile);
+      // 1. Camera rays: the steps where the medium is, until the transmittance is spent.
+      w.rays.clear(), w.samples.clear();
+      for (int j = y0; j < y1; ++j)
+        for (int i = x0; i < x1; ++i) {
+          const Ray ray = camera.pixel_ray(i, j);
+          const Span span = clip(ray, view.bounds);
+          // (an empty span makes a march that is done)
+          w.rays.push_back(make_march(ray.origin, ray.dir, std::max(0.0, span.enter),
+                                      span.empty() ? 0 : span.exit, o.step));
+        }
+      w.run(w.rays, occupancy, [&](std::uint32_t m, March& r, long k, double rho) {
+        if (rho <= 0) return true;
+        w.samples.push_back({m, r.enter + (double(k) + 0.5) * r.dt, r.dt, rho, r.transmittance});
+        for (int c = 0; c < 3; ++c) r.transmittance[c] *= std::exp(-rho * extinction[c] * r.dt);
+        return mean(r.transmittance) >= o.cutoff;
+      });
+      // 2. Shadow rays from every sample towards the light.
+      if (lit) {
+        w.shadows.clear();
+        for (const Sample& s : w.samples) {
+          const March& r = w.rays[s.ray];
+          const Vec3 p = r.origin + r.dir * s.t;
+          const Vec3 to_light =
+              light.directional ? -normalize(light.direction) : normalize(light.position - p);
+          const Span span = clip(Ray{p, to_light}, view.bounds);
+          double exit = span.empty() ? 0 : span.exit;
+          if (!light.directional) exit = std::min(exit, length(light.position - p));
+          w.shadows.push_back(make_march(p, to_light, 0, exit, o.step));
+        }
+        w.run(w.shadows, occupancy, [&](std::uint32_t, March& r, long, double rho) {
+          r.depth = r.depth + extinction * (rho * r.dt);
+          return mean(r.depth) < stop_depth;
+        });
+        for (std::size_t q = 0; q < w.samples.size(); ++q)
+          for (int c = 0; c < 3; ++c) w.samples[q].light[c] = std::exp(-w.shadows[q].depth[c]);
+      }
+      // 3. Each pixel's light: every step's source, constant over the step, integrated with
+      //    the step's own attenuation: ∫₀^dt e^(−σ_t·s) ds = (1 − e^(−σ_t·dt))/σ_t.
+      std::vector<Vec3> colour(w.rays.size());
+      std::vector<double> weight(w.rays.size(), 0), depth(w.rays.size(), 0);
+      for (const Sample& s : w.samples) {
+        Vec3 source = emitted * s.density;
+        for (int c = 0; c < 3; ++c) {
+          source[c] += s.density * scattering[c] *
+                       (light.intensity * s.light[c] * (lit ? 1 : 0) + light.ambient);
+          const double sigma = s.density * extinction[c];
+          const double kept = sigma * s.dt > 1e-12 ? (1 - std::exp(-sigma * s.dt)) / sigma : s.dt;
+          colour[s.ray][c] += s.transmittance[c] * kept * source[c];
+        }
+        Vec3 absorbed;
+        for (int c = 0; c < 3; ++c)
+          absorbed[c] = s.transmittance[c] * (1 - std::exp(-s.density * extinction[c] * s.dt));
+        weight[s.ray] += mean(absorbed), depth[s.ray] += mean(absorbed) * s.t;
+      }
+      const long evals = w.evaluations - before;
+      std::size_t q = 0;
+      for (int j = y0; j < y1; ++j)
+        for (int i = x0; i < x1; ++i, ++q) {
+          float* px = img.at(i, j);
+          px[R] = float(colour[q].x), px[G] = float(colour[q].y), px[B] = float(colour[q].z);
+          const double alpha = 1 - mean(w.rays[q].transmittance);
+          px[A] = float(alpha);
+          px[NX] = px[NY] = px[NZ] = 0;
+          px[Z] = weight[q] > 0 ? float(depth[q] / weight[q]) : 0.f;
+          // The tile's evaluations spread over its pixels: the shadow rays serve them all.
+          px[Evals] = float(double(evals) / double(w.rays.size()));
+          px[Status] = alpha > 0 ? 1.f : 0.f;
+        }
+      progress.advance();
+    });
+  }
+  RenderStats& st = result.stats;
+  for (const Worker& w : workers) st.evaluations += w.evaluations;
+  st.rays = long(o.width) * o.height;
+  for (int j = 0; j < o.height; ++j)
+    for (int i = 0; i < o.width; ++i) st.hits += img.at(i, j)[Status] > 0;
+  st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  st.threads = int(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+  return result;
+}
+
+}  // namespace asperity

@@ -1,0 +1,68 @@
+// Volumes: a participating medium whose density is a field, and asperity's renderer of it.
+//
+// The medium (one definition for every renderer; docs/volumes.md): at a point x the density
+// ρ(x) = clamp(density(x), 0, 1), and per colour channel
+//   σ_s = scale·ρ·c                      scattering (c: the scattering colour)
+//   σ_a = scale·ρ·(1 − c)·(1 − √a)       absorption (a: the absorption colour; black: σ_t = scale·ρ)
+//   σ_t = σ_s + σ_a                      extinction
+//   ε   = ρ·emission·e                   emitted radiance per unit length (e: its colour)
+// which is Blender's Principled Volume (its Color, Density, Absorption Color) with the emission
+// proportional to the density. Light: single scattering with an isotropic phase function, the
+// scene's one light arriving through the medium (shadow rays), no falloff for a point light,
+// as the surface shading has none; a light of intensity I scatters σ_s·I·T_light per unit
+// length (the phase function times 4π), the ambient term σ_s·ambient (unshadowed, as on
+// surfaces). Along a camera ray, L = ∫ T(t)·(σ_s·(I·T_light + ambient) + ε) dt, T the
+// transmittance from the eye.
+//
+// The renderer marches every ray in fixed steps (the span inside the bounds cut into equal
+// steps no longer than `step`), the density at each step's midpoint taken as constant over
+// it (its transmittance and source integrated exactly for that constant: a constant medium
+// is rendered exactly), and each shadow ray the same way towards the light. The error is the
+// midpoint rule's, O(step²) for a smooth density (docs/volumes.md measures it). Nothing is
+// random: the same scene gives the same image. Empty space is skipped exactly: cells of an
+// occupancy grid over the bounds whose density interval is ≤ 0 are never sampled. The
+// density goes through the batch evaluator (float).
+#pragma once
+
+#include "asperity/field/field.h"
+#include "asperity/image/image.h"
+#include "asperity/math/vec.h"
+#include "asperity/render/renderer.h"
+#include "asperity/render/view.h"
+
+namespace asperity {
+
+struct Medium {
+  Field density;  // ρ before the clamp; the renderers and exporters clamp it (clamped_density)
+  double scale = 1;                // σ_t per unit length at ρ = 1 (for a black absorption colour)
+  Vec3 color{0.8, 0.8, 0.8};       // the scattering colour c
+  Vec3 absorption_color{0, 0, 0};  // a
+  Vec3 emission_color{1, 1, 1};    // e
+  double emission = 0;             // radiance emitted per unit length at ρ = 1
+
+  // Per unit density: σ_s/ρ, σ_a/ρ, σ_t/ρ and ε/ρ.
+  Vec3 scattering() const { return color * scale; }
+  Vec3 absorption() const;
+  Vec3 extinction() const { return scattering() + absorption(); }
+  Vec3 emitted() const { return emission_color * emission; }
+  // clamp(density, 0, 1): the density every renderer uses.
+  Field clamped_density() const;
+};
+
+struct VolumeRenderOptions {
+  int width = 256, height = 256;
+  double step = 0.01;  // the longest march step, along camera and shadow rays
+  // A ray (camera or shadow) stops where its transmittance falls below this: what it leaves
+  // out is at most this share of what lies behind.
+  double cutoff = 1e-4;
+  int occupancy_divisions = 64;  // occupancy cells along the bounds' longest side
+  bool progress = false;
+};
+
+// The image in render_channel order: R G B the medium's radiance, A = 1 − transmittance
+// (the mean over the channels), Z the transmittance-weighted depth (where along the ray the
+// light it carries was scattered or emitted, weighted by 1 − T of each step), evals, status
+// (1 where A > 0). Throws std::invalid_argument for a step or size that cannot be.
+RenderResult render_volume(const Medium& medium, const View& view, const VolumeRenderOptions& o);
+
+}  // namespace asperity
