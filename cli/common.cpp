@@ -23,7 +23,9 @@ nlohmann::json vdb_stats_json(const VdbExportStats& s) {
           {"seconds", s.seconds},
           {"field_evaluations", s.samples},
           {"blocks_skipped", s.blocks_skipped},
-          {"blocks_sampled", s.blocks_sampled}};
+          {"blocks_sampled", s.blocks_sampled},
+          {"density_voxels", s.density_voxels},
+          {"density_evaluations", s.density_samples}};
 }
 
 const Field& named_field(const Scene& scene, const std::string& name) {
@@ -36,9 +38,12 @@ const Field& named_field(const Scene& scene, const std::string& name) {
 void print_vdb_stats(const std::string& path, const VdbExportStats& s) {
   std::fprintf(stderr,
                "export: %s: %ld active voxels, %.1f MB, %.2f s (%ld field evaluations; %ld of %ld "
-               "blocks skipped)\n",
+               "blocks skipped)%s\n",
                path.c_str(), s.active_voxels, s.file_bytes / 1e6, s.seconds, s.samples,
-               s.blocks_skipped, s.blocks_skipped + s.blocks_sampled);
+               s.blocks_skipped, s.blocks_skipped + s.blocks_sampled,
+               s.density_voxels ? (", density: " + std::to_string(s.density_voxels) + " voxels")
+                                      .c_str()
+                                : "");
 }
 
 nlohmann::json mesh_stats_json(double cell, const MeshExportStats& s) {

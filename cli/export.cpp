@@ -32,6 +32,7 @@ struct ExportArgs {
   bool render = false;
   int pov_threads = 0;  // POV-Ray's +WT; 0 = its default
   int sampled = 0;
+  int samples = 0;  // Blender: Cycles samples; 0 = 1 for surfaces, 64 for volumes
   double voxel = 0.01;
   double cell = 0;  // mesh: 0 = the bounds' longest side / 256
   bool quiet = false;
@@ -45,8 +46,12 @@ Scene with_voxel_fault(const Scene& scene, const std::string& field_name, const 
     throw UsageError("--fault for a volume export: half-voxel, not '" + a.fault + "'");
   Scene s = scene;
   const double d = a.voxel / 2;
-  s.fields[field_name] =
-      remap(scene.fields.at(field_name), Field::x() - d, Field::y() - d, Field::z() - d);
+  const auto shifted = [d](const Field& f) {
+    return remap(f, Field::x() - d, Field::y() - d, Field::z() - d);
+  };
+  s.fields[field_name] = shifted(scene.fields.at(field_name));
+  if (field_name == scene.render.field) s.surface = s.fields[field_name];
+  if (s.volume.density) s.volume.density = shifted(*s.volume.density);  // the medium moves too
   return s;
 }
 
@@ -65,6 +70,11 @@ int export_vdb_cmd(const ExportArgs& a) {
   o.voxel_size = a.voxel;
   o.scene = path;
   o.field = field_name;
+  try {
+    o.medium = scene_medium(scene);  // the density grid: [volume]'s, or a soft shell
+  } catch (const std::invalid_argument&) {
+    // a scene without a surface or a density: the level set alone
+  }
   try {
     const VdbExportStats st = export_vdb(f, scene.bounds, o, vdb);
     print_vdb_stats(vdb, st);
@@ -133,6 +143,7 @@ int export_blender_cmd(const ExportArgs& a) {
   }
   o.width = a.size.empty() ? scene.render.width : a.size[0];
   o.height = a.size.empty() ? scene.render.height : a.size[1];
+  o.samples = a.samples > 0 ? a.samples : o.blender_mode == "volume" ? 64 : 1;
   if (out_dir.empty()) out_dir = ".";
   const Scene exported = with_voxel_fault(scene, field_name, a);
   BlenderExport e;
@@ -275,7 +286,8 @@ std::vector<Command> add_export(CLI::App& app) {
   CLI::App* vdb =
       export_cmd->add_subcommand("vdb",
                                  "an OpenVDB file: a level set named 'surface' and a fog "
-                                 "volume named 'density'");
+                                 "volume named 'density' (the scene's [volume] density, "
+                                 "sampled; without one a soft shell of the surface)");
   vdb->add_option("scene", a->scene, "scene file (.toml)")->required();
   vdb->add_option("-o,--output", a->out, "folder to write <scene>.vdb into (default: .)");
   vdb->add_option("--field", a->field, "field to export (default: render.field)");
@@ -296,6 +308,10 @@ std::vector<Command> add_export(CLI::App& app) {
   blender->add_option("--blender-mode", a->blender_mode,
                       "surface (Blender's Volume to Mesh of the VDB's level set), mesh "
                       "(asperity's dual-contoured mesh with its exact normals) or volume (fog)");
+  blender->add_option("--samples", a->samples,
+                      "Cycles samples per pixel (default: 1 for surfaces, whose sample 0 is "
+                      "the pixel centre; 64 for volumes, whose scattering is sampled)")
+      ->check(CLI::Range(1, 65536));
   blender->add_option("--cell", a->cell, "mesh: cell size in scene units (default: --voxel)")
       ->check(CLI::PositiveNumber);
   blender->add_option("--mesh", a->reuse_mesh,

@@ -55,6 +55,7 @@ BlenderExport export_blender(const Scene& scene, const std::string& field_name,
     vo.voxel_size = o.voxel_size;
     vo.scene = scene.path;
     vo.field = field_name;
+    if (o.blender_mode == "volume") vo.medium = scene_medium(scene);
     e.vdb_stats = export_vdb(scene.fields.at(field_name), scene.bounds, vo, e.vdb);
   }
 
@@ -87,6 +88,14 @@ BlenderExport export_blender(const Scene& scene, const std::string& field_name,
         {"shadows", l.shadows}}},
       {"material", {{"color", vec(scene.material.color)}}},
   };
+  if (o.blender_mode == "volume") {
+    const Medium m = scene_medium(scene);
+    p["medium"] = {{"scale", m.scale},
+                   {"color", vec(m.color)},
+                   {"absorption_color", vec(m.absorption_color)},
+                   {"emission_color", vec(m.emission_color)},
+                   {"emission", m.emission}};
+  }
   write_file_atomically(e.params, p.dump(2) + "\n");
   write_file_atomically(e.script, kBlenderScript);
   return e;

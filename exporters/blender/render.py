@@ -179,15 +179,42 @@ else:
         volume_object.hide_render = True
         surface.data.materials.append(surface_material())
     else:
+        # asperity's medium (docs/volumes.md): Principled Volume has its scattering and
+        # absorption (Color, Density = scale × the density grid, Absorption Color); its own
+        # emission does not follow the density, so an Emission shader fed by the grid carries
+        # the medium's emission and the ambient term, σ_s·ambient, as on surfaces.
+        medium = params["medium"]
         material = bpy.data.materials.new("asperity_volume")
         material.use_nodes = True
-        nodes = material.node_tree.nodes
+        nodes, links = material.node_tree.nodes, material.node_tree.links
         nodes.clear()
         output = nodes.new("ShaderNodeOutputMaterial")
         principled = nodes.new("ShaderNodeVolumePrincipled")
-        principled.inputs["Color"].default_value = (*params["material"]["color"], 1.0)
-        principled.inputs["Density"].default_value = params.get("density_scale", 50.0)
-        material.node_tree.links.new(principled.outputs["Volume"], output.inputs["Volume"])
+        principled.inputs["Color"].default_value = (*medium["color"], 1.0)
+        principled.inputs["Density"].default_value = medium["scale"]
+        principled.inputs["Density Attribute"].default_value = params["grid"]
+        principled.inputs["Absorption Color"].default_value = (*medium["absorption_color"], 1.0)
+        principled.inputs["Anisotropy"].default_value = 0.0
+        principled.inputs["Emission Strength"].default_value = 0.0
+        ambient = params["light"]["ambient"] * medium["scale"]
+        glow = [medium["emission"] * e + ambient * c
+                for e, c in zip(medium["emission_color"], medium["color"])]
+        density = nodes.new("ShaderNodeAttribute")
+        density.attribute_name = params["grid"]
+        # On camera rays only: Cycles would also gather the glow along a scattered ray, a
+        # second bounce that asperity's single scattering does not have.
+        path = nodes.new("ShaderNodeLightPath")
+        camera_only = nodes.new("ShaderNodeMath")
+        camera_only.operation = "MULTIPLY"
+        links.new(density.outputs["Fac"], camera_only.inputs[0])
+        links.new(path.outputs["Is Camera Ray"], camera_only.inputs[1])
+        emission = nodes.new("ShaderNodeEmission")
+        emission.inputs["Color"].default_value = (*glow, 1.0)
+        links.new(camera_only.outputs["Value"], emission.inputs["Strength"])
+        add = nodes.new("ShaderNodeAddShader")
+        links.new(principled.outputs["Volume"], add.inputs[0])
+        links.new(emission.outputs["Emission"], add.inputs[1])
+        links.new(add.outputs["Shader"], output.inputs["Volume"])
         volume.materials.append(material)
 
 # ---- the camera: asperity's primary rays ------------------------------------------------------
@@ -220,22 +247,27 @@ world = bpy.data.worlds.new("asperity_world")
 world.use_nodes = True
 background = world.node_tree.nodes["Background"]
 scene.world = world
-if mode == "shaded":
+volume_mode = params["blender_mode"] == "volume"
+if mode == "shaded" or volume_mode:
     light = params["light"]
     background.inputs["Strength"].default_value = 0.0  # the ambient term is the material's emission
     if light["directional"]:
         sun = bpy.data.lights.new("asperity_sun", "SUN")
-        sun.energy = light["intensity"] * math.pi  # Blender's sun: irradiance π·E for a Lambert albedo
+        # Blender's sun gives irradiance = its strength: π·I makes a Lambert surface of
+        # albedo ρ as bright as asperity's ρ·I; 4π·I makes the isotropic phase function
+        # (1/4π) scatter σ_s·I, as asperity's medium does.
+        sun.energy = light["intensity"] * (4 if volume_mode else 1) * math.pi
         sun.angle = 0.0
         sun_object = bpy.data.objects.new("asperity_sun", sun)
         direction = mathutils.Vector(light["direction"]).normalized()
         sun_object.rotation_euler = direction.to_track_quat("-Z", "Y").to_euler()
     else:
         point = bpy.data.lights.new("asperity_light", "POINT")
-        point.energy = light["intensity"] * 4 * math.pi * 100
+        point.energy = light["intensity"] * (4 if volume_mode else 1) * 4 * math.pi * 100
         sun_object = bpy.data.objects.new("asperity_light", point)
         sun_object.location = light["position"]
-    sun_object.data.cycles.cast_shadow = light["shadows"]
+    # A medium always shadows itself (asperity's shadow rays); surfaces as the scene says.
+    sun_object.data.cycles.cast_shadow = light["shadows"] or volume_mode
     scene.collection.objects.link(sun_object)
 else:
     background.inputs["Strength"].default_value = 0.0

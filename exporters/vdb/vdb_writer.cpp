@@ -1,11 +1,11 @@
 #include "asperity/vdb/vdb_writer.h"
 
 #include <openvdb/openvdb.h>
-#include <openvdb/tools/LevelSetUtil.h>
 #include <openvdb/tools/SignedFloodFill.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -19,6 +19,86 @@
 #include "asperity/util/files.h"
 
 namespace asperity {
+
+namespace {
+
+// The medium's clamped density at every voxel centre of the 8³ blocks whose density interval
+// may exceed 0 (batch evaluator, float); voxels of density 0 stay inactive (background 0).
+openvdb::FloatGrid::Ptr sample_density(const Medium& medium, const Box& bounds, double h,
+                                       const VdbExportOptions& o, VdbExportStats& st) {
+  const Field density = medium.clamped_density();
+  const Tape tape = compile(density);
+  const Vec3 size = bounds.size();
+  const long n[3] = {long(std::ceil(size.x / h)) + 1, long(std::ceil(size.y / h)) + 1,
+                     long(std::ceil(size.z / h)) + 1};
+  constexpr long B = 8;
+  const long nb[3] = {(n[0] + B - 1) / B, (n[1] + B - 1) / B, (n[2] + B - 1) / B};
+  struct Local {
+    openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(0.f);
+    std::vector<float> x, y, z, f;
+    long samples = 0;
+    float lo = INFINITY, hi = -INFINITY;
+  };
+  tbb::enumerable_thread_specific<Local> locals;
+  tbb::enumerable_thread_specific<PointEvaluator> evaluators([&] { return PointEvaluator(tape); });
+  tbb::enumerable_thread_specific<BatchEvaluator> batches([&] { return BatchEvaluator(tape); });
+  const auto world = [&](long i, long j, long k) {
+    return bounds.lo + Vec3{double(i), double(j), double(k)} * h;
+  };
+  tbb::parallel_for(0L, nb[0] * nb[1] * nb[2], [&](long b) {
+    Local& local = locals.local();
+    const long i0 = (b % nb[0]) * B, j0 = ((b / nb[0]) % nb[1]) * B, k0 = (b / (nb[0] * nb[1])) * B;
+    const long i1 = std::min(i0 + B, n[0]), j1 = std::min(j0 + B, n[1]), k1 = std::min(k0 + B, n[2]);
+    if (evaluators.local().interval(Box{world(i0, j0, k0), world(i1 - 1, j1 - 1, k1 - 1)}).hi <= 0)
+      return;
+    local.x.clear(), local.y.clear(), local.z.clear();
+    for (long k = k0; k < k1; ++k)
+      for (long j = j0; j < j1; ++j)
+        for (long i = i0; i < i1; ++i) {
+          const Vec3 p = world(i, j, k);
+          local.x.push_back(float(p.x)), local.y.push_back(float(p.y)), local.z.push_back(float(p.z));
+        }
+    local.f.resize(local.x.size());
+    batches.local().values(local.x.data(), local.y.data(), local.z.data(), local.f.data(),
+                           local.x.size());
+    local.samples += long(local.x.size());
+    auto acc = local.grid->getAccessor();
+    std::size_t q = 0;
+    for (long k = k0; k < k1; ++k)
+      for (long j = j0; j < j1; ++j)
+        for (long i = i0; i < i1; ++i, ++q) {
+          const float v = std::clamp(local.f[q], 0.f, 1.f);
+          if (v > 0) {
+            acc.setValue(openvdb::Coord(int(i), int(j), int(k)), v);
+            local.lo = std::min(local.lo, v), local.hi = std::max(local.hi, v);
+          }
+        }
+  });
+  openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(0.f);
+  float lo = INFINITY, hi = -INFINITY;
+  for (Local& l : locals) {
+    grid->tree().merge(l.grid->tree(), openvdb::MERGE_ACTIVE_STATES);
+    st.density_samples += l.samples, lo = std::min(lo, l.lo), hi = std::max(hi, l.hi);
+  }
+  grid->setTransform(openvdb::math::Transform::createLinearTransform(h));
+  grid->transform().postTranslate(openvdb::Vec3d(bounds.lo.x, bounds.lo.y, bounds.lo.z));
+  grid->setGridClass(openvdb::GRID_FOG_VOLUME);
+  grid->setName("density");
+  const auto colour = [](Vec3 c) { return openvdb::Vec3DMetadata(openvdb::Vec3d(c.x, c.y, c.z)); };
+  grid->insertMeta("asperity_scene", openvdb::StringMetadata(o.scene));
+  grid->insertMeta("asperity_voxel_size", openvdb::DoubleMetadata(h));
+  grid->insertMeta("asperity_density_scale", openvdb::DoubleMetadata(medium.scale));
+  grid->insertMeta("asperity_density_min", openvdb::DoubleMetadata(grid->activeVoxelCount() ? lo : 0));
+  grid->insertMeta("asperity_density_max", openvdb::DoubleMetadata(grid->activeVoxelCount() ? hi : 0));
+  grid->insertMeta("asperity_color", colour(medium.color));
+  grid->insertMeta("asperity_absorption_color", colour(medium.absorption_color));
+  grid->insertMeta("asperity_emission_color", colour(medium.emission_color));
+  grid->insertMeta("asperity_emission", openvdb::DoubleMetadata(medium.emission));
+  st.density_voxels = long(grid->activeVoxelCount());
+  return grid;
+}
+
+}  // namespace
 
 VdbExportStats export_vdb(const Field& f, const Box& bounds, const VdbExportOptions& o,
                           const std::string& path) {
@@ -122,13 +202,12 @@ VdbExportStats export_vdb(const Field& f, const Box& bounds, const VdbExportOpti
   grid->insertMeta("asperity_voxel_size", openvdb::DoubleMetadata(h));
   grid->insertMeta("asperity_lipschitz", openvdb::DoubleMetadata(lambda));
 
-  openvdb::FloatGrid::Ptr fog = grid->deepCopy();
-  openvdb::tools::sdfToFogVolume(*fog);
-  fog->setName("density");
+  openvdb::GridPtrVec grids{grid};
+  if (o.medium) grids.push_back(sample_density(*o.medium, bounds, h, o, st));
 
   write_through_temporary(path, [&](const std::string& temporary) {
     openvdb::io::File file(temporary);
-    file.write({grid, fog});
+    file.write(grids);
     file.close();
   });
   st.active_voxels = long(grid->activeVoxelCount());

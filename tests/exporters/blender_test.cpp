@@ -113,6 +113,7 @@ TEST(VdbExport, GridsCarryClassNamesAndMetadata) {
   o.voxel_size = 0.05;
   o.scene = s.path;
   o.field = "surface";
+  o.medium = scene_medium(s);  // the default: a soft shell of the sphere
   const VdbExportStats st = export_vdb(*s.surface, s.bounds, o, path.string());
   EXPECT_GT(st.blocks_skipped, 0) << "blocks far from the surface are skipped";
   openvdb::initialize();
@@ -128,6 +129,28 @@ TEST(VdbExport, GridsCarryClassNamesAndMetadata) {
   EXPECT_EQ(density->getName(), "density");
   EXPECT_EQ(density->getGridClass(), openvdb::GRID_FOG_VOLUME);
   EXPECT_EQ(surface->metaValue<double>("asperity_voxel_size"), 0.05);
+  EXPECT_EQ(density->metaValue<double>("asperity_density_scale"), o.medium->scale);
+  EXPECT_EQ(density->metaValue<double>("asperity_density_max"), 1);
+  // The density grid is the medium's clamped density at the voxel centres (float), active
+  // wherever it is above 0, which the interval pruning must not lose.
+  {
+    PointEvaluator rho(compile(o.medium->clamped_density()));
+    const auto dacc = density->getConstAccessor();
+    double worst = 0;
+    long checked = 0, missing = 0;
+    for (double x = -1.4; x <= 1.4; x += 0.0371)
+      for (double y = -1.4; y <= 1.4; y += 0.0413) {
+        const openvdb::Coord c = openvdb::Coord::round(density->worldToIndex({x, y, 0.3}));
+        const openvdb::Vec3d w = density->indexToWorld(c);
+        const double exact = rho.value({w.x(), w.y(), w.z()});
+        worst = std::max(worst, std::abs(double(dacc.getValue(c)) - exact));
+        missing += exact > 1e-5 && !dacc.isValueOn(c);  // (float may round a trace to 0)
+        ++checked;
+      }
+    EXPECT_GT(checked, 4000);
+    EXPECT_LT(worst, 1e-5) << "the density grid should hold the sampled density";
+    EXPECT_EQ(missing, 0) << "voxels with density that the export left inactive";
+  }
   EXPECT_EQ(surface->metaValue<std::string>("asperity_field"), "surface");
   // Voxel centres at index positions: the value at the sphere's centre is −1 (inside, beyond
   // the band: −half-width·voxel), and on the surface near 0.
