@@ -33,6 +33,7 @@ struct ExportArgs {
   int pov_threads = 0;  // POV-Ray's +WT; 0 = its default
   int sampled = 0;
   int samples = 0;  // Blender: Cycles samples; 0 = 1 for surfaces, 64 for volumes
+  int media_samples = 0;  // POV-Ray: media samples per ray (--mode volume); 0 = 64
   double voxel = 0.01;
   double cell = 0;  // mesh: 0 = the bounds' longest side / 256
   bool quiet = false;
@@ -180,7 +181,7 @@ int export_pov(const ExportArgs& a) {
   named_field(scene, field_name);
   PovExportOptions o;
   try {
-    o.mode = parse_mode(a.mode);
+    o.mode = parse_mode(a.mode, kPovModes);
   } catch (const std::invalid_argument& e) {
     throw UsageError(std::string("--mode: ") + e.what());
   }
@@ -189,6 +190,12 @@ int export_pov(const ExportArgs& a) {
   o.height = a.size.empty() ? scene.render.height : a.size[1];
   const std::string stem = safe_file_stem(path);
   o.sampled_resolution = a.sampled;
+  if (a.media_samples > 0) {
+    if (o.mode != Mode::Volume) throw UsageError("--media-samples is for --mode volume");
+    o.media_samples = a.media_samples;
+  }
+  if (o.mode == Mode::Volume && a.sampled)
+    throw UsageError("--mode volume writes the density as functions; --sampled is for surfaces");
   if (a.fault == "mirror-camera")
     o.test_mirror_camera = true;
   else if (!a.fault.empty())
@@ -263,8 +270,13 @@ std::vector<Command> add_export(CLI::App& app) {
   pov->add_option("-o,--output", a->out, "folder to write <scene>.pov into (default: .)");
   pov->add_option("--field", a->field, "field to export as the surface (default: render.field)");
   pov->add_option("--mode", a->mode,
-                  "shaded (light and material), normal or depth (flat, for comparison)");
+                  "shaded (light and material), normal or depth (flat, for comparison), or "
+                  "volume (the scene's [volume] medium as POV-Ray media)");
   pov->add_option("--size", a->size, "image size the export is set up for: W H")->expected(2);
+  pov->add_option("--media-samples", a->media_samples,
+                  "--mode volume: POV-Ray media samples along each ray's span in the bounds "
+                  "(default 64; the error falls as 1/samples)")
+      ->check(CLI::Range(1, 100000));
   pov->add_flag("--render", a->render, "also run POV-Ray on it (writes <scene>.png next to it)");
   pov->add_option("--pov-threads", a->pov_threads,
                   "POV-Ray's render threads (default: one per core). Its isosurface ray cache "

@@ -88,6 +88,7 @@ double heat_full_scale(Mode m) {
     case Mode::Shaded: return 0.1;  // |ΔRGB| of 0.1: a clearly visible shading difference
     case Mode::Normal: return 5;    // degrees
     case Mode::Depth: return 0.01;  // 1 % of the ray length
+    case Mode::Volume: return 0.1;  // as shaded
     case Mode::Evals:
     case Mode::Status: break;  // not compared
   }

@@ -11,6 +11,7 @@ const char* mode_name(Mode mode) {
     case Mode::Depth: return "depth";
     case Mode::Evals: return "evals";
     case Mode::Status: return "status";
+    case Mode::Volume: return "volume";
   }
   return "?";
 }

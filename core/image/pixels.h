@@ -5,6 +5,7 @@
 //   shaded  R G B lit by the scene's light, A = coverage
 //   normal  R G B = n·½ + ½ (world space), A = coverage
 //   depth   the ray distance t from the eye
+//   volume  R G B the scene's medium lit by its light (render/volume.h), A = 1 − transmittance
 //   evals   asperity only: field evaluations per pixel
 //   status  asperity only: 0 miss, 1 hit, 2 step cap
 #pragma once
@@ -15,12 +16,14 @@
 
 namespace asperity {
 
-enum class Mode { Shaded, Normal, Depth, Evals, Status };
+enum class Mode { Shaded, Normal, Depth, Evals, Status, Volume };
 
 // The modes every renderer can produce and the harness compares.
 inline constexpr Mode kComparedModes[] = {Mode::Shaded, Mode::Normal, Mode::Depth};
 inline constexpr Mode kAllModes[] = {Mode::Shaded, Mode::Normal, Mode::Depth, Mode::Evals,
                                      Mode::Status};
+// What the POV-Ray export writes: the compared modes, and the scene's medium.
+inline constexpr Mode kPovModes[] = {Mode::Shaded, Mode::Normal, Mode::Depth, Mode::Volume};
 
 const char* mode_name(Mode mode);
 // One of `allowed` by its name; throws std::invalid_argument("unknown <what> 'x' (a, b or c)").

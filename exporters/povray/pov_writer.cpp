@@ -202,6 +202,38 @@ std::string comment(const std::string& text) {
 
 }  // namespace
 
+// asperity's camera (docs/renderers.md).
+std::string camera_text(const Camera& c, int width, int height, bool mirrored) {
+  std::ostringstream os;
+  const double aspect = double(width) / height;
+  os << "// asperity's primary rays: a right-handed scene needs the negated right vector\n";
+  const char* right = mirrored ? " right x*" : " right -x*";
+  if (c.orthographic) {
+    os << "camera { orthographic location " << vec(c.eye) << right << pov_number(c.ortho_width)
+       << " up y*" << pov_number(c.ortho_width / aspect) << " sky " << vec(c.up) << " look_at "
+       << vec(c.look_at) << " }\n";
+  } else {
+    os << "camera { perspective location " << vec(c.eye) << right << pov_number(aspect)
+       << " up y sky " << vec(c.up) << " angle " << pov_number(c.fov_degrees) << " look_at "
+       << vec(c.look_at) << " }\n";
+  }
+  return os.str();
+}
+
+// The scene's light: a parallel light from far along its direction, or a point light.
+std::string light_text(const Scene& scene, const std::string& extra) {
+  const Light& l = scene.light;
+  std::ostringstream os;
+  if (l.directional)
+    os << "light_source { " << vec(scene.camera.look_at - normalize(l.direction) * 100)
+       << " color rgb " << pov_number(l.intensity) << " parallel point_at "
+       << vec(scene.camera.look_at) << extra << " }\n";
+  else
+    os << "light_source { " << vec(l.position) << " color rgb " << pov_number(l.intensity) << extra
+       << " }\n";
+  return os.str();
+}
+
 double pov_depth_scale(const Scene& scene) {
   // Farther than any point of the bounds from the eye, so that t / scale < 1.
   double far = 0;
@@ -227,9 +259,10 @@ Vec3 decode_pov_normal(float r, float g, float b) {
 
 std::string export_pov_scene(const Scene& scene, const std::string& surface_name,
                              const PovExportOptions& o, DensityGrid* grid) {
+  if (o.mode == Mode::Volume) return export_pov_volume(scene, o);
   if (o.mode == Mode::Evals || o.mode == Mode::Status)
     throw std::invalid_argument(std::string("POV-Ray has no ") + mode_name(o.mode) +
-                                " mode (shaded, normal or depth)");
+                                " mode (shaded, normal, depth or volume)");
   const Field& surface = scene.fields.at(surface_name);
   const double lambda = lipschitz_bound(surface, scene.bounds);
   std::string function_text, surface_id;
@@ -307,28 +340,9 @@ std::string export_pov_scene(const Scene& scene, const std::string& surface_name
   os << function_text << "\n";
 
   const Camera& c = scene.camera;
-  const double aspect = double(o.width) / o.height;
-  os << "// asperity's primary rays: a right-handed scene needs the negated right vector\n";
-  const char* right = o.test_mirror_camera ? " right x*" : " right -x*";
-  if (c.orthographic) {
-    os << "camera { orthographic location " << vec(c.eye) << right << pov_number(c.ortho_width)
-       << " up y*" << pov_number(c.ortho_width / aspect) << " sky " << vec(c.up) << " look_at "
-       << vec(c.look_at) << " }\n";
-  } else {
-    os << "camera { perspective location " << vec(c.eye) << right << pov_number(aspect)
-       << " up y sky " << vec(c.up) << " angle " << pov_number(c.fov_degrees) << " look_at "
-       << vec(c.look_at) << " }\n";
-  }
+  os << camera_text(c, o.width, o.height, o.test_mirror_camera);
   const Light& l = scene.light;
-  if (o.mode == Mode::Shaded) {
-    if (l.directional)
-      os << "light_source { " << vec(c.look_at - normalize(l.direction) * 100) << " color rgb "
-         << pov_number(l.intensity) << " parallel point_at " << vec(c.look_at)
-         << (l.shadows ? "" : " shadowless") << " }\n";
-    else
-      os << "light_source { " << vec(l.position) << " color rgb " << pov_number(l.intensity)
-         << (l.shadows ? "" : " shadowless") << " }\n";
-  }
+  if (o.mode == Mode::Shaded) os << light_text(scene, l.shadows ? "" : " shadowless");
   os << "\nisosurface {\n  function { " << surface_id << "(x, y, z) }\n";
   os << "  contained_by { box { " << vec(scene.bounds.lo) << ", " << vec(scene.bounds.hi)
      << " } }\n";
@@ -349,7 +363,8 @@ std::string export_pov_scene(const Scene& scene, const std::string& surface_name
      << "\n";
   switch (o.mode) {
     case Mode::Evals:
-    case Mode::Status: break;  // refused above
+    case Mode::Status:
+    case Mode::Volume: break;  // refused or written above
     case Mode::Shaded:
       os << "  texture { pigment { rgb " << vec(scene.material.color) << " } finish { ambient "
          << pov_number(l.ambient) << " diffuse 1 } }\n";
@@ -382,6 +397,50 @@ std::string export_pov_scene(const Scene& scene, const std::string& surface_name
     }
   }
   os << "}\n";
+  return os.str();
+}
+
+std::string export_pov_volume(const Scene& scene, const PovExportOptions& o) {
+  if (o.sampled_resolution > 0)
+    throw std::invalid_argument("a volume is exported as functions, not sampled");
+  if (!(o.media_samples >= 1)) throw std::invalid_argument("media samples must be at least 1");
+  const Medium m = scene_medium(scene);
+  // The clamped density as a function; the scene's named fields it reaches become functions.
+  PovFunctionWriter functions;
+  for (const std::string& name : scene.field_order)
+    functions.name(scene.fields.at(name), pov_identifier(name));
+  const Field density = m.clamped_density();
+  functions.count(density);
+  const std::string density_id = functions.declare(density);
+  const Vec3 scattering = m.scattering(), absorption = m.absorption();
+  // The ambient term σ_s·ambient, unshadowed, is emission (as on surfaces); POV-Ray's media
+  // scale emission, absorption and scattering by the density.
+  const Vec3 emission = m.emitted() + scattering * scene.light.ambient;
+
+  std::ostringstream os;
+  os << comment("Generated by asperity from " + scene.path + ": the scene's medium.");
+  if (!scene.title.empty()) os << comment(scene.title);
+  os << comment("Render: povray +I<this file> +O<out>.png +W" + std::to_string(o.width) + " +H" +
+                std::to_string(o.height) + " -D -A +FN16 File_Gamma=1.0 +UA");
+  os << "#version 3.7;\nglobal_settings { assumed_gamma 1.0 ambient_light 0 }\n\n";
+  os << functions.text() << "\n";
+  os << camera_text(scene.camera, o.width, o.height, o.test_mirror_camera);
+  // media_attenuation: the light reaches each sample through the medium (shadow rays).
+  os << light_text(scene, " media_attenuation on media_interaction on");
+  os << "\n// The medium (docs/volumes.md): σ_s = scale·ρ·c, σ_a = scale·ρ·(1 − c)(1 − √a),\n"
+        "// emission ρ·(emission·e + σ_s/ρ·ambient); POV-Ray's isotropic scattering matches\n"
+        "// asperity's (measured on a constant slab: docs/volumes.md). Method 3 samples each\n"
+        "// ray's span in the box "
+     << o.media_samples << " times (adaptively, no jitter: the same image every run).\n";
+  os << "box { " << vec(scene.bounds.lo) << ", " << vec(scene.bounds.hi) << "\n";
+  os << "  pigment { rgbt 1 } hollow\n";
+  os << "  interior { media {\n";
+  os << "    method 3 intervals 1 samples " << o.media_samples << " jitter 0\n";
+  os << "    scattering { 1, rgb " << vec(scattering) << " extinction 1 }\n";
+  os << "    absorption rgb " << vec(absorption) << "\n";
+  os << "    emission rgb " << vec(emission) << "\n";
+  os << "    density { function { " << density_id << "(x, y, z) } }\n";
+  os << "  } }\n}\n";
   return os.str();
 }
 

@@ -29,10 +29,11 @@ namespace asperity {
 struct DensityGrid;
 
 struct PovExportOptions {
-  Mode mode = Mode::Shaded;  // one of kComparedModes
+  Mode mode = Mode::Shaded;  // one of kComparedModes, or Volume (the scene's medium as media)
   int width = 256, height = 256;
   double max_gradient = 0;  // 0: the Lipschitz bound over the scene bounds
   double accuracy = 0;      // 0: the scene's render.accuracy
+  int media_samples = 64;   // Volume: samples along each ray's span in the container
   // Sampled export (povray/df3.h): the field on a grid of this many samples along the
   // bounds' longest side, read back by POV-Ray from `df3_file` (a plain file name, written
   // next to the .pov). 0: export the field as functions.
@@ -94,6 +95,11 @@ class PovFunctionWriter {
 // export, `grid` receives the samples that the caller writes to options.df3_file.
 std::string export_pov_scene(const Scene& scene, const std::string& surface_name,
                              const PovExportOptions& options, DensityGrid* grid = nullptr);
+
+// The scene's medium (render/volume.h) as POV-Ray media: a hollow box of the bounds whose
+// interior's density is the clamped density function, scattering, absorption and emission
+// as asperity's, lit by the scene's light through the medium.
+std::string export_pov_volume(const Scene& scene, const PovExportOptions& options);
 
 // Depth in the PNG's R and G channels (Mode::Depth): v = t / depth_scale split into a
 // high and a low 16-bit part; decode_pov_depth inverts it.

@@ -165,6 +165,64 @@ INSTANTIATE_TEST_SUITE_P(Bundled, PovRender,
                          ::testing::ValuesIn(test::bundled_scenes_with_a_surface()),
                          [](const auto& info) { return test::scene_test_name(info.param); });
 
+// POV-Ray's media on a constant slab lit from the front (the scene of VolumeRender's
+// closed-form test): the same medium in POV-Ray's terms. Its transmittance is exact; its
+// light converges to the closed form as 1/samples (its media steps add each interval's
+// source unattenuated within the interval), and it converges to the same number as
+// asperity's: the conventions (isotropic phase, light colour = I) agree.
+TEST(PovMedia, ConstantSlabConvergesToTheClosedForm) {
+  const Scene s = parse_scene(R"toml(
+[fields]
+surface = "box(size = [2, 2, 0.5])"
+[volume]
+density = "clamp(2 - surface, 0, 1)"
+scale = 4
+color = [0.8, 0.5, 0.2]
+emission = 0.5
+[camera]
+eye = [0, 0, 5]
+look_at = [0, 0, 0]
+projection = "orthographic"
+width = 1.5
+[light]
+direction = [0, 0, -1]
+ambient = 0.1
+[bounds]
+min = [-1, -1, -0.25]
+max = [1, 1, 0.25]
+)toml",
+                              "slab.toml");
+  // σ_t = 4 (black absorption colour), σ_s = 4c, d = 0.5: L = c·(1 − e^(−2σd))/2 from the
+  // light, (0.1·4c + 0.5)·(1 − e^(−σd))/σ from the ambient and the emission.
+  const double sigma = 4, d = 0.5, decay = 1 - std::exp(-sigma * d);
+  const Vec3 c{0.8, 0.5, 0.2};
+  double previous = INFINITY;
+  const fs::path dir = temp_dir("media");
+  for (int samples : {8, 32}) {
+    PovExportOptions o;
+    o.mode = Mode::Volume;
+    o.width = o.height = 4;
+    o.media_samples = samples;
+    std::ofstream(dir / "slab.pov") << export_pov_scene(s, "surface", o);
+    const PovRun pov = run_povray((dir / "slab.pov").string(), (dir / "slab.png").string(), 4, 4,
+                                  {.timeout_seconds = 120, .threads = 1});
+    const float* p = pov.image.at(2, 1);
+    EXPECT_NEAR(p[3], decay, 2e-5) << "alpha = 1 − e^(−σd) (16-bit PNG)";
+    double error = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double exact = c[k] * (1 - std::exp(-2 * sigma * d)) / 2 +
+                           (0.1 * sigma * c[k] + 0.5) * decay / sigma;
+      error = std::max(error, std::abs(p[k] - exact) / exact);
+    }
+    std::printf("POV-Ray media, %d samples: largest relative error %.4f\n", samples, error);
+    // Measured 0.27 at 8 samples, 0.078 at 32: a first-order error of about 2.5/samples.
+    EXPECT_LT(error, 3.5 / samples) << samples << " samples";
+    EXPECT_LT(error, previous / 3) << "a fourfold sample count must cut the error near fourfold";
+    previous = error;
+  }
+  fs::remove_all(dir);
+}
+
 TEST(PovRunner, MissingPovRayIsAClearError) {
   const fs::path dir = temp_dir("missing");
   std::ofstream(dir / "a.pov") << "camera { location <0,0,-1> look_at 0 }\n";
