@@ -1,5 +1,6 @@
 // Render time and field evaluations per pixel for each tracer on the hypertexture sphere at
-// 512² (all cores), and how the default tracer scales with pixels and threads:
+// 512² (all cores), how the default tracer scales with pixels and threads, and the volume
+// renderer on the hypertexture's medium:
 //   build/bench/render_bench --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 // ASPERITY_SCENES overrides the scene folder (default: the source tree's scenes/).
 #include <benchmark/benchmark.h>
@@ -9,6 +10,7 @@
 #include <tbb/global_control.h>
 
 #include "asperity/render/renderer.h"
+#include "asperity/render/volume.h"
 #include "asperity/scene/scene.h"
 
 namespace {
@@ -98,6 +100,24 @@ BENCHMARK(BM_Scaling)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(2);
+
+// The volume renderer (render/volume.h) on the scene's medium, at the scene's step.
+void BM_Volume(benchmark::State& state, const std::string& scene_name) {
+  const Scene scene = load_scene(scene_path(scene_name));
+  VolumeRenderOptions o;
+  o.width = o.height = 512;
+  o.step = volume_step(scene);
+  const Medium medium = scene_medium(scene);
+  RenderStats stats;
+  for (auto _ : state) stats = render_volume(medium, scene.view(), o).stats;
+  state.counters["evals_per_pixel"] = stats.evaluations_per_pixel(long(o.width) * o.height);
+  state.counters["step"] = o.step;
+}
+BENCHMARK_CAPTURE(BM_Volume, hypertexture_sphere, "hypertexture-sphere")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->Repetitions(3)
+    ->UseRealTime();
 
 }  // namespace
 
