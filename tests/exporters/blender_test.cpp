@@ -14,6 +14,7 @@
 #include "asperity/fractal/fields.h"
 #include "asperity/image/compare.h"
 #include "asperity/render/renderer.h"
+#include "asperity/render/volume.h"
 #include "asperity/scene/scene.h"
 #include "support.h"
 
@@ -216,6 +217,84 @@ TEST_P(BlenderBundled, RendersFromItsExport) {
 INSTANTIATE_TEST_SUITE_P(Bundled, BlenderBundled,
                          ::testing::ValuesIn(test::bundled_scenes_with_a_surface()),
                          [](const auto& info) { return test::scene_test_name(info.param); });
+
+// The scene's medium in Blender (Principled Volume on the sampled density) against asperity's
+// volume render: the same transmittance, the scene's colour, and the lit side brighter.
+struct VolumeAgreement {
+  double alpha_mean_abs = 0, psnr = 0;
+  Vec3 mean_a, mean_b;  // mean R G B
+  double lit_over_shadow_a = 0,
+         lit_over_shadow_b = 0;  // luminance of the lit quadrant / the opposite
+};
+
+VolumeAgreement volume_agreement(const Scene& s, double scale_factor, int size, int samples) {
+  Scene exported = s;
+  exported.volume.scale = scene_medium(s).scale * scale_factor;
+  BlenderExportOptions o;
+  o.blender_mode = "volume";
+  const Vec3 b = s.bounds.size();
+  o.voxel_size = std::max({b.x, b.y, b.z}) / 256;  // the harness's default voxel
+  o.width = o.height = size;
+  o.samples = samples;
+  const fs::path dir =
+      fs::temp_directory_path() / ("asperity-blender-volume-" + std::to_string(getpid()));
+  const BlenderRun blender =
+      run_blender(export_blender(exported, "surface", o, dir.string(), "v"), 300);
+  fs::remove_all(dir);
+  VolumeRenderOptions vo;
+  vo.width = vo.height = size;
+  vo.step = volume_step(s);
+  const RenderResult ours = render_volume(scene_medium(s), s.view(), vo);
+  VolumeAgreement a;
+  double squared = 0, lit[2] = {0, 0}, shadow[2] = {0, 0};
+  for (int j = 0; j < size; ++j)
+    for (int i = 0; i < size; ++i) {
+      const float *p = ours.image.at(i, j), *q = blender.image.at(i, j);
+      a.alpha_mean_abs += std::abs(p[3] - q[3]);
+      for (int k = 0; k < 3; ++k) {
+        squared += (p[k] - q[k]) * (p[k] - q[k]);
+        a.mean_a[k] += p[k], a.mean_b[k] += q[k];
+      }
+      // The light comes from +x, +y (the image's upper right); its opposite is the lower left.
+      const bool upper_right = i >= size / 2 && j < size / 2,
+                 lower_left = i < size / 2 && j >= size / 2;
+      for (int r = 0; r < 2; ++r) {
+        const float* px = r == 0 ? p : q;
+        const double y = 0.2126 * px[0] + 0.7152 * px[1] + 0.0722 * px[2];
+        if (upper_right) lit[r] += y;
+        if (lower_left) shadow[r] += y;
+      }
+    }
+  const double n = double(size) * size;
+  a.alpha_mean_abs /= n;
+  a.mean_a = a.mean_a * (1 / n), a.mean_b = a.mean_b * (1 / n);
+  a.psnr = 10 * std::log10(1 / (squared / (3 * n)));
+  a.lit_over_shadow_a = lit[0] / shadow[0], a.lit_over_shadow_b = lit[1] / shadow[1];
+  return a;
+}
+
+TEST(BlenderVolume, HypertextureShowsTheScenesColourAndLight) {
+  const Scene s = load_scene(test::source_path("scenes/hypertexture-cloud.toml"));
+  const VolumeAgreement a = volume_agreement(s, 1, 48, 32);
+  std::printf(
+      "Blender volume vs asperity: alpha mean |Δ| %.4f, colour PSNR %.1f dB, mean RGB asperity "
+      "%.4f %.4f %.4f, Blender %.4f %.4f %.4f; lit/shadowed quadrant %.2f and %.2f\n",
+      a.alpha_mean_abs, a.psnr, a.mean_a.x, a.mean_a.y, a.mean_a.z, a.mean_b.x, a.mean_b.y,
+      a.mean_b.z, a.lit_over_shadow_a, a.lit_over_shadow_b);
+  EXPECT_LE(a.alpha_mean_abs, 0.02);  // the bar for the transmittance
+  // The scene's colour: each channel's mean within 15 % of asperity's (Blender's trilinear
+  // samples of the density at voxel bounds/256 were measured 9 % brighter, falling to 3 % at
+  // half that voxel), so the colour's ratios hold too.
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(a.mean_b[k] / a.mean_a[k], 1, 0.15) << "channel " << k;
+  // The light: the quadrant facing it is much brighter than the one facing away, in both.
+  EXPECT_GT(a.lit_over_shadow_a, 1.5);
+  EXPECT_GT(a.lit_over_shadow_b, 1.5);
+  // A medium twice as dense in Blender only is caught by the transmittance bar.
+  const VolumeAgreement doubled = volume_agreement(s, 2, 48, 8);
+  std::printf("with the density scale doubled in Blender: alpha mean |Δ| %.4f\n",
+              doubled.alpha_mean_abs);
+  EXPECT_GT(doubled.alpha_mean_abs, 0.02);
+}
 
 }  // namespace
 }  // namespace asperity
