@@ -41,9 +41,9 @@ void print_vdb_stats(const std::string& path, const VdbExportStats& s) {
                "blocks skipped)%s\n",
                path.c_str(), s.active_voxels, s.file_bytes / 1e6, s.seconds, s.samples,
                s.blocks_skipped, s.blocks_skipped + s.blocks_sampled,
-               s.density_voxels ? (", density: " + std::to_string(s.density_voxels) + " voxels")
-                                      .c_str()
-                                : "");
+               s.density_voxels
+                   ? (", density: " + std::to_string(s.density_voxels) + " voxels").c_str()
+                   : "");
 }
 
 nlohmann::json mesh_stats_json(double cell, const MeshExportStats& s) {

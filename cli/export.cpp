@@ -4,12 +4,14 @@
 // dual-contoured mesh file.
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
 
 #include "asperity/blender/blender_export.h"
 #include "asperity/eval/lipschitz.h"
 #include "asperity/mesh/dual_contour.h"
 #include "asperity/mesh_formats/mesh_writer.h"
+#include "asperity/noise/fbm.h"
 #include "asperity/povray/df3.h"
 #include "asperity/povray/pov_runner.h"
 #include "asperity/povray/pov_writer.h"
@@ -32,7 +34,7 @@ struct ExportArgs {
   bool render = false;
   int pov_threads = 0;  // POV-Ray's +WT; 0 = its default
   int sampled = 0;
-  int samples = 0;  // Blender: Cycles samples; 0 = 1 for surfaces, 64 for volumes
+  int samples = 0;        // Blender: Cycles samples; 0 = 1 for surfaces, 64 for volumes
   int media_samples = 0;  // POV-Ray: media samples per ray (--mode volume); 0 = 64
   double voxel = 0.01;
   double cell = 0;  // mesh: 0 = the bounds' longest side / 256
@@ -41,8 +43,44 @@ struct ExportArgs {
 
 // The scene as a broken volume export would see it (--fault half-voxel: the field moved by half
 // a voxel along every axis, the offset bug the Blender side must undo), or as it is.
+// Every gradient noise of f with its lattice shifted by 101 cells along x: the pattern of
+// another seed.
+Field reseeded(const Field& f, std::map<const Node*, Field>& done) {
+  if (auto it = done.find(f.id()); it != done.end()) return it->second;
+  Field r = f;
+  if (const Primitive* p = f.primitive(); p && p->name() == "gradient_noise") {
+    const Vec3 shift = p->arguments().vector("shift");
+    r = gradient_noise_field({(int(shift.x) + 101) % 289, int(shift.y), int(shift.z)});
+  } else if (!f.children().empty()) {
+    std::vector<Field> children;
+    for (const Field& c : f.children()) children.push_back(reseeded(c, done));
+    r = Field::make(f.op(), children, f.params());
+  }
+  return done[f.id()] = r;
+}
+
+// Broken volume exports: --fault density-x2, the medium twice as dense as the scene says;
+// --fault density-seed, its noise of another seed.
+bool is_density_fault(const std::string& fault) {
+  return fault == "density-x2" || fault == "density-seed";
+}
+Scene with_density_fault(const Scene& scene, const std::string& fault) {
+  Scene s = scene;
+  if (fault == "density-x2") {
+    s.volume.scale = 2 * scene_medium(scene).scale;
+  } else {
+    std::map<const Node*, Field> done;
+    if (s.volume.density)
+      s.volume.density = reseeded(*s.volume.density, done);
+    else if (s.surface)
+      s.surface = reseeded(*s.surface, done);  // the default density is a shell of it
+  }
+  return s;
+}
+
 Scene with_voxel_fault(const Scene& scene, const std::string& field_name, const ExportArgs& a) {
   if (a.fault.empty()) return scene;
+  if (is_density_fault(a.fault)) return with_density_fault(scene, a.fault);
   if (a.fault != "half-voxel")
     throw UsageError("--fault for a volume export: half-voxel, not '" + a.fault + "'");
   Scene s = scene;
@@ -62,7 +100,8 @@ int export_vdb_cmd(const ExportArgs& a) {
   const Scene scene = load_scene(path);
   const std::string field_name = a.field.empty() ? scene.render.field : a.field;
   named_field(scene, field_name);
-  const Field f = with_voxel_fault(scene, field_name, a).fields.at(field_name);
+  const Scene exported = with_voxel_fault(scene, field_name, a);
+  const Field f = exported.fields.at(field_name);
   if (out_dir.empty()) out_dir = ".";
   std::filesystem::create_directories(out_dir);
   const std::string vdb =
@@ -72,7 +111,7 @@ int export_vdb_cmd(const ExportArgs& a) {
   o.scene = path;
   o.field = field_name;
   try {
-    o.medium = scene_medium(scene);  // the density grid: [volume]'s, or a soft shell
+    o.medium = scene_medium(exported);  // the density grid: [volume]'s, or a soft shell
   } catch (const std::invalid_argument&) {
     // a scene without a surface or a density: the level set alone
   }
@@ -130,7 +169,8 @@ int export_blender_cmd(const ExportArgs& a) {
   o.vdb_file = a.reuse_vdb;
   o.mesh_file = a.reuse_mesh;
   o.cell = a.cell;
-  if ((!a.reuse_vdb.empty() || !a.reuse_mesh.empty()) && !a.fault.empty())
+  if ((!a.reuse_vdb.empty() || !a.reuse_mesh.empty()) && !a.fault.empty() &&
+      !is_density_fault(a.fault))
     throw UsageError("--fault changes the field: it cannot reuse a --vdb or --mesh");
   o.blender_mode = a.blender_mode;
   if (!a.reuse_mesh.empty() && o.blender_mode != "mesh")
@@ -198,8 +238,11 @@ int export_pov(const ExportArgs& a) {
     throw UsageError("--mode volume writes the density as functions; --sampled is for surfaces");
   if (a.fault == "mirror-camera")
     o.test_mirror_camera = true;
-  else if (!a.fault.empty())
-    throw UsageError("--fault for pov: mirror-camera, not '" + a.fault + "'");
+  else if (is_density_fault(a.fault) && o.mode != Mode::Volume)
+    throw UsageError("--fault " + a.fault + " is for --mode volume");
+  else if (!a.fault.empty() && !is_density_fault(a.fault))
+    throw UsageError("--fault for pov: mirror-camera, density-x2 or density-seed, not '" + a.fault +
+                     "'");
   o.df3_file = stem + ".df3";
   std::string text;
   DensityGrid grid, earlier;
@@ -214,7 +257,8 @@ int export_pov(const ExportArgs& a) {
     o.samples = &earlier;
   }
   try {
-    text = export_pov_scene(scene, field_name, o, &grid);
+    text = export_pov_scene(is_density_fault(a.fault) ? with_density_fault(scene, a.fault) : scene,
+                            field_name, o, &grid);
   } catch (const std::invalid_argument& e) {
     throw UsageError(path + ": cannot export field '" + field_name + "': " + e.what());
   }
@@ -320,9 +364,10 @@ std::vector<Command> add_export(CLI::App& app) {
   blender->add_option("--blender-mode", a->blender_mode,
                       "surface (Blender's Volume to Mesh of the VDB's level set), mesh "
                       "(asperity's dual-contoured mesh with its exact normals) or volume (fog)");
-  blender->add_option("--samples", a->samples,
-                      "Cycles samples per pixel (default: 1 for surfaces, whose sample 0 is "
-                      "the pixel centre; 64 for volumes, whose scattering is sampled)")
+  blender
+      ->add_option("--samples", a->samples,
+                   "Cycles samples per pixel (default: 1 for surfaces, whose sample 0 is "
+                   "the pixel centre; 64 for volumes, whose scattering is sampled)")
       ->check(CLI::Range(1, 65536));
   blender->add_option("--cell", a->cell, "mesh: cell size in scene units (default: --voxel)")
       ->check(CLI::PositiveNumber);

@@ -24,6 +24,7 @@ struct HarnessArgs {
   std::string output = "report";
   std::vector<std::string> renderers, modes;
   int size = 96, jobs = 0, voxel_divisions = 256, pov_samples = 128;
+  int media_samples = 64, volume_samples = 64;
   double timeout = 600;
   bool rerun = false, quiet = false, wait = false;
   std::string fault;
@@ -35,6 +36,8 @@ int harness_cmd(const HarnessArgs& a, const GlobalOptions& globals) {
   o.scenes = a.scenes;
   o.output = a.output;
   o.job.longest_side = a.size;
+  o.job.media_samples = a.media_samples;
+  o.job.volume_samples = a.volume_samples;
   try {
     if (!a.renderers.empty()) {
       o.renderers.clear();
@@ -42,7 +45,7 @@ int harness_cmd(const HarnessArgs& a, const GlobalOptions& globals) {
     }
     if (!a.modes.empty()) {
       o.modes.clear();
-      for (const std::string& m : a.modes) o.modes.push_back(parse_mode(m));
+      for (const std::string& m : a.modes) o.modes.push_back(parse_mode(m, kHarnessModes));
     }
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
@@ -102,7 +105,8 @@ std::vector<Command> add_harness(CLI::App& app, const GlobalOptions& globals) {
   auto a = std::make_shared<HarnessArgs>();
   CLI::App* cmd = app.add_subcommand("harness",
                                      "render every scene with asperity, POV-Ray and Blender in the "
-                                     "shaded, normal and depth modes, compare "
+                                     "shaded, normal and depth modes (and the volume mode for "
+                                     "scenes with a [volume]), compare "
                                      "them, check each scene's [expect.*] lines and write "
                                      "report/index.html and report/summary.json");
   cmd->add_option("scenes", a->scenes,
@@ -116,7 +120,9 @@ std::vector<Command> add_harness(CLI::App& app, const GlobalOptions& globals) {
   cmd->add_option("--renderers", a->renderers,
                   "asperity, povray, blender (Volume to Mesh of the VDB), blender-mesh "
                   "(asperity's mesh in Blender) (default: all four)");
-  cmd->add_option("--modes", a->modes, "shaded, normal, depth (default: all three)");
+  cmd->add_option("--modes", a->modes,
+                  "shaded, normal, depth, volume (default: all; volume for scenes with a "
+                  "[volume])");
   cmd->add_option("-j,--jobs", a->jobs, "jobs at a time (default: the core count)")
       ->check(CLI::Range(1, 256));
   cmd->add_option("--timeout", a->timeout,
@@ -130,6 +136,13 @@ std::vector<Command> add_harness(CLI::App& app, const GlobalOptions& globals) {
          "POV-Ray: df3 samples along the longest side for fields that have no function form "
          "(a Julia escape count; default 128)")
       ->check(CLI::Range(8, 1024));
+  cmd->add_option("--media-samples", a->media_samples,
+                  "volume mode: POV-Ray's media samples along each ray (default 64; its light "
+                  "errs by about 2.5/samples on a constant slab, and costs grow as samples²)")
+      ->check(CLI::Range(1, 4096));
+  cmd->add_option("--volume-samples", a->volume_samples,
+                  "volume mode: Blender's Cycles samples per pixel (default 64)")
+      ->check(CLI::Range(1, 65536));
   cmd->add_flag("--rerun", a->rerun, "run every job, even those whose inputs have not changed");
   cmd->add_flag("--wait", a->wait,
                 "if another run holds the report folder, wait for it to end (default: exit 2)");

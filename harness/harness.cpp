@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -33,7 +34,26 @@ int HarnessResult::failed_expectations() const {
   return n;
 }
 
+// The volume mode's: the transmittance's mean absolute difference (alpha = 1 − T), and the
+// colour's RMSE and PSNR over every pixel (peak 1), the medium having no silhouette.
+std::map<std::string, double> volume_metrics(const Image& a, const Image& b) {
+  if (a.width != b.width || a.height != b.height)
+    throw std::invalid_argument("the two volume images differ in size");
+  double alpha = 0, squared = 0;
+  for (int j = 0; j < a.height; ++j)
+    for (int i = 0; i < a.width; ++i) {
+      const float *p = a.at(i, j), *q = b.at(i, j);
+      alpha += std::abs(double(p[3]) - q[3]);
+      for (int k = 0; k < 3; ++k) squared += (double(p[k]) - q[k]) * (double(p[k]) - q[k]);
+    }
+  const double n = double(a.width) * a.height, mse = squared / (3 * n);
+  return {{"volume_alpha_mean_abs", alpha / n},
+          {"volume_rmse", std::sqrt(mse)},
+          {"volume_psnr", mse > 0 ? 10 * std::log10(1 / mse) : 200.0}};
+}
+
 std::map<std::string, double> mode_metrics(const Image& a, const Image& b, Mode mode) {
+  if (mode == Mode::Volume) return volume_metrics(a, b);
   const bool normal = mode == Mode::Normal;
   const ImageComparison c =
       compare_images(a, b, {}, normal ? NormalSource::Aov : NormalSource::None,
@@ -82,6 +102,7 @@ std::vector<std::pair<std::string, std::string>> expand_scenes(
 
 // Which mode's comparison gives the coverage metrics (the flat modes have exact alpha).
 int coverage_rank(Mode m) { return m == Mode::Normal ? 0 : m == Mode::Depth ? 1 : 2; }
+bool measures_coverage(Mode m) { return m != Mode::Volume; }
 
 double heat_full_scale(Mode m) {
   switch (m) {
@@ -104,22 +125,25 @@ void compare_scene(SceneResult& s, const std::vector<Job>& jobs, const std::stri
   };
   // asperity's own coverage, from the mode with exact alpha: an image that covers nothing would
   // pass every comparison with another empty one.
-  for (Mode m : {Mode::Normal, Mode::Depth, Mode::Shaded})
+  for (Mode m : {Mode::Normal, Mode::Depth, Mode::Shaded, Mode::Volume})
     if (const Job* j = find(Renderer::Asperity, m)) {
-      s.asperity_covered_percent = 100.0 * covered_share(read_image(j->image));
+      const Image image = read_image(j->image);
+      // A medium covers a pixel where it takes any light away (1 % or more).
+      s.asperity_covered_percent =
+          100.0 * (m == Mode::Volume ? covered_share(image, 0.01f) : covered_share(image));
       break;
     }
   for (auto [ra, rb] : kComparedPairs) {
     PairResult p;
     p.a = ra, p.b = rb;
     int coverage_from = 99;
-    for (Mode m : kComparedModes) {
+    for (Mode m : kHarnessModes) {
       const Job *ja = find(ra, m), *jb = find(rb, m);
       if (!ja || !jb) continue;
       const Image ia = read_image(ja->image), ib = read_image(jb->image);
       std::map<std::string, double> metrics = mode_metrics(ia, ib, m);
-      // Every mode measures coverage: the pair keeps the figures of the best-ranked mode.
-      const bool better_coverage = coverage_rank(m) < coverage_from;
+      // Every surface mode measures coverage: the pair keeps the figures of the best-ranked.
+      const bool better_coverage = measures_coverage(m) && coverage_rank(m) < coverage_from;
       for (const char* name :
            {"coverage_iou", "coverage_differ_percent", "covered_percent_a", "covered_percent_b"}) {
         if (better_coverage) p.metrics[name] = metrics[name];
@@ -142,6 +166,7 @@ std::optional<Mode> mode_of_metric(const std::string& metric) {
   if (metric.rfind("normal_", 0) == 0) return Mode::Normal;
   if (metric.rfind("depth_", 0) == 0) return Mode::Depth;
   if (metric == "rmse" || metric == "psnr" || metric == "fail_percent") return Mode::Shaded;
+  if (metric.rfind("volume_", 0) == 0) return Mode::Volume;
   return std::nullopt;
 }
 

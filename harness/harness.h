@@ -17,7 +17,7 @@ struct HarnessOptions {
   std::vector<std::string> scenes;  // scene files, in report order
   std::string output = "report";
   std::vector<Renderer> renderers{std::begin(kRenderers), std::end(kRenderers)};
-  std::vector<Mode> modes{std::begin(kComparedModes), std::end(kComparedModes)};
+  std::vector<Mode> modes{std::begin(kHarnessModes), std::end(kHarnessModes)};
   JobSettings job;
   int parallel = 0;              // jobs at a time; 0: the core count
   double timeout_seconds = 600;  // per job

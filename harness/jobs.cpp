@@ -161,6 +161,8 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id,
   const double voxel =
       side / (scene.harness.voxel_divisions ? scene.harness.voxel_divisions : s.voxel_divisions);
   const int pov_samples = scene.harness.pov_samples ? scene.harness.pov_samples : s.pov_samples;
+  const int media_samples =
+      scene.harness.media_samples ? scene.harness.media_samples : s.media_samples;
   const std::string file_stem = safe_file_stem(scene.path);  // the exporters' file names
   const bool sampled =
       std::find(renderers.begin(), renderers.end(), Renderer::Povray) != renderers.end() &&
@@ -185,15 +187,31 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id,
   auto job_dir = [&](const std::string& name) {
     return (fs::path(report_dir) / "scenes" / scene_id / name).string();
   };
+  // The modes each renderer runs: the volume mode for scenes that have a medium (asperity's
+  // mesh has none), and only those the scene chose, if it did.
+  auto modes_of = [&](Renderer r) {
+    std::vector<Mode> out;
+    const auto& only = scene.harness.modes;
+    for (Mode m : modes)
+      if (!(m == Mode::Volume && (!scene.volume.given || r == Renderer::BlenderMesh)) &&
+          (only.empty() || std::find(only.begin(), only.end(), m) != only.end()))
+        out.push_back(m);
+    return out;
+  };
   // POV-Ray is the slowest, Blender next: start them first so the matrix ends sooner.
   for (Renderer r :
        {Renderer::Povray, Renderer::Blender, Renderer::BlenderMesh, Renderer::Asperity}) {
     if (std::find(renderers.begin(), renderers.end(), r) == renderers.end()) continue;
+    if (modes_of(r).empty()) continue;  // nor its export
     // Sampling a field costs the same for every mode: one export job, shared.
     std::string shared;
     std::vector<std::size_t> after;
+    const std::vector<Mode> own = modes_of(r);
+    const bool surface_modes =
+        std::any_of(own.begin(), own.end(), [](Mode m) { return m != Mode::Volume; });
+    // (POV-Ray's volume mode writes the density as functions: no df3)
     if (r == Renderer::Blender || r == Renderer::BlenderMesh ||
-        (r == Renderer::Povray && sampled)) {
+        (r == Renderer::Povray && sampled && surface_modes)) {
       Job e;
       e.scene_path = scene.path, e.scene_id = scene_id, e.renderer = r, e.is_export = true;
       e.dir = job_dir(std::string(name_of(r)) + "-export");
@@ -202,7 +220,9 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id,
       if (r == Renderer::Blender) {
         e.argv = {s.executable, "export",           "vdb",     scene_file, "-o", dir,
                   "--voxel",    number_text(voxel), "--stats", stats};
-        if (!s.blender_fault.empty()) e.argv.insert(e.argv.end(), {"--fault", s.blender_fault});
+        // (density-x2 breaks the volume render's scale, not the samples)
+        if (!s.blender_fault.empty() && s.blender_fault != "density-x2")
+          e.argv.insert(e.argv.end(), {"--fault", s.blender_fault});
         e.method = "VDB, voxel " + number_text(voxel);
         shared = (fs::path(dir) / (file_stem + ".vdb")).string();
       } else if (r == Renderer::BlenderMesh) {
@@ -224,7 +244,8 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id,
       after = {jobs.size()};
       jobs.push_back(std::move(e));
     }
-    for (Mode m : modes) {
+    for (Mode m : own) {
+      const bool volume = m == Mode::Volume;
       Job j;
       j.scene_path = scene.path;
       j.scene_id = scene_id;
@@ -253,6 +274,21 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id,
                     "--stats",
                     stats};
           j.method = std::string(tracer_name(scene.render.tracer)) + " tracer";
+          if (volume) {
+            j.argv = {s.executable,
+                      "render",
+                      scene_file,
+                      "-o",
+                      (fs::path(dir) / "render.exr").string(),
+                      "--size",
+                      size_w,
+                      size_h,
+                      "--volume",
+                      "-q",
+                      "--stats",
+                      stats};
+            j.method = "volume march, step " + number_text(volume_step(scene));
+          }
           break;
         case Renderer::Povray:
           // One POV-Ray thread: only then is its image the same on every run (its ray cache
@@ -264,15 +300,64 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id,
           if (sampled)
             j.argv.insert(j.argv.end(),
                           {"--sampled", std::to_string(pov_samples), "--df3", shared});
-          if (!s.povray_fault.empty()) j.argv.insert(j.argv.end(), {"--fault", s.povray_fault});
           j.method =
               sampled ? "df3, " + std::to_string(pov_samples) + " samples" : "isosurface functions";
+          if (volume) {  // the density as functions, whatever the surface needs
+            j.argv = {s.executable,
+                      "export",
+                      "pov",
+                      scene_file,
+                      "-o",
+                      dir,
+                      "--mode",
+                      "volume",
+                      "--size",
+                      size_w,
+                      size_h,
+                      "--render",
+                      "--pov-threads",
+                      "1",
+                      "--media-samples",
+                      std::to_string(media_samples),
+                      "--stats",
+                      stats};
+            j.method = "media, " + std::to_string(media_samples) + " samples";
+          }
+          // The faults: the mirrored camera in every mode, a density fault in the volume's.
+          if (!s.povray_fault.empty() && (volume || s.povray_fault.rfind("density", 0) != 0))
+            j.argv.insert(j.argv.end(), {"--fault", s.povray_fault});
           break;
         case Renderer::Blender:
           j.argv = {s.executable,       "export",     "blender", scene_file, "-o",      dir,
                     "--mode",           mode_name(m), "--size",  size_w,     size_h,    "--voxel",
                     number_text(voxel), "--vdb",      shared,    "--render", "--stats", stats};
           j.method = "mesh of the VDB, voxel " + number_text(voxel);
+          if (volume) {
+            j.argv = {s.executable,
+                      "export",
+                      "blender",
+                      scene_file,
+                      "-o",
+                      dir,
+                      "--blender-mode",
+                      "volume",
+                      "--samples",
+                      std::to_string(s.volume_samples),
+                      "--size",
+                      size_w,
+                      size_h,
+                      "--voxel",
+                      number_text(voxel),
+                      "--vdb",
+                      shared,
+                      "--render",
+                      "--stats",
+                      stats};
+            if (s.blender_fault == "density-x2")
+              j.argv.insert(j.argv.end(), {"--fault", s.blender_fault});
+            j.method = "Principled Volume of the VDB's density, voxel " + number_text(voxel) +
+                       ", " + std::to_string(s.volume_samples) + " samples";
+          }
           break;
         case Renderer::BlenderMesh:
           j.argv = {s.executable, "export",     "blender", scene_file, "-o",      dir,
@@ -282,7 +367,9 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id,
           break;
       }
       j.image = j.product = (fs::path(dir) / "image.exr").string();
-      j.key = base_key(r).add(mode_name(m)).hex();
+      Hash key = base_key(r).add(mode_name(m));
+      if (volume) key.add(std::to_string(media_samples)).add(std::to_string(s.volume_samples));
+      j.key = key.hex();
       jobs.push_back(std::move(j));
     }
   }
@@ -429,7 +516,8 @@ void run_jobs(std::vector<Job>& jobs, const std::vector<const Scene*>& scene_of_
 }
 
 Image canonical_image(const Job& j, const Scene& scene) {
-  const bool normal = j.mode == Mode::Normal, depth = j.mode == Mode::Depth;
+  const bool normal = j.mode == Mode::Normal, depth = j.mode == Mode::Depth,
+             volume = j.mode == Mode::Volume;
   std::vector<std::string> names = {
       "R", "G", "B", "A"};  // the channels of render_channel_names() a comparison needs
   if (normal) names.insert(names.end(), {"N.X", "N.Y", "N.Z"});
@@ -461,6 +549,11 @@ Image canonical_image(const Job& j, const Scene& scene) {
     for (int x = 0; x < raw.width; ++x) {
       const float* p = raw.at(x, y);
       float* q = out.at(x, y);
+      if (volume) {  // the medium's light and 1 − transmittance, as each renderer gives them
+        for (int c = 0; c < 3; ++c) q[c] = p[c];
+        q[3] = p[alpha];
+        continue;
+      }
       const bool hit = status >= 0 ? p[status] == 1 : p[alpha] > 0.5f;
       q[3] = hit ? 1.f : 0.f;
       if (!hit) continue;

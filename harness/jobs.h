@@ -40,6 +40,10 @@ struct JobSettings {
   int voxel_divisions = 256;  // Blender: voxel size = the bounds' longest side / this
   int pov_samples =
       128;  // POV-Ray: df3 samples along the longest side, for fields with no function form
+  // The volume mode (scenes with a [volume]): POV-Ray's media samples per ray, Blender's
+  // Cycles samples per pixel.
+  int media_samples = 64;
+  int volume_samples = 64;
   std::string executable;  // the asperity binary the jobs run
   // Global options every asperity job gets before its subcommand (--threads,
   // --fractal-cells, --escape-steps as the harness was given them); part of the jobs' keys.

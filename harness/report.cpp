@@ -62,6 +62,8 @@ void write_view(const Job& j, const std::string& path, double near, double far) 
       for (int k = 0; k < 3; ++k) {
         double val = p[k];
         if (j.mode == Mode::Shaded) val = linear_to_srgb(val);
+        // The medium's light is premultiplied by its alpha; a PNG's colour is not.
+        if (j.mode == Mode::Volume) val = p[3] > 0 ? linear_to_srgb(std::min(1.0, val / p[3])) : 0;
         if (j.mode == Mode::Depth)
           val = far > near ? 0.9 - 0.75 * (val - near) / (far - near) : 0.5;
         q[k] = float(val);
@@ -83,7 +85,9 @@ std::string colour_bar(Mode m) {
                   int(s.at * 100 + 0.5));
     stops += buf;
   }
-  const char* top = m == Mode::Shaded ? "0.1 |ΔRGB|" : m == Mode::Normal ? "5°" : "1 % of t";
+  const char* top = m == Mode::Shaded || m == Mode::Volume ? "0.1 |ΔRGB|"
+                    : m == Mode::Normal                    ? "5°"
+                                                           : "1 % of t";
   return "<div class=\"bar\"><span>0</span><i style=\"background: linear-gradient(to right, " +
          stops + ")\"></i><span>" + top +
          "</span></div><div class=\"key\"><b class=\"ma\"></b>first only <b "
@@ -309,8 +313,9 @@ void write_report(const HarnessResult& r, const HarnessOptions& o) {
     for (Renderer other : kOtherRenderers)
       h << "<span class=\"h\">asperity − " << title_of(other) << "</span>";
     h << "\n";
-    for (Mode m : kComparedModes) {
+    for (Mode m : kHarnessModes) {
       if (std::find(o.modes.begin(), o.modes.end(), m) == o.modes.end()) continue;
+      if (m == Mode::Volume && !find_job(r, s, Renderer::Asperity, m)) continue;  // no medium
       h << "<span class=\"h\">" << mode_name(m) << "</span>";
       for (Renderer ren : kRenderers) {
         const Job* j = find_job(r, s, ren, m);
@@ -338,7 +343,9 @@ void write_report(const HarnessResult& r, const HarnessOptions& o) {
     for (Renderer other : kOtherRenderers)
       h << "<th>asperity vs " << title_of(other) << "</th><th>expected</th>";
     h << "<th>POV-Ray vs Blender</th></tr>\n";
+    const bool has_volume = find_job(r, s, Renderer::Asperity, Mode::Volume) != nullptr;
     for (const char* metric : kComparisonMetrics) {
+      if (!has_volume && std::string(metric).rfind("volume_", 0) == 0) continue;
       h << "<tr><td>" << metric << "</td>";
       for (Renderer other : kOtherRenderers) {
         h << metric_cell(find_pair(s, Renderer::Asperity, other), metric) << "<td>";

@@ -125,11 +125,11 @@ ImageComparison compare_images(const Image& a, const Image& b, const CompareThre
   return r;
 }
 
-double covered_share(const Image& image) {
+double covered_share(const Image& image, float above) {
   const int alpha = channel(image, "A");
   long n = 0;
   for (int y = 0; y < image.height; ++y)
-    for (int x = 0; x < image.width; ++x) n += covered(image, alpha, x, y);
+    for (int x = 0; x < image.width; ++x) n += alpha < 0 || image.at(x, y)[alpha] > above;
   return image.width && image.height ? double(n) / (double(image.width) * image.height) : 0.0;
 }
 

@@ -45,7 +45,8 @@ struct ImageComparison {
 };
 
 NormalSource normal_source_of(const Image& image);  // Aov if it has N.X N.Y N.Z, else Rgb
-double covered_share(const Image& image);           // pixels with alpha > ½ (all if no A) / pixels
+// Pixels with alpha above `above` (all if no A) / pixels.
+double covered_share(const Image& image, float above = 0.5f);
 ImageComparison compare_images(const Image& a, const Image& b,
                                const CompareThresholds& thresholds = {},
                                NormalSource normals_a = NormalSource::None,

@@ -22,8 +22,10 @@ enum class Mode { Shaded, Normal, Depth, Evals, Status, Volume };
 inline constexpr Mode kComparedModes[] = {Mode::Shaded, Mode::Normal, Mode::Depth};
 inline constexpr Mode kAllModes[] = {Mode::Shaded, Mode::Normal, Mode::Depth, Mode::Evals,
                                      Mode::Status};
-// What the POV-Ray export writes: the compared modes, and the scene's medium.
+// What the POV-Ray export writes and the harness can compare: the surface's modes, and the
+// scene's medium (for scenes with a [volume]).
 inline constexpr Mode kPovModes[] = {Mode::Shaded, Mode::Normal, Mode::Depth, Mode::Volume};
+inline constexpr Mode kHarnessModes[] = {Mode::Shaded, Mode::Normal, Mode::Depth, Mode::Volume};
 
 const char* mode_name(Mode mode);
 // One of `allowed` by its name; throws std::invalid_argument("unknown <what> 'x' (a, b or c)").

@@ -48,7 +48,8 @@ class Occupancy {
     constexpr long kBlock = 4;
     const long nb[3] = {(n_[0] + kBlock - 1) / kBlock, (n_[1] + kBlock - 1) / kBlock,
                         (n_[2] + kBlock - 1) / kBlock};
-    tbb::enumerable_thread_specific<PointEvaluator> evaluators([&] { return PointEvaluator(tape); });
+    tbb::enumerable_thread_specific<PointEvaluator> evaluators(
+        [&] { return PointEvaluator(tape); });
     tbb::parallel_for(0L, nb[0] * nb[1] * nb[2], [&](long b) {
       PointEvaluator& ev = evaluators.local();
       const long bi = (b % nb[0]) * kBlock, bj = ((b / nb[0]) % nb[1]) * kBlock,

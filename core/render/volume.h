@@ -3,9 +3,9 @@
 // The medium (one definition for every renderer; docs/volumes.md): at a point x the density
 // ρ(x) = clamp(density(x), 0, 1), and per colour channel
 //   σ_s = scale·ρ·c                      scattering (c: the scattering colour)
-//   σ_a = scale·ρ·(1 − c)·(1 − √a)       absorption (a: the absorption colour; black: σ_t = scale·ρ)
-//   σ_t = σ_s + σ_a                      extinction
-//   ε   = ρ·emission·e                   emitted radiance per unit length (e: its colour)
+//   σ_a = scale·ρ·(1 − c)·(1 − √a)       absorption (a: the absorption colour; black: σ_t =
+//   scale·ρ) σ_t = σ_s + σ_a                      extinction ε   = ρ·emission·e emitted radiance
+//   per unit length (e: its colour)
 // which is Blender's Principled Volume (its Color, Density, Absorption Color) with the emission
 // proportional to the density. Light: single scattering with an isotropic phase function, the
 // scene's one light arriving through the medium (shadow rays), no falloff for a point light,
@@ -33,8 +33,8 @@
 namespace asperity {
 
 struct Medium {
-  Field density;  // ρ before the clamp; the renderers and exporters clamp it (clamped_density)
-  double scale = 1;                // σ_t per unit length at ρ = 1 (for a black absorption colour)
+  Field density;     // ρ before the clamp; the renderers and exporters clamp it (clamped_density)
+  double scale = 1;  // σ_t per unit length at ρ = 1 (for a black absorption colour)
   Vec3 color{0.8, 0.8, 0.8};       // the scattering colour c
   Vec3 absorption_color{0, 0, 0};  // a
   Vec3 emission_color{1, 1, 1};    // e

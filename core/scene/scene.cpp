@@ -65,9 +65,22 @@ class Loader {
     if (auto* t = table(root_, "plot")) s.plot = load_plot(*t, s);
     if (auto* t = table(root_, "expect")) load_expectations(*t, s);
     if (auto* t = table(root_, "harness")) {
-      check_keys(*t, "harness", {"voxel_divisions", "pov_samples"});
+      check_keys(*t, "harness", {"voxel_divisions", "pov_samples", "media_samples", "modes"});
+      if (const toml::node* m = t->get("modes")) {
+        if (!m->is_array() || m->as_array()->empty())
+          fail(*m, "'modes' must be a non-empty array of mode names");
+        for (const toml::node& e : *m->as_array()) {
+          if (!e.is_string()) fail(e, "'modes' entries must be strings");
+          try {
+            s.harness.modes.push_back(parse_mode(e.as_string()->get(), kHarnessModes));
+          } catch (const std::invalid_argument& err) {
+            fail(e, err.what());
+          }
+        }
+      }
       s.harness.voxel_divisions = get_int(*t, "voxel_divisions", 0, 8, 2048);
       s.harness.pov_samples = get_int(*t, "pov_samples", 0, 8, 1024);
+      s.harness.media_samples = get_int(*t, "media_samples", 0, 1, 4096);
     }
     if (auto* t = table(root_, "volume")) load_volume(*t, s.volume);
     const toml::node* field_key = render ? render->get("field") : nullptr;
@@ -402,10 +415,9 @@ class Loader {
     const Value v = evaluate_expression(src, resolver);
     if (!v.is_field()) {
       const SourcePos p = src.locate(0);
-      throw SceneError(p,
-                       what + " is " + (v.is_word() ? "a quoted word" : "a vector") +
-                           ", not a field",
-                       "", src.source_line(p.line));
+      throw SceneError(
+          p, what + " is " + (v.is_word() ? "a quoted word" : "a vector") + ", not a field", "",
+          src.source_line(p.line));
     }
     return v.field();
   }
@@ -456,6 +468,7 @@ class Loader {
   }
 
   void load_volume(const toml::table& t, VolumeSettings& v) {
+    v.given = true;
     check_keys(t, "volume",
                {"density", "shell", "scale", "color", "absorption_color", "emission_color",
                 "emission", "step"});

@@ -73,7 +73,10 @@ inline constexpr const char* kComparisonMetrics[] = {"coverage_iou",
                                                      "depth_rel_max",
                                                      "rmse",
                                                      "psnr",
-                                                     "fail_percent"};
+                                                     "fail_percent",
+                                                     "volume_alpha_mean_abs",
+                                                     "volume_psnr",
+                                                     "volume_rmse"};
 inline constexpr const char* kComparedRenderers[] = {"povray", "blender", "blender-mesh"};
 
 // [harness]: how the comparison harness exports this scene, where its defaults would be too
@@ -81,6 +84,8 @@ inline constexpr const char* kComparedRenderers[] = {"povray", "blender", "blend
 struct HarnessSettings {
   int voxel_divisions = 0;  // Blender: voxel size = the bounds' longest side / this
   int pov_samples = 0;  // POV-Ray df3 samples along the longest side (fields with no function form)
+  int media_samples = 0;    // volume mode: POV-Ray's media samples per ray
+  std::vector<Mode> modes;  // the modes to compare this scene in (empty: all the run asks for)
 };
 
 // [volume]: the medium the volume renders show (render/volume.h, docs/volumes.md).
@@ -94,6 +99,7 @@ struct HarnessSettings {
 // defaults follow the bounds: shell = their longest side / 64, scale = 8 / shell (the shell's
 // ramp then stops 98 % of the light that crosses it), step = shell / 8.
 struct VolumeSettings {
+  bool given = false;  // the scene has a [volume] table (the harness compares its volumes)
   std::optional<Field> density;
   double shell = 0, scale = 0, step = 0;  // 0: the defaults above
   std::optional<Vec3> color;

@@ -210,8 +210,8 @@ max = [1, 1, 0.25]
     EXPECT_NEAR(p[3], decay, 2e-5) << "alpha = 1 − e^(−σd) (16-bit PNG)";
     double error = 0;
     for (int k = 0; k < 3; ++k) {
-      const double exact = c[k] * (1 - std::exp(-2 * sigma * d)) / 2 +
-                           (0.1 * sigma * c[k] + 0.5) * decay / sigma;
+      const double exact =
+          c[k] * (1 - std::exp(-2 * sigma * d)) / 2 + (0.1 * sigma * c[k] + 0.5) * decay / sigma;
       error = std::max(error, std::abs(p[k] - exact) / exact);
     }
     std::printf("POV-Ray media, %d samples: largest relative error %.4f\n", samples, error);

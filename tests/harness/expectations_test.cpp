@@ -28,9 +28,11 @@ std::vector<std::string> rough_or_fractal_scenes() {
     const std::string text = read_text(path);
     const bool rough = std::regex_search(text, std::regex(R"((fbm|noise|cellular|bark)\()"));
     const bool fractal = !s.systems.empty();
+    // Bars on POV-Ray's surface (the volume mode's are harness.volume's to test).
     const bool expects_povray =
-        std::any_of(s.expectations.begin(), s.expectations.end(),
-                    [](const Expectation& e) { return e.renderer == "povray"; });
+        std::any_of(s.expectations.begin(), s.expectations.end(), [](const Expectation& e) {
+          return e.renderer == "povray" && e.metric.rfind("volume_", 0) != 0;
+        });
     if (s.surface && (rough || fractal) && expects_povray) out.push_back(path);
   }
   return out;
@@ -92,7 +94,7 @@ std::map<std::string, double> harness_metrics(const Image& a, const Image& b) {
 std::vector<std::string> failing(const Scene& s, const std::map<std::string, double>& metrics) {
   std::vector<std::string> out;
   for (const Expectation& e : s.expectations)
-    if (e.renderer == "povray" && !e.holds(metrics.at(e.metric)))
+    if (e.renderer == "povray" && metrics.count(e.metric) && !e.holds(metrics.at(e.metric)))
       out.push_back(e.metric + " " + e.op + " " + std::to_string(e.value) + " (measured " +
                     std::to_string(metrics.at(e.metric)) + ")");
   return out;

@@ -14,6 +14,9 @@ CASE is one of:
              half a voxel: each meets its Blender expectations unshifted and breaks one shifted;
              the same for asperity's mesh in Blender on the noise scenes
              (tests/harness/expectations_test.cpp does the same for POV-Ray's)
+  volume     a cloud (tests/harness/volume) in the volume mode of asperity, POV-Ray and Blender:
+             its expectations hold; with the density scale doubled, or its noise of another
+             seed, in POV-Ray's export, then in Blender's, each breaks that renderer's
   empty      the ball's camera turned away: both images empty; the harness must fail the scene
              (an empty image once passed every expectation: IoU 1, mean errors 0)
   missing    POV-Ray and Blender not on PATH: their jobs fail with that reason, asperity's run
@@ -156,7 +159,10 @@ elif case == "mutations":
     rough = re.compile(r"(fbm|noise|cellular|bark)\(|^\[ifs\.", re.M)
     bundled = sorted(os.path.join(source, "scenes", f) for f in os.listdir(os.path.join(source, "scenes"))
                      if f.endswith(".toml"))
-    chosen = [f for f in bundled if rough.search(open(f).read()) and "[expect.blender]" in open(f).read()]
+    # (a scene compared only as a volume is harness.volume's to mutate)
+    volume_only = re.compile(r'^modes = \["volume"\]', re.M)
+    chosen = [f for f in bundled if rough.search(open(f).read()) and "[expect.blender]" in open(f).read()
+              and not volume_only.search(open(f).read())]
     if len(chosen) < 8:  # ten on 2026-12-17: the selection itself must not quietly shrink
         fail(f"only {len(chosen)} rough or fractal scenes with Blender expectations: {chosen}")
     caught_by_each_scene("mutations", chosen, "blender", "blender:half-voxel")
@@ -166,6 +172,26 @@ elif case == "mutations":
     # (The normal mode alone catches each: coverage and normals, 2026-12-17; Volume to Mesh
     # needs depth too, figure6 breaks only its depth bar.)
     caught_by_each_scene("mutations-mesh", noisy, "blender-mesh", "blender-mesh:half-voxel", modes=("normal",))
+
+elif case == "volume":
+    cloud = os.path.join(source, "tests", "harness", "volume", "cloud.toml")
+    common = ["--modes", "volume", "--renderers", "asperity", "povray", "blender",
+              "--media-samples", "32", "--volume-samples", "32"]  # as the scene's bars were measured
+    out = fresh("volume")
+    _, summary = harness(out, cloud, *common, expect_status=0, size=["--size", "32"])
+    jobs = summary["scenes"][0]["jobs"]
+    if len(jobs) != 4 or any(j["status"] != "done" for j in jobs):  # 3 renders + the VDB export
+        fail(f"volume jobs: {jobs}")
+    if len(summary["scenes"][0]["expectations"]) < 5:
+        fail("the cloud's volume expectations were not all checked")
+    for renderer in ("povray", "blender"):
+        for fault in ("density-x2", "density-seed"):  # twice as dense; another noise seed
+            _, broken = harness(out, cloud, *common, "--fault", f"{renderer}:{fault}", expect_status=1,
+                                size=["--size", "32"])
+            caught = [e for _, e in failed_expectations(broken) if e["renderer"] == renderer and e["measured"]]
+            if not caught:
+                fail(f"{fault} in {renderer}'s export passed every expectation")
+            print(f"{renderer} {fault} caught:", [(e["metric"], e["measured_value"]) for e in caught])
 
 elif case == "empty":
     out = fresh("empty")

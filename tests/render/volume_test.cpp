@@ -84,8 +84,8 @@ TEST(VolumeRender, EmittingSlabIsExactAndAbsorptionColourTintsIt) {
   const double sigma[3] = {3, 1.5, 0};
   for (int k = 0; k < 3; ++k) {
     const double e = 2 * m.emission_color[k];
-    const double expected = sigma[k] > 0 ? e * (1 - std::exp(-sigma[k] * kDepth)) / sigma[k]
-                                         : e * kDepth;
+    const double expected =
+        sigma[k] > 0 ? e * (1 - std::exp(-sigma[k] * kDepth)) / sigma[k] : e * kDepth;
     EXPECT_NEAR(r.image.at(1, 2)[R + k], expected, 2e-6 * (1 + expected)) << "channel " << k;
   }
   const double alpha = 1 - (std::exp(-3 * kDepth) + std::exp(-1.5 * kDepth) + 1) / 3;
@@ -95,7 +95,10 @@ TEST(VolumeRender, EmittingSlabIsExactAndAbsorptionColourTintsIt) {
 // A small hypertexture: a soft shell of a rough sphere of radius 0.6 in much larger bounds.
 Medium rough_ball() {
   Medium m;
-  const Field surface = sphere(0.6) + fbm(FbmParams{.octaves = 3, .H = 0.5, .lacunarity = 2, .frequency = 4, .amplitude = 0.08, .seed = 0});
+  const Field surface =
+      sphere(0.6) +
+      fbm(FbmParams{
+          .octaves = 3, .H = 0.5, .lacunarity = 2, .frequency = 4, .amplitude = 0.08, .seed = 0});
   m.density = -surface * Field(1 / 0.05);
   m.scale = 60;
   m.color = {0.9, 0.7, 0.5};
@@ -166,8 +169,7 @@ TEST(VolumeRender, TheLitSideIsBrighterThanTheShadowedSide) {
   const RenderResult r = render_volume(rough_ball(), rough_ball_view(), o);
   double left = 0, right = 0;
   for (int j = 0; j < o.height; ++j)
-    for (int i = 0; i < o.width; ++i)
-      (i < o.width / 2 ? left : right) += r.image.at(i, j)[G];
+    for (int i = 0; i < o.width; ++i) (i < o.width / 2 ? left : right) += r.image.at(i, j)[G];
   // Lit from the left with an ambient of 0.05: the right half has mostly ambient light.
   EXPECT_GT(left, 2 * right);
   // Without shadow rays through the medium both halves would see the light alike; with the
@@ -207,8 +209,8 @@ max = [2, 2, 2]
   EXPECT_EQ(m.color.z, 0.7);
   EXPECT_DOUBLE_EQ(volume_step(s), shell / 8);
   PointEvaluator ev(compile(m.clamped_density()));
-  EXPECT_EQ(ev.value({0, 0, 0}), 1);                    // deep inside: 1
-  EXPECT_EQ(ev.value({2, 0, 0}), 0);                    // outside: 0
+  EXPECT_EQ(ev.value({0, 0, 0}), 1);                         // deep inside: 1
+  EXPECT_EQ(ev.value({2, 0, 0}), 0);                         // outside: 0
   EXPECT_NEAR(ev.value({1 - shell / 2, 0, 0}), 0.5, 1e-12);  // half way through the ramp
   const Scene t = parse_scene(R"toml(
 [fields]
