@@ -257,37 +257,17 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id,
                         stats = (fs::path(dir) / "stats.json").string();
       switch (r) {
         case Renderer::Asperity:
-          // One sample per pixel at its centre, like the other two, so coverage is 0 or 1.
-          j.argv = {s.executable,
-                    "render",
-                    scene_file,
-                    "-o",
-                    (fs::path(dir) / "render.exr").string(),
-                    "--size",
-                    size_w,
-                    size_h,
-                    "--aov",
-                    mode_name(m),
-                    "--spp",
-                    "1",
-                    "-q",
-                    "--stats",
-                    stats};
-          j.method = std::string(tracer_name(scene.render.tracer)) + " tracer";
+          j.argv = {
+              s.executable, "render", scene_file, "-o", (fs::path(dir) / "render.exr").string(),
+              "--size",     size_w,   size_h,     "-q", "--stats",
+              stats};
           if (volume) {
-            j.argv = {s.executable,
-                      "render",
-                      scene_file,
-                      "-o",
-                      (fs::path(dir) / "render.exr").string(),
-                      "--size",
-                      size_w,
-                      size_h,
-                      "--volume",
-                      "-q",
-                      "--stats",
-                      stats};
+            j.argv.push_back("--volume");
             j.method = "volume march, step " + number_text(volume_step(scene));
+          } else {
+            // One sample per pixel at its centre, like the other two, so coverage is 0 or 1.
+            j.argv.insert(j.argv.end(), {"--aov", mode_name(m), "--spp", "1"});
+            j.method = std::string(tracer_name(scene.render.tracer)) + " tracer";
           }
           break;
         case Renderer::Povray:

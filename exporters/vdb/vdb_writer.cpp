@@ -48,7 +48,8 @@ openvdb::FloatGrid::Ptr sample_density(const Medium& medium, const Box& bounds, 
   tbb::parallel_for(0L, nb[0] * nb[1] * nb[2], [&](long b) {
     Local& local = locals.local();
     const long i0 = (b % nb[0]) * B, j0 = ((b / nb[0]) % nb[1]) * B, k0 = (b / (nb[0] * nb[1])) * B;
-    const long i1 = std::min(i0 + B, n[0]), j1 = std::min(j0 + B, n[1]), k1 = std::min(k0 + B, n[2]);
+    const long i1 = std::min(i0 + B, n[0]), j1 = std::min(j0 + B, n[1]),
+               k1 = std::min(k0 + B, n[2]);
     if (evaluators.local().interval(Box{world(i0, j0, k0), world(i1 - 1, j1 - 1, k1 - 1)}).hi <= 0)
       return;
     local.x.clear(), local.y.clear(), local.z.clear();
@@ -56,7 +57,8 @@ openvdb::FloatGrid::Ptr sample_density(const Medium& medium, const Box& bounds, 
       for (long j = j0; j < j1; ++j)
         for (long i = i0; i < i1; ++i) {
           const Vec3 p = world(i, j, k);
-          local.x.push_back(float(p.x)), local.y.push_back(float(p.y)), local.z.push_back(float(p.z));
+          local.x.push_back(float(p.x)), local.y.push_back(float(p.y)),
+              local.z.push_back(float(p.z));
         }
     local.f.resize(local.x.size());
     batches.local().values(local.x.data(), local.y.data(), local.z.data(), local.f.data(),
@@ -88,8 +90,10 @@ openvdb::FloatGrid::Ptr sample_density(const Medium& medium, const Box& bounds, 
   grid->insertMeta("asperity_scene", openvdb::StringMetadata(o.scene));
   grid->insertMeta("asperity_voxel_size", openvdb::DoubleMetadata(h));
   grid->insertMeta("asperity_density_scale", openvdb::DoubleMetadata(medium.scale));
-  grid->insertMeta("asperity_density_min", openvdb::DoubleMetadata(grid->activeVoxelCount() ? lo : 0));
-  grid->insertMeta("asperity_density_max", openvdb::DoubleMetadata(grid->activeVoxelCount() ? hi : 0));
+  grid->insertMeta("asperity_density_min",
+                   openvdb::DoubleMetadata(grid->activeVoxelCount() ? lo : 0));
+  grid->insertMeta("asperity_density_max",
+                   openvdb::DoubleMetadata(grid->activeVoxelCount() ? hi : 0));
   grid->insertMeta("asperity_color", colour(medium.color));
   grid->insertMeta("asperity_absorption_color", colour(medium.absorption_color));
   grid->insertMeta("asperity_emission_color", colour(medium.emission_color));
