@@ -277,66 +277,35 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id,
           j.argv = {s.executable,    "export",     "pov",     scene_file, "-o",   dir,
                     "--mode",        mode_name(m), "--size",  size_w,     size_h, "--render",
                     "--pov-threads", "1",          "--stats", stats};
-          if (sampled)
+          if (volume) {  // the density as functions, whatever the surface needs
+            j.argv.insert(j.argv.end(), {"--media-samples", std::to_string(media_samples)});
+            j.method = "media, " + std::to_string(media_samples) + " samples";
+          } else if (sampled) {
             j.argv.insert(j.argv.end(),
                           {"--sampled", std::to_string(pov_samples), "--df3", shared});
-          j.method =
-              sampled ? "df3, " + std::to_string(pov_samples) + " samples" : "isosurface functions";
-          if (volume) {  // the density as functions, whatever the surface needs
-            j.argv = {s.executable,
-                      "export",
-                      "pov",
-                      scene_file,
-                      "-o",
-                      dir,
-                      "--mode",
-                      "volume",
-                      "--size",
-                      size_w,
-                      size_h,
-                      "--render",
-                      "--pov-threads",
-                      "1",
-                      "--media-samples",
-                      std::to_string(media_samples),
-                      "--stats",
-                      stats};
-            j.method = "media, " + std::to_string(media_samples) + " samples";
+            j.method = "df3, " + std::to_string(pov_samples) + " samples";
+          } else {
+            j.method = "isosurface functions";
           }
           // The faults: the mirrored camera in every mode, a density fault in the volume's.
           if (!s.povray_fault.empty() && (volume || s.povray_fault.rfind("density", 0) != 0))
             j.argv.insert(j.argv.end(), {"--fault", s.povray_fault});
           break;
         case Renderer::Blender:
-          j.argv = {s.executable,       "export",     "blender", scene_file, "-o",      dir,
-                    "--mode",           mode_name(m), "--size",  size_w,     size_h,    "--voxel",
-                    number_text(voxel), "--vdb",      shared,    "--render", "--stats", stats};
-          j.method = "mesh of the VDB, voxel " + number_text(voxel);
+          j.argv = {s.executable, "export",   "blender",          scene_file,
+                    "-o",         dir,        "--size",           size_w,
+                    size_h,       "--voxel",  number_text(voxel), "--vdb",
+                    shared,       "--render", "--stats",          stats};
           if (volume) {
-            j.argv = {s.executable,
-                      "export",
-                      "blender",
-                      scene_file,
-                      "-o",
-                      dir,
-                      "--blender-mode",
-                      "volume",
-                      "--samples",
-                      std::to_string(s.volume_samples),
-                      "--size",
-                      size_w,
-                      size_h,
-                      "--voxel",
-                      number_text(voxel),
-                      "--vdb",
-                      shared,
-                      "--render",
-                      "--stats",
-                      stats};
+            j.argv.insert(j.argv.end(), {"--blender-mode", "volume", "--samples",
+                                         std::to_string(s.volume_samples)});
             if (s.blender_fault == "density-x2")
               j.argv.insert(j.argv.end(), {"--fault", s.blender_fault});
             j.method = "Principled Volume of the VDB's density, voxel " + number_text(voxel) +
                        ", " + std::to_string(s.volume_samples) + " samples";
+          } else {
+            j.argv.insert(j.argv.end(), {"--mode", mode_name(m)});
+            j.method = "mesh of the VDB, voxel " + number_text(voxel);
           }
           break;
         case Renderer::BlenderMesh:

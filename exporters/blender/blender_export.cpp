@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <optional>
 
 #include "asperity/util/files.h"
 #include "asperity/util/process.h"
@@ -34,6 +35,9 @@ BlenderExport export_blender(const Scene& scene, const std::string& field_name,
   e.params = (base / (stem + ".blender.json")).string();
   e.output = (base / (stem + "-blender.exr")).string();
 
+  // The volume mode's medium, for the VDB's density grid and the script's shader.
+  const std::optional<Medium> medium =
+      o.blender_mode == "volume" ? std::optional(scene_medium(scene)) : std::nullopt;
   if (o.blender_mode == "mesh") {
     e.vdb.clear();
     if (!o.mesh_file.empty()) {
@@ -55,7 +59,7 @@ BlenderExport export_blender(const Scene& scene, const std::string& field_name,
     vo.voxel_size = o.voxel_size;
     vo.scene = scene.path;
     vo.field = field_name;
-    if (o.blender_mode == "volume") vo.medium = scene_medium(scene);
+    if (medium) vo.medium = *medium;
     e.vdb_stats = export_vdb(scene.fields.at(field_name), scene.bounds, vo, e.vdb);
   }
 
@@ -88,8 +92,8 @@ BlenderExport export_blender(const Scene& scene, const std::string& field_name,
         {"shadows", l.shadows}}},
       {"material", {{"color", vec(scene.material.color)}}},
   };
-  if (o.blender_mode == "volume") {
-    const Medium m = scene_medium(scene);
+  if (medium) {
+    const Medium& m = *medium;
     p["medium"] = {{"scale", m.scale},
                    {"color", vec(m.color)},
                    {"absorption_color", vec(m.absorption_color)},
