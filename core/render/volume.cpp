@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
@@ -108,6 +109,43 @@ March make_march(Vec3 origin, Vec3 dir, double enter, double exit, double step) 
   m.dt = (exit - enter) / double(m.steps);
   return m;
 }
+
+}  // namespace
+
+// Octree descent: a box whose density interval is ≤ 0 holds no medium, and one inside the
+// support found so far cannot widen it; the rest split until their cells reach `cell`.
+std::optional<Box> medium_support(const Medium& medium, const Box& bounds, double cell) {
+  if (!(cell > 0)) throw std::invalid_argument("the support's cell size must be positive");
+  PointEvaluator ev(compile(medium.clamped_density()));
+  std::optional<Box> support;
+  const auto inside = [&](const Box& b) {
+    for (int a = 0; a < 3; ++a)
+      if (b.lo[a] < support->lo[a] || b.hi[a] > support->hi[a]) return false;
+    return true;
+  };
+  const auto descend = [&](auto&& self, const Box& b) -> void {
+    if (support && inside(b)) return;
+    if (ev.interval(b).hi <= 0) return;
+    const Vec3 size = b.size();
+    if (std::max({size.x, size.y, size.z}) <= cell) {
+      if (!support) support = b;
+      for (int a = 0; a < 3; ++a)
+        support->lo[a] = std::min(support->lo[a], b.lo[a]),
+        support->hi[a] = std::max(support->hi[a], b.hi[a]);
+      return;
+    }
+    const Vec3 c = b.center();
+    for (int k = 0; k < 8; ++k) {
+      Box child = b;
+      for (int a = 0; a < 3; ++a) ((k >> a) & 1 ? child.lo[a] : child.hi[a]) = c[a];
+      self(self, child);
+    }
+  };
+  descend(descend, bounds);
+  return support;
+}
+
+namespace {
 
 // One camera-ray step where the medium is: which ray, where, its density, and T before it.
 struct Sample {

@@ -2,10 +2,10 @@
 //
 // The medium (one definition for every renderer; docs/volumes.md): at a point x the density
 // ρ(x) = clamp(density(x), 0, 1), and per colour channel
-//   σ_s = scale·ρ·c                      scattering (c: the scattering colour)
-//   σ_a = scale·ρ·(1 − c)·(1 − √a)       absorption (a: the absorption colour; black: σ_t =
-//   scale·ρ) σ_t = σ_s + σ_a                      extinction ε   = ρ·emission·e emitted radiance
-//   per unit length (e: its colour)
+//   σ_s = scale·ρ·c                     scattering (c: the scattering colour),
+//   σ_a = scale·ρ·(1 − c)·(1 − √a)      absorption (a: the absorption colour),
+//   σ_t = σ_s + σ_a                     extinction (a black absorption colour: scale·ρ),
+//   ε   = ρ·emission·e                  emitted radiance per unit length (e: its colour),
 // which is Blender's Principled Volume (its Color, Density, Absorption Color) with the emission
 // proportional to the density. Light: single scattering with an isotropic phase function, the
 // scene's one light arriving through the medium (shadow rays), no falloff for a point light,
@@ -23,6 +23,8 @@
 // occupancy grid over the bounds whose density interval is ≤ 0 are never sampled. The
 // density goes through the batch evaluator (float).
 #pragma once
+
+#include <optional>
 
 #include "asperity/field/field.h"
 #include "asperity/image/image.h"
@@ -58,6 +60,11 @@ struct VolumeRenderOptions {
   int occupancy_divisions = 64;  // occupancy cells along the bounds' longest side
   bool progress = false;
 };
+
+// A box inside the bounds that the medium provably lies in: the smallest holding every octree
+// cell (no longer than `cell`) whose density interval is > 0. Nothing when the density is
+// proved zero everywhere.
+std::optional<Box> medium_support(const Medium& medium, const Box& bounds, double cell);
 
 // The image in render_channel order: R G B the medium's radiance, A = 1 − transmittance
 // (the mean over the channels), Z the transmittance-weighted depth (where along the ray the

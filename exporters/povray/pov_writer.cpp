@@ -405,6 +405,11 @@ std::string export_pov_volume(const Scene& scene, const PovExportOptions& o) {
     throw std::invalid_argument("a volume is exported as functions, not sampled");
   if (!(o.media_samples >= 1)) throw std::invalid_argument("media samples must be at least 1");
   const Medium m = scene_medium(scene);
+  // The container is the box the density is proved to lie in, not the bounds: method 3 spreads
+  // its samples over the container's span, and its error grows with their spacing.
+  const Vec3 size = scene.bounds.size();
+  const Box container = medium_support(m, scene.bounds, std::max({size.x, size.y, size.z}) / 512)
+                            .value_or(scene.bounds);
   // The clamped density as a function; the scene's named fields it reaches become functions.
   PovFunctionWriter functions;
   for (const std::string& name : scene.field_order)
@@ -429,10 +434,10 @@ std::string export_pov_volume(const Scene& scene, const PovExportOptions& o) {
   os << light_text(scene, " media_attenuation on media_interaction on");
   os << "\n// The medium (docs/volumes.md): σ_s = scale·ρ·c, σ_a = scale·ρ·(1 − c)(1 − √a),\n"
         "// emission ρ·(emission·e + σ_s/ρ·ambient); POV-Ray's isotropic scattering matches\n"
-        "// asperity's (measured on a constant slab: docs/volumes.md). Method 3 samples each\n"
-        "// ray's span in the box "
-     << o.media_samples << " times (adaptively, no jitter: the same image every run).\n";
-  os << "box { " << vec(scene.bounds.lo) << ", " << vec(scene.bounds.hi) << "\n";
+        "// asperity's (measured on a constant slab: docs/volumes.md). The box is where the\n"
+        "// density's intervals allow it to be nonzero; method 3 samples each ray's span in it "
+     << o.media_samples << "\n// times (adaptively, no jitter: the same image every run).\n";
+  os << "box { " << vec(container.lo) << ", " << vec(container.hi) << "\n";
   os << "  pigment { rgbt 1 } hollow\n";
   os << "  interior { media {\n";
   os << "    method 3 intervals 1 samples " << o.media_samples << " jitter 0\n";

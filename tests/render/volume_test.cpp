@@ -230,5 +230,35 @@ step = 0.125
   EXPECT_EQ(PointEvaluator(compile(n.clamped_density())).value({0, 0, 0}), 0.25);
 }
 
+// The POV-Ray export's media container: the support must hold all the medium and, on a
+// ball, fit it to within the octree's cell and the intervals' slack.
+TEST(VolumeSupport, HoldsTheMediumAndFitsABall) {
+  const double radius = 0.5, cell = 1.0 / 128;
+  Medium ball;
+  ball.density = (Field(radius) - length(Field::x() - 0.25, Field::y(), Field::z())) * 4;
+  const Box bounds{{-1, -1, -1}, {1, 1, 1}};
+  const std::optional<Box> s = medium_support(ball, bounds, cell);
+  ASSERT_TRUE(s.has_value());
+  const Vec3 centre{0.25, 0, 0};
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_LE(s->lo[a], centre[a] - radius);
+    EXPECT_GE(s->hi[a], centre[a] + radius);
+    // A cell that the surface misses by more than its diagonal has a negative interval (the
+    // length's interval over a cell is exact to within its width): two cells of slack.
+    EXPECT_GE(s->lo[a], centre[a] - radius - 2 * cell);
+    EXPECT_LE(s->hi[a], centre[a] + radius + 2 * cell);
+  }
+  // A medium that reaches the bounds is clipped to them.
+  Medium everywhere = constant_medium(1, 1, {1, 1, 1});
+  const std::optional<Box> all = medium_support(everywhere, bounds, 0.25);
+  ASSERT_TRUE(all.has_value());
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_EQ(all->lo[a], -1);
+    EXPECT_EQ(all->hi[a], 1);
+  }
+  EXPECT_FALSE(medium_support(constant_medium(0, 1, {1, 1, 1}), bounds, 0.25).has_value());
+  EXPECT_THROW(medium_support(ball, bounds, 0), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace asperity
