@@ -33,6 +33,10 @@ using namespace render_channel;
 constexpr int kTile = 16;
 // Samples a ray takes per round of the wavefront (each round is one batch over the tile).
 constexpr int kRound = 8;
+// The largest optical depth of one light-grid cell at which the grid replaces shadow rays by
+// default (LightDepthGrid). The grid's light error grows about as 0.04·σ_t·h of the light
+// (VolumeRender.LightGridAgreesWithShadowRays: 0.44 % at 0.12, 2.3 % at 0.43, 5.7 % at 1.1).
+constexpr double kLightGridDepth = 0.125;
 
 double mean(Vec3 v) { return (v.x + v.y + v.z) / 3; }
 
@@ -84,6 +88,106 @@ class Occupancy {
   double cell_ = 1;
   long n_[3] = {1, 1, 1};
   std::vector<char> occupied_;
+};
+
+// The light's optical depth per unit extinction, ∫ρ ds from a point to where its ray towards a
+// directional light leaves the bounds, on a lattice of the light's frame (w towards the light,
+// a and b across it), read back trilinearly. Each lattice column is one shadow ray for all the
+// samples near it: the cost is the lattice's, not the camera samples' times their shadow rays'.
+// Each column's integral is exact where the column enters and leaves the bounds, and takes the
+// density at the midpoint of every lattice segment between (the midpoint rule, as the
+// marches); the trilinear read adds the interpolation error of the spacing across the light.
+class LightDepthGrid {
+ public:
+  LightDepthGrid(const Tape& tape, const Occupancy& occupancy, const Box& bounds, Vec3 to_light,
+                 double spacing)
+      : w_(normalize(to_light)), h_(spacing) {
+    const Vec3 pick = std::abs(w_.x) < 0.6 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+    a_ = normalize(cross(w_, pick)), b_ = cross(w_, a_);
+    // The bounds' corners in the frame: the lattice covers them.
+    Vec3 lo{1e300, 1e300, 1e300}, hi = lo * -1;
+    for (int corner = 0; corner < 8; ++corner) {
+      const Vec3 p{corner & 1 ? bounds.hi.x : bounds.lo.x, corner & 2 ? bounds.hi.y : bounds.lo.y,
+                   corner & 4 ? bounds.hi.z : bounds.lo.z};
+      const Vec3 q{dot(p, a_), dot(p, b_), dot(p, w_)};
+      for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], q[k]), hi[k] = std::max(hi[k], q[k]);
+    }
+    for (int k = 0; k < 3; ++k) n_[k] = std::max(2L, long(std::ceil((hi[k] - lo[k]) / h_)) + 1);
+    origin_ = a_ * lo.x + b_ * lo.y + w_ * lo.z;
+    depth_.assign(std::size_t(n_[0] * n_[1] * n_[2]), 0.f);
+    struct Column {
+      explicit Column(const Tape& t) : batch(t) {}
+      BatchEvaluator batch;
+      std::vector<float> x, y, z, f;
+      std::vector<double> length;
+      std::vector<long> node;
+      long evaluations = 0;
+    };
+    tbb::enumerable_thread_specific<Column> columns([&] { return Column(tape); });
+    tbb::parallel_for(0L, n_[0] * n_[1], [&](long c) {
+      Column& col = columns.local();
+      const long i = c % n_[0], j = c / n_[0];
+      const Vec3 base = origin_ + a_ * (double(i) * h_) + b_ * (double(j) * h_);
+      const Span span = clip(Ray{base, w_}, bounds);
+      if (span.empty()) return;
+      // Segment k: [k·h, (k + 1)·h] (the last one open towards the light) within the span.
+      col.x.clear(), col.y.clear(), col.z.clear(), col.length.clear(), col.node.clear();
+      for (long k = 0; k < n_[2]; ++k) {
+        const double t0 = std::max(double(k) * h_, span.enter),
+                     t1 = k + 1 < n_[2] ? std::min(double(k + 1) * h_, span.exit) : span.exit;
+        if (!(t1 > t0)) continue;
+        const Vec3 p = base + w_ * (0.5 * (t0 + t1));
+        if (!occupancy.occupied(p)) continue;
+        col.x.push_back(float(p.x)), col.y.push_back(float(p.y)), col.z.push_back(float(p.z));
+        col.length.push_back(t1 - t0), col.node.push_back(k);
+      }
+      col.f.resize(col.x.size());
+      col.batch.values(col.x.data(), col.y.data(), col.z.data(), col.f.data(), col.x.size());
+      col.evaluations += long(col.x.size());
+      // Node k's depth: every segment at or above it, summed from the light's side down.
+      std::vector<double> segment(std::size_t(n_[2]), 0);
+      for (std::size_t q = 0; q < col.x.size(); ++q)
+        segment[std::size_t(col.node[q])] = std::clamp(double(col.f[q]), 0.0, 1.0) * col.length[q];
+      double sum = 0;
+      for (long k = n_[2] - 1; k >= 0; --k) {
+        sum += segment[std::size_t(k)];
+        depth_[index(i, j, k)] = float(sum);
+      }
+    });
+    for (const Column& col : columns) evaluations_ += col.evaluations;
+  }
+
+  double at(Vec3 p) const {
+    const Vec3 d = p - origin_;
+    const double u[3] = {dot(d, a_) / h_, dot(d, b_) / h_, dot(d, w_) / h_};
+    long c[3];
+    double f[3];
+    for (int k = 0; k < 3; ++k) {
+      c[k] = std::clamp(long(std::floor(u[k])), 0L, n_[k] - 2);
+      f[k] = std::clamp(u[k] - double(c[k]), 0.0, 1.0);
+    }
+    double v = 0;
+    for (int corner = 0; corner < 8; ++corner) {
+      const int di = corner & 1, dj = (corner >> 1) & 1, dk = (corner >> 2) & 1;
+      const double weight =
+          (di ? f[0] : 1 - f[0]) * (dj ? f[1] : 1 - f[1]) * (dk ? f[2] : 1 - f[2]);
+      v += weight * depth_[index(c[0] + di, c[1] + dj, c[2] + dk)];
+    }
+    return v;
+  }
+
+  long evaluations() const { return evaluations_; }
+  long nodes() const { return long(depth_.size()); }
+
+ private:
+  std::size_t index(long i, long j, long k) const {
+    return std::size_t((k * n_[1] + j) * n_[0] + i);
+  }
+  Vec3 w_, a_, b_, origin_;
+  double h_;
+  long n_[3] = {2, 2, 2};
+  std::vector<float> depth_;
+  long evaluations_ = 0;
 };
 
 // A march along one ray in equal steps: the span [enter, enter + steps·dt] cut into `steps`
@@ -219,6 +323,19 @@ RenderResult render_volume(const Medium& medium, const View& view, const VolumeR
              emitted = medium.emitted();
   const double stop_depth = -std::log(o.cutoff);  // optical depth where a shadow ray stops
   const bool lit = light.intensity != 0 && mean(scattering) > 0;
+  std::optional<LightDepthGrid> light_grid;
+  if (lit && light.directional && o.light_grid) {
+    // The spacing: `light_spacing`, or twice the step, but no more than 2^25 nodes.
+    double h = o.light_spacing > 0 ? o.light_spacing : 2 * o.step;
+    h = std::max(h, length(size) / std::cbrt(double(1L << 25)));
+    // By default only where a grid cell is optically thin: across a thick one the light's
+    // transmittance falls faster than the trilinear read follows (and there shadow rays end
+    // soon anyway). A spacing given is used whatever the medium.
+    const double densest = std::clamp(PointEvaluator(tape).interval(view.bounds).hi, 0.0, 1.0);
+    const double thickest = densest * std::max({extinction.x, extinction.y, extinction.z}) * h;
+    if (thickest <= kLightGridDepth || o.light_spacing > 0)
+      light_grid.emplace(tape, occupancy, view.bounds, -light.direction, h);
+  }
 
   RenderResult result;
   result.image = Image(o.width, o.height, render_channel_names());
@@ -249,8 +366,15 @@ RenderResult render_volume(const Medium& medium, const View& view, const VolumeR
         for (int c = 0; c < 3; ++c) r.transmittance[c] *= std::exp(-rho * extinction[c] * r.dt);
         return mean(r.transmittance) >= o.cutoff;
       });
-      // 2. Shadow rays from every sample towards the light.
-      if (lit) {
+      // 2. The light's transmittance at every sample: from the light's depth grid, or by a
+      //    shadow ray towards the light.
+      if (light_grid) {
+        for (Sample& s : w.samples) {
+          const March& r = w.rays[s.ray];
+          const double d = light_grid->at(r.origin + r.dir * s.t);
+          for (int c = 0; c < 3; ++c) s.light[c] = std::exp(-extinction[c] * d);
+        }
+      } else if (lit) {
         w.shadows.clear();
         for (const Sample& s : w.samples) {
           const March& r = w.rays[s.ray];
@@ -306,6 +430,7 @@ RenderResult render_volume(const Medium& medium, const View& view, const VolumeR
   }
   RenderStats& st = result.stats;
   for (const Worker& w : workers) st.evaluations += w.evaluations;
+  if (light_grid) st.evaluations += light_grid->evaluations();
   st.rays = long(o.width) * o.height;
   for (int j = 0; j < o.height; ++j)
     for (int i = 0; i < o.width; ++i) st.hits += img.at(i, j)[Status] > 0;

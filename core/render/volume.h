@@ -17,7 +17,9 @@
 // The renderer marches every ray in fixed steps (the span inside the bounds cut into equal
 // steps no longer than `step`), the density at each step's midpoint taken as constant over
 // it (its transmittance and source integrated exactly for that constant: a constant medium
-// is rendered exactly), and each shadow ray the same way towards the light. The error is the
+// is rendered exactly), and each shadow ray the same way towards the light; a directional
+// light's transmittance comes from a grid of such shadow rays, one per column of a lattice
+// across the light, read back trilinearly (VolumeRenderOptions::light_grid). The error is the
 // midpoint rule's, O(step²) for a smooth density (docs/volumes.md measures it). Nothing is
 // random: the same scene gives the same image. Empty space is skipped exactly: cells of an
 // occupancy grid over the bounds whose density interval is ≤ 0 are never sampled. The
@@ -58,6 +60,14 @@ struct VolumeRenderOptions {
   // out is at most this share of what lies behind.
   double cutoff = 1e-4;
   int occupancy_divisions = 64;  // occupancy cells along the bounds' longest side
+  // A directional light's transmittance from a grid of its optical depth (one shadow ray per
+  // grid column, read back trilinearly: docs/volumes.md) instead of a shadow ray per sample,
+  // where a grid cell's optical depth is at most 1/8 (its error then under about 0.5 % of
+  // the light).
+  bool light_grid = true;
+  // The grid's spacing, used whatever the medium's optical depth; 0: twice the step (at most
+  // 2^25 nodes), only where the medium is thin enough.
+  double light_spacing = 0;
   bool progress = false;
 };
 

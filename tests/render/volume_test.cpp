@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "asperity/eval/evaluator.h"
 #include "asperity/field/shapes.h"
@@ -181,6 +182,41 @@ TEST(VolumeRender, TheLitSideIsBrighterThanTheShadowedSide) {
   for (int j = 0; j < o.height; ++j)
     for (int i = 0; i < o.width; ++i) (i < o.width / 2 ? dl : dr) += d.image.at(i, j)[G];
   EXPECT_NEAR(dl / dr, 1, 0.1);
+}
+
+// A directional light's transmittance from the light's depth grid against a shadow ray from
+// every sample: the same image to within the grid's interpolation, for far fewer evaluations;
+// in a dense medium the renderer keeps its shadow rays.
+TEST(VolumeRender, LightGridAgreesWithShadowRays) {
+  VolumeRenderOptions o;
+  o.width = o.height = 32, o.step = 0.01;  // the grid's spacing 0.02
+  const auto light_error = [&](const Medium& m, double spacing) {
+    o.light_grid = false, o.light_spacing = 0;
+    const RenderResult rays = render_volume(m, rough_ball_view(), o);
+    o.light_grid = true, o.light_spacing = spacing;
+    const RenderResult grid = render_volume(m, rough_ball_view(), o);
+    double e = 0, v = 0;
+    for (int j = 0; j < o.height; ++j)
+      for (int i = 0; i < o.width; ++i) {
+        for (int k = R; k <= B; ++k)
+          e += std::abs(grid.image.at(i, j)[k] - rays.image.at(i, j)[k]),
+              v += rays.image.at(i, j)[k];
+        EXPECT_EQ(grid.image.at(i, j)[A], rays.image.at(i, j)[A]);  // alpha has no light in it
+      }
+    std::printf(
+        "light grid at spacing %g, scale %g: %.2e of the light, %ld evaluations against %ld\n",
+        spacing, m.scale, e / v, grid.stats.evaluations, rays.stats.evaluations);
+    return std::pair{e / v, double(grid.stats.evaluations) / double(rays.stats.evaluations)};
+  };
+  Medium thin = rough_ball();
+  thin.scale = 6;  // a grid cell's optical depth up to 0.12: the grid is used
+  const auto [error, cost] = light_error(thin, 0);
+  // 0.44 % of the light measured (2026-12-17); at twice the spacing, 1.5 %.
+  EXPECT_LT(error, 0.006);
+  EXPECT_LT(cost, 1.0 / 3);
+  EXPECT_GT(light_error(thin, 0.04).first, 0.006);
+  // The dense shell (optical depth 1.2 a cell): shadow rays, the same image bit for bit.
+  EXPECT_EQ(light_error(rough_ball(), 0).first, 0);
 }
 
 TEST(VolumeRender, RefusesImpossibleOptions) {
