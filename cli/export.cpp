@@ -234,8 +234,6 @@ int export_pov(const ExportArgs& a) {
     if (o.mode != Mode::Volume) throw UsageError("--media-samples is for --mode volume");
     o.media_samples = a.media_samples;
   }
-  if (o.mode == Mode::Volume && a.sampled)
-    throw UsageError("--mode volume writes the density as functions; --sampled is for surfaces");
   if (a.fault == "mirror-camera")
     o.test_mirror_camera = true;
   else if (is_density_fault(a.fault) && o.mode != Mode::Volume)
@@ -249,6 +247,7 @@ int export_pov(const ExportArgs& a) {
   if (!a.reuse_df3.empty()) {
     if (!a.sampled)
       throw UsageError("--df3 goes with --sampled N (the resolution it was sampled at)");
+    if (o.mode == Mode::Volume) throw UsageError("--df3 is for surfaces; a volume samples its own");
     try {
       earlier = read_df3(a.reuse_df3);
     } catch (const std::runtime_error& e) {
@@ -328,9 +327,9 @@ std::vector<Command> add_export(CLI::App& app) {
                   "the same image on every run, the one --tracer pov predicts pixel for pixel")
       ->check(CLI::Range(1, 512));
   pov->add_option("--sampled", a->sampled,
-                  "sample the field into <scene>.df3 with N samples along the "
-                  "longest side instead of writing functions (any field, "
-                  "fractals included)")
+                  "sample the field (with --mode volume: the medium's density) into "
+                  "<scene>.df3 with N samples along the longest side instead of writing "
+                  "functions (any field, fractals included; POV-Ray reads it back trilinearly)")
       ->check(CLI::Range(8, 1024));
   pov->add_option("--df3", a->reuse_df3,
                   "with --sampled: use the samples in this df3 file (from an earlier "

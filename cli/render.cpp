@@ -19,7 +19,7 @@ struct RenderArgs {
   std::vector<int> size;
   int spp = 0;
   double step = 0;
-  bool quiet = false, no_packets = false, volume = false;
+  bool quiet = false, no_packets = false, volume = false, shadow_rays = false;
 };
 
 int render_volume_cmd(const RenderArgs& a, const Scene& scene) {
@@ -40,6 +40,7 @@ int render_volume_cmd(const RenderArgs& a, const Scene& scene) {
   if (!a.size.empty()) o.width = a.size[0], o.height = a.size[1];
   o.step = a.step > 0 ? a.step : volume_step(scene);
   o.progress = !a.quiet;
+  o.light_grid = !a.shadow_rays;
   const std::string out =
       a.out.empty() ? std::filesystem::path(a.scene).stem().string() + ".exr" : a.out;
   check_image_path(out);
@@ -73,6 +74,7 @@ int render_cmd(const RenderArgs& a) {
   std::string out = a.out;
   const Scene scene = load_scene(path);
   if (a.volume) return render_volume_cmd(a, scene);
+  if (a.step > 0 || a.shadow_rays) throw UsageError("--step and --shadow-rays are for --volume");
   const std::string field_name = a.field.empty() ? scene.render.field : a.field;
   if (a.field.empty() && !scene.surface)
     throw UsageError("the scene has no surface to render; name one with --field");
@@ -167,6 +169,10 @@ std::vector<Command> add_render(CLI::App& app) {
   cmd->add_option("--step", a->step,
                   "--volume: the march step along camera and shadow rays (default: [volume] "
                   "step, else the bounds' longest side / 512)");
+  cmd->add_flag("--shadow-rays", a->shadow_rays,
+                "--volume: a shadow ray from every sample even for a directional light (by "
+                "default its transmittance is read from a grid of shadow rays, one per "
+                "column across the light at twice the step: much faster, slightly blurred)");
   cmd->add_flag("-q,--quiet", a->quiet, "no progress line");
   cmd->add_option("--stats", a->stats,
                   "also write the run's numbers (time, evaluations, hits) to this JSON file");

@@ -277,9 +277,15 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id,
           j.argv = {s.executable,    "export",     "pov",     scene_file, "-o",   dir,
                     "--mode",        mode_name(m), "--size",  size_w,     size_h, "--render",
                     "--pov-threads", "1",          "--stats", stats};
-          if (volume) {  // the density as functions, whatever the surface needs
+          if (volume) {  // the density as functions or the scene's df3, whatever the surface needs
             j.argv.insert(j.argv.end(), {"--media-samples", std::to_string(media_samples)});
             j.method = "media, " + std::to_string(media_samples) + " samples";
+            if (const int n = scene.harness.media_sampled) {
+              j.argv.insert(j.argv.end(), {"--sampled", std::to_string(n)});
+              j.method += ", density from a df3 of " + std::to_string(n) + " samples";
+            } else {
+              j.method += ", density as functions";
+            }
           } else if (sampled) {
             j.argv.insert(j.argv.end(),
                           {"--sampled", std::to_string(pov_samples), "--df3", shared});

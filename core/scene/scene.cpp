@@ -65,7 +65,8 @@ class Loader {
     if (auto* t = table(root_, "plot")) s.plot = load_plot(*t, s);
     if (auto* t = table(root_, "expect")) load_expectations(*t, s);
     if (auto* t = table(root_, "harness")) {
-      check_keys(*t, "harness", {"voxel_divisions", "pov_samples", "media_samples", "modes"});
+      check_keys(*t, "harness",
+                 {"voxel_divisions", "pov_samples", "media_samples", "media_sampled", "modes"});
       if (const toml::node* m = t->get("modes")) {
         if (!m->is_array() || m->as_array()->empty())
           fail(*m, "'modes' must be a non-empty array of mode names");
@@ -81,6 +82,7 @@ class Loader {
       s.harness.voxel_divisions = get_int(*t, "voxel_divisions", 0, 8, 2048);
       s.harness.pov_samples = get_int(*t, "pov_samples", 0, 8, 1024);
       s.harness.media_samples = get_int(*t, "media_samples", 0, 1, 4096);
+      s.harness.media_sampled = get_int(*t, "media_sampled", 0, 8, 1024);
     }
     if (auto* t = table(root_, "volume")) load_volume(*t, s.volume);
     const toml::node* field_key = render ? render->get("field") : nullptr;

@@ -84,7 +84,10 @@ inline constexpr const char* kComparedRenderers[] = {"povray", "blender", "blend
 struct HarnessSettings {
   int voxel_divisions = 0;  // Blender: voxel size = the bounds' longest side / this
   int pov_samples = 0;  // POV-Ray df3 samples along the longest side (fields with no function form)
-  int media_samples = 0;    // volume mode: POV-Ray's media samples per ray
+  int media_samples = 0;  // volume mode: POV-Ray's media samples per ray
+  // volume mode: POV-Ray's media read the density from a df3 file of this many samples along
+  // the longest side (POV-Ray's functions of noise cost it ~100× more per media sample)
+  int media_sampled = 0;
   std::vector<Mode> modes;  // the modes to compare this scene in (empty: all the run asks for)
 };
 

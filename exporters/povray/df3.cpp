@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <optional>
 #include <stdexcept>
 
 #include "asperity/eval/evaluator.h"
@@ -28,27 +29,30 @@ std::uint16_t encode(double f, double band) {
 
 }  // namespace
 
-DensityGrid density_layout(const Field& f, const Box& bounds, int resolution) {
+namespace {
+
+// Sizes, placement and spacing: `resolution` samples along the bounds' longest side, and one
+// sample of border on every side, outside the bounds (the far faces wrap around).
+DensityGrid grid_layout(const Box& bounds, int resolution) {
   if (resolution < 8 || resolution > 1024)
     throw std::invalid_argument("the df3 resolution must be from 8 to 1024");
   DensityGrid g;
   const Vec3 size = bounds.size();
   g.spacing = std::max({size.x, size.y, size.z}) / resolution;
-  // One sample of border on every side, outside the bounds: the far faces wrap around.
   g.origin = bounds.lo - Vec3{g.spacing, g.spacing, g.spacing};
   g.nx = int(std::ceil(size.x / g.spacing)) + 3;
   g.ny = int(std::ceil(size.y / g.spacing)) + 3;
   g.nz = int(std::ceil(size.z / g.spacing)) + 3;
   if (long(g.nx) * g.ny * g.nz > 1L << 28)
     throw std::invalid_argument("the df3 grid would exceed 2^28 samples");
-  const double lambda = lipschitz_bound(f, bounds);
-  g.band = kBandVoxels * g.spacing * (std::isfinite(lambda) ? lambda : 1.0);
   return g;
 }
 
-DensityGrid sample_density(const Field& f, const Box& bounds, int resolution) {
-  DensityGrid g = density_layout(f, bounds, resolution);
-  const double lambda = lipschitz_bound(f, bounds);
+// Fills the grid block by block: `uniform(ev, centre, half_diagonal)` gives the value of a
+// block it proves uniform (or nothing), `sample(ev, p)` a sample's value. The border stays 0
+// so that the wrap-around at the far faces adds nothing.
+template <class Uniform, class Sample>
+void fill(DensityGrid& g, const Field& f, Uniform&& uniform, Sample&& sample) {
   g.values.assign(std::size_t(g.nx) * g.ny * g.nz, 0);
   const Tape tape = compile(f);
   const int bx = (g.nx + kBlock - 1) / kBlock, by = (g.ny + kBlock - 1) / kBlock,
@@ -62,35 +66,85 @@ DensityGrid sample_density(const Field& f, const Box& bounds, int resolution) {
     const auto at = [&](int i, int j, int k) {
       return g.origin + Vec3{double(i), double(j), double(k)} * g.spacing;
     };
-    // A block whose centre is farther from the surface than its half-diagonal plus the band
-    // (by the Lipschitz bound) is uniformly 0 or 1: no need to sample it.
-    if (std::isfinite(lambda)) {
-      const Vec3 c = (at(i0, j0, k0) + at(i1 - 1, j1 - 1, k1 - 1)) * 0.5;
-      const double reach =
-          lambda * 0.5 * length(at(i1 - 1, j1 - 1, k1 - 1) - at(i0, j0, k0)) + g.band;
-      const double fc = ev.value(c);
-      if (std::abs(fc) > reach) {
-        const std::uint16_t v = encode(fc, g.band);
-        for (int k = k0; k < k1; ++k)
-          for (int j = j0; j < j1; ++j)
-            for (int i = i0; i < i1; ++i) g.values[(std::size_t(k) * g.ny + j) * g.nx + i] = v;
-        evaluated += 1;
-        return;
-      }
+    const Vec3 first = at(i0, j0, k0), last = at(i1 - 1, j1 - 1, k1 - 1);
+    if (const std::optional<std::uint16_t> v = uniform(ev, Box{first, last})) {
+      for (int k = k0; k < k1; ++k)
+        for (int j = j0; j < j1; ++j)
+          for (int i = i0; i < i1; ++i) g.values[(std::size_t(k) * g.ny + j) * g.nx + i] = *v;
+      evaluated += 1;
+      return;
     }
     for (int k = k0; k < k1; ++k)
       for (int j = j0; j < j1; ++j)
         for (int i = i0; i < i1; ++i)
-          g.values[(std::size_t(k) * g.ny + j) * g.nx + i] = encode(ev.value(at(i, j, k)), g.band);
+          g.values[(std::size_t(k) * g.ny + j) * g.nx + i] = sample(ev, at(i, j, k));
     evaluated += long(i1 - i0) * (j1 - j0) * (k1 - k0);
   });
-  // The border stays outside so that the wrap-around at the far faces adds no surface.
   for (int k = 0; k < g.nz; ++k)
     for (int j = 0; j < g.ny; ++j)
       for (int i = 0; i < g.nx; ++i)
         if (i == 0 || j == 0 || k == 0 || i == g.nx - 1 || j == g.ny - 1 || k == g.nz - 1)
           g.values[(std::size_t(k) * g.ny + j) * g.nx + i] = 0;
   g.evaluated = evaluated;
+}
+
+std::string unit_cube_call(const DensityGrid& g, const std::string& function) {
+  // Unit-cube coordinate of world point p along an axis: (p − origin)/(n·spacing).
+  const auto axis = [&](const char* c, double origin, int n) {
+    return "((" + std::string(c) + " - " + pov_number(origin) + ")*" +
+           pov_number(1.0 / (n * g.spacing)) + ")";
+  };
+  return function + "(" + axis("x", g.origin.x, g.nx) + ", " + axis("y", g.origin.y, g.ny) + ", " +
+         axis("z", g.origin.z, g.nz) + ")";
+}
+
+std::string df3_pattern(const std::string& df3_name) {
+  return "#declare asp_density = function { pattern { density_file df3 \"" + df3_name +
+         "\" interpolate 1 } }\n";
+}
+
+}  // namespace
+
+DensityGrid density_layout(const Field& f, const Box& bounds, int resolution) {
+  DensityGrid g = grid_layout(bounds, resolution);
+  const double lambda = lipschitz_bound(f, bounds);
+  g.band = kBandVoxels * g.spacing * (std::isfinite(lambda) ? lambda : 1.0);
+  return g;
+}
+
+DensityGrid sample_density(const Field& f, const Box& bounds, int resolution) {
+  DensityGrid g = density_layout(f, bounds, resolution);
+  const double lambda = lipschitz_bound(f, bounds);
+  fill(
+      g, f,
+      [&](PointEvaluator& ev, const Box& block) -> std::optional<std::uint16_t> {
+        // A block whose centre is farther from the surface than its half-diagonal plus the
+        // band (by the Lipschitz bound) is uniformly 0 or 1: no need to sample it.
+        if (!std::isfinite(lambda)) return std::nullopt;
+        const double fc = ev.value(block.center());
+        if (std::abs(fc) <= lambda * 0.5 * length(block.size()) + g.band) return std::nullopt;
+        return encode(fc, g.band);
+      },
+      [&](PointEvaluator& ev, Vec3 p) { return encode(ev.value(p), g.band); });
+  return g;
+}
+
+DensityGrid sample_medium_density(const Field& density, const Box& bounds, int resolution) {
+  DensityGrid g = grid_layout(bounds, resolution);
+  const auto quantise = [](double rho) {
+    return std::isnan(rho) ? std::uint16_t(0)
+                           : std::uint16_t(std::lround(std::clamp(rho, 0.0, 1.0) * 65535));
+  };
+  fill(
+      g, density,
+      [&](PointEvaluator& ev, const Box& block) -> std::optional<std::uint16_t> {
+        // Proved 0 or 1 over the block by the density's interval.
+        const Interval r = ev.interval(block);
+        if (r.hi <= 0) return std::uint16_t(0);
+        if (r.lo >= 1) return std::uint16_t(65535);
+        return std::nullopt;
+      },
+      [&](PointEvaluator& ev, Vec3 p) { return quantise(ev.value(p)); });
   return g;
 }
 
@@ -127,17 +181,13 @@ DensityGrid read_df3(const std::string& path) {
 }
 
 std::string df3_isosurface_function(const DensityGrid& g, const std::string& df3_name) {
-  // Unit-cube coordinate of world point p along an axis: (p − origin)/(n·spacing).
-  const auto axis = [&](const char* c, double origin, int n) {
-    return "((" + std::string(c) + " - " + pov_number(origin) + ")*" +
-           pov_number(1.0 / (n * g.spacing)) + ")";
-  };
-  std::string s = "#declare asp_density = function { pattern { density_file df3 \"" + df3_name +
-                  "\" interpolate 1 } }\n";
-  s += "#declare F_sampled = function(x, y, z) { (0.5 - asp_density(" +
-       axis("x", g.origin.x, g.nx) + ", " + axis("y", g.origin.y, g.ny) + ", " +
-       axis("z", g.origin.z, g.nz) + ")) }\n";
-  return s;
+  return df3_pattern(df3_name) + "#declare F_sampled = function(x, y, z) { (0.5 - " +
+         unit_cube_call(g, "asp_density") + ") }\n";
+}
+
+std::string df3_density_function(const DensityGrid& g, const std::string& df3_name) {
+  return df3_pattern(df3_name) + "#declare F_sampled_density = function(x, y, z) { " +
+         unit_cube_call(g, "asp_density") + " }\n";
 }
 
 }  // namespace asperity

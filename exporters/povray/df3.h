@@ -17,15 +17,18 @@ namespace asperity {
 
 struct DensityGrid {
   int nx = 0, ny = 0, nz = 0;
-  Vec3 origin;                        // world position of sample (0, 0, 0)
-  double spacing = 0;                 // between samples, world units
-  double band = 0;                    // field units from the surface to density 0 or 1
-  std::vector<std::uint16_t> values;  // x fastest; density = value/65535 = clamp(0.5 − f/(2·band))
+  Vec3 origin;         // world position of sample (0, 0, 0)
+  double spacing = 0;  // between samples, world units
+  double band = 0;     // field units from the surface to density 0 or 1
+  // x fastest; density = value/65535 = clamp(0.5 − f/(2·band)) for a surface, ρ for a medium
+  std::vector<std::uint16_t> values;
   long evaluated = 0;  // samples evaluated (the rest lay in blocks proven far from the surface)
 };
 
 // Samples f with `resolution` samples along the bounds' longest side (plus a border).
 DensityGrid sample_density(const Field& f, const Box& bounds, int resolution);
+// A medium's density (already clamped to [0, 1]) on the same grid, value = ρ·65535; `band` 0.
+DensityGrid sample_medium_density(const Field& density, const Box& bounds, int resolution);
 // The same grid's sizes, placement and band, without its values.
 DensityGrid density_layout(const Field& f, const Box& bounds, int resolution);
 // Writes the df3 file (big-endian header and voxels) through a temporary file.
@@ -33,5 +36,7 @@ void write_df3(const DensityGrid& grid, const std::string& path);
 DensityGrid read_df3(const std::string& path);  // values and sizes only
 // The isosurface SDL for the grid written as `df3_name` (a file name in the .pov's folder).
 std::string df3_isosurface_function(const DensityGrid& grid, const std::string& df3_name);
+// The function F_sampled_density(x, y, z) of the grid's density (media), the same placement.
+std::string df3_density_function(const DensityGrid& grid, const std::string& df3_name);
 
 }  // namespace asperity

@@ -257,9 +257,21 @@ Vec3 decode_pov_normal(float r, float g, float b) {
   return {dec(r), dec(g), dec(b)};
 }
 
+namespace {
+
+void check_sampled(const PovExportOptions& o, const DensityGrid* grid) {
+  if (!grid) throw std::invalid_argument("a sampled export needs a grid to write");
+  for (char ch : o.df3_file)
+    if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.'))
+      throw std::invalid_argument(
+          "the df3 file name may hold only letters, digits, '_', '-' and '.'");
+}
+
+}  // namespace
+
 std::string export_pov_scene(const Scene& scene, const std::string& surface_name,
                              const PovExportOptions& o, DensityGrid* grid) {
-  if (o.mode == Mode::Volume) return export_pov_volume(scene, o);
+  if (o.mode == Mode::Volume) return export_pov_volume(scene, o, grid);
   if (o.mode == Mode::Evals || o.mode == Mode::Status)
     throw std::invalid_argument(std::string("POV-Ray has no ") + mode_name(o.mode) +
                                 " mode (shaded, normal, depth or volume)");
@@ -268,11 +280,7 @@ std::string export_pov_scene(const Scene& scene, const std::string& surface_name
   std::string function_text, surface_id;
   double sampled_gradient = 0;
   if (o.sampled_resolution > 0) {
-    if (!grid) throw std::invalid_argument("a sampled export needs a grid to write");
-    for (char ch : o.df3_file)
-      if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.'))
-        throw std::invalid_argument(
-            "the df3 file name may hold only letters, digits, '_', '-' and '.'");
+    check_sampled(o, grid);
     if (o.samples) {
       *grid = density_layout(surface, scene.bounds, o.sampled_resolution);
       if (o.samples->nx != grid->nx || o.samples->ny != grid->ny || o.samples->nz != grid->nz)
@@ -400,23 +408,32 @@ std::string export_pov_scene(const Scene& scene, const std::string& surface_name
   return os.str();
 }
 
-std::string export_pov_volume(const Scene& scene, const PovExportOptions& o) {
-  if (o.sampled_resolution > 0)
-    throw std::invalid_argument("a volume is exported as functions, not sampled");
+std::string export_pov_volume(const Scene& scene, const PovExportOptions& o, DensityGrid* grid) {
   if (!(o.media_samples >= 1)) throw std::invalid_argument("media samples must be at least 1");
+  if (o.samples) throw std::invalid_argument("a volume samples its own density");
   const Medium m = scene_medium(scene);
   // The container is the box the density is proved to lie in, not the bounds: method 3 spreads
   // its samples over the container's span, and its error grows with their spacing.
   const Vec3 size = scene.bounds.size();
   const Box container = medium_support(m, scene.bounds, std::max({size.x, size.y, size.z}) / 512)
                             .value_or(scene.bounds);
-  // The clamped density as a function; the scene's named fields it reaches become functions.
-  PovFunctionWriter functions;
-  for (const std::string& name : scene.field_order)
-    functions.name(scene.fields.at(name), pov_identifier(name));
+  // The clamped density as a function (the scene's named fields it reaches become functions),
+  // or sampled into a df3 file that a function reads back.
   const Field density = m.clamped_density();
-  functions.count(density);
-  const std::string density_id = functions.declare(density);
+  std::string function_text, density_id;
+  if (o.sampled_resolution > 0) {
+    check_sampled(o, grid);
+    *grid = sample_medium_density(density, scene.bounds, o.sampled_resolution);
+    function_text = df3_density_function(*grid, o.df3_file);
+    density_id = "F_sampled_density";
+  } else {
+    PovFunctionWriter functions;
+    for (const std::string& name : scene.field_order)
+      functions.name(scene.fields.at(name), pov_identifier(name));
+    functions.count(density);
+    density_id = functions.declare(density);
+    function_text = functions.text();
+  }
   const Vec3 scattering = m.scattering(), absorption = m.absorption();
   // The ambient term σ_s·ambient, unshadowed, is emission (as on surfaces); POV-Ray's media
   // scale emission, absorption and scattering by the density.
@@ -428,7 +445,7 @@ std::string export_pov_volume(const Scene& scene, const PovExportOptions& o) {
   os << comment("Render: povray +I<this file> +O<out>.png +W" + std::to_string(o.width) + " +H" +
                 std::to_string(o.height) + " -D -A +FN16 File_Gamma=1.0 +UA");
   os << "#version 3.7;\nglobal_settings { assumed_gamma 1.0 ambient_light 0 }\n\n";
-  os << functions.text() << "\n";
+  os << function_text << "\n";
   os << camera_text(scene.camera, o.width, o.height, o.test_mirror_camera);
   // media_attenuation: the light reaches each sample through the medium (shadow rays).
   os << light_text(scene, " media_attenuation on media_interaction on");

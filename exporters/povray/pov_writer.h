@@ -96,10 +96,12 @@ class PovFunctionWriter {
 std::string export_pov_scene(const Scene& scene, const std::string& surface_name,
                              const PovExportOptions& options, DensityGrid* grid = nullptr);
 
-// The scene's medium (render/volume.h) as POV-Ray media: a hollow box of the bounds whose
-// interior's density is the clamped density function, scattering, absorption and emission
-// as asperity's, lit by the scene's light through the medium.
-std::string export_pov_volume(const Scene& scene, const PovExportOptions& options);
+// The scene's medium (render/volume.h) as POV-Ray media: a hollow box where the density may be
+// nonzero whose interior's density is the clamped density function (or, sampled, its df3 file
+// in `grid`), scattering, absorption and emission as asperity's, lit by the scene's light
+// through the medium.
+std::string export_pov_volume(const Scene& scene, const PovExportOptions& options,
+                              DensityGrid* grid = nullptr);
 
 // Depth in the PNG's R and G channels (Mode::Depth): v = t / depth_scale split into a
 // high and a low 16-bit part; decode_pov_depth inverts it.
