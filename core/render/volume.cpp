@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "asperity/eval/evaluator.h"
+#include "asperity/eval/lipschitz.h"
 #include "asperity/render/camera.h"
 #include "asperity/util/progress.h"
 
@@ -25,6 +26,25 @@ Vec3 Medium::absorption() const {
 }
 
 Field Medium::clamped_density() const { return max(min(density, Field(1.0)), Field(0.0)); }
+
+UniformDensity::UniformDensity(const Medium& medium, const Box& bounds)
+    : clamped_(compile(medium.clamped_density())),
+      raw_(compile(medium.density)),
+      lambda_(lipschitz_bound(medium.density, bounds)) {}
+
+std::optional<double> UniformDensity::over(const Box& box) {
+  const Interval r = clamped_.interval(box);
+  if (r.hi <= 0) return 0.0;
+  if (r.lo >= 1) return 1.0;
+  if (!std::isfinite(lambda_)) return std::nullopt;
+  // Within λ·(half-diagonal) of the centre's value everywhere in the box, widened by far
+  // more than the exact evaluator's rounding of that value.
+  const double v = raw_.value(box.center());
+  const double reach = lambda_ * 0.5 * length(box.size()) * (1 + 1e-9) + 1e-9 * (1 + std::abs(v));
+  if (v + reach <= 0) return 0.0;
+  if (v - reach >= 1) return 1.0;
+  return std::nullopt;
+}
 
 namespace {
 
@@ -40,11 +60,11 @@ constexpr double kLightGridDepth = 0.125;
 
 double mean(Vec3 v) { return (v.x + v.y + v.z) / 3; }
 
-// Which cells of a grid over the bounds may hold density: a cell whose interval of the
-// clamped density is ≤ 0 holds none, and its samples are skipped.
+// Which cells of a grid over the bounds may hold density: a cell proved empty (UniformDensity)
+// holds none, and its samples are skipped.
 class Occupancy {
  public:
-  Occupancy(const Tape& tape, const Box& bounds, int divisions) : lo_(bounds.lo) {
+  Occupancy(const Medium& medium, const Box& bounds, int divisions) : lo_(bounds.lo) {
     const Vec3 size = bounds.size();
     cell_ = std::max({size.x, size.y, size.z}) / divisions;
     for (int a = 0; a < 3; ++a) n_[a] = std::max(1L, long(std::ceil(size[a] / cell_ - 1e-9)));
@@ -53,19 +73,20 @@ class Occupancy {
     constexpr long kBlock = 4;
     const long nb[3] = {(n_[0] + kBlock - 1) / kBlock, (n_[1] + kBlock - 1) / kBlock,
                         (n_[2] + kBlock - 1) / kBlock};
-    tbb::enumerable_thread_specific<PointEvaluator> evaluators(
-        [&] { return PointEvaluator(tape); });
+    const UniformDensity proof(medium, bounds);
+    tbb::enumerable_thread_specific<UniformDensity> proofs(proof);
+    const auto empty = [&](UniformDensity& p, const Box& b) { return p.over(b) == 0.0; };
     tbb::parallel_for(0L, nb[0] * nb[1] * nb[2], [&](long b) {
-      PointEvaluator& ev = evaluators.local();
+      UniformDensity& ev = proofs.local();
       const long bi = (b % nb[0]) * kBlock, bj = ((b / nb[0]) % nb[1]) * kBlock,
                  bk = (b / (nb[0] * nb[1])) * kBlock;
       const long ei = std::min(bi + kBlock, n_[0]), ej = std::min(bj + kBlock, n_[1]),
                  ek = std::min(bk + kBlock, n_[2]);
-      if (ev.interval(box(bi, bj, bk, ei, ej, ek)).hi <= 0) return;
+      if (empty(ev, box(bi, bj, bk, ei, ej, ek))) return;
       for (long k = bk; k < ek; ++k)
         for (long j = bj; j < ej; ++j)
           for (long i = bi; i < ei; ++i)
-            if (ev.interval(box(i, j, k, i + 1, j + 1, k + 1)).hi > 0)
+            if (!empty(ev, box(i, j, k, i + 1, j + 1, k + 1)))
               occupied_[std::size_t((k * n_[1] + j) * n_[0] + i)] = 1;
     });
   }
@@ -216,11 +237,11 @@ March make_march(Vec3 origin, Vec3 dir, double enter, double exit, double step) 
 
 }  // namespace
 
-// Octree descent: a box whose density interval is ≤ 0 holds no medium, and one inside the
+// Octree descent: a box proved empty holds no medium, and one inside the
 // support found so far cannot widen it; the rest split until their cells reach `cell`.
 std::optional<Box> medium_support(const Medium& medium, const Box& bounds, double cell) {
   if (!(cell > 0)) throw std::invalid_argument("the support's cell size must be positive");
-  PointEvaluator ev(compile(medium.clamped_density()));
+  UniformDensity proof(medium, bounds);
   std::optional<Box> support;
   const auto inside = [&](const Box& b) {
     for (int a = 0; a < 3; ++a)
@@ -229,7 +250,7 @@ std::optional<Box> medium_support(const Medium& medium, const Box& bounds, doubl
   };
   const auto descend = [&](auto&& self, const Box& b) -> void {
     if (support && inside(b)) return;
-    if (ev.interval(b).hi <= 0) return;
+    if (proof.over(b) == 0.0) return;
     const Vec3 size = b.size();
     if (std::max({size.x, size.y, size.z}) <= cell) {
       if (!support) support = b;
@@ -316,7 +337,7 @@ RenderResult render_volume(const Medium& medium, const View& view, const VolumeR
     throw std::invalid_argument("the volume step is under a millionth of the bounds");
   const auto start = std::chrono::steady_clock::now();
   const Tape tape = compile(medium.clamped_density());
-  const Occupancy occupancy(tape, view.bounds, std::max(1, o.occupancy_divisions));
+  const Occupancy occupancy(medium, view.bounds, std::max(1, o.occupancy_divisions));
   const PinholeCamera camera(view.camera, o.width, o.height);
   const Light& light = view.light;
   const Vec3 scattering = medium.scattering(), extinction = medium.extinction(),

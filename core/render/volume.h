@@ -22,12 +22,13 @@
 // across the light, read back trilinearly (VolumeRenderOptions::light_grid). The error is the
 // midpoint rule's, O(step²) for a smooth density (docs/volumes.md measures it). Nothing is
 // random: the same scene gives the same image. Empty space is skipped exactly: cells of an
-// occupancy grid over the bounds whose density interval is ≤ 0 are never sampled. The
+// occupancy grid over the bounds proved empty (UniformDensity) are never sampled. The
 // density goes through the batch evaluator (float).
 #pragma once
 
 #include <optional>
 
+#include "asperity/eval/evaluator.h"
 #include "asperity/field/field.h"
 #include "asperity/image/image.h"
 #include "asperity/math/vec.h"
@@ -53,6 +54,21 @@ struct Medium {
   Field clamped_density() const;
 };
 
+// Proves a medium's density 0 or 1 over boxes, for skipping them: by the clamped density's
+// interval, or where that is loose (a fractal distance's intervals are), by the unclamped
+// density's value at the box's centre and its Lipschitz bound over the bounds (a proved
+// bound; ∞ leaves the intervals alone). Copy one per thread: it holds evaluators.
+class UniformDensity {
+ public:
+  UniformDensity(const Medium& medium, const Box& bounds);
+  // 0 or 1 where the density is that everywhere in the box (a box within the bounds).
+  std::optional<double> over(const Box& box);
+
+ private:
+  PointEvaluator clamped_, raw_;
+  double lambda_;
+};
+
 struct VolumeRenderOptions {
   int width = 256, height = 256;
   double step = 0.01;  // the longest march step, along camera and shadow rays
@@ -72,7 +88,7 @@ struct VolumeRenderOptions {
 };
 
 // A box inside the bounds that the medium provably lies in: the smallest holding every octree
-// cell (no longer than `cell`) whose density interval is > 0. Nothing when the density is
+// cell (no longer than `cell`) not proved empty (UniformDensity). Nothing when the density is
 // proved zero everywhere.
 std::optional<Box> medium_support(const Medium& medium, const Box& bounds, double cell);
 

@@ -1,5 +1,6 @@
 #include "asperity/povray/df3.h"
 
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <cerrno>
@@ -12,6 +13,7 @@
 #include "asperity/eval/evaluator.h"
 #include "asperity/eval/lipschitz.h"
 #include "asperity/povray/sdl.h"
+#include "asperity/render/volume.h"
 #include "asperity/util/files.h"
 
 namespace asperity {
@@ -129,19 +131,21 @@ DensityGrid sample_density(const Field& f, const Box& bounds, int resolution) {
   return g;
 }
 
-DensityGrid sample_medium_density(const Field& density, const Box& bounds, int resolution) {
+DensityGrid sample_medium_density(const Medium& medium, const Box& bounds, int resolution) {
   DensityGrid g = grid_layout(bounds, resolution);
   const auto quantise = [](double rho) {
     return std::isnan(rho) ? std::uint16_t(0)
                            : std::uint16_t(std::lround(std::clamp(rho, 0.0, 1.0) * 65535));
   };
+  const UniformDensity proof(medium, bounds);
+  tbb::enumerable_thread_specific<UniformDensity> proofs(proof);
   fill(
-      g, density,
-      [&](PointEvaluator& ev, const Box& block) -> std::optional<std::uint16_t> {
-        // Proved 0 or 1 over the block by the density's interval.
-        const Interval r = ev.interval(block);
-        if (r.hi <= 0) return std::uint16_t(0);
-        if (r.lo >= 1) return std::uint16_t(65535);
+      g, medium.clamped_density(),
+      [&](PointEvaluator&, const Box& block) -> std::optional<std::uint16_t> {
+        // (the grid's border reaches a sample outside the bounds, where the proofs still hold
+        // for the interval and, within the bounds' Lipschitz bound, nearly so: the border is
+        // set to 0 anyway)
+        if (const std::optional<double> v = proofs.local().over(block)) return quantise(*v);
         return std::nullopt;
       },
       [&](PointEvaluator& ev, Vec3 p) { return quantise(ev.value(p)); });

@@ -27,8 +27,10 @@ struct DensityGrid {
 
 // Samples f with `resolution` samples along the bounds' longest side (plus a border).
 DensityGrid sample_density(const Field& f, const Box& bounds, int resolution);
-// A medium's density (already clamped to [0, 1]) on the same grid, value = ρ·65535; `band` 0.
-DensityGrid sample_medium_density(const Field& density, const Box& bounds, int resolution);
+// A medium's clamped density on the same grid, value = ρ·65535 (`band` 0); blocks proved 0 or 1
+// (UniformDensity) are not sampled.
+struct Medium;
+DensityGrid sample_medium_density(const Medium& medium, const Box& bounds, int resolution);
 // The same grid's sizes, placement and band, without its values.
 DensityGrid density_layout(const Field& f, const Box& bounds, int resolution);
 // Writes the df3 file (big-endian header and voxels) through a temporary file.

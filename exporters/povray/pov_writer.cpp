@@ -423,7 +423,7 @@ std::string export_pov_volume(const Scene& scene, const PovExportOptions& o, Den
   std::string function_text, density_id;
   if (o.sampled_resolution > 0) {
     check_sampled(o, grid);
-    *grid = sample_medium_density(density, scene.bounds, o.sampled_resolution);
+    *grid = sample_medium_density(m, scene.bounds, o.sampled_resolution);
     function_text = df3_density_function(*grid, o.df3_file);
     density_id = "F_sampled_density";
   } else {

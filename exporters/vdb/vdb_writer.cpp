@@ -22,8 +22,8 @@ namespace asperity {
 
 namespace {
 
-// The medium's clamped density at every voxel centre of the 8³ blocks whose density interval
-// may exceed 0 (batch evaluator, float); voxels of density 0 stay inactive (background 0).
+// The medium's clamped density at every voxel centre (batch evaluator, float), but not in the
+// 8³ blocks proved 0 or 1 (UniformDensity); voxels of density 0 stay inactive (background 0).
 openvdb::FloatGrid::Ptr sample_density(const Medium& medium, const Box& bounds, double h,
                                        const VdbExportOptions& o, VdbExportStats& st) {
   const Field density = medium.clamped_density();
@@ -40,7 +40,8 @@ openvdb::FloatGrid::Ptr sample_density(const Medium& medium, const Box& bounds, 
     float lo = INFINITY, hi = -INFINITY;
   };
   tbb::enumerable_thread_specific<Local> locals;
-  tbb::enumerable_thread_specific<PointEvaluator> evaluators([&] { return PointEvaluator(tape); });
+  const UniformDensity proof(medium, bounds);
+  tbb::enumerable_thread_specific<UniformDensity> proofs(proof);
   tbb::enumerable_thread_specific<BatchEvaluator> batches([&] { return BatchEvaluator(tape); });
   const auto world = [&](long i, long j, long k) {
     return bounds.lo + Vec3{double(i), double(j), double(k)} * h;
@@ -50,8 +51,17 @@ openvdb::FloatGrid::Ptr sample_density(const Medium& medium, const Box& bounds, 
     const long i0 = (b % nb[0]) * B, j0 = ((b / nb[0]) % nb[1]) * B, k0 = (b / (nb[0] * nb[1])) * B;
     const long i1 = std::min(i0 + B, n[0]), j1 = std::min(j0 + B, n[1]),
                k1 = std::min(k0 + B, n[2]);
-    if (evaluators.local().interval(Box{world(i0, j0, k0), world(i1 - 1, j1 - 1, k1 - 1)}).hi <= 0)
+    const std::optional<double> uniform =
+        proofs.local().over(Box{world(i0, j0, k0), world(i1 - 1, j1 - 1, k1 - 1)});
+    if (uniform == 0.0) return;
+    if (uniform == 1.0) {  // the whole block at density 1, no samples needed
+      auto acc = local.grid->getAccessor();
+      for (long k = k0; k < k1; ++k)
+        for (long j = j0; j < j1; ++j)
+          for (long i = i0; i < i1; ++i) acc.setValue(openvdb::Coord(int(i), int(j), int(k)), 1.f);
+      local.lo = std::min(local.lo, 1.f), local.hi = 1.f;
       return;
+    }
     local.x.clear(), local.y.clear(), local.z.clear();
     for (long k = k0; k < k1; ++k)
       for (long j = j0; j < j1; ++j)

@@ -10,9 +10,11 @@
 
 #include "asperity/eval/evaluator.h"
 #include "asperity/eval/lipschitz.h"
+#include "asperity/povray/df3.h"
 #include "asperity/povray/pov_runner.h"
 #include "asperity/povray/pov_writer.h"
 #include "asperity/render/renderer.h"
+#include "asperity/render/volume.h"
 #include "asperity/scene/scene.h"
 #include "support.h"
 
@@ -223,6 +225,70 @@ max = [1, 1, 0.25]
   fs::remove_all(dir);
 }
 
+// The medium's density sampled for POV-Ray: every sample is the clamped density at its
+// node (blocks proved 0 or 1 by the intervals included), and POV-Ray's media of the df3 file
+// render what its media of the exact functions render, to within the trilinear read.
+TEST(PovMedia, SampledDensityMatchesTheFunctions) {
+  const Scene s = load_scene(test::source_path("scenes/hypertexture-cloud.toml"));
+  const Field density = scene_medium(s).clamped_density();
+  const DensityGrid g = sample_medium_density(scene_medium(s), s.bounds, 32);
+  PointEvaluator ev(compile(density));
+  long differ = 0;
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        const bool border =
+            i == 0 || j == 0 || k == 0 || i == g.nx - 1 || j == g.ny - 1 || k == g.nz - 1;
+        const double rho =
+            border ? 0 : ev.value(g.origin + Vec3{double(i), double(j), double(k)} * g.spacing);
+        const auto v = g.values[(std::size_t(k) * g.ny + j) * g.nx + i];
+        differ += v != std::uint16_t(std::lround(std::clamp(rho, 0.0, 1.0) * 65535));
+      }
+  EXPECT_EQ(differ, 0);
+  EXPECT_LT(g.evaluated, long(g.values.size())) << "the intervals should prove some blocks";
+
+  const fs::path dir = temp_dir("sampled-media");
+  constexpr int kSize = 24;
+  PovExportOptions o;
+  o.mode = Mode::Volume;
+  o.width = o.height = kSize;
+  o.media_samples = 16;
+  const auto render = [&](const std::string& text, const std::string& name) {
+    std::ofstream(dir / (name + ".pov")) << text;
+    return run_povray((dir / (name + ".pov")).string(), (dir / (name + ".png")).string(), kSize,
+                      kSize, {.timeout_seconds = 300, .threads = 1})
+        .image;
+  };
+  const Image functions = render(export_pov_scene(s, "surface", o), "functions");
+  o.sampled_resolution = 128;
+  o.df3_file = "cloud.df3";
+  DensityGrid grid;
+  const std::string sampled_text = export_pov_scene(s, "surface", o, &grid);
+  write_df3(grid, (dir / "cloud.df3").string());
+  const auto rms = [&](const Image& a) {
+    double e = 0;
+    for (int j = 0; j < kSize; ++j)
+      for (int i = 0; i < kSize; ++i)
+        for (int k = 0; k < 3; ++k) e += std::pow(a.at(i, j)[k] - functions.at(i, j)[k], 2);
+    return std::sqrt(e / (3.0 * kSize * kSize));
+  };
+  const double sampled = rms(render(sampled_text, "sampled"));
+  // A placement error of two samples (0.05, a sixth of the cloud's ramp) must fail the bar.
+  std::string shifted = sampled_text;
+  const std::string call = "F_sampled_density(x, y, z)";
+  ASSERT_NE(shifted.find(call), std::string::npos);
+  shifted.replace(shifted.find(call), call.size(),
+                  "F_sampled_density(x + " + std::to_string(2 * grid.spacing) + ", y, z)");
+  const double misplaced = rms(render(shifted, "shifted"));
+  std::printf("sampled media against functions: RMS %.4f; misplaced by two samples %.4f\n", sampled,
+              misplaced);
+  // Measured 0.0050 (128 samples over 3.2 units against the noise's finest octave, 1/24) and
+  // 0.053 misplaced (2026-12-17): the bar at twice the first.
+  EXPECT_LT(sampled, 0.01);
+  EXPECT_GT(misplaced, 0.01);
+  fs::remove_all(dir);
+}
+
 TEST(PovRunner, MissingPovRayIsAClearError) {
   const fs::path dir = temp_dir("missing");
   std::ofstream(dir / "a.pov") << "camera { location <0,0,-1> look_at 0 }\n";
@@ -265,7 +331,6 @@ TEST(PovRunner, ParsesWrappedStatistics) {
 }  // namespace asperity
 
 #include "asperity/fractal/fields.h"
-#include "asperity/povray/df3.h"
 
 namespace asperity {
 namespace {
