@@ -7,17 +7,23 @@
 # (asperity's per-ray double-precision sphere tracer), with the ratio to POV-Ray's time.
 # asperity's tracers run three times each (medians); the reference and POV-Ray once.
 #   bench/bench.sh [-s N] [-o DIR] [scene.toml ...]     (after building into build/)
+#   bench/bench.sh -v [-s N] [-o DIR] [scene.toml]      volumes instead (below)
 # Default N = 512; DIR keeps the images and bench/results.md-style table (default: a
 # temporary folder, removed). Slow: POV-Ray takes minutes on the exact noise.
+# With -v: the scene's medium (default: the 4-octave hypertexture's soft shell) at N² in the
+# three renderers in one run — asperity's volume render (median of 3), POV-Ray's media (a df3
+# of 256 samples, 32 media samples, all cores), Blender's Principled Volume (voxel = bounds /
+# 256, 64 samples) — with each one's time and its colour PSNR against asperity's.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 asp=$root/build/cli/asperity
-size=512 keep=""
+size=512 keep="" volume=""
 while [ $# -gt 0 ]; do
   case "$1" in
     -s) size=$2; shift 2 ;;
+    -v) volume=1; shift ;;
     -o) keep=$2; shift 2 ;;
-    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
     *) break ;;
   esac
 done
@@ -56,6 +62,39 @@ agreement() {
     END { if (n) printf "%.4f %%", 100 * (1 - d / n); else print "-" }'
 }
 row() { printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$@" >> "$rows"; }
+
+# The volume comparison (-v): one scene's medium in the three renderers, the same image.
+if [ -n "$volume" ]; then
+  s=${scenes[0]:-$root/scenes/hypertexture-sphere.toml}
+  n=$(basename "$s" .toml)
+  psnr() {  # PSNR (R G B, peak 1) of image $1 against asperity's
+    oiiotool "$work/$n-asperity.exr" -ch R,G,B "$1" -ch R,G,B --diff 2>&1 |
+      awk '/RMS error/ { printf "%.1f dB", -20 * log($4) / log(10) }'
+  }
+  echo "bench: $n (volume)" >&2
+  median3 "$n-asperity" "$asp" render "$s" --volume --size $size $size -q -o "$work/$n-asperity.exr"
+  line=$(grep -o '[0-9.]* evaluations/pixel' "$work/$n-asperity.log" | cut -d' ' -f1)
+  row "asperity volume render (median of 3)" "$wall" "$cpu" "$render_s" "$line evaluations/pixel"
+  mkdir -p "$work/pov"
+  timed "$n-pov" "$asp" export pov "$s" -o "$work/pov" --mode volume --sampled 256 --media-samples 32 \
+    --size $size $size --render --pov-threads "$(nproc)" --stats "$work/pov.json"
+  trace=$(grep -oP '"trace_seconds":\s*\K[\d.]+' "$work/pov.json")
+  row "POV-Ray media (df3 of 256, 32 samples; export included)" "$wall" "$cpu" "$trace" "$(psnr "$work/pov/$n.png")"
+  timed "$n-vdb" "$asp" export vdb "$s" -o "$work/vdb" --voxel "$("$asp" info "$s" --json | python3 -c \
+    'import json, sys; b = json.load(sys.stdin)["bounds"]; print(max(h - l for l, h in zip(b["min"], b["max"])) / 256)')"
+  vdb_wall=$wall
+  timed "$n-blender" "$asp" export blender "$s" -o "$work/blender" --blender-mode volume --samples 64 \
+    --size $size $size --vdb "$work/vdb/$n.vdb" --render --stats "$work/blender.json"
+  row "Blender Principled Volume (64 samples; VDB export $vdb_wall s not included)" "$wall" "$cpu" "-" \
+    "$(psnr "$work/blender/$n-blender.exr")"
+  echo
+  echo "asperity bench, $n's medium at ${size}²; $(nproc) cores: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'); $(date -u +%Y-%m-%d)"
+  echo
+  echo "| renderer | wall s | CPU s | render/trace s | against asperity |"
+  echo "|---|---|---|---|---|"
+  awk -F'\t' '{ printf "| %s | %s | %s | %s | %s |\n", $1, $2, $3, $4, $5 }' "$rows"
+  exit 0
+fi
 
 for s in "${scenes[@]}"; do
   n=$(basename "$s" .toml)
