@@ -16,7 +16,7 @@
 # 256, 64 samples) — with each one's time and its colour PSNR against asperity's.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-asp=$root/build/cli/asperity
+asp=${ASPERITY:-$root/build/cli/asperity}  # ASPERITY: another build's binary
 size=512 keep="" volume=""
 while [ $# -gt 0 ]; do
   case "$1" in
