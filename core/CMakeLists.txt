@@ -21,6 +21,7 @@ add_library(asperity SHARED
   scene/builtins.cpp
   scene/scene.cpp
   scene/render_options.cpp
+  scene/vm_import.cpp
   image/image.cpp
   image/pixels.cpp
   render/plot.cpp

@@ -11,6 +11,7 @@ add_executable(asperity_tests
   noise/noise_test.cpp
   noise/cellular_test.cpp
   scene/scene_test.cpp
+  scene/vm_import_test.cpp
   render/tracer_test.cpp
   render/volume_test.cpp
   image/compare_test.cpp

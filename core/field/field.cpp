@@ -185,7 +185,36 @@ Field operator-(const Field& a) {
 }
 
 Field abs(const Field& a) { return unary(Op::Abs, a); }
-Field sqrt(const Field& a) { return unary(Op::Sqrt, a); }
+namespace {
+
+// u when f is u² (square(u) or u·u), else nothing.
+const Field* squared(const Field& f) {
+  if (f.op() == Op::Square) return &f.child(0);
+  if (f.op() == Op::Mul && f.child(0) == f.child(1)) return &f.child(0);
+  return nullptr;
+}
+
+}  // namespace
+
+// √(u² + v²) and √((u² + v²) + w²), however the sum is written, are lengths: the same value
+// bit for bit (length rounds as (u·u + v·v) + w·w, and IEEE addition commutes), and a length
+// is 1-Lipschitz in (u, v, w), which the rules for √ and the squares cannot see (their bound
+// is ∞ where the sum reaches 0).
+Field sqrt(const Field& a) {
+  if (a.op() == Op::Add) {
+    const Field &l = a.child(0), &r = a.child(1);
+    const Field *u = squared(l), *v = squared(r);
+    if (u && v) return length(*u, *v);
+    // (u² + v²) + w² or w² + (u² + v²)
+    for (const auto& [pair, single] : {std::pair{&l, &r}, std::pair{&r, &l}}) {
+      const Field* w = squared(*single);
+      if (!w || pair->op() != Op::Add) continue;
+      const Field *p = squared(pair->child(0)), *q = squared(pair->child(1));
+      if (p && q) return length(*p, *q, *w);
+    }
+  }
+  return unary(Op::Sqrt, a);
+}
 Field square(const Field& a) { return unary(Op::Square, a); }
 Field sin(const Field& a) { return unary(Op::Sin, a); }
 Field cos(const Field& a) { return unary(Op::Cos, a); }

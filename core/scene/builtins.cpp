@@ -1,6 +1,7 @@
 // The functions of the expression language: each declares its parameters (name, kind,
 // default) once; binding, type checks and the errors that point at an argument are shared.
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <numbers>
 #include <optional>
@@ -9,6 +10,7 @@
 #include "asperity/field/shapes.h"
 #include "asperity/noise/fbm.h"
 #include "asperity/scene/expr.h"
+#include "asperity/scene/vm_import.h"
 
 namespace asperity {
 
@@ -67,6 +69,12 @@ class Args {
   Vec3 nonzero_vector(std::size_t i, const char* what) const {
     require(length(vector(i)) > 0, i, std::string(what) + " must not be the zero vector");
     return vector(i);
+  }
+
+  // The path of a file named by argument i, relative to the scene file's folder.
+  std::string file(std::size_t i) const {
+    const std::filesystem::path scene = ctx_.source.locate(ctx_.offset).file;
+    return (scene.parent_path() / word(i)).lexically_normal().string();
   }
 
   static std::string fmt(double v) {
@@ -284,6 +292,14 @@ const std::map<std::string, Builtin>& table() {
                   return fbm({a.integer(0), a.number(1), a.number(2), a.positive(3, "frequency"),
                               a.number(4), a.integer(5)});
                 }};
+    // ---- models from elsewhere ------------------------------------------------------------
+    m["import_vm"] = {{{"path", K::Word}}, [](const Args& a) {
+                        const std::string path = a.file(0);
+                        a.require(std::filesystem::is_regular_file(path), 0,
+                                  "cannot read the model file " + path,
+                                  "the path is relative to the scene file's folder");
+                        return read_vm_file(path);
+                      }};
     m["bark"] = {
         {{"amplitude", K::Number, 0.05},
          {"frequency", K::Integer, 16.0},

@@ -261,15 +261,16 @@ class Parser {
   }
 
   // A quoted word (either quote, so that a TOML string of either kind can hold one): letters,
-  // digits and - _ . only, which is all an argument such as kind = "f2-f1" needs.
+  // digits and - _ . / only, which is all an argument such as kind = "f2-f1" or a relative
+  // file path needs.
   Value word() {
     const std::size_t at = pos_;
     const char quote = s_[pos_++];
     const std::size_t start = pos_;
     while (pos_ < s_.size() && s_[pos_] != quote) {
       const unsigned char ch = static_cast<unsigned char>(s_[pos_]);
-      if (!(std::isalnum(ch) || ch == '-' || ch == '_' || ch == '.'))
-        fail(pos_, "a quoted word holds only letters, digits, '-', '_' and '.'");
+      if (!(std::isalnum(ch) || ch == '-' || ch == '_' || ch == '.' || ch == '/'))
+        fail(pos_, "a quoted word holds only letters, digits, '-', '_', '.' and '/'");
       ++pos_;
     }
     if (pos_ >= s_.size())

@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include "asperity/eval/evaluator.h"
+#include "asperity/eval/lipschitz.h"
 #include "asperity/field/shapes.h"
+#include "support.h"
 
 namespace asperity {
 namespace {
@@ -48,6 +51,36 @@ TEST(FieldGraph, ConstantsGoRightAndIdentitiesVanish) {
   EXPECT_EQ(X * 1.0, X);
   EXPECT_EQ(-(-X), X);
   EXPECT_EQ(min(X, X), X);
+}
+
+// √ of a sum of two or three squares, however written, is a length: the same values bit
+// for bit, and a Lipschitz bound of 1 where √ of the sum has none (the bear head of
+// Fidget's models writes its spheres so).
+TEST(FieldGraph, SquareRootOfASumOfSquaresIsALength) {
+  const Field x = Field::x(), y = Field::y() - 0.5, z = Field::z() * 2;
+  const Field forms[] = {sqrt(square(x) + square(y) + square(z)), sqrt(x * x + (y * y + z * z)),
+                         sqrt(square(z) + square(x))};
+  EXPECT_EQ(forms[0].op(), Op::Length);
+  EXPECT_EQ(forms[1].op(), Op::Length);
+  EXPECT_EQ(forms[2].op(), Op::Length);
+  const Box box{{-1, -1, -1}, {1, 1, 1}};
+  EXPECT_NEAR(lipschitz_bound(forms[0], box), 2, 1e-9);  // z is scaled by 2
+  EXPECT_NEAR(lipschitz_bound(forms[2], box), 2, 1e-9);
+  PointEvaluator e0(compile(forms[0])), e1(compile(forms[1])), e2(compile(forms[2]));
+  test::Random rng(7);
+  for (int i = 0; i < 1000; ++i) {
+    const Vec3 p = rng.in_box(box);
+    const volatile double u = p.x, v = p.y - 0.5, w = p.z * 2;  // (no contraction into FMA)
+    const volatile double uu = u * u, vv = v * v, ww = w * w;
+    const volatile double uv = uu + vv, vw = vv + ww;
+    ASSERT_EQ(e0.value(p), std::sqrt(uv + ww));
+    ASSERT_EQ(e1.value(p), std::sqrt(uu + vw));
+    ASSERT_EQ(e2.value(p), std::sqrt(ww + uu));
+  }
+  // Not a sum of squares: left a square root.
+  EXPECT_EQ(sqrt(x * y + square(z)).op(), Op::Sqrt);
+  EXPECT_EQ(sqrt(square(x) - square(y)).op(), Op::Sqrt);
+  EXPECT_EQ(sqrt(square(x) + square(y) + z).op(), Op::Sqrt);
 }
 
 TEST(FieldGraph, RemapSubstitutesLeavesAndComposes) {
