@@ -96,6 +96,18 @@ std::vector<Slope> register_slopes(const Tape& ssa, const Box& domain) {
   slope[Tape::kX] = Slope::exact({1, 0, 0});
   slope[Tape::kY] = Slope::exact({0, 1, 0});
   slope[Tape::kZ] = Slope::exact({0, 0, 1});
+  std::vector<const Instr*> producer(ssa.registers, nullptr);
+  for (const Instr& ins : ssa.code) producer[ins.out] = &ins;
+  // log(e^u + e^v), the soft minimum and maximum of Fidget's and MPR's models: its gradient
+  // (e^u·∇u + e^v·∇v)/(e^u + e^v) averages ∇u and ∇v, so its bound is the larger of theirs —
+  // which the rule for log cannot see where the sum's range nears 0 (e^u underflows).
+  const auto log_sum_exp = [&](const Instr& log) -> double {
+    const Instr* sum = producer[log.in[0]];
+    if (!sum || sum->op != Op::Add) return kInf;
+    const Instr *eu = producer[sum->in[0]], *ev = producer[sum->in[1]];
+    if (!eu || !ev || eu->op != Op::Exp || ev->op != Op::Exp) return kInf;
+    return std::max(slope[eu->in[0]].lambda, slope[ev->in[0]].lambda);
+  };
 
   for (const Instr& ins : ssa.code) {
     const Slope& a = slope[ins.in[0]];
@@ -133,7 +145,9 @@ std::vector<Slope> register_slopes(const Tape& ssa, const Box& domain) {
         s = Slope::bound(times(a.lambda, 0.5 / std::sqrt(std::max(ra.lo, 0.0))));
         break;
       case Op::Exp: s = Slope::bound(times(a.lambda, std::exp(ra.hi))); break;
-      case Op::Log: s = Slope::bound(times(a.lambda, 1 / std::max(ra.lo, 0.0))); break;
+      case Op::Log:
+        s = Slope::bound(std::min(times(a.lambda, 1 / std::max(ra.lo, 0.0)), log_sum_exp(ins)));
+        break;
       case Op::Sin:
       case Op::Cos:
       case Op::Abs: s = Slope::bound(a.lambda); break;

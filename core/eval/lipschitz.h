@@ -6,8 +6,8 @@
 //   own bound (Primitive::lipschitz) times the norm of its coordinate map; transforms scale by the
 //   matrix norm (affine subexpressions are tracked exactly, so a rotation costs nothing); nonlinear
 //   ops use the ranges of their operands over the domain (interval arithmetic): |a·b| ≤ sup|a|·λ_b
-//   + sup|b|·λ_a, sqrt by 1/(2·sqrt(inf a)), and so on; the blended union by the rule in
-//   blend_lipschitz below.
+//   + sup|b|·λ_a, sqrt by 1/(2·sqrt(inf a)), and so on (log(e^u + e^v) by the larger of λ_u and
+//   λ_v: a soft minimum); the blended union by the rule in blend_lipschitz below.
 // A bound may be infinite (floor, or sqrt near zero): the tracer then cannot sphere trace.
 #pragma once
 

@@ -87,10 +87,12 @@ Field parse_vm(const std::string& text, const std::string& path) {
     }
     line_start = line_end + 1;
     if (words.empty()) continue;
-    if (words.size() < 2) fail(words[0].second + words[0].first.size(), "expected an opcode after the id");
+    if (words.size() < 2)
+      fail(words[0].second + words[0].first.size(), "expected an opcode after the id");
     const auto [id, id_column] = words[0];
     const auto [op, op_column] = words[1];
-    if (ids.count(std::string(id))) fail(id_column, "the id '" + std::string(id) + "' is defined twice");
+    if (ids.count(std::string(id)))
+      fail(id_column, "the id '" + std::string(id) + "' is defined twice");
     Field value;
     if (op == "const") {
       if (words.size() != 3) fail(op_column, "const takes one number");

@@ -133,6 +133,10 @@ std::vector<NodeCase> cases() {
            s += gradient_noise(p.x * f, p.y * f, p.z * f) * amp;
          return s;
        }},
+      {"soft_min", -log(exp(sphere(1.0) * -8.0) + exp(plane({0, 1, 0}, 0.2) * -8.0)) / 8.0,
+       [](Vec3 p) {
+         return -std::log(std::exp(-8 * (length(p) - 1)) + std::exp(-8 * (p.y - 0.2))) / 8;
+       }},
       {"bark", bark({0.05, 16, 2, 0.5, 1.0, {0, 1, 0}, {}}),
        [](Vec3 p) {
          const double th = std::atan2(p.z, p.x), r = std::hypot(p.x, p.z);
@@ -244,6 +248,17 @@ TEST(Lipschitz, Atan2HasNoBoundAcrossItsCut) {
   PointEvaluator ev(compile(f));
   const double jump = ev.value({-1.5, 1e-9, 0}) - ev.value({-1.5, -1e-9, 0});
   EXPECT_NEAR(jump, 2 * M_PI, 1e-6);
+}
+
+// log(e^u + e^v) averages the gradients of u and v: a soft minimum of two distances is
+// 1-Lipschitz. The rule for log alone gives λ_u / inf(e^u + e^v), here above 10^8.
+TEST(Lipschitz, SoftMinimumIsBoundedByItsOperands) {
+  const Box d{{-2, -2, -2}, {2, 2, 2}};
+  const Field soft = -log(exp(sphere(1.0) * -8.0) + exp(plane({0, 1, 0}, 0.2) * -8.0)) / 8.0;
+  EXPECT_NEAR(lipschitz_bound(soft, d), 1.0, 1e-9);
+  // Not of that form (a product of exponentials): the rule for log stands.
+  const Field other = log(exp(X * -8.0) * exp(Y * -8.0) + 1.0);
+  EXPECT_GT(lipschitz_bound(other, d), 100.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllNodes, NodeTest, ::testing::ValuesIn(cases()),
