@@ -8,22 +8,28 @@
 # asperity's tracers run three times each (medians); the reference and POV-Ray once.
 #   bench/bench.sh [-s N] [-o DIR] [scene.toml ...]     (after building into build/)
 #   bench/bench.sh -v [-s N] [-o DIR] [scene.toml]      volumes instead (below)
+#   bench/bench.sh -m MODELS [-s N] [-o DIR]            Fidget's models instead (below)
 # Default N = 512; DIR keeps the images and bench/results.md-style table (default: a
 # temporary folder, removed). Slow: POV-Ray takes minutes on the exact noise.
 # With -v: the scene's medium (default: the 4-octave hypertexture's soft shell) at N² in the
 # three renderers in one run — asperity's volume render (median of 3), POV-Ray's media (a df3
 # of 256 samples, 32 media samples, all cores), Blender's Principled Volume (voxel = bounds /
 # 256, 64 samples) — with each one's time and its colour PSNR against asperity's.
+# With -m: MODELS is a folder holding prospero.vm and bear.vm (mkeeter/fidget's models/, not
+# bundled), each read through import_vm: its load (asperity info, which also bounds it), a
+# 1024² plot of Prospero's z = 0 slice, and the bear head at N² with the march tracer (its
+# field divides by a plane through the bounds, 0.1/x: no global Lipschitz bound).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 asp=${ASPERITY:-$root/build/cli/asperity}  # ASPERITY: another build's binary
-size=512 keep="" volume=""
+size=512 keep="" volume="" models=""
 while [ $# -gt 0 ]; do
   case "$1" in
     -s) size=$2; shift 2 ;;
     -v) volume=1; shift ;;
+    -m) models=$(cd "$2" && pwd); shift 2 ;;
     -o) keep=$2; shift 2 ;;
-    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,21p' "$0"; exit 0 ;;
     *) break ;;
   esac
 done
@@ -50,7 +56,7 @@ median3() {
   local walls=() cpus=() renders=()
   for k in 1 2 3; do
     timed "$name" "$@"
-    walls+=("$wall"); cpus+=("$cpu"); renders+=("$(grep -oP ', \K[\d.]+(?= s on)' "$work/$name.log")")
+    walls+=("$wall"); cpus+=("$cpu"); renders+=("$(grep -oP ', \K[\d.]+(?= s on)' "$work/$name.log" || echo -)")
   done
   med() { printf '%s\n' "$@" | sort -g | sed -n 2p; }
   wall=$(med "${walls[@]}"); cpu=$(med "${cpus[@]}"); render_s=$(med "${renders[@]}")
@@ -62,6 +68,48 @@ agreement() {
     END { if (n) printf "%.4f %%", 100 * (1 - d / n); else print "-" }'
 }
 row() { printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$@" >> "$rows"; }
+
+# Fidget's models (-m): each a scene of one import_vm field.
+if [ -n "$models" ]; then
+  model_scene() {  # model_scene NAME BOUNDS_MIN BOUNDS_MAX: a scene of MODELS/NAME.vm
+    cat > "$work/$1.toml" <<SCENE
+[fields]
+surface = "import_vm('$models/$1.vm')"
+[plot]
+min = [-1, -1]
+max = [1, 1]
+[camera]
+eye = [0, 0, 3]
+look_at = [0, 0, 0]
+fov = 40
+[bounds]
+min = $2
+max = $3
+SCENE
+  }
+  for m in prospero bear; do
+    [ -f "$models/$m.vm" ] || { echo "bench: $models/$m.vm not found: skipped" >&2; continue; }
+    echo "bench: $m.vm" >&2
+    if [ $m = prospero ]; then model_scene $m "[-1, -1, -0.01]" "[1, 1, 0.01]"; else model_scene $m "[-1, -1, -1]" "[1, 1, 1]"; fi
+    median3 "$m-load" "$asp" info "$work/$m.toml"
+    row "$m.vm" "load and bound (asperity info; median of 3)" "$wall" "$cpu" "-" "-" "-"
+    if [ $m = prospero ]; then
+      median3 "$m-plot" "$asp" plot "$work/$m.toml" --size 1024 1024 -o "$work/$m.png"
+      row "$m.vm" "1024² plot of z = 0 (median of 3)" "$wall" "$cpu" "-" "-" "-"
+    else
+      median3 "$m-render" "$asp" render "$work/$m.toml" --size $size $size --tracer march -q -o "$work/$m.exr"
+      row "$m.vm" "${size}² render, march tracer (median of 3)" "$wall" "$cpu" \
+        "$(grep -o '[0-9.]* evaluations/pixel' "$work/$m-render.log" | cut -d' ' -f1)" "-" "$render_s"
+    fi
+  done
+  echo
+  echo "asperity bench, Fidget's models; $(nproc) cores: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'); $(date -u +%Y-%m-%d)"
+  echo
+  echo "| model | what | wall s | CPU s | evaluations/pixel | | render s |"
+  echo "|---|---|---|---|---|---|---|"
+  awk -F'\t' '{ printf "| %s | %s | %s | %s | %s | %s | %s |\n", $1, $2, $3, $4, $5, $6, $7 }' "$rows"
+  exit 0
+fi
 
 # The volume comparison (-v): one scene's medium in the three renderers, the same image.
 if [ -n "$volume" ]; then
