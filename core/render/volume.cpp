@@ -237,8 +237,9 @@ March make_march(Vec3 origin, Vec3 dir, double enter, double exit, double step) 
 
 }  // namespace
 
-// Octree descent: a box proved empty holds no medium, and one inside the
-// support found so far cannot widen it; the rest split until their cells reach `cell`.
+// Octree descent: a box proved empty holds no medium, one proved dense throughout is support
+// as a whole, and one inside the support found so far cannot widen it; the rest split until
+// their cells reach `cell`.
 std::optional<Box> medium_support(const Medium& medium, const Box& bounds, double cell) {
   if (!(cell > 0)) throw std::invalid_argument("the support's cell size must be positive");
   UniformDensity proof(medium, bounds);
@@ -250,9 +251,11 @@ std::optional<Box> medium_support(const Medium& medium, const Box& bounds, doubl
   };
   const auto descend = [&](auto&& self, const Box& b) -> void {
     if (support && inside(b)) return;
-    if (proof.over(b) == 0.0) return;
+    const std::optional<double> uniform = proof.over(b);
+    if (uniform == 0.0) return;
     const Vec3 size = b.size();
-    if (std::max({size.x, size.y, size.z}) <= cell) {
+    // (a box proved dense throughout is support as a whole)
+    if (uniform == 1.0 || std::max({size.x, size.y, size.z}) <= cell) {
       if (!support) support = b;
       for (int a = 0; a < 3; ++a)
         support->lo[a] = std::min(support->lo[a], b.lo[a]),
