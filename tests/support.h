@@ -26,16 +26,25 @@ inline std::vector<std::string> bundled_scenes() {
   return out;
 }
 
-// The bundled scenes that have a surface (the 2-D plots have none), but not the volume scenes
-// ([harness] modes = ["volume"]), whose surfaces are other scenes' (the hypertexture sphere's,
-// the sponge's) and tested there.
+// A volume scene ([harness] modes = ["volume"]): its fields are other scenes' (the
+// hypertexture sphere's, the sponge's) and tested there.
+inline bool volume_only(const Scene& s) {
+  return s.harness.modes.size() == 1 && s.harness.modes[0] == Mode::Volume;
+}
+
+// The bundled scenes whose fields the per-scene tests check: not the volume scenes.
+inline std::vector<std::string> bundled_field_scenes() {
+  std::vector<std::string> out;
+  for (const std::string& path : bundled_scenes())
+    if (!volume_only(load_scene(path))) out.push_back(path);
+  return out;
+}
+
+// Of those, the ones that have a surface (the 2-D plots have none).
 inline std::vector<std::string> bundled_scenes_with_a_surface() {
   std::vector<std::string> out;
-  for (const std::string& path : bundled_scenes()) {
-    const Scene s = load_scene(path);
-    const bool volume_only = s.harness.modes.size() == 1 && s.harness.modes[0] == Mode::Volume;
-    if (s.surface && !volume_only) out.push_back(path);
-  }
+  for (const std::string& path : bundled_field_scenes())
+    if (load_scene(path).surface) out.push_back(path);
   return out;
 }
 

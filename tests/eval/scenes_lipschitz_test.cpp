@@ -153,7 +153,7 @@ TEST_P(SceneLipschitz, SegmentFreeLengthHolds) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Bundled, SceneLipschitz, ::testing::ValuesIn(test::bundled_scenes()),
+INSTANTIATE_TEST_SUITE_P(Bundled, SceneLipschitz, ::testing::ValuesIn(test::bundled_field_scenes()),
                          [](const auto& info) { return test::scene_test_name(info.param); });
 
 }  // namespace
