@@ -77,16 +77,16 @@ class Occupancy {
     tbb::enumerable_thread_specific<UniformDensity> proofs(proof);
     const auto empty = [&](UniformDensity& p, const Box& b) { return p.over(b) == 0.0; };
     tbb::parallel_for(0L, nb[0] * nb[1] * nb[2], [&](long b) {
-      UniformDensity& ev = proofs.local();
+      UniformDensity& proof_here = proofs.local();
       const long bi = (b % nb[0]) * kBlock, bj = ((b / nb[0]) % nb[1]) * kBlock,
                  bk = (b / (nb[0] * nb[1])) * kBlock;
       const long ei = std::min(bi + kBlock, n_[0]), ej = std::min(bj + kBlock, n_[1]),
                  ek = std::min(bk + kBlock, n_[2]);
-      if (empty(ev, box(bi, bj, bk, ei, ej, ek))) return;
+      if (empty(proof_here, box(bi, bj, bk, ei, ej, ek))) return;
       for (long k = bk; k < ek; ++k)
         for (long j = bj; j < ej; ++j)
           for (long i = bi; i < ei; ++i)
-            if (!empty(ev, box(i, j, k, i + 1, j + 1, k + 1)))
+            if (!empty(proof_here, box(i, j, k, i + 1, j + 1, k + 1)))
               occupied_[std::size_t((k * n_[1] + j) * n_[0] + i)] = 1;
     });
   }
@@ -142,6 +142,7 @@ class LightDepthGrid {
       std::vector<float> x, y, z, f;
       std::vector<double> length;
       std::vector<long> node;
+      std::vector<double> segment;  // each lattice segment's ∫ρ
       long evaluations = 0;
     };
     tbb::enumerable_thread_specific<Column> columns([&] { return Column(tape); });
@@ -166,7 +167,8 @@ class LightDepthGrid {
       col.batch.values(col.x.data(), col.y.data(), col.z.data(), col.f.data(), col.x.size());
       col.evaluations += long(col.x.size());
       // Node k's depth: every segment at or above it, summed from the light's side down.
-      std::vector<double> segment(std::size_t(n_[2]), 0);
+      std::vector<double>& segment = col.segment;
+      segment.assign(std::size_t(n_[2]), 0);
       for (std::size_t q = 0; q < col.x.size(); ++q)
         segment[std::size_t(col.node[q])] = std::clamp(double(col.f[q]), 0.0, 1.0) * col.length[q];
       double sum = 0;
@@ -198,7 +200,6 @@ class LightDepthGrid {
   }
 
   long evaluations() const { return evaluations_; }
-  long nodes() const { return long(depth_.size()); }
 
  private:
   std::size_t index(long i, long j, long k) const {
