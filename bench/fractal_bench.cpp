@@ -59,6 +59,32 @@ void BM_Distance(benchmark::State& state, const std::string& scene, const std::s
   state.counters["epsilon"] = eps;
 }
 
+// The distance at points of small boxes near the attractor, searched from the root (arg 1
+// = 0) or from the box's seeds (region pruning, arg 1 = 1); arg 0 = the box edge in 1/1000
+// of the bound's radius. The seeds' own cost is included, spread over 64 points a box.
+void BM_DistanceInBoxes(benchmark::State& state, const std::string& scene, const std::string& name,
+                        double epsilon) {
+  const auto s = system(scene, name);
+  const double edge = s->bound().radius * double(state.range(0)) / 1000;
+  const bool seeded = state.range(1) != 0;
+  const auto centres = s->chaos_game(256, 7);
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  std::size_t box = 0;
+  long visited = 0;
+  for (auto _ : state) {
+    const Vec3 c = centres[box++ % centres.size()];
+    const Vec3 half{edge / 2, edge / 2, edge / 2};
+    const auto seeds = seeded ? distance_seeds(*s, {c - half, c + half}, epsilon, 40) : nullptr;
+    for (int k = 0; k < 64; ++k) {
+      const Vec3 p = c + Vec3{u(rng), u(rng), u(rng)} * edge;
+      visited += ifs_distance(*s, p, epsilon, 40, seeds.get()).visited;
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * 64);
+  state.counters["cells_visited"] = double(visited) / double(state.iterations() * 64);
+}
+
 void BM_Render(benchmark::State& state, const std::string& scene, TracerKind kind) {
   const Scene sc = load_scene(ASPERITY_SOURCE_DIR "/scenes/" + scene + ".toml");
   RenderOptions o = render_options(sc, *sc.surface);
@@ -77,6 +103,10 @@ BENCHMARK_CAPTURE(BM_Distance, gasket, "figure2-gasket", "gasket")->DenseRange(4
 BENCHMARK_CAPTURE(BM_Distance, tetrahedron, "sierpinski-tetrahedron", "tetrahedron")
     ->DenseRange(4, 12, 2);
 BENCHMARK_CAPTURE(BM_Distance, sponge, "menger-sponge", "sponge")->DenseRange(2, 6, 1);
+BENCHMARK_CAPTURE(BM_DistanceInBoxes, sponge, "menger-sponge", "sponge", 0.006)
+    ->ArgsProduct({{10, 40, 160}, {0, 1}});
+BENCHMARK_CAPTURE(BM_DistanceInBoxes, leaf, "figure4-leaf-stem", "leaf", 0.008)
+    ->ArgsProduct({{10, 40, 160}, {0, 1}});
 BENCHMARK_CAPTURE(BM_Render, tetrahedron_sphere, "sierpinski-tetrahedron", TracerKind::Sphere)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1)

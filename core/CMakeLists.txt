@@ -16,6 +16,7 @@ add_library(asperity SHARED
   eval/lipschitz.cpp
   eval/float_error.cpp
   eval/slope.cpp
+  eval/prune.cpp
   eval/summary.cpp
   scene/expr.cpp
   scene/builtins.cpp

@@ -8,6 +8,7 @@ add_executable(asperity_tests
   eval/nodes_test.cpp
   eval/values_test.cpp
   eval/scenes_lipschitz_test.cpp
+  eval/prune_test.cpp
   noise/noise_test.cpp
   noise/cellular_test.cpp
   scene/scene_test.cpp

@@ -94,10 +94,17 @@ Tape allocate_registers(const Tape& ssa) {
     if (ins.op == Op::LipschitzHint) alias[ins.out] = alias[ins.in[0]];
   const std::uint32_t result = alias[ssa.result];
 
+  // What the result reads once hints are gone (a hint's coordinate operands are not).
+  std::vector<char> live(ssa.registers, 0);
+  live[result] = 1;
+  for (auto it = ssa.code.rbegin(); it != ssa.code.rend(); ++it)
+    if (it->op != Op::LipschitzHint && live[it->out])
+      for (int k = 0; k < it->arity; ++k) live[alias[it->in[k]]] = 1;
+
   std::vector<std::size_t> last_use(ssa.registers, 0);
   for (std::size_t i = 0; i < ssa.code.size(); ++i) {
     const Instr& ins = ssa.code[i];
-    if (ins.op == Op::LipschitzHint) continue;
+    if (ins.op == Op::LipschitzHint || !live[ins.out]) continue;
     for (int k = 0; k < ins.arity; ++k) last_use[alias[ins.in[k]]] = i;
   }
 
@@ -108,7 +115,7 @@ Tape allocate_registers(const Tape& ssa) {
   std::vector<std::uint32_t> free_slots;
   for (std::size_t i = 0; i < ssa.code.size(); ++i) {
     Instr ins = ssa.code[i];
-    if (ins.op == Op::LipschitzHint) continue;
+    if (ins.op == Op::LipschitzHint || !live[ins.out]) continue;
     for (int k = 0; k < ins.arity; ++k) ins.in[k] = slot[alias[ins.in[k]]];
     // Operands whose last use is this instruction free their slots before the output is
     // placed, so an output may overwrite its own operand (evaluators read operands first).

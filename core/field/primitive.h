@@ -113,6 +113,13 @@ class Primitive {
   // spacing, 1), which a sampling grid must resolve; ∞ for a primitive without such a scale
   // (a fractal's detail has none, and no grid resolves it all).
   virtual double detail_wavelength() const { return std::numeric_limits<double>::infinity(); }
+  // A copy that answers every question above exactly as this one does for points of the box
+  // (and for sub-boxes of it), at less cost there; nullptr when it has nothing to narrow.
+  // Region pruning (eval/prune.h) puts it in the tapes it prunes over the box.
+  virtual std::shared_ptr<const Primitive> restricted(const Box& box) const {
+    (void)box;
+    return nullptr;
+  }
 
   std::size_t hash() const;
   bool equals(const Primitive& other) const {

@@ -1,12 +1,16 @@
 #include "asperity/fractal/rifs.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <numeric>
 #include <random>
 #include <sstream>
 #include <stdexcept>
+
+#include "asperity/util/multiversion.h"
 
 namespace asperity {
 
@@ -96,6 +100,27 @@ Rifs::Rifs(std::string name, int dimension, std::vector<AffineMap> maps,
   for (int j = 0; j < n; ++j)
     radius = std::max(radius, length(c - maps_[j].apply(c)) / (1 - contraction_[j]));
   bound_ = {c, std::max(radius * (1 + 1e-9), 1e-12)};
+  // The margin of bound(): each w_j(B) lies inside B by (1 − s_j)·R·1e-9, far more than the
+  // rounding of any lower bound, so a child's computed lower bound never undercuts its
+  // parent's and the distance search's minimum does not depend on the order it visits cells.
+  double scale = 1 + length(c) + bound_.radius;
+  for (int j = 0; j < n; ++j) {
+    image_centers_.push_back(maps_[j].apply(c));
+    scale = std::max(scale, 1 + length(maps_[j].t) + bound_.radius + length(c));
+  }
+  rounding_scale_ = scale;
+  for (int j = 0; j < n; ++j)
+    root_cells_.push_back({maps_[j], contraction_[j] * bound_.radius, j, 1});
+  children_.resize(n);
+  for (int j = 0; j < n; ++j)
+    for (int i : in_[j]) {
+      Children& k = children_[j];
+      k.map.push_back(i);
+      k.cx.push_back(image_centers_[i].x), k.cy.push_back(image_centers_[i].y);
+      k.cz.push_back(image_centers_[i].z), k.contraction.push_back(contraction_[i]);
+    }
+  static std::atomic<std::uint64_t> next_id{1};
+  id_ = next_id++;
 
   // A point of each A_j: walk the digraph forwards (j then a successor k of j, applying
   // w_k) long enough that the walk forgets its start, ending at j.
@@ -227,62 +252,186 @@ EscapeResult escape_time(const Rifs& s, Vec3 x, int depth, bool continuous) {
 
 // ---- geometric distance -------------------------------------------------------------------
 
-DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth) {
-  struct Cell {
-    AffineMap w;  // the composition w_{m1} ∘ … ∘ w_{mn}
-    double radius;
-    int last, level;
-  };
-  // The open cells live in an arena and the heap orders small (bound, index) entries, so a
-  // heap step moves 16 bytes, not a whole map; both are kept per thread between calls (a
-  // render makes millions of calls, each opening thousands of cells).
-  struct Open {
-    double lower;  // ‖x − centre‖ − radius
-    std::uint32_t cell;
-    bool operator>(const Open& o) const { return lower > o.lower; }
-  };
-  thread_local std::vector<Cell> cells;
-  thread_local std::vector<Open> open;
-  cells.clear(), open.clear();
-  const Ball& B = s.bound();
-  const auto lower_bound = [&](const AffineMap& w, double radius) {
-    return length(x - w.apply(B.center)) - radius;
-  };
-  const auto push = [&](double lower, const AffineMap& w, double radius, int last, int level) {
-    open.push_back({lower, std::uint32_t(cells.size())});
-    cells.push_back({w, radius, last, level});
-    std::push_heap(open.begin(), open.end(), std::greater<>{});
-  };
-  for (std::size_t j = 0; j < s.size(); ++j) {
-    const double radius = s.contraction(j) * B.radius;
-    push(lower_bound(s.map(j), radius), s.map(j), radius, int(j), 1);
+namespace {
+
+// Squared distances from x to W(w_i(c)) for every child i of a cell whose map is W, in
+// one loop the compiler vectorizes.
+ASPERITY_MULTIVERSION
+void child_distances2(const AffineMap& W, Vec3 x, const Rifs::Children& k, double* d2) {
+  const auto& m = W.m.m;
+  const std::size_t n = k.map.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dx = x.x - (m[0] * k.cx[i] + m[1] * k.cy[i] + m[2] * k.cz[i] + W.t.x);
+    const double dy = x.y - (m[3] * k.cx[i] + m[4] * k.cy[i] + m[5] * k.cz[i] + W.t.y);
+    const double dz = x.z - (m[6] * k.cx[i] + m[7] * k.cy[i] + m[8] * k.cz[i] + W.t.z);
+    d2[i] = dx * dx + dy * dy + dz * dz;
   }
+}
+
+// A cell's own children, composed in the one order every search uses (so a cell reached
+// from a seed carries the very bits of the map the search from the root would compute).
+template <class Visit>
+void for_each_child(const Rifs& s, const HierarchyCell& c, Visit visit) {
+  for (int i : s.predecessors(c.last))
+    visit(HierarchyCell{compose(c.w, s.map(i)), c.radius * s.contraction(i), i, c.level + 1});
+}
+
+}  // namespace
+
+DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth,
+                            const DistanceSeeds* seeds) {
+  // Depth first over the cells, each cell's children nearest first, so the first leaf
+  // reached is a greedy descent's (a close upper bound) and the rest is pruned against it:
+  // a cell whose lower bound ‖x − centre‖ − radius is no nearer than the best leaf holds no
+  // nearer one. A child's bound is estimated from its parent's map applied to w_i(c) (a
+  // matrix-vector product); its own composed map W ∘ w_i (a matrix product, in the one
+  // order that makes deeper cells round as every search does) is formed only when it is
+  // entered. Bounds are monotone down the hierarchy with a slack of ~1e-9·R (Rifs()), which
+  // dwarfs the estimates' rounding, so the result is the exact minimum over the frontier's
+  // computed distances whatever the order or the start. Scratch is kept per thread.
+  struct Pending {
+    double lower;
+    std::uint32_t parent;  // index in `formed` of the parent (its map is formed)
+    int map;               // w_map applied innermost; −1: the parent itself (a seed)
+    double radius;
+    int level;
+  };
+  thread_local std::vector<HierarchyCell> formed;
+  thread_local std::vector<Pending> stack, children;
+  thread_local std::vector<double> distances2;
+  formed.clear(), stack.clear();
+  const Ball& B = s.bound();
   DistanceResult best{std::numeric_limits<double>::infinity(), {}, 0};
+  // A warm start: any frontier ball's distance is an upper bound of the minimum: the
+  // seeds' ball (the one nearest their box's centre) or, without seeds, the one this
+  // thread found last for the same frontier.
+  struct LastBall {
+    std::uint64_t system = 0;  // Rifs::id()
+    double epsilon = 0;
+    int max_depth = 0;
+    Ball ball;
+  };
+  thread_local LastBall last;
+  const Ball* start = seeds && seeds->warm ? &seeds->ball : nullptr;
+  if (!start && last.system == s.id() && last.epsilon == epsilon && last.max_depth == max_depth)
+    start = &last.ball;
+  if (start) best = {length(x - start->center) - start->radius, *start, 0};
+
+  const double tolerance = 1e-10 * s.rounding_scale();  // ≫ an estimate's rounding
+  const auto nearer = [&](double lower) { return lower - tolerance < best.value; };
+  // Pushes the pending cells in `children` so that the nearest is entered first.
+  const auto push_nearest_last = [&] {
+    std::sort(children.begin(), children.end(),
+              [](const Pending& a, const Pending& b) { return a.lower > b.lower; });
+    stack.insert(stack.end(), children.begin(), children.end());
+  };
+  children.clear();
+  if (seeds) {
+    // Nearest to the box first: once a seed's bound over the whole box is no nearer than
+    // the best, neither is any later one's.
+    for (std::size_t k = 0; k < seeds->cells.size() && nearer(seeds->box_lower[k]); ++k) {
+      const HierarchyCell& c = seeds->cells[k];
+      formed.push_back(c);
+      children.push_back({length(x - c.w.apply(B.center)) - c.radius,
+                          std::uint32_t(formed.size() - 1), -1, c.radius, c.level});
+    }
+  } else {
+    for (const HierarchyCell& c : s.root_cells()) {
+      formed.push_back(c);
+      children.push_back({length(x - c.w.apply(B.center)) - c.radius,
+                          std::uint32_t(formed.size() - 1), -1, c.radius, c.level});
+    }
+  }
+  push_nearest_last();
+
   const double leaf_radius = 0.5 * epsilon;
   const long limit = fractal_cost_limits().distance_cells;
-  while (!open.empty()) {
-    std::pop_heap(open.begin(), open.end(), std::greater<>{});
-    const Open top = open.back();
-    open.pop_back();
-    const Cell c = cells[top.cell];  // a copy: pushing children may move the arena
+  while (!stack.empty()) {
+    const Pending p = stack.back();
+    stack.pop_back();
+    if (!nearer(p.lower)) continue;
     if (++best.visited > limit)
       throw FractalCostError(
           "ifs_distance: more than " + std::to_string(limit) +
           " cells for one evaluation (raise epsilon, lower max_depth, or raise --fractal-cells)");
-    if (top.lower >= best.value) break;  // every remaining cell is at least as far
+    std::uint32_t index = p.parent;
+    if (p.map >= 0) {
+      formed.push_back({compose(formed[p.parent].w, s.map(p.map)), p.radius, p.map, p.level});
+      index = std::uint32_t(formed.size() - 1);
+    }
+    const HierarchyCell& c = formed[index];
     if (c.radius <= leaf_radius || c.level >= max_depth) {
-      best.value = top.lower;
-      best.ball = {c.w.apply(B.center), c.radius};
+      const Vec3 centre = c.w.apply(B.center);
+      const double d = length(x - centre) - c.radius;
+      if (d < best.value) best.value = d, best.ball = {centre, c.radius};
       continue;
     }
-    for (int i : s.predecessors(c.last)) {
-      const AffineMap w = compose(c.w, s.map(i));
-      const double radius = c.radius * s.contraction(i);
-      const double lower = lower_bound(w, radius);
-      if (lower < best.value) push(lower, w, radius, i, c.level + 1);
+    children.clear();
+    const Rifs::Children& kids = s.children(c.last);
+    distances2.resize(kids.map.size());
+    child_distances2(c.w, x, kids, distances2.data());
+    for (std::size_t k = 0; k < kids.map.size(); ++k) {
+      // Most children are rejected: compare squares first, take the root for the rest.
+      const double radius = c.radius * kids.contraction[k];
+      const double reach = best.value + tolerance + radius;
+      if (!(reach > 0) || distances2[k] > reach * reach * (1 + 1e-12)) continue;
+      children.push_back(
+          {std::sqrt(distances2[k]) - radius, index, kids.map[k], radius, c.level + 1});
     }
+    push_nearest_last();
   }
+  if (std::isfinite(best.value)) last = {s.id(), epsilon, max_depth, best.ball};
   return best;
+}
+
+std::shared_ptr<const DistanceSeeds> distance_seeds(const Rifs& s, const Box& box, double epsilon,
+                                                    int max_depth, const DistanceSeeds* within) {
+  const Vec3 centre = box.center();
+  const double h = 0.5 * length(box.size());
+  if (!std::isfinite(h)) return nullptr;
+  // Every point of the box has a frontier ball within d(centre) + h (the field is
+  // 1-Lipschitz); a cell whose ball is farther than that from the whole box holds no ball
+  // that can win there. The margin covers the rounding of the computed distances (the
+  // pruned search must still reach every ball the full one could return).
+  const Ball& B = s.bound();
+  auto out = std::make_shared<DistanceSeeds>();
+  const DistanceResult at_centre = ifs_distance(s, centre, epsilon, max_depth, within);
+  out->ball = at_centre.ball, out->warm = std::isfinite(at_centre.value);
+  const double reach = at_centre.value + h;
+  const double margin = 1e-9 * (std::abs(reach) + length(centre - B.center) + B.radius);
+  const double leaf_radius = 0.5 * epsilon;
+  std::vector<HierarchyCell> stack = within ? within->cells : s.root_cells();
+  const long limit = fractal_cost_limits().distance_cells;
+  long visited = 0;
+  while (!stack.empty()) {
+    const HierarchyCell c = stack.back();
+    stack.pop_back();
+    if (++visited > limit) return nullptr;
+    const double box_lower = length(centre - c.w.apply(B.center)) - c.radius - h;
+    if (box_lower > reach + margin) continue;
+    // Cells of about the box's size are where a search from the box's points starts: deeper
+    // ones would multiply the seeds faster than they shorten the searches.
+    if (c.radius <= leaf_radius || c.level >= max_depth || c.radius <= h) {
+      out->cells.push_back(c);
+      out->box_lower.push_back(box_lower - margin);
+      if (out->cells.size() > kMaxDistanceSeeds) return nullptr;
+      continue;
+    }
+    for_each_child(s, c, [&](const HierarchyCell& child) { stack.push_back(child); });
+  }
+  // Sorted by their bound over the box (the search's early exit relies on it).
+  std::vector<std::size_t> order(out->cells.size());
+  std::iota(order.begin(), order.end(), std::size_t(0));
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return out->box_lower[a] < out->box_lower[b]; });
+  DistanceSeeds sorted;
+  sorted.ball = out->ball, sorted.warm = out->warm;
+  for (std::size_t k : order) {
+    sorted.cells.push_back(out->cells[k]);
+    sorted.box_lower.push_back(out->box_lower[k]);
+  }
+  *out = std::move(sorted);
+  return out;
 }
 
 // ---- hierarchy queries --------------------------------------------------------------------

@@ -11,6 +11,7 @@
 
 #include <stdexcept>
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
@@ -35,6 +36,14 @@ struct Ball {
   double radius;
 };
 
+// A cell of the ball hierarchy: the ball w(B) of radius `radius` at `level`, w the
+// composition w_{m1} ∘ … ∘ w_{mn} whose innermost map is `last`.
+struct HierarchyCell {
+  AffineMap w;
+  double radius;
+  int last, level;
+};
+
 class Rifs {
  public:
   // Throws std::invalid_argument naming the map (by index) and its norm when a map is not
@@ -50,6 +59,21 @@ class Rifs {
   const AffineMap& inverse(std::size_t j) const { return inverses_[j]; }
   double contraction(std::size_t j) const { return contraction_[j]; }           // operator 2-norm
   const std::vector<int>& predecessors(std::size_t j) const { return in_[j]; }  // i with ⟨i,j⟩
+  Vec3 image_center(std::size_t j) const { return image_centers_[j]; }          // w_j(centre of B)
+  // The maps i that may follow vertex j innermost (its predecessors), with w_i(c) and s_i
+  // as arrays, for searches that test all of a cell's children at once.
+  struct Children {
+    std::vector<int> map;
+    std::vector<double> cx, cy, cz, contraction;
+  };
+  const Children& children(std::size_t j) const { return children_[j]; }
+  // A magnitude that bounds the coordinates and translations the searches compute with
+  // (1 + |c| + R + the largest translation): their rounding is a tiny multiple of it.
+  double rounding_scale() const { return rounding_scale_; }
+  // The level-1 cells: the images of B under each map.
+  const std::vector<HierarchyCell>& root_cells() const { return root_cells_; }
+  // Distinct for every system this process builds (unlike its address, never reused).
+  std::uint64_t id() const { return id_; }
   bool complete() const { return complete_; }
 
   // B ⊇ A with w_j(B) ⊆ B for every j, and per vertex w_j(B) ⊇ A_j.
@@ -72,6 +96,11 @@ class Rifs {
   bool complete_;
   Ball bound_;
   std::vector<Vec3> attractor_points_;
+  std::vector<Vec3> image_centers_;
+  std::vector<Children> children_;
+  double rounding_scale_ = 1;
+  std::vector<HierarchyCell> root_cells_;
+  std::uint64_t id_;
 };
 
 // ---- the fields of §2.2–2.3 ---------------------------------------------------------------
@@ -111,13 +140,32 @@ class FractalCostError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The cells from which the distance search can start for every point of a box: those whose
+// balls may still hold the nearest frontier ball of some point there (region pruning,
+// eval/prune.h). A search from them returns what the search from the root returns.
+struct DistanceSeeds {
+  std::vector<HierarchyCell> cells;  // in order of box_lower
+  std::vector<double> box_lower;     // a lower bound of each cell's distance over the box
+  Ball ball;                         // the frontier ball nearest the box's centre (a warm start)
+  bool warm = false;                 // whether `ball` is one
+};
+// More seeds than this and a search from the root is as cheap: distance_seeds gives up.
+inline constexpr std::size_t kMaxDistanceSeeds = 512;
+
 struct DistanceResult {
   double value;
   Ball ball;     // the frontier ball that attains it: value = ‖x − centre‖ − radius
   long visited;  // cells examined
 };
 // Throws FractalCostError past fractal_cost_limits().distance_cells.
-DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth = 40);
+// `seeds` (from distance_seeds over a box holding x) replaces the root as the search's start.
+DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth = 40,
+                            const DistanceSeeds* seeds = nullptr);
+// The seeds for a box, from those of an enclosing box (`within`) or the root; nullptr when
+// they would be too many to help (or the box is unbounded).
+std::shared_ptr<const DistanceSeeds> distance_seeds(const Rifs& s, const Box& box, double epsilon,
+                                                    int max_depth,
+                                                    const DistanceSeeds* within = nullptr);
 
 // Point membership by depth-first search through the hierarchy (Figure 2): calls `visit`
 // for every ball examined, with its level and whether x is inside it; returns the deepest

@@ -24,13 +24,11 @@ class IfsDistance final : public Primitive {
   std::string_view name() const override { return "ifs_distance"; }
   const PrimitiveArguments& arguments() const override { return arguments_; }
 
-  double value(Vec3 p) const override {
-    return ifs_distance(system_, p, epsilon_, max_depth_).value;
-  }
+  double value(Vec3 p) const override { return search(p).value; }
 
   // The search runs on values; the distance to the winning ball is then taken on duals.
   Dual gradient(const Dual& x, const Dual& y, const Dual& z) const override {
-    const DistanceResult d = ifs_distance(system_, {x.v, y.v, z.v}, epsilon_, max_depth_);
+    const DistanceResult d = search({x.v, y.v, z.v});
     return semantics::length(x - d.ball.center.x, y - d.ball.center.y, z - d.ball.center.z) -
            d.ball.radius;
   }
@@ -41,18 +39,32 @@ class IfsDistance final : public Primitive {
     const double h =
         0.5 * std::sqrt(x.width() * x.width() + y.width() * y.width() + z.width() * z.width());
     if (!std::isfinite(h)) return Interval::everything();
-    const double c = ifs_distance(system_, {x.mid(), y.mid(), z.mid()}, epsilon_, max_depth_).value;
+    const double c = search({x.mid(), y.mid(), z.mid()}).value;
     return widen({c - h, c + h});
   }
 
   // A minimum of distances to balls.
   double lipschitz(const Box&) const override { return 1; }
 
+  // The same search started from the cells that can still win in the box.
+  std::shared_ptr<const Primitive> restricted(const Box& box) const override {
+    auto seeds = distance_seeds(system_, box, epsilon_, max_depth_, seeds_.get());
+    if (!seeds) return nullptr;
+    auto narrow = std::make_shared<IfsDistance>(*this);
+    narrow->seeds_ = std::move(seeds);
+    return narrow;
+  }
+
  private:
+  DistanceResult search(Vec3 p) const {
+    return ifs_distance(system_, p, epsilon_, max_depth_, seeds_.get());
+  }
+
   const Rifs& system_;  // kept alive by arguments_
   double epsilon_;
   int max_depth_;
   PrimitiveArguments arguments_;
+  std::shared_ptr<const DistanceSeeds> seeds_;  // null: from the root (valid everywhere)
 };
 
 [[maybe_unused]] const bool registered = register_scene_function(

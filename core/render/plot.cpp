@@ -1,11 +1,10 @@
 #include "asperity/render/plot.h"
 
-#include <tbb/parallel_for.h>
-
 #include <cmath>
 
 #include "asperity/eval/evaluator.h"
 #include "asperity/eval/lipschitz.h"
+#include "asperity/eval/prune.h"
 #include "asperity/fractal/fields.h"
 #include "asperity/render/tracer.h"
 
@@ -106,22 +105,27 @@ void draw_membership(const Field& f, const PlotSettings& s, Canvas canvas) {
               {0.9, 0.9, 0.1});
 }
 
-// Field values on the panel's pixel centres, row 0 at the top (largest second coordinate).
+// Field values on the panel's pixel centres, row 0 at the top (largest second coordinate):
+// by region pruning (eval/prune.h), the exact values bit for bit.
 std::vector<double> sample(const Field& f, const PlotSettings& s) {
-  const Tape tape = compile(f);
-  std::vector<double> v(std::size_t(s.width) * s.height);
   const SliceAxes axes(s);
-  tbb::parallel_for(0, s.height, [&](int row) {
-    const auto [a, b, c] = axes;  // bound here: clang 14 cannot capture structured bindings
-    PointEvaluator ev(tape);
+  Lattice lattice;
+  for (int col = 0; col < s.width; ++col)
+    lattice.axes[axes.a].push_back(s.min[0] + (col + 0.5) / s.width * (s.max[0] - s.min[0]));
+  for (int row = 0; row < s.height; ++row)
+    lattice.axes[axes.b].push_back(s.max[1] - (row + 0.5) / s.height * (s.max[1] - s.min[1]));
+  lattice.axes[axes.c] = {s.slice};
+  std::vector<double> grid(lattice.size());
+  lattice_values(compile_ssa(f), lattice, grid.data());
+  // The lattice stores x fastest; the panel stores its columns fastest.
+  std::vector<double> v(std::size_t(s.width) * s.height);
+  const std::size_t n[3] = {lattice.axes[0].size(), lattice.axes[1].size(), lattice.axes[2].size()};
+  for (int row = 0; row < s.height; ++row)
     for (int col = 0; col < s.width; ++col) {
-      Vec3 p;
-      p[a] = s.min[0] + (col + 0.5) / s.width * (s.max[0] - s.min[0]);
-      p[b] = s.max[1] - (row + 0.5) / s.height * (s.max[1] - s.min[1]);
-      p[c] = s.slice;
-      v[std::size_t(row) * s.width + col] = ev.value(p);
+      std::size_t index[3];
+      index[axes.a] = std::size_t(col), index[axes.b] = std::size_t(row), index[axes.c] = 0;
+      v[std::size_t(row) * s.width + col] = grid[(index[2] * n[1] + index[1]) * n[0] + index[0]];
     }
-  });
   return v;
 }
 

@@ -16,6 +16,7 @@
 
 #include "asperity/eval/evaluator.h"
 #include "asperity/eval/lipschitz.h"
+#include "asperity/eval/prune.h"
 #include "asperity/util/files.h"
 
 namespace asperity {
@@ -132,7 +133,7 @@ VdbExportStats export_vdb(const Field& f, const Box& bounds, const VdbExportOpti
     throw std::invalid_argument(
         "the field has no finite Lipschitz bound over the bounds: it cannot become a level set");
   const float band = float(o.half_width * h);
-  const Tape tape = compile(f);
+  const Tape ssa = compile_ssa(f);
 
   // Voxel (i, j, k) sits at bounds.lo + (i, j, k)·h; blocks are 8³, OpenVDB's leaf size.
   constexpr int B = 8;
@@ -148,14 +149,27 @@ VdbExportStats export_vdb(const Field& f, const Box& bounds, const VdbExportOpti
     local.grid = openvdb::FloatGrid::create(band);
     return local;
   });
-  tbb::enumerable_thread_specific<PointEvaluator> evaluators([&] { return PointEvaluator(tape); });
-  tbb::enumerable_thread_specific<BatchEvaluator> batches([&] { return BatchEvaluator(tape); });
+  tbb::enumerable_thread_specific<Pruner> pruners;
   const auto world = [&](long i, long j, long k) {
     return bounds.lo + Vec3{double(i), double(j), double(k)} * h;
   };
   tbb::parallel_for(0L, bx * by * bz, [&](long b) {
     Local& local = locals.local();
-    PointEvaluator& ev = evaluators.local();
+    const long bi = (b % bx) * B, bj = ((b / bx) % by) * B, bk = (b / (bx * by)) * B;
+    // The block's own tape (region pruning, eval/prune.h: the exact values unchanged), and
+    // the block skipped outright where its enclosure lies outside the band.
+    Interval range;
+    const Tape pruned = pruners.local().prune(
+        ssa,
+        Box{world(bi, bj, bk),
+            world(std::min(bi + B, nx) - 1, std::min(bj + B, ny) - 1, std::min(bk + B, nz) - 1)},
+        &range);
+    if (range.lo > band * lambda || range.hi < -band * lambda) {
+      ++local.skipped;
+      return;
+    }
+    const Tape tape = allocate_registers(pruned);
+    PointEvaluator ev(tape);
     local.voxels.clear(), local.x.clear(), local.y.clear(), local.z.clear();
     // Octree descent inside the block: a cube of side s voxels is skipped when its centre is
     // farther from the surface than its half-diagonal plus the band (|f|/λ is a distance
@@ -184,10 +198,10 @@ VdbExportStats export_vdb(const Field& f, const Box& bounds, const VdbExportOpti
                 local.z.push_back(float(p.z));
           }
     };
-    visit((b % bx) * B, ((b / bx) % by) * B, (b / (bx * by)) * B, B);
+    visit(bi, bj, bk, B);
     const std::size_t n = local.voxels.size();
     local.f.resize(n);
-    batches.local().values(local.x.data(), local.y.data(), local.z.data(), local.f.data(), n);
+    BatchEvaluator(tape).values(local.x.data(), local.y.data(), local.z.data(), local.f.data(), n);
     local.samples += long(n);
     auto acc = local.grid->getAccessor();
     bool any = false;

@@ -1,0 +1,155 @@
+// Region pruning: a tape pruned over a box gives, at every point of the box, the full tape's
+// exact value bit for bit (every bundled scene, nested boxes), while it holds fewer
+// instructions; the fractal distance's seeds shorten its search; lattice_values equals the
+// point evaluator everywhere.
+#include "asperity/eval/prune.h"
+
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cstring>
+
+#include "asperity/fractal/rifs.h"
+#include "asperity/scene/scene.h"
+#include "asperity/scene/vm_import.h"
+#include "support.h"
+
+namespace asperity {
+namespace {
+
+// Equal bits (NaN equal to NaN of the same bits): what "the same value" means here.
+bool same_bits(double a, double b) {
+  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
+
+// How many of `count` random points of the box the pruned tape gets wrong.
+int mismatches(PointEvaluator& full, const Tape& pruned_ssa, const Box& box, test::Random& rng,
+               int count) {
+  PointEvaluator pruned(allocate_registers(pruned_ssa));
+  int wrong = 0;
+  for (int i = 0; i < count; ++i) {
+    const Vec3 p = rng.in_box(box);
+    if (!same_bits(full.value(p), pruned.value(p))) ++wrong;
+  }
+  return wrong;
+}
+
+class ScenePrune : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ScenePrune, PrunedTapesKeepEveryValueBitForBit) {
+  const Scene scene = load_scene(GetParam());
+  const Box& bounds = scene.bounds;
+  const double diagonal = length(bounds.size());
+  for (const std::string& name : scene.field_order) {
+    const Field& f = scene.fields.at(name);
+    const Tape ssa = compile_ssa(f);
+    PointEvaluator full(compile(f));
+    Pruner pruner;
+    test::Random rng(31);
+    // Boxes from half the bounds' size down to 1/64 of it, each pruned again over a sub-box
+    // (nested pruning is how lattice_values and the tracers use it).
+    for (int i = 0; i < 24; ++i) {
+      const double edge = diagonal * std::exp2(-1 - i % 6);
+      const Box box = rng.sub_box(bounds, edge);
+      const Tape once = pruner.prune(ssa, box);
+      EXPECT_EQ(mismatches(full, once, box, rng, 40), 0) << name << " box " << i;
+      const Vec3 size = box.size();
+      const Box inner = rng.sub_box(box, std::min({size.x, size.y, size.z}));
+      EXPECT_EQ(mismatches(full, pruner.prune(once, inner), inner, rng, 20), 0)
+          << name << " inner box " << i;
+      EXPECT_LE(once.code.size(), ssa.code.size());
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Bundled, ScenePrune, ::testing::ValuesIn(test::bundled_field_scenes()),
+                         [](const auto& info) { return test::scene_test_name(info.param); });
+
+// The check above can fail: a tape pruned over one box is wrong in another where a different
+// branch wins.
+TEST(Prune, APrunedTapeIsWrongOutsideItsBox) {
+  const Field x = Field::x();
+  const Field f = min(x - 1, 1 - x);  // x − 1 wins for x < 1, 1 − x beyond
+  Pruner pruner;
+  const Tape left = pruner.prune(compile_ssa(f), Box{{-3, -1, -1}, {0, 1, 1}});
+  PointEvaluator full(compile(f));
+  test::Random rng(5);
+  EXPECT_EQ(mismatches(full, left, Box{{-3, -1, -1}, {0, 1, 1}}, rng, 50), 0);
+  EXPECT_GT(mismatches(full, left, Box{{2, -1, -1}, {3, 1, 1}}, rng, 50), 40);
+}
+
+TEST(Prune, DropsTheBranchesThatCannotWin) {
+  const Field x = Field::x(), y = Field::y(), z = Field::z();
+  const Field ball = length(x - 2, y, z) - 0.5, box = max(abs(x + 2) - 0.5, abs(y) - 0.5);
+  Pruner pruner;
+  Interval range;
+  // Near the ball only the ball is left: its length and subtraction (and their constant).
+  const Tape near_ball = pruner.prune(compile_ssa(min(ball, box)), Box{{1.5, -0.5, -0.5}, {2.5, 0.5, 0.5}}, &range);
+  EXPECT_LT(range.lo, 0);
+  for (const Instr& ins : near_ball.code) EXPECT_NE(ins.op, Op::Max) << near_ball.listing();
+  EXPECT_EQ(allocate_registers(near_ball).code.size(), allocate_registers(compile_ssa(ball)).code.size());
+  // A blended union far outside both radii of influence is the plain min there, and then
+  // whichever operand is nearer.
+  const Field blended = Field::make(Op::BlendUnion, {ball, box}, {0.2, 0.2, 2});
+  const Tape far = pruner.prune(compile_ssa(blended), Box{{2.9, 1.9, -0.1}, {3.1, 2.1, 0.1}});
+  for (const Instr& ins : far.code) EXPECT_NE(ins.op, Op::BlendUnion) << far.listing();
+  // A select whose condition has one sign over the box.
+  const Tape chosen = pruner.prune(compile_ssa(select(x, y, z)), Box{{1, 0, 0}, {2, 1, 1}});
+  EXPECT_EQ(chosen.result, Tape::kZ);
+  EXPECT_TRUE(chosen.code.empty());
+}
+
+// A model of many CSG terms (the kind Fidget's .vm files hold) keeps only a few per region.
+TEST(Prune, ModelsShrinkToAFewTermsPerRegion) {
+  const Field model = read_vm_file(test::source_path("tests/data/models/ball-and-box.vm"));
+  Field many = model;
+  for (int i = 1; i < 16; ++i)  // 16 copies side by side along x
+    many = min(many, remap(model, Field::x() - 2.0 * i, Field::y(), Field::z()));
+  Lattice lattice;
+  for (int i = 0; i < 256; ++i) lattice.axes[0].push_back(-1 + i * (32.0 / 255));
+  for (int j = 0; j < 32; ++j) lattice.axes[1].push_back(-1 + j * (2.0 / 31));
+  lattice.axes[2] = {0.1};
+  std::vector<double> values(lattice.size());
+  PruneStats stats;
+  lattice_values(compile_ssa(many), lattice, values.data(), &stats, 16);
+  PointEvaluator ev(compile(many));
+  for (std::size_t j = 0; j < 32; ++j)
+    for (std::size_t i = 0; i < 256; ++i) {
+      const double v = ev.value({lattice.axes[0][i], lattice.axes[1][j], 0.1});
+      ASSERT_TRUE(same_bits(values[j * 256 + i], v)) << i << ", " << j;
+    }
+  EXPECT_EQ(stats.points, lattice.size());
+  // 16 copies: a region of 16 points meets at most two, so at most ~1/8 of the full tape
+  // should be left on average (measured 2026-12-18: 0.07 of 401).
+  EXPECT_LT(stats.mean_instructions(), stats.full_instructions / 8.0)
+      << stats.mean_instructions() << " of " << stats.full_instructions;
+}
+
+// The fractal distance from its seeds: the same values, from a shorter search.
+TEST(Prune, DistanceSeedsShortenTheSearch) {
+  const Scene scene = load_scene(test::source_path("scenes/menger-sponge.toml"));
+  const Rifs& sponge = *scene.systems.at("sponge");
+  test::Random rng(9);
+  long from_root = 0, from_seeds = 0;
+  for (int i = 0; i < 40; ++i) {
+    // Boxes near the attractor, about a pixel's frustum segment at 256².
+    const Vec3 on = sponge.chaos_game(1, 100 + i)[0];
+    const Box box{on - Vec3{0.02, 0.02, 0.02}, on + Vec3{0.02, 0.02, 0.02}};
+    const auto seeds = distance_seeds(sponge, box, 0.006, 40);
+    ASSERT_TRUE(seeds);
+    for (int k = 0; k < 20; ++k) {
+      const Vec3 p = rng.in_box(box);
+      const DistanceResult a = ifs_distance(sponge, p, 0.006, 40);
+      const DistanceResult b = ifs_distance(sponge, p, 0.006, 40, seeds.get());
+      ASSERT_TRUE(same_bits(a.value, b.value)) << a.value << " vs " << b.value;
+      from_root += a.visited, from_seeds += b.visited;
+    }
+  }
+  // Measured 2026-12-18: 0.43 of the cells (both searches warm-started). Two thirds is a
+  // ceiling with room for other systems' noise that still fails if the seeds stop
+  // narrowing the search (seeds that were the root's cells would visit as many).
+  EXPECT_LT(from_seeds * 3, from_root * 2) << from_seeds << " vs " << from_root;
+}
+
+}  // namespace
+}  // namespace asperity
