@@ -101,11 +101,10 @@ int render_cmd(const RenderArgs& a) {
     throw UsageError(
         "--tracer hierarchy needs a surface of the form ifs_distance(system) or "
         "ifs_distance(system) - c");
-  if ((o.tracer.kind == TracerKind::Sphere || o.tracer.kind == TracerKind::Segment) &&
-      !std::isfinite(o.tracer.lipschitz))
+  if (o.tracer.kind == TracerKind::Sphere && !std::isfinite(o.tracer.lipschitz))
     throw UsageError("field '" + field_name +
                      "' has no finite Lipschitz bound over the scene bounds, so it cannot be "
-                     "sphere traced; use --tracer march or --tracer pov");
+                     "sphere traced; use --tracer segment (local bounds), march or pov");
   o.progress = !a.quiet;
   if (out.empty()) out = std::filesystem::path(path).stem().string() + ".exr";
   check_image_path(out);  // before the render, which may take minutes

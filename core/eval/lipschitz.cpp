@@ -205,7 +205,10 @@ std::vector<Slope> register_slopes(const Tape& ssa, const Box& domain) {
 }  // namespace
 
 double lipschitz_bound(const Field& f, const Box& domain) {
-  const Tape ssa = compile_ssa(f);
+  return lipschitz_bound(compile_ssa(f), domain);
+}
+
+double lipschitz_bound(const Tape& ssa, const Box& domain) {
   return register_slopes(ssa, domain)[ssa.result].lambda;
 }
 

@@ -13,6 +13,7 @@
 
 #include <vector>
 
+#include "asperity/eval/tape.h"
 #include "asperity/field/blend.h"
 #include "asperity/field/field.h"
 #include "asperity/math/interval.h"
@@ -21,6 +22,9 @@
 namespace asperity {
 
 double lipschitz_bound(const Field& f, const Box& domain);
+// The same for an SSA tape (compile_ssa), such as one pruned over the domain (eval/prune.h):
+// a local bound, often finite where the global one is not.
+double lipschitz_bound(const Tape& ssa, const Box& domain);
 
 // The shortest wavelength of detail in f over the domain, in world units: for each
 // primitive with a scale of its own (Primitive::detail_wavelength), that wavelength divided

@@ -113,8 +113,7 @@ Tape Pruner::prune(const Tape& ssa, const Box& box, Interval* result_interval) {
       const auto kept = std::find_if(ssa.primitives.begin(), ssa.primitives.end(),
                                      [&](const auto& p) { return p.get() == ins.primitive; });
       std::shared_ptr<const Primitive> primitive = *kept;
-      const Box own =
-          box_of(intervals_[ins.in[0]], intervals_[ins.in[1]], intervals_[ins.in[2]]);
+      const Box own = box_of(intervals_[ins.in[0]], intervals_[ins.in[1]], intervals_[ins.in[2]]);
       if (std::isfinite(own.lo.x + own.lo.y + own.lo.z + own.hi.x + own.hi.y + own.hi.z))
         if (auto narrow = primitive->restricted(own)) primitive = std::move(narrow);
       ins.primitive = primitive.get();
@@ -205,7 +204,8 @@ void lattice_values(const Tape& ssa, const Lattice& lattice, double* out, PruneS
                     std::size_t leaf_points) {
   if (lattice.size() == 0) return;
   LatticeRun run(lattice, out, leaf_points);
-  run.run(ssa, {{0, 0, 0}, {lattice.axes[0].size(), lattice.axes[1].size(), lattice.axes[2].size()}});
+  run.run(ssa,
+          {{0, 0, 0}, {lattice.axes[0].size(), lattice.axes[1].size(), lattice.axes[2].size()}});
   if (stats) {
     *stats = run.stats();
     stats->full_instructions = allocate_registers(ssa).code.size();

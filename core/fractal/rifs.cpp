@@ -268,6 +268,28 @@ void child_distances2(const AffineMap& W, Vec3 x, const Rifs::Children& k, doubl
   }
 }
 
+// A warm start for the distance search: any frontier ball's distance is an upper bound of
+// the minimum, and the search then opens only cells nearer than it: the seeds' ball (the
+// one nearest their box's centre) or, without seeds, the one this thread found last for
+// the same frontier (renders ask about neighbouring points one after another).
+struct LastBall {
+  std::uint64_t system = 0;  // Rifs::id()
+  double epsilon = 0;
+  int max_depth = 0;
+  Ball ball;
+};
+LastBall& last_ball() {
+  thread_local LastBall last;
+  return last;
+}
+const Ball* warm_start(const Rifs& s, double epsilon, int max_depth, const DistanceSeeds* seeds) {
+  if (seeds && seeds->warm) return &seeds->ball;
+  const LastBall& last = last_ball();
+  if (last.system == s.id() && last.epsilon == epsilon && last.max_depth == max_depth)
+    return &last.ball;
+  return nullptr;
+}
+
 // A cell's own children, composed in the one order every search uses (so a cell reached
 // from a seed carries the very bits of the map the search from the root would compute).
 template <class Visit>
@@ -302,20 +324,9 @@ DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth
   formed.clear(), stack.clear();
   const Ball& B = s.bound();
   DistanceResult best{std::numeric_limits<double>::infinity(), {}, 0};
-  // A warm start: any frontier ball's distance is an upper bound of the minimum: the
-  // seeds' ball (the one nearest their box's centre) or, without seeds, the one this
-  // thread found last for the same frontier.
-  struct LastBall {
-    std::uint64_t system = 0;  // Rifs::id()
-    double epsilon = 0;
-    int max_depth = 0;
-    Ball ball;
-  };
-  thread_local LastBall last;
-  const Ball* start = seeds && seeds->warm ? &seeds->ball : nullptr;
-  if (!start && last.system == s.id() && last.epsilon == epsilon && last.max_depth == max_depth)
-    start = &last.ball;
-  if (start) best = {length(x - start->center) - start->radius, *start, 0};
+  LastBall& last = last_ball();
+  if (const Ball* start = warm_start(s, epsilon, max_depth, seeds))
+    best = {length(x - start->center) - start->radius, *start, 0};
 
   const double tolerance = 1e-10 * s.rounding_scale();  // ≫ an estimate's rounding
   const auto nearer = [&](double lower) { return lower - tolerance < best.value; };
@@ -394,43 +405,48 @@ std::shared_ptr<const DistanceSeeds> distance_seeds(const Rifs& s, const Box& bo
   // that can win there. The margin covers the rounding of the computed distances (the
   // pruned search must still reach every ball the full one could return).
   const Ball& B = s.bound();
-  auto out = std::make_shared<DistanceSeeds>();
   const DistanceResult at_centre = ifs_distance(s, centre, epsilon, max_depth, within);
-  out->ball = at_centre.ball, out->warm = std::isfinite(at_centre.value);
   const double reach = at_centre.value + h;
   const double margin = 1e-9 * (std::abs(reach) + length(centre - B.center) + B.radius);
   const double leaf_radius = 0.5 * epsilon;
-  std::vector<HierarchyCell> stack = within ? within->cells : s.root_cells();
-  const long limit = fractal_cost_limits().distance_cells;
-  long visited = 0;
-  while (!stack.empty()) {
-    const HierarchyCell c = stack.back();
-    stack.pop_back();
-    if (++visited > limit) return nullptr;
+  struct Seed {
+    HierarchyCell cell;
+    double box_lower;
+  };
+  const auto can_win = [&](const HierarchyCell& c, std::vector<Seed>& into) {
     const double box_lower = length(centre - c.w.apply(B.center)) - c.radius - h;
-    if (box_lower > reach + margin) continue;
-    // Cells of about the box's size are where a search from the box's points starts: deeper
-    // ones would multiply the seeds faster than they shorten the searches.
-    if (c.radius <= leaf_radius || c.level >= max_depth || c.radius <= h) {
-      out->cells.push_back(c);
-      out->box_lower.push_back(box_lower - margin);
-      if (out->cells.size() > kMaxDistanceSeeds) return nullptr;
-      continue;
+    if (box_lower <= reach + margin) into.push_back({c, box_lower - margin});
+  };
+  std::vector<Seed> seeds, children;
+  for (const HierarchyCell& c : within ? within->cells : s.root_cells()) can_win(c, seeds);
+  // Split the largest cell while the seeds stay at most kMaxDistanceSeeds: every search from
+  // them starts that much deeper, and pays one bound per seed.
+  const long limit = fractal_cost_limits().distance_cells;
+  for (long splits = 0; splits < limit; ++splits) {
+    std::size_t largest = seeds.size();
+    for (std::size_t k = 0; k < seeds.size(); ++k) {
+      const HierarchyCell& c = seeds[k].cell;
+      if (c.radius > leaf_radius && c.level < max_depth &&
+          (largest == seeds.size() || c.radius > seeds[largest].cell.radius))
+        largest = k;
     }
-    for_each_child(s, c, [&](const HierarchyCell& child) { stack.push_back(child); });
+    if (largest == seeds.size()) break;  // all leaves
+    children.clear();
+    for_each_child(s, seeds[largest].cell, [&](const HierarchyCell& c) { can_win(c, children); });
+    if (seeds.size() - 1 + children.size() > kMaxDistanceSeeds) break;
+    seeds[largest] = seeds.back();
+    seeds.pop_back();
+    seeds.insert(seeds.end(), children.begin(), children.end());
   }
-  // Sorted by their bound over the box (the search's early exit relies on it).
-  std::vector<std::size_t> order(out->cells.size());
-  std::iota(order.begin(), order.end(), std::size_t(0));
-  std::sort(order.begin(), order.end(),
-            [&](std::size_t a, std::size_t b) { return out->box_lower[a] < out->box_lower[b]; });
-  DistanceSeeds sorted;
-  sorted.ball = out->ball, sorted.warm = out->warm;
-  for (std::size_t k : order) {
-    sorted.cells.push_back(out->cells[k]);
-    sorted.box_lower.push_back(out->box_lower[k]);
+  // Nearest the box first (the search's early exit relies on the order).
+  std::sort(seeds.begin(), seeds.end(),
+            [](const Seed& a, const Seed& b) { return a.box_lower < b.box_lower; });
+  auto out = std::make_shared<DistanceSeeds>();
+  out->ball = at_centre.ball, out->warm = std::isfinite(at_centre.value);
+  for (const Seed& seed : seeds) {
+    out->cells.push_back(seed.cell);
+    out->box_lower.push_back(seed.box_lower);
   }
-  *out = std::move(sorted);
   return out;
 }
 

@@ -149,8 +149,8 @@ struct DistanceSeeds {
   Ball ball;                         // the frontier ball nearest the box's centre (a warm start)
   bool warm = false;                 // whether `ball` is one
 };
-// More seeds than this and a search from the root is as cheap: distance_seeds gives up.
-inline constexpr std::size_t kMaxDistanceSeeds = 512;
+// How many seeds a box keeps at most: the search from them pays one bound for each.
+inline constexpr std::size_t kMaxDistanceSeeds = 16;
 
 struct DistanceResult {
   double value;
@@ -161,8 +161,8 @@ struct DistanceResult {
 // `seeds` (from distance_seeds over a box holding x) replaces the root as the search's start.
 DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth = 40,
                             const DistanceSeeds* seeds = nullptr);
-// The seeds for a box, from those of an enclosing box (`within`) or the root; nullptr when
-// they would be too many to help (or the box is unbounded).
+// The seeds for a box, from those of an enclosing box (`within`) or the root; nullptr for
+// an unbounded box.
 std::shared_ptr<const DistanceSeeds> distance_seeds(const Rifs& s, const Box& box, double epsilon,
                                                     int max_depth,
                                                     const DistanceSeeds* within = nullptr);

@@ -12,7 +12,10 @@
 //           ahead, from interval bounds on the values and directional derivatives of f's
 //           terms over the segment's box (core/eval/slope.h); the next segment is 1.5
 //           times the step. Never steps less than the global f/λ. Hits, tolerance and
-//           refinement as for sphere.
+//           refinement as for sphere. A field without a finite global bound (λ = ∞) is
+//           traced on its local bounds alone; where they prove nothing the tracer probes
+//           ahead as it does near the surface (steps of up to 128·tolerance, each checked for
+//           a sign change), which, like march, can step over a feature thinner than a probe.
 //   march   fixed-step ray marching with root refinement (Perlin & Hoffert's baseline).
 //           Chunks of steps that interval arithmetic proves free of the surface are skipped,
 //           which changes no result, only the cost.

@@ -28,7 +28,7 @@ namespace {
 openvdb::FloatGrid::Ptr sample_density(const Medium& medium, const Box& bounds, double h,
                                        const VdbExportOptions& o, VdbExportStats& st) {
   const Field density = medium.clamped_density();
-  const Tape tape = compile(density);
+  const Tape ssa = compile_ssa(density);
   const Vec3 size = bounds.size();
   const long n[3] = {long(std::ceil(size.x / h)) + 1, long(std::ceil(size.y / h)) + 1,
                      long(std::ceil(size.z / h)) + 1};
@@ -43,7 +43,7 @@ openvdb::FloatGrid::Ptr sample_density(const Medium& medium, const Box& bounds, 
   tbb::enumerable_thread_specific<Local> locals;
   const UniformDensity proof(medium, bounds);
   tbb::enumerable_thread_specific<UniformDensity> proofs(proof);
-  tbb::enumerable_thread_specific<BatchEvaluator> batches([&] { return BatchEvaluator(tape); });
+  tbb::enumerable_thread_specific<Pruner> pruners;
   const auto world = [&](long i, long j, long k) {
     return bounds.lo + Vec3{double(i), double(j), double(k)} * h;
   };
@@ -72,8 +72,10 @@ openvdb::FloatGrid::Ptr sample_density(const Medium& medium, const Box& bounds, 
               local.z.push_back(float(p.z));
         }
     local.f.resize(local.x.size());
-    batches.local().values(local.x.data(), local.y.data(), local.z.data(), local.f.data(),
-                           local.x.size());
+    // The block's own tape (region pruning, eval/prune.h).
+    const Box block{world(i0, j0, k0), world(i1 - 1, j1 - 1, k1 - 1)};
+    BatchEvaluator(allocate_registers(pruners.local().prune(ssa, block)))
+        .values(local.x.data(), local.y.data(), local.z.data(), local.f.data(), local.x.size());
     local.samples += long(local.x.size());
     auto acc = local.grid->getAccessor();
     std::size_t q = 0;

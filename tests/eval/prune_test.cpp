@@ -84,10 +84,12 @@ TEST(Prune, DropsTheBranchesThatCannotWin) {
   Pruner pruner;
   Interval range;
   // Near the ball only the ball is left: its length and subtraction (and their constant).
-  const Tape near_ball = pruner.prune(compile_ssa(min(ball, box)), Box{{1.5, -0.5, -0.5}, {2.5, 0.5, 0.5}}, &range);
+  const Tape near_ball =
+      pruner.prune(compile_ssa(min(ball, box)), Box{{1.5, -0.5, -0.5}, {2.5, 0.5, 0.5}}, &range);
   EXPECT_LT(range.lo, 0);
   for (const Instr& ins : near_ball.code) EXPECT_NE(ins.op, Op::Max) << near_ball.listing();
-  EXPECT_EQ(allocate_registers(near_ball).code.size(), allocate_registers(compile_ssa(ball)).code.size());
+  EXPECT_EQ(allocate_registers(near_ball).code.size(),
+            allocate_registers(compile_ssa(ball)).code.size());
   // A blended union far outside both radii of influence is the plain min there, and then
   // whichever operand is nearer.
   const Field blended = Field::make(Op::BlendUnion, {ball, box}, {0.2, 0.2, 2});

@@ -443,6 +443,28 @@ INSTANTIATE_TEST_SUITE_P(Bundled, RoughSceneTest,
                            return n;
                          });
 
+// A field with no global bound (a factor that is infinite on a plane inside the bounds)
+// but finite local ones near its surface: the segment tracer draws it on those alone. The
+// factor 1/(x − 1.3)² is positive, so the zero set is the unit sphere's.
+TEST(SegmentTracer, TracesAFieldWithoutAGlobalBoundOnItsLocalBounds) {
+  const Field x = Field::x();
+  const Field f = sphere(1.0) / square(x - 1.3);
+  const Scene s = scene_with(f, Camera{}, {{-1.5, -1.5, -1.5}, {1.5, 1.5, 1.5}});
+  RenderOptions o = render_options(s, *s.surface);
+  ASSERT_FALSE(std::isfinite(o.tracer.lipschitz));
+  o.width = o.height = 64;
+  o.tracer.kind = TracerKind::Segment;
+  const RenderResult traced = render(f, s.view(), o);
+  const RenderResult reference = render_unit_sphere(64);
+  long differ = 0;
+  for (int j = 0; j < 64; ++j)
+    for (int i = 0; i < 64; ++i)
+      differ += (traced.image.at(i, j)[STATUS] == 1) != (reference.image.at(i, j)[STATUS] == 1);
+  // The same silhouette but for a grazing pixel or two (a 64² sphere has ~200 edge pixels).
+  EXPECT_LE(differ, 2);
+  EXPECT_EQ(traced.stats.step_cap_pixels, 0);
+}
+
 TEST(PovTracer, AgreesWithSphereTracingOnASphereWithinItsAccuracy) {
   const RenderResult a = render_unit_sphere(64);
   const RenderResult b =
