@@ -19,14 +19,15 @@ struct RenderArgs {
   std::vector<int> size;
   int spp = 0;
   double step = 0;
-  bool quiet = false, no_packets = false, volume = false, shadow_rays = false;
+  bool quiet = false, no_packets = false, no_pruning = false, volume = false, shadow_rays = false;
 };
 
 int render_volume_cmd(const RenderArgs& a, const Scene& scene) {
-  if (!a.field.empty() || !a.tracer.empty() || !a.aov.empty() || a.spp || a.no_packets)
+  if (!a.field.empty() || !a.tracer.empty() || !a.aov.empty() || a.spp || a.no_packets ||
+      a.no_pruning)
     throw UsageError(
-        "--volume renders the scene's [volume] medium: --field, --tracer, --aov, --spp and "
-        "--no-packets are for surfaces");
+        "--volume renders the scene's [volume] medium: --field, --tracer, --aov, --spp, "
+        "--no-packets and --no-pruning are for surfaces");
   if (a.step < 0) throw UsageError("--step must be > 0");
   Medium medium;
   try {
@@ -89,6 +90,7 @@ int render_cmd(const RenderArgs& a) {
     throw UsageError(e.what());
   }
   if (a.no_packets) o.tracer.packets = false;
+  if (a.no_pruning) o.prune_tiles = false;
   if (a.spp) {
     try {
       check_spp(a.spp);
@@ -161,6 +163,10 @@ std::vector<Command> add_render(CLI::App& app) {
                 "sphere tracer: trace every ray on its own in double "
                 "(by default a tile's rays march together through the SIMD "
                 "float evaluator, then each is finished in double)");
+  cmd->add_flag("--no-pruning", a->no_pruning,
+                "trace every tile on the whole field (by default each tile's rays read a copy "
+                "pruned to what can matter where they cross the bounds: the same values, "
+                "faster on big CSG models and fractals)");
   cmd->add_flag("--volume", a->volume,
                 "render the scene's medium ([volume]; without one, a soft shell of the "
                 "surface): R G B its light, A = 1 - transmittance, Z the "

@@ -51,13 +51,14 @@ Interval influence_over(Interval f, double r) {
   return max(Interval(1.0) - f * Interval(1.0 / r), Interval(0.0));
 }
 
-// Whether a blended union min(min(a, b), f_AB) provably equals min(a, b) over the box:
-// outside both radii of influence f_AB is defined as min(a, b) itself, and where the
-// blend's enclosure lies above min(a, b)'s, the outer min returns min(a, b).
+// Whether a blend or blended union provably equals min(a, b) over the box: outside both
+// radii of influence the blend f_AB is defined as min(a, b) itself (field/blend.h), and
+// where a blended union's f_AB lies above min(a, b), its outer min returns min(a, b).
 bool blend_is_plain_union(const Instr& ins, const std::vector<Interval>& r) {
   const Interval a = r[ins.in[0]], b = r[ins.in[1]];
   if (a.is_everything() || b.is_everything()) return false;
   if (influence_over(a, ins.imm[0]).hi <= 0 && influence_over(b, ins.imm[1]).hi <= 0) return true;
+  if (ins.op != Op::BlendUnion) return false;
   Instr blend = ins;
   blend.op = Op::Blend;
   return min(a, b).hi < interval_rule(blend, r).lo;
@@ -80,7 +81,8 @@ Tape Pruner::prune(const Tape& ssa, const Box& box, Interval* result_interval) {
   std::vector<Instr>& code = code_;
   for (Instr& ins : code) {
     intervals_[ins.out] = interval_rule(ins, intervals_);
-    if (ins.op == Op::BlendUnion && blend_is_plain_union(ins, intervals_)) {
+    if ((ins.op == Op::Blend || ins.op == Op::BlendUnion) &&
+        blend_is_plain_union(ins, intervals_)) {
       ins.op = Op::Min;
       ins.imm = {};
     }

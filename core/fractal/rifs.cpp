@@ -270,24 +270,44 @@ void child_distances2(const AffineMap& W, Vec3 x, const Rifs::Children& k, doubl
 
 // A warm start for the distance search: any frontier ball's distance is an upper bound of
 // the minimum, and the search then opens only cells nearer than it: the seeds' ball (the
-// one nearest their box's centre) or, without seeds, the one this thread found last for
-// the same frontier (renders ask about neighbouring points one after another).
+// one nearest their box's centre) or the one this thread found last for the same frontier
+// (renders ask about neighbouring points one after another), whichever is nearer.
 struct LastBall {
   std::uint64_t system = 0;  // Rifs::id()
   double epsilon = 0;
   int max_depth = 0;
   Ball ball;
 };
-LastBall& last_ball() {
-  thread_local LastBall last;
-  return last;
+
+// The search's per-thread scratch, in one thread-local object: each thread-local variable
+// of a shared library costs a lookup (__tls_get_addr) wherever it is used.
+struct Pending {
+  double lower;
+  std::uint32_t parent;  // index in `formed` of the parent (its map is formed)
+  int map;               // w_map applied innermost; −1: the parent itself (a seed)
+  double radius;
+  int level;
+};
+struct SearchScratch {
+  std::vector<HierarchyCell> formed;
+  std::vector<Pending> stack, children;
+  std::vector<double> distances2;
+  LastBall last;
+};
+SearchScratch& search_scratch() {
+  thread_local SearchScratch scratch;
+  return scratch;
 }
-const Ball* warm_start(const Rifs& s, double epsilon, int max_depth, const DistanceSeeds* seeds) {
-  if (seeds && seeds->warm) return &seeds->ball;
-  const LastBall& last = last_ball();
-  if (last.system == s.id() && last.epsilon == epsilon && last.max_depth == max_depth)
-    return &last.ball;
-  return nullptr;
+
+const Ball* warm_start(const Rifs& s, Vec3 x, double epsilon, int max_depth,
+                       const DistanceSeeds* seeds, const LastBall& last) {
+  const Ball* from_seeds = seeds && seeds->warm ? &seeds->ball : nullptr;
+  const Ball* from_last =
+      last.system == s.id() && last.epsilon == epsilon && last.max_depth == max_depth ? &last.ball
+                                                                                      : nullptr;
+  if (!from_seeds || !from_last) return from_seeds ? from_seeds : from_last;
+  const auto distance = [&](const Ball* b) { return length(x - b->center) - b->radius; };
+  return distance(from_last) < distance(from_seeds) ? from_last : from_seeds;
 }
 
 // A cell's own children, composed in the one order every search uses (so a cell reached
@@ -311,21 +331,12 @@ DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth
   // entered. Bounds are monotone down the hierarchy with a slack of ~1e-9·R (Rifs()), which
   // dwarfs the estimates' rounding, so the result is the exact minimum over the frontier's
   // computed distances whatever the order or the start. Scratch is kept per thread.
-  struct Pending {
-    double lower;
-    std::uint32_t parent;  // index in `formed` of the parent (its map is formed)
-    int map;               // w_map applied innermost; −1: the parent itself (a seed)
-    double radius;
-    int level;
-  };
-  thread_local std::vector<HierarchyCell> formed;
-  thread_local std::vector<Pending> stack, children;
-  thread_local std::vector<double> distances2;
+  SearchScratch& scratch = search_scratch();  // one thread-local lookup per call
+  auto& [formed, stack, children, distances2, last] = scratch;
   formed.clear(), stack.clear();
   const Ball& B = s.bound();
   DistanceResult best{std::numeric_limits<double>::infinity(), {}, 0};
-  LastBall& last = last_ball();
-  if (const Ball* start = warm_start(s, epsilon, max_depth, seeds))
+  if (const Ball* start = warm_start(s, x, epsilon, max_depth, seeds, last))
     best = {length(x - start->center) - start->radius, *start, 0};
 
   const double tolerance = 1e-10 * s.rounding_scale();  // ≫ an estimate's rounding

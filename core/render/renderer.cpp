@@ -1,6 +1,7 @@
 #include "asperity/render/renderer.h"
 
 #include "asperity/eval/float_error.h"
+#include "asperity/eval/prune.h"
 #include "asperity/util/progress.h"
 
 #include <tbb/enumerable_thread_specific.h>
@@ -28,13 +29,62 @@ constexpr int kTile = 16;
 
 }  // namespace
 
+namespace {
+
+// A tile's tracers on its pruned tape.
+struct TileTracers {
+  Tape ssa, tape;
+  TracerSettings settings;
+  std::unique_ptr<Tracer> tracer;
+  std::unique_ptr<PacketSphereTracer> packet;
+
+  // Prunes the surface's tape over the region the rays cross within the bounds; false when
+  // that gains nothing (no ray enters, or nothing was dropped or narrowed).
+  bool prune(Pruner& pruner, const Tape& full, const std::vector<Ray>& rays, const Box& bounds,
+             double reach) {
+    bool any = false;
+    Box region;
+    for (const Ray& r : rays) {
+      const Span span = clip(r, bounds);
+      if (span.empty()) continue;
+      for (const Vec3 p : {r.at(span.enter), r.at(span.exit)})
+        for (int a = 0; a < 3; ++a) {
+          region.lo[a] = any ? std::min(region.lo[a], p[a]) : p[a];
+          region.hi[a] = any ? std::max(region.hi[a], p[a]) : p[a];
+        }
+      any = true;
+    }
+    if (!any) return false;
+    // A tracer may look `reach` past a span's end (a probe, a march step), and computed
+    // points round a hair off the exact segments.
+    for (int a = 0; a < 3; ++a) {
+      const double pad = reach + 1e-9 * (std::abs(region.lo[a]) + std::abs(region.hi[a]) + 1);
+      region.lo[a] -= pad, region.hi[a] += pad;
+    }
+    ssa = pruner.prune(full, region);
+    if (ssa.code.size() == full.code.size() && ssa.primitives == full.primitives) return false;
+    tape = allocate_registers(ssa);
+    return true;
+  }
+};
+
+}  // namespace
+
 RenderResult render(const Field& surface, const View& view, const RenderOptions& o) {
   check_spp(o.spp);
   const int n = int(std::lround(std::sqrt(double(o.spp))));
   const auto start = std::chrono::steady_clock::now();
   const Tape tape = compile(surface);
   const bool packets = PacketSphereTracer::applies(o.tracer);
-  const Tape ssa = o.tracer.kind == TracerKind::Segment || packets ? compile_ssa(surface) : Tape{};
+  const Tape ssa = compile_ssa(surface);
+  // Region pruning per tile (eval/prune.h) for the tracers that evaluate the field; not the
+  // pov tracer, whose ray cache lives in one tracer across tiles.
+  const bool prune_tiles =
+      o.prune_tiles && (o.tracer.kind == TracerKind::Sphere ||
+                        o.tracer.kind == TracerKind::Segment || o.tracer.kind == TracerKind::March);
+  // How far past a span's end a tracer may evaluate: its longest probe (tracer.cpp,
+  // probe_length: 128 tolerances) or march step, twice over.
+  const double reach = 2 * (256 * o.tracer.hit_tolerance + o.tracer.march_step);
   const double float_error = packets ? float_error_bound(ssa, view.bounds) : 0.0;
   const PinholeCamera camera(view.camera, o.width, o.height);
   TracerSettings tracer_settings = o.tracer;
@@ -59,6 +109,7 @@ RenderResult render(const Field& surface, const View& view, const RenderOptions&
     std::vector<Ray> rays;
     std::vector<double> free_to;
     std::vector<int> evaluations;
+    Pruner pruner;
   };
   tbb::enumerable_thread_specific<TileRays> tile_rays([&] {
     TileRays t;
@@ -95,8 +146,28 @@ RenderResult render(const Field& surface, const View& view, const RenderOptions&
               tr.rays.push_back(camera.ray(i + (sx + 0.5) / n, j + (sy + 0.5) / n));
       tr.free_to.assign(tr.rays.size(), -INFINITY);  // without packets: nothing proved yet
       tr.evaluations.assign(tr.rays.size(), 0);
-      if (tr.packet)
-        tr.packet->march(tr.rays.data(), tr.rays.size(), tr.free_to.data(), tr.evaluations.data());
+      // The tile's own tape: what can matter where its primary rays cross the bounds (the
+      // hull of their entry and exit points). Its values there are the full tape's, bit for
+      // bit, so the primary rays trace as before; shadow rays leave the tile's region and
+      // keep the full tape. Worth its tracers only when it is shorter or narrower.
+      TileTracers local;
+      PacketSphereTracer* packet = tr.packet.get();
+      Tracer* primary = &tracer;
+      if (prune_tiles) {
+        if (local.prune(tr.pruner, ssa, tr.rays, view.bounds, reach)) {
+          local.settings = tracer_settings;
+          local.settings.ssa = &local.ssa;
+          local.tracer = make_tracer(local.tape, local.settings, view.bounds);
+          primary = local.tracer.get();
+          if (packet) {
+            local.packet = std::make_unique<PacketSphereTracer>(local.tape, float_error,
+                                                                local.settings, view.bounds);
+            packet = local.packet.get();
+          }
+        }
+      }
+      if (packet)
+        packet->march(tr.rays.data(), tr.rays.size(), tr.free_to.data(), tr.evaluations.data());
       std::size_t next_ray = 0;
       for (int j = y0; j < y1; ++j)
         for (int i = x0; i < x1; ++i) {
@@ -108,7 +179,7 @@ RenderResult render(const Field& surface, const View& view, const RenderOptions&
             for (int sx = 0; sx < n; ++sx) {
               const std::size_t k = next_ray++;
               const Ray& ray = tr.rays[k];
-              const TraceResult hit = tracer.trace_from(ray, tr.free_to[k]);
+              const TraceResult hit = primary->trace_from(ray, tr.free_to[k]);
               ++c.rays;
               evals += hit.evaluations + tr.evaluations[k];
               if (hit.status == HitStatus::StepCap) {

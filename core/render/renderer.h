@@ -23,6 +23,7 @@ struct RenderOptions {
   TracerSettings tracer;
   Mode display = Mode::Shaded;  // what R G B show (any of kAllModes)
   bool progress = false;        // a progress line on stderr for renders longer than a second
+  bool prune_tiles = true;      // each tile on its own pruned tape (eval/prune.h)
 };
 
 struct RenderStats {

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cstring>
 
@@ -95,6 +96,14 @@ TEST(Prune, DropsTheBranchesThatCannotWin) {
   const Field blended = Field::make(Op::BlendUnion, {ball, box}, {0.2, 0.2, 2});
   const Tape far = pruner.prune(compile_ssa(blended), Box{{2.9, 1.9, -0.1}, {3.1, 2.1, 0.1}});
   for (const Instr& ins : far.code) EXPECT_NE(ins.op, Op::BlendUnion) << far.listing();
+  // So is a bare blend (f_AB is defined as min(f_A, f_B) outside both radii).
+  const Field bare = Field::make(Op::Blend, {ball, box}, {0.2, 0.2, 2});
+  const Tape far_bare = pruner.prune(compile_ssa(bare), Box{{2.9, 1.9, -0.1}, {3.1, 2.1, 0.1}});
+  for (const Instr& ins : far_bare.code) EXPECT_NE(ins.op, Op::Blend) << far_bare.listing();
+  // Within a radius the blend stays.
+  const Tape near_bare = pruner.prune(compile_ssa(bare), Box{{2.4, -0.1, -0.1}, {2.6, 0.1, 0.1}});
+  EXPECT_TRUE(std::any_of(near_bare.code.begin(), near_bare.code.end(),
+                          [](const Instr& ins) { return ins.op == Op::Blend; }));
   // A select whose condition has one sign over the box.
   const Tape chosen = pruner.prune(compile_ssa(select(x, y, z)), Box{{1, 0, 0}, {2, 1, 1}});
   EXPECT_EQ(chosen.result, Tape::kZ);

@@ -11,6 +11,7 @@
 #include "asperity/noise/fbm.h"
 #include "asperity/render/renderer.h"
 #include "asperity/scene/scene.h"
+#include "asperity/scene/vm_import.h"
 #include "support.h"
 
 namespace asperity {
@@ -463,6 +464,35 @@ TEST(SegmentTracer, TracesAFieldWithoutAGlobalBoundOnItsLocalBounds) {
   // The same silhouette but for a grazing pixel or two (a 64² sphere has ~200 edge pixels).
   EXPECT_LE(differ, 2);
   EXPECT_EQ(traced.stats.step_cap_pixels, 0);
+}
+
+// Tiles traced on their pruned tapes draw the very image the whole field does (the values
+// along their rays are the same bits), on a fractal, a blend scene and a row of CSG models.
+TEST(Render, TilePruningKeepsTheImageBitForBit) {
+  std::vector<Scene> scenes{load_scene(test::source_path("scenes/menger-sponge.toml")),
+                            load_scene(test::source_path("scenes/figure6-fir-branch.toml"))};
+  const Field model = read_vm_file(test::source_path("tests/data/models/ball-and-box.vm"));
+  Field row = model;
+  for (int i = 1; i < 8; ++i)
+    row = min(row, remap(model, Field::x() - 1.2 * i, Field::y(), Field::z() + 0.3 * i));
+  Camera side;
+  side.eye = {4.2, 1.5, 9}, side.look_at = {4.2, 0, 1};
+  scenes.push_back(scene_with(row, side, {{-1.2, -1, -2.6}, {9.8, 1, 1}}));
+  for (const Scene& s : scenes)
+    for (const TracerKind kind : {TracerKind::Sphere, TracerKind::Segment}) {
+      RenderOptions o = render_options(s, *s.surface);
+      o.width = o.height = 48;
+      o.tracer.kind = kind;
+      const RenderResult pruned = render(*s.surface, s.view(), o);
+      o.prune_tiles = false;
+      const RenderResult whole = render(*s.surface, s.view(), o);
+      ASSERT_GT(whole.stats.hits, 100) << s.title;
+      for (int j = 0; j < o.height; ++j)
+        for (int i = 0; i < o.width; ++i)
+          for (int c : {R, G, B, A, NX, NY, NZ, Z, STATUS})
+            ASSERT_EQ(pruned.image.at(i, j)[c], whole.image.at(i, j)[c])
+                << s.title << " " << tracer_name(kind) << " pixel " << i << ", " << j;
+    }
 }
 
 TEST(PovTracer, AgreesWithSphereTracingOnASphereWithinItsAccuracy) {
