@@ -6,36 +6,44 @@
 # CPU time, field evaluations per pixel and coverage agreement with the reference image
 # (asperity's per-ray double-precision sphere tracer), with the ratio to POV-Ray's time.
 # asperity's tracers run three times each (medians); the reference and POV-Ray once.
-#   bench/bench.sh [-s N] [-o DIR] [scene.toml ...]     (after building into build/)
+#   bench/bench.sh [-s N] [-o DIR] [-P] [scene.toml ...] (after building into build/)
 #   bench/bench.sh -v [-s N] [-o DIR] [scene.toml]      volumes instead (below)
 #   bench/bench.sh -m MODELS [-s N] [-o DIR]            Fidget's models instead (below)
 # Default N = 512; DIR keeps the images and bench/results.md-style table (default: a
-# temporary folder, removed). Slow: POV-Ray takes minutes on the exact noise.
+# temporary folder, removed). Slow: POV-Ray takes minutes on the exact noise, and on the
+# linear fractals (scenes with an ifs_distance) so long that it renders them at N/2 and its
+# times are scaled by the pixel count (×4, said in the table). -P skips POV-Ray (to time
+# another build's asperity alone). A fractal scene's line also gives asperity's time per
+# field evaluation (render CPU s ÷ evaluations), and the sponge's level-set export at
+# bounds/256 is timed.
 # With -v: the scene's medium (default: the 4-octave hypertexture's soft shell) at N² in the
 # three renderers in one run — asperity's volume render (median of 3), POV-Ray's media (a df3
 # of 256 samples, 32 media samples, all cores), Blender's Principled Volume (voxel = bounds /
 # 256, 64 samples) — with each one's time and its colour PSNR against asperity's.
 # With -m: MODELS is a folder holding prospero.vm and bear.vm (mkeeter/fidget's models/, not
 # bundled), each read through import_vm: its load (asperity info, which also bounds it), a
-# 1024² plot of Prospero's z = 0 slice, and the bear head at N² with the march tracer (its
-# field divides by a plane through the bounds, 0.1/x: no global Lipschitz bound).
+# 1024² plot of Prospero's z = 0 slice, and the bear head at N² with the segment tracer (its
+# field divides by a plane through the bounds, 0.1/x: no global Lipschitz bound, so it is
+# traced on local bounds) and the march tracer, each with region pruning and without.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 asp=${ASPERITY:-$root/build/cli/asperity}  # ASPERITY: another build's binary
-size=512 keep="" volume="" models=""
+size=512 keep="" volume="" models="" no_pov=""
 while [ $# -gt 0 ]; do
   case "$1" in
     -s) size=$2; shift 2 ;;
     -v) volume=1; shift ;;
     -m) models=$(cd "$2" && pwd); shift 2 ;;
     -o) keep=$2; shift 2 ;;
-    -h|--help) sed -n '2,21p' "$0"; exit 0 ;;
+    -P) no_pov=1; shift ;;
+    -h|--help) sed -n '2,29p' "$0"; exit 0 ;;
     *) break ;;
   esac
 done
 scenes=("$@")
 [ ${#scenes[@]} -gt 0 ] || scenes=("$root/scenes/hypertexture-sphere.toml" "$root/bench/scenes/hypertexture8.toml"
-  "$root/scenes/figure5-ramiform.toml" "$root/scenes/figure6-fir-branch.toml" "$root/scenes/menger-sponge.toml")
+  "$root/scenes/figure5-ramiform.toml" "$root/scenes/figure6-fir-branch.toml" "$root/scenes/menger-sponge.toml"
+  "$root/scenes/sierpinski-tetrahedron.toml" "$root/scenes/figure4-leaf-stem.toml")
 [ -x "$asp" ] || { echo "bench: build first (cmake --build build)" >&2; exit 2; }
 if [ -n "$keep" ]; then mkdir -p "$keep"; work=$(cd "$keep" && pwd); else work=$(mktemp -d); trap 'rm -rf "$work"' EXIT; fi
 pixels=$((size * size))
@@ -97,9 +105,13 @@ SCENE
       median3 "$m-plot" "$asp" plot "$work/$m.toml" --size 1024 1024 -o "$work/$m.png"
       row "$m.vm" "1024² plot of z = 0 (median of 3)" "$wall" "$cpu" "-" "-" "-"
     else
-      median3 "$m-render" "$asp" render "$work/$m.toml" --size $size $size --tracer march -q -o "$work/$m.exr"
-      row "$m.vm" "${size}² render, march tracer (median of 3)" "$wall" "$cpu" \
-        "$(grep -o '[0-9.]* evaluations/pixel' "$work/$m-render.log" | cut -d' ' -f1)" "-" "$render_s"
+      for t in segment march; do
+        for pruning in "" --no-pruning; do
+          median3 "$m-$t$pruning" "$asp" render "$work/$m.toml" --size $size $size --tracer $t $pruning -q -o "$work/$m-$t.exr"
+          row "$m.vm" "${size}² render, $t tracer${pruning:+, $pruning} (median of 3)" "$wall" "$cpu" \
+            "$(grep -o '[0-9.]* evaluations/pixel' "$work/$m-$t$pruning.log" | cut -d' ' -f1)" "-" "$render_s"
+        done
+      done
     fi
   done
   echo
@@ -155,15 +167,26 @@ for s in "${scenes[@]}"; do
   tracers=(sphere segment pov)
   # The hierarchy tracer takes only a surface ifs_distance(...) − c (an 8×8 try says).
   "$asp" render "$s" --size 8 8 --tracer hierarchy -q -o "$work/$n-try.exr" > /dev/null 2>&1 && tracers+=(hierarchy)
+  fractal=""; grep -q 'ifs_distance' "$s" && fractal=1
   for t in "${tracers[@]}"; do
     median3 "$n-$t" "$asp" render "$s" --size $size $size --aov normal --tracer $t -q -o "$work/$n-$t.exr"
     label="asperity $t"; [ $t = sphere ] && label="asperity sphere, packets (default)"
-    row "$n" "$label" "$wall" "$cpu" "$(grep -o '[0-9.]* evaluations/pixel' "$work/$n-$t.log" | cut -d' ' -f1)" \
+    per_eval=""
+    if [ -n "$fractal" ] && [ $t = sphere ]; then
+      evals=$(grep -o '[0-9.]* evaluations/pixel' "$work/$n-$t.log" | cut -d' ' -f1)
+      threads=$(grep -oP 's on \K\d+(?= threads)' "$work/$n-$t.log")
+      per_eval=$(awk -v r="$render_s" -v e="$evals" -v p=$pixels -v t="$threads" 'BEGIN { printf ", %.2f µs CPU per evaluation", 1e6 * r * t / (e * p) }')
+    fi
+    row "$n" "$label$per_eval" "$wall" "$cpu" "$(grep -o '[0-9.]* evaluations/pixel' "$work/$n-$t.log" | cut -d' ' -f1)" \
       "$(agreement "$work/$n-ref.exr" "$work/$n-$t.exr")" "$render_s"
   done
-  # POV-Ray on the exact functions (a field without a function form is not exported).
+  [ -n "$no_pov" ] && continue
+  # POV-Ray on the exact functions (a field without a function form is not exported); the
+  # linear fractals at half the size, their times ×4.
+  pov_size=$size scale=1
+  if [ -n "$fractal" ]; then pov_size=$((size / 2)) scale=4; fi
   mkdir -p "$work/pov-$n"
-  if "$asp" export pov "$s" -o "$work/pov-$n" --mode normal --size $size $size > "$work/$n-export.log" 2>&1; then
+  if "$asp" export pov "$s" -o "$work/pov-$n" --mode normal --size $pov_size $pov_size > "$work/$n-export.log" 2>&1; then
     pov=$work/pov-$n/$n.pov
     for variant in exact builtin; do
       src=$pov
@@ -176,12 +199,23 @@ for s in "${scenes[@]}"; do
         # functions.inc for f_noise3d).
         sed -e 's|^#declare asp_f0 = function(x, y, z) { asp_noise(x, y, z, 0, 0, 0) }|#declare asp_bozo = function { pattern { bozo } }\n#declare asp_f0 = function(x, y, z) { ((2*asp_bozo(x, y, z)) - 1) }|' "$pov" > "$src"
       fi
-      timed "$n-pov-$variant" povray "+I$src" "+O$work/$n-pov-$variant.png" +W$size +H$size -D -A +FN16 File_Gamma=1.0 +UA
+      timed "$n-pov-$variant" povray "+I$src" "+O$work/$n-pov-$variant.png" +W$pov_size +H$pov_size -D -A +FN16 File_Gamma=1.0 +UA
       trace=$(grep -aoP 'Trace Time:.*\(\s*\K[\d.]+(?= seconds\))' "$work/$n-pov-$variant.log" | head -1)
       calls=$(grep -aoP 'Function VM calls:\s*\K\d+' "$work/$n-pov-$variant.log" || true)
-      evals=-; [ -n "$calls" ] && evals=$(awk -v c="$calls" -v p=$pixels 'BEGIN { printf "%.1f", c / p }')
-      agree="(other noise)"; [ $variant = exact ] && agree=$(agreement "$work/$n-ref.exr" "$work/$n-pov-$variant.png")
-      row "$n" "POV-Ray, $variant" "$wall" "$cpu" "$evals" "$agree" "${trace:--}"
+      evals=-; [ -n "$calls" ] && evals=$(awk -v c="$calls" -v p=$((pov_size * pov_size)) 'BEGIN { printf "%.1f", c / p }')
+      agree="(other noise)"
+      if [ $variant = exact ]; then
+        agree=$(agreement "$work/$n-ref.exr" "$work/$n-pov-$variant.png")
+        [ $scale = 1 ] || agree="(at ${pov_size}²)"
+      fi
+      label="POV-Ray, $variant"
+      if [ $scale != 1 ]; then
+        label="$label (at ${pov_size}², times ×$scale)"
+        wall=$(awk -v w="$wall" -v k=$scale 'BEGIN { printf "%.1f", w * k }')
+        cpu=$(awk -v w="$cpu" -v k=$scale 'BEGIN { printf "%.1f", w * k }')
+        [ -n "$trace" ] && trace=$(awk -v w="$trace" -v k=$scale 'BEGIN { printf "%.1f", w * k }')
+      fi
+      row "$n" "$label" "$wall" "$cpu" "$evals" "$agree" "${trace:--}"
     done
   else
     row "$n" "POV-Ray" "-" "-" "-" "not exported: $(head -1 "$work/$n-export.log" | sed 's/^asperity: error: [^:]*: //' | cut -c1-70)" "-"
@@ -192,6 +226,13 @@ done
 ht=$root/scenes/hypertexture-sphere.toml
 timed vdb "$asp" export vdb "$ht" -o "$work" --voxel 0.00625 --stats "$work/vdb.json"
 vdb_line=$(grep -o 'export: .*' "$work/vdb.log")
+vdb_times="wall $wall s, CPU $cpu s"
+# The sponge's level set at bounds/256 (its scene's soft shell density included).
+sponge=$root/scenes/menger-sponge.toml
+voxel=$("$asp" info "$sponge" --json | python3 -c \
+  'import json, sys; b = json.load(sys.stdin)["bounds"]; print(max(h - l for l, h in zip(b["min"], b["max"])) / 256)')
+timed sponge-vdb "$asp" export vdb "$sponge" -o "$work" --voxel "$voxel"
+sponge_line=$(grep -o 'export: .*' "$work/sponge-vdb.log")
 
 echo
 echo "asperity bench, ${size}², normal mode; $(nproc) cores: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'); $(date -u +%Y-%m-%d)"
@@ -199,7 +240,7 @@ echo
 echo "| scene | renderer | wall s | CPU s | evaluations/pixel | coverage agreement | render/trace s | POV-Ray exact ÷ this |"
 echo "|---|---|---|---|---|---|---|---|"
 awk -F'\t' '
-  { scene[NR] = $1; line[NR] = $0; if ($2 == "POV-Ray, exact") pov[$1] = $7 }
+  { scene[NR] = $1; line[NR] = $0; if ($2 ~ /^POV-Ray, exact/) pov[$1] = $7 }
   END {
     for (i = 1; i <= NR; ++i) {
       split(line[i], f, "\t")
@@ -209,6 +250,7 @@ awk -F'\t' '
     }
   }' "$rows"
 echo
-echo "VDB: $vdb_line (wall $wall s, CPU $cpu s)"
+echo "VDB: $vdb_line ($vdb_times)"
+echo "VDB, the sponge at bounds/256: $sponge_line (wall $wall s, CPU $cpu s)"
 echo "The ratio compares asperity's render time (or POV-Ray's trace time) with POV-Ray's trace"
 echo "time on the exact export; wall and CPU are whole processes, start-up and file output included."

@@ -9,8 +9,10 @@
 //     value and the gradient evaluator's directional derivative;
 //   - the batch lies within float_error_bound (the packet tracer's margin) of the exact value;
 //   - the Lipschitz bound over the segment's box holds for the difference quotient along it;
+//   - the tape pruned over a box holding the point (eval/prune.h) gives the same bits;
 // and nothing crashes, hangs or trips a sanitizer.
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -20,6 +22,7 @@
 #include "asperity/eval/evaluator.h"
 #include "asperity/eval/float_error.h"
 #include "asperity/eval/lipschitz.h"
+#include "asperity/eval/prune.h"
 #include "asperity/eval/slope.h"
 #include "asperity/eval/tape.h"
 #include "asperity/field/blend.h"
@@ -222,6 +225,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   PointEvaluator exact(tape);
   BatchEvaluator batch(tape);
   const Tape ssa = compile_ssa(f);
+  Pruner pruner;
   SlopeEvaluator slopes(ssa);
   PointEvaluator every_subexpression(ssa);  // SSA: no register is reused
   std::vector<float> xs, ys, zs;
@@ -264,6 +268,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     const Vec3 h{1e-4, 1e-4, 1e-4};
     const Box around{p - h, p + h};
+    // Region pruning: the tape pruned over a box holding p gives p's exact value, bit for
+    // bit (NaN for NaN), from a box of the size the bytes choose (a tile's, a plot leaf's).
+    {
+      const double reach = std::exp2(-double(in.next() % 24));
+      const Box region{p - Vec3{reach, reach, reach} * 0.3, p + Vec3{reach, reach, reach}};
+      const double pruned = PointEvaluator(allocate_registers(pruner.prune(ssa, region))).value(p);
+      if (!(std::bit_cast<std::uint64_t>(pruned) == std::bit_cast<std::uint64_t>(v) ||
+            (std::isnan(pruned) && std::isnan(v))))
+        fail("the tape pruned over a box holding the point", p, pruned, v);
+    }
     const Interval iv = exact.interval(around);
     if (std::isnan(v)) continue;
     if (!iv.contains(v)) {

@@ -148,7 +148,9 @@ class LatticeRun {
 
   void run(const Tape& ssa, const Region& r) {
     Tape pruned = pruners_.local().prune(ssa, box(r));
-    if (r.size() <= leaf_points_) return evaluate(pruned, r);
+    // A region is evaluated point by point once it is small, or once its tape is so short
+    // that pruning smaller regions cannot repay its own cost.
+    if (r.size() <= leaf_points_ || pruned.code.size() <= kShortTape) return evaluate(pruned, r);
     // Halve the longest axis; big regions in parallel.
     int axis = 0;
     for (int a = 1; a < 3; ++a)
@@ -171,6 +173,7 @@ class LatticeRun {
 
  private:
   static constexpr std::size_t kParallelPoints = 1 << 14;
+  static constexpr std::size_t kShortTape = 8;
 
   Box box(const Region& r) const {
     Box b;

@@ -58,7 +58,8 @@ struct PruneStats {
 // The exact value of the SSA tape at every point of the lattice, bit for bit what
 // PointEvaluator gives at each point, by region pruning: the lattice is split in halves
 // along its longest axis, the tape pruned over each half's box, down to regions of at most
-// `leaf_points` points, which the exact evaluator runs on the shortest tape. Parallel (TBB).
+// `leaf_points` points (or whose tape is down to a few instructions), which the exact
+// evaluator runs on the shortest tape. Parallel (TBB).
 void lattice_values(const Tape& ssa, const Lattice& lattice, double* out,
                     PruneStats* stats = nullptr, std::size_t leaf_points = 64);
 

@@ -332,7 +332,11 @@ DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth
   // dwarfs the estimates' rounding, so the result is the exact minimum over the frontier's
   // computed distances whatever the order or the start. Scratch is kept per thread.
   SearchScratch& scratch = search_scratch();  // one thread-local lookup per call
-  auto& [formed, stack, children, distances2, last] = scratch;
+  // (references, not a structured binding: clang 14 cannot capture those in lambdas)
+  std::vector<HierarchyCell>& formed = scratch.formed;
+  std::vector<Pending>&stack = scratch.stack, &children = scratch.children;
+  std::vector<double>& distances2 = scratch.distances2;
+  LastBall& last = scratch.last;
   formed.clear(), stack.clear();
   const Ball& B = s.bound();
   DistanceResult best{std::numeric_limits<double>::infinity(), {}, 0};
