@@ -131,7 +131,8 @@ TEST(Prune, ModelsShrinkToAFewTermsPerRegion) {
     }
   EXPECT_EQ(stats.points, lattice.size());
   // 16 copies: a region of 16 points meets at most two, so at most ~1/8 of the full tape
-  // should be left on average (measured 2026-12-18: 0.07 of 401).
+  // should be left on average (measured 2026-12-18: 12.0 of 257 instructions; without
+  // pruning every point would run all 257).
   EXPECT_LT(stats.mean_instructions(), stats.full_instructions / 8.0)
       << stats.mean_instructions() << " of " << stats.full_instructions;
 }
