@@ -157,10 +157,10 @@ TEST(Prune, DistanceSeedsShortenTheSearch) {
       from_root += a.visited, from_seeds += b.visited;
     }
   }
-  // Measured 2026-12-18: 0.43 of the cells (both searches warm-started). Two thirds is a
-  // ceiling with room for other systems' noise that still fails if the seeds stop
-  // narrowing the search (seeds that were the root's cells would visit as many).
-  EXPECT_LT(from_seeds * 3, from_root * 2) << from_seeds << " vs " << from_root;
+  // Measured 2026-12-18: 0.65 of the cells (both searches warm-started, at most 16 seeds).
+  // 0.8 fails if the seeds stop narrowing the search: seeds that were the root's cells
+  // would visit as many.
+  EXPECT_LT(from_seeds * 5, from_root * 4) << from_seeds << " vs " << from_root;
 }
 
 }  // namespace

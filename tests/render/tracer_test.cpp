@@ -461,7 +461,7 @@ TEST(SegmentTracer, TracesAFieldWithoutAGlobalBoundOnItsLocalBounds) {
   for (int j = 0; j < 64; ++j)
     for (int i = 0; i < 64; ++i)
       differ += (traced.image.at(i, j)[STATUS] == 1) != (reference.image.at(i, j)[STATUS] == 1);
-  // The same silhouette but for a grazing pixel or two (a 64² sphere has ~200 edge pixels).
+  // The same silhouette but for a grazing pixel or two (of the ~140 around its edge).
   EXPECT_LE(differ, 2);
   EXPECT_EQ(traced.stats.step_cap_pixels, 0);
 }
