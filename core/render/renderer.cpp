@@ -74,9 +74,9 @@ RenderResult render(const Field& surface, const View& view, const RenderOptions&
   check_spp(o.spp);
   const int n = int(std::lround(std::sqrt(double(o.spp))));
   const auto start = std::chrono::steady_clock::now();
-  const Tape tape = compile(surface);
   const bool packets = PacketSphereTracer::applies(o.tracer);
   const Tape ssa = compile_ssa(surface);
+  const Tape tape = allocate_registers(ssa);  // what compile(surface) gives
   // Region pruning per tile (eval/prune.h) for the tracers that evaluate the field; not the
   // pov tracer, whose ray cache lives in one tracer across tiles.
   const bool prune_tiles =
