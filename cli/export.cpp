@@ -34,8 +34,10 @@ struct ExportArgs {
   bool render = false;
   int pov_threads = 0;  // POV-Ray's +WT; 0 = its default
   int sampled = 0;
-  int samples = 0;        // Blender: Cycles samples; 0 = 1 for surfaces, 64 for volumes
-  int media_samples = 0;  // POV-Ray: media samples per ray (--mode volume); 0 = 64
+  int samples = 0;          // Blender: Cycles samples; 0 = 1 for surfaces, 64 for volumes
+  int media_samples = 0;    // POV-Ray: media samples per ray (--mode volume); 0 = 64
+  int regions = 0;          // POV-Ray: PovExportOptions::regions
+  double max_gradient = 0;  // POV-Ray: given instead of (or where there is no) proved bound
   double voxel = 0.01;
   double cell = 0;  // mesh: 0 = the bounds' longest side / 256
   bool quiet = false;
@@ -230,6 +232,10 @@ int export_pov(const ExportArgs& a) {
   o.height = a.size.empty() ? scene.render.height : a.size[1];
   const std::string stem = safe_file_stem(path);
   o.sampled_resolution = a.sampled;
+  if (a.regions > 0 && (a.sampled || o.mode == Mode::Volume))
+    throw UsageError("--regions is for a surface exported as functions");
+  o.regions = a.regions;
+  o.max_gradient = a.max_gradient;
   if (a.media_samples > 0) {
     if (o.mode != Mode::Volume) throw UsageError("--media-samples is for --mode volume");
     o.media_samples = a.media_samples;
@@ -320,6 +326,18 @@ std::vector<Command> add_export(CLI::App& app) {
                   "--mode volume: POV-Ray media samples along each ray's span in the bounds "
                   "(default 64; the error falls as 1/samples)")
       ->check(CLI::Range(1, 100000));
+  pov->add_option("--regions", a->regions,
+                  "split the bounds into at most N boxes, each an isosurface holding only the "
+                  "part of the field that can matter there and stepping by the gradient bound "
+                  "proved there (faster in POV-Ray; the root finder's steps then differ from "
+                  "--tracer pov's). 1: one isosurface over the bounds; default: 1 unless the "
+                  "field has no finite global bound")
+      ->check(CLI::Range(1, 4096));
+  pov->add_option("--max-gradient", a->max_gradient,
+                  "POV-Ray's max_gradient where asperity proves no Lipschitz bound (with "
+                  "regions: only in the regions without one). A value you give is not a bound: "
+                  "where the field is steeper POV-Ray can miss the surface")
+      ->check(CLI::PositiveNumber);
   pov->add_flag("--render", a->render, "also run POV-Ray on it (writes <scene>.png next to it)");
   pov->add_option("--pov-threads", a->pov_threads,
                   "POV-Ray's render threads (default: one per core). Its isosurface ray cache "

@@ -5,9 +5,11 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <numeric>
 
 #include "asperity/eval/evaluator.h"
+#include "asperity/eval/lipschitz.h"
 #include "asperity/field/primitive.h"
 
 namespace asperity {
@@ -215,6 +217,48 @@ void lattice_values(const Tape& ssa, const Lattice& lattice, double* out, PruneS
     *stats = run.stats();
     stats->full_instructions = allocate_registers(ssa).code.size();
   }
+}
+
+std::vector<PrunedRegion> surface_regions(const Tape& ssa, const Box& box,
+                                          const RegionSplitOptions& options) {
+  Pruner pruner;
+  const auto region = [&](const Tape& parent, const Box& b) {
+    PrunedRegion r{b, {}, {}, 0};
+    r.ssa = pruner.prune(parent, b, &r.range);
+    r.lipschitz = lipschitz_bound(r.ssa, b);
+    return r;
+  };
+  const auto halves = [](const Box& b) {
+    const Vec3 size = b.size();
+    const int axis = size.x >= size.y && size.x >= size.z ? 0 : size.y >= size.z ? 1 : 2;
+    const double mid = 0.5 * (b.lo[axis] + b.hi[axis]);
+    Box lo = b, hi = b;
+    lo.hi[axis] = mid, hi.lo[axis] = mid;
+    return std::array<Box, 2>{lo, hi};
+  };
+  const auto holds_surface = [](const PrunedRegion& r) { return !(r.range.lo > 0); };
+  std::vector<PrunedRegion> regions;
+  if (PrunedRegion root = region(ssa, box); holds_surface(root)) regions.push_back(std::move(root));
+  for (int depth = 0; depth < options.max_depth; ++depth) {
+    // Every region is halved while the count allows it; past that, only those without a
+    // finite bound.
+    const bool all = 2 * regions.size() <= options.max_regions;
+    if (!all && regions.size() >= 8 * options.max_regions) break;  // unbounded nearly everywhere
+    std::vector<PrunedRegion> next;
+    bool split = false;
+    for (PrunedRegion& r : regions) {
+      if (!all && std::isfinite(r.lipschitz)) {
+        next.push_back(std::move(r));
+        continue;
+      }
+      split = true;
+      for (const Box& half : halves(r.box))
+        if (PrunedRegion h = region(r.ssa, half); holds_surface(h)) next.push_back(std::move(h));
+    }
+    regions = std::move(next);
+    if (!split) break;
+  }
+  return regions;
 }
 
 }  // namespace asperity

@@ -63,4 +63,27 @@ struct PruneStats {
 void lattice_values(const Tape& ssa, const Lattice& lattice, double* out,
                     PruneStats* stats = nullptr, std::size_t leaf_points = 64);
 
+// A box of a partition of some bounds, with the tape pruned over it.
+struct PrunedRegion {
+  Box box;
+  Tape ssa;          // pruned over the box (SSA)
+  Interval range;    // the field's enclosure over the box
+  double lipschitz;  // lipschitz_bound(ssa, box): proved; ∞ where the rules find none
+};
+
+struct RegionSplitOptions {
+  // Halvings are applied to every region at once while the count stays at most this.
+  std::size_t max_regions = 64;
+  // A region without a finite bound is halved further, up to this many times in all
+  // (local bounds are often finite where the global one is not: a division whose
+  // denominator vanishes somewhere else).
+  int max_depth = 16;
+};
+
+// Boxes covering the part of `box` where the field can be ≤ 0 (a region whose enclosure is
+// proved positive holds no surface and no material and is left out), each with its tape
+// pruned over it: the box split in halves along its longest side, level by level.
+std::vector<PrunedRegion> surface_regions(const Tape& ssa, const Box& box,
+                                          const RegionSplitOptions& options = {});
+
 }  // namespace asperity

@@ -5,6 +5,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <tuple>
 #include <unordered_map>
 
@@ -143,6 +144,34 @@ Tape allocate_registers(const Tape& ssa) {
 }
 
 Tape compile(const Field& f) { return allocate_registers(compile_ssa(f)); }
+
+Field tape_field(const Tape& ssa) {
+  if (!ssa.ssa) throw std::invalid_argument("tape_field needs an SSA tape");
+  std::unordered_map<const Primitive*, std::shared_ptr<const Primitive>> owner;
+  for (const auto& p : ssa.primitives) owner.emplace(p.get(), p);
+  std::vector<Field> reg(ssa.registers);
+  reg[Tape::kX] = Field::x(), reg[Tape::kY] = Field::y(), reg[Tape::kZ] = Field::z();
+  for (const Instr& ins : ssa.code) {
+    Field& out = reg[ins.out];
+    switch (ins.op) {
+      case Op::Const: out = Field(ins.imm[0]); break;
+      case Op::LipschitzHint: out = reg[ins.in[0]]; break;
+      case Op::Primitive: {
+        out = primitive_field(owner.at(ins.primitive));
+        if (ins.in[0] != Tape::kX || ins.in[1] != Tape::kY || ins.in[2] != Tape::kZ)
+          out = Field::make(Op::Remap, {out, reg[ins.in[0]], reg[ins.in[1]], reg[ins.in[2]]});
+        break;
+      }
+      default: {
+        std::vector<Field> children;
+        for (int k = 0; k < ins.arity; ++k) children.push_back(reg[ins.in[k]]);
+        const bool blend = ins.op == Op::Blend || ins.op == Op::BlendUnion;
+        out = Field::make(ins.op, std::move(children), blend ? ins.imm : std::array<double, 3>{});
+      }
+    }
+  }
+  return reg[ssa.result];
+}
 
 std::string Tape::listing() const {
   std::ostringstream os;

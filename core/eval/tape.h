@@ -44,5 +44,11 @@ Tape compile_ssa(const Field& f);
 // Evaluation tape: SSA with hints dropped and registers reused by liveness.
 Tape compile(const Field& f);
 Tape allocate_registers(const Tape& ssa);
+// The field an SSA tape computes, node for node (no builder simplification, so
+// compile(tape_field(t)) evaluates exactly as t does): what exporters that write fields
+// use to write a pruned tape (eval/prune.h). Primitives not at the world coordinates come
+// back under a remap; Lipschitz hints are dropped (take bounds from the tape itself:
+// lipschitz_bound(ssa, box)).
+Field tape_field(const Tape& ssa);
 
 }  // namespace asperity

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "asperity/field/field.h"
+#include "asperity/field/primitive.h"
 #include "asperity/fractal/rifs.h"
 
 namespace asperity {
@@ -20,6 +21,9 @@ Field escape_field(std::shared_ptr<const Rifs> system, int depth, bool continuou
 // Distance to the attractor within ε (fractal/rifs.h): a 1-Lipschitz underestimate that can
 // be sphere traced and blended; subtract a thickness to fatten it.
 Field distance_field(std::shared_ptr<const Rifs> system, double epsilon, int max_depth = 40);
+// The cells the search of a distance primitive narrowed to a box (Primitive::restricted)
+// starts from, which exporters write out; nullptr for one that searches from the root.
+const DistanceSeeds* distance_seeds_of(const Primitive& p);
 // The iterative count of z² + c in the (x, y) plane (fractal/julia.h).
 Field julia_escape_field(double c_re, double c_im, double epsilon);
 

@@ -52,8 +52,14 @@ class IfsDistance final : public Primitive {
     if (!seeds) return nullptr;
     auto narrow = std::make_shared<IfsDistance>(*this);
     narrow->seeds_ = std::move(seeds);
+    // The box it answers for is part of its identity: two copies narrowed to different
+    // boxes must not be taken for one another (fields are hash-consed by their arguments).
+    narrow->arguments_.add("within_lo", box.lo);
+    narrow->arguments_.add("within_hi", box.hi);
     return narrow;
   }
+
+  const DistanceSeeds* seeds() const { return seeds_.get(); }
 
  private:
   DistanceResult search(Vec3 p) const {
@@ -98,6 +104,11 @@ class IfsDistance final : public Primitive {
      }});
 
 }  // namespace
+
+const DistanceSeeds* distance_seeds_of(const Primitive& p) {
+  const auto* d = dynamic_cast<const IfsDistance*>(&p);
+  return d ? d->seeds() : nullptr;
+}
 
 Field distance_field(std::shared_ptr<const Rifs> system, double epsilon, int max_depth) {
   return primitive_field(std::make_shared<IfsDistance>(std::move(system), epsilon, max_depth));

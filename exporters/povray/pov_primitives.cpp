@@ -6,9 +6,11 @@
 
 #include <cmath>
 #include <map>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
+#include "asperity/fractal/fields.h"
 #include "asperity/fractal/rifs.h"
 #include "asperity/povray/pov_writer.h"
 #include "asperity/povray/sdl.h"
@@ -261,7 +263,13 @@ std::string distance_chain(const Primitive& p, PovFunctionWriter& w) {
   if (deepest * 6 + 16 > 900)
     throw std::invalid_argument("ifs_distance depth " + std::to_string(deepest) +
                                 " would exceed POV-Ray's call-depth limit");
-  const std::string id = w.fresh_name("asp_dist");
+  // The chain depends only on the system, ε and the depth: written once per file, shared by
+  // every copy of the primitive (each region's narrowed copy adds only its seeds' fold).
+  char key[160];
+  std::snprintf(key, sizeof key, "ifs_distance chain %p %.17g %d", static_cast<const void*>(&s),
+                half_epsilon, max_depth);
+  const std::string id = w.shared_name(key, "asp_dist");
+  const bool written = w.required(key);
 
   // A cell's arguments: the point, its map W (rows of m, then t) and its radius.
   const std::string cell =
@@ -338,7 +346,7 @@ std::string distance_chain(const Primitive& p, PovFunctionWriter& w) {
     return "select((p_r - " + pov_number(half_epsilon) + "), p_l, p_l, " + deeper + ")";
   };
   // Levels from the deepest up, so that every function is declared before its callers.
-  for (int k = deepest; k >= 1; --k) {
+  for (int k = written ? 0 : deepest; k >= 1; --k) {
     for (int i = 0; i < n; ++i) {
       // Cell (i, k) with lower bound p_l < p_u: its fold (or p_l at the deepest level).
       std::string inner = "p_l", greedy = "p_l";
@@ -360,14 +368,84 @@ std::string distance_chain(const Primitive& p, PovFunctionWriter& w) {
          << name("v", i, k) << "(" << cell << ", p_u, " << lower(i) << ") }\n";
     }
   }
-  const std::string root = parent_functions(-1, 0);
-  const std::string identity =
-      "x, y, z, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, " + pov_number(B.radius);
-  os << "#declare " << id << "_from = function(" << cell << ") { " << id << "_f" << root << "("
-     << cell << ", " << id << "_gm" << root << "(" << cell << ", " << id << "_n" << root << "("
-     << cell << "))) }\n";
-  os << "#declare " << id << " = function(x, y, z) { " << id << "_from(" << identity << ") }\n";
-  w.add_declaration(os.str());
+  if (!written) {
+    const std::string root = parent_functions(-1, 0);
+    const std::string identity =
+        "x, y, z, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, " + pov_number(B.radius);
+    os << "#declare " << id << "_from = function(" << cell << ") { " << id << "_f" << root << "("
+       << cell << ", " << id << "_gm" << root << "(" << cell << ", " << id << "_n" << root << "("
+       << cell << "))) }\n";
+    os << "#declare " << id << " = function(x, y, z) { " << id << "_from(" << identity << ") }\n";
+    w.require(key, os.str());
+  }
+  // A primitive narrowed to a box (region pruning) searches from its seed cells, starting
+  // from the frontier ball nearest the box's centre, as the C++ search does there.
+  const DistanceSeeds* seeds = distance_seeds_of(p);
+  const auto seedable = [&] {
+    if (!seeds || !seeds->warm) return false;
+    for (const HierarchyCell& c : seeds->cells)
+      if (c.level < 1 || c.level > deepest || c.last < 0) return false;
+    return true;
+  };
+  if (seedable()) {
+    const std::string fold_id = w.fresh_name(id + "_s");
+    std::ostringstream seeded;
+    const auto to_centre = [](Vec3 centre) {
+      return "(x - " + pov_number(centre.x) + "), (y - " + pov_number(centre.y) + "), (z - " +
+             pov_number(centre.z) + ")";
+    };
+    // Each seed's cell (its map and radius as arguments) and its lower bound at the point.
+    std::vector<std::string> seed_cells, seed_lower;
+    for (const HierarchyCell& c : seeds->cells) {
+      std::string args = "x, y, z";
+      for (int r = 0; r < 3; ++r)
+        for (int k = 0; k < 3; ++k) args += ", " + pov_number(c.w.m(r, k));
+      for (int r = 0; r < 3; ++r) args += ", " + pov_number(c.w.t[r]);
+      seed_cells.push_back(args + ", " + pov_number(c.radius));
+      seed_lower.push_back("(asp_len3(" + to_centre(c.w.apply(B.center)) + ") - " +
+                           pov_number(c.radius) + ")");
+    }
+    // The first bound: a greedy descent from the seed nearest the point (a frontier ball, so
+    // an upper bound), or the ball nearest the box's centre if that is nearer; without a close
+    // one the depth-first fold below would visit thousands of cells.
+    std::string nearest, greedy;
+    for (std::size_t k = 0; k < seed_lower.size(); ++k)
+      nearest = nearest.empty() ? seed_lower[k] : "asp_min(" + nearest + ", " + seed_lower[k] + ")";
+    for (std::size_t k = seed_lower.size(); k-- > 0;) {
+      const HierarchyCell& c = seeds->cells[k];
+      const std::string enter = name("g", c.last, c.level) + "(" + seed_cells[k] + ", p_m)";
+      greedy = greedy.empty()
+                   ? enter
+                   : "select((p_m - " + seed_lower[k] + "), " + greedy + ", " + enter + ")";
+    }
+    seeded << "#declare " << fold_id << "_n = function(x, y, z) { " << nearest << " }\n";
+    seeded << "#declare " << fold_id << "_g = function(x, y, z, p_m) { " << greedy << " }\n";
+    std::string fold = "asp_min((asp_len3(" + to_centre(seeds->ball.center) + ") - " +
+                       pov_number(seeds->ball.radius) + "), " + fold_id + "_g(x, y, z, " + fold_id +
+                       "_n(x, y, z)))";
+    for (std::size_t k = 0; k < seed_cells.size(); ++k) {
+      const HierarchyCell& c = seeds->cells[k];
+      fold = fold_id + "_seed(" + seed_cells[k] + ", " + fold + ", " + seed_lower[k] + ", " +
+             std::to_string(c.last * (deepest + 1) + c.level) + ")";
+    }
+    // One dispatcher on the seed's (map, level), so the fold stays a chain of calls: the
+    // keys in ascending order, each tried only once the smaller ones are passed.
+    std::set<int> keys;
+    for (const HierarchyCell& c : seeds->cells) keys.insert(c.last * (deepest + 1) + c.level);
+    std::string dispatch = "p_u";
+    for (auto it = keys.rbegin(); it != keys.rend(); ++it)
+      dispatch = "select((p_which - " + std::to_string(*it) + "), p_u, " +
+                 name("c", *it / (deepest + 1), *it % (deepest + 1)) + "(" + cell +
+                 ", p_u, p_l), " + dispatch + ")";
+    seeded << "#declare " << fold_id << "_seedc = function(" << cell << ", p_u, p_l, p_which) { "
+           << dispatch << " }\n";
+    seeded << "#declare " << fold_id << "_seed = function(" << cell
+           << ", p_u, p_l, p_which) { select((p_l - p_u), " << fold_id << "_seedc(" << cell
+           << ", p_u, p_l, p_which), p_u) }\n";
+    seeded << "#declare " << fold_id << " = function(x, y, z) { " << fold << " }\n";
+    w.add_declaration(seeded.str());
+    return fold_id + "(x, y, z)";
+  }
   return id + "(x, y, z)";
 }
 

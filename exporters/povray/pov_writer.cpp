@@ -10,6 +10,8 @@
 
 #include "asperity/eval/evaluator.h"
 #include "asperity/eval/lipschitz.h"
+#include "asperity/eval/prune.h"
+#include "asperity/eval/tape.h"
 #include "asperity/field/blend.h"
 #include "asperity/povray/df3.h"
 #include "asperity/povray/pov_primitives.h"
@@ -162,13 +164,23 @@ std::string PovFunctionWriter::primitive_call(const Primitive& p) {
 
 void PovFunctionWriter::require(const std::string& key, const std::string& sdl) {
   uses_library_ = true;
+  if (!required(key)) requirements_.emplace_back(key, sdl);
+}
+
+bool PovFunctionWriter::required(const std::string& key) const {
   for (const auto& [k, text] : requirements_)
-    if (k == key) return;
-  requirements_.emplace_back(key, sdl);
+    if (k == key) return true;
+  return false;
 }
 
 std::string PovFunctionWriter::fresh_name(const std::string& prefix) {
   return prefix + std::to_string(next_id_++);
+}
+
+std::string PovFunctionWriter::shared_name(const std::string& key, const std::string& prefix) {
+  auto [it, fresh] = shared_names_.try_emplace(key);
+  if (fresh) it->second = fresh_name(prefix);
+  return it->second;
 }
 
 void PovFunctionWriter::add_declaration(std::string sdl) {
@@ -269,16 +281,73 @@ void check_sampled(const PovExportOptions& o, const DensityGrid* grid) {
 
 }  // namespace
 
+namespace {
+
+// The surface's texture for the mode, as a texture body (`texture { ... }`).
+std::string surface_texture(const Scene& scene, Mode mode) {
+  std::ostringstream os;
+  switch (mode) {
+    case Mode::Shaded:
+      os << "texture { pigment { rgb " << vec(scene.material.color) << " } finish { ambient "
+         << pov_number(scene.light.ambient) << " diffuse 1 } }\n";
+      break;
+    case Mode::Normal:
+      // slope { axis } is (asin(n·axis)/(π/2) + 1)/2; the average divides by 3.
+      os << "texture { pigment { average pigment_map {\n"
+            "    [1 slope { x } color_map { [0 rgb 0] [1 rgb <3, 0, 0>] }]\n"
+            "    [1 slope { y } color_map { [0 rgb 0] [1 rgb <0, 3, 0>] }]\n"
+            "    [1 slope { z } color_map { [0 rgb 0] [1 rgb <0, 0, 3>] }] } }\n"
+            "    finish { ambient 0 emission 1 diffuse 0 } }\n";
+      break;
+    case Mode::Depth: {
+      // Ray distance t from the eye, as q = t/scale·65536 split into floor(q)/65535 (red)
+      // and frac(q) (green); the average divides by 2.
+      const Camera& c = scene.camera;
+      const double scale = pov_depth_scale(scene);
+      const std::string dist = "sqrt(((((x - " + pov_number(c.eye.x) + ")*(x - " +
+                               pov_number(c.eye.x) + ")) + ((y - " + pov_number(c.eye.y) +
+                               ")*(y - " + pov_number(c.eye.y) + "))) + ((z - " +
+                               pov_number(c.eye.z) + ")*(z - " + pov_number(c.eye.z) + "))))";
+      const std::string q = "((" + dist + "*" + pov_number(65536.0 / scale) + "))";
+      os << "// depth scale " << pov_number(scale) << "\n";
+      os << "texture { pigment { average pigment_map {\n"
+         << "    [1 function { (floor(" << q
+         << ") / 65535) } color_map { [0 rgb 0] [1 rgb <2, 0, 0>] }]\n"
+         << "    [1 function { (" << q << " - floor(" << q
+         << ")) } color_map { [0 rgb 0] [1 rgb <0, 2, 0>] }] } }\n"
+         << "    finish { ambient 0 emission 1 diffuse 0 } }\n";
+      break;
+    }
+    default: throw std::invalid_argument(std::string("no surface texture for ") + mode_name(mode));
+  }
+  return os.str();
+}
+
+}  // namespace
+
 std::string export_pov_scene(const Scene& scene, const std::string& surface_name,
                              const PovExportOptions& o, DensityGrid* grid) {
   if (o.mode == Mode::Volume) return export_pov_volume(scene, o, grid);
   if (o.mode == Mode::Evals || o.mode == Mode::Status)
     throw std::invalid_argument(std::string("POV-Ray has no ") + mode_name(o.mode) +
                                 " mode (shaded, normal, depth or volume)");
+  if (o.regions < 0) throw std::invalid_argument("regions must be 0 (automatic) or more");
   const Field& surface = scene.fields.at(surface_name);
   const double lambda = lipschitz_bound(surface, scene.bounds);
-  std::string function_text, surface_id;
-  double sampled_gradient = 0;
+  const double accuracy = o.accuracy > 0 ? o.accuracy : scene.render.accuracy;
+
+  // What is written: one isosurface per box, each a function and its gradient bound.
+  struct Piece {
+    Box box;
+    std::string function;
+    double max_gradient;
+    std::string note;  // a comment on the bound
+  };
+  std::vector<Piece> pieces;
+  std::string function_text;
+  std::string header;  // comments on how the function was written
+  const bool split =
+      o.sampled_resolution == 0 && (o.regions > 1 || (o.regions == 0 && !std::isfinite(lambda)));
   if (o.sampled_resolution > 0) {
     check_sampled(o, grid);
     if (o.samples) {
@@ -293,11 +362,74 @@ std::string export_pov_scene(const Scene& scene, const std::string& surface_name
       *grid = sample_density(surface, scene.bounds, o.sampled_resolution);
     }
     function_text = df3_isosurface_function(*grid, o.df3_file);
-    surface_id = "F_sampled";
     // Neighbouring samples differ by at most λ·h/(2·band) = 1/6 (1 where λ is unknown), so
     // the trilinear interpolant's slope is at most √3 times that per sample spacing.
-    sampled_gradient =
+    const double slope =
         1.05 * std::sqrt(3.0) * (std::isfinite(lambda) ? 1.0 / 6 : 1.0) / grid->spacing;
+    char note[160];
+    std::snprintf(note, sizeof note,
+                  "  // the interpolated density's slope bound (the field's Lipschitz bound is "
+                  "%.6g)\n",
+                  lambda);
+    pieces.push_back(
+        {scene.bounds, "F_sampled", o.max_gradient > 0 ? o.max_gradient : slope, note});
+    header = "// sampled: " + std::to_string(grid->nx) + "x" + std::to_string(grid->ny) + "x" +
+             std::to_string(grid->nz) + " samples " + pov_number(grid->spacing) + " apart in " +
+             o.df3_file + ", density 0.5 at the surface\n";
+  } else if (split) {
+    // Region pruning (eval/prune.h): each box gets the function the surface's tape reduces
+    // to there and the bound proved for it there, so POV-Ray's root finder steps by the
+    // local bound and evaluates only what can matter. Boxes where the field is proved
+    // positive hold nothing to draw and are left out. Where a box's function is negative on
+    // a face inside the bounds, POV-Ray puts the container's wall there, but a ray reaches
+    // that wall only after crossing the surface in a neighbouring box, so it is never seen.
+    RegionSplitOptions split_options;
+    if (o.regions > 1) split_options.max_regions = std::size_t(o.regions);
+    const std::vector<PrunedRegion> regions =
+        surface_regions(compile_ssa(surface), scene.bounds, split_options);
+    PovFunctionWriter functions;
+    std::vector<Field> fields;
+    std::size_t unbounded = 0;
+    for (const PrunedRegion& r : regions) {
+      if (!std::isfinite(r.lipschitz) && !(o.max_gradient > 0))
+        throw std::invalid_argument(
+            "field '" + surface_name + "' has no finite Lipschitz bound in the region " +
+            vec(r.box.lo) + " .. " + vec(r.box.hi) + " (and " +
+            std::to_string(
+                std::count_if(regions.begin(), regions.end(),
+                              [](const PrunedRegion& q) { return !std::isfinite(q.lipschitz); }) -
+                1) +
+            " more of " + std::to_string(regions.size()) +
+            " regions) however finely the bounds are split: the field may be unbounded "
+            "there (a pole); give a max_gradient for the regions without a bound");
+      unbounded += !std::isfinite(r.lipschitz);
+      fields.push_back(tape_field(r.ssa));
+      functions.count(fields.back());
+    }
+    const std::size_t full_length = compile_ssa(surface).code.size();
+    for (std::size_t i = 0; i < regions.size(); ++i) {
+      functions.name(fields[i], "F_region" + std::to_string(i));
+      const PrunedRegion& r = regions[i];
+      const bool proved = std::isfinite(r.lipschitz);
+      char note[200];
+      std::snprintf(note, sizeof note, "  // region %zu: %zu of %zu tape instructions; %s %.6g\n",
+                    i, r.ssa.code.size(), full_length,
+                    proved ? "bound proved here" : "no bound proved here: the given max_gradient",
+                    proved ? r.lipschitz : o.max_gradient);
+      pieces.push_back(
+          {r.box, functions.declare(fields[i]), proved ? r.lipschitz : o.max_gradient, note});
+    }
+    if (unbounded)
+      header = "// " + std::to_string(unbounded) +
+               " regions have no proved bound and use the given max_gradient " +
+               pov_number(o.max_gradient) +
+               ": POV-Ray may miss surface where the field is "
+               "steeper\n";
+    function_text = functions.text();
+    header += "// region pruning: the bounds split into " + std::to_string(regions.size()) +
+              " boxes that may hold the surface, each with its own function and bound (the\n"
+              "// global bound is " +
+              (std::isfinite(lambda) ? pov_number(lambda) : "unknown") + ")\n";
   } else {
     // Named fields become named functions where the surface needs them (fields it does not
     // reach are not written); the surface's own name last.
@@ -306,20 +438,15 @@ std::string export_pov_scene(const Scene& scene, const std::string& surface_name
       if (name != surface_name) functions.name(scene.fields.at(name), pov_identifier(name));
     functions.name(surface, pov_identifier(surface_name));
     functions.count(surface);
-    surface_id = functions.declare(surface);
+    const std::string id = functions.declare(surface);
     function_text = functions.text();
-  }
-
-  const double max_gradient = o.max_gradient > 0     ? o.max_gradient
-                              : sampled_gradient > 0 ? sampled_gradient
-                                                     : lambda;
-  if (!std::isfinite(max_gradient))
-    throw std::invalid_argument("field '" + surface_name +
-                                "' has no finite Lipschitz bound: give a max_gradient");
-  const double accuracy = o.accuracy > 0 ? o.accuracy : scene.render.accuracy;
-  // How tight the bound is: the largest gradient found at random points of the bounds.
-  double sampled = 0;
-  if (o.sampled_resolution == 0) {
+    const double max_gradient = o.max_gradient > 0 ? o.max_gradient : lambda;
+    if (!std::isfinite(max_gradient))
+      throw std::invalid_argument("field '" + surface_name +
+                                  "' has no finite Lipschitz bound: give a max_gradient, or "
+                                  "split the bounds into regions with local bounds");
+    // How tight the bound is: the largest gradient found at random points of the bounds.
+    double sampled = 0;
     PointEvaluator ev(compile(surface));
     std::uint64_t state = 12345;
     const auto uniform = [&] {
@@ -333,6 +460,12 @@ std::string export_pov_scene(const Scene& scene, const std::string& surface_name
       const double g = length(ev.gradient(p).d);
       if (std::isfinite(g)) sampled = std::max(sampled, g);
     }
+    char note[200];
+    std::snprintf(note, sizeof note,
+                  "  // asperity's Lipschitz bound %.6g; largest gradient at 20000 random points "
+                  "%.6g (bound/sampled %.3g)\n",
+                  lambda, sampled, sampled > 0 ? lambda / sampled : 0.0);
+    pieces.push_back({scene.bounds, id, max_gradient, note});
   }
 
   std::ostringstream os;
@@ -341,70 +474,21 @@ std::string export_pov_scene(const Scene& scene, const std::string& surface_name
   os << comment("Render: povray +I<this file> +O<out>.png +W" + std::to_string(o.width) + " +H" +
                 std::to_string(o.height) + " -D -A +FN16 File_Gamma=1.0 +UA");
   os << "#version 3.7;\nglobal_settings { assumed_gamma 1.0 ambient_light 1 }\n\n";
-  if (o.sampled_resolution > 0)
-    os << "// sampled: " << grid->nx << "x" << grid->ny << "x" << grid->nz << " samples "
-       << pov_number(grid->spacing) << " apart in " << o.df3_file
-       << ", density 0.5 at the surface\n";
-  os << function_text << "\n";
+  os << header << function_text << "\n";
 
   const Camera& c = scene.camera;
   os << camera_text(c, o.width, o.height, o.test_mirror_camera);
   const Light& l = scene.light;
   if (o.mode == Mode::Shaded) os << light_text(scene, l.shadows ? "" : " shadowless");
-  os << "\nisosurface {\n  function { " << surface_id << "(x, y, z) }\n";
-  os << "  contained_by { box { " << vec(scene.bounds.lo) << ", " << vec(scene.bounds.hi)
-     << " } }\n";
-  os << "  threshold 0\n";
-  char tight[200];
-  if (o.sampled_resolution > 0)
-    std::snprintf(
-        tight, sizeof tight,
-        "  // the interpolated density's slope bound (the field's Lipschitz bound is %.6g)\n",
-        lambda);
-  else
-    std::snprintf(tight, sizeof tight,
-                  "  // asperity's Lipschitz bound %.6g; largest gradient at 20000 random points "
-                  "%.6g (bound/sampled %.3g)\n",
-                  lambda, sampled, sampled > 0 ? lambda / sampled : 0.0);
-  os << tight;
-  os << "  max_gradient " << pov_number(max_gradient) << "\n  accuracy " << pov_number(accuracy)
-     << "\n";
-  switch (o.mode) {
-    case Mode::Evals:
-    case Mode::Status:
-    case Mode::Volume: break;  // refused or written above
-    case Mode::Shaded:
-      os << "  texture { pigment { rgb " << vec(scene.material.color) << " } finish { ambient "
-         << pov_number(l.ambient) << " diffuse 1 } }\n";
-      break;
-    case Mode::Normal:
-      // slope { axis } is (asin(n·axis)/(π/2) + 1)/2; the average divides by 3.
-      os << "  texture { pigment { average pigment_map {\n"
-            "    [1 slope { x } color_map { [0 rgb 0] [1 rgb <3, 0, 0>] }]\n"
-            "    [1 slope { y } color_map { [0 rgb 0] [1 rgb <0, 3, 0>] }]\n"
-            "    [1 slope { z } color_map { [0 rgb 0] [1 rgb <0, 0, 3>] }] } }\n"
-            "    finish { ambient 0 emission 1 diffuse 0 } }\n";
-      break;
-    case Mode::Depth: {
-      // Ray distance t from the eye, as q = t/scale·65536 split into floor(q)/65535 (red)
-      // and frac(q) (green); the average divides by 2.
-      const double scale = pov_depth_scale(scene);
-      const std::string dist = "sqrt(((((x - " + pov_number(c.eye.x) + ")*(x - " +
-                               pov_number(c.eye.x) + ")) + ((y - " + pov_number(c.eye.y) +
-                               ")*(y - " + pov_number(c.eye.y) + "))) + ((z - " +
-                               pov_number(c.eye.z) + ")*(z - " + pov_number(c.eye.z) + "))))";
-      const std::string q = "((" + dist + "*" + pov_number(65536.0 / scale) + "))";
-      os << "  // depth scale " << pov_number(scale) << "\n";
-      os << "  texture { pigment { average pigment_map {\n"
-         << "    [1 function { (floor(" << q
-         << ") / 65535) } color_map { [0 rgb 0] [1 rgb <2, 0, 0>] }]\n"
-         << "    [1 function { (" << q << " - floor(" << q
-         << ")) } color_map { [0 rgb 0] [1 rgb <0, 2, 0>] }] } }\n"
-         << "    finish { ambient 0 emission 1 diffuse 0 } }\n";
-      break;
-    }
+  os << "\n#declare asp_texture = " << surface_texture(scene, o.mode);
+  for (const Piece& piece : pieces) {
+    os << "\nisosurface {\n  function { " << piece.function << "(x, y, z) }\n";
+    os << "  contained_by { box { " << vec(piece.box.lo) << ", " << vec(piece.box.hi) << " } }\n";
+    os << "  threshold 0\n" << piece.note;
+    os << "  max_gradient " << pov_number(piece.max_gradient) << "\n  accuracy "
+       << pov_number(accuracy) << "\n";
+    os << "  texture { asp_texture }\n}\n";
   }
-  os << "}\n";
   return os.str();
 }
 

@@ -31,9 +31,14 @@ struct DensityGrid;
 struct PovExportOptions {
   Mode mode = Mode::Shaded;  // one of kComparedModes, or Volume (the scene's medium as media)
   int width = 256, height = 256;
-  double max_gradient = 0;  // 0: the Lipschitz bound over the scene bounds
-  double accuracy = 0;      // 0: the scene's render.accuracy
-  int media_samples = 64;   // Volume: samples along each ray's span in the container
+  double max_gradient = 0;  // 0: the Lipschitz bound over the scene bounds (or regions')
+  // Functions (not sampled) without a max_gradient: 1 writes one isosurface over the bounds
+  // (what the `pov` tracer twins pixel for pixel); N > 1 splits the bounds into at most N
+  // boxes (eval/prune.h: surface_regions), each an isosurface with the surface's tape pruned
+  // over it and the bound proved there; 0 is 1 unless the field has no finite global bound.
+  int regions = 0;
+  double accuracy = 0;     // 0: the scene's render.accuracy
+  int media_samples = 64;  // Volume: samples along each ray's span in the container
   // Sampled export (povray/df3.h): the field on a grid of this many samples along the
   // bounds' longest side, read back by POV-Ray from `df3_file` (a plain file name, written
   // next to the .pov). 0: export the field as functions.
@@ -67,8 +72,12 @@ class PovFunctionWriter {
   void require(const std::string& key, const std::string& sdl);
   // The library's helpers (asp_min, asp_len3, ...) will be in the file.
   void use_library() { uses_library_ = true; }
+  // Whether a requirement of this key is in the file.
+  bool required(const std::string& key) const;
   // An identifier no other declaration of this file has: the prefix and a number.
   std::string fresh_name(const std::string& prefix);
+  // A fresh name the first time, the same name for the same key after.
+  std::string shared_name(const std::string& key, const std::string& prefix);
   // A declaration, after those made so far.
   void add_declaration(std::string sdl);
 
@@ -85,6 +94,7 @@ class PovFunctionWriter {
   std::map<const Primitive*, std::string>
       primitive_calls_;  // the text that evaluates each at (x, y, z)
   std::vector<std::pair<std::string, std::string>> requirements_;
+  std::map<std::string, std::string> shared_names_;
   std::vector<std::string> declarations_;
   bool uses_library_ = false;
   int next_id_ = 0;

@@ -63,6 +63,36 @@ TEST_P(ScenePrune, PrunedTapesKeepEveryValueBitForBit) {
   }
 }
 
+// surface_regions (what the POV-Ray export writes one isosurface for): the regions cover
+// every point where the field is ≤ 0, each region's tape keeps the full values there, and the
+// field rebuilt from a tape (tape_field, how the export writes a pruned tape) evaluates as
+// the tape does.
+TEST_P(ScenePrune, SurfaceRegionsCoverTheSurfaceAndRebuildAsFields) {
+  const Scene scene = load_scene(GetParam());
+  if (!scene.surface) GTEST_SKIP() << "no surface";
+  const Tape ssa = compile_ssa(*scene.surface);
+  PointEvaluator full(compile(*scene.surface));
+  const std::vector<PrunedRegion> regions = surface_regions(ssa, scene.bounds, {.max_regions = 32});
+  ASSERT_FALSE(regions.empty());
+  EXPECT_LE(regions.size(), 32u);
+  test::Random rng(41);
+  int uncovered_inside = 0, wrong = 0;
+  for (int i = 0; i < 400; ++i) {
+    const Vec3 p = rng.in_box(scene.bounds);
+    const double v = full.value(p);
+    const auto in = std::find_if(regions.begin(), regions.end(),
+                                 [&](const PrunedRegion& r) { return r.box.contains(p); });
+    if (in == regions.end()) {
+      uncovered_inside += !(v > 0);
+      continue;
+    }
+    PointEvaluator region(compile(tape_field(in->ssa)));
+    wrong += !same_bits(region.value(p), v);
+  }
+  EXPECT_EQ(uncovered_inside, 0) << "a point where f <= 0 lies in no region";
+  EXPECT_EQ(wrong, 0);
+}
+
 INSTANTIATE_TEST_SUITE_P(Bundled, ScenePrune, ::testing::ValuesIn(test::bundled_field_scenes()),
                          [](const auto& info) { return test::scene_test_name(info.param); });
 

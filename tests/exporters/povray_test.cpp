@@ -10,6 +10,8 @@
 
 #include "asperity/eval/evaluator.h"
 #include "asperity/eval/lipschitz.h"
+#include "asperity/eval/prune.h"
+#include "asperity/eval/tape.h"
 #include "asperity/povray/df3.h"
 #include "asperity/povray/pov_runner.h"
 #include "asperity/povray/pov_writer.h"
@@ -34,29 +36,27 @@ std::string stem(const std::string& path) { return fs::path(path).stem().string(
 
 class PovValues : public ::testing::TestWithParam<std::string> {};
 
-// POV-Ray's values of f at the points, compared with the exact evaluator's by POV-Ray's exact
-// '!=' (the literals parse to the same doubles: 17 digits). Returns what POV-Ray wrote: the
-// mismatches, then "mismatches N"; `checked` counts the points with a finite value.
-std::string pov_value_mismatches(const Field& f, const std::vector<Vec3>& points,
-                                 const std::string& name, int& checked) {
-  PovFunctionWriter w;
-  w.name(f, "F_surface");
-  w.count(f);
-  w.declare(f);
-  PointEvaluator ev(compile(f));
+// A value POV-Ray must compute: the function `function` at the point equals `expected`.
+struct PovCheck {
+  std::string function;
+  Vec3 point;
+  double expected;
+};
+
+// POV-Ray's values of the checks' functions (declared in `sdl`), compared with the expected
+// ones by POV-Ray's exact '!=' (the literals parse to the same doubles: 17 digits). Returns
+// what POV-Ray wrote: the mismatches, then "mismatches N".
+std::string pov_mismatches(const std::string& sdl, const std::vector<PovCheck>& checks,
+                           const std::string& name) {
   std::ostringstream pov;
-  pov << "#version 3.7;\n" << w.text() << "#fopen Out \"values.txt\" write\n#declare Bad = 0;\n";
-  checked = 0;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const Vec3 p = points[i];
-    const double v = ev.value(p);
-    if (!std::isfinite(v)) continue;
-    ++checked;
-    pov << "#if (F_surface(" << pov_number(p.x) << ", " << pov_number(p.y) << ", "
-        << pov_number(p.z) << ") != " << pov_number(v)
-        << ") #declare Bad = Bad + 1; #write (Out, \"" << i << " \", str(F_surface("
-        << pov_number(p.x) << ", " << pov_number(p.y) << ", " << pov_number(p.z)
-        << "), 0, 20), \"\\n\") #end\n";
+  pov << "#version 3.7;\n" << sdl << "#fopen Out \"values.txt\" write\n#declare Bad = 0;\n";
+  for (std::size_t i = 0; i < checks.size(); ++i) {
+    const Vec3 p = checks[i].point;
+    const std::string call = checks[i].function + "(" + pov_number(p.x) + ", " + pov_number(p.y) +
+                             ", " + pov_number(p.z) + ")";
+    pov << "#if (" << call << " != " << pov_number(checks[i].expected)
+        << ") #declare Bad = Bad + 1; #write (Out, \"" << i << " \", str(" << call
+        << ", 0, 20), \"\\n\") #end\n";
   }
   pov << "#write (Out, \"mismatches \", str(Bad, 0, 0), \"\\n\")\n#fclose Out\n"
          "camera { location <0, 0, -1> look_at <0, 0, 0> }\n";
@@ -69,6 +69,21 @@ std::string pov_value_mismatches(const Field& f, const std::vector<Vec3>& points
   got << in.rdbuf();
   fs::remove_all(dir);
   return got.str();
+}
+
+// The same for one field at the points; `checked` counts the points with a finite value.
+std::string pov_value_mismatches(const Field& f, const std::vector<Vec3>& points,
+                                 const std::string& name, int& checked) {
+  PovFunctionWriter w;
+  w.name(f, "F_surface");
+  w.count(f);
+  w.declare(f);
+  PointEvaluator ev(compile(f));
+  std::vector<PovCheck> checks;
+  for (const Vec3 p : points)
+    if (const double v = ev.value(p); std::isfinite(v)) checks.push_back({"F_surface", p, v});
+  checked = int(checks.size());
+  return pov_mismatches(w.text(), checks, name);
 }
 
 TEST_P(PovValues, ParseTimeValuesEqualTheExactEvaluatorBitForBit) {
@@ -101,6 +116,46 @@ TEST(PovPrimitives, CellularNoiseEqualsTheExactEvaluatorBitForBit) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Bundled, PovValues,
+                         ::testing::ValuesIn(test::bundled_scenes_with_a_surface()),
+                         [](const auto& info) { return test::scene_test_name(info.param); });
+
+// Region pruning in the export (PovExportOptions::regions): each region's function, the
+// surface's tape pruned over the region and written back as a field, computes the full
+// field's values bit for bit at points of its region (fractal distances from their seeds).
+class PovRegions : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(PovRegions, EachRegionsFunctionEqualsTheFullFieldInItsRegion) {
+  const Scene s = load_scene(GetParam());
+  const std::vector<PrunedRegion> regions =
+      surface_regions(compile_ssa(*s.surface), s.bounds, {.max_regions = 64});
+  ASSERT_FALSE(regions.empty());
+  PovFunctionWriter w;
+  std::vector<Field> fields;
+  for (const PrunedRegion& r : regions) w.count(fields.emplace_back(tape_field(r.ssa)));
+  std::vector<std::string> ids;
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    w.name(fields[i], "F_region" + std::to_string(i));
+    ids.push_back(w.declare(fields[i]));
+  }
+  PointEvaluator full(compile(*s.surface));
+  test::Random rng(33);
+  std::vector<PovCheck> checks;
+  for (int i = 0; i < 1000; ++i) {
+    const Vec3 p = rng.in_box(s.bounds);
+    for (std::size_t k = 0; k < regions.size(); ++k)
+      if (regions[k].box.contains(p)) {
+        if (const double v = full.value(p); std::isfinite(v)) checks.push_back({ids[k], p, v});
+        break;
+      }
+  }
+  // Regions proved positive are left out, so some points find none; most scenes keep most.
+  EXPECT_GE(checks.size(), 100u);
+  const std::string got = pov_mismatches(w.text(), checks, "regions-" + stem(GetParam()));
+  EXPECT_NE(got.find("mismatches 0\n"), std::string::npos) << GetParam() << ":\n"
+                                                           << got.substr(0, 2000);
+}
+
+INSTANTIATE_TEST_SUITE_P(Bundled, PovRegions,
                          ::testing::ValuesIn(test::bundled_scenes_with_a_surface()),
                          [](const auto& info) { return test::scene_test_name(info.param); });
 
