@@ -85,6 +85,29 @@ void BM_DistanceInBoxes(benchmark::State& state, const std::string& scene, const
   state.counters["cells_visited"] = double(visited) / double(state.iterations() * 64);
 }
 
+// The escape time at points of small boxes near the attractor, with every map tried from
+// the root (arg 1 = 0) or with the box's cuts (arg 1 = 1); arg 0 as above, depth 12. The
+// cuts' own cost is included, spread over 64 points a box.
+void BM_EscapeInBoxes(benchmark::State& state, const std::string& scene, const std::string& name) {
+  const auto s = system(scene, name);
+  const double edge = s->bound().radius * double(state.range(0)) / 1000;
+  const bool cut = state.range(1) != 0;
+  const auto centres = s->chaos_game(256, 7);
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  std::size_t box = 0;
+  for (auto _ : state) {
+    const Vec3 c = centres[box++ % centres.size()];
+    const Vec3 half{edge / 2, edge / 2, edge / 2};
+    const auto cuts = cut ? escape_cuts(*s, {c - half, c + half}, 12) : nullptr;
+    for (int k = 0; k < 1024; ++k) {
+      const Vec3 p = c + Vec3{u(rng), u(rng), u(rng)} * edge;
+      benchmark::DoNotOptimize(escape_time(*s, p, 12, true, cuts.get()).value);
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * 1024);
+}
+
 void BM_Render(benchmark::State& state, const std::string& scene, TracerKind kind) {
   const Scene sc = load_scene(ASPERITY_SOURCE_DIR "/scenes/" + scene + ".toml");
   RenderOptions o = render_options(sc, *sc.surface);
@@ -106,6 +129,10 @@ BENCHMARK_CAPTURE(BM_Distance, sponge, "menger-sponge", "sponge")->DenseRange(2,
 BENCHMARK_CAPTURE(BM_DistanceInBoxes, sponge, "menger-sponge", "sponge", 0.006)
     ->ArgsProduct({{10, 40, 160}, {0, 1}});
 BENCHMARK_CAPTURE(BM_DistanceInBoxes, leaf, "figure4-leaf-stem", "leaf", 0.008)
+    ->ArgsProduct({{10, 40, 160}, {0, 1}});
+BENCHMARK_CAPTURE(BM_EscapeInBoxes, gasket, "figure2-gasket", "gasket")
+    ->ArgsProduct({{10, 40, 160}, {0, 1}});
+BENCHMARK_CAPTURE(BM_EscapeInBoxes, leaf, "figure4-leaf-stem", "leaf")
     ->ArgsProduct({{10, 40, 160}, {0, 1}});
 BENCHMARK_CAPTURE(BM_Render, tetrahedron_sphere, "sierpinski-tetrahedron", TracerKind::Sphere)
     ->Unit(benchmark::kMillisecond)

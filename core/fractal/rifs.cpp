@@ -169,6 +169,7 @@ struct EscapeSearch {
   std::vector<int> path{}, best_path{};
   int best_exit = -1;
   long visits = 0;
+  const EscapeCuts* cuts = nullptr;
 
   // "− R < 0", as the exported SDL's select() tests it.
   bool inside(Vec3 y) const { return length(y - s.bound().center) - s.bound().radius < 0; }
@@ -192,7 +193,8 @@ struct EscapeSearch {
   }
 
   // y = x after `level` inverse maps, the last being w_j⁻¹ (j < 0 at level 0); y ∈ B.
-  void visit(Vec3 y, int level, int j) {
+  // `node`: the cuts' node of this prefix (−1: none).
+  void visit(Vec3 y, int level, int j, int node = -1) {
     if (best_level >= depth) return;  // the cap is reached: nothing deeper to find
     if (++visits > fractal_cost_limits().escape_visits)
       throw FractalCostError("escape: more than " +
@@ -210,12 +212,15 @@ struct EscapeSearch {
     }
     bool deeper = false;
     if (level < depth) {
-      for (int i : *next) {
+      const EscapeCuts::Node* cut = node >= 0 ? &cuts->nodes[std::size_t(node)] : nullptr;
+      const std::vector<int>& tried = cut ? cut->maps : *next;
+      for (std::size_t k = 0; k < tried.size(); ++k) {
+        const int i = tried[k];
         const Vec3 z = s.inverse(i).apply(y);
         if (!inside(z)) continue;
         deeper = true;
         path.push_back(i);
-        visit(z, level + 1, i);
+        visit(z, level + 1, i, cut ? cut->child[k] : -1);
         path.pop_back();
         if (best_level >= depth) return;
       }
@@ -237,10 +242,12 @@ FractalCostLimits& fractal_cost_limits() {
   return limits;
 }
 
-EscapeResult escape_time(const Rifs& s, Vec3 x, int depth, bool continuous) {
+EscapeResult escape_time(const Rifs& s, Vec3 x, int depth, bool continuous,
+                         const EscapeCuts* cuts) {
   EscapeSearch search{s, depth, continuous};
+  search.cuts = cuts && !cuts->nodes.empty() ? cuts : nullptr;
   if (!search.inside(x)) return {0, 0, {}, -1};
-  search.visit(x, 0, -1);
+  search.visit(x, 0, -1, search.cuts ? 0 : -1);
   const int discrete = search.best_level + 1;  // smallest n with x ∉ wⁿ(B)
   // Continuous: (n − 1) + res, which is 0 on the boundary of B (continuous with the 0
   // outside) and reaches each next integer where the next level begins.
@@ -408,6 +415,51 @@ DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth
   }
   if (std::isfinite(best.value)) last = {s.id(), epsilon, max_depth, best.ball};
   return best;
+}
+
+std::shared_ptr<const EscapeCuts> escape_cuts(const Rifs& s, const Box& box, int depth) {
+  if (!(length(box.size()) < std::numeric_limits<double>::infinity())) return nullptr;
+  // A prefix's points lie in its cell's ball W(B) (radius R·Πs_i around W(c)); a map whose
+  // child ball misses the box cannot be followed from any point of it. The margin covers
+  // the rounding of the search's inverse images, which may find a point just outside a
+  // ball inside it.
+  const Ball& B = s.bound();
+  const double margin = 1e-9 * s.rounding_scale();
+  const auto meets = [&](const HierarchyCell& c) {
+    const Vec3 centre = c.w.apply(B.center);
+    Vec3 gap;
+    for (int a = 0; a < 3; ++a)
+      gap[a] = std::max({box.lo[a] - centre[a], centre[a] - box.hi[a], 0.0});
+    return !(length(gap) > c.radius + margin);
+  };
+  auto cuts = std::make_shared<EscapeCuts>();
+  // Breadth first, so that the cap keeps the shallow levels; the root's cell is level 0.
+  std::vector<std::pair<std::size_t, HierarchyCell>> queue{{0, {{}, B.radius, -1, 0}}};
+  cuts->nodes.emplace_back();
+  for (std::size_t q = 0; q < queue.size(); ++q) {
+    const auto [index, cell] = queue[q];
+    std::vector<HierarchyCell> kept;
+    const auto keep = [&](const HierarchyCell& c) {
+      if (meets(c)) kept.push_back(c);
+    };
+    if (cell.level == 0)
+      for (const HierarchyCell& c : s.root_cells()) keep(c);
+    else
+      for_each_child(s, cell, keep);
+    EscapeCuts::Node node;
+    for (const HierarchyCell& c : kept) {
+      node.maps.push_back(c.last);
+      // A node of its own while the cap allows and the search goes deeper there.
+      const bool open = cell.level + 1 < depth && cuts->nodes.size() < kMaxEscapeCutNodes;
+      node.child.push_back(open ? int(cuts->nodes.size()) : -1);
+      if (open) {
+        cuts->nodes.emplace_back();
+        queue.push_back({cuts->nodes.size() - 1, c});
+      }
+    }
+    cuts->nodes[index] = std::move(node);
+  }
+  return cuts;
 }
 
 std::shared_ptr<const DistanceSeeds> distance_seeds(const Rifs& s, const Box& box, double epsilon,

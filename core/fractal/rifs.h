@@ -117,8 +117,25 @@ struct EscapeResult {
   std::vector<int> path;
   int exit_map;  // the map whose inverse pushes x_{n−1} out of B furthest-inside (for res)
 };
-// Throws FractalCostError past fractal_cost_limits().escape_visits.
-EscapeResult escape_time(const Rifs& s, Vec3 x, int depth, bool continuous);
+// The first levels of the escape search cut to a box: from each prefix of inverse maps, only
+// the maps w_i whose image of the prefix's ball can meet the box (no point of the box is
+// carried by w_i⁻¹ into B through any other): the search over a point of the box tries
+// fewer maps and returns the very same result (the residual still reads every map).
+struct EscapeCuts {
+  struct Node {
+    std::vector<int> maps;   // those worth trying, in the search's order
+    std::vector<int> child;  // child[k]: the node below maps[k]; −1: no cuts below
+  };
+  std::vector<Node> nodes;  // nodes[0]: the root's
+};
+// How many nodes a box's cuts keep at most (each costs one ball test per map to build).
+inline constexpr std::size_t kMaxEscapeCutNodes = 64;
+std::shared_ptr<const EscapeCuts> escape_cuts(const Rifs& s, const Box& box, int depth);
+
+// Throws FractalCostError past fractal_cost_limits().escape_visits. `cuts` (from escape_cuts
+// over a box holding x) narrows the search's first levels.
+EscapeResult escape_time(const Rifs& s, Vec3 x, int depth, bool continuous,
+                         const EscapeCuts* cuts = nullptr);
 
 // Geometric distance (Hepting, Prusinkiewicz & Saupe): branch and bound over the ball
 // hierarchy. The ε-frontier is the fixed set of cells whose balls first have radius ≤ ε/2

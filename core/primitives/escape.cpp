@@ -25,13 +25,13 @@ class EscapeTime final : public Primitive {
   std::string_view name() const override { return "escape"; }
   const PrimitiveArguments& arguments() const override { return arguments_; }
 
-  double value(Vec3 p) const override { return escape_time(system_, p, depth_, continuous_).value; }
+  double value(Vec3 p) const override { return search(p).value; }
 
   // The search runs on values; the winning branch is then re-evaluated on duals.
   Dual gradient(const Dual& x, const Dual& y, const Dual& z) const override {
     const Rifs& s = system_;
     const Vec3 c = s.bound().center;
-    const EscapeResult e = escape_time(s, {x.v, y.v, z.v}, depth_, continuous_);
+    const EscapeResult e = search({x.v, y.v, z.v});
     if (!continuous_ || e.discrete == 0 || e.exit_map < 0)
       return Dual(e.value);  // piecewise constant here
     const auto apply = [](const AffineMap& w, Dual(&v)[3]) {
@@ -62,11 +62,28 @@ class EscapeTime final : public Primitive {
 
   double lipschitz(const Box&) const override { return INFINITY; }  // it counts levels: it jumps
 
+  // The same search with the maps that cannot be followed from the box cut.
+  std::shared_ptr<const Primitive> restricted(const Box& box) const override {
+    auto cuts = escape_cuts(system_, box, depth_);
+    if (!cuts) return nullptr;
+    auto narrow = std::make_shared<EscapeTime>(*this);
+    narrow->cuts_ = std::move(cuts);
+    // The box is part of its identity (fields are hash-consed by their arguments).
+    narrow->arguments_.add("within_lo", box.lo);
+    narrow->arguments_.add("within_hi", box.hi);
+    return narrow;
+  }
+
  private:
+  EscapeResult search(Vec3 p) const {
+    return escape_time(system_, p, depth_, continuous_, cuts_.get());
+  }
+
   const Rifs& system_;  // kept alive by arguments_
   int depth_;
   bool continuous_;
   PrimitiveArguments arguments_;
+  std::shared_ptr<const EscapeCuts> cuts_;  // null: every map from the root
 };
 
 [[maybe_unused]] const bool registered = register_scene_function(

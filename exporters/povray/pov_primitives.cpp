@@ -5,6 +5,7 @@
 #include "asperity/povray/pov_primitives.h"
 
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <set>
 #include <sstream>
@@ -145,7 +146,12 @@ std::string escape_chain(const Primitive& p, PovFunctionWriter& w) {
   if (depth * 4 + 16 > 900)
     throw std::invalid_argument("escape depth " + std::to_string(depth) +
                                 " would exceed POV-Ray's call-depth limit");
-  const std::string id = w.fresh_name("asp_esc");
+  // Written once per file however many copies (each region's narrowed one) use it.
+  char key[160];
+  std::snprintf(key, sizeof key, "escape chain %p %d %d", static_cast<const void*>(&s), depth,
+                int(continuous));
+  const std::string id = w.shared_name(key, "asp_esc");
+  if (w.required(key)) return id + "(x, y, z)";
   const Vec3 c = s.bound().center;
   const std::string R = pov_number(s.bound().radius);
   const auto affine = [&](const AffineMap& w, int row) {
@@ -228,8 +234,8 @@ std::string escape_chain(const Primitive& p, PovFunctionWriter& w) {
           (continuous ? level_name(-1, depth) + "(x, y, z)"
                       : "(1 + " + level_name(-1, depth) + "(x, y, z))") +
           ", 0) }\n";
-  w.add_declaration("// escape time to depth " + std::to_string(depth) +
-                    (continuous ? ", continuous" : ", discrete") + "\n" + text);
+  w.require(key, "// escape time to depth " + std::to_string(depth) +
+                     (continuous ? ", continuous" : ", discrete") + "\n" + text);
   return root + "(x, y, z)";
 }
 

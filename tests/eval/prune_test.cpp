@@ -193,5 +193,42 @@ TEST(Prune, DistanceSeedsShortenTheSearch) {
   EXPECT_LT(from_seeds * 5, from_root * 4) << from_seeds << " vs " << from_root;
 }
 
+// The escape search with a box's cuts: the same results at points of the box, with maps
+// cut at its first levels; the cuts are wrong for points elsewhere (the check can fail).
+TEST(Prune, EscapeCutsKeepTheSearchAndCutMaps) {
+  const Scene scene = load_scene(test::source_path("scenes/figure2-gasket.toml"));
+  const Rifs& gasket = *scene.systems.at("gasket");
+  test::Random rng(10);
+  std::size_t root_maps = 0, boxes = 0;
+  int wrong_elsewhere = 0;
+  for (int i = 0; i < 40; ++i) {
+    const Vec3 on = gasket.chaos_game(1, 200 + i)[0];
+    const Box box{on - Vec3{0.02, 0.02, 0.02}, on + Vec3{0.02, 0.02, 0.02}};
+    const auto cuts = escape_cuts(gasket, box, 8);
+    ASSERT_TRUE(cuts);
+    ASSERT_LE(cuts->nodes.size(), kMaxEscapeCutNodes);
+    root_maps += cuts->nodes[0].maps.size(), ++boxes;
+    for (int k = 0; k < 20; ++k) {
+      const Vec3 p = rng.in_box(box);
+      for (const bool continuous : {true, false}) {
+        const EscapeResult a = escape_time(gasket, p, 8, continuous);
+        const EscapeResult b = escape_time(gasket, p, 8, continuous, cuts.get());
+        ASSERT_TRUE(same_bits(a.value, b.value)) << a.value << " vs " << b.value;
+        ASSERT_EQ(a.path, b.path);
+      }
+      // The same cuts at a point of the attractor far from the box.
+      const Vec3 far = gasket.chaos_game(1, 300 + k)[0];
+      if (!box.contains(far))
+        wrong_elsewhere += !same_bits(escape_time(gasket, far, 8, true).value,
+                                      escape_time(gasket, far, 8, true, cuts.get()).value);
+    }
+  }
+  // A box of edge 0.04 near the attractor meets one or two of the three half-size balls at
+  // the root: measured 2026-12-18, 1.075 maps a box on average, against 3 uncut; the bar 2.5
+  // fails if the cuts stop cutting.
+  EXPECT_LT(double(root_maps) / double(boxes), 2.5);
+  EXPECT_GT(wrong_elsewhere, 0);
+}
+
 }  // namespace
 }  // namespace asperity
