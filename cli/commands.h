@@ -49,6 +49,11 @@ nlohmann::json vdb_stats_json(const VdbExportStats& s);
 void print_vdb_stats(const std::string& path, const VdbExportStats& s);
 nlohmann::json mesh_stats_json(double cell, const MeshExportStats& s);
 void print_mesh_stats(const std::string& path, double cell, const MeshExportStats& s);
+// The values of the scene parameters given with --set (main.cpp sets them once), which
+// every command applies to the scenes it reads.
+ParamValues& scene_parameters();
+// load_scene with those values.
+Scene load_cli_scene(const std::string& path);
 // The scene's field of that name, or a UsageError naming --field.
 const Field& named_field(const Scene& scene, const std::string& name);
 

@@ -72,4 +72,11 @@ void print_mesh_stats(const std::string& path, double cell, const MeshExportStat
                m.evaluations);
 }
 
+ParamValues& scene_parameters() {
+  static ParamValues values;
+  return values;
+}
+
+Scene load_cli_scene(const std::string& path) { return load_scene(path, scene_parameters()); }
+
 }  // namespace asperity::cli

@@ -99,7 +99,7 @@ Scene with_voxel_fault(const Scene& scene, const std::string& field_name, const 
 int export_vdb_cmd(const ExportArgs& a) {
   const std::string& path = a.scene;
   std::string out_dir = a.out;
-  const Scene scene = load_scene(path);
+  const Scene scene = load_cli_scene(path);
   const std::string field_name = a.field.empty() ? scene.render.field : a.field;
   named_field(scene, field_name);
   const Scene exported = with_voxel_fault(scene, field_name, a);
@@ -129,7 +129,7 @@ int export_vdb_cmd(const ExportArgs& a) {
 
 int export_mesh_cmd(const ExportArgs& a) {
   const std::string& path = a.scene;
-  const Scene scene = load_scene(path);
+  const Scene scene = load_cli_scene(path);
   const std::string field_name = a.field.empty() ? scene.render.field : a.field;
   named_field(scene, field_name);
   const std::string out = a.out.empty() ? safe_file_stem(path) + ".ply" : a.out;
@@ -162,7 +162,7 @@ int export_mesh_cmd(const ExportArgs& a) {
 int export_blender_cmd(const ExportArgs& a) {
   const std::string& path = a.scene;
   std::string out_dir = a.out;
-  const Scene scene = load_scene(path);
+  const Scene scene = load_cli_scene(path);
   const std::string field_name = a.field.empty() ? scene.render.field : a.field;
   named_field(scene, field_name);
   check_size(a.size);
@@ -218,7 +218,7 @@ int export_blender_cmd(const ExportArgs& a) {
 int export_pov(const ExportArgs& a) {
   const std::string& path = a.scene;
   std::string out_dir = a.out;
-  const Scene scene = load_scene(path);
+  const Scene scene = load_cli_scene(path);
   const std::string field_name = a.field.empty() ? scene.render.field : a.field;
   named_field(scene, field_name);
   PovExportOptions o;

@@ -68,6 +68,7 @@ int harness_cmd(const HarnessArgs& a, const GlobalOptions& globals) {
   o.job.pov_samples = a.pov_samples;
   o.job.executable = std::filesystem::read_symlink("/proc/self/exe").string();
   o.job.child_options = globals.for_children;
+  o.params = scene_parameters();
   o.parallel = a.jobs;
   o.timeout_seconds = a.timeout;
   o.rerun = a.rerun;

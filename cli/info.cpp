@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "asperity/eval/summary.h"
+#include "asperity/field/primitive.h"
 #include "cli/commands.h"
 
 namespace asperity::cli {
@@ -13,13 +14,19 @@ namespace asperity::cli {
 namespace {
 
 int info(const std::string& path, bool as_json) {
-  const Scene scene = load_scene(path);
+  const Scene scene = load_cli_scene(path);
   nlohmann::json j;
   j["scene"] = path;
   j["title"] = scene.title;
   j["bounds"] = {{"min", {scene.bounds.lo.x, scene.bounds.lo.y, scene.bounds.lo.z}},
                  {"max", {scene.bounds.hi.x, scene.bounds.hi.y, scene.bounds.hi.z}}};
   if (scene.surface) j["surface"] = scene.render.field;
+  for (const SceneParam& p : scene.params) {
+    nlohmann::json q = {{"name", p.name}, {"value", p.value}, {"file_value", p.file_value}};
+    if (p.min) q["min"] = *p.min;
+    if (p.max) q["max"] = *p.max;
+    j["params"].push_back(q);
+  }
   for (const std::string& name : scene.field_order) {
     const FieldSummary s = summarize_field(scene.fields.at(name), scene.bounds);
     j["fields"].push_back({{"name", name},
@@ -37,6 +44,15 @@ int info(const std::string& path, bool as_json) {
   std::printf("%s%s%s\n", path.c_str(), scene.title.empty() ? "" : ": ", scene.title.c_str());
   std::printf("bounds  [%g, %g, %g] .. [%g, %g, %g]\n", scene.bounds.lo.x, scene.bounds.lo.y,
               scene.bounds.lo.z, scene.bounds.hi.x, scene.bounds.hi.y, scene.bounds.hi.z);
+  for (const SceneParam& p : scene.params)
+    std::printf("param   %s = %g%s%s\n", p.name.c_str(), p.value,
+                p.min || p.max ? (" in [" + (p.min ? format_number(*p.min) : std::string("-inf")) +
+                                  ", " + (p.max ? format_number(*p.max) : std::string("inf")) + "]")
+                                     .c_str()
+                               : "",
+                p.value != p.file_value
+                    ? (" (set; the file says " + format_number(p.file_value) + ")").c_str()
+                    : "");
   std::printf("%-16s %7s %7s %12s  %s\n", "field", "nodes", "tape", "lipschitz",
               "range over bounds");
   for (const auto& f : j["fields"]) {

@@ -54,6 +54,15 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(1L, 1L << 30));
 
+  std::vector<std::string> assignments;
+  app.add_option("--set", assignments,
+                 "NAME=VALUE: a scene parameter ([params]) for this run, within its range; "
+                 "repeat for several. Allowed before or after the command")
+      ->type_name("NAME=VALUE")
+      ->take_all();
+  // Global options may follow the subcommand too (asperity render s.toml --set a=1).
+  app.fallthrough();
+
   GlobalOptions globals;
   std::vector<Command> commands;
   for (auto add : {add_info, add_plot, add_render, add_export, add_compare, add_voxel_study})
@@ -64,6 +73,16 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
+  }
+  for (const std::string& text : assignments) {
+    try {
+      const auto [name, value] = parse_param_assignment(text);
+      scene_parameters()[name] = value;
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "asperity: error: --set: " << e.what() << '\n';
+      return 2;
+    }
+    globals.for_children.insert(globals.for_children.end(), {"--set", text});
   }
   // The harness's jobs are asperity processes too: they get the same global options.
   if (threads > 0)

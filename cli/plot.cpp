@@ -15,7 +15,7 @@ namespace {
 int plot(const std::string& path, std::string out, const std::vector<std::string>& field_names,
          const std::vector<int>& size, const std::vector<double>& rays,
          const std::vector<double>& region) {
-  const Scene scene = load_scene(path);
+  const Scene scene = load_cli_scene(path);
   PlotSettings settings;
   if (scene.plot)
     settings = *scene.plot;

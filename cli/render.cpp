@@ -73,7 +73,7 @@ int render_volume_cmd(const RenderArgs& a, const Scene& scene) {
 int render_cmd(const RenderArgs& a) {
   const std::string& path = a.scene;
   std::string out = a.out;
-  const Scene scene = load_scene(path);
+  const Scene scene = load_cli_scene(path);
   if (a.volume) return render_volume_cmd(a, scene);
   if (a.step > 0 || a.shadow_rays) throw UsageError("--step and --shadow-rays are for --volume");
   const std::string field_name = a.field.empty() ? scene.render.field : a.field;

@@ -25,7 +25,7 @@ std::vector<Command> add_voxel_study(CLI::App& app) {
                   "voxel sizes (default: the bounds' longest side / 64, 128, 256)");
   cmd->add_option("--size", a->size, "image size: W H (default 128 128)")->expected(2);
   return {{cmd, [a] {
-             const Scene scene = load_scene(a->scene);
+             const Scene scene = load_cli_scene(a->scene);
              check_size(a->size);
              const int w = a->size.empty() ? 128 : a->size[0],
                        h = a->size.empty() ? 128 : a->size[1];

@@ -215,7 +215,7 @@ HarnessResult run_harness(const HarnessOptions& o) {
     if (std::find(ids.begin(), ids.end(), id) != ids.end())
       throw std::invalid_argument("two scenes would share the report section '" + id +
                                   "': " + path);
-    scenes.push_back(load_scene(path));
+    scenes.push_back(load_scene(path, o.params));
     ids.push_back(id);
   }
   if (scenes.empty()) throw std::invalid_argument("no scene files (*.toml) found");

@@ -15,6 +15,7 @@ namespace asperity::harness {
 
 struct HarnessOptions {
   std::vector<std::string> scenes;  // scene files, in report order
+  ParamValues params;               // set in every scene (the jobs get them in child_options)
   std::string output = "report";
   std::vector<Renderer> renderers{std::begin(kRenderers), std::end(kRenderers)};
   std::vector<Mode> modes{std::begin(kHarnessModes), std::end(kHarnessModes)};

@@ -340,7 +340,12 @@ class Parser {
       return *v;
     }
     if (is_builtin(id)) fail(at, "'" + id + "' is a function", "call it: " + id + "(...)");
-    fail(at, "unknown name '" + id + "'", "names are x, y, z, pi and the fields of [fields]");
+    std::vector<std::string> candidates = src_.known_names;
+    candidates.insert(candidates.end(), {"x", "y", "z", "pi"});
+    const std::string near = closest_name(id, candidates);
+    fail(at, "unknown name '" + id + "'",
+         near.empty() ? "names are x, y, z, pi, [params], [ifs] systems and [fields]"
+                      : "did you mean '" + near + "'?");
   }
 
   CallArg argument() {

@@ -50,6 +50,8 @@ struct ExprSource {
   std::string text;
   std::function<SourcePos(std::size_t offset)> locate;
   std::function<std::string(int line)> source_line;  // for the caret display
+  // The names the resolver knows (fields, systems, parameters), for "did you mean".
+  std::vector<std::string> known_names;
 };
 
 // Resolves a name that is not built in (a named field or fractal system); nullopt if

@@ -1,5 +1,6 @@
 #include "asperity/scene/scene.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -11,6 +12,7 @@
 #define TOML_EXCEPTIONS 1
 #include <toml++/toml.h>
 
+#include "asperity/field/primitive.h"
 #include "asperity/fractal/rifs.h"
 #include "asperity/scene/expr.h"
 
@@ -30,8 +32,8 @@ std::vector<std::string> split_lines(const std::string& text) {
 
 class Loader {
  public:
-  Loader(const std::string& text, const std::string& path)
-      : path_(path), lines_(split_lines(text)) {
+  Loader(const std::string& text, const std::string& path, const ParamValues& set)
+      : path_(path), lines_(split_lines(text)), set_(set) {
     try {
       root_ = toml::parse(text, path);
     } catch (const toml::parse_error& e) {
@@ -44,10 +46,11 @@ class Loader {
     Scene s;
     s.path = path_;
     check_keys(root_, "",
-               {"title", "description", "ifs", "fields", "render", "camera", "light", "material",
-                "bounds", "plot", "expect", "harness", "volume"});
+               {"title", "description", "params", "ifs", "fields", "render", "camera", "light",
+                "material", "bounds", "plot", "expect", "harness", "volume"});
     s.title = get_line(root_, "title");
     s.description = get_string(root_, "description", "");
+    load_params(table(root_, "params"), s);
     if (auto* t = table(root_, "ifs")) load_systems(*t, s);
     load_fields(s);
     if (auto* t = table(root_, "bounds")) load_bounds(*t, s.bounds);
@@ -244,6 +247,7 @@ class Loader {
                 "'" + name + "' already names a fractal system in [ifs]");
       }
       check_name(key, "field");
+      check_not_a_param(key, "field");
       if (name == "x" || name == "y" || name == "z" || name == "pi" || is_builtin(name)) {
         const auto& b = key.source().begin;
         fail_at(int(b.line), int(b.column), "the field name '" + name + "' is reserved",
@@ -254,12 +258,81 @@ class Loader {
     for (const std::string& name : s.field_order) s.fields[name] = resolve(name);
   }
 
+  // [params]: name = number, or name = { value = v, min = a, max = b } (either bound
+  // optional). Values from `set_` replace the file's, within the range.
+  void load_params(const toml::table* t, Scene& s) {
+    if (t)
+      for (const auto& [key, node] : *t) {
+        const std::string name(key.str());
+        check_name(key, "parameter");
+        const auto& b = key.source().begin;
+        if (name == "x" || name == "y" || name == "z" || name == "pi" || is_builtin(name))
+          fail_at(int(b.line), int(b.column), "the parameter name '" + name + "' is reserved",
+                  "x, y, z, pi and function names cannot name parameters");
+        SceneParam p{name, 0, 0, std::nullopt, std::nullopt, int(b.line), int(b.column)};
+        if (const toml::table* range = node.as_table()) {
+          check_keys(*range, "params." + name, {"value", "min", "max"});
+          const toml::node* v = range->get("value");
+          if (!v) fail(node, "parameter '" + name + "' needs a 'value'");
+          p.value = number_of(*v, "value");
+          if (const toml::node* lo = range->get("min")) p.min = number_of(*lo, "min");
+          if (const toml::node* hi = range->get("max")) p.max = number_of(*hi, "max");
+          if (p.min && p.max && *p.min > *p.max)
+            fail(node, "parameter '" + name + "': min exceeds max");
+          if (!in_range(p, p.value))
+            fail(*v, "parameter '" + name + "' = " + format_number(p.value) + " is outside " +
+                         range_text(p));
+        } else {
+          p.value = number_of(node, name.c_str());
+        }
+        p.file_value = p.value;
+        s.params.push_back(p);
+      }
+    std::sort(s.params.begin(), s.params.end(),
+              [](const SceneParam& a, const SceneParam& b) { return a.name < b.name; });
+    for (const auto& [name, value] : set_) {
+      const auto it = std::find_if(s.params.begin(), s.params.end(),
+                                   [&](const SceneParam& p) { return p.name == name; });
+      if (it == s.params.end()) {
+        std::vector<std::string> names;
+        for (const SceneParam& p : s.params) names.push_back(p.name);
+        const std::string near = closest_name(name, names);
+        const toml::source_position at = t ? t->source().begin : toml::source_position{1, 1};
+        fail_at(int(at.line), int(at.column), "no parameter '" + name + "' to set",
+                near.empty() ? (names.empty() ? std::string("the scene has no [params]")
+                                              : "its parameters: " + join(names))
+                             : "did you mean '" + near + "'?");
+      }
+      if (!std::isfinite(value) || !in_range(*it, value))
+        fail_at(it->line, it->column,
+                "parameter '" + name + "' set to " + format_number(value) + ", outside " +
+                    range_text(*it));
+      it->value = value;
+    }
+    for (const SceneParam& p : s.params) params_[p.name] = p.value;
+  }
+  static bool in_range(const SceneParam& p, double v) {
+    return (!p.min || v >= *p.min) && (!p.max || v <= *p.max);
+  }
+  static std::string range_text(const SceneParam& p) {
+    return "its range [" + (p.min ? format_number(*p.min) : std::string("-inf")) + ", " +
+           (p.max ? format_number(*p.max) : std::string("inf")) + "]";
+  }
+  void check_not_a_param(const toml::key& key, const char* what) const {
+    if (!params_.count(std::string(key.str()))) return;
+    const auto& b = key.source().begin;
+    fail_at(int(b.line), int(b.column),
+            "the " + std::string(what) + " name '" + std::string(key.str()) +
+                "' already names a parameter in [params]");
+  }
+
   // [ifs.NAME]: maps as rows of the paper's a b c d e f (2-D) or 12 numbers m00 m01 m02 tx
   // m10 m11 m12 ty m20 m21 m22 tz (3-D); edges [i, j] (A_i feeds A_j), all pairs if absent.
   void load_systems(const toml::table& ifs, Scene& s) {
     for (const auto& [key, node] : ifs) {
       const std::string name(key.str());
       check_name(key, "system");
+      check_not_a_param(key, "system");
       if (!node.is_table()) fail(node, "[ifs." + name + "] must be a table with 'maps'");
       const toml::table& t = *node.as_table();
       check_keys(t, "ifs." + name, {"maps", "edges"});
@@ -368,6 +441,10 @@ class Loader {
     pos.emplace_back(line, col);
     ExprSource src;
     src.text = text;
+    for (const auto& [name, value] : params_) src.known_names.push_back(name);
+    for (const auto& [name, system] : systems_) src.known_names.push_back(name);
+    if (fields_)
+      for (const auto& [key, node] : *fields_) src.known_names.emplace_back(key.str());
     src.locate = [this, pos](std::size_t offset) {
       const auto& p = pos[std::min(offset, pos.size() - 1)];
       return SourcePos{path_, p.first, p.second};
@@ -403,6 +480,8 @@ class Loader {
     const NameResolver resolver = [&](const std::string& ref,
                                       std::size_t offset) -> std::optional<Value> {
       if (auto sys = systems_.find(ref); sys != systems_.end()) return Value{sys->second, offset};
+      if (auto par = params_.find(ref); par != params_.end())
+        return Value{Field(par->second), offset};
       if (!fields_ || !fields_->get(ref)) return std::nullopt;
       if (std::find(active_.begin(), active_.end(), ref) != active_.end()) {
         std::string cycle;
@@ -647,15 +726,17 @@ class Loader {
   std::map<std::string, Field> done_;
   std::map<std::string, std::shared_ptr<const Rifs>> systems_;
   std::vector<std::string> active_;
+  const ParamValues& set_;
+  std::map<std::string, double> params_;
 };
 
 }  // namespace
 
-Scene parse_scene(const std::string& text, const std::string& path) {
+Scene parse_scene(const std::string& text, const std::string& path, const ParamValues& set) {
   if (text.size() > kMaxSceneBytes)
     throw SceneError({path, 1, 1},
                      "the scene is larger than " + std::to_string(kMaxSceneBytes >> 20) + " MiB");
-  return Loader(text, path).load();
+  return Loader(text, path, set).load();
 }
 
 bool Expectation::holds(double v) const {
@@ -665,7 +746,7 @@ bool Expectation::holds(double v) const {
   return v < value;
 }
 
-Scene load_scene(const std::string& path) {
+Scene load_scene(const std::string& path, const ParamValues& set) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SceneError({path, 0, 0}, "cannot open the scene file", "check the path");
   // Checked before reading: a scene is text a person writes, never this big.
@@ -678,7 +759,19 @@ Scene load_scene(const std::string& path) {
                      "scene files hold fields as expressions, not data");
   std::ostringstream ss;
   ss << in.rdbuf();
-  return parse_scene(ss.str(), path);
+  return parse_scene(ss.str(), path, set);
+}
+
+std::pair<std::string, double> parse_param_assignment(const std::string& text) {
+  const std::size_t eq = text.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw std::invalid_argument("'" + text + "' is not name=value");
+  const std::string name = text.substr(0, eq), number = text.substr(eq + 1);
+  char* end = nullptr;
+  const double v = std::strtod(number.c_str(), &end);
+  if (number.empty() || end != number.c_str() + number.size() || !std::isfinite(v))
+    throw std::invalid_argument("'" + number + "' (for " + name + ") is not a finite number");
+  return {name, v};
 }
 
 }  // namespace asperity

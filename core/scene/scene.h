@@ -112,9 +112,26 @@ struct VolumeSettings {
 
 class Rifs;
 
+// [params]: named numbers that expressions use by name, each a number or a table with an
+// optional range, e.g.
+//   [params]
+//   octaves = 4
+//   amplitude = { value = 0.12, min = 0, max = 0.5 }
+// A value set from outside (--set, the Python module, sweeps) replaces the file's and must
+// lie in the range.
+struct SceneParam {
+  std::string name;
+  double value;       // in effect: the file's, or the one set
+  double file_value;  // as the file gives it
+  std::optional<double> min, max;
+  int line = 0, column = 0;  // where the file declares it
+};
+using ParamValues = std::map<std::string, double>;
+
 struct Scene {
   std::string path, title, description;
   std::map<std::string, std::shared_ptr<const Rifs>> systems;  // [ifs.NAME]
+  std::vector<SceneParam> params;                              // by name
   std::map<std::string, Field> fields;                         // every named field
   std::vector<std::string> field_order;  // sorted by name (TOML tables are unordered)
   std::optional<Field> surface;          // render.field, if the scene has one
@@ -141,9 +158,12 @@ RenderOptions render_options(const Scene& scene, const Field& surface);
 Medium scene_medium(const Scene& scene);
 double volume_step(const Scene& scene);
 
-// Throws SceneError for anything wrong with the file.
-Scene load_scene(const std::string& path);
-Scene parse_scene(const std::string& text, const std::string& path);
+// Throws SceneError for anything wrong with the file, or with the parameter values `set`
+// (a name the scene has not, or a value outside its range).
+Scene load_scene(const std::string& path, const ParamValues& set = {});
+Scene parse_scene(const std::string& text, const std::string& path, const ParamValues& set = {});
+// "name=value" as --set gives it; throws std::invalid_argument naming what is wrong.
+std::pair<std::string, double> parse_param_assignment(const std::string& text);
 
 // Default limits that protect the machine; a scene cannot exceed them.
 inline constexpr int kMaxImageSide = 16384;

@@ -28,11 +28,16 @@ printf '[fields]\nsurface = "sphere(radius = -2)"\n' >"$work/neg.toml"
 printf '[fields\n' >"$work/syntax.toml"
 printf '[fields]\nsurface = "x"\n[plot]\nfields = ["nope"]\n' >"$work/plotfield.toml"
 printf '[fields]\nsurface = "sphere(radius = 1)"\n' >"$work/good.toml"
+printf '[params]\nradius = { value = 1, min = 0.2, max = 1.8 }\n[fields]\nsurface = "sphere(radius = radius)"\n' >"$work/params.toml"
 
 expect negative_radius 2 "neg.toml:2:28: error: sphere: radius must be > 0" "$asperity" plot "$work/neg.toml" -o "$work/out.png"
 expect toml_syntax 2 "syntax.toml:1:8: error" "$asperity" info "$work/syntax.toml"
 expect plot_field 2 "plotfield.toml:4:11: error: no field named 'nope'" "$asperity" plot "$work/plotfield.toml" -o "$work/out.png"
 expect missing_file 2 "cannot open the scene file" "$asperity" info "$work/missing.toml"
+expect set_unknown 2 "params.toml:1:1: error: no parameter 'radus' to set.*|did you mean 'radius'" "$asperity" plot "$work/params.toml" --set radus=1 -o "$work/out.png"
+expect set_range 2 "params.toml:2:1: error: parameter 'radius' set to 3, outside its range \[0.2, 1.8\]" "$asperity" render "$work/params.toml" --set radius=3 -o "$work/out.exr"
+expect set_malformed 2 "--set: 'radius' is not name=value" "$asperity" info "$work/params.toml" --set radius
+expect set_not_a_number 2 "--set: 'big' \(for radius\) is not a finite number" "$asperity" --set radius=big info "$work/params.toml"
 expect bad_flag 2 "" "$asperity" plot "$work/neg.toml" --frobnicate
 expect bad_size 2 "--size" "$asperity" plot "$work/good.toml" --size 0 10 -o "$work/out.png"
 expect unknown_field 2 "no field named .nope." "$asperity" plot "$work/good.toml" --field nope -o "$work/out.png"

@@ -33,6 +33,50 @@ surface = "translate(ball, [0, 1, 0]) + 0 * x"
   EXPECT_EQ(s.render.field, "surface");
 }
 
+// [params]: numbers used by name, replaced from outside within their ranges; a name or a
+// value that does not fit is an error at the parameter's declaration.
+TEST(Scene, ParametersAreUsedByNameAndSetWithinTheirRanges) {
+  const std::string text = R"TOML(
+[params]
+r = { value = 0.5, min = 0.1, max = 2 }
+shift = 1
+
+[fields]
+surface = "sphere(radius = r, center = [shift, 0, 0])"
+)TOML";
+  const Scene s = parse_scene(text, "p.toml");
+  ASSERT_EQ(s.params.size(), 2u);
+  EXPECT_EQ(s.params[0].name, "r");  // by name
+  EXPECT_EQ(s.params[0].value, 0.5);
+  EXPECT_EQ(*s.params[0].max, 2);
+  PointEvaluator ev(compile(*s.surface));
+  EXPECT_NEAR(ev.value({1, 0, 0}), -0.5, 1e-15);
+
+  const Scene set = parse_scene(text, "p.toml", {{"r", 2}, {"shift", -1}});
+  EXPECT_EQ(set.params[0].value, 2);
+  EXPECT_EQ(set.params[0].file_value, 0.5);
+  PointEvaluator moved(compile(*set.surface));
+  EXPECT_NEAR(moved.value({-1, 0, 0}), -2, 1e-15);
+
+  const auto error = [&](const ParamValues& v) {
+    try {
+      parse_scene(text, "p.toml", v);
+    } catch (const SceneError& e) {
+      return std::to_string(e.pos().line) + ": " + e.what();
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error({{"radius", 1}}).find("no parameter 'radius' to set"), std::string::npos);
+  EXPECT_NE(error({{"rr", 1}}).find("did you mean 'r'?"), std::string::npos);
+  const std::string out = error({{"r", 3}});
+  EXPECT_EQ(out.rfind("3: ", 0), 0u) << out;  // at the declaration, line 3
+  EXPECT_NE(out.find("set to 3, outside its range [0.1, 2]"), std::string::npos) << out;
+  EXPECT_EQ(parse_param_assignment("r=0.25"), (std::pair<std::string, double>{"r", 0.25}));
+  EXPECT_THROW(parse_param_assignment("r"), std::invalid_argument);
+  EXPECT_THROW(parse_param_assignment("r=big"), std::invalid_argument);
+  EXPECT_THROW(parse_param_assignment("r=inf"), std::invalid_argument);
+}
+
 // The scene file and the command line name the tracers from one list (a scene could not say
 // "segment" while the command line could).
 TEST(Scene, EveryTracerTheCommandLineKnowsIsAcceptedInAFile) {
@@ -118,6 +162,26 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"multiline_position", "[fields]\nsurface = \"\"\"\nsphere(1)\n  + oops\"\"\"\n", 4,
                  5, "unknown name 'oops'"},
         BadScene{"reserved_name", "[fields]\nsin = \"x\"\nsurface = \"x\"\n", 2, 1, "reserved"},
+        BadScene{"unknown_name_near", "[fields]\nbody = \"x\"\nsurface = \"bdy + 1\"\n", 3, 12,
+                 "did you mean 'body'?"},
+        BadScene{"param_out_of_range",
+                 "[params]\na = { value = 2, min = 0, max = 1 }\n[fields]\nsurface = \"x\"\n", 2,
+                 15, "outside its range [0, 1]"},
+        BadScene{"param_min_above_max",
+                 "[params]\na = { value = 2, min = 3, max = 1 }\n[fields]\nsurface = \"x\"\n", 2, 5,
+                 "min exceeds max"},
+        BadScene{"param_no_value", "[params]\na = { min = 3 }\n[fields]\nsurface = \"x\"\n", 2, 5,
+                 "needs a 'value'"},
+        BadScene{"param_unknown_key",
+                 "[params]\na = { value = 1, maximum = 3 }\n[fields]\nsurface = \"x\"\n", 2, 18,
+                 "unknown key 'maximum'"},
+        BadScene{"param_not_a_number", "[params]\na = \"one\"\n[fields]\nsurface = \"x\"\n", 2, 5,
+                 "'a' must be a number"},
+        BadScene{"param_reserved", "[params]\npi = 3\n[fields]\nsurface = \"x\"\n", 2, 1,
+                 "reserved"},
+        BadScene{"param_clashes_with_field",
+                 "[params]\nr = 1\n[fields]\nr = \"x\"\nsurface = \"r\"\n", 4, 1,
+                 "already names a parameter"},
         BadScene{"ifs_not_contractive",
                  "[ifs.a]\nmaps = [[0.5, 0, 0, 0, 0.5, 0],\n        [1.5, 0, 0, 0, 0.2, "
                  "0]]\n[fields]\nsurface = \"escape(a)\"\n",
