@@ -17,6 +17,7 @@ add_library(asperity SHARED
   eval/float_error.cpp
   eval/slope.cpp
   eval/prune.cpp
+  eval/points.cpp
   eval/summary.cpp
   scene/expr.cpp
   scene/builtins.cpp

@@ -15,6 +15,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev python3
   # meshes: the QEF solver (Eigen), the five mesh formats (Assimp), STL checks in the tests (admesh)
   libeigen3-dev libassimp-dev admesh
+  # the Python module (pybind11; numpy arrays; its tests under pytest)
+  pybind11-dev python3-dev python3-numpy python3-pytest
   # the renderers under comparison
   povray blender python3-openvdb
   # the harness report's screenshot test: headless Chromium

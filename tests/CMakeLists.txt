@@ -78,3 +78,14 @@ endforeach()
 add_test(NAME mesh.formats COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/mesh/formats_test.py
          $<TARGET_FILE:asperity_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/mesh-formats-work)
 set_tests_properties(mesh.formats PROPERTIES TIMEOUT 600 LABELS renderers)
+
+# The Python module under pytest (tests/python): values against the exact evaluator through
+# eval_points, arrays, errors, a render against the CLI's.
+if(ASPERITY_BUILD_PYTHON)
+  add_executable(eval_points python/eval_points.cpp)
+  target_link_libraries(eval_points PRIVATE asperity)
+  add_test(NAME python.module
+    COMMAND ${ASPERITY_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.module PROPERTIES ENVIRONMENT
+    "PYTHONPATH=${PROJECT_BINARY_DIR}/python;ASPERITY=$<TARGET_FILE:asperity_cli>;ASPERITY_EVAL_POINTS=$<TARGET_FILE:eval_points>;ASPERITY_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()
