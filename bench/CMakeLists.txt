@@ -2,6 +2,7 @@ find_package(benchmark REQUIRED)
 
 add_executable(eval_bench eval_bench.cpp)
 target_link_libraries(eval_bench PRIVATE asperity benchmark::benchmark)
+target_compile_definitions(eval_bench PRIVATE ASPERITY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The proof behind kNoiseLipschitz (seconds to minutes; run by hand, its output cited there).
 add_executable(noise_lipschitz_proof noise_lipschitz_proof.cpp)

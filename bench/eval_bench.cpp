@@ -8,9 +8,11 @@
 #include <random>
 
 #include "asperity/eval/evaluator.h"
+#include "asperity/eval/points.h"
 #include "asperity/field/shapes.h"
 #include "asperity/noise/fbm.h"
 #include "asperity/noise/noise_batch.h"
+#include "asperity/scene/scene.h"
 
 namespace {
 
@@ -91,7 +93,39 @@ void BM_NoiseKernel(benchmark::State& state) {
   state.SetLabel(kernel.name);
 }
 
+// 10⁶ points of the hypertexture scene's surface, as the Python module's bench
+// (bench/python_bench.py) evaluates them from numpy: arg 0 = the batch evaluator alone on
+// structure-of-arrays floats, one thread; arg 1 = float_values (what Field.values(...,
+// exact=False) calls) on rows of doubles, on every core; arg 2 = exact_values likewise.
+void BM_MillionPoints(benchmark::State& state) {
+  const Scene scene = load_scene(ASPERITY_SOURCE_DIR "/scenes/hypertexture-sphere.toml");
+  const Tape tape = compile(*scene.surface);
+  constexpr std::size_t n = 1000000;
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-1.6, 1.6);
+  std::vector<double> rows(3 * n);
+  for (double& v : rows) v = u(rng);
+  std::vector<float> x(n), y(n), z(n), out(n);
+  std::vector<double> exact(n);
+  for (std::size_t i = 0; i < n; ++i)
+    x[i] = float(rows[3 * i]), y[i] = float(rows[3 * i + 1]), z[i] = float(rows[3 * i + 2]);
+  BatchEvaluator batch(tape);
+  for (auto _ : state) {
+    switch (state.range(0)) {
+      case 0: batch.values(x.data(), y.data(), z.data(), out.data(), n); break;
+      case 1: float_values(tape, rows.data(), n, out.data()); break;
+      default: exact_values(tape, rows.data(), n, exact.data()); break;
+    }
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * n);
+  state.SetLabel(state.range(0) == 0   ? "batch, 1 thread"
+                 : state.range(0) == 1 ? "float_values, all cores"
+                                       : "exact_values, all cores");
+}
+
 BENCHMARK(BM_NoiseKernel)->DenseRange(0, 2);
+BENCHMARK(BM_MillionPoints)->DenseRange(0, 2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Exact)->DenseRange(0, 3);
 BENCHMARK(BM_Batch)->DenseRange(0, 3);
 BENCHMARK(BM_Interval)->DenseRange(0, 3);
