@@ -68,7 +68,18 @@ class Scene:
     def params(self) -> dict[str, Param]: ...
     @property
     def bounds(self) -> Tuple[Vec3, Vec3]: ...
+    @property
+    def camera(self) -> dict:
+        """eye, look_at, up, fov_degrees, orthographic, ortho_width, and matrix (4x4
+        camera-to-world, looking along -Z, +Y up); asperity's world is y-up."""
+    @property
+    def light(self) -> dict:
+        """directional, direction, position, intensity, ambient, shadows."""
+    @property
+    def color(self) -> Vec3: ...
     def field(self, name: str) -> Field: ...
+    def mesh(self, field: Optional[str] = None, cell: Optional[float] = None) -> dict:
+        """positions, normals (n, 3), triangles (m, 3), corner_normals (m, 3, 3), cell."""
     def render(
         self,
         field: Optional[str] = None,

@@ -21,6 +21,7 @@
 #include "asperity/mesh/dual_contour.h"
 #include "asperity/mesh_formats/mesh_writer.h"
 #include "asperity/povray/pov_writer.h"
+#include "asperity/render/camera.h"
 #include "asperity/render/renderer.h"
 #include "asperity/scene/scene.h"
 #include "asperity/util/files.h"
@@ -46,8 +47,8 @@ struct PyField {
 std::vector<py::ssize_t> leading_shape(const Points& a, const char* what) {
   if (a.ndim() < 1 || a.shape(a.ndim() - 1) != 3)
     throw py::value_error(std::string(what) + " must be an array of shape (..., 3), got " +
-                          std::string(py::str(py::tuple(py::cast(std::vector<py::ssize_t>(
-                              a.shape(), a.shape() + a.ndim()))))));
+                          std::string(py::str(py::tuple(py::cast(
+                              std::vector<py::ssize_t>(a.shape(), a.shape() + a.ndim()))))));
   return {a.shape(), a.shape() + a.ndim() - 1};
 }
 
@@ -73,7 +74,7 @@ std::shared_ptr<Scene> load(const std::string& path, const ParamValues& params) 
 }
 
 std::shared_ptr<Scene> parse(const std::string& text, const std::string& path,
-                                   const ParamValues& params) {
+                             const ParamValues& params) {
   py::gil_scoped_release unlocked;
   return std::make_shared<Scene>(parse_scene(text, path, params));
 }
@@ -122,7 +123,8 @@ py::dict image_arrays(const Image& image) {
 }
 
 py::dict render_scene(const std::shared_ptr<Scene>& s, const std::optional<std::string>& field,
-                      std::optional<std::pair<int, int>> size, const std::optional<std::string>& tracer,
+                      std::optional<std::pair<int, int>> size,
+                      const std::optional<std::string>& tracer,
                       const std::optional<std::string>& aov, std::optional<int> spp) {
   const Field& f = s->fields.at(surface_name(*s, field));
   RenderOptions o = render_options(*s, f);
@@ -152,10 +154,10 @@ py::dict render_scene(const std::shared_ptr<Scene>& s, const std::optional<std::
     r = render(f, s->view(), o);
   }
   py::dict d = image_arrays(r.image);
-  d["stats"] = py::dict(py::arg("seconds") = r.stats.seconds, py::arg("rays") = r.stats.rays,
-                        py::arg("hits") = r.stats.hits,
-                        py::arg("evaluations") = r.stats.evaluations,
-                        py::arg("tracer") = std::string(tracer_name(o.tracer.kind)));
+  d["stats"] =
+      py::dict(py::arg("seconds") = r.stats.seconds, py::arg("rays") = r.stats.rays,
+               py::arg("hits") = r.stats.hits, py::arg("evaluations") = r.stats.evaluations,
+               py::arg("tracer") = std::string(tracer_name(o.tracer.kind)));
   return d;
 }
 
@@ -316,10 +318,10 @@ PYBIND11_MODULE(asperity, m) {
           [](const Scene& s) {
             py::dict d;
             for (const SceneParam& p : s.params)
-              d[py::str(p.name)] = py::dict(
-                  py::arg("value") = p.value, py::arg("file_value") = p.file_value,
-                  py::arg("min") = p.min ? py::cast(*p.min) : py::none(),
-                  py::arg("max") = p.max ? py::cast(*p.max) : py::none());
+              d[py::str(p.name)] =
+                  py::dict(py::arg("value") = p.value, py::arg("file_value") = p.file_value,
+                           py::arg("min") = p.min ? py::cast(*p.min) : py::none(),
+                           py::arg("max") = p.max ? py::cast(*p.max) : py::none());
             return d;
           },
           "its [params]: name -> {value, file_value, min, max} (None where unbounded)")
@@ -332,11 +334,12 @@ PYBIND11_MODULE(asperity, m) {
           "((xmin, ymin, zmin), (xmax, ymax, zmax))")
       .def(
           "field",
-          [](const std::shared_ptr<Scene>& s, const std::string& name) { return field_of(s, name); },
+          [](const std::shared_ptr<Scene>& s, const std::string& name) {
+            return field_of(s, name);
+          },
           py::arg("name"), "The named field (raises KeyError for a name the scene has not).")
       .def("render", &render_scene, py::arg("field") = py::none(), py::arg("size") = py::none(),
-           py::arg("tracer") = py::none(), py::arg("aov") = py::none(),
-           py::arg("spp") = py::none(),
+           py::arg("tracer") = py::none(), py::arg("aov") = py::none(), py::arg("spp") = py::none(),
            "Render with asperity's tracer (default: the scene's [render] settings).\n"
            "Returns a dict of float32 arrays: rgba (h, w, 4; the RGB of `aov`, default shaded),\n"
            "normal (h, w, 3), depth (h, w; ray distance, 0 where nothing is hit), evals and\n"
@@ -406,6 +409,86 @@ PYBIND11_MODULE(asperity, m) {
           },
           py::arg("path"), py::arg("field") = py::none(), py::arg("cell") = py::none(),
           "Write the surface as a dual-contouring mesh (.ply, .obj, .stl, .glb or .3mf).")
+      .def_property_readonly(
+          "camera",
+          [](const Scene& s) {
+            const Camera& c = s.camera;
+            // The renderer's camera frame (render/camera.h): right, up and backward as
+            // columns, the eye as translation: a camera-to-world matrix in the convention of
+            // Blender's cameras (looking along −Z, +Y up).
+            const auto [forward, right, up] = camera_frame(c);
+            const std::array<std::array<double, 4>, 4> matrix{{{right.x, up.x, -forward.x, c.eye.x},
+                                                               {right.y, up.y, -forward.y, c.eye.y},
+                                                               {right.z, up.z, -forward.z, c.eye.z},
+                                                               {0, 0, 0, 1}}};
+            return py::dict(py::arg("eye") = std::array{c.eye.x, c.eye.y, c.eye.z},
+                            py::arg("look_at") = std::array{c.look_at.x, c.look_at.y, c.look_at.z},
+                            py::arg("up") = std::array{c.up.x, c.up.y, c.up.z},
+                            py::arg("fov_degrees") = c.fov_degrees,
+                            py::arg("orthographic") = c.orthographic,
+                            py::arg("ortho_width") = c.ortho_width, py::arg("matrix") = matrix);
+          },
+          "eye, look_at, up, fov_degrees (full horizontal), orthographic, ortho_width, and matrix\n"
+          "(4x4 camera-to-world, looking along -Z with +Y up). asperity's world is y-up.")
+      .def_property_readonly(
+          "light",
+          [](const Scene& s) {
+            const Light& l = s.light;
+            return py::dict(
+                py::arg("directional") = l.directional,
+                py::arg("direction") = std::array{l.direction.x, l.direction.y, l.direction.z},
+                py::arg("position") = std::array{l.position.x, l.position.y, l.position.z},
+                py::arg("intensity") = l.intensity, py::arg("ambient") = l.ambient,
+                py::arg("shadows") = l.shadows);
+          },
+          "directional, direction (of travel), position, intensity, ambient, shadows")
+      .def_property_readonly(
+          "color",
+          [](const Scene& s) {
+            const Vec3 c = s.material.color;
+            return std::array{c.x, c.y, c.z};
+          },
+          "the material's reflectance (r, g, b)")
+      .def(
+          "mesh",
+          [](const std::shared_ptr<Scene>& s, const std::optional<std::string>& field,
+             std::optional<double> cell) {
+            const Field& f = s->fields.at(surface_name(*s, field));
+            MeshOptions o;
+            o.cell = cell ? *cell : default_mesh_cell(f, s->bounds);
+            if (!(o.cell > 0)) throw py::value_error("cell must be > 0");
+            Mesh mesh;
+            {
+              py::gil_scoped_release unlocked;
+              mesh = mesh_field(f, s->bounds, o);
+            }
+            const py::ssize_t n = py::ssize_t(mesh.positions.size()),
+                              m = py::ssize_t(mesh.triangles.size());
+            py::array_t<double> positions({n, py::ssize_t(3)}), normals({n, py::ssize_t(3)}),
+                corners({m, py::ssize_t(3), py::ssize_t(3)});
+            py::array_t<std::uint32_t> triangles({m, py::ssize_t(3)});
+            double *p = positions.mutable_data(), *q = normals.mutable_data(),
+                   *c = corners.mutable_data();
+            for (py::ssize_t i = 0; i < n; ++i)
+              for (int k = 0; k < 3; ++k)
+                p[3 * i + k] = mesh.positions[i][k], q[3 * i + k] = mesh.normals[i][k];
+            std::uint32_t* t = triangles.mutable_data();
+            for (py::ssize_t i = 0; i < m; ++i)
+              for (int j = 0; j < 3; ++j) {
+                t[3 * i + j] = mesh.triangles[i][j];
+                for (int k = 0; k < 3; ++k)
+                  c[9 * i + 3 * j + k] = mesh.corner_normals.empty()
+                                             ? mesh.normals[mesh.triangles[i][j]][k]
+                                             : mesh.corner_normals[i][j][k];
+              }
+            return py::dict(py::arg("positions") = positions, py::arg("normals") = normals,
+                            py::arg("triangles") = triangles, py::arg("corner_normals") = corners,
+                            py::arg("cell") = o.cell);
+          },
+          py::arg("field") = py::none(), py::arg("cell") = py::none(),
+          "The surface as a dual-contouring mesh in memory: positions and normals (n, 3),\n"
+          "triangles (m, 3; counter-clockwise from outside), corner_normals (m, 3, 3; the\n"
+          "exact gradient, each side's own at sharp edges), and the cell size used.")
       .def("__repr__", [](const Scene& s) { return "<asperity.Scene " + s.path + ">"; });
 
   m.def(

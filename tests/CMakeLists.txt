@@ -89,3 +89,14 @@ if(ASPERITY_BUILD_PYTHON)
   set_tests_properties(python.module PROPERTIES ENVIRONMENT
     "PYTHONPATH=${PROJECT_BINARY_DIR}/python;ASPERITY=$<TARGET_FILE:asperity_cli>;ASPERITY_EVAL_POINTS=$<TARGET_FILE:eval_points>;ASPERITY_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endif()
+
+# The Blender add-on in the real Blender, headless (tests/blender/addon_test.py).
+if(ASPERITY_BUILD_PYTHON)
+  add_test(NAME blender.addon
+    COMMAND blender -b --factory-startup --python-exit-code 1
+            --python ${CMAKE_CURRENT_SOURCE_DIR}/blender/addon_test.py
+            -- ${ASPERITY_ADDON_ZIP} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/blender-addon-work)
+  set_tests_properties(blender.addon PROPERTIES
+    ENVIRONMENT "BLENDER_USER_SCRIPTS=${CMAKE_CURRENT_BINARY_DIR}/blender-addon-work/scripts;BLENDER_USER_CONFIG=${CMAKE_CURRENT_BINARY_DIR}/blender-addon-work/config"
+    TIMEOUT 600)
+endif()

@@ -6,11 +6,18 @@
 
 namespace asperity {
 
+CameraFrame camera_frame(const Camera& c) {
+  CameraFrame f;
+  f.forward = normalize(c.look_at - c.eye);
+  f.right = normalize(cross(f.forward, c.up));  // right-handed: forward × up points right
+  f.up = cross(f.right, f.forward);
+  return f;
+}
+
 PinholeCamera::PinholeCamera(const Camera& c, int width, int height)
     : c_(c), width_(width), height_(height) {
-  forward_ = normalize(c.look_at - c.eye);
-  right_ = normalize(cross(forward_, c.up));  // right-handed: forward × up points right
-  up_ = cross(right_, forward_);
+  const CameraFrame f = camera_frame(c);
+  forward_ = f.forward, right_ = f.right, up_ = f.up;
   tan_half_ = std::tan(c.fov_degrees * std::numbers::pi / 360);
 }
 

@@ -13,6 +13,13 @@ struct Ray {
   Vec3 at(double t) const { return origin + dir * t; }
 };
 
+// The camera's orthonormal frame: forward towards look_at, right = forward × up (so the
+// frame is right-handed), and up re-orthogonalised.
+struct CameraFrame {
+  Vec3 forward, right, up;
+};
+CameraFrame camera_frame(const Camera& c);
+
 class PinholeCamera {
  public:
   PinholeCamera(const Camera& c, int width, int height);

@@ -10,6 +10,12 @@ cmake --install "$build" --prefix "$work/prefix" >/dev/null
 test -x "$work/prefix/bin/asperity"
 test -f "$work/prefix/include/asperity/field/field.h"
 "$work/prefix/bin/asperity" --help >/dev/null
+# The Python module, from the installed tree alone (its RPATH finds the installed libraries).
+module=$(find "$work/prefix" -name 'asperity.cpython-*.so' | head -1)
+test -n "$module"
+test -f "$work/prefix/share/asperity/asperity_blender.zip"
+(cd "$work" && PYTHONPATH=$(dirname "$module") /usr/bin/python3 -c \
+  "import asperity; assert asperity.parse('[fields]\nsurface = \"sphere(radius = 1)\"\n').field('surface').values([0.0, 0.0, 0.0]) == -1")
 cmake -S "$consumer" -B "$work/consumer" -G Ninja -DCMAKE_PREFIX_PATH="$work/prefix" >/dev/null
 cmake --build "$work/consumer" >/dev/null
 "$work/consumer/consumer"
