@@ -413,20 +413,12 @@ PYBIND11_MODULE(asperity, m) {
           "camera",
           [](const Scene& s) {
             const Camera& c = s.camera;
-            // The renderer's camera frame (render/camera.h): right, up and backward as
-            // columns, the eye as translation: a camera-to-world matrix in the convention of
-            // Blender's cameras (looking along −Z, +Y up).
-            const auto [forward, right, up] = camera_frame(c);
-            const std::array<std::array<double, 4>, 4> matrix{{{right.x, up.x, -forward.x, c.eye.x},
-                                                               {right.y, up.y, -forward.y, c.eye.y},
-                                                               {right.z, up.z, -forward.z, c.eye.z},
-                                                               {0, 0, 0, 1}}};
-            return py::dict(py::arg("eye") = std::array{c.eye.x, c.eye.y, c.eye.z},
-                            py::arg("look_at") = std::array{c.look_at.x, c.look_at.y, c.look_at.z},
-                            py::arg("up") = std::array{c.up.x, c.up.y, c.up.z},
-                            py::arg("fov_degrees") = c.fov_degrees,
-                            py::arg("orthographic") = c.orthographic,
-                            py::arg("ortho_width") = c.ortho_width, py::arg("matrix") = matrix);
+            return py::dict(
+                py::arg("eye") = std::array{c.eye.x, c.eye.y, c.eye.z},
+                py::arg("look_at") = std::array{c.look_at.x, c.look_at.y, c.look_at.z},
+                py::arg("up") = std::array{c.up.x, c.up.y, c.up.z},
+                py::arg("fov_degrees") = c.fov_degrees, py::arg("orthographic") = c.orthographic,
+                py::arg("ortho_width") = c.ortho_width, py::arg("matrix") = camera_to_world(c));
           },
           "eye, look_at, up, fov_degrees (full horizontal), orthographic, ortho_width, and matrix\n"
           "(4x4 camera-to-world, looking along -Z with +Y up). asperity's world is y-up.")

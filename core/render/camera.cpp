@@ -14,6 +14,14 @@ CameraFrame camera_frame(const Camera& c) {
   return f;
 }
 
+std::array<std::array<double, 4>, 4> camera_to_world(const Camera& c) {
+  const CameraFrame f = camera_frame(c);
+  return {{{f.right.x, f.up.x, -f.forward.x, c.eye.x},
+           {f.right.y, f.up.y, -f.forward.y, c.eye.y},
+           {f.right.z, f.up.z, -f.forward.z, c.eye.z},
+           {0, 0, 0, 1}}};
+}
+
 PinholeCamera::PinholeCamera(const Camera& c, int width, int height)
     : c_(c), width_(width), height_(height) {
   const CameraFrame f = camera_frame(c);

@@ -3,6 +3,8 @@
 // at the top left. The same primary rays are what the exporters reproduce.
 #pragma once
 
+#include <array>
+
 #include "asperity/math/vec.h"
 #include "asperity/render/view.h"
 
@@ -19,6 +21,9 @@ struct CameraFrame {
   Vec3 forward, right, up;
 };
 CameraFrame camera_frame(const Camera& c);
+// The camera-to-world matrix (rows; right, up, backward as columns, the eye as translation)
+// of a camera looking along its −Z with +Y up, as Blender's and OpenGL's cameras do.
+std::array<std::array<double, 4>, 4> camera_to_world(const Camera& c);
 
 class PinholeCamera {
  public:

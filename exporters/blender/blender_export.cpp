@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <optional>
 
+#include "asperity/render/camera.h"
 #include "asperity/util/files.h"
 #include "asperity/util/process.h"
 #include "blender/render_script.h"  // generated
@@ -82,7 +83,9 @@ BlenderExport export_blender(const Scene& scene, const std::string& field_name,
         {"up", vec(c.up)},
         {"fov_degrees", c.fov_degrees},
         {"orthographic", c.orthographic},
-        {"ortho_width", c.ortho_width}}},
+        {"ortho_width", c.ortho_width},
+        // asperity's primary rays' frame (render/camera.h), as Blender's camera matrix.
+        {"matrix", camera_to_world(c)}}},
       {"light",
        {{"directional", l.directional},
         {"direction", vec(l.direction)},

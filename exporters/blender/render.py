@@ -219,10 +219,6 @@ else:
 
 # ---- the camera: asperity's primary rays ------------------------------------------------------
 cam = params["camera"]
-eye = mathutils.Vector(cam["eye"])
-forward = (mathutils.Vector(cam["look_at"]) - eye).normalized()
-right = forward.cross(mathutils.Vector(cam["up"])).normalized()
-up = right.cross(forward)
 camera_data = bpy.data.cameras.new("asperity_camera")
 camera_data.sensor_fit = "HORIZONTAL"
 if cam["orthographic"]:
@@ -234,11 +230,7 @@ camera_data.shift_x = camera_data.shift_y = 0.0
 camera_data.clip_start = 1e-3
 camera_data.clip_end = 1e5
 camera = bpy.data.objects.new("asperity_camera", camera_data)
-camera.matrix_world = mathutils.Matrix((
-    (right.x, up.x, -forward.x, eye.x),
-    (right.y, up.y, -forward.y, eye.y),
-    (right.z, up.z, -forward.z, eye.z),
-    (0, 0, 0, 1)))
+camera.matrix_world = mathutils.Matrix(cam["matrix"])  # asperity's camera frame
 scene.collection.objects.link(camera)
 scene.camera = camera
 

@@ -65,6 +65,13 @@ check(len(obj.data.vertices) > 2000, f"it has {len(obj.data.vertices)} vertices"
 extent = world_extent(obj)
 check(all(1.7 < e < 2.6 for e in extent), f"its extent is the bumpy unit sphere's: {extent}")
 check(obj.data.has_custom_normals, "it carries the field's normals as custom split normals")
+# Its amplitude (a [params] entry) to 0 and applied: the bumps go, the unit sphere is left.
+amplitude = [p for p in obj.asperity.params if p.name == "amplitude"]
+check(len(amplitude) == 1 and abs(amplitude[0].value - 0.12) < 1e-6, "the sidebar holds the scene's amplitude")
+amplitude[0].value = 0.0
+bpy.ops.object.asperity_apply()
+smooth = world_extent(bpy.context.object)
+check(all(abs(e - 2.0) < 0.02 for e in smooth), f"with amplitude 0 it is the unit sphere: {smooth}")
 
 # ---- a parameter changed and applied -------------------------------------------------------------
 scene_path = os.path.join(work, "ball.toml")
