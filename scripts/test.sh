@@ -16,7 +16,10 @@ ctest --test-dir "$build" --output-on-failure -j "$(nproc)" --timeout 600
 
 if [ "${ASPERITY_SKIP_SANITIZERS:-0}" != 1 ]; then
   san="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+  # No Python module here: an instrumented extension cannot load into an uninstrumented
+  # python3 or Blender (ASan's runtime must come first); the first pass tests it.
   cmake -S . -B "$build-sanitizers" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DASPERITY_BUILD_BENCH=OFF \
+    -DASPERITY_BUILD_PYTHON=OFF \
     -DCMAKE_CXX_FLAGS="$san" -DCMAKE_EXE_LINKER_FLAGS="$san" -DCMAKE_SHARED_LINKER_FLAGS="$san"
   cmake --build "$build-sanitizers"
   # The renderer comparisons repeat the same asperity code at larger sizes (and the install

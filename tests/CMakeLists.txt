@@ -48,8 +48,12 @@ foreach(case render-int povray-int povray-term povray-kill blender-int)
   set_tests_properties(cli.interrupt.${case} PROPERTIES TIMEOUT 300 LABELS renderers)
 endforeach()
 # cmake --install gives a package that find_package(asperity) finds and links.
+# (and, with the Python module built, that the installed module imports).
+if(ASPERITY_BUILD_PYTHON)
+  set(_installed_python ${ASPERITY_PYTHON_EXECUTABLE})
+endif()
 add_test(NAME install.find_package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh
-         ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer)
+         ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer ${_installed_python})
 set_tests_properties(install.find_package PROPERTIES TIMEOUT 300)
 
 # Real folders (tests/cli/real_folders_test.py): every command that starts POV-Ray or Blender

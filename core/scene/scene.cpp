@@ -290,7 +290,10 @@ class Loader {
       }
     std::sort(s.params.begin(), s.params.end(),
               [](const SceneParam& a, const SceneParam& b) { return a.name < b.name; });
-    for (const auto& [name, value] : set_) {
+    for (const auto& assignment : set_) {
+      // (not a structured binding: clang 14 cannot capture those in lambdas)
+      const std::string& name = assignment.first;
+      const double value = assignment.second;
       const auto it = std::find_if(s.params.begin(), s.params.end(),
                                    [&](const SceneParam& p) { return p.name == name; });
       if (it == s.params.end()) {
