@@ -385,8 +385,8 @@ std::string export_pov_scene(const Scene& scene, const std::string& surface_name
     // that wall only after crossing the surface in a neighbouring box, so it is never seen.
     RegionSplitOptions split_options;
     if (o.regions > 1) split_options.max_regions = std::size_t(o.regions);
-    const std::vector<PrunedRegion> regions =
-        surface_regions(compile_ssa(surface), scene.bounds, split_options);
+    const Tape ssa = compile_ssa(surface);
+    const std::vector<PrunedRegion> regions = surface_regions(ssa, scene.bounds, split_options);
     PovFunctionWriter functions;
     std::vector<Field> fields;
     std::size_t unbounded = 0;
@@ -406,14 +406,13 @@ std::string export_pov_scene(const Scene& scene, const std::string& surface_name
       fields.push_back(tape_field(r.ssa));
       functions.count(fields.back());
     }
-    const std::size_t full_length = compile_ssa(surface).code.size();
     for (std::size_t i = 0; i < regions.size(); ++i) {
       functions.name(fields[i], "F_region" + std::to_string(i));
       const PrunedRegion& r = regions[i];
       const bool proved = std::isfinite(r.lipschitz);
       char note[200];
       std::snprintf(note, sizeof note, "  // region %zu: %zu of %zu tape instructions; %s %.6g\n",
-                    i, r.ssa.code.size(), full_length,
+                    i, r.ssa.code.size(), ssa.code.size(),
                     proved ? "bound proved here" : "no bound proved here: the given max_gradient",
                     proved ? r.lipschitz : o.max_gradient);
       pieces.push_back(

@@ -266,15 +266,19 @@ class IMPORT_SCENE_OT_asperity(bpy.types.Operator, ImportHelper):
         return {"FINISHED"}
 
 
-class OBJECT_OT_asperity_apply(bpy.types.Operator):
-    """Re-evaluate the field with these settings and replace the object"""
-    bl_idname = "object.asperity_apply"
-    bl_label = "Apply"
-    bl_options = {"REGISTER", "UNDO"}
+class OnAsperityObject:
+    """Available when the active object came from an asperity scene."""
 
     @classmethod
     def poll(cls, context):
         return context.object is not None and context.object.asperity.path != ""
+
+
+class OBJECT_OT_asperity_apply(OnAsperityObject, bpy.types.Operator):
+    """Re-evaluate the field with these settings and replace the object"""
+    bl_idname = "object.asperity_apply"
+    bl_label = "Apply"
+    bl_options = {"REGISTER", "UNDO"}
 
     def execute(self, context):
         old = context.object
@@ -292,15 +296,11 @@ class OBJECT_OT_asperity_apply(bpy.types.Operator):
         return {"FINISHED"}
 
 
-class OBJECT_OT_asperity_view(bpy.types.Operator):
+class OBJECT_OT_asperity_view(OnAsperityObject, bpy.types.Operator):
     """Add the scene's camera and light"""
     bl_idname = "object.asperity_view"
     bl_label = "Camera and light"
     bl_options = {"REGISTER", "UNDO"}
-
-    @classmethod
-    def poll(cls, context):
-        return context.object is not None and context.object.asperity.path != ""
 
     def execute(self, context):
         try:
@@ -311,15 +311,11 @@ class OBJECT_OT_asperity_view(bpy.types.Operator):
         return {"FINISHED"}
 
 
-class VIEW3D_PT_asperity(bpy.types.Panel):
+class VIEW3D_PT_asperity(OnAsperityObject, bpy.types.Panel):
     bl_label = "asperity"
     bl_space_type = "VIEW_3D"
     bl_region_type = "UI"
     bl_category = "asperity"
-
-    @classmethod
-    def poll(cls, context):
-        return context.object is not None and context.object.asperity.path != ""
 
     def draw(self, context):
         settings = context.object.asperity
