@@ -1,6 +1,7 @@
 #include "asperity/scene/scene.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -47,10 +48,11 @@ class Loader {
     s.path = path_;
     check_keys(root_, "",
                {"title", "description", "params", "ifs", "fields", "render", "camera", "light",
-                "material", "bounds", "plot", "expect", "harness", "volume"});
+                "material", "bounds", "plot", "expect", "harness", "volume", "sweep"});
     s.title = get_line(root_, "title");
     s.description = get_string(root_, "description", "");
     load_params(table(root_, "params"), s);
+    if (auto* t = table(root_, "sweep")) load_sweep(*t, s);
     if (auto* t = table(root_, "ifs")) load_systems(*t, s);
     load_fields(s);
     if (auto* t = table(root_, "bounds")) load_bounds(*t, s.bounds);
@@ -313,6 +315,78 @@ class Loader {
       it->value = value;
     }
     for (const SceneParam& p : s.params) params_[p.name] = p.value;
+  }
+  // [sweep]: name = [values] or { from, to, steps } (frames for t), and zip; names that
+  // --set fixed are left out.
+  void load_sweep(const toml::table& t, Scene& s) {
+    SceneSweep sweep;
+    sweep.line = int(t.source().begin.line), sweep.column = int(t.source().begin.column);
+    sweep.zip = get_bool(t, "zip", false);
+    std::size_t product = 1;
+    std::optional<std::size_t> zip_length;
+    for (const auto& [key, node] : t) {
+      const std::string name(key.str());
+      if (name == "zip") continue;
+      const auto& b = key.source().begin;
+      const auto param = std::find_if(s.params.begin(), s.params.end(),
+                                      [&](const SceneParam& p) { return p.name == name; });
+      if (param == s.params.end()) {
+        std::vector<std::string> names;
+        for (const SceneParam& p : s.params) names.push_back(p.name);
+        const std::string near = closest_name(name, names);
+        fail_at(int(b.line), int(b.column), "the sweep's '" + name + "' is not a parameter",
+                near.empty() ? "declare it in [params] (" + name + " = 0), or sweep zip and " +
+                                   (names.empty() ? std::string("parameters") : join(names))
+                             : "did you mean '" + near + "'?");
+      }
+      std::vector<double> values;
+      if (const toml::array* list = node.as_array()) {
+        if (list->empty()) fail(node, "the sweep's '" + name + "' lists no values");
+        for (const toml::node& v : *list) values.push_back(number_of(v, name.c_str()));
+      } else if (const toml::table* range = node.as_table()) {
+        const bool time = name == "t";
+        check_keys(*range, "sweep." + name,
+                   time ? std::initializer_list<const char*>{"from", "to", "steps", "frames"}
+                        : std::initializer_list<const char*>{"from", "to", "steps"});
+        for (const char* k : {"from", "to"})
+          if (!range->get(k)) fail(node, "the sweep's '" + name + "' needs '" + k + "'");
+        const char* count_key = range->get("frames") ? "frames" : "steps";
+        if (range->get("frames") && range->get("steps"))
+          fail(node, "the sweep's '" + name + "' has both 'steps' and 'frames'",
+               "they mean the same: the number of values, both ends included");
+        if (!range->get(count_key))
+          fail(node, "the sweep's '" + name + "' needs '" + count_key + "'",
+               "the number of values from 'from' to 'to', both ends included");
+        const double from = number_of(*range->get("from"), "from"),
+                     to = number_of(*range->get("to"), "to");
+        const int n = get_int(*range, count_key, 0, 1, int(kMaxSweepPoints));
+        for (int i = 0; i < n; ++i)
+          values.push_back(n == 1 ? from : i == n - 1 ? to : from + (to - from) * i / (n - 1));
+      } else {
+        fail(node, "the sweep's '" + name + "' must be a list of numbers or a table",
+             name + " = [1, 2, 3], or " + name + " = { from = 0, to = 1, steps = 5 }");
+      }
+      for (double v : values)
+        if (!in_range(*param, v))
+          fail(node, "the sweep's '" + name + "' reaches " + format_number(v) + ", outside " +
+                         range_text(*param));
+      if (set_.count(name)) continue;  // fixed from outside
+      if (sweep.zip && zip_length && *zip_length != values.size())
+        fail(node, "zipped sweep lists must have equal lengths: '" + name + "' has " +
+                       std::to_string(values.size()) + ", '" + sweep.names.front() + "' " +
+                       std::to_string(*zip_length));
+      zip_length = values.size();
+      product *= values.size();
+      if (!sweep.zip && product > kMaxSweepPoints)
+        fail(node, "the sweep has more than " + std::to_string(kMaxSweepPoints) + " points");
+      sweep.names.push_back(name);
+      sweep.values.push_back(std::move(values));
+    }
+    if (t.size() == (t.get("zip") ? 1u : 0u))
+      fail_at(sweep.line, sweep.column, "the sweep names no parameter",
+              "e.g. octaves = [1, 2, 3] under [sweep]");
+    if (sweep.names.empty()) return;  // every swept parameter was set from outside
+    s.sweep = std::move(sweep);
   }
   static bool in_range(const SceneParam& p, double v) {
     return (!p.min || v >= *p.min) && (!p.max || v <= *p.max);
@@ -775,6 +849,45 @@ std::pair<std::string, double> parse_param_assignment(const std::string& text) {
   if (number.empty() || end != number.c_str() + number.size() || !std::isfinite(v))
     throw std::invalid_argument("'" + number + "' (for " + name + ") is not a finite number");
   return {name, v};
+}
+
+std::string exact_number_text(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);  // shortest round trip
+  return std::string(buf, r.ptr);
+}
+
+std::string sweep_point_label(const std::vector<std::string>& names, const ParamValues& point) {
+  std::string label;
+  for (const std::string& n : names)
+    label += (label.empty() ? "" : ",") + n + "=" + exact_number_text(point.at(n));
+  return label;
+}
+
+std::vector<ParamValues> SceneSweep::points() const {
+  std::vector<ParamValues> out;
+  if (names.empty()) return out;
+  if (zip) {
+    for (std::size_t i = 0; i < values.front().size(); ++i) {
+      ParamValues p;
+      for (std::size_t k = 0; k < names.size(); ++k) p[names[k]] = values[k][i];
+      out.push_back(std::move(p));
+    }
+    return out;
+  }
+  std::vector<std::size_t> index(names.size(), 0);  // an odometer, the last name fastest
+  for (;;) {
+    ParamValues p;
+    for (std::size_t k = 0; k < names.size(); ++k) p[names[k]] = values[k][index[k]];
+    out.push_back(std::move(p));
+    std::size_t k = names.size();
+    while (k > 0 && ++index[k - 1] == values[k - 1].size()) index[--k] = 0;
+    if (k == 0) return out;
+  }
+}
+
+bool SceneSweep::animation() const {
+  return std::find(names.begin(), names.end(), "t") != names.end();
 }
 
 }  // namespace asperity

@@ -128,11 +128,38 @@ struct SceneParam {
 };
 using ParamValues = std::map<std::string, double>;
 
+// [sweep]: the parameter values the harness runs the scene at, each point a scene instance:
+//   [sweep]
+//   octaves = [1, 2, 3, 4]                          # listed values
+//   amplitude = { from = 0, to = 0.2, steps = 5 }   # evenly spaced, both ends included
+//   t = { from = 0, to = 1, frames = 24 }           # time: an animation, shown as a video
+//   zip = true                                      # the lists taken side by side, not
+//                                                   # their product (equal lengths)
+// Every key but zip names a parameter of [params]; its values must lie in its range. A
+// parameter set from outside (--set) is fixed: the sweep leaves it out.
+struct SceneSweep {
+  std::vector<std::string> names;           // the swept parameters, by name
+  std::vector<std::vector<double>> values;  // per name
+  bool zip = false;
+  int line = 0, column = 0;  // the [sweep] table
+  // Each point's values: the product (the first name varies slowest) or, zipped, the i-th of
+  // each list.
+  std::vector<ParamValues> points() const;
+  bool animation() const;  // it sweeps the time t
+};
+inline constexpr std::size_t kMaxSweepPoints = 4096;
+// A point as it names its scene instance: "p=2", "octaves=1,amplitude=0.05"; each number in
+// its shortest form that reads back exactly.
+std::string sweep_point_label(const std::vector<std::string>& names, const ParamValues& point);
+// The shortest decimal text that reads back as exactly v.
+std::string exact_number_text(double v);
+
 struct Scene {
   std::string path, title, description;
   std::map<std::string, std::shared_ptr<const Rifs>> systems;  // [ifs.NAME]
   std::vector<SceneParam> params;                              // by name
-  std::map<std::string, Field> fields;                         // every named field
+  std::optional<SceneSweep> sweep;      // [sweep], less what --set fixed; none when nothing is left
+  std::map<std::string, Field> fields;  // every named field
   std::vector<std::string> field_order;  // sorted by name (TOML tables are unordered)
   std::optional<Field> surface;          // render.field, if the scene has one
   Box bounds{{-2, -2, -2}, {2, 2, 2}};

@@ -77,6 +77,54 @@ surface = "sphere(radius = r, center = [shift, 0, 0])"
   EXPECT_THROW(parse_param_assignment("r=inf"), std::invalid_argument);
 }
 
+// [sweep]: lists, ranges and time frames; their product, or zipped; a parameter set from
+// outside leaves the sweep.
+TEST(Scene, SweepsListTheirPointsAndLeaveOutWhatIsSet) {
+  const std::string text = R"TOML(
+[params]
+octaves = { value = 2, min = 0, max = 8 }
+amplitude = 0.1
+t = 0
+
+[sweep]
+octaves = [1, 3]
+amplitude = { from = 0, to = 0.2, steps = 3 }
+
+[fields]
+surface = "sphere(1) + amplitude * octaves + t"
+)TOML";
+  const Scene s = parse_scene(text, "s.toml");
+  ASSERT_TRUE(s.sweep);
+  EXPECT_EQ(s.sweep->names, (std::vector<std::string>{"amplitude", "octaves"}));
+  EXPECT_FALSE(s.sweep->animation());
+  const std::vector<ParamValues> points = s.sweep->points();
+  ASSERT_EQ(points.size(), 6u);  // 3 × 2, the first name slowest
+  EXPECT_EQ(points[0], (ParamValues{{"amplitude", 0}, {"octaves", 1}}));
+  EXPECT_EQ(points[1], (ParamValues{{"amplitude", 0}, {"octaves", 3}}));
+  EXPECT_EQ(points[5], (ParamValues{{"amplitude", 0.2}, {"octaves", 3}}));  // `to` exactly
+  EXPECT_EQ(sweep_point_label(s.sweep->names, points[2]), "amplitude=0.1,octaves=1");
+
+  const Scene fixed = parse_scene(text, "s.toml", {{"octaves", 4}});
+  ASSERT_TRUE(fixed.sweep);
+  EXPECT_EQ(fixed.sweep->names, (std::vector<std::string>{"amplitude"}));
+  EXPECT_EQ(fixed.sweep->points().size(), 3u);
+  // An instance (every swept parameter set) has no sweep of its own.
+  EXPECT_FALSE(parse_scene(text, "s.toml", points[3]).sweep);
+
+  std::string zipped = text;
+  zipped.replace(zipped.find("[sweep]\n") + 8, 0,
+                 "zip = true\nt = { from = 0, to = 1, frames = 2 }\n");
+  zipped.replace(zipped.find("steps = 3"), 9, "steps = 2");
+  const Scene z = parse_scene(zipped, "z.toml");
+  ASSERT_TRUE(z.sweep);
+  EXPECT_TRUE(z.sweep->animation());
+  const std::vector<ParamValues> frames = z.sweep->points();
+  ASSERT_EQ(frames.size(), 2u);
+  EXPECT_EQ(frames[1], (ParamValues{{"amplitude", 0.2}, {"octaves", 3}, {"t", 1}}));
+  EXPECT_EQ(exact_number_text(0.1), "0.1");
+  EXPECT_EQ(exact_number_text(1.0 / 3), "0.3333333333333333");
+}
+
 // The scene file and the command line name the tracers from one list (a scene could not say
 // "segment" while the command line could).
 TEST(Scene, EveryTracerTheCommandLineKnowsIsAcceptedInAFile) {
@@ -182,6 +230,30 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"param_clashes_with_field",
                  "[params]\nr = 1\n[fields]\nr = \"x\"\nsurface = \"r\"\n", 4, 1,
                  "already names a parameter"},
+        BadScene{"sweep_unknown_param",
+                 "[params]\noctaves = 2\n[sweep]\noctave = [1, 2]\n[fields]\nsurface = \"x\"\n", 4,
+                 1, "did you mean 'octaves'?"},
+        BadScene{"sweep_outside_range",
+                 "[params]\na = { value = 1, min = 0, max = 2 }\n[sweep]\na = [1, 3]\n[fields]\n"
+                 "surface = \"x\"\n",
+                 4, 5, "reaches 3, outside its range [0, 2]"},
+        BadScene{"sweep_zip_lengths",
+                 "[params]\na = 1\nb = 1\n[sweep]\nzip = true\na = [1, 2]\nb = [1, 2, 3]\n"
+                 "[fields]\nsurface = \"x\"\n",
+                 7, 5, "equal lengths"},
+        BadScene{"sweep_no_steps",
+                 "[params]\na = 1\n[sweep]\na = { from = 0, to = 1 }\n[fields]\nsurface = \"x\"\n",
+                 4, 5, "needs 'steps'"},
+        BadScene{"sweep_frames_not_time",
+                 "[params]\na = 1\n[sweep]\na = { from = 0, to = 1, frames = 3 }\n[fields]\n"
+                 "surface = \"x\"\n",
+                 4, 25, "unknown key 'frames'"},
+        BadScene{"sweep_empty", "[params]\na = 1\n[sweep]\n[fields]\nsurface = \"x\"\n", 3, 1,
+                 "names no parameter"},
+        BadScene{"sweep_too_many",
+                 "[params]\na = 1\nb = 1\n[sweep]\na = { from = 0, to = 1, steps = 100 }\n"
+                 "b = { from = 0, to = 1, steps = 100 }\n[fields]\nsurface = \"x\"\n",
+                 6, 5, "more than 4096 points"},
         BadScene{"ifs_not_contractive",
                  "[ifs.a]\nmaps = [[0.5, 0, 0, 0, 0.5, 0],\n        [1.5, 0, 0, 0, 0.2, "
                  "0]]\n[fields]\nsurface = \"escape(a)\"\n",
