@@ -26,8 +26,10 @@ struct HarnessArgs {
   int size = 96, jobs = 0, voxel_divisions = 256, pov_samples = 128;
   int media_samples = 64, volume_samples = 64;
   double timeout = 600;
-  bool rerun = false, quiet = false, wait = false;
+  bool rerun = false, quiet = false, wait = false, no_sweep = false;
   std::string fault;
+  std::string executor = "local";
+  harness::SlurmOptions slurm;
 };
 
 // Exit status: 0 when every job ran and every expectation holds, 1 when not, 2 for bad input.
@@ -70,8 +72,11 @@ int harness_cmd(const HarnessArgs& a, const GlobalOptions& globals) {
   o.job.child_options = globals.for_children;
   o.params = scene_parameters();
   o.parallel = a.jobs;
+  o.executor = a.executor == "slurm" ? harness::Executor::Slurm : harness::Executor::Local;
+  o.slurm = a.slurm;
   o.timeout_seconds = a.timeout;
   o.rerun = a.rerun;
+  o.sweeps = !a.no_sweep;
   o.progress = !a.quiet;
   // The report folder belongs to this run until it ends: two runs would overwrite each
   // other's job images and reports.
@@ -91,6 +96,9 @@ int harness_cmd(const HarnessArgs& a, const GlobalOptions& globals) {
     r = harness::run_harness(o);
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
+  } catch (const std::runtime_error& e) {  // sbatch missing or refusing
+    std::fprintf(stderr, "asperity: error: %s\n", e.what());
+    return 1;
   }
   harness::write_report(r, o);
   harness::print_summary(r, stdout);
@@ -144,6 +152,25 @@ std::vector<Command> add_harness(CLI::App& app, const GlobalOptions& globals) {
   cmd->add_option("--volume-samples", a->volume_samples,
                   "volume mode: Blender's Cycles samples per pixel (default 64)")
       ->check(CLI::Range(1, 65536));
+  cmd->add_option("--executor", a->executor,
+                  "local: jobs as processes on this machine (default); slurm: jobs as tasks of "
+                  "Slurm job arrays (sbatch), the report folder on a path the nodes share "
+                  "(docs/slurm.md)")
+      ->check(CLI::IsMember({"local", "slurm"}));
+  cmd->add_option("--partition", a->slurm.partition,
+                  "slurm: the partition to submit to (default: the cluster's)");
+  cmd->add_option("--time", a->slurm.time_limit,
+                  "slurm: each task's time limit, as sbatch --time takes it (minutes, "
+                  "HH:MM:SS, D-HH:MM; default: --timeout in whole minutes)");
+  cmd->add_option("--cpus-per-task", a->slurm.cpus_per_task,
+                  "slurm: cores each task asks for (default 1)")
+      ->check(CLI::Range(1, 1024));
+  cmd->add_option("--poll", a->slurm.poll_seconds,
+                  "slurm: seconds between looks at the queue (default 5)")
+      ->check(CLI::Range(0.1, 600.0));
+  cmd->add_flag("--no-sweep", a->no_sweep,
+                "run a scene that has a [sweep] once, at its [params] values, not at every "
+                "point of the sweep");
   cmd->add_flag("--rerun", a->rerun, "run every job, even those whose inputs have not changed");
   cmd->add_flag("--wait", a->wait,
                 "if another run holds the report folder, wait for it to end (default: exit 2)");

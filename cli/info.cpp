@@ -27,6 +27,11 @@ int info(const std::string& path, bool as_json) {
     if (p.max) q["max"] = *p.max;
     j["params"].push_back(q);
   }
+  if (scene.sweep) {
+    j["sweep"] = {{"parameters", scene.sweep->names},
+                  {"zip", scene.sweep->zip},
+                  {"points", scene.sweep->points()}};
+  }
   for (const std::string& name : scene.field_order) {
     const FieldSummary s = summarize_field(scene.fields.at(name), scene.bounds);
     j["fields"].push_back({{"name", name},
@@ -53,6 +58,14 @@ int info(const std::string& path, bool as_json) {
                 p.value != p.file_value
                     ? (" (set; the file says " + format_number(p.file_value) + ")").c_str()
                     : "");
+  if (scene.sweep) {
+    const std::vector<ParamValues> points = scene.sweep->points();
+    std::printf("sweep   %zu points%s:", points.size(),
+                scene.sweep->animation() ? " (an animation)" : "");
+    for (std::size_t i = 0; i < points.size() && i < 12; ++i)
+      std::printf("%s %s", i ? "," : "", sweep_point_label(scene.sweep->names, points[i]).c_str());
+    std::printf("%s\n", points.size() > 12 ? ", …" : "");
+  }
   std::printf("%-16s %7s %7s %12s  %s\n", "field", "nodes", "tape", "lipschitz",
               "range over bounds");
   for (const auto& f : j["fields"]) {

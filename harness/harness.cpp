@@ -208,53 +208,93 @@ void check_expectations(SceneResult& s, const Scene& scene, const HarnessOptions
 HarnessResult run_harness(const HarnessOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   HarnessResult result;
-  // Every scene is loaded first: a bad file stops the run before anything is rendered.
-  std::vector<Scene> scenes;
-  std::vector<std::string> ids;
+  // Every scene is loaded first: a bad file stops the run before anything is rendered. A
+  // scene with a sweep becomes one instance per point.
+  struct Instance {
+    Scene scene;
+    std::string id, sweep;
+    ParamValues point;
+  };
+  std::vector<Instance> instances;
+  auto add = [&](Scene scene, std::string id, std::string sweep, ParamValues point) {
+    for (const Instance& i : instances)
+      if (i.id == id)
+        throw std::invalid_argument("two scenes would share the report section '" + id +
+                                    "': " + scene.path);
+    instances.push_back({std::move(scene), std::move(id), std::move(sweep), std::move(point)});
+  };
   for (const auto& [path, id] : expand_scenes(o.scenes)) {
-    if (std::find(ids.begin(), ids.end(), id) != ids.end())
-      throw std::invalid_argument("two scenes would share the report section '" + id +
-                                  "': " + path);
-    scenes.push_back(load_scene(path, o.params));
-    ids.push_back(id);
+    Scene scene = load_scene(path, o.params);
+    if (!scene.sweep || !o.sweeps) {
+      add(std::move(scene), id, "", {});
+      continue;
+    }
+    SweepResult sweep;
+    sweep.id = id, sweep.path = path, sweep.title = scene.title;
+    sweep.names = scene.sweep->names;
+    sweep.animation = scene.sweep->animation();
+    for (const ParamValues& point : scene.sweep->points()) {
+      ParamValues values = o.params;
+      values.insert(point.begin(), point.end());
+      add(load_scene(path, values), id + "/" + sweep_point_label(sweep.names, point), id, point);
+    }
+    result.sweeps.push_back(std::move(sweep));
   }
-  if (scenes.empty()) throw std::invalid_argument("no scene files (*.toml) found");
+  if (instances.empty()) throw std::invalid_argument("no scene files (*.toml) found");
   result.versions = detect_versions();
   std::vector<const Scene*> scene_of_job;
-  for (std::size_t k = 0; k < scenes.size(); ++k) {
+  for (const Instance& instance : instances) {
+    const Scene& scene = instance.scene;
     SceneResult s;
-    s.path = scenes[k].path, s.stem = ids[k], s.title = scenes[k].title;
-    if (!scenes[k].surface) continue;  // nothing to render
+    s.path = scene.path, s.stem = instance.id, s.title = scene.title;
+    s.sweep = instance.sweep, s.point = instance.point;
+    if (!scene.surface) continue;  // nothing to render
+    // A point's values reach its jobs as --set options, which are part of their keys.
+    JobSettings settings = o.job;
+    for (const auto& [name, value] : instance.point)
+      settings.child_options.insert(settings.child_options.end(),
+                                    {"--set", name + "=" + exact_number_text(value)});
     const std::size_t first = result.jobs.size();
-    for (Job& j : plan_jobs(scenes[k], ids[k], read_text(scenes[k].path), o.output, o.renderers,
-                            o.modes, o.job, result.versions)) {
+    for (Job& j : plan_jobs(scene, instance.id, read_text(scene.path), o.output, o.renderers,
+                            o.modes, settings, result.versions)) {
       for (std::size_t& a : j.after) a += first;
       s.jobs.push_back(result.jobs.size());
       result.jobs.push_back(std::move(j));
-      scene_of_job.push_back(&scenes[k]);
+      scene_of_job.push_back(&scene);
     }
+    for (SweepResult& sweep : result.sweeps)
+      if (sweep.id == s.sweep) sweep.points.push_back(result.scenes.size());
     result.scenes.push_back(std::move(s));
   }
   const int parallel =
       o.parallel > 0 ? o.parallel : int(std::max(1u, std::thread::hardware_concurrency()));
   if (o.progress)
-    std::fprintf(
-        stderr, "harness: %zu scenes, %zu jobs, %d at a time, %d px on the longer side -> %s\n",
-        result.scenes.size(), result.jobs.size(), parallel, o.job.longest_side, o.output.c_str());
-  run_jobs(result.jobs, scene_of_job, parallel, o.rerun, o.timeout_seconds,
-           [&](const Job& j, int done, int total) {
-             if (!o.progress) return;
-             std::fprintf(stderr, "[%3d/%d] %-20s %-28s %-11s %7.2f s%s%s\n", done, total,
-                          j.label().c_str(), j.scene_id.c_str(), name_of(j.status), j.wall_seconds,
-                          j.ok() ? "" : "  ", j.ok() ? "" : j.failure.c_str());
-           });
+    std::fprintf(stderr, "harness: %zu scenes, %zu jobs, %s, %d px on the longer side -> %s\n",
+                 result.scenes.size(), result.jobs.size(),
+                 o.executor == Executor::Slurm ? "as Slurm tasks"
+                                               : (std::to_string(parallel) + " at a time").c_str(),
+                 o.job.longest_side, o.output.c_str());
+  const auto on_finish = [&](const Job& j, int done, int total) {
+    if (!o.progress) return;
+    std::fprintf(stderr, "[%3d/%d] %-20s %-28s %-11s %7.2f s%s%s\n", done, total, j.label().c_str(),
+                 j.scene_id.c_str(), name_of(j.status), j.wall_seconds, j.ok() ? "" : "  ",
+                 j.ok() ? "" : j.failure.c_str());
+  };
+  if (o.executor == Executor::Slurm) {
+    SlurmOptions slurm = o.slurm;
+    if (o.parallel > 0) slurm.max_parallel = o.parallel;
+    run_jobs_on_slurm(result.jobs, scene_of_job, o.rerun, o.timeout_seconds, slurm, o.output,
+                      on_finish);
+  } else {
+    run_jobs(result.jobs, scene_of_job, parallel, o.rerun, o.timeout_seconds, on_finish);
+  }
   result.interrupted = interrupt_requested();
   for (std::size_t k = 0; k < result.scenes.size(); ++k) {
     SceneResult& s = result.scenes[k];
     compare_scene(s, result.jobs, o.output);
     const Scene* scene = nullptr;
-    for (const Scene& sc : scenes)
-      if (sc.path == s.path) scene = &sc;
+    for (const Instance& i : instances)
+      if (i.id == s.stem) scene = &i.scene;
     check_expectations(s, *scene, o);
   }
   result.wall_seconds =

@@ -10,8 +10,12 @@
 
 #include "asperity/scene/scene.h"
 #include "harness/jobs.h"
+#include "harness/slurm.h"
 
 namespace asperity::harness {
+
+// Where the jobs run: as processes on this machine, or as tasks of Slurm job arrays.
+enum class Executor { Local, Slurm };
 
 struct HarnessOptions {
   std::vector<std::string> scenes;  // scene files, in report order
@@ -20,9 +24,12 @@ struct HarnessOptions {
   std::vector<Renderer> renderers{std::begin(kRenderers), std::end(kRenderers)};
   std::vector<Mode> modes{std::begin(kHarnessModes), std::end(kHarnessModes)};
   JobSettings job;
-  int parallel = 0;              // jobs at a time; 0: the core count
+  Executor executor = Executor::Local;
+  SlurmOptions slurm;            // for Executor::Slurm
+  int parallel = 0;              // jobs at a time (on Slurm: tasks at once); 0: the core count
   double timeout_seconds = 600;  // per job
   bool rerun = false;            // run every job even when an unchanged result is on disk
+  bool sweeps = true;            // false: a scene with a [sweep] runs once, at its [params]
   bool progress = true;
 };
 
@@ -43,6 +50,8 @@ struct ExpectationResult {
 
 struct SceneResult {
   std::string path, stem, title;
+  std::string sweep;              // the sweep it is a point of (SweepResult::id), or empty
+  ParamValues point;              // that point's parameter values
   std::vector<std::size_t> jobs;  // indices into HarnessResult::jobs
   std::vector<PairResult> pairs;
   std::vector<ExpectationResult> expectations;     // the scene's, then the implicit ones
@@ -50,10 +59,21 @@ struct SceneResult {
   bool passed() const;                             // every expectation was measured and holds
 };
 
+// A scene with a [sweep]: each point is a scene instance of its own (SceneResult), its id
+// the scene's and the point's label ("blend-degree-study/p=2"), its jobs given the point's
+// values by --set, so each point has its own cache entries.
+struct SweepResult {
+  std::string id, path, title;
+  std::vector<std::string> names;   // the swept parameters
+  bool animation = false;           // it sweeps the time t
+  std::vector<std::size_t> points;  // indices into HarnessResult::scenes, in sweep order
+};
+
 struct HarnessResult {
   Versions versions;
   std::vector<Job> jobs;
   std::vector<SceneResult> scenes;
+  std::vector<SweepResult> sweeps;
   double wall_seconds = 0;
   bool interrupted = false;
   int failed_jobs() const;

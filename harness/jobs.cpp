@@ -350,7 +350,9 @@ nlohmann::json job_record(const Job& j) {
           {"method", j.method}};
 }
 
-bool reuse(Job& j) {
+}  // namespace
+
+bool reuse_result(Job& j) {
   const fs::path record = fs::path(j.dir) / "job.json";
   std::error_code ec;
   if (!fs::exists(record, ec) || !fs::exists(j.product, ec)) return false;
@@ -368,23 +370,25 @@ bool reuse(Job& j) {
   }
 }
 
-void run_one(Job& j, const Scene& scene, double timeout_seconds) {
+void prepare_job_folder(const Job& j) {
   fs::create_directories(j.dir);
-  const fs::path stats = fs::path(j.dir) / "stats.json";
-  fs::remove(stats);
-  const ProcessResult p = run_process(j.argv, j.dir, timeout_seconds);
+  fs::remove(fs::path(j.dir) / "stats.json");
+}
+
+void conclude_job(Job& j, const Scene& scene, const ProcessResult& p,
+                  const std::string& timeout_text) {
   j.wall_seconds = p.wall_seconds;
   j.cpu_seconds = p.cpu_seconds;
   write_file_atomically((fs::path(j.dir) / "log.txt").string(), p.output);
   if (p.interrupted) {
     // The previous result for the same inputs is still intact (outputs are only ever
     // replaced whole): the report keeps it rather than a hole.
-    if (!reuse(j)) j.status = Job::Status::Interrupted, j.failure = "interrupted";
+    if (!reuse_result(j)) j.status = Job::Status::Interrupted, j.failure = "interrupted";
     return;
   }
   if (p.timed_out || p.not_found || p.exit_status != 0) {
     j.status = Job::Status::Failed;
-    j.failure = p.timed_out   ? "timed out after " + number_text(timeout_seconds) + " s"
+    j.failure = p.timed_out   ? "timed out after " + timeout_text
                 : p.not_found ? "could not start " + j.argv[0]
                 : p.signal    ? "killed by signal " + std::to_string(p.signal)
                               : "exit status " + std::to_string(p.exit_status);
@@ -399,17 +403,26 @@ void run_one(Job& j, const Scene& scene, double timeout_seconds) {
     return;
   }
   try {
-    j.stats = nlohmann::json::parse(read_text(stats.string()));
+    j.stats = nlohmann::json::parse(read_text((fs::path(j.dir) / "stats.json").string()));
     if (!j.is_export) write_image(canonical_image(j, scene), j.image);
     if (!fs::exists(j.product)) throw std::runtime_error(j.product + " was not written");
     j.status = Job::Status::Done;
+    write_file_atomically((fs::path(j.dir) / "job.json").string(), job_record(j).dump(2) + "\n");
   } catch (const std::exception& e) {
     j.status = Job::Status::Failed;
     j.failure = std::string("its output could not be read: ") + e.what();
   }
 }
 
-}  // namespace
+bool fail_after_predecessors(Job& j, const std::vector<Job>& jobs) {
+  const auto failed_before =
+      std::find_if(j.after.begin(), j.after.end(), [&](std::size_t k) { return !jobs[k].ok(); });
+  if (failed_before == j.after.end()) return false;
+  j.status = jobs[*failed_before].status == Job::Status::Interrupted ? Job::Status::Interrupted
+                                                                     : Job::Status::Failed;
+  j.failure = "not run: " + jobs[*failed_before].label() + " did not succeed";
+  return true;
+}
 
 void run_jobs(std::vector<Job>& jobs, const std::vector<const Scene*>& scene_of_job, int parallel,
               bool rerun, double timeout_seconds,
@@ -444,21 +457,15 @@ void run_jobs(std::vector<Job>& jobs, const std::vector<const Scene*>& scene_of_
         taken[i] = true;
       }
       Job& j = jobs[i];
-      const auto failed_before = std::find_if(j.after.begin(), j.after.end(),
-                                              [&](std::size_t k) { return !jobs[k].ok(); });
-      if (failed_before != j.after.end()) {
-        j.status = jobs[*failed_before].status == Job::Status::Interrupted
-                       ? Job::Status::Interrupted
-                       : Job::Status::Failed;
-        j.failure = "not run: " + jobs[*failed_before].label() + " did not succeed";
+      if (fail_after_predecessors(j, jobs)) {
       } else if (interrupt_requested()) {
-        if (!reuse(j)) j.status = Job::Status::Interrupted, j.failure = "not started: interrupted";
-      } else if (rerun || !reuse(j)) {
-        run_one(j, *scene_of_job[i], timeout_seconds);
+        if (!reuse_result(j))
+          j.status = Job::Status::Interrupted, j.failure = "not started: interrupted";
+      } else if (rerun || !reuse_result(j)) {
+        prepare_job_folder(j);
+        conclude_job(j, *scene_of_job[i], run_process(j.argv, j.dir, timeout_seconds),
+                     number_text(timeout_seconds) + " s");
       }
-      if (j.status == Job::Status::Done)
-        write_file_atomically((fs::path(j.dir) / "job.json").string(),
-                              job_record(j).dump(2) + "\n");
       std::lock_guard lock(m);
       completed[i] = true;
       on_finish(j, ++done, total);

@@ -15,6 +15,7 @@
 #include "asperity/image/image.h"
 #include "asperity/image/pixels.h"
 #include "asperity/scene/scene.h"
+#include "asperity/util/process.h"
 
 namespace asperity::harness {
 
@@ -89,6 +90,18 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id,
                            const std::string& scene_text, const std::string& report_dir,
                            const std::vector<Renderer>& renderers, const std::vector<Mode>& modes,
                            const JobSettings& settings, const Versions& versions);
+
+// The steps of one job that every executor shares. reuse_result: the job's folder holds a
+// successful result with the same key (the job is then Reused). prepare_job_folder: before it
+// runs. conclude_job: from what its process did, its status, failure text (with the job's own
+// error line and last lines), statistics and canonical image; job.json is written last, on
+// success. fail_after_predecessors: when a job it comes after did not succeed, it fails (or is
+// interrupted) without running; returns whether it did.
+bool reuse_result(Job& job);
+void prepare_job_folder(const Job& job);
+void conclude_job(Job& job, const Scene& scene, const ProcessResult& process,
+                  const std::string& timeout_text);
+bool fail_after_predecessors(Job& job, const std::vector<Job>& jobs);
 
 // Runs the jobs, `parallel` at a time, each once those it comes after have succeeded (when one
 // of them failed, it fails too); `on_finish` is called (serialised) as each ends.

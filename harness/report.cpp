@@ -35,15 +35,6 @@ std::string fmt(const char* f, double v) {
   return buf;
 }
 
-// How a metric is printed, and its unit.
-std::string metric_text(const std::string& name, double v) {
-  if (name == "coverage_iou") return fmt("%.5f", v);
-  if (name.find("percent") != std::string::npos) return fmt("%.3f %%", v);
-  if (name.find("degrees") != std::string::npos) return fmt("%.3f°", v);
-  if (name == "psnr") return fmt("%.1f dB", v);
-  return fmt("%.3g", v);
-}
-
 double linear_to_srgb(double v) {
   v = std::clamp(v, 0.0, 1.0);
   return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1 / 2.4) - 0.055;
@@ -70,10 +61,6 @@ void write_view(const Job& j, const std::string& path, double near, double far) 
       }
     }
   write_image(v, path);
-}
-
-std::string view_path(const Job& j) {
-  return "scenes/" + j.scene_id + "/" + name_of(j.renderer) + "-" + mode_name(j.mode) + ".png";
 }
 
 std::string colour_bar(Mode m) {
@@ -106,10 +93,37 @@ th { background: #eee; } td:first-child, th:first-child { text-align: left; }
 .bar { display: flex; align-items: center; gap: 4px; font-size: 11px; } .bar i { display: inline-block; width: 120px; height: 10px; }
 .key { font-size: 11px; } .key b { display: inline-block; width: 10px; height: 10px; margin: 0 2px 0 6px; }
 .ma { background: #f0f; } .gr { background: #0f0; }
+.plots { display: flex; flex-wrap: wrap; gap: 8px; } .plots img { width: 440px; height: auto; }
+.strip img { image-rendering: pixelated; width: 128px; height: auto; } .strip td { text-align: center; }
+video { image-rendering: pixelated; max-width: 100%; }
 pre { background: #fee; padding: 6px; white-space: pre-wrap; }
 )";
 
 }  // namespace
+
+std::string metric_text(const std::string& name, double v) {
+  if (name == "coverage_iou") return fmt("%.5f", v);
+  if (name.find("percent") != std::string::npos) return fmt("%.3f %%", v);
+  if (name.find("degrees") != std::string::npos) return fmt("%.3f°", v);
+  if (name == "psnr") return fmt("%.1f dB", v);
+  return fmt("%.3g", v);
+}
+
+std::string view_path(const Job& j) {
+  return "scenes/" + j.scene_id + "/" + name_of(j.renderer) + "-" + mode_name(j.mode) + ".png";
+}
+
+const Job* find_job(const HarnessResult& r, const SceneResult& s, Renderer ren, Mode m) {
+  for (std::size_t i : s.jobs)
+    if (r.jobs[i].renderer == ren && r.jobs[i].mode == m && !r.jobs[i].is_export) return &r.jobs[i];
+  return nullptr;
+}
+
+const PairResult* find_pair(const SceneResult& s, Renderer a, Renderer b) {
+  for (const PairResult& p : s.pairs)
+    if (p.a == a && p.b == b) return &p;
+  return nullptr;
+}
 
 nlohmann::json summary_json(const HarnessResult& r, const HarnessOptions& o) {
   nlohmann::json j;
@@ -129,6 +143,7 @@ nlohmann::json summary_json(const HarnessResult& r, const HarnessOptions& o) {
   for (const SceneResult& s : r.scenes) {
     nlohmann::json js = {
         {"id", s.stem}, {"path", s.path}, {"title", s.title}, {"passed", s.passed()}};
+    if (!s.sweep.empty()) js["sweep"] = {{"id", s.sweep}, {"point", s.point}};
     js["jobs"] = nlohmann::json::array();
     for (std::size_t i : s.jobs) {
       const Job& job = r.jobs[i];
@@ -164,22 +179,12 @@ nlohmann::json summary_json(const HarnessResult& r, const HarnessOptions& o) {
            {"holds", e.holds}});
     j["scenes"].push_back(js);
   }
+  j["sweeps"] = nlohmann::json::array();
+  for (const SweepResult& sweep : r.sweeps) j["sweeps"].push_back(sweep_json(r, sweep));
   return j;
 }
 
 namespace {
-
-const Job* find_job(const HarnessResult& r, const SceneResult& s, Renderer ren, Mode m) {
-  for (std::size_t i : s.jobs)
-    if (r.jobs[i].renderer == ren && r.jobs[i].mode == m && !r.jobs[i].is_export) return &r.jobs[i];
-  return nullptr;
-}
-
-const PairResult* find_pair(const SceneResult& s, Renderer a, Renderer b) {
-  for (const PairResult& p : s.pairs)
-    if (p.a == a && p.b == b) return &p;
-  return nullptr;
-}
 
 std::string metric_cell(const PairResult* p, const char* name) {
   if (!p) return "<td class=\"dim\">–</td>";
@@ -302,6 +307,8 @@ void write_report(const HarnessResult& r, const HarnessOptions& o) {
     h << "</tr>\n";
   }
   h << "</table>\n";
+
+  for (const SweepResult& sweep : r.sweeps) write_sweep_section(h, r, sweep, o);
 
   for (const SceneResult& s : r.scenes) {
     h << "<h2 id=\"" << html_escape(s.stem) << "\">" << html_escape(s.stem)

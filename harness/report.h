@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdio>
+#include <ostream>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -18,5 +19,20 @@ void print_summary(const HarnessResult& result, std::FILE* out);
 
 // Text made safe inside HTML elements and attribute values.
 std::string html_escape(const std::string& text);
+
+// Pieces the scene and sweep sections share (report.cpp).
+std::string metric_text(const std::string& name, double value);  // with its unit
+std::string view_path(const Job& job);  // its picture (PNG) inside the report folder
+const Job* find_job(const HarnessResult& r, const SceneResult& s, Renderer renderer, Mode m);
+const PairResult* find_pair(const SceneResult& s, Renderer a, Renderer b);
+
+// A sweep's part of the report (sweep_report.cpp): the page section, with plots of every
+// metric against the swept parameter for each renderer pair (drawn by gnuplot as SVG, from
+// the numbers in sweeps/ID/metrics.tsv), an image strip per mode, and for an animation a
+// WebM video per mode of the renderers' frames side by side (ffmpeg). Writes into
+// sweeps/ID/ of the report folder; a missing gnuplot or ffmpeg is said on the page.
+void write_sweep_section(std::ostream& html, const HarnessResult& r, const SweepResult& sweep,
+                         const HarnessOptions& o);
+nlohmann::json sweep_json(const HarnessResult& r, const SweepResult& sweep);
 
 }  // namespace asperity::harness

@@ -21,6 +21,10 @@ packages=(
   povray blender python3-openvdb
   # the harness report's screenshot test: headless Chromium
   chromium fonts-dejavu-core
+  # sweeps in the report: plots (gnuplot), an animation's videos (ffmpeg)
+  gnuplot-nox ffmpeg
+  # the Slurm executor's test: a one-node cluster on this machine
+  slurm-wlm munge
 )
 
 missing=()

@@ -21,12 +21,16 @@ $a render scenes/hypertexture-sphere.toml --size 384 384 -q -o "$tmp/ht.png"
 $a render scenes/figure5-ramiform.toml --field smooth --size 384 384 -q -o "$tmp/f5s.png"
 $a render scenes/figure5-ramiform.toml --size 384 384 -q -o "$tmp/f5b.png"
 oiiotool "$tmp/ht.png" "$tmp/f5s.png" "$tmp/f5b.png" --mosaic 3x1 -d uint8 -o "$img/renders-hypertexture-figure5.png"
-for f in smooth bark1 bark2 surface; do
-  $a render scenes/figure6-fir-branch.toml --field $f --size 256 256 -q -o "$tmp/f6-$f.png"
+for k in 0 1 2 3; do
+  $a render scenes/figure6-fir-branch.toml --set octaves=$k --size 256 256 -q -o "$tmp/f6-$k.png"
 done
-oiiotool "$tmp"/f6-smooth.png "$tmp"/f6-bark1.png "$tmp"/f6-bark2.png "$tmp"/f6-surface.png --mosaic 4x1 -d uint8 \
+oiiotool "$tmp"/f6-0.png "$tmp"/f6-1.png "$tmp"/f6-2.png "$tmp"/f6-3.png --mosaic 4x1 -d uint8 \
   -o "$img/renders-figure6.png"
-$a render scenes/blend-degree-study.toml -q -o "$tmp/blend.png" && small "$tmp/blend.png" "$img/renders-blend-degree-study.png"
+for p in 1 2 4 8; do
+  $a render scenes/blend-degree-study.toml --set p=$p --size 240 192 -q -o "$tmp/blend-$p.png"
+done
+oiiotool "$tmp"/blend-1.png "$tmp"/blend-2.png "$tmp"/blend-4.png "$tmp"/blend-8.png --mosaic 4x1 -d uint8 \
+  -o "$img/renders-blend-degree-study.png"
 for s in figure4-leaf-stem sierpinski-tetrahedron menger-sponge; do
   $a render scenes/$s.toml --size 256 256 -q -o "$tmp/$s.png"
 done

@@ -28,7 +28,7 @@ if [ "${ASPERITY_SKIP_SANITIZERS:-0}" != 1 ]; then
   # check (Blender, admesh) and the bundled scenes' meshes (the analytic shapes' stay in).
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
     ctest --test-dir "$build-sanitizers" --output-on-failure -j "$(nproc)" --timeout 900 \
-      -E 'install|Pov|Blender|harness|Injection|real_folders\.(lock|kill)|mesh\.formats|BundledMesh'
+      -E 'install|Pov|Blender|harness|slurm|Injection|real_folders\.(lock|kill)|mesh\.formats|BundledMesh'
 fi
 
 if [ "${ASPERITY_SKIP_FUZZ:-0}" != 1 ]; then

@@ -77,6 +77,13 @@ foreach(case all mirror halfvoxel meshvoxel mutations volume empty missing kill 
   set_tests_properties(harness.${case} PROPERTIES TIMEOUT 900 LABELS renderers)
 endforeach()
 
+# The Slurm executor on a real one-node cluster started for the test (tests/slurm/slurm_test.py,
+# scripts/slurm-local.sh): a sweep through job arrays, a task cancelled mid-run, the results
+# equal to the local executor's and reused by it.
+add_test(NAME slurm.cluster COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.py
+         $<TARGET_FILE:asperity_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/slurm-work)
+set_tests_properties(slurm.cluster PROPERTIES TIMEOUT 300 LABELS renderers)
+
 # Mesh files (tests/mesh/formats_test.py): the five formats opened by Blender, admesh and a
 # zip reader.
 add_test(NAME mesh.formats COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/mesh/formats_test.py

@@ -310,7 +310,8 @@ const std::map<std::string, Builtin>& table() {
          {"center", K::Vector, Vec3{}}},
         [](const Args& a) {
           a.require(a.integer(1) >= 1, 1, "frequency (ridges around the axis) must be >= 1");
-          a.require(a.integer(2) >= 1 && a.integer(2) <= 24, 2, "octaves must be from 1 to 24");
+          a.require(a.integer(2) >= 0 && a.integer(2) <= 24, 2, "octaves must be from 0 to 24");
+          if (a.integer(2) == 0) return Field(0.0);  // no bark (a sweep's first point)
           return bark({a.number(0), a.integer(1), a.integer(2), a.number(3),
                        a.positive(4, "inner_radius"), a.nonzero_vector(5, "axis"), a.vector(6)});
         }};
