@@ -93,7 +93,7 @@ th { background: #eee; } td:first-child, th:first-child { text-align: left; }
 .bar { display: flex; align-items: center; gap: 4px; font-size: 11px; } .bar i { display: inline-block; width: 120px; height: 10px; }
 .key { font-size: 11px; } .key b { display: inline-block; width: 10px; height: 10px; margin: 0 2px 0 6px; }
 .ma { background: #f0f; } .gr { background: #0f0; }
-.plots { display: flex; flex-wrap: wrap; gap: 8px; } .plots img { width: 440px; height: auto; }
+.plots { display: flex; flex-wrap: wrap; gap: 8px; } .plots img { width: 400px; height: auto; }
 .strip img { image-rendering: pixelated; width: 128px; height: auto; } .strip td { text-align: center; }
 video { image-rendering: pixelated; max-width: 100%; }
 pre { background: #fee; padding: 6px; white-space: pre-wrap; }
@@ -308,7 +308,20 @@ void write_report(const HarnessResult& r, const HarnessOptions& o) {
   }
   h << "</table>\n";
 
-  for (const SweepResult& sweep : r.sweeps) write_sweep_section(h, r, sweep, o);
+  // Each sweep also gets a page of its own (sweep-ID.html), its section alone.
+  for (const SweepResult& sweep : r.sweeps) {
+    std::ostringstream section;
+    write_sweep_section(section, r, sweep, o);
+    h << section.str();
+    std::ostringstream page;
+    page << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>asperity "
+            "sweep "
+         << html_escape(sweep.id) << "</title>\n<style>" << kStyle
+         << "</style></head><body>\n<p><a href=\"index.html\">the whole report</a></p>\n"
+         << section.str() << "</body></html>\n";
+    write_file_atomically((fs::path(o.output) / ("sweep-" + sweep.id + ".html")).string(),
+                          page.str());
+  }
 
   for (const SceneResult& s : r.scenes) {
     h << "<h2 id=\"" << html_escape(s.stem) << "\">" << html_escape(s.stem)

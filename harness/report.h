@@ -30,7 +30,8 @@ const PairResult* find_pair(const SceneResult& s, Renderer a, Renderer b);
 // metric against the swept parameter for each renderer pair (drawn by gnuplot as SVG, from
 // the numbers in sweeps/ID/metrics.tsv), an image strip per mode, and for an animation a
 // WebM video per mode of the renderers' frames side by side (ffmpeg). Writes into
-// sweeps/ID/ of the report folder; a missing gnuplot or ffmpeg is said on the page.
+// sweeps/ID/ of the report folder; a missing gnuplot or ffmpeg is said on the page. The
+// report shows it in index.html and alone in sweep-ID.html.
 void write_sweep_section(std::ostream& html, const HarnessResult& r, const SweepResult& sweep,
                          const HarnessOptions& o);
 nlohmann::json sweep_json(const HarnessResult& r, const SweepResult& sweep);

@@ -111,8 +111,7 @@ double cpu_seconds_of(const std::string& times) {
     if (m == std::string::npos) continue;
     try {
       total += 60 * std::stod(p.substr(0, m)) + std::stod(p.substr(m + 1));
-    } catch (const std::exception&) {
-    }
+    } catch (const std::exception&) {}
   }
   return total;
 }
@@ -164,7 +163,8 @@ class SlurmRun {
     for (std::size_t i = 0; i < jobs_.size(); ++i) {
       if (concluded_[i] || submitted(i)) continue;
       Job& j = jobs_[i];
-      if (!std::all_of(j.after.begin(), j.after.end(), [&](std::size_t k) { return concluded_[k]; }))
+      if (!std::all_of(j.after.begin(), j.after.end(),
+                       [&](std::size_t k) { return concluded_[k]; }))
         continue;
       if (fail_after_predecessors(j, jobs_) || (!rerun_ && reuse_result(j))) {
         finish(i);
@@ -209,8 +209,7 @@ class SlurmRun {
     std::string id = p.output.substr(0, p.output.find_first_of(";\n"));
     if (p.not_found)
       throw std::runtime_error("the Slurm executor needs sbatch, which is not installed here");
-    if (p.exit_status != 0 || id.empty() ||
-        id.find_first_not_of("0123456789") != std::string::npos)
+    if (p.exit_status != 0 || id.empty() || id.find_first_not_of("0123456789") != std::string::npos)
       throw std::runtime_error("sbatch refused the job array:" + last_lines(p.output, 4));
     for (std::size_t k = 0; k < batch.size(); ++k) tasks_.push_back({batch[k], id, int(k)});
     std::fprintf(stderr, "harness: Slurm job array %s: %zu tasks\n", id.c_str(), batch.size());
@@ -243,10 +242,10 @@ class SlurmRun {
       }
       return out;
     }
-    const ProcessResult a = run_process(
-        {"sacct", "--noheader", "--parsable2", "--allocations", "--jobs", array, "--format",
-         "JobID,State,ExitCode,Reason"},
-        dir_.string(), 60);
+    const ProcessResult a =
+        run_process({"sacct", "--noheader", "--parsable2", "--allocations", "--jobs", array,
+                     "--format", "JobID,State,ExitCode,Reason"},
+                    dir_.string(), 60);
     if (a.exit_status != 0) return out;
     std::istringstream lines(a.output);
     for (std::string line; std::getline(lines, line);) {
@@ -316,8 +315,7 @@ class SlurmRun {
       p.signal = status > 128 && status < 192 ? status - 128 : 0;
       p.wall_seconds = r.at("end").get<double>() - r.at("start").get<double>();
       recorded = true;
-    } catch (const std::exception&) {
-    }
+    } catch (const std::exception&) {}
     const std::string where = " (Slurm task " + t.array + "_" + std::to_string(t.index) + ")";
     switch (state) {
       case TaskState::Completed:
@@ -326,8 +324,9 @@ class SlurmRun {
           conclude_job(j, *scene_of_job_[t.job], p, "Slurm's time limit of " + time_limit_);
           if (!j.ok()) j.failure += where;
         } else {
-          fail(j, (seen.state == "LOST" ? seen.reason : "ended " + seen.state + " without a record") +
-                      where,
+          fail(j,
+               (seen.state == "LOST" ? seen.reason : "ended " + seen.state + " without a record") +
+                   where,
                p);
         }
         break;
@@ -342,8 +341,9 @@ class SlurmRun {
         fail(j, "timed out: Slurm's time limit of " + time_limit_ + " min" + where, p);
         break;
       case TaskState::NodeFailed:
-        fail(j, "its node failed (" + seen.state + ") " + std::to_string(t.requeues + 1) +
-                    " times" + where,
+        fail(j,
+             "its node failed (" + seen.state + ") " + std::to_string(t.requeues + 1) + " times" +
+                 where,
              p);
         break;
       case TaskState::OutOfMemory: fail(j, "out of memory in Slurm" + where, p); break;
@@ -375,7 +375,8 @@ class SlurmRun {
       Job& j = jobs_[i];
       if (!reuse_result(j))
         j.status = Job::Status::Interrupted,
-        j.failure = submitted(i) ? "interrupted (its Slurm task was cancelled)" : "not started: interrupted";
+        j.failure = submitted(i) ? "interrupted (its Slurm task was cancelled)"
+                                 : "not started: interrupted";
       finish(i);
     }
     write_manifest();
@@ -388,11 +389,15 @@ class SlurmRun {
                         {"task_script", (dir_ / "task.sh").string()}};
     m["jobs"] = nlohmann::json::array();
     for (std::size_t i = 0; i < jobs_.size(); ++i) {
-      nlohmann::json e = {{"label", jobs_[i].label()}, {"scene", jobs_[i].scene_id},
-                          {"dir", fs::absolute(jobs_[i].dir).string()}, {"argv", jobs_[i].argv},
-                          {"key", jobs_[i].key}, {"status", name_of(jobs_[i].status)}};
+      nlohmann::json e = {{"label", jobs_[i].label()},
+                          {"scene", jobs_[i].scene_id},
+                          {"dir", fs::absolute(jobs_[i].dir).string()},
+                          {"argv", jobs_[i].argv},
+                          {"key", jobs_[i].key},
+                          {"status", name_of(jobs_[i].status)}};
       for (const Task& t : tasks_)
-        if (t.job == i) e["slurm"] = {{"array", t.array}, {"task", t.index}, {"requeues", t.requeues}};
+        if (t.job == i)
+          e["slurm"] = {{"array", t.array}, {"task", t.index}, {"requeues", t.requeues}};
       m["jobs"].push_back(e);
     }
     write_file_atomically((dir_ / "manifest.json").string(), m.dump(2) + "\n");

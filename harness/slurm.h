@@ -23,9 +23,9 @@ struct SlurmOptions {
   std::string partition;   // empty: the cluster's default
   std::string time_limit;  // per task, in sbatch's --time forms; empty: from the harness timeout
   int cpus_per_task = 1;
-  int max_parallel = 0;       // at most this many tasks of an array at once (%N); 0: no limit
-  double poll_seconds = 5;    // between looks at the queue
-  int max_requeues = 2;       // per task, after a node failure
+  int max_parallel = 0;     // at most this many tasks of an array at once (%N); 0: no limit
+  double poll_seconds = 5;  // between looks at the queue
+  int max_requeues = 2;     // per task, after a node failure
   std::string job_name = "asperity-harness";
 };
 

@@ -53,32 +53,34 @@ std::string gnuplot_text(const std::string& t) {  // inside a gnuplot double-quo
 
 // metrics.tsv (x, label, one column per series) and plot.gp, which draws one SVG per metric.
 // Returns the SVG files' names, by metric.
-std::vector<std::pair<std::string, std::string>> write_plot_inputs(const HarnessResult& r,
-                                                                   const SweepResult& sweep,
-                                                                   const std::vector<Series>& series,
-                                                                   const fs::path& dir) {
+std::vector<std::pair<std::string, std::string>> write_plot_inputs(
+    const HarnessResult& r, const SweepResult& sweep, const std::vector<Series>& series,
+    const fs::path& dir) {
   // One swept parameter (or a zip, led by the first): the axis is its value; a product of
   // several: the point's index, labelled.
   const bool numeric_axis = sweep.names.size() == 1;
   std::ostringstream tsv;
   tsv << "# " << (numeric_axis ? sweep.names[0] : "point") << "\tlabel";
-  for (const Series& s : series) tsv << '\t' << s.metric << ':' << name_of(s.a) << '-' << name_of(s.b);
+  for (const Series& s : series)
+    tsv << '\t' << s.metric << ':' << name_of(s.a) << '-' << name_of(s.b);
   tsv << '\n';
   for (std::size_t i = 0; i < sweep.points.size(); ++i) {
     const SceneResult& scene = r.scenes[sweep.points[i]];
     tsv << (numeric_axis ? exact_number_text(scene.point.at(sweep.names[0])) : std::to_string(i))
         << '\t' << sweep_point_label(sweep.names, scene.point);
     for (const Series& s : series)
-      tsv << '\t' << (std::isnan(s.values[i]) ? std::string("NaN") : exact_number_text(s.values[i]));
+      tsv << '\t'
+          << (std::isnan(s.values[i]) ? std::string("NaN") : exact_number_text(s.values[i]));
     tsv << '\n';
   }
   write_file_atomically((dir / "metrics.tsv").string(), tsv.str());
 
   std::ostringstream gp;
   gp << "# gnuplot plot.gp draws one SVG per metric from metrics.tsv\n"
-        "set terminal svg size 440,300 noenhanced font \"DejaVu Sans,11\" background \"white\"\n"
+        "set terminal svg size 400,290 noenhanced font \"DejaVu Sans,11\" background \"white\"\n"
         "set datafile separator \"\\t\"\nset datafile missing \"NaN\"\n"
-        "set grid\nset key below\nset format y \"%.3g\"\nset offsets graph 0.04, graph 0.04, graph 0.08, graph 0.08\n"
+        "set grid\nset key below horizontal\nset format y \"%.4g\"\nset offsets graph 0.04, graph "
+        "0.04, graph 0.08, graph 0.08\n"
      << "set xlabel \"" << gnuplot_text(numeric_axis ? sweep.names[0] : "point") << "\"\n";
   if (!numeric_axis) gp << "set xtics rotate by -30\n";
   std::vector<std::pair<std::string, std::string>> files;
@@ -86,12 +88,15 @@ std::vector<std::pair<std::string, std::string>> write_plot_inputs(const Harness
     const std::string metric = series[k].metric;
     const std::string file = metric + ".svg";
     files.push_back({metric, file});
-    gp << "set output \"" << file << "\"\nset title \"" << gnuplot_text(metric) << "\"\nplot ";
+    gp << "set output \"" << file << "\"\nset title \"" << gnuplot_text(metric)
+       << ": asperity vs each\"\nplot ";
     for (bool first = true; k < series.size() && series[k].metric == metric; ++k, first = false) {
       const std::size_t column = 3 + k;
       gp << (first ? "" : ", ") << "\"metrics.tsv\" using 1:" << column
          << (numeric_axis ? "" : ":xtic(2)") << " with linespoints pt 7 ps 0.6 title \""
-         << gnuplot_text(std::string(title_of(series[k].a)) + " vs " + title_of(series[k].b))
+         << gnuplot_text(series[k].a == Renderer::Asperity
+                             ? title_of(series[k].b)  // (the title says "asperity vs")
+                             : std::string(title_of(series[k].a)) + " vs " + title_of(series[k].b))
          << "\"";
     }
     gp << "\n";
@@ -156,12 +161,29 @@ std::string write_video(const HarnessResult& r, const SweepResult& sweep, Mode m
     write_image(out, (frames / name).string());
   }
   const fs::path partial = video.parent_path() / (video.stem().string() + ".partial.webm");
-  const ProcessResult p = run_process(
-      {"ffmpeg", "-nostdin", "-y", "-loglevel", "error", "-framerate", "6", "-i",
-       (frames / "%04d.png").string(), "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v",
-       "libvpx-vp9", "-b:v", "0", "-crf", "30", "-pix_fmt", "yuv420p", "-f", "webm",
-       partial.string()},
-      video.parent_path().string(), 300);
+  const ProcessResult p = run_process({"ffmpeg",
+                                       "-nostdin",
+                                       "-y",
+                                       "-loglevel",
+                                       "error",
+                                       "-framerate",
+                                       "6",
+                                       "-i",
+                                       (frames / "%04d.png").string(),
+                                       "-vf",
+                                       "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+                                       "-c:v",
+                                       "libvpx-vp9",
+                                       "-b:v",
+                                       "0",
+                                       "-crf",
+                                       "30",
+                                       "-pix_fmt",
+                                       "yuv420p",
+                                       "-f",
+                                       "webm",
+                                       partial.string()},
+                                      video.parent_path().string(), 300);
   fs::remove_all(frames);
   if (p.not_found) return "ffmpeg is not installed: no video";
   if (p.exit_status != 0) {
@@ -170,6 +192,33 @@ std::string write_video(const HarnessResult& r, const SweepResult& sweep, Mode m
   }
   fs::rename(partial, video);
   return "";
+}
+
+// An animation's VDB exports as one numbered sequence, <stem>_0001.vdb …, the form Blender's
+// volume import reads as one object over the frames: hard links to the exports (copies where
+// the file system has none). Returns the sequence's first file, or "" when no export ran.
+std::string link_vdb_sequence(const HarnessResult& r, const SweepResult& sweep,
+                              const fs::path& dir) {
+  const fs::path seq = dir / "vdb";
+  fs::remove_all(seq);
+  std::string first;
+  int frame = 0;
+  for (std::size_t k : sweep.points) {
+    ++frame;
+    for (std::size_t i : r.scenes[k].jobs) {
+      const Job& j = r.jobs[i];
+      if (!(j.is_export && j.renderer == Renderer::Blender && j.ok())) continue;
+      char name[32];
+      std::snprintf(name, sizeof name, "_%04d.vdb", frame);
+      const fs::path to = seq / (fs::path(j.product).stem().string() + name);
+      fs::create_directories(seq);
+      std::error_code ec;
+      fs::create_hard_link(j.product, to, ec);
+      if (ec) fs::copy_file(j.product, to, fs::copy_options::overwrite_existing);
+      if (first.empty()) first = to.string();
+    }
+  }
+  return first;
 }
 
 }  // namespace
@@ -196,7 +245,8 @@ void write_sweep_section(std::ostream& h, const HarnessResult& r, const SweepRes
   fs::create_directories(dir);
   h << "<h2 id=\"sweep-" << html_escape(sweep.id) << "\">sweep " << html_escape(sweep.id)
     << (sweep.title.empty() ? "" : ": ") << html_escape(sweep.title) << "</h2>\n<p class=\"dim\">"
-    << html_escape(sweep.path) << " · " << sweep.points.size() << " points over ";
+    << html_escape(sweep.path) << " · <a href=\"sweep-" << html_escape(sweep.id)
+    << ".html\">its own page</a> · " << sweep.points.size() << " points over ";
   for (std::size_t i = 0; i < sweep.names.size(); ++i)
     h << (i ? ", " : "") << html_escape(sweep.names[i]);
   h << " · numbers in <a href=\"" << html_escape(rel) << "/metrics.tsv\">metrics.tsv</a></p>\n";
@@ -228,6 +278,14 @@ void write_sweep_section(std::ostream& h, const HarnessResult& r, const SweepRes
           << " against " << html_escape(sweep.names[0]) << "\">";
       h << "</div>\n";
     }
+  }
+
+  if (sweep.animation) {
+    const std::string first = link_vdb_sequence(r, sweep, dir);
+    if (!first.empty())
+      h << "<p>Blender's volumes of the frames as one sequence: <a href=\""
+        << html_escape(rel + "/vdb/" + fs::path(first).filename().string()) << "\">"
+        << html_escape(rel + "/vdb/") << "</a> (File › Import › OpenVDB, the first file)</p>\n";
   }
 
   // Image strips: a row per renderer, a column per point, a table per mode.

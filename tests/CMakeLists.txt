@@ -70,8 +70,9 @@ endforeach()
 # rough or fractal scene against Blender's bars), an empty view
 # caught, a renderer
 # killed and the harness interrupted without damage to earlier outputs, global options
-# passed on to the jobs; a cloud's volumes in three renderers, a doubled density caught.
-foreach(case all mirror halfvoxel meshvoxel mutations volume empty missing kill options)
+# passed on to the jobs; a cloud's volumes in three renderers, a doubled density caught; an
+# animation sweep's sections, plots, video and VDB sequence (imported by Blender).
+foreach(case all mirror halfvoxel meshvoxel mutations volume empty missing kill options sweep)
   add_test(NAME harness.${case} COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/harness/harness_test.py
            $<TARGET_FILE:asperity_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/harness-work ${case})
   set_tests_properties(harness.${case} PROPERTIES TIMEOUT 900 LABELS renderers)

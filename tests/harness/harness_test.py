@@ -80,7 +80,8 @@ def caught_by_each_scene(name, chosen, renderer, fault, modes=("normal", "depth"
     """The scenes meet their expectations against the renderer, and each breaks at least one of
     them with the fault; at the harness's own size (the expectations were measured there)."""
     out = fresh(name)
-    common = ["--renderers", "asperity", renderer, "--modes", *modes]
+    # (a sweep's scene once, at its [params]: its bars hold at every point, and one is enough)
+    common = ["--renderers", "asperity", renderer, "--modes", *modes, "--no-sweep"]
     harness(out, *chosen, *common, expect_status=0, size=[])
     _, summary = harness(out, *chosen, *common, "--fault", fault, expect_status=1, size=[])
     caught = {}
@@ -301,6 +302,60 @@ elif case == "options":
         job = json.load(open(os.path.join(out, "summary.json")))["scenes"][0]["jobs"][0]
         if job["status"] != "done" or job["stats"]["threads"] != expected:
             fail(f"job {job['status']} on {job['stats'].get('threads')} threads; expected done on {expected}")
+
+elif case == "sweep":
+    # An animation sweep (t over three frames) through asperity and Blender: one section per
+    # frame, metrics.tsv equal to the comparisons, a plot per metric, a video per mode with
+    # one frame per point, the Blender exports as one VDB sequence that Blender imports as one
+    # object over three frames; a second run reuses every job (each point has its own keys).
+    grow = os.path.join(source, "tests", "harness", "sweeps", "growing-ball.toml")
+    out = fresh("sweep")
+    common = [grow, "--renderers", "asperity", "blender", "--modes", "normal", "--size", "32"]
+    _, summary = harness(out, *common, expect_status=0, size=[])
+    ids = [sc["id"] for sc in summary["scenes"]]
+    if ids != ["growing-ball/t=0", "growing-ball/t=0.5", "growing-ball/t=1"]:
+        fail(f"sections {ids}")
+    (sweep,) = summary["sweeps"]
+    if sweep["parameters"] != ["t"] or not sweep["animation"] or len(sweep["points"]) != 3:
+        fail(f"sweep {sweep}")
+    folder = os.path.join(out, "sweeps", "growing-ball")
+    rows = [line.rstrip("\n").split("\t") for line in open(os.path.join(folder, "metrics.tsv"))]
+    header, rows = rows[0], rows[1:]
+    column = header.index("coverage_iou:asperity-blender")
+    for row, scene in zip(rows, summary["scenes"]):
+        (pair,) = [c for c in scene["comparisons"] if c["b"] == "blender"]
+        if float(row[column]) != pair["metrics"]["coverage_iou"]:
+            fail(f"metrics.tsv says {row[column]}, the comparison {pair['metrics']['coverage_iou']}")
+    covered = [float(r[header.index("covered_percent_a:asperity-blender")]) for r in rows]
+    if not covered[0] < covered[1] < covered[2]:
+        fail(f"the ball does not grow over the frames: {covered}")
+    plot = open(os.path.join(folder, "coverage_iou.svg")).read()
+    if "<svg" not in plot or "coverage_iou: asperity vs each" not in plot or "Blender" not in plot:
+        fail("coverage_iou.svg is not gnuplot's plot of the pair")
+    page = open(os.path.join(out, "index.html")).read()
+    if "sweeps/growing-ball/normal.webm" not in page or "sweeps/growing-ball/coverage_iou.svg" not in page:
+        fail("the sweep's video or plot is not on the page")
+    frames = subprocess.run(["ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0",
+                             "-show_entries", "stream=codec_name,nb_read_frames", "-of", "csv=p=0",
+                             os.path.join(folder, "normal.webm")], capture_output=True, text=True).stdout.strip()
+    if frames != "vp9,3":
+        fail(f"normal.webm: {frames!r}, expected 3 VP9 frames")
+    sequence = sorted(os.listdir(os.path.join(folder, "vdb")))
+    if sequence != ["growing-ball_0001.vdb", "growing-ball_0002.vdb", "growing-ball_0003.vdb"]:
+        fail(f"VDB sequence {sequence}")
+    probe = ("import bpy\n"
+             f"bpy.ops.object.volume_import(filepath={os.path.join(folder, 'vdb', sequence[0])!r}, "
+             f"directory={os.path.join(folder, 'vdb') + '/'!r}, files=[{{'name': n}} for n in {sequence!r}])\n"
+             "v = bpy.context.active_object.data\n"
+             "print('SEQUENCE', v.is_sequence, v.frame_duration)\n")
+    b = subprocess.run(["blender", "-b", "--factory-startup", "--python-expr", probe],
+                       capture_output=True, text=True, timeout=300)
+    if "SEQUENCE True 3" not in b.stdout:
+        fail("Blender did not import the VDBs as one 3-frame sequence:\n" + b.stdout[-2000:] + b.stderr[-2000:])
+    _, again = harness(out, *common, expect_status=0, size=[])
+    statuses = {j["status"] for sc in again["scenes"] for j in sc["jobs"]}
+    if statuses != {"reused"}:
+        fail(f"a second run did not reuse every job: {statuses}")
 
 else:
     fail(f"unknown case {case}")
