@@ -146,7 +146,7 @@ if [ -n "$volume" ]; then
   timed "$n-blender" "$asp" export blender "$s" -o "$work/blender" --blender-mode volume --samples 64 \
     --size $size $size --vdb "$work/vdb/$n.vdb" --render --stats "$work/blender.json"
   row "Blender Principled Volume (64 samples; VDB export $vdb_wall s not included)" "$wall" "$cpu" "-" \
-    "$(psnr "$work/blender/$n-blender.exr")"
+    "$(psnr "$work/blender/$n-blender-volume.exr")"
   echo
   echo "asperity bench, $n's medium at ${size}²; $(nproc) cores: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'); $(date -u +%Y-%m-%d)"
   echo

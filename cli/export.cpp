@@ -25,6 +25,7 @@ namespace {
 
 struct ExportArgs {
   std::string scene, out, field, mode = "shaded", blender_mode = "surface", stats;
+  std::vector<std::string> blender_modes{"shaded"};  // rendered in one Blender run
   // samples or a mesh of an earlier export to use instead of sampling again
   std::string reuse_df3, reuse_vdb, reuse_mesh;
   // A deliberately broken export, for the harness's own test that it catches one:
@@ -180,10 +181,13 @@ int export_blender_cmd(const ExportArgs& a) {
   if (!a.reuse_vdb.empty() && o.blender_mode == "mesh")
     throw UsageError("--vdb is for --blender-mode surface or volume");
   try {
-    o.mode = parse_mode(a.mode);
+    o.modes.clear();
+    for (const std::string& m : a.blender_modes) o.modes.push_back(parse_mode(m, kComparedModes));
   } catch (const std::invalid_argument& e) {
     throw UsageError(std::string("--mode: ") + e.what());
   }
+  if (o.blender_mode == "volume" && o.modes != std::vector<Mode>{Mode::Shaded})
+    throw UsageError("--blender-mode volume renders the medium's light alone: no --mode");
   o.width = a.size.empty() ? scene.render.width : a.size[0];
   o.height = a.size.empty() ? scene.render.height : a.size[1];
   o.samples = a.samples > 0 ? a.samples : o.blender_mode == "volume" ? 64 : 1;
@@ -203,12 +207,16 @@ int export_blender_cmd(const ExportArgs& a) {
                "export: %s and %s\nrender: blender -b --factory-startup --python-exit-code 1 "
                "--python %s -- %s\n",
                e.script.c_str(), e.params.c_str(), e.script.c_str(), e.params.c_str());
-  nlohmann::json stats = {{"voxel_size", a.voxel}, {"image", e.output}};
+  nlohmann::json images;
+  for (const auto& [mode, image] : e.outputs) images[mode_name(mode)] = image;
+  nlohmann::json stats = {{"voxel_size", a.voxel}, {"images", images}};
   if (meshed) stats["export"] = mesh_stats_json(o.cell > 0 ? o.cell : o.voxel_size, e.mesh_stats);
   if (sampled) stats["export"] = vdb_stats_json(e.vdb_stats);
   if (a.render) {
     const BlenderRun r = run_blender(e);
-    std::fprintf(stderr, "blender: %s in %.2f s\n", e.output.c_str(), r.wall_seconds);
+    for (const auto& out : e.outputs) std::fprintf(stderr, "blender: %s\n", out.second.c_str());
+    std::fprintf(stderr, "blender: %zu image%s in %.2f s\n", e.outputs.size(),
+                 e.outputs.size() == 1 ? "" : "s", r.wall_seconds);
     stats["blender"] = {{"wall_seconds", r.wall_seconds}, {"cpu_seconds", r.cpu_seconds}};
   }
   write_stats(a.stats, stats);
@@ -391,9 +399,13 @@ std::vector<Command> add_export(CLI::App& app) {
   blender->add_option("--mesh", a->reuse_mesh,
                       "mesh: render this .ply (from `asperity export mesh`) instead of "
                       "meshing the field again");
-  blender->add_option("--mode", a->mode, "shaded, normal or depth");
+  blender
+      ->add_option("--mode", a->blender_modes,
+                   "shaded, normal or depth; several (--mode shaded normal depth) render "
+                   "in one Blender run (default: shaded)")
+      ->expected(1, 3);
   blender->add_option("--size", a->size, "image size: W H")->expected(2);
-  blender->add_flag("--render", a->render, "also run Blender (writes <scene>-blender.exr)");
+  blender->add_flag("--render", a->render, "also run Blender (writes <scene>-blender-<mode>.exr)");
   blender->add_option("--vdb", a->reuse_vdb,
                       "render this VDB (from `asperity export vdb` at the same "
                       "--voxel) instead of sampling the field again");

@@ -258,6 +258,7 @@ HarnessResult run_harness(const HarnessOptions& o) {
     for (Job& j : plan_jobs(scene, instance.id, read_text(scene.path), o.output, o.renderers,
                             o.modes, settings, result.versions)) {
       for (std::size_t& a : j.after) a += first;
+      if (j.image_from) *j.image_from += first;
       s.jobs.push_back(result.jobs.size());
       result.jobs.push_back(std::move(j));
       scene_of_job.push_back(&scene);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
@@ -244,6 +245,11 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id,
       after = {jobs.size()};
       jobs.push_back(std::move(e));
     }
+    // Blender's surface modes: one run renders them all (its first job's).
+    std::vector<std::string> blender_modes;
+    for (Mode m : own)
+      if (m != Mode::Volume) blender_modes.push_back(mode_name(m));
+    std::optional<std::size_t> blender_run;
     for (Mode m : own) {
       const bool volume = m == Mode::Volume;
       Job j;
@@ -310,26 +316,47 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id,
             j.method = "Principled Volume of the VDB's density, voxel " + number_text(voxel) +
                        ", " + std::to_string(s.volume_samples) + " samples";
           } else {
-            j.argv.insert(j.argv.end(), {"--mode", mode_name(m)});
+            j.argv.push_back("--mode");
+            j.argv.insert(j.argv.end(), blender_modes.begin(), blender_modes.end());
             j.method = "mesh of the VDB, voxel " + number_text(voxel);
           }
           break;
         case Renderer::BlenderMesh:
-          j.argv = {s.executable, "export",     "blender", scene_file, "-o",      dir,
-                    "--mode",     mode_name(m), "--size",  size_w,     size_h,    "--blender-mode",
-                    "mesh",       "--mesh",     shared,    "--render", "--stats", stats};
+          j.argv = {s.executable, "export", "blender", scene_file, "-o",
+                    dir,          "--size", size_w,    size_h,     "--blender-mode",
+                    "mesh",       "--mesh", shared,    "--render", "--stats",
+                    stats,        "--mode"};
+          j.argv.insert(j.argv.end(), blender_modes.begin(), blender_modes.end());
           j.method = "asperity's mesh, cell " + number_text(voxel);
           break;
       }
+      const bool blender = r == Renderer::Blender || r == Renderer::BlenderMesh;
+      if (blender && !volume && blender_modes.size() > 1) {
+        if (blender_run) {  // the first surface mode's job renders this one too
+          j.argv.clear();
+          j.image_from = *blender_run;
+          j.after.push_back(*blender_run);
+          j.method += " (rendered by the " + std::string(title_of(r)) + " " +
+                      jobs[*blender_run].label().substr(std::strlen(title_of(r)) + 1) + " job)";
+        } else {
+          blender_run = jobs.size();
+          j.method += " (one Blender run for";
+          for (const std::string& bm : blender_modes) j.method += " " + bm;
+          j.method += ")";
+        }
+      }
       j.image = j.product = (fs::path(dir) / "image.exr").string();
       Hash key = base_key(r).add(mode_name(m));
+      if (blender_run && *blender_run == jobs.size())  // the run: which modes it renders
+        for (const std::string& bm : blender_modes) key.add(bm);
       if (volume) key.add(std::to_string(media_samples)).add(std::to_string(s.volume_samples));
       j.key = key.hex();
       jobs.push_back(std::move(j));
     }
   }
   for (Job& j : jobs)
-    j.argv.insert(j.argv.begin() + 1, s.child_options.begin(), s.child_options.end());
+    if (!j.argv.empty())
+      j.argv.insert(j.argv.begin() + 1, s.child_options.begin(), s.child_options.end());
   return jobs;
 }
 
@@ -414,6 +441,21 @@ void conclude_job(Job& j, const Scene& scene, const ProcessResult& p,
   }
 }
 
+void conclude_from_shared_run(Job& j, const Scene& scene, const std::vector<Job>& jobs) {
+  const Job& run = jobs.at(*j.image_from);
+  fs::create_directories(j.dir);
+  j.wall_seconds = j.cpu_seconds = 0;  // counted in the run's job
+  try {
+    j.stats = run.stats;
+    write_image(canonical_image(j, scene), j.image);
+    j.status = Job::Status::Done;
+    write_file_atomically((fs::path(j.dir) / "job.json").string(), job_record(j).dump(2) + "\n");
+  } catch (const std::exception& e) {
+    j.status = Job::Status::Failed;
+    j.failure = "its image from the " + run.label() + " job could not be read: " + e.what();
+  }
+}
+
 bool fail_after_predecessors(Job& j, const std::vector<Job>& jobs) {
   const auto failed_before =
       std::find_if(j.after.begin(), j.after.end(), [&](std::size_t k) { return !jobs[k].ok(); });
@@ -461,6 +503,8 @@ void run_jobs(std::vector<Job>& jobs, const std::vector<const Scene*>& scene_of_
       } else if (interrupt_requested()) {
         if (!reuse_result(j))
           j.status = Job::Status::Interrupted, j.failure = "not started: interrupted";
+      } else if (j.image_from) {
+        if (rerun || !reuse_result(j)) conclude_from_shared_run(j, *scene_of_job[i], jobs);
       } else if (rerun || !reuse_result(j)) {
         prepare_job_folder(j);
         conclude_job(j, *scene_of_job[i], run_process(j.argv, j.dir, timeout_seconds),
@@ -487,9 +531,14 @@ Image canonical_image(const Job& j, const Scene& scene) {
   std::string raw_path;
   switch (j.renderer) {
     case Renderer::Asperity: raw_path = (fs::path(j.dir) / "render.exr").string(); break;
-    case Renderer::Povray:
+    case Renderer::Povray: raw_path = j.stats.at("image").get<std::string>(); break;
     case Renderer::Blender:
-    case Renderer::BlenderMesh: raw_path = j.stats.at("image").get<std::string>(); break;
+    case Renderer::BlenderMesh:
+      // (a volume render has the one image)
+      raw_path = (j.stats.at("images").size() == 1 ? j.stats.at("images").begin().value()
+                                                   : j.stats.at("images").at(mode_name(j.mode)))
+                     .get<std::string>();
+      break;
   }
   const Image raw = read_image(raw_path);
   auto channel = [&](const char* n) {

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -61,9 +62,13 @@ struct Job {
   Mode mode = Mode::Normal;
   bool is_export = false;
   std::vector<std::size_t> after;  // jobs (indices in the same list) that must succeed first
-  std::string dir;                 // its folder; everything it writes stays inside
-  std::vector<std::string> argv;   // never through a shell
-  std::string key;                 // hash of every input; equal key, equal result
+  // Blender renders every surface mode in one start-up: the first mode's job runs it, and
+  // the others take their images from that job's run (this index, also in `after`) and run
+  // nothing themselves.
+  std::optional<std::size_t> image_from;
+  std::string dir;                // its folder; everything it writes stays inside
+  std::vector<std::string> argv;  // never through a shell
+  std::string key;                // hash of every input; equal key, equal result
   std::string method;  // e.g. "sphere tracer", "isosurface functions", "df3 128", "voxel 0.0117"
   // What happened.
   enum class Status { Pending, Done, Reused, Failed, Interrupted } status = Status::Pending;
@@ -84,8 +89,8 @@ struct Versions {
 };
 Versions detect_versions();
 
-// The jobs for one scene, in the order they should start (slowest first); `after` indices
-// count from the first of them.
+// The jobs for one scene, in the order they should start (slowest first); `after` and
+// `image_from` indices count from the first of them.
 std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id,
                            const std::string& scene_text, const std::string& report_dir,
                            const std::vector<Renderer>& renderers, const std::vector<Mode>& modes,
@@ -102,6 +107,9 @@ void prepare_job_folder(const Job& job);
 void conclude_job(Job& job, const Scene& scene, const ProcessResult& process,
                   const std::string& timeout_text);
 bool fail_after_predecessors(Job& job, const std::vector<Job>& jobs);
+// A job with image_from, once that job has succeeded: its statistics and its mode's image
+// from that run (Done), or Failed when they cannot be read.
+void conclude_from_shared_run(Job& job, const Scene& scene, const std::vector<Job>& jobs);
 
 // Runs the jobs, `parallel` at a time, each once those it comes after have succeeded (when one
 // of them failed, it fails too); `on_finish` is called (serialised) as each ends.

@@ -170,6 +170,11 @@ class SlurmRun {
         finish(i);
         continue;
       }
+      if (j.image_from) {  // its image is already on disk, from the run it shares
+        conclude_from_shared_run(j, *scene_of_job_[i], jobs_);
+        finish(i);
+        continue;
+      }
       prepare_job_folder(j);
       std::string argv;
       for (const std::string& a : j.argv) argv += a + '\0';

@@ -32,12 +32,12 @@ std::vector<VoxelStudyRow> voxel_study(const Scene& scene, const std::vector<dou
   for (double v : voxels) {
     BlenderExportOptions o;
     o.voxel_size = v;
-    o.mode = Mode::Normal;
+    o.modes = {Mode::Normal};
     o.width = width, o.height = height;
     const BlenderExport e = export_blender(scene, scene.render.field, o, dir.string(), "study");
     const BlenderRun b = run_blender(e);
     rows.push_back({v, e.vdb_stats.active_voxels, e.vdb_stats.seconds, b.wall_seconds,
-                    compare_normals(ours.image, b.image)});
+                    compare_normals(ours.image, b.images.at(Mode::Normal))});
     if (row) row(rows.back());
   }
   std::filesystem::remove_all(dir);

@@ -1,5 +1,8 @@
 #include "asperity/blender/blender_export.h"
 
+#include <algorithm>
+#include <functional>
+
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
@@ -25,16 +28,27 @@ BlenderExport export_blender(const Scene& scene, const std::string& field_name,
   if (o.blender_mode != "surface" && o.blender_mode != "mesh" && o.blender_mode != "volume")
     throw std::invalid_argument("blender mode must be surface, mesh or volume, not '" +
                                 o.blender_mode + "'");
-  if (o.mode == Mode::Evals || o.mode == Mode::Status)
-    throw std::invalid_argument(std::string("Blender has no ") + mode_name(o.mode) +
-                                " mode (shaded, normal or depth)");
+  if (o.modes.empty()) throw std::invalid_argument("no mode to render in Blender");
+  for (Mode m : o.modes)
+    if (m == Mode::Evals || m == Mode::Status || m == Mode::Volume)
+      throw std::invalid_argument(std::string("Blender has no ") + mode_name(m) +
+                                  " mode (shaded, normal or depth)");
+  for (std::size_t i = 0; i < o.modes.size(); ++i)
+    if (std::find(o.modes.begin(), o.modes.begin() + long(i), o.modes[i]) !=
+        o.modes.begin() + long(i))
+      throw std::invalid_argument(std::string("the mode ") + mode_name(o.modes[i]) +
+                                  " is asked for twice");
   fs::create_directories(dir);
   const fs::path base = fs::absolute(dir);
   BlenderExport e;
   e.vdb = (base / (stem + ".vdb")).string();
   e.script = (base / "render.py").string();
   e.params = (base / (stem + ".blender.json")).string();
-  e.output = (base / (stem + "-blender.exr")).string();
+  // (a volume render is the medium's light: the one image, named for the volume mode)
+  const std::vector<Mode> modes =
+      o.blender_mode == "volume" ? std::vector<Mode>{Mode::Volume} : o.modes;
+  for (Mode m : modes)
+    e.outputs.push_back({m, (base / (stem + "-blender-" + mode_name(m) + ".exr")).string()});
 
   // The volume mode's medium, for the VDB's density grid and the script's shader.
   const std::optional<Medium> medium =
@@ -70,11 +84,21 @@ BlenderExport export_blender(const Scene& scene, const std::string& field_name,
       {"vdb", e.vdb},
       {"mesh", e.mesh},
       {"grid", o.blender_mode == "surface" ? "surface" : "density"},
-      {"output", e.output},
+      {"outputs",
+       [&] {
+         nlohmann::json paths = nlohmann::json::array();
+         for (const auto& out : e.outputs) paths.push_back(out.second);
+         return paths;
+       }()},
       {"width", o.width},
       {"height", o.height},
       {"samples", o.samples},
-      {"mode", mode_name(o.mode)},
+      {"modes",
+       [&] {
+         nlohmann::json names = nlohmann::json::array();
+         for (const auto& out : e.outputs) names.push_back(mode_name(out.first));
+         return names;
+       }()},
       {"blender_mode", o.blender_mode},
       {"voxel_size", o.voxel_size},
       {"camera",
@@ -111,23 +135,35 @@ BlenderExport export_blender(const Scene& scene, const std::string& field_name,
 BlenderRun run_blender(const BlenderExport& e, double timeout_seconds,
                        const std::string& executable) {
   namespace fs = std::filesystem;
-  // Blender renders to a temporary name (the script's second argument), renamed into place
-  // when it succeeds: a render killed or failed mid-way leaves an earlier image intact.
+  // Blender renders to temporary names (the script's arguments after the parameters), each
+  // renamed into place when it has succeeded: a render killed or failed mid-way leaves the
+  // earlier images intact.
   ProcessResult p;
-  write_through_temporary(e.output, [&](const std::string& temporary) {
-    p = run_process({executable, "-b", "--factory-startup", "--python-exit-code", "1", "--python",
-                     e.script, "--", e.params, temporary},
-                    fs::path(e.script).parent_path().string(), timeout_seconds);
+  std::vector<std::string> temporaries;
+  const std::function<void(std::size_t)> through = [&](std::size_t k) {
+    if (k < e.outputs.size()) {
+      write_through_temporary(e.outputs[k].second, [&](const std::string& temporary) {
+        temporaries.push_back(temporary);
+        through(k + 1);
+      });
+      return;
+    }
+    std::vector<std::string> argv = {
+        executable, "-b",    "--factory-startup", "--python-exit-code", "1", "--python", e.script,
+        "--",       e.params};
+    argv.insert(argv.end(), temporaries.begin(), temporaries.end());
+    p = run_process(argv, fs::path(e.script).parent_path().string(), timeout_seconds);
     if (const std::string failure =
             renderer_failure(p, "Blender", executable, e.script, timeout_seconds, 10);
         !failure.empty())
       throw BlenderError(failure);
-  });
+  };
+  through(0);
   BlenderRun r;
   r.wall_seconds = p.wall_seconds;
   r.cpu_seconds = p.cpu_seconds;
   r.log = p.output;
-  r.image = read_image(e.output);
+  for (const auto& [mode, path] : e.outputs) r.images.emplace(mode, read_image(path));
   return r;
 }
 

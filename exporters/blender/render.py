@@ -2,9 +2,11 @@
 # `asperity export blender` wrote and renders it headless with asperity's camera. Everything scene-specific comes from the JSON file
 # named after "--", never from text pasted into this script, so no scene string can
 # become code here.
-#   blender -b --factory-startup --python-exit-code 1 --python render.py -- params.json [OUTPUT]
-# OUTPUT (default: the JSON's "output") is where the image goes; asperity passes a temporary
-# name that it renames into place once Blender has succeeded.
+#   blender -b --factory-startup --python-exit-code 1 --python render.py -- params.json [OUTPUT...]
+# The scene is built once and rendered in each of the JSON's "modes" (shaded, normal, depth)
+# in turn, one start-up for all. OUTPUT... (default: the JSON's "outputs") are where the
+# images go, one per mode in that order; asperity passes temporary names that it renames into
+# place once Blender has succeeded.
 import atexit
 import json
 import math
@@ -18,7 +20,10 @@ import mathutils
 
 arguments = sys.argv[sys.argv.index("--") + 1:]
 params = json.load(open(arguments[0]))
-image_path = arguments[1] if len(arguments) > 1 else params["output"]
+modes = params["modes"]  # each of shaded | normal | depth, or volume alone
+image_paths = arguments[1:] if len(arguments) > 1 else params["outputs"]
+if len(image_paths) != len(modes):
+    raise SystemExit(f"asperity: {len(modes)} modes but {len(image_paths)} output paths")
 
 bpy.ops.wm.read_factory_settings(use_empty=True)
 scene = bpy.context.scene
@@ -28,8 +33,6 @@ scene = bpy.context.scene
 # name, which is moved to image_path once written. Python handles any path the user has.
 scratch = tempfile.mkdtemp(prefix="asperity-blender-")
 atexit.register(shutil.rmtree, scratch, True)
-scratch_image = os.path.join(scratch, "image.exr")
-mode = params["mode"]  # shaded | normal | depth
 
 
 def emission_material(name, build):
@@ -45,8 +48,8 @@ def emission_material(name, build):
     return material
 
 
-def surface_material():
-    """The material of a surface in this mode: its normal or ray length as emission, or
+def surface_material(mode):
+    """The material of a surface in a mode: its normal or ray length as emission, or
     asperity's shading."""
     if mode == "normal":
         def normal_colour(nodes, links, colour):
@@ -147,7 +150,6 @@ if params["blender_mode"] == "mesh":
         [vertices[6 * v + 3:6 * v + 6] for v in range(n_vertices)])
     surface = bpy.data.objects.new("asperity_mesh", mesh)
     scene.collection.objects.link(surface)
-    surface.data.materials.append(surface_material())
 else:
     # ---- the VDB, with Blender's half-voxel offset undone on this side (docs/renderers.md) ----
     vdb_link = os.path.join(scratch, "field.vdb")
@@ -177,8 +179,8 @@ else:
         mesh.use_auto_smooth = True
         mesh.auto_smooth_angle = math.radians(params.get("auto_smooth_degrees", 30.0))
         volume_object.hide_render = True
-        surface.data.materials.append(surface_material())
     else:
+        surface = None
         # asperity's medium (docs/volumes.md): Principled Volume has its scattering and
         # absorption (Color, Density = scale × the density grid, Absorption Color); its own
         # emission does not follow the density, so an Emission shader fed by the grid carries
@@ -237,32 +239,27 @@ scene.camera = camera
 # ---- light (shaded mode) ----------------------------------------------------------------------
 world = bpy.data.worlds.new("asperity_world")
 world.use_nodes = True
-background = world.node_tree.nodes["Background"]
+world.node_tree.nodes["Background"].inputs["Strength"].default_value = 0.0  # the ambient term is the material's emission
 scene.world = world
 volume_mode = params["blender_mode"] == "volume"
-if mode == "shaded" or volume_mode:
-    light = params["light"]
-    background.inputs["Strength"].default_value = 0.0  # the ambient term is the material's emission
-    if light["directional"]:
-        sun = bpy.data.lights.new("asperity_sun", "SUN")
-        # Blender's sun gives irradiance = its strength: π·I makes a Lambert surface of
-        # albedo ρ as bright as asperity's ρ·I; 4π·I makes the isotropic phase function
-        # (1/4π) scatter σ_s·I, as asperity's medium does.
-        sun.energy = light["intensity"] * (4 if volume_mode else 1) * math.pi
-        sun.angle = 0.0
-        sun_object = bpy.data.objects.new("asperity_sun", sun)
-        direction = mathutils.Vector(light["direction"]).normalized()
-        sun_object.rotation_euler = direction.to_track_quat("-Z", "Y").to_euler()
-    else:
-        point = bpy.data.lights.new("asperity_light", "POINT")
-        point.energy = light["intensity"] * (4 if volume_mode else 1) * 4 * math.pi * 100
-        sun_object = bpy.data.objects.new("asperity_light", point)
-        sun_object.location = light["position"]
-    # A medium always shadows itself (asperity's shadow rays); surfaces as the scene says.
-    sun_object.data.cycles.cast_shadow = light["shadows"] or volume_mode
-    scene.collection.objects.link(sun_object)
+light = params["light"]
+if light["directional"]:
+    sun = bpy.data.lights.new("asperity_sun", "SUN")
+    # Blender's sun gives irradiance = its strength: π·I makes a Lambert surface of
+    # albedo ρ as bright as asperity's ρ·I; 4π·I makes the isotropic phase function
+    # (1/4π) scatter σ_s·I, as asperity's medium does.
+    sun.energy = light["intensity"] * (4 if volume_mode else 1) * math.pi
+    sun.angle = 0.0
+    sun_object = bpy.data.objects.new("asperity_sun", sun)
+    direction = mathutils.Vector(light["direction"]).normalized()
+    sun_object.rotation_euler = direction.to_track_quat("-Z", "Y").to_euler()
 else:
-    background.inputs["Strength"].default_value = 0.0
+    point = bpy.data.lights.new("asperity_light", "POINT")
+    point.energy = light["intensity"] * (4 if volume_mode else 1) * 4 * math.pi * 100
+    sun_object = bpy.data.objects.new("asperity_light", point)
+    sun_object.location = light["position"]
+# A medium always shadows itself (asperity's shadow rays); surfaces as the scene says.
+sun_object.data.cycles.cast_shadow = light["shadows"] or volume_mode
 
 # ---- a deterministic render (docs/renderers.md) -----------------------------------------------
 scene.render.engine = "CYCLES"
@@ -282,7 +279,19 @@ scene.view_settings.view_transform = "Raw"
 scene.render.image_settings.file_format = "OPEN_EXR"
 scene.render.image_settings.color_mode = "RGBA"
 scene.render.image_settings.color_depth = "32"
-scene.render.filepath = scratch_image
-bpy.ops.render.render(write_still=True)
-shutil.move(scratch_image, image_path)
-print("asperity: wrote", image_path)
+
+# ---- each mode: its material and light, one render ---------------------------------------------
+for mode, image_path in zip(modes, image_paths):
+    if surface is not None:
+        surface.data.materials.clear()
+        surface.data.materials.append(surface_material(mode))
+    lit = mode == "shaded" or volume_mode
+    if lit and sun_object.name not in scene.collection.objects:
+        scene.collection.objects.link(sun_object)
+    if not lit and sun_object.name in scene.collection.objects:
+        scene.collection.objects.unlink(sun_object)
+    scratch_image = os.path.join(scratch, f"image-{mode}.exr")
+    scene.render.filepath = scratch_image
+    bpy.ops.render.render(write_still=True)
+    shutil.move(scratch_image, image_path)
+    print("asperity: wrote", image_path)

@@ -30,7 +30,7 @@ NormalAgreement compare_with_blender(const std::string& scene_path, double voxel
   BlenderExportOptions o;
   o.voxel_size = voxel;
   o.blender_mode = blender_mode;
-  o.mode = Mode::Normal;
+  o.modes = {Mode::Normal};
   o.width = o.height = size;
   const fs::path dir = fs::temp_directory_path() / ("asperity-blender-" + std::to_string(getpid()));
   Scene exported = s;
@@ -46,7 +46,7 @@ NormalAgreement compare_with_blender(const std::string& scene_path, double voxel
   ro.width = ro.height = size;
   const RenderResult ours = render(*s.surface, s.view(), ro);
   fs::remove_all(dir);
-  return compare_normals(ours.image, b.image);
+  return compare_normals(ours.image, b.images.at(Mode::Normal));
 }
 
 class BlenderAnalytic : public ::testing::TestWithParam<std::string> {};
@@ -190,7 +190,7 @@ TEST_P(BlenderBundled, RendersFromItsExport) {
   const Scene s = load_scene(GetParam());
   BlenderExportOptions o;
   o.voxel_size = std::max({s.bounds.size().x, s.bounds.size().y, s.bounds.size().z}) / 64;
-  o.mode = Mode::Normal;
+  o.modes = {Mode::Normal};
   o.width = o.height = 64;
   const fs::path dir =
       fs::temp_directory_path() / ("asperity-blender-all-" + std::to_string(getpid()));
@@ -199,12 +199,12 @@ TEST_P(BlenderBundled, RendersFromItsExport) {
   RenderOptions ro = render_options(s, *s.surface);
   ro.width = ro.height = 64;
   const RenderResult ours = render(*s.surface, s.view(), ro);
-  const NormalAgreement a = compare_normals(ours.image, b.image);
+  const NormalAgreement a = compare_normals(ours.image, b.images.at(Mode::Normal));
   std::printf(
       "%-26s voxel %.4f: %ld active voxels, coverage differs on %.2f %%, normals %.2f deg mean\n",
       fs::path(GetParam()).stem().c_str(), o.voxel_size, e.vdb_stats.active_voxels,
       100 * a.coverage_mismatch, a.mean_degrees);
-  EXPECT_EQ(b.image.width, 64);
+  EXPECT_EQ(b.images.at(Mode::Normal).width, 64);
   // Attractors fattened by about a voxel or less at this coarse size (the gasket, the pair and
   // the tetrahedron, by 0.01 to 0.02) lose their detail; every other scene must show most of
   // its surface.
@@ -249,7 +249,7 @@ VolumeAgreement volume_agreement(const Scene& s, double scale_factor, int size, 
   double squared = 0, lit[2] = {0, 0}, shadow[2] = {0, 0};
   for (int j = 0; j < size; ++j)
     for (int i = 0; i < size; ++i) {
-      const float *p = ours.image.at(i, j), *q = blender.image.at(i, j);
+      const float *p = ours.image.at(i, j), *q = blender.images.at(Mode::Volume).at(i, j);
       a.alpha_mean_abs += std::abs(p[3] - q[3]);
       for (int k = 0; k < 3; ++k) {
         squared += (p[k] - q[k]) * (p[k] - q[k]);

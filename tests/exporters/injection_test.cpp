@@ -88,7 +88,7 @@ TEST(Injection, SceneStringsAreOnlyDataForBlender) {
       parse_scene(kHostileScene, "hostile'); __import__('os').system('touch pwned') #.toml");
   BlenderExportOptions o;
   o.voxel_size = 0.1;
-  o.mode = Mode::Normal;
+  o.modes = {Mode::Normal};
   o.width = o.height = 8;
   const fs::path dir = fresh_dir("blender");
   const BlenderExport e = export_blender(s, s.render.field, o, dir.string(), "scene");
@@ -96,7 +96,7 @@ TEST(Injection, SceneStringsAreOnlyDataForBlender) {
   EXPECT_EQ(read(e.script).find("__import__"), std::string::npos);
   EXPECT_EQ(read(e.script).find("pwned"), std::string::npos);
   const BlenderRun run = run_blender(e, 300);
-  EXPECT_EQ(run.image.width, 8);
+  EXPECT_EQ(run.images.at(Mode::Normal).width, 8);
   EXPECT_FALSE(fs::exists(dir / "pwned"));
   EXPECT_FALSE(fs::exists(fs::current_path() / "pwned"));
   fs::remove_all(dir);
