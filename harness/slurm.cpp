@@ -78,9 +78,10 @@ exit "$status"
 
 struct Task {
   std::size_t job;
-  std::string array;  // Slurm's id of its array
-  int index = 0;      // its task id in the array
-  int requeues = 0;
+  std::string array;       // Slurm's id of its array
+  int index = 0;           // its task id in the array
+  int requeues = 0;        // by the harness, after a node failure Slurm left as it was
+  int slurm_restarts = 0;  // as Slurm counts them (its own re-queues included)
   bool finished = false;
 };
 
@@ -229,6 +230,7 @@ class SlurmRun {
 
   struct Seen {
     std::string state, reason, exit_code;
+    int restarts = 0;
   };
 
   // Every task of the array Slurm still reports: from scontrol while the controller keeps
@@ -241,8 +243,10 @@ class SlurmRun {
       std::istringstream lines(s.output);
       for (std::string line; std::getline(lines, line);) {
         if (field_of(line, "ArrayJobId") != array) continue;
-        const Seen seen{field_of(line, "JobState"), field_of(line, "Reason"),
-                        field_of(line, "ExitCode")};
+        Seen seen{field_of(line, "JobState"), field_of(line, "Reason"), field_of(line, "ExitCode")};
+        try {
+          seen.restarts = std::stoi(field_of(line, "Restarts"));
+        } catch (const std::exception&) {}
         for (int id : parse_task_ids(field_of(line, "ArrayTaskId"))) out[id] = seen;
       }
       return out;
@@ -275,6 +279,7 @@ class SlurmRun {
       for (Task& t : tasks_) {
         if (t.finished || t.array != array) continue;
         const auto it = seen.find(t.index);
+        if (it != seen.end()) t.slurm_restarts = std::max(t.slurm_restarts, it->second.restarts);
         if (it == seen.end()) {
           // Slurm has forgotten it (no accounting, and past MinJobAge): its own record decides.
           if (fs::exists(fs::path(jobs_[t.job].dir) / "task.json"))
@@ -402,7 +407,10 @@ class SlurmRun {
                           {"status", name_of(jobs_[i].status)}};
       for (const Task& t : tasks_)
         if (t.job == i)
-          e["slurm"] = {{"array", t.array}, {"task", t.index}, {"requeues", t.requeues}};
+          e["slurm"] = {{"array", t.array},
+                        {"task", t.index},
+                        {"requeues", t.requeues},
+                        {"restarts", t.slurm_restarts}};
       m["jobs"].push_back(e);
     }
     write_file_atomically((dir_ / "manifest.json").string(), m.dump(2) + "\n");

@@ -4,8 +4,10 @@
 
 A small sweep (three points, asperity and POV-Ray, normal and depth) runs through Slurm job
 arrays; one task, POV-Ray's normal render of the slowest point, is cancelled with scancel while
-it runs. Checked: the harness reports that job failed with Slurm's reason and exits 1 while
-every other job finishes; the manifest and task records are written; a fresh run on the local
+it runs, and then the node is taken down under another running task (POV-Ray's depth render
+of that point), which Slurm re-queues (the harness submits with --requeue). Checked: the
+harness reports the cancelled job failed with Slurm's reason and exits 1 while every other
+job finishes, the re-queued one included; the manifest and task records are written; a fresh run on the local
 executor measures the same metrics; a local run in the Slurm run's folder reuses every job the
 cluster finished (same cache keys) and runs only the cancelled one.
 
@@ -21,7 +23,9 @@ import time
 asperity, source, work = sys.argv[1:4]
 SCENE = os.path.join(source, "tests", "slurm", "rough-sweep.toml")
 ARGS = ["--renderers", "asperity", "povray", "--modes", "normal", "depth", "--size", "40"]
-VICTIM = ("rough-sweep/octaves=8", "povray", "normal")  # the slowest task: several seconds
+VICTIM = ("rough-sweep/octaves=8", "povray", "normal")  # the slowest tasks: several seconds
+DOWNED = ("rough-sweep/octaves=8", "povray", "depth")
+NODE = subprocess.run(["hostname", "-s"], capture_output=True, text=True).stdout.strip()
 
 
 def fail(message):
@@ -59,31 +63,60 @@ try:
     run = subprocess.Popen([asperity, "harness", SCENE, "-o", on_slurm, "--executor", "slurm",
                             "--poll", "0.5", "--time", "5"] + ARGS,
                            env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    # Find the victim's task in the manifest, wait until Slurm runs it, cancel it.
+    # Find a job's task in the manifest; wait until Slurm runs it.
     manifest = os.path.join(on_slurm, "slurm", "manifest.json")
-    victim_dir = os.path.join(on_slurm, "scenes", VICTIM[0], f"{VICTIM[1]}-{VICTIM[2]}")
-    task = None
     deadline = time.monotonic() + 120
-    while task is None and time.monotonic() < deadline and run.poll() is None:
-        time.sleep(0.2)
-        try:
-            with open(manifest) as f:
-                for job in json.load(f)["jobs"]:
-                    if os.path.realpath(job["dir"]) == os.path.realpath(victim_dir) and "slurm" in job:
-                        task = f"{job['slurm']['array']}_{job['slurm']['task']}"
-        except (OSError, ValueError):
-            pass
-    if task is None:
-        fail("the victim's task never appeared in the manifest")
-    while time.monotonic() < deadline and run.poll() is None:
-        state = subprocess.run(["squeue", "--noheader", "--jobs", task, "--format", "%T"], env=env,
-                               capture_output=True, text=True).stdout.strip()
-        if state == "RUNNING":
+
+    def task_of(job):
+        folder = os.path.realpath(os.path.join(on_slurm, "scenes", job[0], f"{job[1]}-{job[2]}"))
+        while time.monotonic() < deadline and run.poll() is None:
+            try:
+                with open(manifest) as f:
+                    for j in json.load(f)["jobs"]:
+                        if os.path.realpath(j["dir"]) == folder and "slurm" in j:
+                            return f"{j['slurm']['array']}_{j['slurm']['task']}"
+            except (OSError, ValueError):
+                pass
+            time.sleep(0.2)
+        fail(f"{job} never appeared in the manifest")
+
+    def wait_running(task):
+        while time.monotonic() < deadline and run.poll() is None:
+            state = subprocess.run(["squeue", "--noheader", "--jobs", task, "--format", "%T"], env=env,
+                                   capture_output=True, text=True).stdout.strip()
+            if state == "RUNNING":
+                return
+            time.sleep(0.1)
+        fail(f"task {task} never ran")
+
+    task = task_of(VICTIM)
+    wait_running(task)
+    subprocess.run(["scancel", task], env=env, check=True)
+    # The node goes down under the other slow task: Slurm kills and re-queues it, and the node
+    # returns by itself (ReturnToService=2). Slurm holds a re-queued task for two minutes;
+    # the test lifts that hold (StartTime=now) to stay short.
+    downed = task_of(DOWNED)
+    wait_running(downed)
+    subprocess.run(["scontrol", "update", f"nodename={NODE}", "state=down", "reason=asperity-test"],
+                   env=env, check=True)
+    for _ in range(100):
+        shown = subprocess.run(["scontrol", "show", "job", "--oneliner", downed], env=env,
+                               capture_output=True, text=True).stdout
+        if "Restarts=1" in shown and "JobState=PENDING" in shown:
             break
         time.sleep(0.1)
     else:
-        fail(f"task {task} never ran")
-    subprocess.run(["scancel", task], env=env, check=True)
+        fail(f"Slurm did not re-queue {downed} when its node went down: {shown}")
+    for _ in range(100):
+        subprocess.run(["scontrol", "update", f"nodename={NODE}", "state=resume"], env=env,
+                       capture_output=True)
+        if "idle" in subprocess.run(["sinfo", "--noheader", "--format", "%T"], env=env,
+                                    capture_output=True, text=True).stdout:
+            break
+        time.sleep(0.2)
+    # (the whole array: any other task that was running went back to the queue too)
+    subprocess.run(["scontrol", "update", f"jobid={downed.split('_')[0]}", "StartTime=now"], env=env,
+                   check=True)
     out, _ = run.communicate(timeout=300)
     print(out)
     if run.returncode != 1:
@@ -101,8 +134,13 @@ try:
         recorded = json.load(f)["jobs"]
     if len(recorded) != 12 or any("slurm" not in j or not j["argv"] for j in recorded):
         fail("the manifest does not list every job with its argv and task")
+    downed_dir = os.path.realpath(os.path.join(on_slurm, "scenes", DOWNED[0], f"{DOWNED[1]}-{DOWNED[2]}"))
+    (downed_record,) = [j for j in recorded if os.path.realpath(j["dir"]) == downed_dir]
+    if downed_record["slurm"]["restarts"] != 1 or downed_record["status"] != "done":
+        fail(f"the task whose node went down: {downed_record}")
+    victim_dir = os.path.realpath(os.path.join(on_slurm, "scenes", VICTIM[0], f"{VICTIM[1]}-{VICTIM[2]}"))
     for j in recorded:
-        if not os.path.exists(os.path.join(j["dir"], "task.json")) and os.path.realpath(j["dir"]) != os.path.realpath(victim_dir):
+        if not os.path.exists(os.path.join(j["dir"], "task.json")) and os.path.realpath(j["dir"]) != victim_dir:
             fail(f"{j['dir']} has no task record")
 
     # The local executor measures the same, from scratch.
