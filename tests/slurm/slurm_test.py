@@ -114,9 +114,13 @@ try:
                                     capture_output=True, text=True).stdout:
             break
         time.sleep(0.2)
-    # (the whole array: any other task that was running went back to the queue too)
-    subprocess.run(["scontrol", "update", f"jobid={downed.split('_')[0]}", "StartTime=now"], env=env,
-                   check=True)
+    # (every pending task: any other task that was running went back to the queue too)
+    pending = subprocess.run(["squeue", "--noheader", "--array", "--states", "PENDING", "--format", "%i"],
+                             env=env, capture_output=True, text=True).stdout.split()
+    if downed not in pending:
+        fail(f"{downed} is not pending after its node went down: {pending}")
+    for t in pending:
+        subprocess.run(["scontrol", "update", f"jobid={t}", "StartTime=now"], env=env, check=True)
     out, _ = run.communicate(timeout=300)
     print(out)
     if run.returncode != 1:
