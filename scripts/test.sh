@@ -24,11 +24,12 @@ if [ "${ASPERITY_SKIP_SANITIZERS:-0}" != 1 ]; then
   cmake --build "$build-sanitizers"
   # The renderer comparisons repeat the same asperity code at larger sizes (and the install
   # test would link a consumer against the instrumented library): the first pass covers them.
-  # So do the real-folder lock and kill cases (POV-Ray and Blender at work), the mesh files'
-  # check (Blender, admesh) and the bundled scenes' meshes (the analytic shapes' stay in).
+  # So do the real-folder cases (their time is POV-Ray's and Blender's, not asperity's), the
+  # mesh files' check (Blender, admesh) and the bundled scenes' meshes (the analytic shapes'
+  # stay in).
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
     ctest --test-dir "$build-sanitizers" --output-on-failure -j "$(nproc)" --timeout 900 \
-      -E 'install|Pov|Blender|harness|slurm|Injection|real_folders\.(lock|kill)|mesh\.formats|BundledMesh'
+      -E 'install|Pov|Blender|harness|slurm|Injection|real_folders|mesh\.formats|BundledMesh'
 fi
 
 if [ "${ASPERITY_SKIP_FUZZ:-0}" != 1 ]; then

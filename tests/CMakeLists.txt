@@ -22,6 +22,7 @@ add_executable(asperity_tests
   exporters/injection_test.cpp
   util/files_test.cpp
   harness/expectations_test.cpp
+  harness/slurm_test.cpp
   mesh/mesh_test.cpp
 )
 target_include_directories(asperity_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

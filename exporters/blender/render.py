@@ -7,6 +7,7 @@
 # in turn, one start-up for all. OUTPUT... (default: the JSON's "outputs") are where the
 # images go, one per mode in that order; asperity passes temporary names that it renames into
 # place once Blender has succeeded.
+import array
 import atexit
 import json
 import math
@@ -98,7 +99,6 @@ def read_ply(path):
     """The vertices (x y z nx ny nz, as one flat array of floats) and the triangles' vertex
     indices (flat) of the binary PLY that asperity writes through Assimp. Standard library
     only: Blender's Python may not see the system's numpy (under pyenv, for one)."""
-    import array
     with open(path, "rb") as f:
         header = []
         while True:
@@ -137,7 +137,11 @@ if params["blender_mode"] == "mesh":
     n_vertices, n_triangles = len(vertices) // 6, len(indices) // 3
     mesh = bpy.data.meshes.new("asperity_mesh")
     mesh.vertices.add(n_vertices)
-    mesh.vertices.foreach_set("co", [vertices[6 * v + k] for v in range(n_vertices) for k in range(3)])
+    # (x y z out of each x y z nx ny nz by strided slices: C speed, no Python loop)
+    co = array.array("f", bytes(4 * 3 * n_vertices))
+    for k in range(3):
+        co[k::3] = vertices[k::6]
+    mesh.vertices.foreach_set("co", co)
     mesh.loops.add(3 * n_triangles)
     mesh.loops.foreach_set("vertex_index", indices)
     mesh.polygons.add(n_triangles)
@@ -147,7 +151,7 @@ if params["blender_mode"] == "mesh":
     mesh.update(calc_edges=True)
     mesh.use_auto_smooth = True  # Blender 3.4 uses custom normals only with auto smooth on
     mesh.normals_split_custom_set_from_vertices(
-        [vertices[6 * v + 3:6 * v + 6] for v in range(n_vertices)])
+        list(zip(vertices[3::6], vertices[4::6], vertices[5::6])))
     surface = bpy.data.objects.new("asperity_mesh", mesh)
     scene.collection.objects.link(surface)
 else:
