@@ -276,6 +276,10 @@ class SlurmRun {
         arrays.push_back(t.array);
     for (const std::string& array : arrays) {
       const std::map<int, Seen> seen = query(array);
+      // The controller may be too busy to answer: ask again, twice, before deciding on
+      // records of our own.
+      if (seen.empty() && ++unseen_polls_[array] < 3) continue;
+      if (!seen.empty()) unseen_polls_[array] = 0;
       for (Task& t : tasks_) {
         if (t.finished || t.array != array) continue;
         const auto it = seen.find(t.index);
@@ -284,8 +288,6 @@ class SlurmRun {
           // Slurm has forgotten it (no accounting, and past MinJobAge): its own record decides.
           if (fs::exists(fs::path(jobs_[t.job].dir) / "task.json"))
             conclude(t, {"COMPLETED", "", ""});
-          else if (seen.empty() && ++unseen_polls_[array] < 3)
-            continue;  // the controller may be busy: ask again
           else
             conclude(t, {"LOST", "Slurm has no record of the task", ""});
           continue;

@@ -119,8 +119,9 @@ try:
                              env=env, capture_output=True, text=True).stdout.split()
     if downed not in pending:
         fail(f"{downed} is not pending after its node went down: {pending}")
-    for t in pending:
-        subprocess.run(["scontrol", "update", f"jobid={t}", "StartTime=now"], env=env, check=True)
+    for t in pending:  # (another may start meanwhile, and then refuses: only the downed one must not)
+        subprocess.run(["scontrol", "update", f"jobid={t}", "StartTime=now"], env=env,
+                       check=t == downed, capture_output=t != downed)
     out, _ = run.communicate(timeout=300)
     print(out)
     if run.returncode != 1:
