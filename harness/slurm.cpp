@@ -140,13 +140,19 @@ class SlurmRun {
   }
 
   void run() {
-    for (;;) {
-      if (interrupt_requested()) return interrupt();
-      submit_ready();
-      if (std::all_of(concluded_.begin(), concluded_.end(), [](bool c) { return c; })) break;
-      wait_a_poll();
-      if (interrupt_requested()) return interrupt();
-      follow();
+    try {
+      for (;;) {
+        if (interrupt_requested()) return interrupt();
+        submit_ready();
+        if (std::all_of(concluded_.begin(), concluded_.end(), [](bool c) { return c; })) break;
+        wait_a_poll();
+        if (interrupt_requested()) return interrupt();
+        follow();
+      }
+    } catch (...) {
+      cancel_arrays();  // a later sbatch refused: what was submitted must not run unattended
+      write_manifest();
+      throw;
     }
     write_manifest();
   }
@@ -269,12 +275,17 @@ class SlurmRun {
     return out;
   }
 
-  void follow() {
+  // The arrays with tasks not yet concluded.
+  std::vector<std::string> active_arrays() const {
     std::vector<std::string> arrays;
     for (const Task& t : tasks_)
       if (!t.finished && std::find(arrays.begin(), arrays.end(), t.array) == arrays.end())
         arrays.push_back(t.array);
-    for (const std::string& array : arrays) {
+    return arrays;
+  }
+
+  void follow() {
+    for (const std::string& array : active_arrays()) {
       const std::map<int, Seen> seen = query(array);
       // The controller may be too busy to answer: ask again, twice, before deciding on
       // records of our own.
@@ -375,13 +386,13 @@ class SlurmRun {
     return fs::exists(path, ec) ? read_text(path) : "";
   }
 
+  void cancel_arrays() const {
+    for (const std::string& a : active_arrays()) run_process({"scancel", a}, dir_.string(), 60);
+  }
+
   // Ctrl-C: the arrays are cancelled; a job keeps its earlier result if it had one.
   void interrupt() {
-    std::vector<std::string> arrays;
-    for (const Task& t : tasks_)
-      if (!t.finished && std::find(arrays.begin(), arrays.end(), t.array) == arrays.end())
-        arrays.push_back(t.array);
-    for (const std::string& a : arrays) run_process({"scancel", a}, dir_.string(), 60);
+    cancel_arrays();
     for (std::size_t i = 0; i < jobs_.size(); ++i) {
       if (concluded_[i]) continue;
       Job& j = jobs_[i];
