@@ -5,6 +5,7 @@ add_library(asperity SHARED
   util/process.cpp
   util/progress.cpp
   field/field.cpp
+  field/fillet.cpp
   field/shapes.cpp
   field/primitive.cpp
   noise/fbm.cpp
@@ -12,6 +13,7 @@ add_library(asperity SHARED
   fractal/rifs.cpp
   fractal/fields.cpp
   eval/tape.cpp
+  eval/bulge.cpp
   eval/evaluator.cpp
   eval/lipschitz.cpp
   eval/float_error.cpp

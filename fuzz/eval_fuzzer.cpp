@@ -26,6 +26,7 @@
 #include "asperity/eval/slope.h"
 #include "asperity/eval/tape.h"
 #include "asperity/field/blend.h"
+#include "asperity/field/fillet.h"
 #include "asperity/field/primitive.h"
 #include "asperity/field/shapes.h"
 #include "asperity/math/dual.h"
@@ -110,10 +111,17 @@ Field build(Bytes& in, int depth) {
                     {in.coordinate(), in.coordinate(), in.coordinate()});
     case 26: return box({0.2 + in.next() % 8 * 0.2, 0.5, 1}, {in.coordinate(), 0, 0});
     case 27: {
-      const BlendParams b{0.1 + in.next() % 8 * 0.2, 0.1 + in.next() % 8 * 0.2,
+      // A quarter are round unions and a quarter smooth ones (field/fillet.h), chosen by bits
+      // the radius does not read, so the corpus keeps its meaning.
+      const unsigned first = in.next();
+      const BlendParams b{0.1 + first % 8 * 0.2, 0.1 + in.next() % 8 * 0.2,
                           double(1 + in.next() % 8)};
       Field a = sub();
-      return blended_union(a, sub(), b);
+      switch (first / 8 % 4) {
+        case 2: return round_union(a, sub(), b.ra);
+        case 3: return smooth_union(a, sub(), b.ra);
+        default: return blended_union(a, sub(), b);
+      }
     }
     case 28: return rotate(sub(), {in.coordinate(), in.coordinate(), 1}, in.coordinate());
     default: {
@@ -205,6 +213,12 @@ std::vector<double> derivative_scales(const Tape& ssa, const std::vector<Dual>& 
         const BlendParams params{ins.imm[0], ins.imm[1], ins.imm[2]};
         const Dual g = ins.op == Op::Blend ? superelliptic_blend(fa, fb, params)
                                            : blended_union(fa, fb, params);
+        scale = term(g.d.x, sa) + term(g.d.y, sb);
+        break;
+      }
+      case Op::RoundUnion:
+      case Op::SmoothUnion: {  // the partials by the fillet's own dual
+        const Dual g = fillet_union(ins.op, Dual{a, {1, 0, 0}}, Dual{b, {0, 1, 0}}, ins.imm[0]);
         scale = term(g.d.x, sa) + term(g.d.y, sb);
         break;
       }

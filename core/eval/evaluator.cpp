@@ -5,6 +5,7 @@
 #include <type_traits>
 
 #include "asperity/field/blend.h"
+#include "asperity/field/fillet.h"
 #include "asperity/field/semantics.h"
 #include "asperity/util/multiversion.h"
 
@@ -60,6 +61,8 @@ void run(const Tape& tape, std::vector<T>& r) {
           break;
         case Op::Blend: value = superelliptic_blend(r[in[0]], r[in[1]], blend_params(ins)); break;
         case Op::BlendUnion: value = blended_union(r[in[0]], r[in[1]], blend_params(ins)); break;
+        case Op::RoundUnion:
+        case Op::SmoothUnion: value = fillet_union(ins.op, r[in[0]], r[in[1]], ins.imm[0]); break;
         case Op::LipschitzHint: value = r[in[0]]; break;
         case Op::Primitive:
           if constexpr (std::is_same_v<T, Dual>)
@@ -89,7 +92,8 @@ Interval interval_rule(const Instr& ins, const std::vector<Interval>& r) {
     if (r[in[k]].is_everything()) return Interval::everything();
   // sin and cos are NaN at ±∞ (a point there is NaN, not in [−1, 1]); so can the blend be,
   // whose formula subtracts and divides its operands. (Primitives answer for themselves.)
-  if (ins.op == Op::Sin || ins.op == Op::Cos || ins.op == Op::Blend || ins.op == Op::BlendUnion)
+  if (ins.op == Op::Sin || ins.op == Op::Cos || ins.op == Op::Blend || ins.op == Op::BlendUnion ||
+      is_fillet_union(ins.op))
     for (int k = 0; k < ins.arity; ++k)
       if (!std::isfinite(r[in[k]].lo) || !std::isfinite(r[in[k]].hi)) return Interval::everything();
   Interval value;
@@ -110,6 +114,8 @@ Interval interval_rule(const Instr& ins, const std::vector<Interval>& r) {
     case Op::BlendUnion:
       value = min(min(r[in[0]], r[in[1]]), blend_interval(r[in[0]], r[in[1]], blend_params(ins)));
       break;
+    case Op::RoundUnion:
+    case Op::SmoothUnion: value = fillet_interval(ins.op, r[in[0]], r[in[1]], ins.imm[0]); break;
     case Op::LipschitzHint: value = r[in[0]]; break;
     case Op::Primitive:
       value = ins.primitive->interval(box_of(r[in[0]], r[in[1]], r[in[2]]));
@@ -234,6 +240,12 @@ void BatchEvaluator::run_batch(const float* x, const float* y, const float* z, f
         break;
       case Op::BlendUnion:
         for (std::size_t i = 0; i < n; ++i) o[i] = blended_union(a[i], b[i], blend_params(ins));
+        break;
+      case Op::RoundUnion:
+        for (std::size_t i = 0; i < n; ++i) o[i] = round_union(a[i], b[i], ins.imm[0]);
+        break;
+      case Op::SmoothUnion:
+        for (std::size_t i = 0; i < n; ++i) o[i] = smooth_union(a[i], b[i], ins.imm[0]);
         break;
       case Op::Primitive: ins.primitive->values(a, b, c, o, n); break;
       default:

@@ -6,6 +6,7 @@
 
 #include "asperity/eval/evaluator.h"
 #include "asperity/eval/lipschitz.h"
+#include "asperity/field/fillet.h"
 #include "asperity/field/primitive.h"
 
 namespace asperity {
@@ -23,6 +24,11 @@ double float_step_rounding(const Instr& ins, const std::vector<Interval>& r, Int
     rounding += ins.primitive->float_error(exact.magnitude());  // its own formula's
   // length() squares its operands inside: below 2^-63 those squares underflow float.
   if (ins.op == Op::Length) rounding += 2 * 0x1p-63;
+  // The fillets round inside at the scale of their operands and radius (r − ‖(r − a, r − b)‖
+  // cancels near the surface).
+  if (is_fillet_union(ins.op))
+    rounding +=
+        16 * kUlp * (ins.imm[0] + std::max(r[ins.in[0]].magnitude(), r[ins.in[1]].magnitude()));
   if (ins.op == Op::Blend || ins.op == Op::BlendUnion) {
     // 1 − f/r rounds to ulps of 1 + |f|/r, the norm N keeps that, and R·(1 − N) scales it by
     // R ≤ max r (R itself, a weighted mean of the radii, is only known to lie between them).
@@ -113,6 +119,10 @@ double float_error_bound(const Tape& ssa, const Box& box) {
         err = (ea > 0 ? da * ea : 0.0) + (eb > 0 ? db * eb : 0.0);
         break;
       }
+      // f is 1-Lipschitz in (a, b): in the Euclidean norm for the round union (its partials
+      // are a unit vector or the min's), in the maximum norm for the smooth one (they sum to 1).
+      case Op::RoundUnion: err = std::hypot(ea, eb); break;
+      case Op::SmoothUnion: err = std::max(ea, eb); break;
       default: break;  // X, Y, Z, Remap: not in an SSA tape's code
     }
     // The step rounds the result of float operands, which lies within err of the exact one.

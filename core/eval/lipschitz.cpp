@@ -6,6 +6,7 @@
 
 #include "asperity/eval/evaluator.h"
 #include "asperity/eval/tape.h"
+#include "asperity/field/fillet.h"
 
 namespace asperity {
 
@@ -187,6 +188,10 @@ std::vector<Slope> register_slopes(const Tape& ssa, const Box& domain) {
       case Op::BlendUnion:
         s = Slope::bound(blend_lipschitz({ins.imm[0], ins.imm[1], ins.imm[2]}, a.lambda, b.lambda,
                                          ra, rb, ins.op == Op::BlendUnion));
+        break;
+      case Op::RoundUnion:
+      case Op::SmoothUnion:
+        s = Slope::bound(fillet_lipschitz(ins.op, a.lambda, b.lambda, ra, rb, ins.imm[0]));
         break;
       case Op::LipschitzHint: {
         const double hinted =

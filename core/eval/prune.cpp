@@ -10,6 +10,7 @@
 
 #include "asperity/eval/evaluator.h"
 #include "asperity/eval/lipschitz.h"
+#include "asperity/field/fillet.h"
 #include "asperity/field/primitive.h"
 
 namespace asperity {
@@ -83,8 +84,12 @@ Tape Pruner::prune(const Tape& ssa, const Box& box, Interval* result_interval) {
   std::vector<Instr>& code = code_;
   for (Instr& ins : code) {
     intervals_[ins.out] = interval_rule(ins, intervals_);
-    if ((ins.op == Op::Blend || ins.op == Op::BlendUnion) &&
-        blend_is_plain_union(ins, intervals_)) {
+    // A fillet union returns min(a, b)'s bits where its band cannot reach (field/fillet.h).
+    const bool plain_fillet =
+        is_fillet_union(ins.op) &&
+        fillet_is_plain_min(ins.op, intervals_[ins.in[0]], intervals_[ins.in[1]], ins.imm[0]);
+    if (plain_fillet || ((ins.op == Op::Blend || ins.op == Op::BlendUnion) &&
+                         blend_is_plain_union(ins, intervals_))) {
       ins.op = Op::Min;
       ins.imm = {};
     }

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "asperity/field/blend.h"
+#include "asperity/field/fillet.h"
 #include "asperity/field/semantics.h"
 
 namespace asperity {
@@ -81,6 +82,8 @@ bool makes_nan(const Instr& ins, const std::vector<Interval>& r) {
     case Op::Cos:
     case Op::Blend:
     case Op::BlendUnion:
+    case Op::RoundUnion:
+    case Op::SmoothUnion:
     case Op::Primitive: return any_unbounded;
     default: return false;
   }
@@ -159,14 +162,15 @@ int SlopeEvaluator::plan(std::uint32_t reg, const std::vector<const Instr*>& wri
     nodes_[std::size_t(index)].kind = Node::Sum;
     nodes_[std::size_t(index)].terms = std::move(terms);
   } else if (w->op == Op::Min || w->op == Op::Max || w->op == Op::BlendUnion ||
-             w->op == Op::Blend) {
+             w->op == Op::Blend || is_fillet_union(w->op)) {
     const int a = plan(w->in[0], writer), b = plan(w->in[1], writer);
     Node& n = nodes_[std::size_t(index)];
-    n.kind = w->op == Op::Min     ? Node::Min
-             : w->op == Op::Max   ? Node::Max
-             : w->op == Op::Blend ? Node::Blend
-                                  : Node::BlendUnion;
-    n.a = a, n.b = b, n.ra = w->imm[0], n.rb = w->imm[1];
+    n.kind = w->op == Op::Min         ? Node::Min
+             : w->op == Op::Max       ? Node::Max
+             : w->op == Op::Blend     ? Node::Blend
+             : is_fillet_union(w->op) ? Node::Fillet
+                                      : Node::BlendUnion;
+    n.a = a, n.b = b, n.ra = w->imm[0], n.rb = w->imm[1], n.fillet = w->op;
   }
   return index;
 }
@@ -202,6 +206,15 @@ double SlopeEvaluator::free_length(int index, double length, double margin) {
       best = std::max(best,
                       std::max(free_length(n.a, length, margin), free_length(n.b, length, margin)));
       break;
+    case Node::Fillet: {
+      // Where the band cannot reach the segment, the fillet is min(f_A, f_B) bit for bit.
+      const Interval va = values_[nodes_[std::size_t(n.a)].reg],
+                     vb = values_[nodes_[std::size_t(n.b)].reg];
+      if (fillet_is_plain_min(n.fillet, va, vb, n.ra))
+        best = std::max(
+            best, std::min(free_length(n.a, length, margin), free_length(n.b, length, margin)));
+      break;
+    }
     case Node::BlendUnion:
     case Node::Blend: {
       // Where one operand stays outside its radius of influence over the segment (both, for
@@ -326,6 +339,18 @@ SlopeInterval SlopeEvaluator::over(const Box& box, Vec3 dir) {
           s = rab.lo <= lowest ? blend_slope(ra, rb, da, db, ins) : Interval(INFINITY, -INFINITY);
           if (ra.lo <= lowest) s = hull(s, da);
           if (rb.lo <= lowest) s = hull(s, db);
+        }
+        break;
+      }
+      case Op::RoundUnion:
+      case Op::SmoothUnion: {  // f' = ∂f/∂a·a' + ∂f/∂b·b', the partials in [0, 1] (fillet.h)
+        if (fillet_is_plain_min(ins.op, ra, rb, ins.imm[0])) {
+          s = min_max_slope(ra, rb, da, db, true);
+        } else {
+          const FilletPartials w = fillet_partials(ins.op, ra, rb, ins.imm[0]);
+          s = w.da * da + w.db * db;
+          // The smooth union's partials sum to 1: f' = b' + ∂f/∂a·(a' − b') as well.
+          if (ins.op == Op::SmoothUnion) s = intersect(s, db + w.da * (da - db));
         }
         break;
       }

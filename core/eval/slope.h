@@ -60,11 +60,12 @@ class SlopeEvaluator {
     bool negated;
   };
   struct Node {
-    enum Kind { Leaf, Sum, Min, Max, BlendUnion, Blend } kind;
+    enum Kind { Leaf, Sum, Min, Max, BlendUnion, Blend, Fillet } kind;
     std::uint32_t reg;
     std::vector<Term> terms;  // Sum: the leaves, through additions, subtractions, negations
     int a = -1, b = -1;       // Min, Max, Blend*: the operands' nodes
-    double ra = 0, rb = 0;    // Blend*: the radii of influence
+    double ra = 0, rb = 0;    // Blend*: the radii of influence; Fillet: ra its radius
+    Op fillet = Op::Min;      // Fillet: which union
   };
   int plan(std::uint32_t reg, const std::vector<const Instr*>& writer);
   double free_length(int node, double length, double margin);

@@ -9,6 +9,8 @@
 #include <tuple>
 #include <unordered_map>
 
+#include "asperity/field/fillet.h"
+
 namespace asperity {
 
 namespace {
@@ -165,7 +167,8 @@ Field tape_field(const Tape& ssa) {
       default: {
         std::vector<Field> children;
         for (int k = 0; k < ins.arity; ++k) children.push_back(reg[ins.in[k]]);
-        const bool blend = ins.op == Op::Blend || ins.op == Op::BlendUnion;
+        const bool blend =
+            ins.op == Op::Blend || ins.op == Op::BlendUnion || is_fillet_union(ins.op);
         out = Field::make(ins.op, std::move(children), blend ? ins.imm : std::array<double, 3>{});
       }
     }
@@ -182,6 +185,7 @@ std::string Tape::listing() const {
     for (int k = 0; k < ins.arity; ++k) os << " r" << ins.in[k];
     if (ins.op == Op::Blend || ins.op == Op::BlendUnion)
       os << " [r_A=" << ins.imm[0] << " r_B=" << ins.imm[1] << " p=" << ins.imm[2] << ']';
+    if (is_fillet_union(ins.op)) os << " [r=" << ins.imm[0] << ']';
     if (ins.primitive) os << ' ' << ins.primitive->name();
     os << '\n';
   }

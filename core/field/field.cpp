@@ -39,6 +39,8 @@ std::string_view op_name(Op op) {
     case Op::Remap: return "remap";
     case Op::Blend: return "blend";
     case Op::BlendUnion: return "blend_union";
+    case Op::RoundUnion: return "round_union";
+    case Op::SmoothUnion: return "smooth_union";
     case Op::LipschitzHint: return "lipschitz_hint";
     case Op::Primitive: return "primitive";
   }

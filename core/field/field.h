@@ -47,6 +47,10 @@ enum class Op : unsigned char {
   Blend,
   // blended union min(f_A, f_B, f_AB) (Eq. 23)
   BlendUnion,
+  // fillet unions (field/fillet.h), params[0] the radius: the round union, a constant-radius
+  // fillet, and the smooth union, the quadratic smooth minimum
+  RoundUnion,
+  SmoothUnion,
   // identity in value; params[0] is a proven Lipschitz bound of the child in the
   // coordinates where the hint sits (used by shapes whose exact distance the rules overrate)
   LipschitzHint,

@@ -119,5 +119,11 @@ Field blend_term(const Field& a, const Field& b, const BlendParams& p) {
 Field blended_union(const Field& a, const Field& b, const BlendParams& p) {
   return Field::make(Op::BlendUnion, {a, b}, {p.ra, p.rb, p.p});
 }
+Field round_union(const Field& a, const Field& b, double radius) {
+  return Field::make(Op::RoundUnion, {a, b}, {radius, 0, 0});
+}
+Field smooth_union(const Field& a, const Field& b, double width) {
+  return Field::make(Op::SmoothUnion, {a, b}, {width, 0, 0});
+}
 
 }  // namespace asperity

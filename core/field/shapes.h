@@ -40,5 +40,8 @@ Field csg_difference(const Field& a, const Field& b);
 // ---- blends (field/blend.h) ---------------------------------------------------------------
 Field blend_term(const Field& a, const Field& b, const BlendParams& params);     // f_AB, Eq. 22
 Field blended_union(const Field& a, const Field& b, const BlendParams& params);  // Eq. 23
+// ---- fillet unions (field/fillet.h): blends confined to where the surfaces meet ------------
+Field round_union(const Field& a, const Field& b, double radius);  // constant-radius fillet
+Field smooth_union(const Field& a, const Field& b, double width);  // quadratic smooth minimum
 
 }  // namespace asperity

@@ -276,6 +276,15 @@ const std::map<std::string, Builtin>& table() {
     m["blend_term"] = {blend_params, [params_of](const Args& a) {
                          return blend_term(a.field(0), a.field(1), params_of(a));
                        }};
+    // Fillet unions (field/fillet.h): material only near where the surfaces meet.
+    m["round_union"] = {{{"a", K::Field}, {"b", K::Field}, {"r", K::Number}}, [](const Args& a) {
+                          return round_union(a.field(0), a.field(1),
+                                             a.positive(2, "r (the fillet's radius)"));
+                        }};
+    m["smooth_union"] = {{{"a", K::Field}, {"b", K::Field}, {"k", K::Number}}, [](const Args& a) {
+                           return smooth_union(a.field(0), a.field(1),
+                                               a.positive(2, "k (the width of the blend band)"));
+                         }};
     // ---- random fractals (the noise itself is a primitive: core/primitives) -----------------
     m["fbm"] = {{{"octaves", K::Integer, 4.0},
                  {"H", K::Number, 0.5},

@@ -97,6 +97,33 @@ std::string PovFunctionWriter::blend_helper(const Field& f) {
   return name;
 }
 
+// The fillet unions exactly as field/fillet.h computes them: a < r and b < r is
+// max(a, b) − r < 0, and a < b is a − b < 0 (for the finite values a function returns).
+std::string PovFunctionWriter::fillet_helper(const Field& f) {
+  if (auto it = blend_helpers_.find(f.id()); it != blend_helpers_.end()) return it->second;
+  uses_library_ = true;
+  const double r = f.params()[0];
+  const std::string radius = pov_number(r);
+  std::ostringstream os;
+  std::string id;
+  if (f.op() == Op::RoundUnion) {
+    id = "asp_round" + std::to_string(next_id_++);
+    os << "#declare " << id << " = function(p_a, p_b) { select((asp_max(p_a, p_b) - " << radius
+       << "), (" << radius << " - asp_len2((" << radius << " - p_a), (" << radius
+       << " - p_b))), asp_min(p_a, p_b)) }\n";
+  } else {
+    id = "asp_smooth" + std::to_string(next_id_++);
+    const std::string h = "(asp_max((" + radius + " - p_d), 0)*" + pov_number(1.0 / r) + ")";
+    os << "#declare " << id << "_f = function(p_m, p_d) { (p_m - ((" << h << "*" << h << ")*"
+       << pov_number(0.25 * r) << ")) }\n";
+    os << "#declare " << id << " = function(p_a, p_b) { select((p_a - p_b), " << id
+       << "_f(p_a, (p_b - p_a)), " << id << "_f(p_b, (p_a - p_b))) }\n";
+  }
+  declarations_.push_back(os.str());
+  blend_helpers_[f.id()] = id;
+  return id;
+}
+
 std::string PovFunctionWriter::expr(const Field& f) {
   // Shared subgraphs (and named fields) are functions of their own.
   const bool trivial = f.op() == Op::X || f.op() == Op::Y || f.op() == Op::Z || f.op() == Op::Const;
@@ -139,6 +166,11 @@ std::string PovFunctionWriter::expr(const Field& f) {
     case Op::Blend:
     case Op::BlendUnion: {
       const std::string helper = blend_helper(f);
+      return helper + "(" + c(0) + ", " + c(1) + ")";
+    }
+    case Op::RoundUnion:
+    case Op::SmoothUnion: {
+      const std::string helper = fillet_helper(f);
       return helper + "(" + c(0) + ", " + c(1) + ")";
     }
     case Op::LipschitzHint: return c(0);

@@ -85,6 +85,7 @@ class PovFunctionWriter {
   std::string expr(const Field& f);
   void count_parents(const Field& f);
   std::string blend_helper(const Field& f);
+  std::string fillet_helper(const Field& f);  // a round or smooth union's
   std::string primitive_call(const Primitive& p);
 
   std::map<const Node*, int> parents_;

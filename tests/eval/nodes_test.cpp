@@ -47,6 +47,15 @@ double blend_ref(double fa, double fb, double ra, double rb, double p) {
   return (ra * ga + rb * gb) / (ga + gb) * (1 - std::pow(std::pow(ga, p) + std::pow(gb, p), 1 / p));
 }
 
+double round_ref(double fa, double fb, double r) {
+  return fa < r && fb < r ? r - std::hypot(r - fa, r - fb) : std::min(fa, fb);
+}
+
+double smooth_ref(double fa, double fb, double k) {
+  const double h = std::max(k - std::abs(fa - fb), 0.0) / k;
+  return std::min(fa, fb) - h * h * k / 4;
+}
+
 std::vector<NodeCase> cases() {
   const Box positive{{0.1, 0.1, 0.1}, {3, 3, 3}};
   const BlendParams bp{0.5, 0.8, 4};
@@ -86,6 +95,9 @@ std::vector<NodeCase> cases() {
        [=](Vec3 p) {
          return std::min({fa(p), fb(p), blend_ref(fa(p), fb(p), 0.5, 0.8, 4)});
        }},
+      {"round_union", round_union(a, b, 0.5), [=](Vec3 p) { return round_ref(fa(p), fb(p), 0.5); }},
+      {"smooth_union", smooth_union(a, b, 0.6),
+       [=](Vec3 p) { return smooth_ref(fa(p), fb(p), 0.6); }},
       {"lipschitz_hint", lipschitz_hint(X * 2.0 + Y, 3.0), [](Vec3 p) { return 2 * p.x + p.y; }},
       // sugar: shapes, transforms, noise
       {"sphere", sphere(1.2, {0.1, 0.2, 0.3}),

@@ -115,6 +115,25 @@ TEST(PovPrimitives, CellularNoiseEqualsTheExactEvaluatorBitForBit) {
   }
 }
 
+// The fillet unions' twins (pov_writer.cpp), at 1000 points where their bands act and beyond,
+// around two balls crossing, touching and apart.
+TEST(PovFillets, RoundAndSmoothUnionsEqualTheExactEvaluatorBitForBit) {
+  for (const char* expression : {"round_union(sphere(0.5), sphere(0.4, center = [0.7, 0, 0]), 0.3)",
+                                 "smooth_union(sphere(0.5), box(size = [0.6, 0.6, 0.6], "
+                                 "center = [0, -0.9, 0]), 0.35)"}) {
+    const Scene s =
+        parse_scene(std::string("[fields]\nsurface = \"") + expression + "\"\n", "fillet.toml");
+    test::Random rng(38);
+    std::vector<Vec3> points;
+    for (int i = 0; i < 1000; ++i) points.push_back(rng.in_box({{-1.2, -1.5, -1}, {1.4, 1, 1}}));
+    int checked = 0;
+    const std::string got = pov_value_mismatches(*s.surface, points, "fillet", checked);
+    EXPECT_NE(got.find("mismatches 0\n"), std::string::npos) << expression << ":\n"
+                                                             << got.substr(0, 2000);
+    EXPECT_EQ(checked, 1000);
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Bundled, PovValues,
                          ::testing::ValuesIn(test::bundled_scenes_with_a_surface()),
                          [](const auto& info) { return test::scene_test_name(info.param); });
