@@ -1,20 +1,81 @@
-// asperity info scene.toml [--json]: each field's graph size, tape length, Lipschitz bound and
-// range over the bounds.
+// asperity info scene.toml [--json] [--blends]: each field's graph size, tape length, Lipschitz
+// bound and range over the bounds; with --blends, what each blend of the surface adds
+// (eval/bulge.h).
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
+#include "asperity/eval/bulge.h"
 #include "asperity/eval/summary.h"
 #include "asperity/field/primitive.h"
+#include "asperity/image/image.h"
+#include "asperity/render/blend_views.h"
+#include "asperity/render/renderer.h"
 #include "cli/commands.h"
 
 namespace asperity::cli {
 
 namespace {
 
-int info(const std::string& path, bool as_json) {
+nlohmann::json blend_json(const BlendSite& site, const BulgeMeasure& m) {
+  return {{"blend", site.description},
+          {"depth", m.depth},
+          {"fillet_radius", m.fillet_radius},
+          {"bulge", m.bulge},
+          {"bulge_at", {m.bulge_at.x, m.bulge_at.y, m.bulge_at.z}},
+          {"added_volume", m.added_volume},
+          {"added_points", m.added_points},
+          {"points", m.points},
+          {"spacing", m.spacing},
+          {"region",
+           {{"min", {m.region.lo.x, m.region.lo.y, m.region.lo.z}},
+            {"max", {m.region.hi.x, m.region.hi.y, m.region.hi.z}}}},
+          {"seconds", m.seconds}};
+}
+
+struct BlendOptions {
+  bool measure = false;
+  int grid = 128;
+  std::string images;  // folder for the pictures (and the seam check); none: numbers only
+  int size = 512;      // of the render they are made from, on its longer side
+};
+
+// The surface rendered at `size` pixels on its longer side (the scene's aspect), the
+// pictures of where each blend adds material, and each seam's continuity.
+void blend_pictures(const Scene& scene, const std::string& path, const BlendOptions& o,
+                    const std::vector<BlendSite>& sites, const std::vector<BulgeMeasure>& measures,
+                    nlohmann::json& blends) {
+  std::filesystem::create_directories(o.images);
+  RenderOptions ro = render_options(scene, *scene.surface);
+  const double scale = double(o.size) / std::max(ro.width, ro.height);
+  ro.width = std::max(1, int(std::lround(ro.width * scale)));
+  ro.height = std::max(1, int(std::lround(ro.height * scale)));
+  const Image render_image = render(*scene.surface, scene.view(), ro).image;
+  const std::string stem = std::filesystem::path(path).stem().string();
+  for (std::size_t k = 0; k < sites.size(); ++k) {
+    const SeamMeasure seam = seam_continuity(*scene.surface, sites[k], scene.view(), render_image);
+    nlohmann::json& b = blends[k];
+    b["seam"] = {{"crossings", seam.crossings},
+                 {"max_degrees", seam.max_degrees},
+                 {"p99_degrees", seam.p99_degrees},
+                 {"render_size", {ro.width, ro.height}}};
+    const std::string base =
+        (std::filesystem::path(o.images) / (stem + "-blend" + std::to_string(k + 1))).string();
+    write_image(bulge_heat(*scene.surface, sites[k], measures[k], scene.view(), render_image),
+                base + "-heat.png");
+    b["heat_image"] = base + "-heat.png";
+    if (scene.plot) {
+      write_image(bulge_slice(sites[k], measures[k], *scene.plot), base + "-slice.png");
+      b["slice_image"] = base + "-slice.png";
+    }
+  }
+}
+
+int info(const std::string& path, bool as_json, const BlendOptions& blend_options) {
   const Scene scene = load_cli_scene(path);
+  const bool blends = blend_options.measure;
   nlohmann::json j;
   j["scene"] = path;
   j["title"] = scene.title;
@@ -41,6 +102,19 @@ int info(const std::string& path, bool as_json) {
                            {"lipschitz", std::isfinite(s.lipschitz) ? nlohmann::json(s.lipschitz)
                                                                     : nlohmann::json("inf")},
                            {"range", {s.range.lo, s.range.hi}}});
+  }
+  if (blends) {
+    if (!scene.surface) throw std::runtime_error(path + ": --blends needs a surface to look in");
+    j["blends"] = nlohmann::json::array();
+    const std::vector<BlendSite> sites = find_blends(*scene.surface);
+    std::vector<BulgeMeasure> measures;
+    for (const BlendSite& site : sites) {
+      if (!as_json) std::fprintf(stderr, "measuring %s ...\n", site.description.c_str());
+      measures.push_back(measure_bulge(site, scene.bounds, {.resolution = blend_options.grid}));
+      j["blends"].push_back(blend_json(site, measures.back()));
+    }
+    if (!blend_options.images.empty())
+      blend_pictures(scene, path, blend_options, sites, measures, j["blends"]);
   }
   if (as_json) {
     std::cout << j.dump(2) << '\n';
@@ -77,6 +151,29 @@ int info(const std::string& path, bool as_json) {
                 lam.c_str(), f["range"][0].get<double>(), f["range"][1].get<double>(),
                 scene.surface && name == scene.render.field ? "  (surface)" : "");
   }
+  if (blends) {
+    std::printf(
+        "\nwhat the surface's blends add (M: f <= 0 outside both operands; docs/blends.md)\n");
+    std::printf("%-36s %9s %9s %9s %10s %9s %7s%s\n", "blend", "depth T", "fillet r", "bulge B",
+                "volume", "spacing", "time", blend_options.images.empty() ? "" : "  seam jump");
+    if (j["blends"].empty()) std::printf("(the surface has no blend)\n");
+    for (const auto& b : j["blends"]) {
+      std::printf(
+          "%-36s %9.4g %9.4g %9.4g %10.4g %9.3g %6.1fs", b["blend"].get<std::string>().c_str(),
+          b["depth"].get<double>(), b["fillet_radius"].get<double>(), b["bulge"].get<double>(),
+          b["added_volume"].get<double>(), b["spacing"].get<double>(), b["seconds"].get<double>());
+      if (b.contains("seam"))
+        std::printf("  max %.3g° (%zu crossings at %dx%d)", b["seam"]["max_degrees"].get<double>(),
+                    b["seam"]["crossings"].get<std::size_t>(),
+                    b["seam"]["render_size"][0].get<int>(), b["seam"]["render_size"][1].get<int>());
+      std::printf("\n");
+    }
+    if (!blend_options.images.empty())
+      std::printf(
+          "pictures in %s (blue: within the contact region; yellow to red: beyond it, "
+          "up to the bulge)\n",
+          blend_options.images.c_str());
+  }
   return 0;
 }
 
@@ -86,13 +183,32 @@ std::vector<Command> add_info(CLI::App& app) {
   struct Args {
     std::string scene;
     bool json = false;
+    BlendOptions blends;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd =
       app.add_subcommand("info", "print each field's graph size, Lipschitz bound and range");
   cmd->add_option("scene", a->scene, "scene file (.toml)")->required();
   cmd->add_flag("--json", a->json, "machine-readable output");
-  return {{cmd, [a] { return info(a->scene, a->json); }}};
+  cmd->add_flag("--blends", a->blends.measure,
+                "measure what each blend of the surface adds: its depth, fillet radius, bulge "
+                "(distance beyond the contact region) and volume, sampled where it can act");
+  cmd->add_option("--blend-grid", a->blends.grid,
+                  "lattice points along the longest side of each blend's region (default 128)")
+      ->check(CLI::Range(8, 1024));
+  cmd->add_option("--blend-images", a->blends.images,
+                  "with --blends: render the surface and write, per blend, the surface coloured "
+                  "by where it adds material (<scene>-blendN-heat.png) and the [plot] slice "
+                  "(-slice.png) into this folder, and check that each fillet meets the surfaces "
+                  "smoothly (the normal's jump across its seam)");
+  cmd->add_option("--blend-size", a->blends.size,
+                  "pixels on the longer side of that render (default 512)")
+      ->check(CLI::Range(16, 4096));
+  return {{cmd, [a] {
+             if (!a->blends.measure && !a->blends.images.empty())
+               throw UsageError("--blend-images needs --blends");
+             return info(a->scene, a->json, a->blends);
+           }}};
 }
 
 }  // namespace asperity::cli

@@ -28,6 +28,7 @@ add_library(asperity SHARED
   scene/vm_import.cpp
   image/image.cpp
   image/pixels.cpp
+  render/blend_views.cpp
   render/plot.cpp
   render/camera.cpp
   render/tracer.cpp

@@ -88,8 +88,7 @@ void distance_transform_line(double* f, std::size_t n, std::size_t stride, std::
 
 // Squared distances, in lattice steps, from every lattice point to the nearest point with
 // grid value 0 (the others ∞), separably along x, then y, then z.
-void distance_transform(std::vector<double>& grid, std::size_t nx, std::size_t ny,
-                        std::size_t nz) {
+void distance_transform(std::vector<double>& grid, std::size_t nx, std::size_t ny, std::size_t nz) {
   const auto pass = [&](std::size_t lines, std::size_t n, std::size_t stride, auto start_of) {
     tbb::parallel_for(std::size_t(0), lines, [&](std::size_t line) {
       thread_local std::vector<double> d, z;
@@ -130,8 +129,7 @@ Box active_region(const BlendSite& site, const Field& world_node, const Box& bou
   constexpr int kDepth = 6;  // boxes down to 1/64 of the bounds along each axis
   const auto visit = [&](auto&& self, const Box& box, int depth) -> void {
     const Interval a = fa.interval(box), b = fb.interval(box);
-    if (!(a.hi > 0 && b.hi > 0) || !may_act(site.node, a, b) || !(f.interval(box).lo <= 0))
-      return;
+    if (!(a.hi > 0 && b.hi > 0) || !may_act(site.node, a, b) || !(f.interval(box).lo <= 0)) return;
     if (depth == kDepth) {
       for (int i = 0; i < 3; ++i)
         hull.lo[i] = std::min(hull.lo[i], box.lo[i]), hull.hi[i] = std::max(hull.hi[i], box.hi[i]);
@@ -159,6 +157,18 @@ Field in_world(Field f, const std::vector<Field>& remaps) {
 }
 
 }  // namespace
+
+double BulgeMeasure::distance_to_contact(Vec3 p) const {
+  if (!contact_distance || !(spacing > 0)) return kInf;
+  const std::size_t n[3] = {nx, ny, nz};
+  std::size_t index[3];
+  for (int a = 0; a < 3; ++a) {
+    const double t = std::round((p[a] - region.lo[a]) / spacing);
+    if (!(t >= 0 && t < double(n[a]))) return kInf;
+    index[a] = std::size_t(t);
+  }
+  return (*contact_distance)[(index[2] * ny + index[1]) * nx + index[0]];
+}
 
 double blend_value(const Field& node, double fa, double fb) {
   const auto& p = node.params();
@@ -209,7 +219,8 @@ BulgeMeasure measure_bulge(const BlendSite& site, const Box& bounds, const Bulge
     const Vec3 size = box.hi - box.lo;
     double h = std::max({size.x, size.y, size.z}) / std::max(options.resolution, 2);
     const auto points = [&](double s) {
-      return (std::ceil(size.x / s) + 1) * (std::ceil(size.y / s) + 1) * (std::ceil(size.z / s) + 1);
+      return (std::ceil(size.x / s) + 1) * (std::ceil(size.y / s) + 1) *
+             (std::ceil(size.z / s) + 1);
     };
     while (points(h) > double(options.max_points)) h *= 1.25;
     return h;
@@ -222,7 +233,8 @@ BulgeMeasure measure_bulge(const BlendSite& site, const Box& bounds, const Bulge
     const Grid g = sample(site, active, h);
     for (std::size_t i = 0; i < g.a.size(); ++i) {
       const double a = g.a[i], b = g.b[i];
-      if (a > 0 && b > 0 && blend_value(site.node, a, b) <= 0) depth = std::max(depth, std::min(a, b));
+      if (a > 0 && b > 0 && blend_value(site.node, a, b) <= 0)
+        depth = std::max(depth, std::min(a, b));
     }
   }
   m.depth = depth;
@@ -250,6 +262,11 @@ BulgeMeasure measure_bulge(const BlendSite& site, const Box& bounds, const Bulge
   // The coarser lattice (if the padding made it grow) sees its own depth.
   if (m.spacing != h) m.depth = depth_again;
   distance_transform(to_contact, g.nx, g.ny, g.nz);
+  auto distances = std::make_shared<std::vector<float>>(to_contact.size());
+  for (std::size_t i = 0; i < to_contact.size(); ++i)
+    (*distances)[i] = float(std::sqrt(to_contact[i]) * m.spacing);
+  m.contact_distance = distances;
+  m.nx = g.nx, m.ny = g.ny, m.nz = g.nz;
   double worst = 0;
   std::size_t worst_at = 0;
   for (std::size_t i = 0; i < added.size(); ++i)

@@ -20,6 +20,7 @@
 #pragma once
 
 #include <cstddef>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -37,7 +38,7 @@ struct BulgeOptions {
 // the node applied to them).
 struct BlendSite {
   Field node;
-  Field a, b;  // f_A, f_B at world points
+  Field a, b;               // f_A, f_B at world points
   std::string description;  // "round_union(r=0.2)"
 };
 
@@ -45,15 +46,21 @@ struct BlendSite {
 std::vector<BlendSite> find_blends(const Field& root);
 
 struct BulgeMeasure {
-  Box region;         // the lattice's box (where the blend can act, padded by ρ)
+  Box region;          // the lattice's box (where the blend can act, padded by ρ)
   double spacing = 0;  // h
   std::size_t points = 0, added_points = 0;
-  double added_volume = 0;  // of M
-  double depth = 0;         // T
+  double added_volume = 0;   // of M
+  double depth = 0;          // T
   double fillet_radius = 0;  // ρ
-  double bulge = 0;         // B
-  Vec3 bulge_at;            // a point of M at distance B from C
+  double bulge = 0;          // B
+  Vec3 bulge_at;             // a point of M at distance B from C
   double seconds = 0;
+
+  // The distance from the contact region C at the lattice point nearest p (∞ outside the
+  // lattice, or where C is empty), for pictures of where M lies.
+  double distance_to_contact(Vec3 p) const;
+  std::shared_ptr<const std::vector<float>> contact_distance;  // per lattice point
+  std::size_t nx = 0, ny = 0, nz = 0;
 };
 
 BulgeMeasure measure_bulge(const BlendSite& site, const Box& bounds,

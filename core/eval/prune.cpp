@@ -156,8 +156,14 @@ class LatticeRun {
   void run(const Tape& ssa, const Region& r) {
     Tape pruned = pruners_.local().prune(ssa, box(r));
     // A region is evaluated point by point once it is small, or once its tape is so short
-    // that pruning smaller regions cannot repay its own cost.
-    if (r.size() <= leaf_points_ || pruned.code.size() <= kShortTape) return evaluate(pruned, r);
+    // that pruning smaller regions cannot repay its own cost, unless the tape holds a
+    // primitive (a fractal distance narrows itself to smaller boxes: eval/prune.h) or the
+    // region is big enough to share between threads.
+    const bool short_tape = pruned.code.size() <= kShortTape &&
+                            std::none_of(pruned.code.begin(), pruned.code.end(),
+                                         [](const Instr& ins) { return ins.op == Op::Primitive; });
+    if (r.size() <= leaf_points_ || (short_tape && r.size() <= kParallelPoints))
+      return evaluate(pruned, r);
     // Halve the longest axis; big regions in parallel.
     int axis = 0;
     for (int a = 1; a < 3; ++a)

@@ -47,7 +47,7 @@ template <class T>
 T round_union(T a, T b, double r) {
   const T m = semantics::min(a, b);
   if (!(a < T(r) && b < T(r))) return m;  // beyond the band (and NaN): the plain min
-  using std::sqrt;  // and Dual's, by argument-dependent lookup
+  using std::sqrt;                        // and Dual's, by argument-dependent lookup
   const T u = T(r) - a, v = T(r) - b;
   return T(r) - sqrt(u * u + v * v);
 }

@@ -1,0 +1,161 @@
+#include "asperity/render/blend_views.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "asperity/eval/evaluator.h"
+#include "asperity/eval/tape.h"
+#include "asperity/field/semantics.h"
+#include "asperity/render/camera.h"
+
+namespace asperity {
+
+namespace {
+
+int channel(const Image& image, const std::string& name) {
+  const auto it = std::find(image.channel_names.begin(), image.channel_names.end(), name);
+  if (it == image.channel_names.end())
+    throw std::invalid_argument("the render has no " + name + " channel");
+  return int(it - image.channel_names.begin());
+}
+
+// The world points of a render's hits: the camera ray of each pixel at its Z (NaN on a miss).
+std::vector<Vec3> hit_points(const View& view, const Image& render) {
+  const int z = channel(render, "Z"), status = channel(render, "status");
+  const PinholeCamera camera(view.camera, render.width, render.height);
+  std::vector<Vec3> points(std::size_t(render.width) * render.height, Vec3{NAN, NAN, NAN});
+  for (int j = 0; j < render.height; ++j)
+    for (int i = 0; i < render.width; ++i) {
+      const float* px = render.at(i, j);
+      if (px[status] == 1) points[std::size_t(j) * render.width + i] = camera.pixel_ray(i, j).at(px[z]);
+    }
+  return points;
+}
+
+// Newton steps along the gradient onto the surface.
+Vec3 project(PointEvaluator& f, Vec3 p) {
+  for (int k = 0; k < 4; ++k) {
+    const Dual d = f.gradient(p);
+    const double g2 = dot(d.d, d.d);
+    if (!(g2 > 0)) break;
+    p = p - d.d * (d.v / g2);
+  }
+  return p;
+}
+
+// Whether the blend lies below min(f_A, f_B) at p (its band), by more than the rounding of
+// formulas that equal the min there (the superelliptic f_AB = r_A·(1 − g_A) where g_B = 0).
+bool in_band(const BlendSite& site, PointEvaluator& fa, PointEvaluator& fb, Vec3 p) {
+  const double a = fa.value(p), b = fb.value(p);
+  const double tolerance = 1e-12 * (1 + std::abs(a) + std::abs(b));
+  return blend_value(site.node, a, b) < semantics::min(a, b) - tolerance;
+}
+
+// Heat from yellow (just beyond the contact region) to red (at the bulge).
+Vec3 heat(double t) {
+  t = std::clamp(t, 0.0, 1.0);
+  return Vec3{1.0, 0.85, 0.2} * (1 - t) + Vec3{0.8, 0.08, 0.05} * t;
+}
+const Vec3 kWithinContact{0.3, 0.55, 0.95};
+
+Vec3 added_colour(double distance, double bulge) {
+  if (!(distance > 0)) return kWithinContact;
+  return heat(bulge > 0 ? distance / bulge : 1.0);
+}
+
+}  // namespace
+
+SeamMeasure seam_continuity(const Field& surface, const BlendSite& site, const View& view,
+                            const Image& render) {
+  const std::vector<Vec3> points = hit_points(view, render);
+  PointEvaluator f(compile(surface)), fa(compile(site.a)), fb(compile(site.b));
+  const auto band = [&](Vec3 p) { return in_band(site, fa, fb, p); };
+  const auto on_surface = [&](Vec3 p) { return project(f, p); };
+  std::vector<double> jumps;
+  const auto cross = [&](Vec3 p, Vec3 q) {
+    if (!std::isfinite(p.x) || !std::isfinite(q.x)) return;
+    p = on_surface(p), q = on_surface(q);
+    const bool band_p = band(p);
+    if (band_p == band(q)) return;
+    // Bisect the segment, each point put back on the surface, for where the band ends.
+    double lo = 0, hi = 1;
+    for (int k = 0; k < 40; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      (band(on_surface(p + (q - p) * mid)) == band_p ? lo : hi) = mid;
+    }
+    constexpr double eps = 1e-5;  // of the pixels' distance
+    const Vec3 before = on_surface(p + (q - p) * std::max(lo - eps, 0.0));
+    const Vec3 after = on_surface(p + (q - p) * std::min(hi + eps, 1.0));
+    const Vec3 n0 = normalize(f.gradient(before).d), n1 = normalize(f.gradient(after).d);
+    jumps.push_back(std::acos(std::clamp(dot(n0, n1), -1.0, 1.0)) * 180 / std::numbers::pi);
+  };
+  const int w = render.width, h = render.height;
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i) {
+      const Vec3 p = points[std::size_t(j) * w + i];
+      if (i + 1 < w) cross(p, points[std::size_t(j) * w + i + 1]);
+      if (j + 1 < h) cross(p, points[std::size_t(j + 1) * w + i]);
+    }
+  SeamMeasure m;
+  m.crossings = jumps.size();
+  if (jumps.empty()) return m;
+  std::sort(jumps.begin(), jumps.end());
+  m.max_degrees = jumps.back();
+  m.p99_degrees = jumps[std::size_t(0.99 * double(jumps.size() - 1))];
+  return m;
+}
+
+Image bulge_heat(const Field& surface, const BlendSite& site, const BulgeMeasure& measure,
+                 const View& view, const Image& render) {
+  const std::vector<Vec3> points = hit_points(view, render);
+  PointEvaluator f(compile(surface)), fa(compile(site.a)), fb(compile(site.b));
+  Image out(render.width, render.height, {"R", "G", "B"});
+  const double albedo = std::max({view.material.color.x, view.material.color.y,
+                                  view.material.color.z, 1e-6});
+  for (int j = 0; j < render.height; ++j)
+    for (int i = 0; i < render.width; ++i) {
+      const float* px = render.at(i, j);
+      float* o = out.at(i, j);
+      o[0] = px[0], o[1] = px[1], o[2] = px[2];
+      if (!std::isfinite(points[std::size_t(j) * render.width + i].x)) continue;
+      // The hit put on the surface: a point of the components' own surfaces then has a
+      // value of a few ulps, not the tracer's tolerance, and is not taken for added material.
+      const Vec3 p = project(f, points[std::size_t(j) * render.width + i]);
+      if (!(fa.value(p) > 0 && fb.value(p) > 0 && in_band(site, fa, fb, p))) continue;
+      // The shading's brightness, on the heat colour.
+      const double light = std::max({px[0], px[1], px[2]}) / albedo;
+      const Vec3 c = added_colour(measure.distance_to_contact(p), measure.bulge) * light;
+      o[0] = float(c.x), o[1] = float(c.y), o[2] = float(c.z);
+    }
+  return out;
+}
+
+Image bulge_slice(const BlendSite& site, const BulgeMeasure& measure, const PlotSettings& plane) {
+  const int ua = plane.plane == "yz" ? 1 : 0, va = plane.plane == "xy" ? 1 : 2, wa = 3 - ua - va;
+  PointEvaluator fa(compile(site.a)), fb(compile(site.b));
+  Image out(plane.width, plane.height, {"R", "G", "B"});
+  for (int j = 0; j < plane.height; ++j)
+    for (int i = 0; i < plane.width; ++i) {
+      Vec3 p;
+      p[ua] = plane.min[0] + (i + 0.5) / plane.width * (plane.max[0] - plane.min[0]);
+      p[va] = plane.max[1] - (j + 0.5) / plane.height * (plane.max[1] - plane.min[1]);
+      p[wa] = plane.slice;
+      const double a = fa.value(p), b = fb.value(p);
+      Vec3 c{1, 1, 1};
+      if (a <= 0 || b <= 0)
+        c = {0.55, 0.56, 0.6};
+      else if (blend_value(site.node, a, b) <= 0)
+        c = added_colour(measure.distance_to_contact(p), measure.bulge);
+      else if (a <= measure.fillet_radius && b <= measure.fillet_radius)
+        c = {0.88, 0.92, 1.0};  // the contact region, where nothing was added
+      float* o = out.at(i, j);
+      o[0] = float(c.x), o[1] = float(c.y), o[2] = float(c.z);
+    }
+  return out;
+}
+
+}  // namespace asperity

@@ -1,0 +1,37 @@
+// Where a blend adds material, as pictures, and whether its fillet meets the surfaces
+// smoothly (eval/bulge.h measures the material; docs/blends.md).
+#pragma once
+
+#include <cstddef>
+
+#include "asperity/eval/bulge.h"
+#include "asperity/image/image.h"
+#include "asperity/render/plot.h"
+#include "asperity/render/view.h"
+
+namespace asperity {
+
+// The jump of the surface normal across the edge of the blend's band (where the blend starts
+// to differ from min(f_A, f_B)), at every crossing between two neighbouring hit pixels of a
+// render (its Z channel along the view's camera rays): the crossing is located on the
+// surface by bisection and the exact normals compared a hundred-thousandth of the pixels'
+// distance either side of it. A C¹ blend's jump is the surface's turning over that distance,
+// nothing; a chamfer's is its angle.
+struct SeamMeasure {
+  std::size_t crossings = 0;
+  double max_degrees = 0, p99_degrees = 0;
+};
+SeamMeasure seam_continuity(const Field& surface, const BlendSite& site, const View& view,
+                            const Image& render);
+
+// The render's shading with the surface the blend added (f_A > 0 and f_B > 0 there)
+// coloured by its distance from the contact region: blue within it (what a rolling ball of
+// the fillet's radius adds), yellow to red beyond it, up to the bulge B.
+Image bulge_heat(const Field& surface, const BlendSite& site, const BulgeMeasure& measure,
+                 const View& view, const Image& render);
+
+// The same on a slice (the scene's [plot] plane, region and size): the components grey, the
+// added material blue within the contact region and yellow to red beyond it, the rest white.
+Image bulge_slice(const BlendSite& site, const BulgeMeasure& measure, const PlotSettings& plane);
+
+}  // namespace asperity
