@@ -24,7 +24,9 @@ nlohmann::json blend_json(const BlendSite& site, const BulgeMeasure& m) {
           {"depth", m.depth},
           {"fillet_radius", m.fillet_radius},
           {"bulge", m.bulge},
+          {"thick_bulge", m.thick_bulge},
           {"bulge_at", {m.bulge_at.x, m.bulge_at.y, m.bulge_at.z}},
+          {"thickness", m.thickness},
           {"added_volume", m.added_volume},
           {"added_points", m.added_points},
           {"points", m.points},
@@ -154,14 +156,16 @@ int info(const std::string& path, bool as_json, const BlendOptions& blend_option
   if (blends) {
     std::printf(
         "\nwhat the surface's blends add (M: f <= 0 outside both operands; docs/blends.md)\n");
-    std::printf("%-36s %9s %9s %9s %10s %9s %7s%s\n", "blend", "depth T", "fillet r", "bulge B",
-                "volume", "spacing", "time", blend_options.images.empty() ? "" : "  seam jump");
+    std::printf("%-36s %9s %9s %9s %9s %10s %9s %7s%s\n", "blend", "depth T", "fillet r", "bulge B",
+                "thick B", "volume", "spacing", "time",
+                blend_options.images.empty() ? "" : "  seam jump");
     if (j["blends"].empty()) std::printf("(the surface has no blend)\n");
     for (const auto& b : j["blends"]) {
-      std::printf(
-          "%-36s %9.4g %9.4g %9.4g %10.4g %9.3g %6.1fs", b["blend"].get<std::string>().c_str(),
-          b["depth"].get<double>(), b["fillet_radius"].get<double>(), b["bulge"].get<double>(),
-          b["added_volume"].get<double>(), b["spacing"].get<double>(), b["seconds"].get<double>());
+      std::printf("%-36s %9.4g %9.4g %9.4g %9.4g %10.4g %9.3g %6.1fs",
+                  b["blend"].get<std::string>().c_str(), b["depth"].get<double>(),
+                  b["fillet_radius"].get<double>(), b["bulge"].get<double>(),
+                  b["thick_bulge"].get<double>(), b["added_volume"].get<double>(),
+                  b["spacing"].get<double>(), b["seconds"].get<double>());
       if (b.contains("seam"))
         std::printf("  max %.3g° (%zu crossings at %dx%d)", b["seam"]["max_degrees"].get<double>(),
                     b["seam"]["crossings"].get<std::size_t>(),

@@ -6,6 +6,7 @@ add_executable(asperity_tests
   field/field_test.cpp
   field/blend_test.cpp
   field/fillet_test.cpp
+  eval/bulge_test.cpp
   eval/nodes_test.cpp
   eval/values_test.cpp
   eval/scenes_lipschitz_test.cpp

@@ -215,9 +215,10 @@ BulgeMeasure measure_bulge(const BlendSite& site, const Box& bounds, const Bulge
   };
   if (!(active.lo.x <= active.hi.x)) return finish();  // nowhere can it add material
 
-  const auto spacing_for = [&](const Box& box) {
+  const auto spacing_for = [&](const Box& box, double finest) {
     const Vec3 size = box.hi - box.lo;
-    double h = std::max({size.x, size.y, size.z}) / std::max(options.resolution, 2);
+    double h =
+        std::min(finest, std::max({size.x, size.y, size.z}) / std::max(options.resolution, 2));
     const auto points = [&](double s) {
       return (std::ceil(size.x / s) + 1) * (std::ceil(size.y / s) + 1) *
              (std::ceil(size.z / s) + 1);
@@ -227,7 +228,7 @@ BulgeMeasure measure_bulge(const BlendSite& site, const Box& bounds, const Bulge
   };
   // First the depth over the active region (M lies in it), then the lattice again over it
   // padded by ρ (clipped to the bounds), where the contact region's nearest points may lie.
-  const double h = spacing_for(active);
+  const double h = spacing_for(active, kInf);
   double depth = 0;
   {
     const Grid g = sample(site, active, h);
@@ -244,7 +245,9 @@ BulgeMeasure measure_bulge(const BlendSite& site, const Box& bounds, const Bulge
     region.lo[i] = std::max(bounds.lo[i], active.lo[i] - m.fillet_radius - 2 * h);
     region.hi[i] = std::min(bounds.hi[i], active.hi[i] + m.fillet_radius + 2 * h);
   }
-  m.spacing = spacing_for(region);
+  m.thickness = options.thickness_fraction * m.depth;
+  // Fine enough to see material δ thick, as far as the point budget allows.
+  m.spacing = spacing_for(region, m.thickness > 0 ? 0.5 * m.thickness : h);
   m.region = region;
   Grid g = sample(site, region, m.spacing);
   m.points = g.a.size();
@@ -255,11 +258,12 @@ BulgeMeasure measure_bulge(const BlendSite& site, const Box& bounds, const Bulge
     const double a = g.a[i], b = g.b[i];
     to_contact[i] = a <= m.fillet_radius && b <= m.fillet_radius ? 0.0 : kInf;
     if (a > 0 && b > 0 && blend_value(site.node, a, b) <= 0) {
-      added[i] = 1, ++m.added_points;
+      ++m.added_points;
       depth_again = std::max(depth_again, std::min(a, b));
+      added[i] = std::min(a, b) >= m.thickness ? 2 : 1;  // 2: counts for the thick bulge
     }
   }
-  // The coarser lattice (if the padding made it grow) sees its own depth.
+  // A finer lattice sees the depth better; a coarser one (if the padding made it grow) its own.
   if (m.spacing != h) m.depth = depth_again;
   distance_transform(to_contact, g.nx, g.ny, g.nz);
   auto distances = std::make_shared<std::vector<float>>(to_contact.size());
@@ -267,11 +271,15 @@ BulgeMeasure measure_bulge(const BlendSite& site, const Box& bounds, const Bulge
     (*distances)[i] = float(std::sqrt(to_contact[i]) * m.spacing);
   m.contact_distance = distances;
   m.nx = g.nx, m.ny = g.ny, m.nz = g.nz;
-  double worst = 0;
+  double worst = 0, worst_thick = 0;
   std::size_t worst_at = 0;
-  for (std::size_t i = 0; i < added.size(); ++i)
+  bool any_thick = false;
+  for (std::size_t i = 0; i < added.size(); ++i) {
     if (added[i] && to_contact[i] >= worst) worst = to_contact[i], worst_at = i;
+    if (added[i] == 2) worst_thick = std::max(worst_thick, to_contact[i]), any_thick = true;
+  }
   m.added_volume = double(m.added_points) * m.spacing * m.spacing * m.spacing;
+  m.thick_bulge = any_thick ? std::sqrt(worst_thick) * m.spacing : 0.0;
   m.bulge = m.added_points ? std::sqrt(worst) * m.spacing : 0.0;
   if (m.added_points) {
     const std::size_t i = worst_at % g.nx, j = worst_at / g.nx % g.ny, k = worst_at / (g.nx * g.ny);

@@ -11,7 +11,12 @@
 //   contact region   C = {f_A ≤ ρ, f_B ≤ ρ}: the points within ρ of both surfaces, all the
 //                    material a rolling ball of radius ρ could add;
 //   bulge B          the largest Euclidean distance of a point of M from C: material beyond
-//                    what a constant-radius fillet of the same depth adds;
+//                    what a constant-radius fillet of the same depth adds. A blend of high
+//                    degree leaves a skin over each component, thinning to nothing as far
+//                    as its radii reach: a finer lattice sees more of it, so B grows with
+//                    the resolution;
+//   thick bulge      the same over the points of M at least δ = T/4 from both components:
+//                    the part of the bulge that moves the surface by δ or more;
 //   volume           of M.
 //
 // Blends are compared at equal depth ("equal fillet radius at the contact"). Everything is
@@ -30,7 +35,8 @@
 namespace asperity {
 
 struct BulgeOptions {
-  int resolution = 128;  // lattice points along the longest side of the blend's region
+  int resolution = 128;              // lattice points along the longest side of the blend's region
+  double thickness_fraction = 0.25;  // δ = this × T, for the thick bulge
   std::size_t max_points = std::size_t(1) << 23;  // h grows until the lattice fits
 };
 
@@ -52,7 +58,9 @@ struct BulgeMeasure {
   double added_volume = 0;   // of M
   double depth = 0;          // T
   double fillet_radius = 0;  // ρ
-  double bulge = 0;          // B
+  double thickness = 0;      // δ
+  double bulge = 0;          // B, over all of M as the lattice samples it
+  double thick_bulge = 0;    // over the points of M at least δ from both components
   Vec3 bulge_at;             // a point of M at distance B from C
   double seconds = 0;
 

@@ -31,7 +31,8 @@ std::vector<Vec3> hit_points(const View& view, const Image& render) {
   for (int j = 0; j < render.height; ++j)
     for (int i = 0; i < render.width; ++i) {
       const float* px = render.at(i, j);
-      if (px[status] == 1) points[std::size_t(j) * render.width + i] = camera.pixel_ray(i, j).at(px[z]);
+      if (px[status] == 1)
+        points[std::size_t(j) * render.width + i] = camera.pixel_ray(i, j).at(px[z]);
     }
   return points;
 }
@@ -114,8 +115,8 @@ Image bulge_heat(const Field& surface, const BlendSite& site, const BulgeMeasure
   const std::vector<Vec3> points = hit_points(view, render);
   PointEvaluator f(compile(surface)), fa(compile(site.a)), fb(compile(site.b));
   Image out(render.width, render.height, {"R", "G", "B"});
-  const double albedo = std::max({view.material.color.x, view.material.color.y,
-                                  view.material.color.z, 1e-6});
+  const double albedo =
+      std::max({view.material.color.x, view.material.color.y, view.material.color.z, 1e-6});
   for (int j = 0; j < render.height; ++j)
     for (int i = 0; i < render.width; ++i) {
       const float* px = render.at(i, j);

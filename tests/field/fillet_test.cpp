@@ -142,8 +142,8 @@ TEST(Fillet, SegmentSlopesHoldTheDirectionalDerivative) {
       for (int k = 0; k < 8; ++k) {
         const Vec3 p = rng.in_box(box);
         const double dd = dot(ev.gradient(p).d, dir);
-        ASSERT_TRUE(s.slope.contains(dd)) << dd << " outside [" << s.slope.lo << ", " << s.slope.hi
-                                          << "]";
+        ASSERT_TRUE(s.slope.contains(dd))
+            << dd << " outside [" << s.slope.lo << ", " << s.slope.hi << "]";
         ASSERT_TRUE(s.value.contains(ev.value(p)));
       }
     }
