@@ -56,18 +56,19 @@ void blend_pictures(const Scene& scene, const std::string& path, const BlendOpti
   ro.height = std::max(1, int(std::lround(ro.height * scale)));
   const Image render_image = render(*scene.surface, scene.view(), ro).image;
   const std::string stem = std::filesystem::path(path).stem().string();
+  const std::string heat = (std::filesystem::path(o.images) / (stem + "-blends-heat.png")).string();
+  write_image(bulge_heat(*scene.surface, sites, measures, scene.view(), render_image), heat);
   for (std::size_t k = 0; k < sites.size(); ++k) {
     const SeamMeasure seam = seam_continuity(*scene.surface, sites[k], scene.view(), render_image);
     nlohmann::json& b = blends[k];
     b["seam"] = {{"crossings", seam.crossings},
+                 {"on_component_creases", seam.on_component_creases},
                  {"max_degrees", seam.max_degrees},
                  {"p99_degrees", seam.p99_degrees},
                  {"render_size", {ro.width, ro.height}}};
     const std::string base =
         (std::filesystem::path(o.images) / (stem + "-blend" + std::to_string(k + 1))).string();
-    write_image(bulge_heat(*scene.surface, sites[k], measures[k], scene.view(), render_image),
-                base + "-heat.png");
-    b["heat_image"] = base + "-heat.png";
+    b["heat_image"] = heat;
     if (scene.plot) {
       write_image(bulge_slice(sites[k], measures[k], *scene.plot), base + "-slice.png");
       b["slice_image"] = base + "-slice.png";
@@ -200,11 +201,13 @@ std::vector<Command> add_info(CLI::App& app) {
   cmd->add_option("--blend-grid", a->blends.grid,
                   "lattice points along the longest side of each blend's region (default 128)")
       ->check(CLI::Range(8, 1024));
-  cmd->add_option("--blend-images", a->blends.images,
-                  "with --blends: render the surface and write, per blend, the surface coloured "
-                  "by where it adds material (<scene>-blendN-heat.png) and the [plot] slice "
-                  "(-slice.png) into this folder, and check that each fillet meets the surfaces "
-                  "smoothly (the normal's jump across its seam)");
+  cmd->add_option(
+      "--blend-images", a->blends.images,
+      "with --blends: render the surface and write, per blend, the surface coloured "
+      "by where its blends add material (<scene>-blends-heat.png) and, per blend, the [plot] "
+      "slice (<scene>-blendN-slice.png) into this folder, and check that each fillet meets the "
+      "surfaces "
+      "smoothly (the normal's jump across its seam)");
   cmd->add_option("--blend-size", a->blends.size,
                   "pixels on the longer side of that render (default 512)")
       ->check(CLI::Range(16, 4096));

@@ -246,8 +246,9 @@ BulgeMeasure measure_bulge(const BlendSite& site, const Box& bounds, const Bulge
     region.hi[i] = std::min(bounds.hi[i], active.hi[i] + m.fillet_radius + 2 * h);
   }
   m.thickness = options.thickness_fraction * m.depth;
-  // Fine enough to see material δ thick, as far as the point budget allows.
-  m.spacing = spacing_for(region, m.thickness > 0 ? 0.5 * m.thickness : h);
+  // Fine enough to see material δ thick (at most twice as fine as the first lattice), as
+  // far as the point budget allows.
+  m.spacing = spacing_for(region, m.thickness > 0 ? std::max(0.5 * m.thickness, 0.5 * h) : h);
   m.region = region;
   Grid g = sample(site, region, m.spacing);
   m.points = g.a.size();

@@ -56,6 +56,13 @@ bool in_band(const BlendSite& site, PointEvaluator& fa, PointEvaluator& fb, Vec3
   return blend_value(site.node, a, b) < semantics::min(a, b) - tolerance;
 }
 
+// Whether p (put on the surface) is a point of this blend's own zero set, not of another
+// part of the surface (a union of several blends).
+bool on_blend(const BlendSite& site, PointEvaluator& fa, PointEvaluator& fb, Vec3 p,
+              double tolerance) {
+  return std::abs(blend_value(site.node, fa.value(p), fb.value(p))) <= tolerance;
+}
+
 // Heat from yellow (just beyond the contact region) to red (at the bulge).
 Vec3 heat(double t) {
   t = std::clamp(t, 0.0, 1.0);
@@ -77,11 +84,33 @@ SeamMeasure seam_continuity(const Field& surface, const BlendSite& site, const V
   const auto band = [&](Vec3 p) { return in_band(site, fa, fb, p); };
   const auto on_surface = [&](Vec3 p) { return project(f, p); };
   std::vector<double> jumps;
+  std::size_t skipped = 0;
+  const double tolerance = 1e-9 * length(view.bounds.hi - view.bounds.lo);
+  // Neighbours farther apart than a few pixels' footprint lie on different sheets (across a
+  // silhouette): no seam between them.
+  const double per_pixel =
+      view.camera.orthographic
+          ? view.camera.ortho_width / render.width
+          : 2 * std::tan(view.camera.fov_degrees * std::numbers::pi / 360) / render.width;
+  const auto footprint = [&](Vec3 p) {
+    return view.camera.orthographic ? per_pixel : per_pixel * length(p - view.camera.eye);
+  };
   const auto cross = [&](Vec3 p, Vec3 q) {
     if (!std::isfinite(p.x) || !std::isfinite(q.x)) return;
+    if (length(p - q) > 4 * footprint(p)) return;
     p = on_surface(p), q = on_surface(q);
+    if (!on_blend(site, fa, fb, p, tolerance) || !on_blend(site, fa, fb, q, tolerance)) return;
     const bool band_p = band(p);
     if (band_p == band(q)) return;
+    // Where the components' own surface bends sharply between the two (the seam runs along
+    // a box's edge), the jump there is theirs, not the blend's: not counted.
+    const auto component_normal = [&](Vec3 x) {
+      return normalize((fa.value(x) < fb.value(x) ? fa : fb).gradient(x).d);
+    };
+    if (dot(component_normal(p), component_normal(q)) < std::cos(10 * std::numbers::pi / 180)) {
+      ++skipped;
+      return;
+    }
     // Bisect the segment, each point put back on the surface, for where the band ends.
     double lo = 0, hi = 1;
     for (int k = 0; k < 40; ++k) {
@@ -103,6 +132,7 @@ SeamMeasure seam_continuity(const Field& surface, const BlendSite& site, const V
     }
   SeamMeasure m;
   m.crossings = jumps.size();
+  m.on_component_creases = skipped;
   if (jumps.empty()) return m;
   std::sort(jumps.begin(), jumps.end());
   m.max_degrees = jumps.back();
@@ -110,11 +140,15 @@ SeamMeasure seam_continuity(const Field& surface, const BlendSite& site, const V
   return m;
 }
 
-Image bulge_heat(const Field& surface, const BlendSite& site, const BulgeMeasure& measure,
-                 const View& view, const Image& render) {
+Image bulge_heat(const Field& surface, const std::vector<BlendSite>& sites,
+                 const std::vector<BulgeMeasure>& measures, const View& view, const Image& render) {
   const std::vector<Vec3> points = hit_points(view, render);
-  PointEvaluator f(compile(surface)), fa(compile(site.a)), fb(compile(site.b));
+  PointEvaluator f(compile(surface));
+  std::vector<PointEvaluator> fa, fb;
+  for (const BlendSite& site : sites)
+    fa.emplace_back(compile(site.a)), fb.emplace_back(compile(site.b));
   Image out(render.width, render.height, {"R", "G", "B"});
+  const double tolerance = 1e-9 * length(view.bounds.hi - view.bounds.lo);
   const double albedo =
       std::max({view.material.color.x, view.material.color.y, view.material.color.z, 1e-6});
   for (int j = 0; j < render.height; ++j)
@@ -126,17 +160,33 @@ Image bulge_heat(const Field& surface, const BlendSite& site, const BulgeMeasure
       // The hit put on the surface: a point of the components' own surfaces then has a
       // value of a few ulps, not the tracer's tolerance, and is not taken for added material.
       const Vec3 p = project(f, points[std::size_t(j) * render.width + i]);
-      if (!(fa.value(p) > 0 && fb.value(p) > 0 && in_band(site, fa, fb, p))) continue;
-      // The shading's brightness, on the heat colour.
-      const double light = std::max({px[0], px[1], px[2]}) / albedo;
-      const Vec3 c = added_colour(measure.distance_to_contact(p), measure.bulge) * light;
-      o[0] = float(c.x), o[1] = float(c.y), o[2] = float(c.z);
+      for (std::size_t k = 0; k < sites.size(); ++k) {
+        if (!(fa[k].value(p) > 0 && fb[k].value(p) > 0 && in_band(sites[k], fa[k], fb[k], p) &&
+              on_blend(sites[k], fa[k], fb[k], p, tolerance)))
+          continue;
+        // The shading's brightness, on the heat colour.
+        const double light = std::max({px[0], px[1], px[2]}) / albedo;
+        const Vec3 c = added_colour(measures[k].distance_to_contact(p), measures[k].bulge) * light;
+        o[0] = float(c.x), o[1] = float(c.y), o[2] = float(c.z);
+        break;
+      }
     }
   return out;
 }
 
-Image bulge_slice(const BlendSite& site, const BulgeMeasure& measure, const PlotSettings& plane) {
-  const int ua = plane.plane == "yz" ? 1 : 0, va = plane.plane == "xy" ? 1 : 2, wa = 3 - ua - va;
+Image bulge_slice(const BlendSite& site, const BulgeMeasure& measure, const PlotSettings& plot) {
+  const int ua = plot.plane == "yz" ? 1 : 0, va = plot.plane == "xy" ? 1 : 2, wa = 3 - ua - va;
+  // The plot's plane over the blend's own region, padded by a quarter, at the plot's width;
+  // at the plot's slice coordinate where that cuts the region, else through its middle.
+  PlotSettings plane = plot;
+  const Box& r = measure.region;
+  const double pad_u = 0.25 * (r.hi[ua] - r.lo[ua]), pad_v = 0.25 * (r.hi[va] - r.lo[va]);
+  plane.min[0] = r.lo[ua] - pad_u, plane.max[0] = r.hi[ua] + pad_u;
+  plane.min[1] = r.lo[va] - pad_v, plane.max[1] = r.hi[va] + pad_v;
+  if (!(plot.slice >= r.lo[wa] && plot.slice <= r.hi[wa]))
+    plane.slice = 0.5 * (r.lo[wa] + r.hi[wa]);
+  plane.height = std::max(1, int(std::lround(plane.width * (plane.max[1] - plane.min[1]) /
+                                             (plane.max[0] - plane.min[0]))));
   PointEvaluator fa(compile(site.a)), fb(compile(site.b));
   Image out(plane.width, plane.height, {"R", "G", "B"});
   for (int j = 0; j < plane.height; ++j)

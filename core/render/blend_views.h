@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <vector>
 
 #include "asperity/eval/bulge.h"
 #include "asperity/image/image.h"
@@ -16,22 +17,25 @@ namespace asperity {
 // render (its Z channel along the view's camera rays): the crossing is located on the
 // surface by bisection and the exact normals compared a hundred-thousandth of the pixels'
 // distance either side of it. A C¹ blend's jump is the surface's turning over that distance,
-// nothing; a chamfer's is its angle.
+// nothing; a chamfer's is its angle. Crossings where the components' own normal turns by
+// more than 10° between the two pixels (the band ending on a box's edge) are counted apart:
+// the crease there is the component's.
 struct SeamMeasure {
-  std::size_t crossings = 0;
+  std::size_t crossings = 0, on_component_creases = 0;
   double max_degrees = 0, p99_degrees = 0;
 };
 SeamMeasure seam_continuity(const Field& surface, const BlendSite& site, const View& view,
                             const Image& render);
 
-// The render's shading with the surface the blend added (f_A > 0 and f_B > 0 there)
-// coloured by its distance from the contact region: blue within it (what a rolling ball of
-// the fillet's radius adds), yellow to red beyond it, up to the bulge B.
-Image bulge_heat(const Field& surface, const BlendSite& site, const BulgeMeasure& measure,
-                 const View& view, const Image& render);
+// The render's shading with the surface each blend added (its own zero set, with f_A > 0
+// and f_B > 0 there) coloured by the distance from its contact region: blue within it (what
+// a rolling ball of the fillet's radius adds), yellow to red beyond it, up to its bulge B.
+Image bulge_heat(const Field& surface, const std::vector<BlendSite>& sites,
+                 const std::vector<BulgeMeasure>& measures, const View& view, const Image& render);
 
-// The same on a slice (the scene's [plot] plane, region and size): the components grey, the
-// added material blue within the contact region and yellow to red beyond it, the rest white.
-Image bulge_slice(const BlendSite& site, const BulgeMeasure& measure, const PlotSettings& plane);
+// The same on a slice (the scene's [plot] plane and width, over the blend's region): the
+// components grey, the added material blue within the contact region and yellow to red
+// beyond it, the contact region where nothing was added pale blue, the rest white.
+Image bulge_slice(const BlendSite& site, const BulgeMeasure& measure, const PlotSettings& plot);
 
 }  // namespace asperity

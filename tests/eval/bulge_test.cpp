@@ -79,8 +79,8 @@ TEST(Bulge, SeamsOfC1BlendsAreSmoothAndAChamfersIsNot) {
     const Image image = render(f, view, o).image;
     return seam_continuity(f, find_blends(f).at(0), view, image);
   };
-  for (const Field& f : {round_union(X, Y, 0.4), smooth_union(X, Y, 0.4),
-                         blended_union(X, Y, {0.4, 0.4, 4})}) {
+  for (const Field& f :
+       {round_union(X, Y, 0.4), smooth_union(X, Y, 0.4), blended_union(X, Y, {0.4, 0.4, 4})}) {
     const SeamMeasure s = seam(f);
     EXPECT_GT(s.crossings, 20u);
     // 1°: the bar; a C¹ fillet's jump over 1e-5 of a pixel is far below it.
