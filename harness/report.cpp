@@ -323,6 +323,7 @@ void write_report(const HarnessResult& r, const HarnessOptions& o) {
                           page.str());
   }
 
+  nlohmann::json blends = nlohmann::json::object();  // per scene instance with blends
   for (const SceneResult& s : r.scenes) {
     h << "<h2 id=\"" << html_escape(s.stem) << "\">" << html_escape(s.stem)
       << (s.title.empty() ? "" : ": ") << html_escape(s.title) << "</h2>\n<p class=\"dim\">"
@@ -386,6 +387,7 @@ void write_report(const HarnessResult& r, const HarnessOptions& o) {
       h << metric_cell(find_pair(s, Renderer::Povray, Renderer::Blender), metric) << "</tr>\n";
     }
     h << "</table>\n";
+    if (nlohmann::json b = write_blend_section(h, r, s, o); !b.empty()) blends[s.stem] = b;
     // Cost.
     h << "<table><tr><th>job</th><th>method</th><th>status</th><th>wall s</th><th>CPU "
          "s</th><th>work</th></tr>\n";
@@ -404,6 +406,7 @@ void write_report(const HarnessResult& r, const HarnessOptions& o) {
   h << "</body></html>\n";
   write_file_atomically((fs::path(o.output) / "summary.json").string(),
                         summary_json(r, o).dump(2) + "\n");
+  write_file_atomically((fs::path(o.output) / "blends.json").string(), blends.dump(2) + "\n");
   write_file_atomically((fs::path(o.output) / "index.html").string(), h.str());
 }
 

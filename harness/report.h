@@ -36,4 +36,11 @@ void write_sweep_section(std::ostream& html, const HarnessResult& r, const Sweep
                          const HarnessOptions& o);
 nlohmann::json sweep_json(const HarnessResult& r, const SweepResult& sweep);
 
+// A scene's blends (blend_report.cpp): a table of what each blend of its surface adds
+// (eval/bulge.h) with its seam's continuity on asperity's render, and that render with the
+// added surface coloured (blends/<scene>-heat.png). Returns the numbers (an empty array for a
+// surface without blends, which gets no section).
+nlohmann::json write_blend_section(std::ostream& html, const HarnessResult& r, const SceneResult& s,
+                                   const HarnessOptions& o);
+
 }  // namespace asperity::harness

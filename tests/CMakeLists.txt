@@ -23,6 +23,7 @@ add_executable(asperity_tests
   exporters/blender_test.cpp
   exporters/injection_test.cpp
   util/files_test.cpp
+  harness/blend_report_test.cpp
   harness/expectations_test.cpp
   harness/slurm_test.cpp
   mesh/mesh_test.cpp
