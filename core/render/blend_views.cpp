@@ -102,15 +102,6 @@ SeamMeasure seam_continuity(const Field& surface, const BlendSite& site, const V
     if (!on_blend(site, fa, fb, p, tolerance) || !on_blend(site, fa, fb, q, tolerance)) return;
     const bool band_p = band(p);
     if (band_p == band(q)) return;
-    // Where the components' own surface bends sharply between the two (the seam runs along
-    // a box's edge), the jump there is theirs, not the blend's: not counted.
-    const auto component_normal = [&](Vec3 x) {
-      return normalize((fa.value(x) < fb.value(x) ? fa : fb).gradient(x).d);
-    };
-    if (dot(component_normal(p), component_normal(q)) < std::cos(10 * std::numbers::pi / 180)) {
-      ++skipped;
-      return;
-    }
     // Bisect the segment, each point put back on the surface, for where the band ends.
     double lo = 0, hi = 1;
     for (int k = 0; k < 40; ++k) {
@@ -120,8 +111,17 @@ SeamMeasure seam_continuity(const Field& surface, const BlendSite& site, const V
     constexpr double eps = 1e-5;  // of the pixels' distance
     const Vec3 before = on_surface(p + (q - p) * std::max(lo - eps, 0.0));
     const Vec3 after = on_surface(p + (q - p) * std::min(hi + eps, 1.0));
-    const Vec3 n0 = normalize(f.gradient(before).d), n1 = normalize(f.gradient(after).d);
-    jumps.push_back(std::acos(std::clamp(dot(n0, n1), -1.0, 1.0)) * 180 / std::numbers::pi);
+    const auto angle = [](Vec3 u, Vec3 v) {
+      return std::acos(std::clamp(dot(normalize(u), normalize(v)), -1.0, 1.0)) * 180 /
+             std::numbers::pi;
+    };
+    // The nearer component's own normal across the same points: where it bends there (the
+    // seam runs along a box's edge, or a fractal distance's nearest ball changes), that much
+    // of the jump is the component's, not the blend's.
+    PointEvaluator& nearer = fa.value(before) < fb.value(before) ? fa : fb;
+    const double own = angle(nearer.gradient(before).d, nearer.gradient(after).d);
+    if (own > 1) ++skipped;
+    jumps.push_back(std::max(angle(f.gradient(before).d, f.gradient(after).d) - own, 0.0));
   };
   const int w = render.width, h = render.height;
   for (int j = 0; j < h; ++j)

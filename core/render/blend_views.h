@@ -17,9 +17,10 @@ namespace asperity {
 // render (its Z channel along the view's camera rays): the crossing is located on the
 // surface by bisection and the exact normals compared a hundred-thousandth of the pixels'
 // distance either side of it. A C¹ blend's jump is the surface's turning over that distance,
-// nothing; a chamfer's is its angle. Crossings where the components' own normal turns by
-// more than 10° between the two pixels (the band ending on a box's edge) are counted apart:
-// the crease there is the component's.
+// nothing; a chamfer's is its angle. What the nearer component's own normal jumps between the
+// same two points (the band ending on a box's edge, or where a fractal distance's nearest
+// ball changes) is the component's crease and is taken off; such crossings (over 1°) are
+// counted too.
 struct SeamMeasure {
   std::size_t crossings = 0, on_component_creases = 0;
   double max_degrees = 0, p99_degrees = 0;
