@@ -71,9 +71,12 @@ nlohmann::json write_blend_section(std::ostream& html, const HarnessResult& r, c
           "bulge</th><th>volume</th><th>lattice spacing</th><th>seam jump</th></tr>\n";
   for (std::size_t k = 0; k < sites.size(); ++k) {
     const BulgeMeasure& m = measures[k];
-    nlohmann::json b = {{"blend", sites[k].description}, {"depth", m.depth},
-                        {"fillet_radius", m.fillet_radius}, {"bulge", m.bulge},
-                        {"thick_bulge", m.thick_bulge}, {"added_volume", m.added_volume},
+    nlohmann::json b = {{"blend", sites[k].description},
+                        {"depth", m.depth},
+                        {"fillet_radius", m.fillet_radius},
+                        {"bulge", m.bulge},
+                        {"thick_bulge", m.thick_bulge},
+                        {"added_volume", m.added_volume},
                         {"spacing", m.spacing}};
     std::string seam_text = "–";
     if (render) {

@@ -2,9 +2,9 @@
 // row per blend with the numbers eval/bulge.h measures, none for a scene without blends.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <sstream>
-#include <unistd.h>
 
 #include "harness/report.h"
 #include "support.h"
