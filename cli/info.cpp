@@ -14,28 +14,11 @@
 #include "asperity/render/blend_views.h"
 #include "asperity/render/renderer.h"
 #include "cli/commands.h"
+#include "harness/report.h"
 
 namespace asperity::cli {
 
 namespace {
-
-nlohmann::json blend_json(const BlendSite& site, const BulgeMeasure& m) {
-  return {{"blend", site.description},
-          {"depth", m.depth},
-          {"fillet_radius", m.fillet_radius},
-          {"bulge", m.bulge},
-          {"thick_bulge", m.thick_bulge},
-          {"bulge_at", {m.bulge_at.x, m.bulge_at.y, m.bulge_at.z}},
-          {"thickness", m.thickness},
-          {"added_volume", m.added_volume},
-          {"added_points", m.added_points},
-          {"points", m.points},
-          {"spacing", m.spacing},
-          {"region",
-           {{"min", {m.region.lo.x, m.region.lo.y, m.region.lo.z}},
-            {"max", {m.region.hi.x, m.region.hi.y, m.region.hi.z}}}},
-          {"seconds", m.seconds}};
-}
 
 struct BlendOptions {
   bool measure = false;
@@ -61,11 +44,8 @@ void blend_pictures(const Scene& scene, const std::string& path, const BlendOpti
   for (std::size_t k = 0; k < sites.size(); ++k) {
     const SeamMeasure seam = seam_continuity(*scene.surface, sites[k], scene.view(), render_image);
     nlohmann::json& b = blends[k];
-    b["seam"] = {{"crossings", seam.crossings},
-                 {"on_component_creases", seam.on_component_creases},
-                 {"max_degrees", seam.max_degrees},
-                 {"p99_degrees", seam.p99_degrees},
-                 {"render_size", {ro.width, ro.height}}};
+    b["seam"] = harness::seam_json(seam);
+    b["seam"]["render_size"] = {ro.width, ro.height};
     const std::string base =
         (std::filesystem::path(o.images) / (stem + "-blend" + std::to_string(k + 1))).string();
     b["heat_image"] = heat;
@@ -114,7 +94,7 @@ int info(const std::string& path, bool as_json, const BlendOptions& blend_option
     for (const BlendSite& site : sites) {
       if (!as_json) std::fprintf(stderr, "measuring %s ...\n", site.description.c_str());
       measures.push_back(measure_bulge(site, scene.bounds, {.resolution = blend_options.grid}));
-      j["blends"].push_back(blend_json(site, measures.back()));
+      j["blends"].push_back(harness::blend_json(site, measures.back()));
     }
     if (!blend_options.images.empty())
       blend_pictures(scene, path, blend_options, sites, measures, j["blends"]);

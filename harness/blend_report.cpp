@@ -36,6 +36,31 @@ std::string number(double v) {
 
 }  // namespace
 
+nlohmann::json blend_json(const BlendSite& site, const BulgeMeasure& m) {
+  return {{"blend", site.description},
+          {"depth", m.depth},
+          {"fillet_radius", m.fillet_radius},
+          {"bulge", m.bulge},
+          {"thick_bulge", m.thick_bulge},
+          {"bulge_at", {m.bulge_at.x, m.bulge_at.y, m.bulge_at.z}},
+          {"thickness", m.thickness},
+          {"added_volume", m.added_volume},
+          {"added_points", m.added_points},
+          {"points", m.points},
+          {"spacing", m.spacing},
+          {"region",
+           {{"min", {m.region.lo.x, m.region.lo.y, m.region.lo.z}},
+            {"max", {m.region.hi.x, m.region.hi.y, m.region.hi.z}}}},
+          {"seconds", m.seconds}};
+}
+
+nlohmann::json seam_json(const SeamMeasure& s) {
+  return {{"crossings", s.crossings},
+          {"on_component_creases", s.on_component_creases},
+          {"max_degrees", s.max_degrees},
+          {"p99_degrees", s.p99_degrees}};
+}
+
 nlohmann::json write_blend_section(std::ostream& html, const HarnessResult& r, const SceneResult& s,
                                    const HarnessOptions& o) {
   nlohmann::json out = nlohmann::json::array();
@@ -71,18 +96,11 @@ nlohmann::json write_blend_section(std::ostream& html, const HarnessResult& r, c
           "bulge</th><th>volume</th><th>lattice spacing</th><th>seam jump</th></tr>\n";
   for (std::size_t k = 0; k < sites.size(); ++k) {
     const BulgeMeasure& m = measures[k];
-    nlohmann::json b = {{"blend", sites[k].description},
-                        {"depth", m.depth},
-                        {"fillet_radius", m.fillet_radius},
-                        {"bulge", m.bulge},
-                        {"thick_bulge", m.thick_bulge},
-                        {"added_volume", m.added_volume},
-                        {"spacing", m.spacing}};
+    nlohmann::json b = blend_json(sites[k], m);
     std::string seam_text = "–";
     if (render) {
       const SeamMeasure seam = seam_continuity(*scene.surface, sites[k], scene.view(), *render);
-      b["seam_max_degrees"] = seam.max_degrees;
-      b["seam_crossings"] = seam.crossings;
+      b["seam"] = seam_json(seam);
       seam_text = number(seam.max_degrees) + "° (" + std::to_string(seam.crossings) + " crossings)";
     }
     html << "<tr><td>" << html_escape(sites[k].description) << "</td><td>" << number(m.depth)

@@ -9,6 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "asperity/eval/bulge.h"
+#include "asperity/render/blend_views.h"
 #include "harness/harness.h"
 
 namespace asperity::harness {
@@ -35,6 +37,11 @@ const PairResult* find_pair(const SceneResult& s, Renderer a, Renderer b);
 void write_sweep_section(std::ostream& html, const HarnessResult& r, const SweepResult& sweep,
                          const HarnessOptions& o);
 nlohmann::json sweep_json(const HarnessResult& r, const SweepResult& sweep);
+
+// What eval/bulge.h and render/blend_views.h measure of one blend, as JSON (blend_report.cpp;
+// `asperity info --blends --json` and the report's blends.json).
+nlohmann::json blend_json(const BlendSite& site, const BulgeMeasure& m);
+nlohmann::json seam_json(const SeamMeasure& s);
 
 // A scene's blends (blend_report.cpp): a table of what each blend of its surface adds
 // (eval/bulge.h) with its seam's continuity on asperity's render, and that render with the

@@ -97,22 +97,26 @@ TEST_P(PovValues, ParseTimeValuesEqualTheExactEvaluatorBitForBit) {
   EXPECT_GE(checked, 900);
 }
 
+// A scene expression's export against the exact evaluator at 1000 random points of the box.
+void expect_pov_equals_exact(const std::string& expression, const Box& box, unsigned seed,
+                             const std::string& name) {
+  const Scene s = parse_scene("[fields]\nsurface = \"" + expression + "\"\n", name + ".toml");
+  test::Random rng(seed);
+  std::vector<Vec3> points;
+  for (int i = 0; i < 1000; ++i) points.push_back(rng.in_box(box));
+  int checked = 0;
+  const std::string got = pov_value_mismatches(*s.surface, points, name, checked);
+  EXPECT_NE(got.find("mismatches 0\n"), std::string::npos) << expression << ":\n"
+                                                           << got.substr(0, 2000);
+  EXPECT_EQ(checked, 1000);
+}
+
 // The cellular primitive's twin (pov_primitives.cpp), both kinds and a seed, at 1000 points
 // each over several cells, 10 cells away from the origin too (larger lattice indices).
 TEST(PovPrimitives, CellularNoiseEqualsTheExactEvaluatorBitForBit) {
   for (const char* expression :
-       {"cellular(2, kind = 'f1')", "cellular(1.5, seed = 4, kind = 'f2-f1')"}) {
-    const Scene s =
-        parse_scene(std::string("[fields]\nsurface = \"") + expression + "\"\n", "cellular.toml");
-    test::Random rng(37);
-    std::vector<Vec3> points;
-    for (int i = 0; i < 1000; ++i) points.push_back(rng.in_box({{-3, -3, -3}, {7, 7, 7}}));
-    int checked = 0;
-    const std::string got = pov_value_mismatches(*s.surface, points, "cellular", checked);
-    EXPECT_NE(got.find("mismatches 0\n"), std::string::npos) << expression << ":\n"
-                                                             << got.substr(0, 2000);
-    EXPECT_EQ(checked, 1000);
-  }
+       {"cellular(2, kind = 'f1')", "cellular(1.5, seed = 4, kind = 'f2-f1')"})
+    expect_pov_equals_exact(expression, {{-3, -3, -3}, {7, 7, 7}}, 37, "cellular");
 }
 
 // The fillet unions' twins (pov_writer.cpp), at 1000 points where their bands act and beyond,
@@ -120,18 +124,8 @@ TEST(PovPrimitives, CellularNoiseEqualsTheExactEvaluatorBitForBit) {
 TEST(PovFillets, RoundAndSmoothUnionsEqualTheExactEvaluatorBitForBit) {
   for (const char* expression : {"round_union(sphere(0.5), sphere(0.4, center = [0.7, 0, 0]), 0.3)",
                                  "smooth_union(sphere(0.5), box(size = [0.6, 0.6, 0.6], "
-                                 "center = [0, -0.9, 0]), 0.35)"}) {
-    const Scene s =
-        parse_scene(std::string("[fields]\nsurface = \"") + expression + "\"\n", "fillet.toml");
-    test::Random rng(38);
-    std::vector<Vec3> points;
-    for (int i = 0; i < 1000; ++i) points.push_back(rng.in_box({{-1.2, -1.5, -1}, {1.4, 1, 1}}));
-    int checked = 0;
-    const std::string got = pov_value_mismatches(*s.surface, points, "fillet", checked);
-    EXPECT_NE(got.find("mismatches 0\n"), std::string::npos) << expression << ":\n"
-                                                             << got.substr(0, 2000);
-    EXPECT_EQ(checked, 1000);
-  }
+                                 "center = [0, -0.9, 0]), 0.35)"})
+    expect_pov_equals_exact(expression, {{-1.2, -1.5, -1}, {1.4, 1, 1}}, 38, "fillet");
 }
 
 INSTANTIATE_TEST_SUITE_P(Bundled, PovValues,
@@ -182,7 +176,8 @@ class PovRender : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(PovRender, PovRayMatchesThePovCompatibleTracer) {
   const Scene s = load_scene(GetParam());
-  const int n = 128;
+  // 96², the harness's size: the fractal scenes' POV-Ray traces are a minute at 128².
+  const int n = 96;
   PovExportOptions o;
   o.mode = Mode::Depth;
   o.width = o.height = n;
