@@ -46,6 +46,15 @@ void blend_pictures(const Scene& scene, const std::string& path, const BlendOpti
     nlohmann::json& b = blends[k];
     b["seam"] = harness::seam_json(seam);
     b["seam"]["render_size"] = {ro.width, ro.height};
+    // The window holds a period or two of bark at 512 px (Figure 6's ridges are ~20 px apart).
+    const double sigma = std::max(ro.width, ro.height) / 64.0;
+    const CrossHatch hatch =
+        cross_hatch(*scene.surface, sites[k], scene.view(), render_image, sigma);
+    b["cross_hatch"] = {{"share", hatch.share},
+                        {"pixels", hatch.pixels},
+                        {"mean_coherence", hatch.mean_coherence},
+                        {"sigma_pixels", sigma},
+                        {"threshold", 0.5}};
     const std::string base =
         (std::filesystem::path(o.images) / (stem + "-blend" + std::to_string(k + 1))).string();
     b["heat_image"] = heat;
@@ -139,7 +148,7 @@ int info(const std::string& path, bool as_json, const BlendOptions& blend_option
         "\nwhat the surface's blends add (M: f <= 0 outside both operands; docs/blends.md)\n");
     std::printf("%-36s %9s %9s %9s %9s %10s %9s %7s%s\n", "blend", "depth T", "fillet r", "bulge B",
                 "thick B", "volume", "spacing", "time",
-                blend_options.images.empty() ? "" : "  seam jump");
+                blend_options.images.empty() ? "" : "  seam jump; grain");
     if (j["blends"].empty()) std::printf("(the surface has no blend)\n");
     for (const auto& b : j["blends"]) {
       std::printf("%-36s %9.4g %9.4g %9.4g %9.4g %10.4g %9.3g %6.1fs",
@@ -148,9 +157,12 @@ int info(const std::string& path, bool as_json, const BlendOptions& blend_option
                   b["thick_bulge"].get<double>(), b["added_volume"].get<double>(),
                   b["spacing"].get<double>(), b["seconds"].get<double>());
       if (b.contains("seam"))
-        std::printf("  max %.3g° (%zu crossings at %dx%d)", b["seam"]["max_degrees"].get<double>(),
+        std::printf("  max %.3g° (%zu crossings at %dx%d); cross-hatched %.1f%% of %zu px",
+                    b["seam"]["max_degrees"].get<double>(),
                     b["seam"]["crossings"].get<std::size_t>(),
-                    b["seam"]["render_size"][0].get<int>(), b["seam"]["render_size"][1].get<int>());
+                    b["seam"]["render_size"][0].get<int>(), b["seam"]["render_size"][1].get<int>(),
+                    100 * b["cross_hatch"]["share"].get<double>(),
+                    b["cross_hatch"]["pixels"].get<std::size_t>());
       std::printf("\n");
     }
     if (!blend_options.images.empty())

@@ -35,6 +35,7 @@ add_library(asperity SHARED
   render/renderer.cpp
   render/volume.cpp
   image/compare.cpp
+  image/orientation.cpp
   mesh/qef.cpp
   mesh/mesh.cpp
   mesh/dual_contour.cpp

@@ -18,6 +18,7 @@ add_executable(asperity_tests
   render/tracer_test.cpp
   render/volume_test.cpp
   image/compare_test.cpp
+  image/orientation_test.cpp
   fractal/rifs_test.cpp
   exporters/povray_test.cpp
   exporters/blender_test.cpp

@@ -10,6 +10,7 @@
 #include "asperity/eval/evaluator.h"
 #include "asperity/eval/tape.h"
 #include "asperity/field/semantics.h"
+#include "asperity/image/orientation.h"
 #include "asperity/render/camera.h"
 
 namespace asperity {
@@ -138,6 +139,46 @@ SeamMeasure seam_continuity(const Field& surface, const BlendSite& site, const V
   m.max_degrees = jumps.back();
   m.p99_degrees = jumps[std::size_t(0.99 * double(jumps.size() - 1))];
   return m;
+}
+
+CrossHatch cross_hatch(const Field& surface, const BlendSite& site, const View& view,
+                       const Image& render, double sigma, double threshold) {
+  const std::vector<Vec3> points = hit_points(view, render);
+  PointEvaluator f(compile(surface)), fa(compile(site.a)), fb(compile(site.b));
+  const double tolerance = 1e-9 * length(view.bounds.hi - view.bounds.lo);
+  // The blend's region, and the rest of the surface (whose grain sets the scale).
+  std::vector<float> mask(points.size(), 0.0f), rest(points.size(), 0.0f);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!std::isfinite(points[i].x)) continue;
+    const Vec3 p = project(f, points[i]);
+    const bool blended = in_band(site, fa, fb, p) && on_blend(site, fa, fb, p, tolerance);
+    (blended ? mask : rest)[i] = 1;
+  }
+  const int normals[] = {channel(render, "N.X"), channel(render, "N.Y"), channel(render, "N.Z")};
+  const Orientation o = orientation_coherence(render, normals, mask, sigma);
+  // A pixel whose detail is under a tenth of the components' own median, or under 0.005 at a
+  // window of 8 pixels (the normal's components changing by 0.04 a pixel; a smooth fillet's
+  // curvature left by the high pass measured 1e-5 to 1e-3 at 512 px, Figure 6's bark 0.08 to
+  // 0.23; per pixel², so scaled by (8/σ)² for other sizes), has no grain to cross: a smooth
+  // surface is not a cross-hatch.
+  std::vector<float> own = orientation_coherence(render, normals, rest, sigma).energy;
+  std::erase_if(own, [](float e) { return !(e > 0); });
+  double floor = 0;
+  if (!own.empty()) {
+    std::nth_element(own.begin(), own.begin() + std::ptrdiff_t(own.size() / 2), own.end());
+    floor = 0.1 * own[own.size() / 2];
+  }
+  floor = std::max(floor, 0.005 * (8 / sigma) * (8 / sigma));
+  CrossHatch out;
+  double sum = 0;
+  std::size_t hatched = 0;
+  for (std::size_t i = 0; i < mask.size(); ++i) {
+    if (mask[i] == 0) continue;
+    ++out.pixels, sum += o.coherence[i];
+    hatched += o.coherence[i] < threshold && o.energy[i] > floor;
+  }
+  if (out.pixels) out.share = double(hatched) / out.pixels, out.mean_coherence = sum / out.pixels;
+  return out;
 }
 
 Image bulge_heat(const Field& surface, const std::vector<BlendSite>& sites,

@@ -28,6 +28,20 @@ struct SeamMeasure {
 SeamMeasure seam_continuity(const Field& surface, const BlendSite& site, const View& view,
                             const Image& render);
 
+// The grain in the blend's region: the share of the render's pixels on the blend's own zero
+// set within its band whose normal map (N.X N.Y N.Z) has detail (energy at least 0.005·(8/σ)²
+// and a tenth of the rest of the surface's median) but no dominant direction, a structure-tensor
+// coherence below `threshold` (image/orientation.h; window `sigma` pixels). Below 0.5 the weaker
+// direction holds more than 17 % of the stronger one's gradient energy: two grains cross.
+// What Figure 6 shows where the blend carries one bark onto the other.
+struct CrossHatch {
+  std::size_t pixels = 0;  // in the blend's region
+  double share = 0;        // of them cross-hatched
+  double mean_coherence = 0;
+};
+CrossHatch cross_hatch(const Field& surface, const BlendSite& site, const View& view,
+                       const Image& render, double sigma, double threshold = 0.5);
+
 // The render's shading with the surface each blend added (its own zero set, with f_A > 0
 // and f_B > 0 there) coloured by the distance from its contact region: blue within it (what
 // a rolling ball of the fillet's radius adds), yellow to red beyond it, up to its bulge B.

@@ -9,6 +9,8 @@
 #include "asperity/field/shapes.h"
 #include "asperity/render/blend_views.h"
 #include "asperity/render/renderer.h"
+#include "asperity/scene/scene.h"
+#include "support.h"
 
 namespace asperity {
 namespace {
@@ -89,6 +91,31 @@ TEST(Bulge, SeamsOfC1BlendsAreSmoothAndAChamfersIsNot) {
   // The degree-1 blend is a chamfer at 45°: its seams are creases of 45° each side... the
   // measure must see them.
   EXPECT_GT(seam(blended_union(X, Y, {0.4, 0.4, 1})).max_degrees, 20.0);
+}
+
+}  // namespace
+}  // namespace asperity
+
+namespace asperity {
+namespace {
+
+// Figure 6's bark crosses where the blend carries one grain onto the other: the cross-hatch
+// measure sees it with three octaves (18.6 % of the blend's region at 512 px, 2026-12-18), and
+// nothing on the same branch without bark, where there is no grain to cross.
+TEST(CrossHatch, SeesFigure6sCrossingGrainsAndNothingOnASmoothBranch) {
+  const auto share = [](double octaves) {
+    const Scene s =
+        load_scene(test::source_path("scenes/figure6-fir-branch.toml"), {{"octaves", octaves}});
+    RenderOptions o = render_options(s, *s.surface);
+    o.width = o.height = 256;
+    const Image image = render(*s.surface, s.view(), o).image;
+    return cross_hatch(*s.surface, find_blends(*s.surface).at(0), s.view(), image, 256 / 64.0);
+  };
+  const CrossHatch smooth = share(0), rough = share(3);
+  EXPECT_GT(smooth.pixels, 1000u);
+  EXPECT_EQ(smooth.share, 0.0);
+  // 0.05: well below the 0.186 measured at 512 px, above what a measure blind to it gives.
+  EXPECT_GT(rough.share, 0.05);
 }
 
 }  // namespace
