@@ -195,11 +195,11 @@ std::vector<Command> add_info(CLI::App& app) {
       ->check(CLI::Range(8, 1024));
   cmd->add_option(
       "--blend-images", a->blends.images,
-      "with --blends: render the surface and write, per blend, the surface coloured "
-      "by where its blends add material (<scene>-blends-heat.png) and, per blend, the [plot] "
-      "slice (<scene>-blendN-slice.png) into this folder, and check that each fillet meets the "
-      "surfaces "
-      "smoothly (the normal's jump across its seam)");
+      "with --blends: render the surface and write the surface coloured by where its blends "
+      "add material (<scene>-blends-heat.png) and, per blend, the [plot] slice "
+      "(<scene>-blendN-slice.png) into this folder; measure how smoothly each fillet meets the "
+      "surfaces (the normal's jump across its seam) and how much of its region is "
+      "cross-hatched (two grains crossing in the normal map)");
   cmd->add_option("--blend-size", a->blends.size,
                   "pixels on the longer side of that render (default 512)")
       ->check(CLI::Range(16, 4096));

@@ -72,7 +72,8 @@ Orientation orientation_coherence(const Image& image, std::span<const int> chann
       for (int x = 1; x + 1 < w; ++x) {
         const std::size_t i = std::size_t(y) * w + x;
         if (inner[i] == 0) continue;
-        const double gx = 0.5 * (v[i + 1] - v[i - 1]), gy = 0.5 * (v[i + std::size_t(w)] - v[i - std::size_t(w)]);
+        const double gx = 0.5 * (v[i + 1] - v[i - 1]),
+                     gy = 0.5 * (v[i + std::size_t(w)] - v[i - std::size_t(w)]);
         jxx[i] += gx * gx, jxy[i] += gx * gy, jyy[i] += gy * gy;
       }
   }

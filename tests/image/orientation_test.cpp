@@ -38,16 +38,18 @@ TEST(Orientation, OneGrainIsCoherentAndACrossHatchIsNot) {
   const std::vector<float> all(kSize * kSize, 1.0f);
   EXPECT_GT(mean_inside(pattern([](double x, double) { return std::sin(k * x); }), all), 0.95);
   EXPECT_GT(mean_inside(pattern([](double x, double y) {
-              return std::sin(k * (x * std::cos(0.5) + y * std::sin(0.5)));
-            }), all),
+                          return std::sin(k * (x * std::cos(0.5) + y * std::sin(0.5)));
+                        }),
+                        all),
             0.95);
   // Two equal grains crossing at a right angle: no dominant direction.
-  EXPECT_LT(mean_inside(pattern([](double x, double y) { return std::sin(k * x) + std::sin(k * y); }),
-                        all),
+  EXPECT_LT(mean_inside(
+                pattern([](double x, double y) { return std::sin(k * x) + std::sin(k * y); }), all),
             0.1);
   // A grain on a slow ramp (a curved surface's shading): the high pass leaves the grain.
-  EXPECT_GT(mean_inside(pattern([](double x, double y) { return std::sin(k * x) + 0.05 * y; }), all),
-            0.9);
+  EXPECT_GT(
+      mean_inside(pattern([](double x, double y) { return std::sin(k * x) + 0.05 * y; }), all),
+      0.9);
 }
 
 TEST(Orientation, OnlyTheMaskCounts) {
