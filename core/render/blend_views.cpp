@@ -156,26 +156,30 @@ CrossHatch cross_hatch(const Field& surface, const BlendSite& site, const View& 
   }
   const int normals[] = {channel(render, "N.X"), channel(render, "N.Y"), channel(render, "N.Z")};
   const Orientation o = orientation_coherence(render, normals, mask, sigma);
-  // A pixel whose detail is under a tenth of the components' own median, or under 0.005 at a
-  // window of 8 pixels (the normal's components changing by 0.04 a pixel; a smooth fillet's
-  // curvature left by the high pass measured 1e-5 to 1e-3 at 512 px, Figure 6's bark 0.08 to
-  // 0.23; per pixel², so scaled by (8/σ)² for other sizes), has no grain to cross: a smooth
-  // surface is not a cross-hatch.
-  std::vector<float> own = orientation_coherence(render, normals, rest, sigma).energy;
-  std::erase_if(own, [](float e) { return !(e > 0); });
-  double floor = 0;
+  // Grain is what the rest of the surface has: a pixel whose detail is under a tenth of the
+  // rest's median energy has none to cross, and where that median itself is under 0.03 at a
+  // window of 8 pixels (per pixel², so (8/σ)² at others) the components have no grain at all
+  // and nothing is a cross-hatch: the curvature the high pass leaves of smooth components
+  // measured 0.006–0.007 (blend-fillets' balls and slabs) and 4e-5 (Figure 6's cylinders),
+  // Figure 6's bark 0.13 (512 px, 2026-12-18).
+  const std::vector<float> rest_energy = orientation_coherence(render, normals, rest, sigma).energy;
+  std::vector<float> own;  // over the rest's pixels, a flat face's zeros included
+  for (std::size_t i = 0; i < rest.size(); ++i)
+    if (rest[i] > 0) own.push_back(rest_energy[i]);
+  double median = 0;
   if (!own.empty()) {
     std::nth_element(own.begin(), own.begin() + std::ptrdiff_t(own.size() / 2), own.end());
-    floor = 0.1 * own[own.size() / 2];
+    median = own[own.size() / 2];
   }
-  floor = std::max(floor, 0.005 * (8 / sigma) * (8 / sigma));
+  const bool grain = median >= 0.03 * (8 / sigma) * (8 / sigma);
+  const double floor = 0.1 * median;
   CrossHatch out;
   double sum = 0;
   std::size_t hatched = 0;
   for (std::size_t i = 0; i < mask.size(); ++i) {
     if (mask[i] == 0) continue;
     ++out.pixels, sum += o.coherence[i];
-    hatched += o.coherence[i] < threshold && o.energy[i] > floor;
+    hatched += grain && o.coherence[i] < threshold && o.energy[i] > floor;
   }
   if (out.pixels) out.share = double(hatched) / out.pixels, out.mean_coherence = sum / out.pixels;
   return out;

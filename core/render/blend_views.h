@@ -29,8 +29,9 @@ SeamMeasure seam_continuity(const Field& surface, const BlendSite& site, const V
                             const Image& render);
 
 // The grain in the blend's region: the share of the render's pixels on the blend's own zero
-// set within its band whose normal map (N.X N.Y N.Z) has detail (energy at least 0.005·(8/σ)²
-// and a tenth of the rest of the surface's median) but no dominant direction, a structure-tensor
+// set within its band whose normal map (N.X N.Y N.Z) has grain (energy at least a tenth of
+// the rest of the surface's median, where that median shows grain at all: 0.03·(8/σ)² or
+// more) but no dominant direction, a structure-tensor
 // coherence below `threshold` (image/orientation.h; window `sigma` pixels). Below 0.5 the weaker
 // direction holds more than 17 % of the stronger one's gradient energy: two grains cross.
 // What Figure 6 shows where the blend carries one bark onto the other.

@@ -116,6 +116,14 @@ TEST(CrossHatch, SeesFigure6sCrossingGrainsAndNothingOnASmoothBranch) {
   EXPECT_EQ(smooth.share, 0.0);
   // 0.05: well below the 0.186 measured at 512 px, above what a measure blind to it gives.
   EXPECT_GT(rough.share, 0.05);
+  // Smooth balls and slabs, whose fillets curve tightly (the measure's first version read
+  // 37–71 % of their regions as cross-hatched): no grain, nothing crossed.
+  const Scene s = load_scene(test::source_path("scenes/blend-fillets.toml"));
+  RenderOptions o = render_options(s, *s.surface);
+  o.width = 512, o.height = 213;
+  const Image image = render(*s.surface, s.view(), o).image;
+  for (const BlendSite& site : find_blends(*s.surface))
+    EXPECT_EQ(cross_hatch(*s.surface, site, s.view(), image, 8).share, 0.0) << site.description;
 }
 
 }  // namespace
