@@ -38,6 +38,9 @@ void blend_pictures(const Scene& scene, const std::string& path, const BlendOpti
   ro.width = std::max(1, int(std::lround(ro.width * scale)));
   ro.height = std::max(1, int(std::lround(ro.height * scale)));
   const Image render_image = render(*scene.surface, scene.view(), ro).image;
+  RenderOptions antialiased = ro;
+  antialiased.spp = kCrossHatchSamples;
+  const Image normal_map = render(*scene.surface, scene.view(), antialiased).image;
   const std::string stem = std::filesystem::path(path).stem().string();
   const std::string heat = (std::filesystem::path(o.images) / (stem + "-blends-heat.png")).string();
   write_image(bulge_heat(*scene.surface, sites, measures, scene.view(), render_image), heat);
@@ -49,7 +52,7 @@ void blend_pictures(const Scene& scene, const std::string& path, const BlendOpti
     // The window holds a period or two of bark at 512 px (Figure 6's ridges are ~20 px apart).
     const double sigma = std::max(ro.width, ro.height) / 64.0;
     const CrossHatch hatch =
-        cross_hatch(*scene.surface, sites[k], scene.view(), render_image, sigma);
+        cross_hatch(*scene.surface, sites[k], scene.view(), render_image, normal_map, sigma);
     b["cross_hatch"] = {{"share", hatch.share},
                         {"pixels", hatch.pixels},
                         {"mean_coherence", hatch.mean_coherence},
@@ -58,6 +61,8 @@ void blend_pictures(const Scene& scene, const std::string& path, const BlendOpti
     const std::string base =
         (std::filesystem::path(o.images) / (stem + "-blend" + std::to_string(k + 1))).string();
     b["heat_image"] = heat;
+    write_image(cross_hatch_picture(render_image, hatch), base + "-hatch.png");
+    b["cross_hatch"]["image"] = base + "-hatch.png";
     if (scene.plot) {
       write_image(bulge_slice(sites[k], measures[k], *scene.plot), base + "-slice.png");
       b["slice_image"] = base + "-slice.png";
@@ -199,7 +204,8 @@ std::vector<Command> add_info(CLI::App& app) {
       "add material (<scene>-blends-heat.png) and, per blend, the [plot] slice "
       "(<scene>-blendN-slice.png) into this folder; measure how smoothly each fillet meets the "
       "surfaces (the normal's jump across its seam) and how much of its region is "
-      "cross-hatched (two grains crossing in the normal map)");
+      "cross-hatched (two grains crossing in the normal map; <scene>-blendN-hatch.png: red "
+      "where they cross, green where one grain runs)");
   cmd->add_option("--blend-size", a->blends.size,
                   "pixels on the longer side of that render (default 512)")
       ->check(CLI::Range(16, 4096));

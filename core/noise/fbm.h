@@ -38,4 +38,30 @@ struct BarkParams {
 // inner_radius at or below the trunk's radius the surface sees the paper's bark unchanged.
 Field bark(const BarkParams& p);
 
+// Bark of a trunk with a branch whose grain runs on through the junction (Hart 1995's open
+// problem: Figure 6's two barks cross-hatch where the blend carries one onto the other). One
+// phase, the trunk's angle around its axis times its ridge count plus the branch's angle
+// around a skeleton times its own: the branch's axis, bent with radius `bend` into a line
+// along the trunk's axis (toward `turn`·trunk_axis: −1, the roots). Every octave is a sine of
+// a multiple of that one phase, so at every point there is one grain, the level lines of
+// the phase; it follows the branch, turns through the junction and joins the trunk's (whose
+// ridge count grows by the branch's on the side the fibres run to). Add the same field to
+// both operands of the blend. docs/blends.md has the construction and its Lipschitz proof.
+struct JunctionBarkParams {
+  Vec3 trunk_axis{0, 1, 0}, trunk_center{};
+  int trunk_frequency = 24;  // ridges around the trunk
+  double trunk_amplitude = 0.03;
+  double trunk_radius = 0.5;      // inside it the ridges fade toward the axis, as bark's
+  Vec3 branch_axis{1, 0, 0};      // from the trunk outward
+  Vec3 branch_center{0, 0.2, 0};  // a point of the branch's axis
+  int branch_frequency = 12;
+  double branch_amplitude = 0.02;
+  double branch_radius = 0.22;
+  double bend = 0.25;  // the skeleton's turning radius
+  int turn = -1;
+  int octaves = 3;  // octave i: 2^i times the phase, amplitude·gain^i
+  double gain = 0.5;
+};
+Field junction_bark(const JunctionBarkParams& p);
+
 }  // namespace asperity

@@ -142,7 +142,10 @@ SeamMeasure seam_continuity(const Field& surface, const BlendSite& site, const V
 }
 
 CrossHatch cross_hatch(const Field& surface, const BlendSite& site, const View& view,
-                       const Image& render, double sigma, double threshold) {
+                       const Image& render, const Image& normal_map, double sigma,
+                       double threshold) {
+  if (normal_map.width != render.width || normal_map.height != render.height)
+    throw std::invalid_argument("cross_hatch: the normal map must have the render's size");
   const std::vector<Vec3> points = hit_points(view, render);
   PointEvaluator f(compile(surface)), fa(compile(site.a)), fb(compile(site.b));
   const double tolerance = 1e-9 * length(view.bounds.hi - view.bounds.lo);
@@ -154,15 +157,17 @@ CrossHatch cross_hatch(const Field& surface, const BlendSite& site, const View& 
     const bool blended = in_band(site, fa, fb, p) && on_blend(site, fa, fb, p, tolerance);
     (blended ? mask : rest)[i] = 1;
   }
-  const int normals[] = {channel(render, "N.X"), channel(render, "N.Y"), channel(render, "N.Z")};
-  const Orientation o = orientation_coherence(render, normals, mask, sigma);
+  const int normals[] = {channel(normal_map, "N.X"), channel(normal_map, "N.Y"),
+                         channel(normal_map, "N.Z")};
+  const Orientation o = orientation_coherence(normal_map, normals, mask, sigma);
   // Grain is what the rest of the surface has: a pixel whose detail is under a tenth of the
   // rest's median energy has none to cross, and where that median itself is under 0.03 at a
   // window of 8 pixels (per pixel², so (8/σ)² at others) the components have no grain at all
   // and nothing is a cross-hatch: the curvature the high pass leaves of smooth components
   // measured 0.006–0.007 (blend-fillets' balls and slabs) and 4e-5 (Figure 6's cylinders),
   // Figure 6's bark 0.13 (512 px, 2026-12-18).
-  const std::vector<float> rest_energy = orientation_coherence(render, normals, rest, sigma).energy;
+  const std::vector<float> rest_energy =
+      orientation_coherence(normal_map, normals, rest, sigma).energy;
   std::vector<float> own;  // over the rest's pixels, a flat face's zeros included
   for (std::size_t i = 0; i < rest.size(); ++i)
     if (rest[i] > 0) own.push_back(rest_energy[i]);
@@ -174,14 +179,38 @@ CrossHatch cross_hatch(const Field& surface, const BlendSite& site, const View& 
   const bool grain = median >= 0.03 * (8 / sigma) * (8 / sigma);
   const double floor = 0.1 * median;
   CrossHatch out;
+  out.pixel_class.assign(mask.size(), CrossHatch::Pixel::Outside);
   double sum = 0;
   std::size_t hatched = 0;
   for (std::size_t i = 0; i < mask.size(); ++i) {
     if (mask[i] == 0) continue;
     ++out.pixels, sum += o.coherence[i];
-    hatched += grain && o.coherence[i] < threshold && o.energy[i] > floor;
+    using P = CrossHatch::Pixel;
+    out.pixel_class[i] = !grain || o.energy[i] <= floor ? P::NoGrain
+                         : o.coherence[i] < threshold   ? P::Hatched
+                                                        : P::OneGrain;
+    hatched += out.pixel_class[i] == P::Hatched;
   }
   if (out.pixels) out.share = double(hatched) / out.pixels, out.mean_coherence = sum / out.pixels;
+  return out;
+}
+
+Image cross_hatch_picture(const Image& render, const CrossHatch& hatch) {
+  Image out(render.width, render.height, {"R", "G", "B"});
+  for (int j = 0; j < render.height; ++j)
+    for (int i = 0; i < render.width; ++i) {
+      const float* px = render.at(i, j);
+      float* o = out.at(i, j);
+      const double light = std::max({px[0], px[1], px[2]});
+      Vec3 c{light, light, light};  // the rest in grey, so that the tints stand out
+      switch (hatch.pixel_class[std::size_t(j) * render.width + i]) {
+        case CrossHatch::Pixel::Outside: break;
+        case CrossHatch::Pixel::OneGrain: c = Vec3{0.25, 0.85, 0.3} * (0.35 + 0.65 * light); break;
+        case CrossHatch::Pixel::Hatched: c = Vec3{0.95, 0.15, 0.1} * (0.35 + 0.65 * light); break;
+        case CrossHatch::Pixel::NoGrain: c = Vec3{0.45, 0.55, 0.8} * (0.35 + 0.65 * light); break;
+      }
+      o[0] = float(c.x), o[1] = float(c.y), o[2] = float(c.z);
+    }
   return out;
 }
 

@@ -31,17 +31,29 @@ SeamMeasure seam_continuity(const Field& surface, const BlendSite& site, const V
 // The grain in the blend's region: the share of the render's pixels on the blend's own zero
 // set within its band whose normal map (N.X N.Y N.Z) has grain (energy at least a tenth of
 // the rest of the surface's median, where that median shows grain at all: 0.03·(8/σ)² or
-// more) but no dominant direction, a structure-tensor
-// coherence below `threshold` (image/orientation.h; window `sigma` pixels). Below 0.5 the weaker
-// direction holds more than 17 % of the stronger one's gradient energy: two grains cross.
-// What Figure 6 shows where the blend carries one bark onto the other.
+// more) but no dominant direction, a structure-tensor coherence below `threshold`
+// (image/orientation.h; window `sigma` pixels). Below 0.5 the weaker direction holds more
+// than 17 % of the stronger one's gradient energy: two grains cross. What Figure 6 shows
+// where the blend carries one bark onto the other. `render` gives the pixels' surface points
+// (its Z), `normal_map` the normals: the same view rendered with kCrossHatchSamples samples a
+// pixel, since a thin ridge at a slant, aliased into a staircase, reads as two directions
+// (Figure 6's following grain: 20.5 % of its region at one sample, 1.5 % at nine).
+inline constexpr int kCrossHatchSamples = 9;
 struct CrossHatch {
   std::size_t pixels = 0;  // in the blend's region
   double share = 0;        // of them cross-hatched
   double mean_coherence = 0;
+  // Per pixel of the render (row by row): what it is to the measure.
+  enum class Pixel : unsigned char { Outside, OneGrain, Hatched, NoGrain };
+  std::vector<Pixel> pixel_class;
 };
 CrossHatch cross_hatch(const Field& surface, const BlendSite& site, const View& view,
-                       const Image& render, double sigma, double threshold = 0.5);
+                       const Image& render, const Image& normal_map, double sigma,
+                       double threshold = 0.5);
+
+// The render's shading with the blend's region tinted by the measure: green where one grain
+// runs, red where two cross, blue-grey where there is too little detail to tell.
+Image cross_hatch_picture(const Image& render, const CrossHatch& hatch);
 
 // The render's shading with the surface each blend added (its own zero set, with f_A > 0
 // and f_B > 0 there) coloured by the distance from its contact region: blue within it (what

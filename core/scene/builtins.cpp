@@ -324,6 +324,40 @@ const std::map<std::string, Builtin>& table() {
           return bark({a.number(0), a.integer(1), a.integer(2), a.number(3),
                        a.positive(4, "inner_radius"), a.nonzero_vector(5, "axis"), a.vector(6)});
         }};
+    m["junction_bark"] = {
+        {{"trunk_axis", K::Vector, Vec3{0, 1, 0}},
+         {"trunk_center", K::Vector, Vec3{}},
+         {"trunk_frequency", K::Integer, 24.0},
+         {"trunk_amplitude", K::Number, 0.03},
+         {"trunk_radius", K::Number, 0.5},
+         {"branch_axis", K::Vector, Vec3{1, 0, 0}},
+         {"branch_center", K::Vector, Vec3{0, 0.2, 0}},
+         {"branch_frequency", K::Integer, 12.0},
+         {"branch_amplitude", K::Number, 0.02},
+         {"branch_radius", K::Number, 0.22},
+         {"bend", K::Number, 0.25},
+         {"turn", K::Integer, -1.0},
+         {"octaves", K::Integer, 3.0},
+         {"gain", K::Number, 0.5}},
+        [](const Args& a) {
+          const Vec3 trunk = a.nonzero_vector(0, "trunk_axis"),
+                     branch = a.nonzero_vector(5, "branch_axis");
+          a.require(std::abs(dot(normalize(trunk), normalize(branch))) <=
+                        std::cos(10 * std::numbers::pi / 180),
+                    5, "the branch's axis must leave the trunk's at 10° or more",
+                    "a branch along the trunk has no junction to turn through");
+          a.require(a.integer(2) >= 1, 2, "trunk_frequency (ridges around the trunk) must be >= 1");
+          a.require(a.integer(7) >= 1, 7,
+                    "branch_frequency (ridges around the branch) must be >= 1");
+          a.require(a.integer(11) == -1 || a.integer(11) == 1, 11,
+                    "turn must be -1 (the branch's fibres run toward -trunk_axis) or 1");
+          a.require(a.integer(12) >= 0 && a.integer(12) <= 24, 12, "octaves must be from 0 to 24");
+          if (a.integer(12) == 0) return Field(0.0);
+          return junction_bark({trunk, a.vector(1), a.integer(2), a.number(3),
+                                a.positive(4, "trunk_radius"), branch, a.vector(6), a.integer(7),
+                                a.number(8), a.positive(9, "branch_radius"), a.positive(10, "bend"),
+                                a.integer(11), a.integer(12), a.number(13)});
+        }};
     // ---- primitives (core/primitives): each registers its own function ---------------------
     for (const std::string& name : scene_function_names())
       m.emplace(name, from_scene_function(*find_scene_function(name)));

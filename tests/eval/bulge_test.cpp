@@ -109,7 +109,10 @@ TEST(CrossHatch, SeesFigure6sCrossingGrainsAndNothingOnASmoothBranch) {
     RenderOptions o = render_options(s, *s.surface);
     o.width = o.height = 256;
     const Image image = render(*s.surface, s.view(), o).image;
-    return cross_hatch(*s.surface, find_blends(*s.surface).at(0), s.view(), image, 256 / 64.0);
+    o.spp = kCrossHatchSamples;
+    const Image normals = render(*s.surface, s.view(), o).image;
+    return cross_hatch(*s.surface, find_blends(*s.surface).at(0), s.view(), image, normals,
+                       256 / 64.0);
   };
   const CrossHatch smooth = share(0), rough = share(3);
   EXPECT_GT(smooth.pixels, 1000u);
@@ -122,8 +125,11 @@ TEST(CrossHatch, SeesFigure6sCrossingGrainsAndNothingOnASmoothBranch) {
   RenderOptions o = render_options(s, *s.surface);
   o.width = 512, o.height = 213;
   const Image image = render(*s.surface, s.view(), o).image;
+  o.spp = kCrossHatchSamples;
+  const Image normals = render(*s.surface, s.view(), o).image;
   for (const BlendSite& site : find_blends(*s.surface))
-    EXPECT_EQ(cross_hatch(*s.surface, site, s.view(), image, 8).share, 0.0) << site.description;
+    EXPECT_EQ(cross_hatch(*s.surface, site, s.view(), image, normals, 8).share, 0.0)
+        << site.description;
 }
 
 }  // namespace
