@@ -13,6 +13,7 @@ add_executable(asperity_tests
   eval/prune_test.cpp
   noise/noise_test.cpp
   noise/cellular_test.cpp
+  noise/junction_bark_test.cpp
   scene/scene_test.cpp
   scene/vm_import_test.cpp
   render/tracer_test.cpp

@@ -100,12 +100,13 @@ namespace asperity {
 namespace {
 
 // Figure 6's bark crosses where the blend carries one grain onto the other: the cross-hatch
-// measure sees it with three octaves (18.6 % of the blend's region at 512 px, 2026-12-18), and
-// nothing on the same branch without bark, where there is no grain to cross.
-TEST(CrossHatch, SeesFigure6sCrossingGrainsAndNothingOnASmoothBranch) {
-  const auto share = [](double octaves) {
-    const Scene s =
-        load_scene(test::source_path("scenes/figure6-fir-branch.toml"), {{"octaves", octaves}});
+// measure sees it with three octaves (14.5 % of the blend's region at 512 px, 15.9 % at 256,
+// 2026-12-18), nothing on the same branch without bark, where there is no grain to cross, and
+// next to nothing where one bark's grain follows the branch through the junction (1.8 % at
+// 512, 0 at 256: the saddle where the two flows meet above it).
+TEST(CrossHatch, SeesFigure6sCrossingGrainsAndNotOneGrainThatFollowsTheBranch) {
+  const auto share = [](const char* scene, double octaves) {
+    const Scene s = load_scene(test::source_path(scene), {{"octaves", octaves}});
     RenderOptions o = render_options(s, *s.surface);
     o.width = o.height = 256;
     const Image image = render(*s.surface, s.view(), o).image;
@@ -114,11 +115,16 @@ TEST(CrossHatch, SeesFigure6sCrossingGrainsAndNothingOnASmoothBranch) {
     return cross_hatch(*s.surface, find_blends(*s.surface).at(0), s.view(), image, normals,
                        256 / 64.0);
   };
-  const CrossHatch smooth = share(0), rough = share(3);
+  const CrossHatch smooth = share("scenes/figure6-fir-branch.toml", 0),
+                   rough = share("scenes/figure6-fir-branch.toml", 3),
+                   following = share("scenes/figure6-following-grain.toml", 3);
   EXPECT_GT(smooth.pixels, 1000u);
   EXPECT_EQ(smooth.share, 0.0);
-  // 0.05: well below the 0.186 measured at 512 px, above what a measure blind to it gives.
+  // 0.05: well below the 0.159 measured, above what a measure blind to it gives.
   EXPECT_GT(rough.share, 0.05);
+  // #26's bar: the following grain's share at most a quarter of the crossing barks'.
+  EXPECT_GT(following.pixels, 1000u);
+  EXPECT_LE(following.share, rough.share / 4);
   // Smooth balls and slabs, whose fillets curve tightly (the measure's first version read
   // 37–71 % of their regions as cross-hatched): no grain, nothing crossed.
   const Scene s = load_scene(test::source_path("scenes/blend-fillets.toml"));

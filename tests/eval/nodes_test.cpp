@@ -4,6 +4,7 @@
 // difference quotient of 10⁵ random pairs exceeds.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -153,6 +154,28 @@ std::vector<NodeCase> cases() {
        [](Vec3 p) {
          const double th = std::atan2(p.z, p.x), r = std::hypot(p.x, p.z);
          return (0.05 * std::sin(16 * th) + 0.025 * std::sin(32 * th)) * std::min(r, 1.0);
+       }},
+      // Figure 6's junction with defaults, against the right-angle case written out: the
+      // wedge below the branch's axis and beside the trunk's, its apex at (bend, 0.2 − bend).
+      {"junction_bark", junction_bark({}),
+       [](Vec3 p) {
+         const double bend = 0.25, qx = p.x - bend, qy = p.y - 0.2 + bend;
+         double wedge;
+         if (qx >= 0 && qy <= 0)
+           wedge = -(-qy * qx) / (-qy + qx + 1e-300);
+         else if (qx >= 0)
+           wedge = qy;
+         else if (qy <= 0)
+           wedge = -qx;
+         else
+           wedge = std::hypot(qx, qy);
+         const double u = bend - wedge, rb = std::hypot(u, p.z), ra = std::hypot(p.x, p.z);
+         const double phase = 24 * std::atan2(p.z, p.x) + 12 * std::atan2(p.z, u);
+         const double w = std::clamp(rb / 0.22 - 1, 0.0, 1.0);
+         const double amplitude = 0.02 + 0.01 * w * w * (3 - 2 * w);
+         const double ridges =
+             std::sin(phase) + 0.5 * std::sin(2 * phase) + 0.25 * std::sin(4 * phase);
+         return amplitude * std::min(ra / 0.5, 1.0) * std::min(rb / 0.22, 1.0) * ridges;
        }},
   };
   return c;
