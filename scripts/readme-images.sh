@@ -26,6 +26,20 @@ for k in 0 1 2 3; do
 done
 oiiotool "$tmp"/f6-0.png "$tmp"/f6-1.png "$tmp"/f6-2.png "$tmp"/f6-3.png --mosaic 4x1 -d uint8 \
   -o "$img/renders-figure6.png"
+# Where blends add material (the ball on the slab by the three blends), and Figure 6's grain:
+# the paper's two barks and junction_bark's one, each with the cross-hatch measure's map.
+$a info scenes/blend-fillets.toml --blends --blend-grid 192 --blend-images "$tmp" > /dev/null
+small "$tmp/blend-fillets-blends-heat.png" "$img/blend-fillets-heat.png"
+for s in figure6-fir-branch figure6-following-grain; do
+  $a render scenes/$s.toml --spp 4 -q -o "$tmp/$s.png"
+  oiiotool "$tmp/$s.png" --pattern constant:color=1,1,1,1 512x512 4 --over --ch R,G,B \
+    --cut 400x400+60+60 --resize 320x320 -o "$tmp/$s-top.png"
+  $a info scenes/$s.toml --blends --blend-images "$tmp" > /dev/null
+  oiiotool "$tmp/$s-blend1-hatch.png" --cut 240x240+120+110 --resize 320x320 -o "$tmp/$s-map.png"
+done
+oiiotool "$tmp"/figure6-fir-branch-top.png "$tmp"/figure6-following-grain-top.png \
+  "$tmp"/figure6-fir-branch-map.png "$tmp"/figure6-following-grain-map.png --mosaic:pad=4 2x2 \
+  -d uint8 -o "$img/figure6-following-grain.png"
 for p in 1 2 4 8; do
   $a render scenes/blend-degree-study.toml --set p=$p --size 240 192 -q -o "$tmp/blend-$p.png"
 done

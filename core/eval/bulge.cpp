@@ -238,34 +238,43 @@ BulgeMeasure measure_bulge(const BlendSite& site, const Box& bounds, const Bulge
         depth = std::max(depth, std::min(a, b));
     }
   }
-  m.depth = depth;
-  m.fillet_radius = depth / (1 - 1 / std::sqrt(2.0));
+  // ρ from the first lattice pads the region (by a quarter more, since the finer lattice's
+  // depth can be a little larger) and sets the second lattice's spacing.
+  const double first_radius = depth / (1 - 1 / std::sqrt(2.0));
   Box region = active;
   for (int i = 0; i < 3; ++i) {
-    region.lo[i] = std::max(bounds.lo[i], active.lo[i] - m.fillet_radius - 2 * h);
-    region.hi[i] = std::min(bounds.hi[i], active.hi[i] + m.fillet_radius + 2 * h);
+    region.lo[i] = std::max(bounds.lo[i], active.lo[i] - 1.25 * first_radius - 2 * h);
+    region.hi[i] = std::min(bounds.hi[i], active.hi[i] + 1.25 * first_radius + 2 * h);
   }
-  m.thickness = options.thickness_fraction * m.depth;
+  const double first_thickness = options.thickness_fraction * depth;
   // Fine enough to see material δ thick (at most twice as fine as the first lattice), as
   // far as the point budget allows.
-  m.spacing = spacing_for(region, m.thickness > 0 ? std::max(0.5 * m.thickness, 0.5 * h) : h);
+  m.spacing =
+      spacing_for(region, first_thickness > 0 ? std::max(0.5 * first_thickness, 0.5 * h) : h);
   m.region = region;
   Grid g = sample(site, region, m.spacing);
   m.points = g.a.size();
+  // The depth, ρ, δ and the contact region all from this lattice, so that ρ = T/(1 − 1/√2)
+  // of the T reported; the first lattice's depth only where this one is no finer.
+  double depth_again = 0;
+  for (std::size_t i = 0; i < g.a.size(); ++i) {
+    const double a = g.a[i], b = g.b[i];
+    if (a > 0 && b > 0 && blend_value(site.node, a, b) <= 0)
+      depth_again = std::max(depth_again, std::min(a, b));
+  }
+  m.depth = m.spacing < h ? depth_again : std::max(depth, depth_again);
+  m.fillet_radius = m.depth / (1 - 1 / std::sqrt(2.0));
+  m.thickness = options.thickness_fraction * m.depth;
   std::vector<double> to_contact(g.a.size());
   std::vector<char> added(g.a.size(), 0);
-  double depth_again = 0;
   for (std::size_t i = 0; i < g.a.size(); ++i) {
     const double a = g.a[i], b = g.b[i];
     to_contact[i] = a <= m.fillet_radius && b <= m.fillet_radius ? 0.0 : kInf;
     if (a > 0 && b > 0 && blend_value(site.node, a, b) <= 0) {
       ++m.added_points;
-      depth_again = std::max(depth_again, std::min(a, b));
       added[i] = std::min(a, b) >= m.thickness ? 2 : 1;  // 2: counts for the thick bulge
     }
   }
-  // A finer lattice sees the depth better; a coarser one (if the padding made it grow) its own.
-  if (m.spacing != h) m.depth = depth_again;
   distance_transform(to_contact, g.nx, g.ny, g.nz);
   auto distances = std::make_shared<std::vector<float>>(to_contact.size());
   for (std::size_t i = 0; i < to_contact.size(); ++i)

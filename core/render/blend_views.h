@@ -37,7 +37,7 @@ SeamMeasure seam_continuity(const Field& surface, const BlendSite& site, const V
 // where the blend carries one bark onto the other. `render` gives the pixels' surface points
 // (its Z), `normal_map` the normals: the same view rendered with kCrossHatchSamples samples a
 // pixel, since a thin ridge at a slant, aliased into a staircase, reads as two directions
-// (Figure 6's following grain: 20.5 % of its region at one sample, 1.5 % at nine).
+// (Figure 6's following grain: 26.8 % of its region at one sample, 1.8 % at nine; 512 px).
 inline constexpr int kCrossHatchSamples = 9;
 struct CrossHatch {
   std::size_t pixels = 0;  // in the blend's region

@@ -31,6 +31,10 @@ TEST(Bulge, RoundUnionAddsNothingBeyondItsContactRegion) {
   // The quarter circle of radius r centred at (r, r): deepest at its diagonal point.
   EXPECT_NEAR(m.depth, r * (1 - 1 / std::sqrt(2.0)), 2 * m.spacing);
   EXPECT_NEAR(m.fillet_radius, r, 2 * m.spacing / (1 - 1 / std::sqrt(2.0)));
+  // ρ and the contact region come from the depth reported (a first version took them from
+  // a coarser lattice's depth and reported the finer one's).
+  EXPECT_DOUBLE_EQ(m.fillet_radius, m.depth / (1 - 1 / std::sqrt(2.0)));
+  EXPECT_DOUBLE_EQ(m.thickness, 0.25 * m.depth);
   EXPECT_LE(m.bulge, 2 * m.spacing) << "a rolling ball's fillet lies within its contact region";
   // The area between the corner and the circle, r²(1 − π/4), times the z extent.
   EXPECT_NEAR(m.added_volume, r * r * (1 - M_PI / 4) * 1.5, 0.1 * r * r * 1.5);
