@@ -2,6 +2,7 @@
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <array>
@@ -9,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <numeric>
 #include <stdexcept>
 #include <string>
 
@@ -458,6 +460,13 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
   mesh.positions.resize(vertex_count);
   mesh.normals.resize(vertex_count);
   std::vector<char> feature(vertex_count, 0);
+  std::vector<Vec3> mass_points(vertex_count);
+  // How far apart vertices are kept near p: a thousandth of a cell, and more than a float's
+  // rounding there.
+  const auto separation = [c](Vec3 p) {
+    return std::max(1e-3 * c, 64 * double(std::numeric_limits<float>::epsilon()) *
+                                  std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z), 1.0}));
+  };
   tbb::parallel_for(std::size_t(0), cells_found.size(), [&](std::size_t q) {
     Evaluators& e = evaluators.local();
     const Cell& cell = cells_found[q];
@@ -468,9 +477,7 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
     const Vec3 lo = corner_position(i, j, k), hi = corner_position(i + 1, j + 1, k + 1);
     const Box cell_box{lo, hi}, reach{lo - Vec3{c, c, c} * 0.5, hi + Vec3{c, c, c} * 0.5};
     // No two cells' vertices may coincide, in double or in a file's float.
-    const double inset =
-        std::max(1e-3 * c, 64 * double(std::numeric_limits<float>::epsilon()) *
-                               std::max({std::abs(lo.x), std::abs(lo.y), std::abs(lo.z), 1.0}));
+    const double inset = separation(lo);
     for (int p = 0; p < cell.components; ++p) {
       const Qef::Solution s = qef[p].solve(cell_box, reach);
       Vec3 v = s.point;  // in the cell, the inset keeping it off the cell's faces, or on an edge
@@ -479,9 +486,34 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
       const std::uint32_t id = cell.first_vertex + std::uint32_t(p);
       mesh.positions[id] = v;
       mesh.normals[id] = unit_gradient(e, v, normalize(qef[p].mass_point() - (lo + hi) * 0.5));
+      mass_points[id] = qef[p].mass_point();
       feature[id] = s.rank >= 2;
     }
   });
+  // The inset keeps cells' vertices apart, but not two that solve to the same point a little
+  // outside their cells or two patches of one cell: bark's ridges meeting at a cap's centre
+  // drew them within 1e-15 of each other on Figure 6 at 5 of 11 coarse cells (0.10–0.20), and
+  // the quads between them had no area. Of two vertices closer than the separation, the
+  // later steps that far toward its own patch's mass point.
+  {
+    std::vector<std::uint32_t> by_x(vertex_count);
+    std::iota(by_x.begin(), by_x.end(), 0u);
+    const std::vector<Vec3> placed = mesh.positions;
+    tbb::parallel_sort(by_x.begin(), by_x.end(), [&](std::uint32_t a, std::uint32_t b) {
+      return placed[a].x < placed[b].x || (placed[a].x == placed[b].x && a < b);
+    });
+    for (std::size_t q = 0; q < by_x.size(); ++q) {
+      const Vec3 v = placed[by_x[q]];
+      const double apart = separation(v);
+      for (std::size_t r = q + 1; r < by_x.size() && placed[by_x[r]].x - v.x < apart; ++r) {
+        const std::uint32_t id = by_x[r];
+        const Vec3 toward = mass_points[id] - placed[id];
+        if (!(length(placed[id] - v) < apart) || !(length(toward) > apart)) continue;
+        mesh.positions[id] = placed[id] + normalize(toward) * apart;
+        mesh.normals[id] = unit_gradient(evaluators.local(), mesh.positions[id], mesh.normals[id]);
+      }
+    }
+  }
 
   // 4. Faces: around every crossing edge c the four cells' patches make a ring, turned so
   //    that it faces out (a quad, split along a diagonal). Where two patches of neighbouring cells

@@ -148,6 +148,25 @@ TEST_P(BundledMesh, IsClosedAndManifoldOnSmallCells) {
   EXPECT_LE(a.vertex_lipschitz_distance, std::sqrt(3.0) * o.cell);
 }
 
+// Cells the bundled test does not pick: where the bark's ridges meet at a cap's centre, two
+// patches of one cell, or two cells whose points lie a little outside them, solved to that
+// centre, and the quads between them had triangles of no area (a first version: Figure 6 at
+// 5 of these 11 cells, the following grain at 1). A few hundredths of a second each.
+TEST(DualContour, CoarseCellsOnBarkStayClosedManifolds) {
+  for (const char* scene :
+       {"scenes/figure6-fir-branch.toml", "scenes/figure6-following-grain.toml"}) {
+    const Scene s = load_scene(test::source_path(scene));
+    for (int hundredths = 10; hundredths <= 20; ++hundredths) {
+      MeshOptions o;
+      o.cell = hundredths / 100.0;
+      const MeshTopology t = check_topology(mesh_field(*s.surface, s.bounds, o));
+      EXPECT_TRUE(t.closed_manifold())
+          << scene << " at cell " << o.cell << ": " << t.degenerate_triangles << " degenerate, "
+          << t.open_edges << " open, " << t.non_manifold_vertices << " non-manifold vertices";
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Bundled, BundledMesh,
                          ::testing::ValuesIn(test::bundled_scenes_with_a_surface()),
                          [](const auto& info) { return test::scene_test_name(info.param); });
