@@ -43,16 +43,16 @@ void blend_pictures(const Scene& scene, const std::string& path, const BlendOpti
   const Image normal_map = render(*scene.surface, scene.view(), antialiased).image;
   const std::string stem = std::filesystem::path(path).stem().string();
   const std::string heat = (std::filesystem::path(o.images) / (stem + "-blends-heat.png")).string();
-  write_image(bulge_heat(*scene.surface, sites, measures, scene.view(), render_image), heat);
+  const SurfaceHits hits(*scene.surface, scene.view(), render_image);
+  write_image(bulge_heat(sites, measures, hits, render_image), heat);
   for (std::size_t k = 0; k < sites.size(); ++k) {
-    const SeamMeasure seam = seam_continuity(*scene.surface, sites[k], scene.view(), render_image);
+    const SeamMeasure seam = seam_continuity(*scene.surface, sites[k], hits);
     nlohmann::json& b = blends[k];
     b["seam"] = harness::seam_json(seam);
     b["seam"]["render_size"] = {ro.width, ro.height};
     // The window holds a period or two of bark at 512 px (Figure 6's ridges are ~20 px apart).
     const double sigma = std::max(ro.width, ro.height) / 64.0;
-    const CrossHatch hatch =
-        cross_hatch(*scene.surface, sites[k], scene.view(), render_image, normal_map, sigma);
+    const CrossHatch hatch = cross_hatch(sites[k], hits, normal_map, sigma);
     b["cross_hatch"] = {{"share", hatch.share},
                         {"pixels", hatch.pixels},
                         {"mean_coherence", hatch.mean_coherence},

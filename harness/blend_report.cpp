@@ -78,11 +78,12 @@ nlohmann::json write_blend_section(std::ostream& html, const HarnessResult& r, c
   std::optional<Image> render;
   if (shaded && shaded->ok()) render = read_image((fs::path(shaded->dir) / "render.exr").string());
   std::string heat;
+  std::optional<SurfaceHits> hits;
   if (render) {
+    hits.emplace(*scene.surface, scene.view(), *render);
     fs::create_directories(fs::path(o.output) / "blends");
     heat = "blends/" + file_stem(s.stem) + "-heat.png";
-    write_image(bulge_heat(*scene.surface, sites, measures, scene.view(), *render),
-                (fs::path(o.output) / heat).string());
+    write_image(bulge_heat(sites, measures, *hits, *render), (fs::path(o.output) / heat).string());
   }
 
   html << "<h3>Blends</h3>\n<p class=\"dim\">What each blend adds outside both operands "
@@ -99,7 +100,7 @@ nlohmann::json write_blend_section(std::ostream& html, const HarnessResult& r, c
     nlohmann::json b = blend_json(sites[k], m);
     std::string seam_text = "–";
     if (render) {
-      const SeamMeasure seam = seam_continuity(*scene.surface, sites[k], scene.view(), *render);
+      const SeamMeasure seam = seam_continuity(*scene.surface, sites[k], *hits);
       b["seam"] = seam_json(seam);
       seam_text = number(seam.max_degrees) + "° (" + std::to_string(seam.crossings) + " crossings)";
     }

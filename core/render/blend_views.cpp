@@ -1,5 +1,8 @@
 #include "asperity/render/blend_views.h"
 
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -22,20 +25,6 @@ int channel(const Image& image, const std::string& name) {
   if (it == image.channel_names.end())
     throw std::invalid_argument("the render has no " + name + " channel");
   return int(it - image.channel_names.begin());
-}
-
-// The world points of a render's hits: the camera ray of each pixel at its Z (NaN on a miss).
-std::vector<Vec3> hit_points(const View& view, const Image& render) {
-  const int z = channel(render, "Z"), status = channel(render, "status");
-  const PinholeCamera camera(view.camera, render.width, render.height);
-  std::vector<Vec3> points(std::size_t(render.width) * render.height, Vec3{NAN, NAN, NAN});
-  for (int j = 0; j < render.height; ++j)
-    for (int i = 0; i < render.width; ++i) {
-      const float* px = render.at(i, j);
-      if (px[status] == 1)
-        points[std::size_t(j) * render.width + i] = camera.pixel_ray(i, j).at(px[z]);
-    }
-  return points;
 }
 
 // Newton steps along the gradient onto the surface.
@@ -78,9 +67,26 @@ Vec3 added_colour(double distance, double bulge) {
 
 }  // namespace
 
-SeamMeasure seam_continuity(const Field& surface, const BlendSite& site, const View& view,
-                            const Image& render) {
-  const std::vector<Vec3> points = hit_points(view, render);
+SurfaceHits::SurfaceHits(const Field& surface, const View& v, const Image& render)
+    : view(v), width(render.width), height(render.height) {
+  const int z = channel(render, "Z"), status = channel(render, "status");
+  const PinholeCamera camera(view.camera, width, height);
+  points.assign(std::size_t(width) * height, Vec3{NAN, NAN, NAN});
+  const Tape tape = compile(surface);
+  tbb::enumerable_thread_specific<PointEvaluator> evaluators([&] { return PointEvaluator(tape); });
+  tbb::parallel_for(0, height, [&](int j) {
+    PointEvaluator& f = evaluators.local();
+    for (int i = 0; i < width; ++i) {
+      const float* px = render.at(i, j);
+      if (px[status] == 1)
+        points[std::size_t(j) * width + i] = project(f, camera.pixel_ray(i, j).at(px[z]));
+    }
+  });
+}
+
+SeamMeasure seam_continuity(const Field& surface, const BlendSite& site, const SurfaceHits& hits) {
+  const View& view = hits.view;
+  const std::vector<Vec3>& points = hits.points;
   PointEvaluator f(compile(surface)), fa(compile(site.a)), fb(compile(site.b));
   const auto band = [&](Vec3 p) { return in_band(site, fa, fb, p); };
   const auto on_surface = [&](Vec3 p) { return project(f, p); };
@@ -91,15 +97,14 @@ SeamMeasure seam_continuity(const Field& surface, const BlendSite& site, const V
   // silhouette): no seam between them.
   const double per_pixel =
       view.camera.orthographic
-          ? view.camera.ortho_width / render.width
-          : 2 * std::tan(view.camera.fov_degrees * std::numbers::pi / 360) / render.width;
+          ? view.camera.ortho_width / hits.width
+          : 2 * std::tan(view.camera.fov_degrees * std::numbers::pi / 360) / hits.width;
   const auto footprint = [&](Vec3 p) {
     return view.camera.orthographic ? per_pixel : per_pixel * length(p - view.camera.eye);
   };
   const auto cross = [&](Vec3 p, Vec3 q) {
     if (!std::isfinite(p.x) || !std::isfinite(q.x)) return;
     if (length(p - q) > 4 * footprint(p)) return;
-    p = on_surface(p), q = on_surface(q);
     if (!on_blend(site, fa, fb, p, tolerance) || !on_blend(site, fa, fb, q, tolerance)) return;
     const bool band_p = band(p);
     if (band_p == band(q)) return;
@@ -124,7 +129,7 @@ SeamMeasure seam_continuity(const Field& surface, const BlendSite& site, const V
     if (own > 1) ++skipped;
     jumps.push_back(std::max(angle(f.gradient(before).d, f.gradient(after).d) - own, 0.0));
   };
-  const int w = render.width, h = render.height;
+  const int w = hits.width, h = hits.height;
   for (int j = 0; j < h; ++j)
     for (int i = 0; i < w; ++i) {
       const Vec3 p = points[std::size_t(j) * w + i];
@@ -141,19 +146,18 @@ SeamMeasure seam_continuity(const Field& surface, const BlendSite& site, const V
   return m;
 }
 
-CrossHatch cross_hatch(const Field& surface, const BlendSite& site, const View& view,
-                       const Image& render, const Image& normal_map, double sigma,
-                       double threshold) {
-  if (normal_map.width != render.width || normal_map.height != render.height)
+CrossHatch cross_hatch(const BlendSite& site, const SurfaceHits& hits, const Image& normal_map,
+                       double sigma, double threshold) {
+  if (normal_map.width != hits.width || normal_map.height != hits.height)
     throw std::invalid_argument("cross_hatch: the normal map must have the render's size");
-  const std::vector<Vec3> points = hit_points(view, render);
-  PointEvaluator f(compile(surface)), fa(compile(site.a)), fb(compile(site.b));
-  const double tolerance = 1e-9 * length(view.bounds.hi - view.bounds.lo);
+  const std::vector<Vec3>& points = hits.points;
+  PointEvaluator fa(compile(site.a)), fb(compile(site.b));
+  const double tolerance = 1e-9 * length(hits.view.bounds.hi - hits.view.bounds.lo);
   // The blend's region, and the rest of the surface (whose grain sets the scale).
   std::vector<float> mask(points.size(), 0.0f), rest(points.size(), 0.0f);
   for (std::size_t i = 0; i < points.size(); ++i) {
-    if (!std::isfinite(points[i].x)) continue;
-    const Vec3 p = project(f, points[i]);
+    const Vec3 p = points[i];
+    if (!std::isfinite(p.x)) continue;
     const bool blended = in_band(site, fa, fb, p) && on_blend(site, fa, fb, p, tolerance);
     (blended ? mask : rest)[i] = 1;
   }
@@ -214,14 +218,15 @@ Image cross_hatch_picture(const Image& render, const CrossHatch& hatch) {
   return out;
 }
 
-Image bulge_heat(const Field& surface, const std::vector<BlendSite>& sites,
-                 const std::vector<BulgeMeasure>& measures, const View& view, const Image& render) {
-  const std::vector<Vec3> points = hit_points(view, render);
-  PointEvaluator f(compile(surface));
+Image bulge_heat(const std::vector<BlendSite>& sites, const std::vector<BulgeMeasure>& measures,
+                 const SurfaceHits& hits, const Image& render) {
+  if (render.width != hits.width || render.height != hits.height)
+    throw std::invalid_argument("bulge_heat: the render must be the hits' own");
   std::vector<PointEvaluator> fa, fb;
   for (const BlendSite& site : sites)
     fa.emplace_back(compile(site.a)), fb.emplace_back(compile(site.b));
   Image out(render.width, render.height, {"R", "G", "B"});
+  const View& view = hits.view;
   const double tolerance = 1e-9 * length(view.bounds.hi - view.bounds.lo);
   const double albedo =
       std::max({view.material.color.x, view.material.color.y, view.material.color.z, 1e-6});
@@ -230,10 +235,10 @@ Image bulge_heat(const Field& surface, const std::vector<BlendSite>& sites,
       const float* px = render.at(i, j);
       float* o = out.at(i, j);
       o[0] = px[0], o[1] = px[1], o[2] = px[2];
-      if (!std::isfinite(points[std::size_t(j) * render.width + i].x)) continue;
-      // The hit put on the surface: a point of the components' own surfaces then has a
-      // value of a few ulps, not the tracer's tolerance, and is not taken for added material.
-      const Vec3 p = project(f, points[std::size_t(j) * render.width + i]);
+      // On the surface (SurfaceHits): a point of the components' own surfaces has a value of
+      // a few ulps, not the tracer's tolerance, and is not taken for added material.
+      const Vec3 p = hits.points[std::size_t(j) * render.width + i];
+      if (!std::isfinite(p.x)) continue;
       for (std::size_t k = 0; k < sites.size(); ++k) {
         if (!(fa[k].value(p) > 0 && fb[k].value(p) > 0 && in_band(sites[k], fa[k], fb[k], p) &&
               on_blend(sites[k], fa[k], fb[k], p, tolerance)))

@@ -83,7 +83,7 @@ TEST(Bulge, SeamsOfC1BlendsAreSmoothAndAChamfersIsNot) {
     o.width = o.height = 96;
     o.tracer.lipschitz = 2;  // the chamfer's bound; the others' are below it
     const Image image = render(f, view, o).image;
-    return seam_continuity(f, find_blends(f).at(0), view, image);
+    return seam_continuity(f, find_blends(f).at(0), SurfaceHits(f, view, image));
   };
   for (const Field& f :
        {round_union(X, Y, 0.4), smooth_union(X, Y, 0.4), blended_union(X, Y, {0.4, 0.4, 4})}) {
@@ -116,8 +116,8 @@ TEST(CrossHatch, SeesFigure6sCrossingGrainsAndNotOneGrainThatFollowsTheBranch) {
     const Image image = render(*s.surface, s.view(), o).image;
     o.spp = kCrossHatchSamples;
     const Image normals = render(*s.surface, s.view(), o).image;
-    return cross_hatch(*s.surface, find_blends(*s.surface).at(0), s.view(), image, normals,
-                       256 / 64.0);
+    return cross_hatch(find_blends(*s.surface).at(0), SurfaceHits(*s.surface, s.view(), image),
+                       normals, 256 / 64.0);
   };
   const CrossHatch smooth = share("scenes/figure6-fir-branch.toml", 0),
                    rough = share("scenes/figure6-fir-branch.toml", 3),
@@ -137,9 +137,9 @@ TEST(CrossHatch, SeesFigure6sCrossingGrainsAndNotOneGrainThatFollowsTheBranch) {
   const Image image = render(*s.surface, s.view(), o).image;
   o.spp = kCrossHatchSamples;
   const Image normals = render(*s.surface, s.view(), o).image;
+  const SurfaceHits hits(*s.surface, s.view(), image);
   for (const BlendSite& site : find_blends(*s.surface))
-    EXPECT_EQ(cross_hatch(*s.surface, site, s.view(), image, normals, 8).share, 0.0)
-        << site.description;
+    EXPECT_EQ(cross_hatch(site, hits, normals, 8).share, 0.0) << site.description;
 }
 
 }  // namespace
