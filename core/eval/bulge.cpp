@@ -229,15 +229,16 @@ BulgeMeasure measure_bulge(const BlendSite& site, const Box& bounds, const Bulge
   // First the depth over the active region (M lies in it), then the lattice again over it
   // padded by ρ (clipped to the bounds), where the contact region's nearest points may lie.
   const double h = spacing_for(active, kInf);
-  double depth = 0;
-  {
-    const Grid g = sample(site, active, h);
+  // The depth a lattice sees: the largest min(f_A, f_B) over its points of M.
+  const auto deepest = [&](const Grid& g) {
+    double t = 0;
     for (std::size_t i = 0; i < g.a.size(); ++i) {
       const double a = g.a[i], b = g.b[i];
-      if (a > 0 && b > 0 && blend_value(site.node, a, b) <= 0)
-        depth = std::max(depth, std::min(a, b));
+      if (a > 0 && b > 0 && blend_value(site.node, a, b) <= 0) t = std::max(t, std::min(a, b));
     }
-  }
+    return t;
+  };
+  const double depth = deepest(sample(site, active, h));
   // ρ from the first lattice pads the region (by a quarter more, since the finer lattice's
   // depth can be a little larger) and sets the second lattice's spacing.
   const double first_radius = depth / (1 - 1 / std::sqrt(2.0));
@@ -256,12 +257,7 @@ BulgeMeasure measure_bulge(const BlendSite& site, const Box& bounds, const Bulge
   m.points = g.a.size();
   // The depth, ρ, δ and the contact region all from this lattice, so that ρ = T/(1 − 1/√2)
   // of the T reported; the first lattice's depth only where this one is no finer.
-  double depth_again = 0;
-  for (std::size_t i = 0; i < g.a.size(); ++i) {
-    const double a = g.a[i], b = g.b[i];
-    if (a > 0 && b > 0 && blend_value(site.node, a, b) <= 0)
-      depth_again = std::max(depth_again, std::min(a, b));
-  }
+  const double depth_again = deepest(g);
   m.depth = m.spacing < h ? depth_again : std::max(depth, depth_again);
   m.fillet_radius = m.depth / (1 - 1 / std::sqrt(2.0));
   m.thickness = options.thickness_fraction * m.depth;
