@@ -468,11 +468,10 @@ PYBIND11_MODULE(asperity, m) {
             for (py::ssize_t i = 0; i < m; ++i)
               for (int j = 0; j < 3; ++j) {
                 t[3 * i + j] = mesh.triangles[i][j];
-                for (int k = 0; k < 3; ++k)
-                  c[9 * i + 3 * j + k] = mesh.corner_normals.empty()
-                                             ? mesh.normals[mesh.triangles[i][j]][k]
-                                             : mesh.corner_normals[i][j][k];
+                for (int k = 0; k < 3; ++k) c[9 * i + 3 * j + k] = mesh.normals[t[3 * i + j]][k];
               }
+            for (const Mesh::SplitNormal& s : mesh.split_normals)
+              for (int k = 0; k < 3; ++k) c[9 * s.triangle + 3 * s.corner + k] = s.normal[k];
             return py::dict(py::arg("positions") = positions, py::arg("normals") = normals,
                             py::arg("triangles") = triangles, py::arg("corner_normals") = corners,
                             py::arg("cell") = o.cell);

@@ -77,6 +77,58 @@ struct Cell {
   std::int8_t components = 0;
 };
 
+// The surface cells in their bricks' lists (each sorted by key), numbered in brick order:
+// cell q is the (q − first[b])-th of brick b, first[b] ≤ q < first[b + 1].
+class SurfaceCells {
+ public:
+  explicit SurfaceCells(std::vector<std::vector<Cell>> by_brick)
+      : by_brick_(std::move(by_brick)), first_(by_brick_.size() + 1, 0) {
+    for (std::size_t b = 0; b < by_brick_.size(); ++b)
+      first_[b + 1] = first_[b] + by_brick_[b].size();
+  }
+  std::size_t size() const { return first_.back(); }
+
+  Cell& operator[](std::size_t q) {
+    const std::size_t b = brick_of(q);
+    return by_brick_[b][q - first_[b]];
+  }
+  std::size_t index(const Cell& cell) const {
+    const std::size_t b = std::size_t(cell.key >> 9);
+    return first_[b] + std::size_t(&cell - by_brick_[b].data());
+  }
+  // The cell with this key, which must be present.
+  const Cell& find(std::uint64_t key) const {
+    const std::vector<Cell>& cells = by_brick_[std::size_t(key >> 9)];
+    return *std::lower_bound(cells.begin(), cells.end(), key,
+                             [](const Cell& c, std::uint64_t k) { return c.key < k; });
+  }
+
+  // f(q, cell) for the cells numbered begin ≤ q < end, in order.
+  template <class F>
+  void for_each(std::size_t begin, std::size_t end, F&& f) {
+    if (begin >= end) return;
+    std::size_t b = brick_of(begin);
+    for (std::size_t q = begin; q < end; ++q) {
+      while (q >= first_[b + 1]) ++b;
+      f(q, by_brick_[b][q - first_[b]]);
+    }
+  }
+  // f(q, cell) for every cell, in parallel.
+  template <class F>
+  void parallel_for_each(F&& f) {
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, size()),
+        [&](const tbb::blocked_range<std::size_t>& r) { for_each(r.begin(), r.end(), f); });
+  }
+
+ private:
+  std::size_t brick_of(std::size_t q) const {
+    return std::size_t(std::upper_bound(first_.begin(), first_.end(), q) - first_.begin()) - 1;
+  }
+  std::vector<std::vector<Cell>> by_brick_;
+  std::vector<std::size_t> first_;
+};
+
 bool inside(double v) { return v < 0; }
 
 bool crosses(const float value[8], int edge) {
@@ -402,23 +454,15 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
       progress.advance();
     });
   }
-  std::vector<Cell> cells_found;
-  {
-    std::size_t total = 0;
-    for (const auto& v : found) total += v.size();
-    cells_found.reserve(total);
-    for (auto& v : found) cells_found.insert(cells_found.end(), v.begin(), v.end()), v = {};
-  }
-  std::vector<std::uint64_t> keys(cells_found.size());
-  for (std::size_t q = 0; q < keys.size(); ++q) keys[q] = cells_found[q].key;
+  // The cells stay in their bricks' lists (a copy into one array costs more than the
+  // bricks' work on a machine whose page faults are slow), numbered in brick order.
+  SurfaceCells cells_found(std::move(found));
   auto find_cell = [&](long i, long j, long k) -> const Cell& {
-    const auto it = std::lower_bound(keys.begin(), keys.end(), key_of(i, j, k));
-    return cells_found[std::size_t(it - keys.begin())];  // present: the callers know it crosses
+    return cells_found.find(key_of(i, j, k));  // present: the callers know it crosses
   };
 
   // 2. Patches: within each cell, the crossing edges that the cube's faces join into one loop.
-  tbb::parallel_for(std::size_t(0), cells_found.size(), [&](std::size_t q) {
-    Cell& cell = cells_found[q];
+  cells_found.parallel_for_each([&](std::size_t, Cell& cell) {
     int parent[12];
     for (int e = 0; e < 12; ++e) parent[e] = e;
     auto root = [&](int e) {
@@ -443,7 +487,9 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
     }
   });
   std::uint32_t vertex_count = 0;
-  for (Cell& cell : cells_found) cell.first_vertex = vertex_count, vertex_count += cell.components;
+  cells_found.for_each(0, cells_found.size(), [&](std::size_t, Cell& cell) {
+    cell.first_vertex = vertex_count, vertex_count += cell.components;
+  });
 
   // 3. Vertices: each patch's QEF over its crossings (qef.h: in its cell, or on an edge
   //    within half a cell of it).
@@ -467,9 +513,8 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
     return std::max(1e-3 * c, 64 * double(std::numeric_limits<float>::epsilon()) *
                                   std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z), 1.0}));
   };
-  tbb::parallel_for(std::size_t(0), cells_found.size(), [&](std::size_t q) {
+  cells_found.parallel_for_each([&](std::size_t, const Cell& cell) {
     Evaluators& e = evaluators.local();
-    const Cell& cell = cells_found[q];
     long i, j, k;
     unkey(cell.key, i, j, k);
     Qef qef[6];
@@ -523,7 +568,7 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
   //    triangle to the segment's two crossing points, which become vertices, and the ring takes c
   //    between the two patches. Each edge then lies in exactly two triangles.
   const std::uint32_t crossing_base = vertex_count;  // crossing (cell q, axis a): base + 3q + a
-  auto cell_index = [&](const Cell& cell) { return std::uint32_t(&cell - cells_found.data()); };
+  auto cell_index = [&](const Cell& cell) { return std::uint32_t(cells_found.index(cell)); };
   // Whether the segment through `slot` of the face between `a` and its neighbour `b` (at
   // `face` of a) is split, and the slot of the segment's other end.
   auto split_segment = [&](const Cell& a, const Cell& b, int face, int slot, int& other_slot) {
@@ -545,80 +590,81 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
   tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t chunk) {
     auto& out = triangles[chunk];
     std::vector<std::array<std::uint32_t, 4>> quads;
-    for (std::size_t q = chunk * kChunk; q < std::min(cells_found.size(), (chunk + 1) * kChunk);
-         ++q) {
-      const Cell& cell = cells_found[q];
-      long i, j, k;
-      unkey(cell.key, i, j, k);
-      for (int axis = 0; axis < 3; ++axis) {
-        const int to = 1 << axis;
-        if (inside(cell.value[0]) == inside(cell.value[to])) continue;
-        const std::uint32_t c_id = crossing_base + 3 * std::uint32_t(q) + std::uint32_t(axis);
-        const int u = other_axes[axis][0], v = other_axes[axis][1];
-        // Counter-clockwise about +axis when (u, v, axis) is right-handed: the quadrants
-        // (−,−), (+,−), (+,+), (−,+) of the plane (u, v) around the edge.
-        const bool right_handed = axis != 1;  // (y, z, x) and (x, y, z) are; (x, z, y) is not
-        int du[4] = {-1, 0, 0, -1}, dv[4] = {-1, -1, 0, 0};
-        // Outward is +axis when the edge runs from inside to outside.
-        if (inside(cell.value[0]) != right_handed) std::swap(du[1], du[3]), std::swap(dv[1], dv[3]);
-        const Cell* ring[4];
-        int local_edge[4];
-        for (int r = 0; r < 4; ++r) {
-          long at[3] = {i, j, k};
-          at[u] += du[r], at[v] += dv[r];
-          int offset[3] = {0, 0, 0};
-          offset[u] = -du[r], offset[v] = -dv[r];
-          ring[r] = &find_cell(at[0], at[1], at[2]);
-          local_edge[r] = edge_index(axis, offset);
-        }
-        auto patch = [&](int r) {
-          return ring[r]->first_vertex + std::uint32_t(ring[r]->component[local_edge[r]]);
-        };
-        // The ring with c wherever the segment from ring[r] to ring[r + 1] is split.
-        std::uint32_t seq[8];
-        int n = 0;
-        bool any_split = false;
-        for (int r = 0; r < 4; ++r) {
-          seq[n++] = patch(r);
-          const int r1 = (r + 1) % 4;
-          const int d = du[r1] != du[r] ? u : v;  // the axis the two cells differ along
-          const int side = (d == u ? du[r1] - du[r] : dv[r1] - dv[r]) > 0 ? 1 : 0;
-          const int face = 2 * d + side;
-          int slot = 0;
-          while (kFaces[face].edge[slot] != local_edge[r]) ++slot;
-          int other_slot = -1;
-          if (!split_segment(*ring[r], *ring[r1], face, slot, other_slot)) continue;
-          seq[n++] = c_id;
-          any_split = true;
-          // The segment's far end: a crossing of ring[r]'s edge in that slot.
-          const int far_edge = kFaces[face].edge[other_slot], lo = kEdgeCorner[far_edge][0];
-          long at[3];
-          unkey(ring[r]->key, at[0], at[1], at[2]);
-          const Cell& owner =
-              find_cell(at[0] + (lo & 1), at[1] + ((lo >> 1) & 1), at[2] + (lo >> 2));
-          const std::uint32_t far_id =
-              crossing_base + 3 * cell_index(owner) + std::uint32_t(far_edge / 4);
-          // Each split segment's two triangles, once (from its lower-numbered end).
-          if (c_id < far_id)
-            out.push_back({c_id, patch(r), far_id}), out.push_back({patch(r1), c_id, far_id});
-        }
-        if (!any_split) {
-          quads.push_back({seq[0], seq[1], seq[2], seq[3]});
-          continue;
-        }
-        // Cut the ring at each c; each piece c, X1 … Xm (m ≥ 2) is a fan from c.
-        int first_c = 0;
-        while (seq[first_c] != c_id) ++first_c;
-        for (int at = first_c, steps = 0; steps < n;) {
-          int next = (at + 1) % n, m = 0;
-          std::uint32_t piece[8];
-          while (seq[next] != c_id) piece[m++] = seq[next], next = (next + 1) % n;
-          for (int t = 0; t + 1 < m; ++t) out.push_back({c_id, piece[t], piece[t + 1]});
-          steps += m + 1;
-          at = next;
-        }
-      }
-    }
+    cells_found.for_each(
+        chunk * kChunk, std::min(cells_found.size(), (chunk + 1) * kChunk),
+        [&](std::size_t q, const Cell& cell) {
+          long i, j, k;
+          unkey(cell.key, i, j, k);
+          for (int axis = 0; axis < 3; ++axis) {
+            const int to = 1 << axis;
+            if (inside(cell.value[0]) == inside(cell.value[to])) continue;
+            const std::uint32_t c_id = crossing_base + 3 * std::uint32_t(q) + std::uint32_t(axis);
+            const int u = other_axes[axis][0], v = other_axes[axis][1];
+            // Counter-clockwise about +axis when (u, v, axis) is right-handed: the quadrants
+            // (−,−), (+,−), (+,+), (−,+) of the plane (u, v) around the edge.
+            const bool right_handed = axis != 1;  // (y, z, x) and (x, y, z) are; (x, z, y) is not
+            int du[4] = {-1, 0, 0, -1}, dv[4] = {-1, -1, 0, 0};
+            // Outward is +axis when the edge runs from inside to outside.
+            if (inside(cell.value[0]) != right_handed)
+              std::swap(du[1], du[3]), std::swap(dv[1], dv[3]);
+            const Cell* ring[4];
+            int local_edge[4];
+            for (int r = 0; r < 4; ++r) {
+              long at[3] = {i, j, k};
+              at[u] += du[r], at[v] += dv[r];
+              int offset[3] = {0, 0, 0};
+              offset[u] = -du[r], offset[v] = -dv[r];
+              ring[r] = &find_cell(at[0], at[1], at[2]);
+              local_edge[r] = edge_index(axis, offset);
+            }
+            auto patch = [&](int r) {
+              return ring[r]->first_vertex + std::uint32_t(ring[r]->component[local_edge[r]]);
+            };
+            // The ring with c wherever the segment from ring[r] to ring[r + 1] is split.
+            std::uint32_t seq[8];
+            int n = 0;
+            bool any_split = false;
+            for (int r = 0; r < 4; ++r) {
+              seq[n++] = patch(r);
+              const int r1 = (r + 1) % 4;
+              const int d = du[r1] != du[r] ? u : v;  // the axis the two cells differ along
+              const int side = (d == u ? du[r1] - du[r] : dv[r1] - dv[r]) > 0 ? 1 : 0;
+              const int face = 2 * d + side;
+              int slot = 0;
+              while (kFaces[face].edge[slot] != local_edge[r]) ++slot;
+              int other_slot = -1;
+              if (!split_segment(*ring[r], *ring[r1], face, slot, other_slot)) continue;
+              seq[n++] = c_id;
+              any_split = true;
+              // The segment's far end: a crossing of ring[r]'s edge in that slot.
+              const int far_edge = kFaces[face].edge[other_slot], lo = kEdgeCorner[far_edge][0];
+              long at[3];
+              unkey(ring[r]->key, at[0], at[1], at[2]);
+              const Cell& owner =
+                  find_cell(at[0] + (lo & 1), at[1] + ((lo >> 1) & 1), at[2] + (lo >> 2));
+              const std::uint32_t far_id =
+                  crossing_base + 3 * cell_index(owner) + std::uint32_t(far_edge / 4);
+              // Each split segment's two triangles, once (from its lower-numbered end).
+              if (c_id < far_id)
+                out.push_back({c_id, patch(r), far_id}), out.push_back({patch(r1), c_id, far_id});
+            }
+            if (!any_split) {
+              quads.push_back({seq[0], seq[1], seq[2], seq[3]});
+              continue;
+            }
+            // Cut the ring at each c; each piece c, X1 … Xm (m ≥ 2) is a fan from c.
+            int first_c = 0;
+            while (seq[first_c] != c_id) ++first_c;
+            for (int at = first_c, steps = 0; steps < n;) {
+              int next = (at + 1) % n, m = 0;
+              std::uint32_t piece[8];
+              while (seq[next] != c_id) piece[m++] = seq[next], next = (next + 1) % n;
+              for (int t = 0; t + 1 < m; ++t) out.push_back({c_id, piece[t], piece[t + 1]});
+              steps += m + 1;
+              at = next;
+            }
+          }
+        });
     // Each quad's two triangles: a split whose smaller triangle is a sliver (three vertices
     // on one crease) loses; otherwise the diagonal whose middle lies nearer the surface (on
     // a crease, the one along it), the middles evaluated in one batch.
@@ -674,22 +720,29 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
   // 5. Corner normals: at a vertex on a sharp feature each triangle takes the gradient a
   //    little way into itself, on its own side of the edge, where that differs from the
   //    vertex's by more than 2° (a crease, not curvature); elsewhere the vertex's own.
-  mesh.corner_normals.resize(mesh.triangles.size());
-  tbb::parallel_for(std::size_t(0), mesh.triangles.size(), [&](std::size_t t) {
-    const auto& tri = mesh.triangles[t];
-    const Vec3 centre =
-        (mesh.positions[tri[0]] + mesh.positions[tri[1]] + mesh.positions[tri[2]]) * (1.0 / 3);
-    for (int corner = 0; corner < 3; ++corner) {
-      const std::uint32_t v = tri[corner];
-      Vec3 n = mesh.normals[v];
-      if (feature[v]) {
-        const Vec3 side = unit_gradient(evaluators.local(),
-                                        mesh.positions[v] + (centre - mesh.positions[v]) * 0.01, n);
-        if (dot(side, n) < kCreaseCosine) n = side;
+  {
+    const std::size_t count = mesh.triangles.size(), chunks = (count + kChunk - 1) / kChunk;
+    std::vector<std::vector<Mesh::SplitNormal>> split(chunks);
+    tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t chunk) {
+      for (std::size_t t = chunk * kChunk; t < std::min(count, (chunk + 1) * kChunk); ++t) {
+        const auto& tri = mesh.triangles[t];
+        if (!feature[tri[0]] && !feature[tri[1]] && !feature[tri[2]]) continue;
+        const Vec3 centre =
+            (mesh.positions[tri[0]] + mesh.positions[tri[1]] + mesh.positions[tri[2]]) * (1.0 / 3);
+        for (int corner = 0; corner < 3; ++corner) {
+          const std::uint32_t v = tri[corner];
+          if (!feature[v]) continue;
+          const Vec3 n = mesh.normals[v];
+          const Vec3 side = unit_gradient(
+              evaluators.local(), mesh.positions[v] + (centre - mesh.positions[v]) * 0.01, n);
+          if (dot(side, n) < kCreaseCosine)
+            split[chunk].push_back({std::uint32_t(t), std::uint32_t(corner), side});
+        }
       }
-      mesh.corner_normals[t][corner] = n;
-    }
-  });
+    });
+    for (auto& s : split)
+      mesh.split_normals.insert(mesh.split_normals.end(), s.begin(), s.end()), s = {};
+  }
 
   if (stats) {
     *stats = {};

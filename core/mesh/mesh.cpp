@@ -33,6 +33,14 @@ double angle_degrees(Vec3 a, Vec3 b) {
 
 }  // namespace
 
+std::vector<std::array<Vec3, 3>> Mesh::corner_normals() const {
+  std::vector<std::array<Vec3, 3>> corners(triangles.size());
+  for (std::size_t t = 0; t < triangles.size(); ++t)
+    for (int c = 0; c < 3; ++c) corners[t][c] = normals[triangles[t][c]];
+  for (const SplitNormal& s : split_normals) corners[s.triangle][s.corner] = s.normal;
+  return corners;
+}
+
 MeshTopology check_topology(const Mesh& mesh) {
   MeshTopology t;
   const std::size_t nv = mesh.positions.size();

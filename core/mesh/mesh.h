@@ -18,10 +18,19 @@ struct Mesh {
   std::vector<Vec3> normals;  // per vertex: the field's unit gradient there
   // Counter-clockwise seen from outside (the side where the field is positive).
   std::vector<std::array<std::uint32_t, 3>> triangles;
-  // Per triangle corner, the normal the triangle should be shaded with there. It equals the
-  // vertex normal except at vertices on a sharp edge or corner, where each side's triangles
-  // take the gradient of their own side (Blender's custom split normals).
-  std::vector<std::array<Vec3, 3>> corner_normals;
+  // The triangle corners shaded with a normal other than their vertex's: at vertices on a
+  // sharp edge or corner each side's triangles take the gradient of their own side (Blender's
+  // custom split normals). Only those corners are listed, in triangle order (a few percent
+  // of them on rough scenes; a dense array of every corner's would be the mesh's largest).
+  struct SplitNormal {
+    std::uint32_t triangle;
+    std::uint32_t corner;  // 0, 1 or 2
+    Vec3 normal;
+  };
+  std::vector<SplitNormal> split_normals;
+
+  // Every corner's normal, three a triangle: the vertex's, or its split normal.
+  std::vector<std::array<Vec3, 3>> corner_normals() const;
 };
 
 struct MeshTopology {

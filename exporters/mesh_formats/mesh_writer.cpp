@@ -45,27 +45,25 @@ Split split_at_features(const Mesh& m) {
   s.normals = m.normals;
   s.triangles = m.triangles;
   std::vector<std::vector<std::uint32_t>> copies(m.positions.size());  // extra vertices per vertex
-  const bool have_corners = m.corner_normals.size() == m.triangles.size();
-  for (std::size_t t = 0; have_corners && t < m.triangles.size(); ++t)
-    for (int c = 0; c < 3; ++c) {
-      const std::uint32_t v = m.triangles[t][c];
-      const Vec3 n = m.corner_normals[t][c];
-      auto close = [&](std::uint32_t w) {
-        return s.normals[w].x == n.x && s.normals[w].y == n.y && s.normals[w].z == n.z;
-      };
-      if (close(v)) continue;
-      std::uint32_t chosen = 0;
-      bool found = false;
-      for (std::uint32_t w : copies[v])
-        if (close(w)) chosen = w, found = true;
-      if (!found) {
-        chosen = std::uint32_t(s.positions.size());
-        s.positions.push_back(m.positions[v]);
-        s.normals.push_back(n);
-        copies[v].push_back(chosen);
-      }
-      s.triangles[t][c] = chosen;
+  for (const Mesh::SplitNormal& split : m.split_normals) {
+    const std::uint32_t v = m.triangles[split.triangle][split.corner];
+    const Vec3 n = split.normal;
+    auto same = [&](std::uint32_t w) {
+      return s.normals[w].x == n.x && s.normals[w].y == n.y && s.normals[w].z == n.z;
+    };
+    if (same(v)) continue;
+    std::uint32_t chosen = 0;
+    bool found = false;
+    for (std::uint32_t w : copies[v])
+      if (same(w)) chosen = w, found = true;
+    if (!found) {
+      chosen = std::uint32_t(s.positions.size());
+      s.positions.push_back(m.positions[v]);
+      s.normals.push_back(n);
+      copies[v].push_back(chosen);
     }
+    s.triangles[split.triangle][split.corner] = chosen;
+  }
   return s;
 }
 
