@@ -80,7 +80,7 @@ double objective(const std::array<V, 3>& f, const std::array<V, 3>& u) {
   return total;
 }
 
-struct Box {
+struct SearchBox {            // a box of cell positions and gradient directions
   std::array<Interval, 3> f;  // ⊂ [0, ½]³
   std::array<Interval, 3> u;  // one component fixed at 1, the others ⊂ [−1, 1]
 };
@@ -90,10 +90,10 @@ struct Box {
 int main(int argc, char** argv) {
   const double constant = argc > 1 ? std::atof(argv[1]) : kNoiseLipschitz;
   const double bound = constant - 1e-9;
-  std::vector<Box> stack;
+  std::vector<SearchBox> stack;
   for (int k = 0; k < 3; ++k) {
-    Box b{{Interval{0, 0.5}, Interval{0, 0.5}, Interval{0, 0.5}},
-          {Interval{-1, 1}, Interval{-1, 1}, Interval{-1, 1}}};
+    SearchBox b{{Interval{0, 0.5}, Interval{0, 0.5}, Interval{0, 0.5}},
+                {Interval{-1, 1}, Interval{-1, 1}, Interval{-1, 1}}};
     b.u[k] = Interval{1, 1};
     stack.push_back(b);
   }
@@ -101,7 +101,7 @@ int main(int argc, char** argv) {
   std::array<double, 6> where{};
   long boxes = 0;
   while (!stack.empty()) {
-    const Box b = stack.back();
+    const SearchBox b = stack.back();
     stack.pop_back();
     ++boxes;
     std::array<double, 3> fc, uc;
@@ -127,7 +127,7 @@ int main(int argc, char** argv) {
       return 1;
     }
     for (int half = 0; half < 2; ++half) {
-      Box child = b;
+      SearchBox child = b;
       Interval& r = widest < 3 ? child.f[widest] : child.u[widest - 3];
       const double mid = r.mid();
       r = half ? Interval{mid, r.hi} : Interval{r.lo, mid};

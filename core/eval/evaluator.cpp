@@ -43,40 +43,47 @@ Interval blend_interval(Interval fa, Interval fb, const BlendParams& b) {
 
 // ---- the interpreter, one template for double and Dual; intervals by interval_rule --------
 
+// One instruction on operand values a, b, c (double or Dual).
+template <class T>
+T apply(const Instr& ins, const T& a, const T& b, const T& c) {
+  switch (ins.op) {
+    case Op::Const: return T(ins.imm[0]);
+    case Op::Select: return semantics::select(a, b, c);
+    case Op::Length: return ins.arity == 2 ? semantics::length(a, b) : semantics::length(a, b, c);
+    case Op::Blend: return superelliptic_blend(a, b, blend_params(ins));
+    case Op::BlendUnion: return blended_union(a, b, blend_params(ins));
+    case Op::RoundUnion:
+    case Op::SmoothUnion: return fillet_union(ins.op, a, b, ins.imm[0]);
+    case Op::LipschitzHint: return a;
+    case Op::Primitive:
+      if constexpr (std::is_same_v<T, Dual>)
+        return ins.primitive->gradient(a, b, c);
+      else
+        return ins.primitive->value({a, b, c});
+    default:
+      return semantics::is_unary(ins.op) ? semantics::unary(ins.op, a)
+                                         : semantics::binary(ins.op, a, b);
+  }
+}
+
+// One operation over a batch of lanes: the switch decided once, not per lane.
+template <Op op>
+void unary_lanes(const Dual* a, Dual* o, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) o[i] = semantics::unary(op, a[i]);
+}
+template <Op op>
+void binary_lanes(const Dual* a, const Dual* b, Dual* o, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) o[i] = semantics::binary(op, a[i], b[i]);
+}
+
 template <class T>
 void run(const Tape& tape, std::vector<T>& r) {
   for (const Instr& ins : tape.code) {
     const auto& in = ins.in;
-    if constexpr (std::is_same_v<T, Interval>) {
+    if constexpr (std::is_same_v<T, Interval>)
       r[ins.out] = interval_rule(ins, r);
-      continue;
-    } else {
-      T value;
-      switch (ins.op) {
-        case Op::Const: value = T(ins.imm[0]); break;
-        case Op::Select: value = semantics::select(r[in[0]], r[in[1]], r[in[2]]); break;
-        case Op::Length:
-          value = ins.arity == 2 ? semantics::length(r[in[0]], r[in[1]])
-                                 : semantics::length(r[in[0]], r[in[1]], r[in[2]]);
-          break;
-        case Op::Blend: value = superelliptic_blend(r[in[0]], r[in[1]], blend_params(ins)); break;
-        case Op::BlendUnion: value = blended_union(r[in[0]], r[in[1]], blend_params(ins)); break;
-        case Op::RoundUnion:
-        case Op::SmoothUnion: value = fillet_union(ins.op, r[in[0]], r[in[1]], ins.imm[0]); break;
-        case Op::LipschitzHint: value = r[in[0]]; break;
-        case Op::Primitive:
-          if constexpr (std::is_same_v<T, Dual>)
-            value = ins.primitive->gradient(r[in[0]], r[in[1]], r[in[2]]);
-          else
-            value = ins.primitive->value({r[in[0]], r[in[1]], r[in[2]]});
-          break;
-        default:
-          value = semantics::is_unary(ins.op) ? semantics::unary(ins.op, r[in[0]])
-                                              : semantics::binary(ins.op, r[in[0]], r[in[1]]);
-          break;
-      }
-      r[ins.out] = value;
-    }
+    else
+      r[ins.out] = apply(ins, r[in[0]], r[in[1]], r[in[2]]);
   }
 }
 
@@ -176,6 +183,56 @@ void BatchEvaluator::values(const float* x, const float* y, const float* z, floa
                             std::size_t n) {
   for (std::size_t start = 0; start < n; start += kBatch)
     run_batch(x + start, y + start, z + start, out + start, std::min(kBatch, n - start));
+}
+
+void BatchEvaluator::gradients(const Vec3* p, Dual* out, std::size_t n) {
+  if (duals_.empty()) duals_.resize(std::size_t(tape_.registers) * kBatch);
+  for (std::size_t start = 0; start < n; start += kBatch)
+    run_gradient_batch(p + start, out + start, std::min(kBatch, n - start));
+}
+
+void BatchEvaluator::run_gradient_batch(const Vec3* p, Dual* out, std::size_t n) {
+  Dual* regs = duals_.data();
+  const auto reg = [&](std::uint32_t i) { return regs + std::size_t(i) * kBatch; };
+  for (std::size_t i = 0; i < n; ++i) {
+    reg(0)[i] = Dual(p[i].x, {1, 0, 0});
+    reg(1)[i] = Dual(p[i].y, {0, 1, 0});
+    reg(2)[i] = Dual(p[i].z, {0, 0, 1});
+  }
+  for (const Instr& ins : tape_.code) {
+    Dual* o = reg(ins.out);  // may alias an operand: lanes are independent
+    const Dual* a = reg(ins.in[0]);
+    const Dual* b = reg(ins.in[1]);
+    const Dual* c = reg(ins.in[2]);
+    switch (ins.op) {
+      case Op::Primitive: ins.primitive->gradients(a, b, c, o, n); break;
+      case Op::LipschitzHint: std::copy(a, a + n, o); break;
+      case Op::Const: std::fill(o, o + n, Dual(ins.imm[0])); break;
+      case Op::Length:
+        if (ins.arity == 2)
+          for (std::size_t i = 0; i < n; ++i) o[i] = semantics::length(a[i], b[i]);
+        else
+          for (std::size_t i = 0; i < n; ++i) o[i] = semantics::length(a[i], b[i], c[i]);
+        break;
+      case Op::Select:
+        for (std::size_t i = 0; i < n; ++i) o[i] = semantics::select(a[i], b[i], c[i]);
+        break;
+      case Op::Neg: unary_lanes<Op::Neg>(a, o, n); break;
+      case Op::Abs: unary_lanes<Op::Abs>(a, o, n); break;
+      case Op::Sqrt: unary_lanes<Op::Sqrt>(a, o, n); break;
+      case Op::Square: unary_lanes<Op::Square>(a, o, n); break;
+      case Op::Add: binary_lanes<Op::Add>(a, b, o, n); break;
+      case Op::Sub: binary_lanes<Op::Sub>(a, b, o, n); break;
+      case Op::Mul: binary_lanes<Op::Mul>(a, b, o, n); break;
+      case Op::Div: binary_lanes<Op::Div>(a, b, o, n); break;
+      case Op::Min: binary_lanes<Op::Min>(a, b, o, n); break;
+      case Op::Max: binary_lanes<Op::Max>(a, b, o, n); break;
+      default:  // the rest, rarer and dearer, through the point evaluator's switch
+        for (std::size_t i = 0; i < n; ++i) o[i] = apply(ins, a[i], b[i], c[i]);
+        break;
+    }
+  }
+  std::copy(reg(tape_.result), reg(tape_.result) + n, out);
 }
 
 // Cloned per instruction set so that the lane loops below vectorize to the widest one.

@@ -57,14 +57,20 @@ class BatchEvaluator {
 
   // out[i] = f(x[i], y[i], z[i]) for i < n, in float.
   void values(const float* x, const float* y, const float* z, float* out, std::size_t n);
+  // out[i] = the value and gradient at p[i] in double, bit for bit PointEvaluator::gradient's
+  // (the same operations in the same order, a lane at a time; primitives answer a batch at
+  // once, the noise in SIMD lanes): the interpreter's dispatch is paid once per batch.
+  void gradients(const Vec3* p, Dual* out, std::size_t n);
 
   const Tape& tape() const { return tape_; }
 
  private:
   void run_batch(const float* x, const float* y, const float* z, float* out, std::size_t n);
+  void run_gradient_batch(const Vec3* p, Dual* out, std::size_t n);
 
   Tape tape_;
   std::vector<float> registers_;  // registers × kBatch
+  std::vector<Dual> duals_;       // registers × kBatch, made on the first gradients() call
 };
 
 }  // namespace asperity

@@ -71,6 +71,11 @@ void Primitive::values(const float* x, const float* y, const float* z, float* ou
   for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<float>(value({x[i], y[i], z[i]}));
 }
 
+void Primitive::gradients(const Dual* x, const Dual* y, const Dual* z, Dual* out,
+                          std::size_t n) const {
+  for (std::size_t i = 0; i < n; ++i) out[i] = gradient(x[i], y[i], z[i]);
+}
+
 double Primitive::float_error(double magnitude) const { return 0x1p-24 * magnitude + 0x1p-149; }
 
 SlopeInterval Primitive::slope(const Box& box, Interval dx, Interval dy, Interval dz) const {

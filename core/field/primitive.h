@@ -103,6 +103,10 @@ class Primitive {
   // default: value() rounded once to float).
   virtual double float_error(double magnitude) const;
   virtual Dual gradient(const Dual& x, const Dual& y, const Dual& z) const = 0;
+  // out[i] = gradient(x[i], y[i], z[i]) for i < n, bit for bit (the default calls it lane by
+  // lane); `out` may alias an input.
+  virtual void gradients(const Dual* x, const Dual* y, const Dual* z, Dual* out,
+                         std::size_t n) const;
   virtual Interval interval(const Box& box) const = 0;
   // Over the box, with the coordinates' derivatives along the direction in dx, dy, dz. The
   // default: interval() and lipschitz() times the coordinates' rate.

@@ -113,6 +113,12 @@ class SurfaceCells {
       f(q, by_brick_[b][q - first_[b]]);
     }
   }
+  // f(begin, end) for ranges of cell numbers that cover all, in parallel.
+  template <class F>
+  void parallel_for_ranges(F&& f) {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, size()),
+                      [&](const tbb::blocked_range<std::size_t>& r) { f(r.begin(), r.end()); });
+  }
   // f(q, cell) for every cell, in parallel.
   template <class F>
   void parallel_for_each(F&& f) {
@@ -188,7 +194,16 @@ struct BrickScratch {
   std::vector<float> f0, f1;
   std::vector<int> side;
   std::vector<std::size_t> active;
+  std::vector<Vec3> points;  // where gradients are wanted, one batch
+  std::vector<Dual> duals;
 };
+
+// The unit gradients at w.points (into w.duals' values and gradients), in one batch.
+void batch_gradients(Evaluators& e, BrickScratch& w) {
+  w.duals.resize(w.points.size());
+  e.batch.gradients(w.points.data(), w.duals.data(), w.points.size());
+  e.evaluations += long(w.points.size());
+}
 
 // Where f crosses zero along each edge of w.edges: false position with the Illinois
 // modification, every edge still open evaluated in one batch per step, to a bracket of
@@ -243,11 +258,14 @@ void find_crossings(Evaluators& e, BrickScratch& w) {
   }
 }
 
-Vec3 unit_gradient(Evaluators& e, Vec3 p, Vec3 fallback) {
-  const Dual d = e.ev.gradient(p);
-  ++e.evaluations;
+Vec3 unit(const Dual& d, Vec3 fallback) {
   const double len = length(d.d);
   return len > 0 && std::isfinite(len) ? d.d * (1 / len) : fallback;
+}
+
+Vec3 unit_gradient(Evaluators& e, Vec3 p, Vec3 fallback) {
+  ++e.evaluations;
+  return unit(e.ev.gradient(p), fallback);
 }
 
 }  // namespace
@@ -434,13 +452,17 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
       // (sorted below, once the crossings know their cells' places)
       // The normals: the exact gradient (double) at each crossing, whose value also takes the
       // float root one Newton step along the edge, to double precision where f is smooth.
-      for (const BrickScratch::Edge& edge : w.edges) {
+      w.points.clear();
+      for (const BrickScratch::Edge& edge : w.edges)
+        w.points.push_back(edge.a + (edge.b - edge.a) * edge.t);
+      batch_gradients(e, w);
+      for (std::size_t q = 0; q < w.edges.size(); ++q) {
+        const BrickScratch::Edge& edge = w.edges[q];
         Cell& cell = out[edge.cell];
         const Vec3 along_edge = edge.b - edge.a;
-        const Vec3 p = edge.a + along_edge * edge.t;
-        const Dual d = e.ev.gradient(p);
-        ++e.evaluations;
-        const double slope = dot(d.d, along_edge), len = length(d.d);
+        const Vec3 p = w.points[q];
+        const Dual& d = w.duals[q];
+        const double slope = dot(d.d, along_edge);
         const double t = edge.t - (slope != 0 ? d.v / slope : 0);
         cell.point[edge.axis] =
             t >= std::max(0.0, edge.lo - kBracket) && t <= std::min(1.0, edge.hi + kBracket)
@@ -448,7 +470,7 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
                 : p;
         Vec3 fallback{};
         fallback[edge.axis] = inside(edge.fa) ? 1 : -1;
-        cell.normal[edge.axis] = len > 0 && std::isfinite(len) ? d.d * (1 / len) : fallback;
+        cell.normal[edge.axis] = unit(d, fallback);
       }
       std::sort(out.begin(), out.end(), [](const Cell& x, const Cell& y) { return x.key < y.key; });
       progress.advance();
@@ -513,27 +535,38 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
     return std::max(1e-3 * c, 64 * double(std::numeric_limits<float>::epsilon()) *
                                   std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z), 1.0}));
   };
-  cells_found.parallel_for_each([&](std::size_t, const Cell& cell) {
+  cells_found.parallel_for_ranges([&](std::size_t begin, std::size_t end) {
+    cells_found.for_each(begin, end, [&](std::size_t, const Cell& cell) {
+      long i, j, k;
+      unkey(cell.key, i, j, k);
+      Qef qef[6];
+      patch_qefs(cell, i, j, k, qef);
+      const Vec3 lo = corner_position(i, j, k), hi = corner_position(i + 1, j + 1, k + 1);
+      const Box cell_box{lo, hi}, reach{lo - Vec3{c, c, c} * 0.5, hi + Vec3{c, c, c} * 0.5};
+      // No two cells' vertices may coincide, in double or in a file's float.
+      const double inset = separation(lo);
+      for (int p = 0; p < cell.components; ++p) {
+        const Qef::Solution s = qef[p].solve(cell_box, reach);
+        Vec3 v = s.point;  // in the cell, the inset keeping it off the cell's faces, or on an edge
+        if (cell_box.contains(v))
+          for (int a = 0; a < 3; ++a) v[a] = std::clamp(v[a], lo[a] + inset, hi[a] - inset);
+        const std::uint32_t id = cell.first_vertex + std::uint32_t(p);
+        mesh.positions[id] = v;
+        mesh.normals[id] = normalize(qef[p].mass_point() - (lo + hi) * 0.5);  // unless ∇f says
+        mass_points[id] = qef[p].mass_point();
+        feature[id] = s.rank >= 2;
+      }
+    });
+    // The range's vertices are numbered consecutively: their normals in one batch.
+    const std::uint32_t first = cells_found[begin].first_vertex;
+    const std::uint32_t last =
+        cells_found[end - 1].first_vertex + std::uint32_t(cells_found[end - 1].components);
     Evaluators& e = evaluators.local();
-    long i, j, k;
-    unkey(cell.key, i, j, k);
-    Qef qef[6];
-    patch_qefs(cell, i, j, k, qef);
-    const Vec3 lo = corner_position(i, j, k), hi = corner_position(i + 1, j + 1, k + 1);
-    const Box cell_box{lo, hi}, reach{lo - Vec3{c, c, c} * 0.5, hi + Vec3{c, c, c} * 0.5};
-    // No two cells' vertices may coincide, in double or in a file's float.
-    const double inset = separation(lo);
-    for (int p = 0; p < cell.components; ++p) {
-      const Qef::Solution s = qef[p].solve(cell_box, reach);
-      Vec3 v = s.point;  // in the cell, the inset keeping it off the cell's faces, or on an edge
-      if (cell_box.contains(v))
-        for (int a = 0; a < 3; ++a) v[a] = std::clamp(v[a], lo[a] + inset, hi[a] - inset);
-      const std::uint32_t id = cell.first_vertex + std::uint32_t(p);
-      mesh.positions[id] = v;
-      mesh.normals[id] = unit_gradient(e, v, normalize(qef[p].mass_point() - (lo + hi) * 0.5));
-      mass_points[id] = qef[p].mass_point();
-      feature[id] = s.rank >= 2;
-    }
+    BrickScratch& w = scratch.local();
+    w.points.assign(mesh.positions.begin() + first, mesh.positions.begin() + last);
+    batch_gradients(e, w);
+    for (std::uint32_t id = first; id < last; ++id)
+      mesh.normals[id] = unit(w.duals[id - first], mesh.normals[id]);
   });
   // The inset keeps cells' vertices apart, but not two that solve to the same point a little
   // outside their cells or two patches of one cell: bark's ridges meeting at a cap's centre

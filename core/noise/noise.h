@@ -11,6 +11,8 @@
 
 #include <cmath>
 
+#include "asperity/math/dual.h"
+
 namespace asperity {
 
 // Bound of the noise's gradient magnitude per unit of input frequency, for every choice of
@@ -33,6 +35,11 @@ template <class V>
 struct ValueOf {
   using type = V;
   static V get(V v) { return v; }
+};
+template <>
+struct ValueOf<Dual> {
+  using type = double;
+  static double get(const Dual& v) { return v.v; }
 };
 
 // The lattice hash works on integers below 2^24, which doubles (the POV-Ray twin's
@@ -65,12 +72,18 @@ S floor_exact(S a) {
 }
 
 // Perlin 2002's grad(): gradient h·(dx, dy, dz) for h = hash mod 16, as selects on h so
-// that the POV-Ray twin is a few select() calls.
+// that the POV-Ray twin is a few select() calls. Here chosen by indexing rather than by
+// branches: h is a hash, so a branch on it is mispredicted half the time, which was half the
+// scalar noise's cost. The same operations on the same operands, so the same bits.
 template <class V>
 V grad(int h, V dx, V dy, V dz) {
-  const V u = h < 8 ? dx : dy;
-  const V v = h < 4 ? dy : ((h == 12 || h == 14) ? dx : dz);
-  return ((h & 1) == 0 ? u : -u) + ((h & 2) == 0 ? v : -v);
+  // u is dx for h < 8, else dy; v is dy for h < 4, dx for h = 12 or 14, else dz.
+  static constexpr int kU[16] = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1};
+  static constexpr int kV[16] = {1, 1, 1, 1, 2, 2, 2, 2, 2, 2, 2, 2, 0, 2, 0, 2};
+  const V d[3] = {dx, dy, dz};
+  const V u = d[kU[h]], v = d[kV[h]];
+  const V signed_u[2] = {u, -u}, signed_v[2] = {v, -v};  // h & 1, h & 2: negated
+  return signed_u[h & 1] + signed_v[(h >> 1) & 1];
 }
 
 template <class V>

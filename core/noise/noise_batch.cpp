@@ -13,6 +13,10 @@ namespace {
 __attribute__((noinline)) float scalar_noise(float x, float y, float z, LatticeShift shift) {
   return gradient_noise(x, y, z, shift);
 }
+__attribute__((noinline)) Dual scalar_noise(const Dual& x, const Dual& y, const Dual& z,
+                                            LatticeShift shift) {
+  return gradient_noise(x, y, z, shift);
+}
 
 // Vector types hold the lanes (GCC/Clang vector extensions); each copy of the kernel is
 // compiled for its instruction set as a whole, helpers included, because GCC lowers a
@@ -46,13 +50,14 @@ namespace v4 {
 #endif
 
 std::vector<detail::NoiseKernel> supported_kernels() {
-  std::vector<detail::NoiseKernel> k{{"baseline (SSE2, 4 lanes)", baseline::noise_batch}};
+  std::vector<detail::NoiseKernel> k{
+      {"baseline (SSE2, 4 lanes)", baseline::noise_batch, baseline::noise_dual_batch}};
 #ifdef ASPERITY_NOISE_CLONES
   __builtin_cpu_init();
   if (__builtin_cpu_supports("x86-64-v3"))
-    k.push_back({"x86-64-v3 (AVX2, 8 lanes)", v3::noise_batch});
+    k.push_back({"x86-64-v3 (AVX2, 8 lanes)", v3::noise_batch, v3::noise_dual_batch});
   if (__builtin_cpu_supports("x86-64-v4"))
-    k.push_back({"x86-64-v4 (AVX-512, 16 lanes)", v4::noise_batch});
+    k.push_back({"x86-64-v4 (AVX-512, 16 lanes)", v4::noise_batch, v4::noise_dual_batch});
 #endif
   return k;
 }
@@ -67,6 +72,11 @@ const detail::NoiseKernel& best_kernel() {
 void gradient_noise_batch(const float* x, const float* y, const float* z, float* out, std::size_t n,
                           LatticeShift shift) {
   best_kernel().run(x, y, z, out, n, shift);
+}
+
+void gradient_noise_batch(const Dual* x, const Dual* y, const Dual* z, Dual* out, std::size_t n,
+                          LatticeShift shift) {
+  best_kernel().run_dual(x, y, z, out, n, shift);
 }
 
 namespace detail {

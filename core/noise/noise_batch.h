@@ -15,6 +15,11 @@ namespace asperity {
 void gradient_noise_batch(const float* x, const float* y, const float* z, float* out, std::size_t n,
                           LatticeShift shift);
 
+// out[i] = gradient_noise<Dual>(x[i], y[i], z[i], shift) for i < n, bit for bit: the same
+// dual-number operations in the same order, in double SIMD lanes. `out` may alias an input.
+void gradient_noise_batch(const Dual* x, const Dual* y, const Dual* z, Dual* out, std::size_t n,
+                          LatticeShift shift);
+
 namespace detail {
 // The kernels this CPU can run, the baseline first and the chosen one last (for tests and
 // benchmarks).
@@ -22,6 +27,8 @@ struct NoiseKernel {
   const char* name;
   void (*run)(const float* x, const float* y, const float* z, float* out, std::size_t n,
               LatticeShift shift);
+  void (*run_dual)(const Dual* x, const Dual* y, const Dual* z, Dual* out, std::size_t n,
+                   LatticeShift shift);
 };
 std::vector<NoiseKernel> noise_kernels();
 const char* noise_kernel_name();

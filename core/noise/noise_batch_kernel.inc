@@ -99,3 +99,129 @@ void noise_batch(const float* x, const float* y, const float* z, float* out, std
     }
   }
 }
+
+// ---- dual numbers: gradient_noise<Dual> in double lanes -------------------------------------
+// Half as many lanes as floats in the same registers. Each operation is Dual's (math/dual.h)
+// written out on the four components, constants included as duals with zero derivatives
+// (adding one turns a −0 component into +0, as the scalar code does), so every lane gets
+// the scalar result's bits.
+
+constexpr std::size_t kDualLanes = kLanes / 2;
+using D = double __attribute__((vector_size(kDualLanes * sizeof(double))));
+using L = std::int64_t __attribute__((vector_size(kDualLanes * sizeof(std::int64_t))));
+using J = std::int32_t __attribute__((vector_size(kDualLanes * sizeof(std::int32_t))));
+using G = float __attribute__((vector_size(kDualLanes * sizeof(float))));
+
+struct DV {
+  D v, x, y, z;  // value and gradient
+};
+
+ASPERITY_INLINE D pick(L mask, D a, D b) { return (D)(((L)a & mask) | ((L)b & ~mask)); }
+ASPERITY_INLINE DV pick(L mask, DV a, DV b) {
+  return {pick(mask, a.v, b.v), pick(mask, a.x, b.x), pick(mask, a.y, b.y), pick(mask, a.z, b.z)};
+}
+ASPERITY_INLINE L widen(J mask) { return __builtin_convertvector(mask, L); }
+ASPERITY_INLINE J pick(J mask, J a, J b) { return (a & mask) | (b & ~mask); }
+
+ASPERITY_INLINE DV constant(double c) { return {D{} + c, D{}, D{}, D{}}; }
+ASPERITY_INLINE DV add(DV a, DV b) { return {a.v + b.v, a.x + b.x, a.y + b.y, a.z + b.z}; }
+ASPERITY_INLINE DV sub(DV a, DV b) { return {a.v - b.v, a.x - b.x, a.y - b.y, a.z - b.z}; }
+ASPERITY_INLINE DV neg(DV a) { return {-a.v, -a.x, -a.y, -a.z}; }
+ASPERITY_INLINE DV mul(DV a, DV b) {
+  return {a.v * b.v, a.x * b.v + b.x * a.v, a.y * b.v + b.y * a.v, a.z * b.v + b.z * a.v};
+}
+
+// As mod289 and the others above, on the half-width integer lanes.
+ASPERITY_INLINE J mod289(J v) {
+  const J q = __builtin_convertvector(__builtin_convertvector(v, G) * (1.0f / 289.0f), J);
+  J r = v - q * 289;
+  r += 289 & (r >> 31);
+  return r - (289 & ~((r - 289) >> 31));
+}
+ASPERITY_INLINE J permute(J a) { return mod289((34 * a + 1) * a); }
+ASPERITY_INLINE J wrap(J v) { return v - (289 & ~((v - 289) >> 31)); }
+
+// noise_detail::floor_exact for lanes with |a| < 2^23: the double floor and its integer.
+ASPERITY_INLINE D floor_small(D a, J& as_int) {
+  const J t = __builtin_convertvector(a, J);
+  const D tf = __builtin_convertvector(t, D);
+  as_int = t + __builtin_convertvector(tf > a, J);  // −1 where truncation went up
+  const D f = __builtin_convertvector(as_int, D);
+  const L sign = (L)a & std::int64_t(0x8000000000000000ull);
+  return (D)pick(f == 0.0, (D)sign, f);
+}
+
+ASPERITY_INLINE bool all_small(D x, D y, D z) {
+  const D limit = D{} + 8388608.0;
+  const L ok = (x < limit) & (x > -limit) & (y < limit) & (y > -limit) & (z < limit) & (z > -limit);
+  for (std::size_t i = 0; i < kDualLanes; ++i)
+    if (!ok[i]) return false;
+  return true;
+}
+
+// noise_detail::grad on duals: u is dx for h < 8, else dy; v is dy for h < 4, dx for h = 12
+// or 14, else dz; h & 1 negates u, h & 2 negates v.
+ASPERITY_INLINE DV grad(J h, DV dx, DV dy, DV dz) {
+  const DV u = pick(widen(h < 8), dx, dy);
+  const DV v = pick(widen(h < 4), dy, pick(widen((h == 12) | (h == 14)), dx, dz));
+  const DV su = pick(widen((h & 1) != 0), neg(u), u);
+  const DV sv = pick(widen((h & 2) != 0), neg(v), v);
+  return add(su, sv);
+}
+ASPERITY_INLINE DV corner(J pxy, J zc, DV dx, DV dy, DV dz) {
+  return grad(permute(pxy + zc) & 15, dx, dy, dz);
+}
+ASPERITY_INLINE DV fade(DV t) {
+  const DV inner = add(mul(t, sub(mul(t, constant(6)), constant(15))), constant(10));
+  return mul(mul(mul(t, t), t), inner);
+}
+ASPERITY_INLINE DV lerp(DV t, DV a, DV b) { return add(a, mul(t, sub(b, a))); }
+
+ASPERITY_INLINE DV noise_dual_lanes(DV x, DV y, DV z, LatticeShift s) {
+  J ix, iy, iz;
+  const DV fx = sub(x, {floor_small(x.v, ix), D{}, D{}, D{}});
+  const DV fy = sub(y, {floor_small(y.v, iy), D{}, D{}, D{}});
+  const DV fz = sub(z, {floor_small(z.v, iz), D{}, D{}, D{}});
+  const J x0 = wrap(mod289(ix) + s.x), x1 = wrap(mod289(ix + 1) + s.x);
+  const J y0 = wrap(mod289(iy) + s.y), y1 = wrap(mod289(iy + 1) + s.y);
+  const J z0 = wrap(mod289(iz) + s.z), z1 = wrap(mod289(iz + 1) + s.z);
+  const J px0 = permute(x0), px1 = permute(x1);
+  const J p00 = permute(px0 + y0), p01 = permute(px0 + y1);
+  const J p10 = permute(px1 + y0), p11 = permute(px1 + y1);
+  const DV one = constant(1);
+  const DV gx = sub(fx, one), gy = sub(fy, one), gz = sub(fz, one);
+  const DV n000 = corner(p00, z0, fx, fy, fz), n100 = corner(p10, z0, gx, fy, fz);
+  const DV n010 = corner(p01, z0, fx, gy, fz), n110 = corner(p11, z0, gx, gy, fz);
+  const DV n001 = corner(p00, z1, fx, fy, gz), n101 = corner(p10, z1, gx, fy, gz);
+  const DV n011 = corner(p01, z1, fx, gy, gz), n111 = corner(p11, z1, gx, gy, gz);
+  const DV u = fade(fx), v = fade(fy), w = fade(fz);
+  const DV nx00 = lerp(u, n000, n100), nx10 = lerp(u, n010, n110);
+  const DV nx01 = lerp(u, n001, n101), nx11 = lerp(u, n011, n111);
+  const DV nxy0 = lerp(v, nx00, nx10), nxy1 = lerp(v, nx01, nx11);
+  return lerp(w, nxy0, nxy1);
+}
+
+ASPERITY_INLINE DV load(const Dual* p, std::size_t m) {
+  DV r{D{}, D{}, D{}, D{}};  // a short last group is padded with zeros
+  for (std::size_t i = 0; i < m; ++i)
+    r.v[i] = p[i].v, r.x[i] = p[i].d.x, r.y[i] = p[i].d.y, r.z[i] = p[i].d.z;
+  return r;
+}
+
+void noise_dual_batch(const Dual* x, const Dual* y, const Dual* z, Dual* out, std::size_t n,
+                      LatticeShift shift) {
+  for (std::size_t start = 0; start < n; start += kDualLanes) {
+    const std::size_t m = n - start < kDualLanes ? n - start : kDualLanes;
+    const DV vx = load(x + start, m), vy = load(y + start, m), vz = load(z + start, m);
+    if (all_small(vx.v, vy.v, vz.v)) {
+      const DV r = noise_dual_lanes(vx, vy, vz, shift);
+      for (std::size_t i = 0; i < m; ++i) {
+        Dual& o = out[start + i];
+        o.v = r.v[i], o.d.x = r.x[i], o.d.y = r.y[i], o.d.z = r.z[i];
+      }
+    } else {  // huge, infinite or NaN coordinates somewhere: the scalar definition
+      for (std::size_t i = 0; i < m; ++i)
+        out[start + i] = scalar_noise(x[start + i], y[start + i], z[start + i], shift);
+    }
+  }
+}

@@ -58,11 +58,6 @@ ValueSlope lerp(ValueSlope t, ValueSlope a, ValueSlope b) {
 }  // namespace
 
 namespace noise_detail {
-template <>
-struct ValueOf<Dual> {
-  using type = double;
-  static double get(const Dual& v) { return v.v; }
-};
 // The lattice cell of the box (the caller makes sure there is only one).
 template <>
 struct ValueOf<ValueSlope> {
@@ -93,6 +88,10 @@ class GradientNoise final : public Primitive {
   double float_error(double magnitude) const override { return 64 * 0x1p-24 + 0x1p-24 * magnitude; }
   Dual gradient(const Dual& x, const Dual& y, const Dual& z) const override {
     return gradient_noise(x, y, z, shift_);
+  }
+  void gradients(const Dual* x, const Dual* y, const Dual* z, Dual* out,
+                 std::size_t n) const override {
+    gradient_noise_batch(x, y, z, out, n, shift_);
   }
 
   Interval interval(const Box& box) const override {

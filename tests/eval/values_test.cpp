@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -121,6 +122,42 @@ TEST(BatchEvaluator, HandlesPartialBatchesAndLongArrays) {
     batch.values(x.data(), y.data(), z.data(), out.data(), n);
     for (std::size_t i = 0; i < n; ++i)
       EXPECT_NEAR(out[i], exact.value({x[i], y[i], z[i]}), 1e-5) << n << " " << i;
+  }
+}
+
+// Bit for bit, or both NaN.
+bool same_bits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b));
+}
+
+// The gradient batch is the point evaluator's gradient in other clothes: the same bits at
+// every point (the mesher's crossings, vertices and normals rely on it), for the node kinds
+// of the pinned fields and for every bundled scene's surface, with a partial last batch.
+TEST(BatchEvaluator, GradientsArePointGradientsBitForBit) {
+  std::vector<std::pair<std::string, Field>> fields = pinned_fields();
+  std::vector<Box> boxes(fields.size(), Box{{-1.7, -1.7, -1.7}, {1.7, 1.7, 1.7}});
+  for (const std::string& path : test::bundled_scenes_with_a_surface()) {
+    const Scene scene = load_scene(path);
+    fields.emplace_back(test::scene_test_name(path), *scene.surface);
+    boxes.push_back(scene.bounds);
+  }
+  for (std::size_t f = 0; f < fields.size(); ++f) {
+    const Tape tape = compile(fields[f].second);
+    PointEvaluator exact(tape);
+    BatchEvaluator batch(tape);
+    test::Random rng(31);
+    const std::size_t n = 300;
+    std::vector<Vec3> p(n);
+    for (Vec3& q : p) q = rng.in_box(boxes[f]);
+    std::vector<Dual> got(n);
+    batch.gradients(p.data(), got.data(), n);
+    int differ = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Dual want = exact.gradient(p[i]);
+      differ += !(same_bits(got[i].v, want.v) && same_bits(got[i].d.x, want.d.x) &&
+                  same_bits(got[i].d.y, want.d.y) && same_bits(got[i].d.z, want.d.z));
+    }
+    EXPECT_EQ(differ, 0) << fields[f].first;
   }
 }
 

@@ -157,5 +157,51 @@ TEST(Noise, SimdBatchIsTheScalarFloatNoiseBitForBit) {
   EXPECT_EQ(differ, 0);
 }
 
+TEST(Noise, SimdDualBatchIsTheScalarDualNoiseBitForBit) {
+  // The gradient batch's noise (double lanes of dual numbers) must give the bits of
+  // gradient_noise<Dual> for every kernel: value and all three derivatives, with inputs whose
+  // derivatives are not the unit axes (a scaled, rotated noise's chain rule), including the
+  // signed zeros a derivative picks up, and the special coordinates of the float test above.
+  Random rng(22);
+  std::vector<Dual> x, y, z;
+  const double special[] = {0.0,    -0.0,      1.0,        -1.0,      288.0,     289.0,
+                            -289.0, 1 - 1e-16, -1 + 1e-16, 8388607.0, 8388608.0, -8388609.0,
+                            3e9,    INFINITY,  -INFINITY,  NAN,       1e-300};
+  for (int i = 0; i < 20011; ++i) {
+    const Vec3 p = rng.in_box({{-300, -300, -300}, {300, 300, 300}});
+    const Vec3 a = rng.direction() * 3.0, b = rng.direction(), c{0, -0.0, i % 5 == 0 ? 0.0 : 2.0};
+    x.push_back(Dual(p.x, a)), y.push_back(Dual(p.y, b)), z.push_back(Dual(p.z, c));
+    if (i % 97 == 0) x.back().v = special[(i / 97) % std::size(special)];
+    if (i % 89 == 0) y.back().v = std::floor(y.back().v);
+  }
+  const LatticeShift shift{37, 71, 13};
+  auto same = [](double a, double b) {
+    return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b));
+  };
+  int differ = 0;
+  auto check = [&](const char* name, const std::vector<Dual>& got) {
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      const Dual want = gradient_noise(x[i], y[i], z[i], shift);
+      if (same(got[i].v, want.v) && same(got[i].d.x, want.d.x) && same(got[i].d.y, want.d.y) &&
+          same(got[i].d.z, want.d.z))
+        continue;
+      if (++differ <= 5)
+        ADD_FAILURE() << name << " at (" << x[i].v << ", " << y[i].v << ", " << z[i].v
+                      << "): " << got[i].v << " " << got[i].d.x << " " << got[i].d.y << " "
+                      << got[i].d.z << ", scalar " << want.v << " " << want.d.x << " " << want.d.y
+                      << " " << want.d.z;
+    }
+  };
+  for (const detail::NoiseKernel& kernel : detail::noise_kernels()) {
+    std::vector<Dual> got(x.size());
+    kernel.run_dual(x.data(), y.data(), z.data(), got.data(), x.size(), shift);
+    check(kernel.name, got);
+  }
+  std::vector<Dual> dispatched(x.size());
+  gradient_noise_batch(x.data(), y.data(), z.data(), dispatched.data(), x.size(), shift);
+  check("dispatched", dispatched);
+  EXPECT_EQ(differ, 0);
+}
+
 }  // namespace
 }  // namespace asperity
