@@ -525,10 +525,14 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
     }
   };
   Mesh mesh;
+  // Room for the few crossings that split segments add (step 4), so that the arrays are not
+  // copied to grow.
+  const std::size_t room = vertex_count + vertex_count / 64 + 64;
+  mesh.positions.reserve(room), mesh.normals.reserve(room);
   mesh.positions.resize(vertex_count);
   mesh.normals.resize(vertex_count);
   std::vector<char> feature(vertex_count, 0);
-  std::vector<Vec3> mass_points(vertex_count);
+  feature.reserve(room);
   // How far apart vertices are kept near p: a thousandth of a cell, and more than a float's
   // rounding there.
   const auto separation = [c](Vec3 p) {
@@ -553,7 +557,6 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
         const std::uint32_t id = cell.first_vertex + std::uint32_t(p);
         mesh.positions[id] = v;
         mesh.normals[id] = normalize(qef[p].mass_point() - (lo + hi) * 0.5);  // unless ∇f says
-        mass_points[id] = qef[p].mass_point();
         feature[id] = s.rank >= 2;
       }
     });
@@ -574,22 +577,40 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
   // the quads between them had no area. Of two vertices closer than the separation, the
   // later steps that far toward its own patch's mass point.
   {
+    // The mass point of vertex id's patch (wanted rarely: recomputed, not stored).
+    auto mass_point_of = [&](std::uint32_t id) {
+      std::size_t lo = 0, hi = cells_found.size();  // the last cell whose first vertex ≤ id
+      while (hi - lo > 1) {
+        const std::size_t mid = (lo + hi) / 2;
+        (cells_found[mid].first_vertex <= id ? lo : hi) = mid;
+      }
+      const Cell& cell = cells_found[lo];
+      long i, j, k;
+      unkey(cell.key, i, j, k);
+      Qef qef[6];
+      patch_qefs(cell, i, j, k, qef);
+      return qef[id - cell.first_vertex].mass_point();
+    };
+    const std::vector<Vec3>& placed = mesh.positions;  // moves are applied after the scan
     std::vector<std::uint32_t> by_x(vertex_count);
     std::iota(by_x.begin(), by_x.end(), 0u);
-    const std::vector<Vec3> placed = mesh.positions;
     tbb::parallel_sort(by_x.begin(), by_x.end(), [&](std::uint32_t a, std::uint32_t b) {
       return placed[a].x < placed[b].x || (placed[a].x == placed[b].x && a < b);
     });
+    std::vector<std::pair<std::uint32_t, Vec3>> moves;
     for (std::size_t q = 0; q < by_x.size(); ++q) {
       const Vec3 v = placed[by_x[q]];
       const double apart = separation(v);
       for (std::size_t r = q + 1; r < by_x.size() && placed[by_x[r]].x - v.x < apart; ++r) {
         const std::uint32_t id = by_x[r];
-        const Vec3 toward = mass_points[id] - placed[id];
-        if (!(length(placed[id] - v) < apart) || !(length(toward) > apart)) continue;
-        mesh.positions[id] = placed[id] + normalize(toward) * apart;
-        mesh.normals[id] = unit_gradient(evaluators.local(), mesh.positions[id], mesh.normals[id]);
+        if (!(length(placed[id] - v) < apart)) continue;
+        const Vec3 toward = mass_point_of(id) - placed[id];
+        if (length(toward) > apart) moves.emplace_back(id, placed[id] + normalize(toward) * apart);
       }
+    }
+    for (const auto& [id, to] : moves) {
+      mesh.positions[id] = to;
+      mesh.normals[id] = unit_gradient(evaluators.local(), to, mesh.normals[id]);
     }
   }
 
@@ -730,24 +751,28 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
   });
   for (auto& t : triangles) mesh.triangles.insert(mesh.triangles.end(), t.begin(), t.end()), t = {};
 
-  // The crossings that became vertices, numbered after the patches' in order; the rest dropped.
+  // The crossings that became vertices (few: the ends of split segments), numbered after the
+  // patches' in order.
   {
-    std::vector<std::uint32_t> renumber(cells_found.size() * 3, 0);
+    std::vector<std::uint32_t> used;
     for (const auto& tri : mesh.triangles)
       for (std::uint32_t v : tri)
-        if (v >= crossing_base) renumber[v - crossing_base] = 1;
-    std::uint32_t next = crossing_base;
-    for (std::size_t x = 0; x < renumber.size(); ++x)
-      if (renumber[x]) {
-        renumber[x] = next++;
-        const Cell& owner = cells_found[x / 3];
-        mesh.positions.push_back(owner.point[x % 3]);
-        mesh.normals.push_back(owner.normal[x % 3]);
-        feature.push_back(0);
-      }
-    for (auto& tri : mesh.triangles)
-      for (std::uint32_t& v : tri)
-        if (v >= crossing_base) v = renumber[v - crossing_base];
+        if (v >= crossing_base) used.push_back(v - crossing_base);
+    std::sort(used.begin(), used.end());
+    used.erase(std::unique(used.begin(), used.end()), used.end());
+    for (std::uint32_t x : used) {
+      const Cell& owner = cells_found[x / 3];
+      mesh.positions.push_back(owner.point[x % 3]);
+      mesh.normals.push_back(owner.normal[x % 3]);
+      feature.push_back(0);
+    }
+    if (!used.empty())
+      for (auto& tri : mesh.triangles)
+        for (std::uint32_t& v : tri)
+          if (v >= crossing_base)
+            v = crossing_base +
+                std::uint32_t(std::lower_bound(used.begin(), used.end(), v - crossing_base) -
+                              used.begin());
   }
 
   // 5. Corner normals: at a vertex on a sharp feature each triangle takes the gradient a
@@ -757,6 +782,9 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
     const std::size_t count = mesh.triangles.size(), chunks = (count + kChunk - 1) / kChunk;
     std::vector<std::vector<Mesh::SplitNormal>> split(chunks);
     tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t chunk) {
+      BrickScratch& w = scratch.local();
+      std::vector<Mesh::SplitNormal>& out = split[chunk];
+      w.points.clear();
       for (std::size_t t = chunk * kChunk; t < std::min(count, (chunk + 1) * kChunk); ++t) {
         const auto& tri = mesh.triangles[t];
         if (!feature[tri[0]] && !feature[tri[1]] && !feature[tri[2]]) continue;
@@ -765,13 +793,18 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
         for (int corner = 0; corner < 3; ++corner) {
           const std::uint32_t v = tri[corner];
           if (!feature[v]) continue;
-          const Vec3 n = mesh.normals[v];
-          const Vec3 side = unit_gradient(
-              evaluators.local(), mesh.positions[v] + (centre - mesh.positions[v]) * 0.01, n);
-          if (dot(side, n) < kCreaseCosine)
-            split[chunk].push_back({std::uint32_t(t), std::uint32_t(corner), side});
+          w.points.push_back(mesh.positions[v] + (centre - mesh.positions[v]) * 0.01);
+          out.push_back({std::uint32_t(t), std::uint32_t(corner), {}});
         }
       }
+      batch_gradients(evaluators.local(), w);
+      std::size_t kept = 0;
+      for (std::size_t q = 0; q < out.size(); ++q) {
+        const Vec3 n = mesh.normals[mesh.triangles[out[q].triangle][out[q].corner]];
+        const Vec3 side = unit(w.duals[q], n);
+        if (dot(side, n) < kCreaseCosine) out[kept] = out[q], out[kept++].normal = side;
+      }
+      out.resize(kept);
     });
     for (auto& s : split)
       mesh.split_normals.insert(mesh.split_normals.end(), s.begin(), s.end()), s = {};
