@@ -68,21 +68,38 @@ constexpr double kBracket = 1e-4;
 constexpr int kLeaf = 2;  // the smallest node the pruning tries
 const double kCreaseCosine = std::cos(2 * M_PI / 180);
 
+// Where the surface crosses an edge, and its unit normal there.
+struct Crossing {
+  Vec3 point, normal;
+};
+
+// A surface cell: 64 bytes, its crossings apart (most cells own one or two of their three).
 struct Cell {
   std::uint64_t key;
-  float value[8];            // at the corners (the batch evaluator's)
-  Vec3 point[3], normal[3];  // crossings of the cell's own edges (x, y, z from corner 0)
+  float value[8];  // at the corners (the batch evaluator's)
   std::uint32_t first_vertex = 0;
+  // Its own edges' crossings (x, y, z from corner 0, those that cross) from this one on, in
+  // its brick's list.
+  std::uint32_t first_crossing = 0;
   std::int8_t component[12];  // per crossing edge: its patch (vertex first_vertex + it)
   std::int8_t components = 0;
 };
+
+bool inside(double v) { return v < 0; }
+
+bool crosses(const float value[8], int edge) {
+  return inside(value[kEdgeCorner[edge][0]]) != inside(value[kEdgeCorner[edge][1]]);
+}
 
 // The surface cells in their bricks' lists (each sorted by key), numbered in brick order:
 // cell q is the (q − first[b])-th of brick b, first[b] ≤ q < first[b + 1].
 class SurfaceCells {
  public:
-  explicit SurfaceCells(std::vector<std::vector<Cell>> by_brick)
-      : by_brick_(std::move(by_brick)), first_(by_brick_.size() + 1, 0) {
+  SurfaceCells(std::vector<std::vector<Cell>> by_brick,
+               std::vector<std::vector<Crossing>> crossings)
+      : by_brick_(std::move(by_brick)),
+        crossings_(std::move(crossings)),
+        first_(by_brick_.size() + 1, 0) {
     for (std::size_t b = 0; b < by_brick_.size(); ++b)
       first_[b + 1] = first_[b] + by_brick_[b].size();
   }
@@ -95,6 +112,12 @@ class SurfaceCells {
   std::size_t index(const Cell& cell) const {
     const std::size_t b = std::size_t(cell.key >> 9);
     return first_[b] + std::size_t(&cell - by_brick_[b].data());
+  }
+  // The crossing of the cell's own edge along this axis, which must cross.
+  const Crossing& crossing(const Cell& cell, int axis) const {
+    int before = 0;
+    for (int a = 0; a < axis; ++a) before += crosses(cell.value, 4 * a);
+    return crossings_[std::size_t(cell.key >> 9)][cell.first_crossing + std::uint32_t(before)];
   }
   // The cell with this key, which must be present.
   const Cell& find(std::uint64_t key) const {
@@ -132,14 +155,9 @@ class SurfaceCells {
     return std::size_t(std::upper_bound(first_.begin(), first_.end(), q) - first_.begin()) - 1;
   }
   std::vector<std::vector<Cell>> by_brick_;
+  std::vector<std::vector<Crossing>> crossings_;
   std::vector<std::size_t> first_;
 };
-
-bool inside(double v) { return v < 0; }
-
-bool crosses(const float value[8], int edge) {
-  return inside(value[kEdgeCorner[edge][0]]) != inside(value[kEdgeCorner[edge][1]]);
-}
 
 // The segments in which the surface crosses a face, as pairs of the face's edge slots (0–3,
 // Face::edge): none, one, or two when all four edges cross. Two are split by the asymptotic
@@ -177,7 +195,6 @@ struct Evaluators {
 // Per thread: a brick's lattice and the work lists the batch evaluator runs over.
 struct BrickScratch {
   struct Edge {
-    std::size_t cell;  // in the brick's list
     int axis;
     Vec3 a, b;
     float fa, fb;
@@ -341,6 +358,7 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
     k = (brick / (nb[0] * nb[1])) * kBrick + local / 64;
   };
   std::vector<std::vector<Cell>> found(static_cast<std::size_t>(bricks));
+  std::vector<std::vector<Crossing>> found_crossings(static_cast<std::size_t>(bricks));
   std::vector<char> skipped(static_cast<std::size_t>(bricks), 0);
   {
     Progress progress(o.progress, "mesh", bricks, "bricks");
@@ -438,39 +456,40 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
               }
               if (in == 0 || in == 8) continue;
               cell.key = key_of(i, j, k);
+              cell.first_crossing = std::uint32_t(w.edges.size());
               for (int axis = 0; axis < 3; ++axis) {
                 const int to = 1 << axis;  // corner 0 → the corner one step along the axis
                 if (inside(cell.value[0]) == inside(cell.value[to])) continue;
                 w.edges.push_back(
-                    {out.size(), axis, corner_position(i, j, k),
+                    {axis, corner_position(i, j, k),
                      corner_position(i + (to & 1), j + ((to >> 1) & 1), k + (to >> 2)),
                      cell.value[0], cell.value[to]});
               }
               out.push_back(cell);
             }
       find_crossings(e, w);
-      // (sorted below, once the crossings know their cells' places)
       // The normals: the exact gradient (double) at each crossing, whose value also takes the
       // float root one Newton step along the edge, to double precision where f is smooth.
       w.points.clear();
       for (const BrickScratch::Edge& edge : w.edges)
         w.points.push_back(edge.a + (edge.b - edge.a) * edge.t);
       batch_gradients(e, w);
+      std::vector<Crossing>& crossings = found_crossings[std::size_t(b)];
+      crossings.resize(w.edges.size());  // in the cells' order of creation, as their edges
       for (std::size_t q = 0; q < w.edges.size(); ++q) {
         const BrickScratch::Edge& edge = w.edges[q];
-        Cell& cell = out[edge.cell];
         const Vec3 along_edge = edge.b - edge.a;
         const Vec3 p = w.points[q];
         const Dual& d = w.duals[q];
         const double slope = dot(d.d, along_edge);
         const double t = edge.t - (slope != 0 ? d.v / slope : 0);
-        cell.point[edge.axis] =
+        crossings[q].point =
             t >= std::max(0.0, edge.lo - kBracket) && t <= std::min(1.0, edge.hi + kBracket)
                 ? edge.a + along_edge * t
                 : p;
         Vec3 fallback{};
         fallback[edge.axis] = inside(edge.fa) ? 1 : -1;
-        cell.normal[edge.axis] = unit(d, fallback);
+        crossings[q].normal = unit(d, fallback);
       }
       std::sort(out.begin(), out.end(), [](const Cell& x, const Cell& y) { return x.key < y.key; });
       progress.advance();
@@ -478,7 +497,7 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
   }
   // The cells stay in their bricks' lists (a copy into one array costs more than the
   // bricks' work on a machine whose page faults are slow), numbered in brick order.
-  SurfaceCells cells_found(std::move(found));
+  SurfaceCells cells_found(std::move(found), std::move(found_crossings));
   auto find_cell = [&](long i, long j, long k) -> const Cell& {
     return cells_found.find(key_of(i, j, k));  // present: the callers know it crosses
   };
@@ -521,7 +540,8 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
       const int axis = edge / 4, lo = kEdgeCorner[edge][0];
       // The edge belongs to the cell whose corner 0 is its start.
       const Cell& owner = find_cell(i + (lo & 1), j + ((lo >> 1) & 1), k + (lo >> 2));
-      qef[cell.component[edge]].add(owner.point[axis], owner.normal[axis]);
+      const Crossing& x = cells_found.crossing(owner, axis);
+      qef[cell.component[edge]].add(x.point, x.normal);
     }
   };
   Mesh mesh;
@@ -761,9 +781,9 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
     std::sort(used.begin(), used.end());
     used.erase(std::unique(used.begin(), used.end()), used.end());
     for (std::uint32_t x : used) {
-      const Cell& owner = cells_found[x / 3];
-      mesh.positions.push_back(owner.point[x % 3]);
-      mesh.normals.push_back(owner.normal[x % 3]);
+      const Crossing& crossing = cells_found.crossing(cells_found[x / 3], int(x % 3));
+      mesh.positions.push_back(crossing.point);
+      mesh.normals.push_back(crossing.normal);
       feature.push_back(0);
     }
     if (!used.empty())
