@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <mutex>
 #include <numeric>
 #include <stdexcept>
 #include <string>
@@ -327,7 +328,10 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
   // The corners' signs come from the batch evaluator (float), which may lie this far from
   // the exact value; a cube is skipped only when even the float values cannot change sign
   // in it, so that no cell beside a skipped one sees a sign change the skipped one lacks.
-  const double float_error = float_error_bound(compile_ssa(g), grid_box);
+  // Where the grid's bound is ∞ (an angle's atan2 near its axis or across its cut, which
+  // bark has), each brick takes its own: ∞ only on the bricks near them.
+  const Tape ssa = compile_ssa(g);
+  const double grid_float_error = float_error_bound(ssa, grid_box);
   const Tape tape = compile(g);
   tbb::enumerable_thread_specific<Evaluators> evaluators([&] {
     return Evaluators{PointEvaluator(tape), BatchEvaluator(tape)};
@@ -357,6 +361,30 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
     j = ((brick / nb[0]) % nb[1]) * kBrick + (local / 8) % 8;
     k = (brick / (nb[0] * nb[1])) * kBrick + local / 64;
   };
+  // Where it is ∞ over the grid, per region of kRegion³ bricks, when first asked: one bound
+  // costs ~0.15 ms (Figure 6's tape), too much for every brick; regions of 8³ bricks made
+  // Figure 6's mesh at 512 cells 2.3× faster than none (a 2³ or 16³ brick region, less).
+  constexpr long kRegion = 8;
+  const long nr[3] = {(nb[0] + kRegion - 1) / kRegion, (nb[1] + kRegion - 1) / kRegion,
+                      (nb[2] + kRegion - 1) / kRegion};
+  std::vector<double> region_errors;
+  std::vector<std::once_flag> region_done;
+  if (!std::isfinite(grid_float_error)) {
+    region_errors.resize(std::size_t(nr[0] * nr[1] * nr[2]));
+    region_done = std::vector<std::once_flag>(region_errors.size());
+  }
+  auto region_float_error = [&](long bi, long bj, long bk) {
+    const long ri = bi / (kBrick * kRegion), rj = bj / (kBrick * kRegion),
+               rk = bk / (kBrick * kRegion);
+    const std::size_t r = std::size_t(ri + nr[0] * (rj + nr[1] * rk));
+    std::call_once(region_done[r], [&] {
+      const long side = kBrick * kRegion;
+      region_errors[r] = float_error_bound(
+          ssa, Box{corner_position(ri * side, rj * side, rk * side),
+                   corner_position((ri + 1) * side, (rj + 1) * side, (rk + 1) * side)});
+    });
+    return region_errors[r];
+  };
   std::vector<std::vector<Cell>> found(static_cast<std::size_t>(bricks));
   std::vector<std::vector<Crossing>> found_crossings(static_cast<std::size_t>(bricks));
   std::vector<char> skipped(static_cast<std::size_t>(bricks), 0);
@@ -371,6 +399,8 @@ Mesh mesh_field(const Field& field, const Box& bounds, const MeshOptions& o, Mes
       auto lattice_index = [&](long i, long j, long k) {
         return std::size_t(((k - bk) * L + (j - bj)) * L + (i - bi));
       };
+      const double float_error =
+          std::isfinite(grid_float_error) ? grid_float_error : region_float_error(bi, bj, bk);
       w.wanted.assign(std::size_t(L * L * L), 0);
       w.nodes.clear();
       // The octree descent, a level at a time so that each level's centre values are one
