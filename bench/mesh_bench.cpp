@@ -28,10 +28,10 @@ std::string scene_path(const std::string& name) {
   return std::string(dir ? dir : ASPERITY_SOURCE_DIR "/scenes") + "/" + name + ".toml";
 }
 
-double cell_of(const Scene& s) {
+double cell_of(const Scene& s, double scale = 1) {
   const char* d = std::getenv("ASPERITY_MESH_DIVISIONS");
   const Vec3 size = s.bounds.size();
-  return std::max({size.x, size.y, size.z}) / (d ? std::atof(d) : 512.0);
+  return std::max({size.x, size.y, size.z}) / ((d ? std::atof(d) : 512.0) * scale);
 }
 
 void report(benchmark::State& state, const Mesh& m, const Field& f, const Box& bounds) {
@@ -45,6 +45,18 @@ void BM_DualContour(benchmark::State& state, const std::string& name) {
   const Scene s = load_scene(scene_path(name));
   MeshOptions o;
   o.cell = cell_of(s);
+  Mesh m;
+  for (auto _ : state) m = mesh_field(*s.surface, s.bounds, o);
+  report(state, m, *s.surface, s.bounds);
+}
+
+// The mesher on a coarser grid, 3/4 of the cells along each side: on the hypertexture its
+// normal error there about meets volumeToMesh's at the full grid (5.86° against 5.78° on
+// 2026-12-18), so the two rows compare triangles at equal error.
+void BM_DualContourThreeQuarters(benchmark::State& state, const std::string& name) {
+  const Scene s = load_scene(scene_path(name));
+  MeshOptions o;
+  o.cell = cell_of(s, 0.75);
   Mesh m;
   for (auto _ : state) m = mesh_field(*s.surface, s.bounds, o);
   report(state, m, *s.surface, s.bounds);
@@ -101,6 +113,10 @@ void BM_VolumeToMesh(benchmark::State& state, const std::string& name) {
       ->Iterations(1)
 
 MESH_BENCH(hypertexture_sphere, "hypertexture-sphere");
+BENCHMARK_CAPTURE(BM_DualContourThreeQuarters, hypertexture_sphere, "hypertexture-sphere")
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
 MESH_BENCH(figure5_ramiform, "figure5-ramiform");
 MESH_BENCH(figure6_fir_branch, "figure6-fir-branch");
 MESH_BENCH(box_rotated, "analytic/box-rotated");
