@@ -40,7 +40,8 @@ struct ExportArgs {
   int regions = 0;          // POV-Ray: PovExportOptions::regions
   double max_gradient = 0;  // POV-Ray: given instead of (or where there is no) proved bound
   double voxel = 0.01;
-  double cell = 0;  // mesh: 0 = the bounds' longest side / 256
+  double cell = 0;       // mesh: 0 = the bounds' longest side / 256
+  double max_error = 0;  // mesh: instead of a cell, the distance its vertices may stray
   bool quiet = false;
 };
 
@@ -136,7 +137,9 @@ int export_mesh_cmd(const ExportArgs& a) {
   const std::string out = a.out.empty() ? safe_file_stem(path) + ".ply" : a.out;
   const Field& surface = scene.fields.at(field_name);
   MeshOptions o;
-  o.cell = a.cell > 0 ? a.cell : default_mesh_cell(surface, scene.bounds);
+  o.cell = a.cell > 0        ? a.cell
+           : a.max_error > 0 ? a.max_error / kMeshReachInCells
+                             : default_mesh_cell(surface, scene.bounds);
   // Nyquist: a cell wider than half the finest wavelength aliases the detail.
   if (const double wavelength = detail_wavelength(surface, scene.bounds); o.cell > wavelength / 2)
     std::fprintf(stderr,
@@ -425,6 +428,12 @@ std::vector<Command> add_export(CLI::App& app) {
                    "quarter of the finest noise wavelength down to / 1024); every vertex lies "
                    "within a cell's diagonal of the surface, much closer where it is smooth")
       ->check(CLI::PositiveNumber);
+  mesh->add_option("--max-error", a->max_error,
+                   "instead of --cell: the largest distance a vertex or a triangle's centre may "
+                   "lie from the surface; the cell is this / (1.5·√3), the most a cell's "
+                   "triangles can stray")
+      ->check(CLI::PositiveNumber)
+      ->excludes(mesh->get_option("--cell"));
   mesh->add_flag("-q,--quiet", a->quiet, "no progress line");
   mesh->add_option("--stats", a->stats, "also write the mesher's numbers to this JSON file");
   mesh->add_option("--fault", a->fault)->group("");  // hidden: the harness's self-test

@@ -17,6 +17,8 @@
 // share it split it alike.
 #pragma once
 
+#include <cmath>
+
 #include "asperity/field/field.h"
 #include "asperity/math/vec.h"
 #include "asperity/mesh/mesh.h"
@@ -39,6 +41,13 @@ struct MeshStats {
       0;  // on a sharp edge or corner (the crossings' normals span ≥ 2 directions)
   double seconds = 0;
 };
+
+// How far from the surface, in cells, a vertex or a triangle's centre can lie: a triangle's
+// corners are the patches of the four cells around one crossing edge (or its crossings),
+// each in its cell or within half a cell of it, so the centre is within 1.5 cells of the
+// edge's line and of its ends along it, and the edge's crossing is on the surface:
+// √(1.5² + 1.5² + 1.5²) = 1.5·√3 cells (vertices alone: √3).
+inline const double kMeshReachInCells = 1.5 * std::sqrt(3.0);
 
 // The cell to mesh with unless told: the bounds' longest side / 256, or finer where the field
 // has finer detail (detail_wavelength, eval/lipschitz.h): four cells to its shortest

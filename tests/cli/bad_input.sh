@@ -53,6 +53,7 @@ expect mesh_format 2 "out.xyz: unknown mesh format .*\.ply, \.obj, \.stl, \.glb,
 expect mesh_cell_limit 2 "good.toml: cell size .* cells, over the limit" "$asperity" export mesh "$work/good.toml" -o "$work/out.ply" --cell 0.00001 -q
 expect mesh_no_folder 2 "the folder .*/nowhere does not exist" "$asperity" export mesh "$work/good.toml" -o "$work/nowhere/out.ply" -q
 expect mesh_bad_cell 2 "--cell" "$asperity" export mesh "$work/good.toml" -o "$work/out.ply" --cell -1
+expect mesh_cell_and_error 2 "--cell excludes --max-error" "$asperity" export mesh "$work/good.toml" -o "$work/out.ply" --cell 0.1 --max-error 0.05
 # Output paths that cannot be used: said before rendering, naming the path given (never a
 # temporary), and nothing written.
 mkdir -p "$work/folder.exr"

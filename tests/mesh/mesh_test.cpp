@@ -29,6 +29,10 @@ void print(const char* what, const Mesh& m, const MeshTopology& t, const MeshAcc
       a.mean_triangle_normal_degrees, a.worst_vertex_normal_degrees, s.seconds);
 }
 
+// How far a triangle's centre may lie from the surface, in cells (dual_contour.h), and the
+// crossing's own |f| after its Newton step.
+const double kCentreReach = kMeshReachInCells + 1e-9;
+
 // The angle between the normals of the two triangles at each edge, in degrees.
 std::vector<double> dihedral_angles(const Mesh& m) {
   std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<Vec3>> by_edge;
@@ -114,6 +118,7 @@ TEST(DualContour, AnalyticShapesAreClosedManifoldsNearTheSurface) {
     // Every vertex lies in its cell or within half a cell of it on an edge of the surface,
     // so within a cell's diagonal of a crossing (measured: under a tenth of a cell).
     EXPECT_LE(a.vertex_lipschitz_distance, std::sqrt(3.0) * o.cell) << shape.what;
+    EXPECT_LE(a.centre_lipschitz_distance, kCentreReach * o.cell) << shape.what;
     EXPECT_LE(a.mean_triangle_normal_degrees, shape.mean_normal_degrees) << shape.what;
     // The stored normals are the field's gradient at each vertex.
     EXPECT_LE(a.worst_vertex_normal_degrees, 1e-4) << shape.what;
@@ -146,6 +151,7 @@ TEST_P(BundledMesh, IsClosedAndManifoldOnSmallCells) {
   EXPECT_TRUE(t.closed_manifold());
   EXPECT_GT(m.triangles.size(), 100u);
   EXPECT_LE(a.vertex_lipschitz_distance, std::sqrt(3.0) * o.cell);
+  EXPECT_LE(a.centre_lipschitz_distance, kCentreReach * o.cell);
 }
 
 // Cells the bundled test does not pick: where the bark's ridges meet at a cap's centre, two
