@@ -66,14 +66,68 @@ T apply(const Instr& ins, const T& a, const T& b, const T& c) {
   }
 }
 
-// One operation over a batch of lanes: the switch decided once, not per lane.
-template <Op op>
-void unary_lanes(const Dual* a, Dual* o, std::size_t n) {
+// One instruction over n lanes of T, float (BatchEvaluator::values) or Dual (::gradients):
+// the switch decided once per instruction, each lane by the point evaluator's rule
+// (semantics.h). Always inlined, so that each instruction-set clone of the float batch
+// (ASPERITY_MULTIVERSION) vectorizes its own copy of the loops.
+template <Op op, class T>
+[[gnu::always_inline]] inline void unary_lanes(const T* a, T* o, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) o[i] = semantics::unary(op, a[i]);
 }
-template <Op op>
-void binary_lanes(const Dual* a, const Dual* b, Dual* o, std::size_t n) {
+template <Op op, class T>
+[[gnu::always_inline]] inline void binary_lanes(const T* a, const T* b, T* o, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) o[i] = semantics::binary(op, a[i], b[i]);
+}
+template <class T>
+[[gnu::always_inline]] inline void run_lanes(const Instr& ins, const T* a, const T* b, const T* c,
+                                             T* o, std::size_t n) {
+  switch (ins.op) {
+    case Op::Const: std::fill(o, o + n, T(ins.imm[0])); break;
+    case Op::Neg: unary_lanes<Op::Neg>(a, o, n); break;
+    case Op::Abs: unary_lanes<Op::Abs>(a, o, n); break;
+    case Op::Sqrt: unary_lanes<Op::Sqrt>(a, o, n); break;
+    case Op::Square: unary_lanes<Op::Square>(a, o, n); break;
+    case Op::Sin: unary_lanes<Op::Sin>(a, o, n); break;
+    case Op::Cos: unary_lanes<Op::Cos>(a, o, n); break;
+    case Op::Exp: unary_lanes<Op::Exp>(a, o, n); break;
+    case Op::Log: unary_lanes<Op::Log>(a, o, n); break;
+    case Op::Floor: unary_lanes<Op::Floor>(a, o, n); break;
+    case Op::Add: binary_lanes<Op::Add>(a, b, o, n); break;
+    case Op::Sub: binary_lanes<Op::Sub>(a, b, o, n); break;
+    case Op::Mul: binary_lanes<Op::Mul>(a, b, o, n); break;
+    case Op::Div: binary_lanes<Op::Div>(a, b, o, n); break;
+    case Op::Min: binary_lanes<Op::Min>(a, b, o, n); break;
+    case Op::Max: binary_lanes<Op::Max>(a, b, o, n); break;
+    case Op::Atan2: binary_lanes<Op::Atan2>(a, b, o, n); break;
+    case Op::Select:
+      for (std::size_t i = 0; i < n; ++i) o[i] = semantics::select(a[i], b[i], c[i]);
+      break;
+    case Op::Length:
+      if (ins.arity == 2)
+        for (std::size_t i = 0; i < n; ++i) o[i] = semantics::length(a[i], b[i]);
+      else
+        for (std::size_t i = 0; i < n; ++i) o[i] = semantics::length(a[i], b[i], c[i]);
+      break;
+    case Op::Blend:
+      for (std::size_t i = 0; i < n; ++i) o[i] = superelliptic_blend(a[i], b[i], blend_params(ins));
+      break;
+    case Op::BlendUnion:
+      for (std::size_t i = 0; i < n; ++i) o[i] = blended_union(a[i], b[i], blend_params(ins));
+      break;
+    case Op::RoundUnion:
+      for (std::size_t i = 0; i < n; ++i) o[i] = round_union(a[i], b[i], ins.imm[0]);
+      break;
+    case Op::SmoothUnion:
+      for (std::size_t i = 0; i < n; ++i) o[i] = smooth_union(a[i], b[i], ins.imm[0]);
+      break;
+    case Op::Primitive:
+      if constexpr (std::is_same_v<T, Dual>)
+        ins.primitive->gradients(a, b, c, o, n);
+      else
+        ins.primitive->values(a, b, c, o, n);
+      break;
+    default: std::copy(a, a + n, o); break;  // LipschitzHint: the identity in value
+  }
 }
 
 template <class T>
@@ -199,39 +253,8 @@ void BatchEvaluator::run_gradient_batch(const Vec3* p, Dual* out, std::size_t n)
     reg(1)[i] = Dual(p[i].y, {0, 1, 0});
     reg(2)[i] = Dual(p[i].z, {0, 0, 1});
   }
-  for (const Instr& ins : tape_.code) {
-    Dual* o = reg(ins.out);  // may alias an operand: lanes are independent
-    const Dual* a = reg(ins.in[0]);
-    const Dual* b = reg(ins.in[1]);
-    const Dual* c = reg(ins.in[2]);
-    switch (ins.op) {
-      case Op::Primitive: ins.primitive->gradients(a, b, c, o, n); break;
-      case Op::LipschitzHint: std::copy(a, a + n, o); break;
-      case Op::Const: std::fill(o, o + n, Dual(ins.imm[0])); break;
-      case Op::Length:
-        if (ins.arity == 2)
-          for (std::size_t i = 0; i < n; ++i) o[i] = semantics::length(a[i], b[i]);
-        else
-          for (std::size_t i = 0; i < n; ++i) o[i] = semantics::length(a[i], b[i], c[i]);
-        break;
-      case Op::Select:
-        for (std::size_t i = 0; i < n; ++i) o[i] = semantics::select(a[i], b[i], c[i]);
-        break;
-      case Op::Neg: unary_lanes<Op::Neg>(a, o, n); break;
-      case Op::Abs: unary_lanes<Op::Abs>(a, o, n); break;
-      case Op::Sqrt: unary_lanes<Op::Sqrt>(a, o, n); break;
-      case Op::Square: unary_lanes<Op::Square>(a, o, n); break;
-      case Op::Add: binary_lanes<Op::Add>(a, b, o, n); break;
-      case Op::Sub: binary_lanes<Op::Sub>(a, b, o, n); break;
-      case Op::Mul: binary_lanes<Op::Mul>(a, b, o, n); break;
-      case Op::Div: binary_lanes<Op::Div>(a, b, o, n); break;
-      case Op::Min: binary_lanes<Op::Min>(a, b, o, n); break;
-      case Op::Max: binary_lanes<Op::Max>(a, b, o, n); break;
-      default:  // the rest, rarer and dearer, through the point evaluator's switch
-        for (std::size_t i = 0; i < n; ++i) o[i] = apply(ins, a[i], b[i], c[i]);
-        break;
-    }
-  }
+  for (const Instr& ins : tape_.code)  // the output may alias an operand: lanes are independent
+    run_lanes(ins, reg(ins.in[0]), reg(ins.in[1]), reg(ins.in[2]), reg(ins.out), n);
   std::copy(reg(tape_.result), reg(tape_.result) + n, out);
 }
 
@@ -245,74 +268,8 @@ void BatchEvaluator::run_batch(const float* x, const float* y, const float* z, f
   std::memcpy(reg(1), y, n * sizeof(float));
   std::memcpy(reg(2), z, n * sizeof(float));
   // One switch per instruction, then a tight loop over the lanes that the compiler vectorizes.
-  for (const Instr& ins : tape_.code) {
-    float* o = reg(ins.out);  // may alias an operand: lanes are independent
-    const float* a = reg(ins.in[0]);
-    const float* b = reg(ins.in[1]);
-    const float* c = reg(ins.in[2]);
-    switch (ins.op) {
-      case Op::Const: std::fill(o, o + n, static_cast<float>(ins.imm[0])); break;
-      case Op::Neg:
-        for (std::size_t i = 0; i < n; ++i) o[i] = -a[i];
-        break;
-      case Op::Abs:
-        for (std::size_t i = 0; i < n; ++i) o[i] = std::abs(a[i]);
-        break;
-      case Op::Sqrt:
-        for (std::size_t i = 0; i < n; ++i) o[i] = std::sqrt(a[i]);
-        break;
-      case Op::Square:
-        for (std::size_t i = 0; i < n; ++i) o[i] = a[i] * a[i];
-        break;
-      case Op::Add:
-        for (std::size_t i = 0; i < n; ++i) o[i] = a[i] + b[i];
-        break;
-      case Op::Sub:
-        for (std::size_t i = 0; i < n; ++i) o[i] = a[i] - b[i];
-        break;
-      case Op::Mul:
-        for (std::size_t i = 0; i < n; ++i) o[i] = a[i] * b[i];
-        break;
-      case Op::Div:
-        for (std::size_t i = 0; i < n; ++i) o[i] = a[i] / b[i];
-        break;
-      case Op::Min:
-        for (std::size_t i = 0; i < n; ++i) o[i] = semantics::min(a[i], b[i]);
-        break;
-      case Op::Max:
-        for (std::size_t i = 0; i < n; ++i) o[i] = semantics::max(a[i], b[i]);
-        break;
-      case Op::Select:
-        for (std::size_t i = 0; i < n; ++i) o[i] = semantics::select(a[i], b[i], c[i]);
-        break;
-      case Op::Length:
-        if (ins.arity == 2)
-          for (std::size_t i = 0; i < n; ++i) o[i] = semantics::length(a[i], b[i]);
-        else
-          for (std::size_t i = 0; i < n; ++i) o[i] = semantics::length(a[i], b[i], c[i]);
-        break;
-      case Op::Blend:
-        for (std::size_t i = 0; i < n; ++i)
-          o[i] = superelliptic_blend(a[i], b[i], blend_params(ins));
-        break;
-      case Op::BlendUnion:
-        for (std::size_t i = 0; i < n; ++i) o[i] = blended_union(a[i], b[i], blend_params(ins));
-        break;
-      case Op::RoundUnion:
-        for (std::size_t i = 0; i < n; ++i) o[i] = round_union(a[i], b[i], ins.imm[0]);
-        break;
-      case Op::SmoothUnion:
-        for (std::size_t i = 0; i < n; ++i) o[i] = smooth_union(a[i], b[i], ins.imm[0]);
-        break;
-      case Op::Primitive: ins.primitive->values(a, b, c, o, n); break;
-      default:
-        if (semantics::is_unary(ins.op))
-          for (std::size_t i = 0; i < n; ++i) o[i] = semantics::unary(ins.op, a[i]);
-        else
-          for (std::size_t i = 0; i < n; ++i) o[i] = semantics::binary(ins.op, a[i], b[i]);
-        break;
-    }
-  }
+  for (const Instr& ins : tape_.code)  // the output may alias an operand: lanes are independent
+    run_lanes(ins, reg(ins.in[0]), reg(ins.in[1]), reg(ins.in[2]), reg(ins.out), n);
   std::memcpy(out, reg(tape_.result), n * sizeof(float));
 }
 
