@@ -10,6 +10,7 @@
 #include <sstream>
 #include <thread>
 
+#include "asperity/eval/lipschitz.h"
 #include "asperity/image/compare.h"
 #include "asperity/util/files.h"
 #include "asperity/util/process.h"
@@ -254,6 +255,22 @@ HarnessResult run_harness(const HarnessOptions& o) {
     for (const auto& [name, value] : instance.point)
       settings.child_options.insert(settings.child_options.end(),
                                     {"--set", name + "=" + exact_number_text(value)});
+    // Nyquist: a voxel wider than half the finest wavelength aliases the detail, and the
+    // Blender columns would measure that more than the renderer.
+    const bool blender =
+        std::find(o.renderers.begin(), o.renderers.end(), Renderer::Blender) != o.renderers.end() ||
+        std::find(o.renderers.begin(), o.renderers.end(), Renderer::BlenderMesh) !=
+            o.renderers.end();
+    if (const double voxel = blender_voxel(scene, settings),
+        wavelength = detail_wavelength(*scene.surface, scene.bounds);
+        blender && voxel > wavelength / 2) {
+      const Vec3 size = scene.bounds.size();
+      std::fprintf(stderr,
+                   "harness: warning: %s: Blender's voxel %.4g cannot resolve the finest detail "
+                   "(wavelength %.4g); [harness] voxel_divisions = %d or more would\n",
+                   instance.id.c_str(), voxel, wavelength,
+                   int(std::ceil(2 * std::max({size.x, size.y, size.z}) / wavelength)));
+    }
     const std::size_t first = result.jobs.size();
     for (Job& j : plan_jobs(scene, instance.id, read_text(scene.path), o.output, o.renderers,
                             o.modes, settings, result.versions)) {

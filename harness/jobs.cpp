@@ -146,6 +146,12 @@ Versions detect_versions() {
   return v;
 }
 
+double blender_voxel(const Scene& scene, const JobSettings& s) {
+  const Vec3 size = scene.bounds.size();
+  return std::max({size.x, size.y, size.z}) /
+         (scene.harness.voxel_divisions ? scene.harness.voxel_divisions : s.voxel_divisions);
+}
+
 std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id,
                            const std::string& scene_text, const std::string& report_dir,
                            const std::vector<Renderer>& renderers, const std::vector<Mode>& modes,
@@ -157,10 +163,7 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id,
   const int height =
       aspect >= 1 ? std::max(1, int(std::lround(s.longest_side / aspect))) : s.longest_side;
   const std::string size_w = std::to_string(width), size_h = std::to_string(height);
-  const double side =
-      std::max({scene.bounds.size().x, scene.bounds.size().y, scene.bounds.size().z});
-  const double voxel =
-      side / (scene.harness.voxel_divisions ? scene.harness.voxel_divisions : s.voxel_divisions);
+  const double voxel = blender_voxel(scene, s);
   const int pov_samples = scene.harness.pov_samples ? scene.harness.pov_samples : s.pov_samples;
   const int media_samples =
       scene.harness.media_samples ? scene.harness.media_samples : s.media_samples;

@@ -91,6 +91,10 @@ Versions detect_versions();
 
 // The jobs for one scene, in the order they should start (slowest first); `after` and
 // `image_from` indices count from the first of them.
+// Blender's voxel (and the mesh's cell) for the scene: its bounds' longest side over its own
+// [harness] voxel_divisions, or the settings'.
+double blender_voxel(const Scene& scene, const JobSettings& s);
+
 std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id,
                            const std::string& scene_text, const std::string& report_dir,
                            const std::vector<Renderer>& renderers, const std::vector<Mode>& modes,
