@@ -140,12 +140,11 @@ int export_mesh_cmd(const ExportArgs& a) {
   o.cell = a.cell > 0        ? a.cell
            : a.max_error > 0 ? a.max_error / kMeshReachInCells
                              : default_mesh_cell(surface, scene.bounds);
-  // Nyquist: a cell wider than half the finest wavelength aliases the detail.
-  if (const double wavelength = detail_wavelength(surface, scene.bounds); o.cell > wavelength / 2)
+  if (const double step = resolving_step(surface, scene.bounds); o.cell > step)
     std::fprintf(stderr,
                  "mesh: warning: cell %.4g cannot resolve the field's finest detail (wavelength "
                  "%.4g); --cell %.4g or less would\n",
-                 o.cell, wavelength, wavelength / 2);
+                 o.cell, 2 * step, step);
   ExportArgs shifted = a;
   shifted.voxel = o.cell;  // --fault half-voxel: half a cell
   const Field f = with_voxel_fault(scene, field_name, shifted).fields.at(field_name);

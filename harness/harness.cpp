@@ -171,15 +171,16 @@ std::optional<Mode> mode_of_metric(const std::string& metric) {
   return std::nullopt;
 }
 
+bool asked(const HarnessOptions& o, Renderer r) {
+  return std::find(o.renderers.begin(), o.renderers.end(), r) != o.renderers.end();
+}
+
 void check_expectations(SceneResult& s, const Scene& scene, const HarnessOptions& o) {
-  auto asked = [&](Renderer r) {
-    return std::find(o.renderers.begin(), o.renderers.end(), r) != o.renderers.end();
-  };
   for (const Expectation& e : scene.expectations) {
     ExpectationResult r;
     r.expectation = e;
     const std::optional<Mode> mode = mode_of_metric(e.metric);
-    if (!asked(Renderer::Asperity) || !asked(parse_renderer(e.renderer)) ||
+    if (!asked(o, Renderer::Asperity) || !asked(o, parse_renderer(e.renderer)) ||
         (mode && std::find(o.modes.begin(), o.modes.end(), *mode) == o.modes.end())) {
       r.skipped = r.holds = true;
       s.expectations.push_back(r);
@@ -193,7 +194,7 @@ void check_expectations(SceneResult& s, const Scene& scene, const HarnessOptions
     s.expectations.push_back(r);
   }
   // Every scene, whatever it expects: asperity's image shows something.
-  if (asked(Renderer::Asperity)) {
+  if (asked(o, Renderer::Asperity)) {
     ExpectationResult r;
     r.expectation = {"asperity", "covered_percent", ">", 0,
                      s.path + " (every scene: asperity's image must cover some pixels)"};
@@ -255,21 +256,19 @@ HarnessResult run_harness(const HarnessOptions& o) {
     for (const auto& [name, value] : instance.point)
       settings.child_options.insert(settings.child_options.end(),
                                     {"--set", name + "=" + exact_number_text(value)});
-    // Nyquist: a voxel wider than half the finest wavelength aliases the detail, and the
-    // Blender columns would measure that more than the renderer.
-    const bool blender =
-        std::find(o.renderers.begin(), o.renderers.end(), Renderer::Blender) != o.renderers.end() ||
-        std::find(o.renderers.begin(), o.renderers.end(), Renderer::BlenderMesh) !=
-            o.renderers.end();
-    if (const double voxel = blender_voxel(scene, settings),
-        wavelength = detail_wavelength(*scene.surface, scene.bounds);
-        blender && voxel > wavelength / 2) {
-      const Vec3 size = scene.bounds.size();
-      std::fprintf(stderr,
-                   "harness: warning: %s: Blender's voxel %.4g cannot resolve the finest detail "
-                   "(wavelength %.4g); [harness] voxel_divisions = %d or more would\n",
-                   instance.id.c_str(), voxel, wavelength,
-                   int(std::ceil(2 * std::max({size.x, size.y, size.z}) / wavelength)));
+    // A voxel that aliases the detail: the Blender columns would measure that more than the
+    // renderer.
+    if (asked(o, Renderer::Blender) || asked(o, Renderer::BlenderMesh)) {
+      const double voxel = blender_voxel(scene, settings),
+                   step = resolving_step(*scene.surface, scene.bounds);
+      if (voxel > step) {
+        const Vec3 size = scene.bounds.size();
+        std::fprintf(stderr,
+                     "harness: warning: %s: Blender's voxel %.4g cannot resolve the finest detail "
+                     "(wavelength %.4g); [harness] voxel_divisions = %d or more would\n",
+                     instance.id.c_str(), voxel, 2 * step,
+                     int(std::ceil(std::max({size.x, size.y, size.z}) / step)));
+      }
     }
     const std::size_t first = result.jobs.size();
     for (Job& j : plan_jobs(scene, instance.id, read_text(scene.path), o.output, o.renderers,

@@ -229,4 +229,8 @@ double detail_wavelength(const Field& f, const Box& domain) {
   return shortest;
 }
 
+double resolving_step(const Field& f, const Box& domain) {
+  return detail_wavelength(f, domain) / 2;
+}
+
 }  // namespace asperity

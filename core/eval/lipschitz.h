@@ -31,6 +31,9 @@ double lipschitz_bound(const Tape& ssa, const Box& domain);
 // by the Lipschitz bound of its coordinate map (an fBm octave at frequency 24: 1/24), the
 // least of them; ∞ when no primitive has a scale. A lower bound: detail may be coarser.
 double detail_wavelength(const Field& f, const Box& domain);
+// The widest sampling step (a mesh cell, a voxel) that resolves that detail: half its
+// wavelength (the sampling theorem); wider steps alias it. ∞ when f has no scale.
+double resolving_step(const Field& f, const Box& domain);
 
 // The blend's rule, a proof rather than a search. With u = g_A, v = g_B, s = u + v,
 // t = v/s, c(t) = ‖(1 − t, t)‖_p, N = ‖(u, v)‖_p = s·c and R = (r_A·u + r_B·v)/s:

@@ -146,9 +146,7 @@ class SurfaceCells {
   // f(q, cell) for every cell, in parallel.
   template <class F>
   void parallel_for_each(F&& f) {
-    tbb::parallel_for(
-        tbb::blocked_range<std::size_t>(0, size()),
-        [&](const tbb::blocked_range<std::size_t>& r) { for_each(r.begin(), r.end(), f); });
+    parallel_for_ranges([&](std::size_t begin, std::size_t end) { for_each(begin, end, f); });
   }
 
  private:
@@ -216,7 +214,7 @@ struct BrickScratch {
   std::vector<Dual> duals;
 };
 
-// The unit gradients at w.points (into w.duals' values and gradients), in one batch.
+// The values and gradients at w.points, into w.duals, in one batch.
 void batch_gradients(Evaluators& e, BrickScratch& w) {
   w.duals.resize(w.points.size());
   e.batch.gradients(w.points.data(), w.duals.data(), w.points.size());
