@@ -286,8 +286,10 @@ struct LastBall {
   Ball ball;
 };
 
-// The search's per-thread scratch, in one thread-local object: each thread-local variable
-// of a shared library costs a lookup (__tls_get_addr) wherever it is used.
+// The search's per-thread scratch, in one small thread-local object. In the static TLS block
+// (initial-exec): a shared library's default model pays a __tls_get_addr call on every
+// access, measured at ~8 % of a fractal render; the object is small enough for the surplus
+// glibc keeps for libraries loaded later (the Python module).
 struct Pending {
   double lower;
   std::uint32_t parent;  // index in `formed` of the parent (its map is formed)
@@ -302,7 +304,7 @@ struct SearchScratch {
   LastBall last;
 };
 SearchScratch& search_scratch() {
-  thread_local SearchScratch scratch;
+  [[gnu::tls_model("initial-exec")]] thread_local SearchScratch scratch;
   return scratch;
 }
 
@@ -353,10 +355,15 @@ DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth
   const double tolerance = 1e-10 * s.rounding_scale();  // ≫ an estimate's rounding
   const auto nearer = [&](double lower) { return lower - tolerance < best.value; };
   // Pushes the pending cells in `children` so that the nearest is entered first.
+  // A cell has few children that survive (insertion sort beats std::sort on them).
   const auto push_nearest_last = [&] {
-    std::sort(children.begin(), children.end(),
-              [](const Pending& a, const Pending& b) { return a.lower > b.lower; });
-    stack.insert(stack.end(), children.begin(), children.end());
+    const std::size_t base = stack.size();
+    for (const Pending& c : children) {
+      stack.push_back(c);
+      std::size_t k = stack.size() - 1;
+      for (; k > base && stack[k - 1].lower < c.lower; --k) stack[k] = stack[k - 1];
+      stack[k] = c;
+    }
   };
   children.clear();
   if (seeds) {
