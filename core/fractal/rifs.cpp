@@ -1,7 +1,9 @@
 #include "asperity/fractal/rifs.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -297,11 +299,21 @@ struct Pending {
   double radius;
   int level;
 };
+// Which way this thread answers a system's batches (ifs_distances), in groups or point by
+// point: the values are the same either way, the cost is not (groups share the cells of
+// points near one another, which pays where the balls overlap, as the leaf's do, and not
+// where they barely touch, as the sponge's). Each way's recent cost per point, timed.
+struct BatchClock {
+  std::uint64_t system = 0;              // Rifs::id(), 0: unused
+  double seconds_per_point[2] = {0, 0};  // [grouped, single]; 0: not yet tried
+  unsigned calls = 0;
+};
 struct SearchScratch {
   std::vector<HierarchyCell> formed;
   std::vector<Pending> stack, children;
   std::vector<double> distances2;
   LastBall last;
+  std::array<BatchClock, 4> clocks;
 };
 SearchScratch& search_scratch() {
   [[gnu::tls_model("initial-exec")]] thread_local SearchScratch scratch;
@@ -422,6 +434,223 @@ DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth
   }
   if (std::isfinite(best.value)) last = {s.id(), epsilon, max_depth, best.ball};
   return best;
+}
+
+namespace {
+
+// A group of points searched together (ifs_distances): their coordinates, best values and
+// balls side by side, padded to kGroup lanes (copies of a real point) so that every loop
+// over them has a fixed length the compiler vectorizes.
+constexpr std::size_t kGroup = 8;
+// GCC's vector extension: element-wise arithmetic on all lanes at once, in AVX-512, AVX2 or
+// SSE registers as the clone's target allows (each lane rounds as the scalar code does).
+using Lanes = double __attribute__((vector_size(kGroup * sizeof(double))));
+using LaneMask = long __attribute__((vector_size(kGroup * sizeof(long))));
+struct Group {
+  Lanes x, y, z;
+  Lanes best;
+  Lanes cx, cy, cz, r;  // each point's ball
+};
+
+// Whether some point of the group may have a frontier ball under the cell whose ball is
+// (c, radius), nearer than its best: the scalar search's test ‖x − c‖ − r < best + tolerance
+// on squares, for every point at once; `d2` gets the squared distances.
+inline bool may_hold_nearer(const Group& g, Vec3 c, double radius, double tolerance, Lanes& d2) {
+  const Lanes dx = g.x - c.x, dy = g.y - c.y, dz = g.z - c.z;
+  d2 = dx * dx + dy * dy + dz * dz;
+  const Lanes reach = g.best + tolerance + radius;
+  const LaneMask pass = (reach > 0) & (d2 <= reach * reach * (1 + 1e-12));
+  long any = 0;
+  for (std::size_t k = 0; k < kGroup; ++k) any |= pass[k];
+  return any != 0;
+}
+
+inline double least(const Lanes& v) {
+  double m = v[0];
+  for (std::size_t k = 1; k < kGroup; ++k) m = std::min(m, v[k]);
+  return m;
+}
+
+// A frontier ball's distance for every point, kept where it is nearer: the scalar search's
+// very expression, so each point's minimum has the same bits.
+inline void take_nearer(Group& g, Vec3 c, double radius) {
+  const Lanes dx = g.x - c.x, dy = g.y - c.y, dz = g.z - c.z;
+  const Lanes d2 = dx * dx + dy * dy + dz * dz;
+  Lanes v;
+  for (std::size_t k = 0; k < kGroup; ++k) v[k] = std::sqrt(d2[k]);
+  v -= radius;
+  const LaneMask nearer = v < g.best;
+  g.best = nearer ? v : g.best;
+  g.cx = nearer ? Lanes{} + c.x : g.cx, g.cy = nearer ? Lanes{} + c.y : g.cy;
+  g.cz = nearer ? Lanes{} + c.z : g.cz, g.r = nearer ? Lanes{} + radius : g.r;
+}
+
+struct GroupPending {
+  Vec3 centre;  // the cell's centre as its parent estimated it (its bound's centre)
+  double radius, order;
+  std::uint32_t parent;
+  int map, level;
+};
+struct GroupScratch {
+  std::vector<HierarchyCell> formed;
+  std::vector<GroupPending> stack, children;
+};
+
+// One group's search: the scalar search's cells and bounds, a cell opened when it may hold
+// a nearer ball for any of the points; each point's minimum is the full search's. Compiled
+// per instruction set with the lane helpers inlined into it.
+ASPERITY_MULTIVERSION
+long search_group(const Rifs& s, Group& g, double epsilon, int max_depth,
+                  const DistanceSeeds* seeds, GroupScratch& scratch) {
+  std::vector<HierarchyCell>& formed = scratch.formed;
+  std::vector<GroupPending>&stack = scratch.stack, &children = scratch.children;
+  formed.clear(), stack.clear(), children.clear();
+  const Ball& B = s.bound();
+  const double tolerance = 1e-10 * s.rounding_scale();
+  const double leaf_radius = 0.5 * epsilon;
+  const long limit = fractal_cost_limits().distance_cells * long(kGroup);
+  long visited = 0;
+  const auto push_nearest_last = [&] {
+    const std::size_t base = stack.size();
+    for (const GroupPending& c : children) {
+      stack.push_back(c);
+      std::size_t k = stack.size() - 1;
+      for (; k > base && stack[k - 1].order < c.order; --k) stack[k] = stack[k - 1];
+      stack[k] = c;
+    }
+  };
+  const auto start_from = [&](const HierarchyCell& c) {
+    formed.push_back(c);
+    children.push_back(
+        {c.w.apply(B.center), c.radius, 0, std::uint32_t(formed.size() - 1), -1, c.level});
+  };
+  if (seeds) {
+    double worst = g.best[0];
+    for (std::size_t k = 1; k < kGroup; ++k) worst = std::max(worst, g.best[k]);
+    for (std::size_t k = 0; k < seeds->cells.size() && seeds->box_lower[k] - tolerance < worst; ++k)
+      start_from(seeds->cells[k]);
+  } else {
+    for (const HierarchyCell& c : s.root_cells()) start_from(c);
+  }
+  Lanes d2;
+  for (GroupPending& c : children) {
+    may_hold_nearer(g, c.centre, c.radius, tolerance, d2);
+    c.order = std::sqrt(least(d2)) - c.radius;
+  }
+  push_nearest_last();
+  while (!stack.empty()) {
+    const GroupPending p = stack.back();
+    stack.pop_back();
+    if (!may_hold_nearer(g, p.centre, p.radius, tolerance, d2)) continue;
+    if (++visited > limit)
+      throw FractalCostError(
+          "ifs_distance: more than " + std::to_string(fractal_cost_limits().distance_cells) +
+          " cells for one evaluation (raise epsilon, lower max_depth, or raise --fractal-cells)");
+    std::uint32_t index = p.parent;
+    if (p.map >= 0) {
+      formed.push_back({compose(formed[p.parent].w, s.map(p.map)), p.radius, p.map, p.level});
+      index = std::uint32_t(formed.size() - 1);
+    }
+    const HierarchyCell& c = formed[index];
+    if (c.radius <= leaf_radius || c.level >= max_depth) {
+      take_nearer(g, c.w.apply(B.center), c.radius);
+      continue;
+    }
+    children.clear();
+    const Rifs::Children& kids = s.children(c.last);
+    const auto& m = c.w.m.m;
+    for (std::size_t k = 0; k < kids.map.size(); ++k) {
+      const Vec3 centre{m[0] * kids.cx[k] + m[1] * kids.cy[k] + m[2] * kids.cz[k] + c.w.t.x,
+                        m[3] * kids.cx[k] + m[4] * kids.cy[k] + m[5] * kids.cz[k] + c.w.t.y,
+                        m[6] * kids.cx[k] + m[7] * kids.cy[k] + m[8] * kids.cz[k] + c.w.t.z};
+      const double radius = c.radius * kids.contraction[k];
+      if (!may_hold_nearer(g, centre, radius, tolerance, d2)) continue;
+      children.push_back(
+          {centre, radius, std::sqrt(least(d2)) - radius, index, kids.map[k], c.level + 1});
+    }
+    push_nearest_last();
+  }
+  return visited;
+}
+
+}  // namespace
+
+namespace {
+
+long search_grouped(const Rifs& s, const double* x, const double* y, const double* z, std::size_t n,
+                    double epsilon, int max_depth, const DistanceSeeds* seeds, double* values,
+                    Ball* balls, SearchScratch& single) {
+  [[gnu::tls_model("initial-exec")]] thread_local GroupScratch scratch;  // see SearchScratch
+  long visited = 0;
+  Group g;
+  for (std::size_t first = 0; first < n; first += kGroup) {
+    const std::size_t count = std::min(kGroup, n - first);
+    for (std::size_t k = 0; k < kGroup; ++k) {
+      const std::size_t i = first + std::min(k, count - 1);  // pad with the last point
+      g.x[k] = x[i], g.y[k] = y[i], g.z[k] = z[i];
+      g.best[k] = std::numeric_limits<double>::infinity();
+    }
+    // Warm starts as the scalar search takes them: each point from the nearer of the
+    // seeds' ball and this thread's last one.
+    for (std::size_t k = 0; k < kGroup; ++k) {
+      const Vec3 p{g.x[k], g.y[k], g.z[k]};
+      if (const Ball* start = warm_start(s, p, epsilon, max_depth, seeds, single.last)) {
+        g.best[k] = length(p - start->center) - start->radius;
+        g.cx[k] = start->center.x, g.cy[k] = start->center.y, g.cz[k] = start->center.z;
+        g.r[k] = start->radius;
+      }
+    }
+    visited += search_group(s, g, epsilon, max_depth, seeds, scratch);
+    for (std::size_t k = 0; k < count; ++k) {
+      values[first + k] = g.best[k];
+      if (balls) balls[first + k] = {{g.cx[k], g.cy[k], g.cz[k]}, g.r[k]};
+    }
+    const std::size_t k = count - 1;
+    if (std::isfinite(g.best[k]))
+      single.last = {s.id(), epsilon, max_depth, {{g.cx[k], g.cy[k], g.cz[k]}, g.r[k]}};
+  }
+  return visited;
+}
+
+BatchClock& batch_clock(SearchScratch& scratch, std::uint64_t system) {
+  for (BatchClock& c : scratch.clocks)
+    if (c.system == system) return c;
+  // A system not seen lately takes the least used slot.
+  BatchClock* slot = &scratch.clocks[0];
+  for (BatchClock& c : scratch.clocks)
+    if (c.calls < slot->calls) slot = &c;
+  *slot = {system};
+  return *slot;
+}
+
+}  // namespace
+
+long ifs_distances(const Rifs& s, const double* x, const double* y, const double* z, std::size_t n,
+                   double epsilon, int max_depth, const DistanceSeeds* seeds, double* values,
+                   Ball* balls) {
+  if (n == 0) return 0;
+  SearchScratch& scratch = search_scratch();
+  BatchClock& clock = batch_clock(scratch, s.id());
+  // The way that has cost less lately; the other now and then, as the points move on.
+  const double* cost = clock.seconds_per_point;
+  int way = cost[0] == 0 ? 0 : cost[1] == 0 ? 1 : cost[0] <= cost[1] ? 0 : 1;
+  if (++clock.calls % 128 == 0) way = 1 - way;
+  const auto start = std::chrono::steady_clock::now();
+  long visited = 0;
+  if (way == 0) {
+    visited = search_grouped(s, x, y, z, n, epsilon, max_depth, seeds, values, balls, scratch);
+  } else {
+    for (std::size_t i = 0; i < n; ++i) {
+      const DistanceResult d = ifs_distance(s, {x[i], y[i], z[i]}, epsilon, max_depth, seeds);
+      values[i] = d.value;
+      if (balls) balls[i] = d.ball;
+      visited += d.visited;
+    }
+  }
+  const double per_point =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / double(n);
+  clock.seconds_per_point[way] = cost[way] == 0 ? per_point : 0.75 * cost[way] + 0.25 * per_point;
+  return visited;
 }
 
 std::shared_ptr<const EscapeCuts> escape_cuts(const Rifs& s, const Box& box, int depth) {

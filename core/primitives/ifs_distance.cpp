@@ -26,6 +26,19 @@ class IfsDistance final : public Primitive {
 
   double value(Vec3 p) const override { return search(p).value; }
 
+  // A batch searches its points in groups (ifs_distances): the same values, fewer cells.
+  void values(const float* x, const float* y, const float* z, float* out,
+              std::size_t n) const override {
+    for (std::size_t first = 0; first < n; first += kChunk) {
+      const std::size_t count = std::min(kChunk, n - first);
+      double px[kChunk], py[kChunk], pz[kChunk], v[kChunk];
+      for (std::size_t k = 0; k < count; ++k)
+        px[k] = x[first + k], py[k] = y[first + k], pz[k] = z[first + k];
+      ifs_distances(system_, px, py, pz, count, epsilon_, max_depth_, seeds_.get(), v);
+      for (std::size_t k = 0; k < count; ++k) out[first + k] = static_cast<float>(v[k]);
+    }
+  }
+
   // The search runs on values; the distance to the winning ball is then taken on duals.
   Dual gradient(const Dual& x, const Dual& y, const Dual& z) const override {
     const DistanceResult d = search({x.v, y.v, z.v});
@@ -62,6 +75,8 @@ class IfsDistance final : public Primitive {
   const DistanceSeeds* seeds() const { return seeds_.get(); }
 
  private:
+  static constexpr std::size_t kChunk = 64;
+
   DistanceResult search(Vec3 p) const {
     return ifs_distance(system_, p, epsilon_, max_depth_, seeds_.get());
   }

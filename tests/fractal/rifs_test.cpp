@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
 
 #include "asperity/eval/evaluator.h"
@@ -102,6 +103,57 @@ TEST(Rifs, ChaosGamePointsEscapeAtTheCapAndLieWithinEpsilon) {
     }
     EXPECT_EQ(off, 0) << name << ": chaos-game points below the depth cap";
   }
+}
+
+// A batch of points searched together (in groups, or point by point, whichever this thread
+// has found cheaper: a new system's first batch goes in groups, its second point by point)
+// gets each point's own value and ball, bit for bit, on every bundled system with a
+// distance: clustered points (a packet's), scattered ones, with and without a box's seeds,
+// batches that fill a group, fall short of one and spill into the next.
+TEST(Rifs, BatchDistancesAreEachPointsOwnBitForBit) {
+  const auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v); };
+  struct Case {
+    const char *scene, *system;
+    double epsilon;  // the scene's
+  };
+  const Case cases[] = {
+      {"menger-sponge", "sponge", 0.006},    {"sierpinski-tetrahedron", "tetrahedron", 0.005},
+      {"figure4-leaf-stem", "leaf", 0.008},  {"figure4-leaf-stem", "stem", 0.008},
+      {"rifs-two-components", "pair", 0.01},  // a digraph
+      {"figure2-gasket", "gasket", 0.01}};
+  test::Random rng(31);
+  long points = 0;
+  for (const Case& c : cases) {
+    const std::shared_ptr<const Rifs> system = system_of(c.scene, c.system);
+    const Rifs& s = *system;
+    const double eps = c.epsilon;
+    const Ball& b = s.bound();
+    for (int trial = 0; trial < 24; ++trial) {
+      const std::size_t n = std::size_t(std::vector{1, 7, 8, 9, 16, 37, 64}[trial % 7]);
+      const bool clustered = trial % 2 == 0, seeded = trial % 3 == 0;
+      const Vec3 on = s.chaos_game(1, 500 + trial)[0];
+      const double spread = clustered ? 0.02 * b.radius : 1.5 * b.radius;
+      const Vec3 centre = clustered ? on : b.center, half{spread, spread, spread};
+      const Box box{centre - half, centre + half};
+      const auto seeds = seeded ? distance_seeds(s, box, eps, 40) : nullptr;
+      std::vector<double> x(n), y(n), z(n), v(n);
+      std::vector<Ball> balls(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        const Vec3 p = rng.in_box(box);
+        x[i] = p.x, y[i] = p.y, z[i] = p.z;
+      }
+      ifs_distances(s, x.data(), y.data(), z.data(), n, eps, 40, seeds.get(), v.data(),
+                    balls.data());
+      for (std::size_t i = 0; i < n; ++i, ++points) {
+        const DistanceResult d = ifs_distance(s, {x[i], y[i], z[i]}, eps, 40, seeds.get());
+        ASSERT_EQ(bits(v[i]), bits(d.value)) << s.name() << " trial " << trial << " point " << i
+                                             << ": " << v[i] << " vs " << d.value;
+        ASSERT_EQ(bits(balls[i].radius), bits(d.ball.radius)) << s.name() << " " << trial;
+        ASSERT_EQ(bits(balls[i].center.x), bits(d.ball.center.x)) << s.name() << " " << trial;
+      }
+    }
+  }
+  EXPECT_GT(points, 2000);  // 2652: the loops above ran
 }
 
 TEST(Rifs, DistanceToKnownAttractorsWithinEpsilon) {
