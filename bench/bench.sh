@@ -22,7 +22,8 @@
 # 256, 64 samples) — with each one's time and its colour PSNR against asperity's.
 # With -m: MODELS is a folder holding prospero.vm and bear.vm (mkeeter/fidget's models/, not
 # bundled), each read through import_vm: its load (asperity info, which also bounds it), a
-# 1024² plot of Prospero's z = 0 slice, and the bear head at N² with the segment tracer (its
+# 1024² plot of Prospero's z = 0 slice and its sign image (whole processes, and in process
+# from eval_bench), and the bear head at N² with the segment tracer (its
 # field divides by a plane through the bounds, 0.1/x: no global Lipschitz bound, so it is
 # traced on local bounds) and the march tracer, each with region pruning and without.
 set -euo pipefail
@@ -36,7 +37,7 @@ while [ $# -gt 0 ]; do
     -m) models=$(cd "$2" && pwd); shift 2 ;;
     -o) keep=$2; shift 2 ;;
     -P) no_pov=1; shift ;;
-    -h|--help) sed -n '2,29p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,30p' "$0"; exit 0 ;;
     *) break ;;
   esac
 done
@@ -104,6 +105,24 @@ SCENE
     if [ $m = prospero ]; then
       median3 "$m-plot" "$asp" plot "$work/$m.toml" --size 1024 1024 -o "$work/$m.png"
       row "$m.vm" "1024² plot of z = 0 (median of 3)" "$wall" "$cpu" "-" "-" "-"
+      median3 "$m-sign" "$asp" plot "$work/$m.toml" --sign --size 1024 1024 -o "$work/$m-sign.png"
+      row "$m.vm" "1024² sign image, plot --sign (median of 3)" "$wall" "$cpu" "-" "-" "-"
+      # In process, without start-up and image writing: the challenge's own measure.
+      bench=$(dirname "$asp")/../bench/eval_bench
+      if [ -x "$bench" ]; then
+        ASPERITY_MODELS=$models "$bench" --benchmark_filter=Prospero --benchmark_repetitions=3 \
+          --benchmark_report_aggregates_only=true --benchmark_format=json 2>/dev/null >"$work/prospero.json"
+        for b in BM_ProsperoLoad BM_ProsperoSign/1024/real_time; do
+          ms=$(python3 -c 'import json, sys
+for r in json.load(open(sys.argv[1]))["benchmarks"]:
+    if r["name"] == sys.argv[2] + "_median": print("%.1f" % r["real_time"])' "$work/prospero.json" "$b")
+          case $b in
+            BM_ProsperoLoad) what="read through import_vm and compiled, in process" ;;
+            *) what="1024² sign image, in process on every core (lattice_inside)" ;;
+          esac
+          row "$m.vm" "$what (eval_bench, median of 3)" "$ms ms" "-" "-" "-" "-"
+        done
+      fi
     else
       for t in segment march; do
         for pruning in "" --no-pruning; do

@@ -1,18 +1,22 @@
 // Evaluation throughput: the exact (double, one point at a time) evaluator next to the
 // batch (float, structure of arrays, SIMD) evaluator, for noise and 4- and 8-octave fBm,
-// and the batch noise kernel alone.
+// the batch noise kernel alone, and Fidget's Prospero model (load, sign image).
 // Single-threaded, so items/s are points per second per core.
 //   build/bench/eval_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
+#include <fstream>
 #include <random>
 
 #include "asperity/eval/evaluator.h"
 #include "asperity/eval/points.h"
+#include "asperity/eval/prune.h"
 #include "asperity/field/shapes.h"
 #include "asperity/noise/fbm.h"
 #include "asperity/noise/noise_batch.h"
 #include "asperity/scene/scene.h"
+#include "asperity/scene/vm_import.h"
 
 namespace {
 
@@ -124,6 +128,51 @@ void BM_MillionPoints(benchmark::State& state) {
                                        : "exact_values, all cores");
 }
 
+// Fidget's models (mkeeter/fidget's models/, not bundled): the folder named by
+// ASPERITY_MODELS holds prospero.vm. Skipped without it.
+std::string model_path(const char* name) {
+  const char* dir = std::getenv("ASPERITY_MODELS");
+  return dir ? std::string(dir) + "/" + name : std::string();
+}
+
+// Prospero through import_vm's parser: the 7 866 lines read into a field and compiled to
+// the SSA tape that the sign image prunes.
+void BM_ProsperoLoad(benchmark::State& state) {
+  const std::string path = model_path("prospero.vm");
+  if (path.empty() || !std::ifstream(path)) {
+    state.SkipWithError("set ASPERITY_MODELS to a folder holding prospero.vm");
+    return;
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(compile_ssa(read_vm_file(path)).code.size());
+}
+
+// The Prospero challenge's output: the sign of the model at 1024² pixel centres over
+// [-1, 1]² (z = 0), on every core: lattice_inside, interval culling and exact values.
+void BM_ProsperoSign(benchmark::State& state) {
+  const std::string path = model_path("prospero.vm");
+  if (path.empty() || !std::ifstream(path)) {
+    state.SkipWithError("set ASPERITY_MODELS to a folder holding prospero.vm");
+    return;
+  }
+  const Tape ssa = compile_ssa(read_vm_file(path));
+  const int n = int(state.range(0));
+  Lattice lattice;
+  for (int i = 0; i < n; ++i) {
+    lattice.axes[0].push_back(-1 + (i + 0.5) * 2 / n);
+    lattice.axes[1].push_back(1 - (i + 0.5) * 2 / n);
+  }
+  lattice.axes[2] = {0};
+  std::vector<std::uint8_t> inside(lattice.size());
+  PruneStats stats;
+  for (auto _ : state) {
+    lattice_inside(ssa, lattice, inside.data(), &stats);
+    benchmark::ClobberMemory();
+  }
+  state.counters["evaluated"] = double(stats.points) / double(lattice.size());
+}
+
+BENCHMARK(BM_ProsperoLoad)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ProsperoSign)->Arg(1024)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_NoiseKernel)->DenseRange(0, 2);
 BENCHMARK(BM_MillionPoints)->DenseRange(0, 2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Exact)->DenseRange(0, 3);

@@ -1,5 +1,5 @@
 // asperity plot scene.toml [-o out.png]: 2-D slices of fields with contour lines and the zero
-// set (Figure 1), and rays with their sphere-tracing steps (Figure 3).
+// set (Figure 1), rays with their sphere-tracing steps (Figure 3), or only the sign (--sign).
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -12,9 +12,20 @@ namespace asperity::cli {
 
 namespace {
 
-int plot(const std::string& path, std::string out, const std::vector<std::string>& field_names,
-         const std::vector<int>& size, const std::vector<double>& rays,
-         const std::vector<double>& region) {
+struct PlotArgs {
+  std::string scene, out;
+  std::vector<std::string> fields;
+  std::vector<int> size;
+  std::vector<double> rays, region;
+  bool sign = false;
+};
+
+int plot(const PlotArgs& a) {
+  const std::string& path = a.scene;
+  const std::vector<std::string>& field_names = a.fields;
+  const std::vector<int>& size = a.size;
+  const std::vector<double>&rays = a.rays, &region = a.region;
+  std::string out = a.out;
   const Scene scene = load_cli_scene(path);
   PlotSettings settings;
   if (scene.plot)
@@ -30,6 +41,8 @@ int plot(const std::string& path, std::string out, const std::vector<std::string
     settings.min[0] = region[0], settings.min[1] = region[1], settings.max[0] = region[2],
     settings.max[1] = region[3];
   }
+  settings.sign = a.sign;
+  if (a.sign && !rays.empty()) throw UsageError("--ray draws on the contour plot, not on --sign");
   for (std::size_t i = 0; i + 3 < rays.size(); i += 4)
     settings.rays.push_back({rays[i], rays[i + 1], rays[i + 2], rays[i + 3]});
   std::vector<Field> fields;
@@ -44,13 +57,7 @@ int plot(const std::string& path, std::string out, const std::vector<std::string
 }  // namespace
 
 std::vector<Command> add_plot(CLI::App& app) {
-  struct Args {
-    std::string scene, out;
-    std::vector<std::string> fields;
-    std::vector<int> size;
-    std::vector<double> rays, region;
-  };
-  auto a = std::make_shared<Args>();
+  auto a = std::make_shared<PlotArgs>();
   CLI::App* cmd =
       app.add_subcommand("plot", "draw 2-D slices of fields with contour lines and the zero set");
   cmd->add_option("scene", a->scene, "scene file (.toml)")->required();
@@ -66,7 +73,11 @@ std::vector<Command> add_plot(CLI::App& app) {
                   "(plot coordinates; repeatable)")
       ->expected(4)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  return {{cmd, [a] { return plot(a->scene, a->out, a->fields, a->size, a->rays, a->region); }}};
+  cmd->add_flag("--sign", a->sign,
+                "only the sign: white where the field is below 0, black elsewhere (the image of "
+                "the Prospero challenge); regions whose interval bound decides the sign are "
+                "filled without evaluating a point");
+  return {{cmd, [a] { return plot(*a); }}};
 }
 
 }  // namespace asperity::cli

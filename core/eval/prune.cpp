@@ -150,16 +150,25 @@ struct Region {
 
 class LatticeRun {
  public:
-  LatticeRun(const Lattice& lattice, double* out, std::size_t leaf_points)
-      : l_(lattice), out_(out), leaf_points_(std::max<std::size_t>(leaf_points, 1)) {}
+  // Exactly one of `values`, `inside` receives the results.
+  LatticeRun(const Lattice& lattice, double* values, std::uint8_t* inside, std::size_t leaf_points)
+      : l_(lattice),
+        values_(values),
+        inside_(inside),
+        leaf_points_(std::max<std::size_t>(leaf_points, 1)) {}
 
   void run(const Tape& ssa, const Region& r) {
-    Tape pruned = pruners_.local().prune(ssa, box(r));
+    Interval range;
+    Tape pruned = pruners_.local().prune(ssa, box(r), inside_ ? &range : nullptr);
+    // For signs, a region whose enclosure lies wholly below 0, or at or above it, is
+    // decided without a point (a NaN anywhere makes the enclosure everything).
+    if (inside_ && (range.hi < 0 || range.lo >= 0)) return fill(r, range.hi < 0);
     // A region is evaluated point by point once it is small, or once its tape is so short
     // that pruning smaller regions cannot repay its own cost, unless the tape holds a
     // primitive (a fractal distance narrows itself to smaller boxes: eval/prune.h) or the
     // region is big enough to share between threads.
-    const bool short_tape = pruned.code.size() <= kShortTape &&
+    // (For signs a region is worth splitting while a part of it may be decided by its bound.)
+    const bool short_tape = !inside_ && pruned.code.size() <= kShortTape &&
                             std::none_of(pruned.code.begin(), pruned.code.end(),
                                          [](const Instr& ins) { return ins.op == Op::Primitive; });
     if (r.size() <= leaf_points_ || (short_tape && r.size() <= kParallelPoints))
@@ -181,6 +190,7 @@ class LatticeRun {
     s.regions = regions_;
     s.instructions = instructions_;
     s.points = points_;
+    s.filled_points = filled_points_;
     return s;
   }
 
@@ -202,32 +212,61 @@ class LatticeRun {
     const std::size_t nx = l_.axes[0].size(), ny = l_.axes[1].size();
     for (std::size_t k = r.lo[2]; k < r.hi[2]; ++k)
       for (std::size_t j = r.lo[1]; j < r.hi[1]; ++j)
-        for (std::size_t i = r.lo[0]; i < r.hi[0]; ++i)
-          out_[(k * ny + j) * nx + i] = ev.value({l_.axes[0][i], l_.axes[1][j], l_.axes[2][k]});
+        for (std::size_t i = r.lo[0]; i < r.hi[0]; ++i) {
+          const double v = ev.value({l_.axes[0][i], l_.axes[1][j], l_.axes[2][k]});
+          const std::size_t at = (k * ny + j) * nx + i;
+          if (values_)
+            values_[at] = v;
+          else
+            inside_[at] = v < 0;
+        }
     regions_ += 1;
     points_ += r.size();
     instructions_ += r.size() * ev.tape().code.size();
   }
 
+  void fill(const Region& r, bool inside) {
+    const std::size_t nx = l_.axes[0].size(), ny = l_.axes[1].size();
+    for (std::size_t k = r.lo[2]; k < r.hi[2]; ++k)
+      for (std::size_t j = r.lo[1]; j < r.hi[1]; ++j)
+        std::fill_n(inside_ + (k * ny + j) * nx + r.lo[0], r.hi[0] - r.lo[0], inside);
+    filled_points_ += r.size();
+  }
+
   const Lattice& l_;
-  double* out_;
+  double* values_;
+  std::uint8_t* inside_;
   std::size_t leaf_points_;
   tbb::enumerable_thread_specific<Pruner> pruners_;
-  std::atomic<std::size_t> regions_{0}, instructions_{0}, points_{0};
+  std::atomic<std::size_t> regions_{0}, instructions_{0}, points_{0}, filled_points_{0};
 };
 
 }  // namespace
 
-void lattice_values(const Tape& ssa, const Lattice& lattice, double* out, PruneStats* stats,
-                    std::size_t leaf_points) {
+namespace {
+
+void run_lattice(const Tape& ssa, const Lattice& lattice, double* values, std::uint8_t* inside,
+                 PruneStats* stats, std::size_t leaf_points) {
   if (lattice.size() == 0) return;
-  LatticeRun run(lattice, out, leaf_points);
+  LatticeRun run(lattice, values, inside, leaf_points);
   run.run(ssa,
           {{0, 0, 0}, {lattice.axes[0].size(), lattice.axes[1].size(), lattice.axes[2].size()}});
   if (stats) {
     *stats = run.stats();
     stats->full_instructions = allocate_registers(ssa).code.size();
   }
+}
+
+}  // namespace
+
+void lattice_values(const Tape& ssa, const Lattice& lattice, double* out, PruneStats* stats,
+                    std::size_t leaf_points) {
+  run_lattice(ssa, lattice, out, nullptr, stats, leaf_points);
+}
+
+void lattice_inside(const Tape& ssa, const Lattice& lattice, std::uint8_t* inside,
+                    PruneStats* stats, std::size_t leaf_points) {
+  run_lattice(ssa, lattice, nullptr, inside, stats, leaf_points);
 }
 
 std::vector<PrunedRegion> surface_regions(const Tape& ssa, const Box& box,

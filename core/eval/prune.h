@@ -16,6 +16,7 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "asperity/eval/tape.h"
@@ -48,9 +49,10 @@ struct Lattice {
 };
 
 struct PruneStats {
-  std::size_t regions = 0;       // leaf regions evaluated point by point
-  std::size_t instructions = 0;  // summed over the points: what their tapes held
-  std::size_t points = 0;
+  std::size_t regions = 0;            // leaf regions evaluated point by point
+  std::size_t instructions = 0;       // summed over the points: what their tapes held
+  std::size_t points = 0;             // evaluated
+  std::size_t filled_points = 0;      // decided by a region's enclosure (lattice_inside)
   std::size_t full_instructions = 0;  // the unpruned tape's length
   double mean_instructions() const { return points ? double(instructions) / points : 0; }
 };
@@ -61,6 +63,14 @@ struct PruneStats {
 // `leaf_points` points (or whose tape is down to a few instructions), which the exact
 // evaluator runs on the shortest tape. Parallel (TBB).
 void lattice_values(const Tape& ssa, const Lattice& lattice, double* out,
+                    PruneStats* stats = nullptr, std::size_t leaf_points = 64);
+
+// Whether the exact value is below 0 at each point of the lattice (1; 0 where it is ≥ 0 or
+// NaN), as lattice_values' values would say, stored alike: the sign image of Fidget's and
+// the Prospero challenge's renders. A region whose enclosure lies wholly below 0, or at or
+// above it, is filled without evaluating a point (interval culling); the rest are
+// evaluated exactly on their pruned tapes.
+void lattice_inside(const Tape& ssa, const Lattice& lattice, std::uint8_t* inside,
                     PruneStats* stats = nullptr, std::size_t leaf_points = 64);
 
 // A box of a partition of some bounds, with the tape pruned over it.

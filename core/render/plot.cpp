@@ -105,9 +105,8 @@ void draw_membership(const Field& f, const PlotSettings& s, Canvas canvas) {
               {0.9, 0.9, 0.1});
 }
 
-// Field values on the panel's pixel centres, row 0 at the top (largest second coordinate):
-// by region pruning (eval/prune.h), the exact values bit for bit.
-std::vector<double> sample(const Field& f, const PlotSettings& s) {
+// The panel's pixel centres as a lattice (row 0 at the top: the largest second coordinate).
+Lattice panel_lattice(const PlotSettings& s) {
   const SliceAxes axes(s);
   Lattice lattice;
   for (int col = 0; col < s.width; ++col)
@@ -115,10 +114,15 @@ std::vector<double> sample(const Field& f, const PlotSettings& s) {
   for (int row = 0; row < s.height; ++row)
     lattice.axes[axes.b].push_back(s.max[1] - (row + 0.5) / s.height * (s.max[1] - s.min[1]));
   lattice.axes[axes.c] = {s.slice};
-  std::vector<double> grid(lattice.size());
-  lattice_values(compile_ssa(f), lattice, grid.data());
-  // The lattice stores x fastest; the panel stores its columns fastest.
-  std::vector<double> v(std::size_t(s.width) * s.height);
+  return lattice;
+}
+
+// The lattice stores x fastest; the panel stores its columns fastest.
+template <class T>
+std::vector<T> in_panel_order(const std::vector<T>& grid, const Lattice& lattice,
+                              const PlotSettings& s) {
+  const SliceAxes axes(s);
+  std::vector<T> v(std::size_t(s.width) * s.height);
   const std::size_t n[3] = {lattice.axes[0].size(), lattice.axes[1].size(), lattice.axes[2].size()};
   for (int row = 0; row < s.height; ++row)
     for (int col = 0; col < s.width; ++col) {
@@ -127,6 +131,29 @@ std::vector<double> sample(const Field& f, const PlotSettings& s) {
       v[std::size_t(row) * s.width + col] = grid[(index[2] * n[1] + index[1]) * n[0] + index[0]];
     }
   return v;
+}
+
+// Field values on the panel's pixel centres: by region pruning (eval/prune.h), the exact
+// values bit for bit.
+std::vector<double> sample(const Field& f, const PlotSettings& s) {
+  const Lattice lattice = panel_lattice(s);
+  std::vector<double> grid(lattice.size());
+  lattice_values(compile_ssa(f), lattice, grid.data());
+  return in_panel_order(grid, lattice, s);
+}
+
+// The sign image: white where the exact value is below 0, black elsewhere (NaN included).
+void draw_sign_panel(const Field& f, const PlotSettings& s, Image& img, int x0) {
+  const Lattice lattice = panel_lattice(s);
+  std::vector<std::uint8_t> grid(lattice.size());
+  lattice_inside(compile_ssa(f), lattice, grid.data());
+  const std::vector<std::uint8_t> inside = in_panel_order(grid, lattice, s);
+  for (int row = 0; row < s.height; ++row)
+    for (int col = 0; col < s.width; ++col) {
+      const float c = inside[std::size_t(row) * s.width + col] ? 1.0f : 0.0f;
+      float* px = img.at(x0 + col, row);
+      px[0] = px[1] = px[2] = c;
+    }
 }
 
 void draw_panel(const std::vector<double>& v, const PlotSettings& s, Image& img, int x0) {
@@ -176,6 +203,10 @@ Image plot_fields(const std::vector<Field>& fields, const PlotSettings& s, const
   Image img(n * s.width + (n - 1) * kGap, s.height, {"R", "G", "B"});
   std::fill(img.pixels.begin(), img.pixels.end(), 1.0f);
   for (int i = 0; i < n; ++i) {
+    if (s.sign) {
+      draw_sign_panel(fields[i], s, img, i * (s.width + kGap));
+      continue;
+    }
     draw_panel(sample(fields[i], s), s, img, i * (s.width + kGap));
     draw_rays(fields[i], s, bounds, {img, i * (s.width + kGap), s.width, s.height});
     draw_membership(fields[i], s, {img, i * (s.width + kGap), s.width, s.height});

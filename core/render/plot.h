@@ -28,6 +28,9 @@ struct PlotSettings {
   // ball the depth-first search examines, green if it holds the point (Figure 2).
   std::optional<std::array<double, 2>> membership;
   int membership_depth = 5;
+  // Only the sign: white where the field is below 0, black elsewhere, no contours, rays or
+  // membership (the image of Fidget's renders and the Prospero challenge).
+  bool sign = false;
 };
 
 // One panel per field, at the settings' slice plane, region and size; a gap between panels.

@@ -17,5 +17,15 @@ for scene in $(find "$scenes" -name '*.toml' | sort); do
     echo "FAIL $name"; cat "$work/info.txt" "$work/err.txt"; fail=$((fail + 1))
   fi
 done
+# plot --sign draws only black and white: every one of the 64² pixels is one of the two, and
+# a ball's slice has some of each.
+if "$asperity" plot "$scenes/analytic/sphere.toml" --sign --size 64 64 -o "$work/sign.png" 2>"$work/err.txt" &&
+   counts=$(oiiotool "$work/sign.png" --colorcount "0,0,0:1,1,1" | awk '$2 ~ /,/ { print $1 }' | tr '\n' ' ') &&
+   read -r black white <<<"$counts" && [ "$black" -gt 0 ] && [ "$white" -gt 0 ] &&
+   [ $((black + white)) -eq 4096 ]; then
+  pass=$((pass + 1))
+else
+  echo "FAIL plot --sign: black/white counts '${counts:-}'"; cat "$work/err.txt"; fail=$((fail + 1))
+fi
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ] && [ "$pass" -ge 5 ]

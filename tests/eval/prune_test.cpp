@@ -167,6 +167,51 @@ TEST(Prune, ModelsShrinkToAFewTermsPerRegion) {
       << stats.mean_instructions() << " of " << stats.full_instructions;
 }
 
+namespace {
+
+// lattice_inside's answers, checked against lattice_values' exact values.
+PruneStats check_inside(const Field& f, const Lattice& lattice, const std::string& what) {
+  const Tape ssa = compile_ssa(f);
+  std::vector<double> values(lattice.size());
+  std::vector<std::uint8_t> inside(lattice.size(), 7);
+  lattice_values(ssa, lattice, values.data());
+  PruneStats stats;
+  lattice_inside(ssa, lattice, inside.data(), &stats, 16);
+  for (std::size_t i = 0; i < values.size(); ++i)
+    EXPECT_EQ(int(inside[i]), values[i] < 0 ? 1 : 0) << what << " point " << i << ": " << values[i];
+  EXPECT_EQ(stats.points + stats.filled_points, lattice.size()) << what;
+  return stats;
+}
+
+}  // namespace
+
+// The sign image: on every bundled scene's surface (a slice through the middle of its
+// bounds), lattice_inside says "below 0" exactly where lattice_values' exact values are,
+// deciding most of a plain shape's points by intervals alone.
+TEST(Prune, LatticeInsideIsTheSignOfTheExactValues) {
+  for (const std::string& path : test::bundled_scenes_with_a_surface()) {
+    const Scene scene = load_scene(path);
+    const Box& b = scene.bounds;
+    Lattice lattice;
+    for (int i = 0; i < 48; ++i) lattice.axes[0].push_back(b.lo.x + (i + 0.5) / 48 * b.size().x);
+    for (int j = 0; j < 40; ++j) lattice.axes[1].push_back(b.hi.y - (j + 0.5) / 40 * b.size().y);
+    lattice.axes[2] = {b.center().z};
+    check_inside(*scene.surface, lattice, path);
+  }
+  // A ball's slice: only the pixels along its rim need a value. Measured 2026-12-21: 2 304
+  // of the 256² points (3.5 %) evaluated; 10 % fails if regions stop being filled by their
+  // bound (then all are evaluated).
+  Lattice lattice;
+  for (int i = 0; i < 256; ++i) {
+    lattice.axes[0].push_back(-1 + (i + 0.5) / 128);
+    lattice.axes[1].push_back(1 - (i + 0.5) / 128);
+  }
+  lattice.axes[2] = {0};
+  const PruneStats stats =
+      check_inside(length(Field::x(), Field::y(), Field::z()) - 0.8, lattice, "ball");
+  EXPECT_LT(stats.points * 10, lattice.size()) << stats.points << " of " << lattice.size();
+}
+
 // The fractal distance from its seeds: the same values, from a shorter search.
 TEST(Prune, DistanceSeedsShortenTheSearch) {
   const Scene scene = load_scene(test::source_path("scenes/menger-sponge.toml"));
