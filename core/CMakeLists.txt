@@ -10,6 +10,7 @@ add_library(asperity SHARED
   field/primitive.cpp
   noise/fbm.cpp
   noise/noise_batch.cpp
+  fractal/frontier.cpp
   fractal/rifs.cpp
   fractal/fields.cpp
   eval/tape.cpp

@@ -331,15 +331,17 @@ const Ball* warm_start(const Rifs& s, Vec3 x, double epsilon, int max_depth,
   return distance(from_last) < distance(from_seeds) ? from_last : from_seeds;
 }
 
-// A cell's own children, composed in the one order every search uses (so a cell reached
-// from a seed carries the very bits of the map the search from the root would compute).
 template <class Visit>
 void for_each_child(const Rifs& s, const HierarchyCell& c, Visit visit) {
-  for (int i : s.predecessors(c.last))
-    visit(HierarchyCell{compose(c.w, s.map(i)), c.radius * s.contraction(i), i, c.level + 1});
+  for (int i : s.predecessors(c.last)) visit(child_cell(s, c, i));
 }
 
 }  // namespace
+
+HierarchyCell child_cell(const Rifs& s, const HierarchyCell& c, int i) {
+  return {compose(c.w, s.map(std::size_t(i))), c.radius * s.contraction(std::size_t(i)), i,
+          c.level + 1};
+}
 
 DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth,
                             const DistanceSeeds* seeds) {

@@ -44,6 +44,12 @@ struct HierarchyCell {
   int last, level;
 };
 
+class Rifs;
+// The child of a cell by the map i (a predecessor of its last): W ∘ w_i, radius r·s_i,
+// composed in the one order every search uses (the distance search forms the same
+// products), so that a cell carries the same bits however it was reached.
+HierarchyCell child_cell(const Rifs& s, const HierarchyCell& c, int i);
+
 class Rifs {
  public:
   // Throws std::invalid_argument naming the map (by index) and its norm when a map is not

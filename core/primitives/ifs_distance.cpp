@@ -1,10 +1,12 @@
 // The geometric-distance primitive of a linear fractal (core/fractal/rifs.h: ifs_distance):
 // min over the ε-frontier of the ball hierarchy of ‖x − c‖ − r, 1-Lipschitz.
 #include <cmath>
+#include <mutex>
 
 #include "asperity/field/primitive.h"
 #include "asperity/field/semantics.h"
 #include "asperity/fractal/fields.h"
+#include "asperity/fractal/frontier.h"
 #include "asperity/fractal/rifs.h"
 
 namespace asperity {
@@ -29,6 +31,11 @@ class IfsDistance final : public Primitive {
   // A batch searches its points in groups (ifs_distances): the same values, fewer cells.
   void values(const float* x, const float* y, const float* z, float* out,
               std::size_t n) const override {
+    if (const FrontierIndex* listed = frontier()) {
+      for (std::size_t i = 0; i < n; ++i)
+        out[i] = static_cast<float>(listed->distance({x[i], y[i], z[i]}).value);
+      return;
+    }
     for (std::size_t first = 0; first < n; first += kChunk) {
       const std::size_t count = std::min(kChunk, n - first);
       double px[kChunk], py[kChunk], pz[kChunk], v[kChunk];
@@ -77,15 +84,33 @@ class IfsDistance final : public Primitive {
  private:
   static constexpr std::size_t kChunk = 64;
 
+  // The listed frontier where it is small enough (fractal/frontier.h), else the search from
+  // the box's seeds: the same value and ball either way.
   DistanceResult search(Vec3 p) const {
+    if (const FrontierIndex* listed = frontier()) return listed->distance(p);
     return ifs_distance(system_, p, epsilon_, max_depth_, seeds_.get());
   }
+
+  // Listed on first use, once for the primitive and the copies narrowed from it, where the
+  // maps' images overlap (that is where listing pays).
+  const FrontierIndex* frontier() const {
+    std::call_once(listed_->once, [&] {
+      if (images_overlap(system_))
+        listed_->index = FrontierIndex::build(system_, epsilon_, max_depth_, kMaxListedFrontier);
+    });
+    return listed_->index.get();
+  }
+  struct Listed {
+    std::once_flag once;
+    std::shared_ptr<const FrontierIndex> index;
+  };
 
   const Rifs& system_;  // kept alive by arguments_
   double epsilon_;
   int max_depth_;
   PrimitiveArguments arguments_;
   std::shared_ptr<const DistanceSeeds> seeds_;  // null: from the root (valid everywhere)
+  std::shared_ptr<Listed> listed_ = std::make_shared<Listed>();
 };
 
 [[maybe_unused]] const bool registered = register_scene_function(

@@ -9,6 +9,7 @@
 
 #include "asperity/eval/evaluator.h"
 #include "asperity/fractal/fields.h"
+#include "asperity/fractal/frontier.h"
 #include "asperity/render/renderer.h"
 #include "asperity/scene/scene.h"
 #include "support.h"
@@ -154,6 +155,45 @@ TEST(Rifs, BatchDistancesAreEachPointsOwnBitForBit) {
     }
   }
   EXPECT_GT(points, 2000);  // 2652: the loops above ran
+}
+
+// The listed frontier (fractal/frontier.h) gives the search's value and ball, bit for bit,
+// near the attractor and far from it, on the overlapping leaf (which renders with it), the
+// gasket and a digraph (which do not, but could); and it is listed only where the maps'
+// images overlap, and refused past its size.
+TEST(Rifs, ListedFrontierIsTheSearchBitForBit) {
+  const auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v); };
+  struct Case {
+    const char *scene, *system;
+    double epsilon;
+  };
+  test::Random rng(41);
+  for (const Case& c :
+       {Case{"figure4-leaf-stem", "leaf", 0.008}, Case{"figure2-gasket", "gasket", 0.01},
+        Case{"rifs-two-components", "pair", 0.01}}) {
+    const auto system = system_of(c.scene, c.system);
+    const auto listed = FrontierIndex::build(*system, c.epsilon, 40, kMaxListedFrontier);
+    ASSERT_TRUE(listed) << c.system;
+    const Ball& b = system->bound();
+    const std::vector<Vec3> on = system->chaos_game(300, 3);
+    for (std::size_t i = 0; i < on.size(); ++i) {
+      // Along a walk (as a ray's steps come) and scattered, near the attractor and far.
+      const double spread = std::vector{0.001, 0.01, 0.1, 1.0}[i % 4] * b.radius;
+      const Vec3 p = on[i] + rng.direction() * (spread * rng.uniform(0, 1));
+      const DistanceResult a = ifs_distance(*system, p, c.epsilon, 40);
+      const DistanceResult l = listed->distance(p);
+      ASSERT_EQ(bits(l.value), bits(a.value)) << c.system << " at point " << i;
+      ASSERT_EQ(bits(l.ball.radius), bits(a.ball.radius)) << c.system << " " << i;
+      ASSERT_EQ(bits(l.ball.center.z), bits(a.ball.center.z)) << c.system << " " << i;
+    }
+  }
+  EXPECT_TRUE(images_overlap(*system_of("figure4-leaf-stem", "leaf")));  // Σ s² = 1.19
+  EXPECT_FALSE(images_overlap(*system_of("menger-sponge", "sponge")));   // Σ s³ = 0.74
+  EXPECT_FALSE(images_overlap(*system_of("sierpinski-tetrahedron", "tetrahedron")));
+  // The gasket's frontier at ε = 0.01 has 3⁸ = 6 561 balls.
+  const auto gasket = system_of("figure2-gasket", "gasket");
+  EXPECT_FALSE(FrontierIndex::build(*gasket, 0.01, 40, 6560));
+  EXPECT_EQ(FrontierIndex::build(*gasket, 0.01, 40, 6561)->size(), 6561u);
 }
 
 TEST(Rifs, DistanceToKnownAttractorsWithinEpsilon) {

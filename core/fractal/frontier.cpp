@@ -1,0 +1,171 @@
+#include "asperity/fractal/frontier.h"
+
+#include <tbb/parallel_sort.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <utility>
+
+namespace asperity {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// 21 bits of each coordinate interleaved: balls near one another in space are near in
+// this order, so the buckets and boxes over runs of it are small.
+std::uint64_t spread_bits(std::uint64_t v) {
+  v &= 0x1fffff;
+  v = (v | v << 32) & 0x1f00000000ffffULL;
+  v = (v | v << 16) & 0x1f0000ff0000ffULL;
+  v = (v | v << 8) & 0x100f00f00f00f00fULL;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+  v = (v | v << 2) & 0x1249249249249249ULL;
+  return v;
+}
+
+std::uint64_t morton(Vec3 p, Vec3 lo, double scale) {
+  const auto q = [&](double v, double l) {
+    return std::uint64_t(std::clamp((v - l) * scale, 0.0, double(0x1fffff)));
+  };
+  return spread_bits(q(p.x, lo.x)) | spread_bits(q(p.y, lo.y)) << 1 |
+         spread_bits(q(p.z, lo.z)) << 2;
+}
+
+// Each thread's last ball per index: the next point asked is most often near the last.
+struct LastListed {
+  const FrontierIndex* index = nullptr;
+  Ball ball;
+};
+[[gnu::tls_model("initial-exec")]] thread_local LastListed last_listed;  // see rifs.cpp
+
+}  // namespace
+
+bool images_overlap(const Rifs& s) {
+  const int d = s.dimension();
+  for (std::size_t j = 0; j < s.size(); ++j) {
+    double measure = 0;
+    for (int i : s.predecessors(j)) measure += std::pow(s.contraction(std::size_t(i)), d);
+    if (measure > 1) return true;
+  }
+  return false;
+}
+
+std::shared_ptr<const FrontierIndex> FrontierIndex::build(const Rifs& s, double epsilon,
+                                                          int max_depth, std::size_t max_balls) {
+  // The frontier, depth first from the root: the cells whose radius first drops to ε/2
+  // along each branch, or that reach max_depth, as the search takes them.
+  const Ball& B = s.bound();
+  const double leaf_radius = 0.5 * epsilon;
+  std::vector<Ball> balls;
+  std::vector<HierarchyCell> stack(s.root_cells().begin(), s.root_cells().end());
+  std::size_t opened = 0;
+  while (!stack.empty()) {
+    const HierarchyCell c = stack.back();
+    stack.pop_back();
+    if (c.radius <= leaf_radius || c.level >= max_depth) {
+      if (balls.size() == max_balls) return nullptr;
+      balls.push_back({c.w.apply(B.center), c.radius});
+      continue;
+    }
+    if (++opened > 4 * max_balls) return nullptr;  // long chains of single children
+    for (int i : s.predecessors(std::size_t(c.last))) stack.push_back(child_cell(s, c, i));
+  }
+  if (balls.empty()) return nullptr;
+
+  auto index = std::shared_ptr<FrontierIndex>(new FrontierIndex);
+  FrontierIndex& f = *index;
+  f.balls_ = balls.size();
+  f.tolerance_ = 1e-10 * s.rounding_scale();
+  const Vec3 lo = B.center - Vec3{B.radius, B.radius, B.radius};
+  const double scale = double(0x1fffff) / (2 * B.radius);
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> order(balls.size());
+  for (std::size_t i = 0; i < balls.size(); ++i)
+    order[i] = {morton(balls[i].center, lo, scale), std::uint32_t(i)};
+  tbb::parallel_sort(order.begin(), order.end());
+
+  // Buckets padded to a power of two, so the tree is complete (heap order); an empty slot
+  // is a ball at infinity, which no point is nearer to than to a real one.
+  std::size_t buckets = 1;
+  while (buckets * kBucket < balls.size()) buckets *= 2;
+  const std::size_t slots = buckets * kBucket;
+  f.cx_.assign(slots, kInf), f.cy_.assign(slots, kInf), f.cz_.assign(slots, kInf);
+  f.r_.assign(slots, 0);
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const Ball& b = balls[order[k].second];
+    f.cx_[k] = b.center.x, f.cy_[k] = b.center.y, f.cz_[k] = b.center.z, f.r_[k] = b.radius;
+  }
+  f.first_bucket_ = buckets - 1;
+  const Node empty{{kInf, kInf, kInf}, {-kInf, -kInf, -kInf}, 0};
+  f.nodes_.assign(2 * buckets - 1, empty);
+  for (std::size_t b = 0; b < buckets; ++b) {
+    Node& n = f.nodes_[f.first_bucket_ + b];
+    for (std::size_t k = b * kBucket; k < (b + 1) * kBucket && k < balls.size(); ++k) {
+      const Vec3 c{f.cx_[k], f.cy_[k], f.cz_[k]};
+      n.lo = {std::min(n.lo.x, c.x), std::min(n.lo.y, c.y), std::min(n.lo.z, c.z)};
+      n.hi = {std::max(n.hi.x, c.x), std::max(n.hi.y, c.y), std::max(n.hi.z, c.z)};
+      n.max_radius = std::max(n.max_radius, f.r_[k]);
+    }
+  }
+  for (std::size_t k = f.first_bucket_; k-- > 0;) {
+    const Node &a = f.nodes_[2 * k + 1], &b = f.nodes_[2 * k + 2];
+    f.nodes_[k] = {{std::min(a.lo.x, b.lo.x), std::min(a.lo.y, b.lo.y), std::min(a.lo.z, b.lo.z)},
+                   {std::max(a.hi.x, b.hi.x), std::max(a.hi.y, b.hi.y), std::max(a.hi.z, b.hi.z)},
+                   std::max(a.max_radius, b.max_radius)};
+  }
+  return index;
+}
+
+DistanceResult FrontierIndex::distance(Vec3 x, const Ball* warm) const {
+  DistanceResult best{kInf, {}, 0};
+  const auto take = [&](const Ball& b) {
+    const double d = length(x - b.center) - b.radius;
+    if (d < best.value) best.value = d, best.ball = b;
+  };
+  if (warm) take(*warm);
+  if (last_listed.index == this) take(last_listed.ball);
+  // No ball of a box is nearer than the box of its centres less its largest radius.
+  const auto lower = [&](const Node& n) {
+    const double dx = std::max({n.lo.x - x.x, x.x - n.hi.x, 0.0});
+    const double dy = std::max({n.lo.y - x.y, x.y - n.hi.y, 0.0});
+    const double dz = std::max({n.lo.z - x.z, x.z - n.hi.z, 0.0});
+    return std::sqrt(dx * dx + dy * dy + dz * dz) - n.max_radius;
+  };
+  // Depth first, the nearer child first: with a warm start (the renders' points come one
+  // near another) the first bucket reached is about the nearest and the rest are cut
+  // against it. (Best first, by a heap of pending boxes, opened fewer boxes for scattered
+  // points but made the leaf's render twice as slow.)
+  struct Pending {
+    std::size_t node;
+    double lower;
+  };
+  Pending stack[128];  // the tree's depth is at most 64; each level leaves one box pending
+  std::size_t depth = 0;
+  stack[depth++] = {0, lower(nodes_[0])};
+  while (depth > 0) {
+    const Pending p = stack[--depth];
+    if (!(p.lower - tolerance_ < best.value)) continue;
+    ++best.visited;
+    if (p.node >= first_bucket_) {
+      const std::size_t first = (p.node - first_bucket_) * kBucket;
+      for (std::size_t k = first; k < first + kBucket; ++k) {
+        // The search's very expression for a frontier ball's distance.
+        const double d = length(x - Vec3{cx_[k], cy_[k], cz_[k]}) - r_[k];
+        if (d < best.value) best.value = d, best.ball = {{cx_[k], cy_[k], cz_[k]}, r_[k]};
+      }
+      continue;
+    }
+    const std::size_t a = 2 * p.node + 1, b = a + 1;
+    const double la = lower(nodes_[a]), lb = lower(nodes_[b]);
+    if (la <= lb)
+      stack[depth++] = {b, lb}, stack[depth++] = {a, la};
+    else
+      stack[depth++] = {a, la}, stack[depth++] = {b, lb};
+  }
+  if (std::isfinite(best.value)) last_listed = {this, best.ball};
+  return best;
+}
+
+}  // namespace asperity
