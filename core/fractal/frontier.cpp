@@ -35,9 +35,13 @@ std::uint64_t morton(Vec3 p, Vec3 lo, double scale) {
 }
 
 // Each thread's last ball per index: the next point asked is most often near the last.
+// With it, the ball of each point of the last batch: the packet tracer asks about its rays
+// in the same order step after step, so the point at an index is most often the same ray a
+// step on.
 struct LastListed {
   const FrontierIndex* index = nullptr;
   Ball ball;
+  std::vector<Ball> batch;
 };
 [[gnu::tls_model("initial-exec")]] thread_local LastListed last_listed;  // see rifs.cpp
 
@@ -126,12 +130,18 @@ DistanceResult FrontierIndex::distance(Vec3 x, const Ball* warm) const {
   };
   if (warm) take(*warm);
   if (last_listed.index == this) take(last_listed.ball);
-  // No ball of a box is nearer than the box of its centres less its largest radius.
-  const auto lower = [&](const Node& n) {
+  // No ball of a box is nearer than the box of its centres less its largest radius; the
+  // tests compare squares (a box may hold a nearer ball while its centres' box lies within
+  // best + radius), and a square root is taken only for a ball that may win.
+  const auto box_distance2 = [&](const Node& n) {
     const double dx = std::max({n.lo.x - x.x, x.x - n.hi.x, 0.0});
     const double dy = std::max({n.lo.y - x.y, x.y - n.hi.y, 0.0});
     const double dz = std::max({n.lo.z - x.z, x.z - n.hi.z, 0.0});
-    return std::sqrt(dx * dx + dy * dy + dz * dz) - n.max_radius;
+    return dx * dx + dy * dy + dz * dz;
+  };
+  const auto may_hold_nearer = [&](double distance2, double radius) {
+    const double reach = best.value + tolerance_ + radius;
+    return reach > 0 && distance2 <= reach * reach * (1 + 1e-12);
   };
   // Depth first, the nearer child first: with a warm start (the renders' points come one
   // near another) the first bucket reached is about the nearest and the rest are cut
@@ -139,33 +149,49 @@ DistanceResult FrontierIndex::distance(Vec3 x, const Ball* warm) const {
   // points but made the leaf's render twice as slow.)
   struct Pending {
     std::size_t node;
-    double lower;
+    double distance2;
   };
   Pending stack[128];  // the tree's depth is at most 64; each level leaves one box pending
   std::size_t depth = 0;
-  stack[depth++] = {0, lower(nodes_[0])};
+  stack[depth++] = {0, box_distance2(nodes_[0])};
   while (depth > 0) {
     const Pending p = stack[--depth];
-    if (!(p.lower - tolerance_ < best.value)) continue;
+    if (!may_hold_nearer(p.distance2, nodes_[p.node].max_radius)) continue;
     ++best.visited;
     if (p.node >= first_bucket_) {
       const std::size_t first = (p.node - first_bucket_) * kBucket;
       for (std::size_t k = first; k < first + kBucket; ++k) {
-        // The search's very expression for a frontier ball's distance.
-        const double d = length(x - Vec3{cx_[k], cy_[k], cz_[k]}) - r_[k];
+        const double dx = x.x - cx_[k], dy = x.y - cy_[k], dz = x.z - cz_[k];
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        if (!may_hold_nearer(d2, r_[k])) continue;
+        // The search's very expression for a frontier ball's distance, length(x − c) − r.
+        const double d = std::sqrt(d2) - r_[k];
         if (d < best.value) best.value = d, best.ball = {{cx_[k], cy_[k], cz_[k]}, r_[k]};
       }
       continue;
     }
     const std::size_t a = 2 * p.node + 1, b = a + 1;
-    const double la = lower(nodes_[a]), lb = lower(nodes_[b]);
-    if (la <= lb)
-      stack[depth++] = {b, lb}, stack[depth++] = {a, la};
+    const double da = box_distance2(nodes_[a]), db = box_distance2(nodes_[b]);
+    if (da <= db)
+      stack[depth++] = {b, db}, stack[depth++] = {a, da};
     else
-      stack[depth++] = {a, la}, stack[depth++] = {b, lb};
+      stack[depth++] = {a, da}, stack[depth++] = {b, db};
   }
-  if (std::isfinite(best.value)) last_listed = {this, best.ball};
+  if (std::isfinite(best.value)) last_listed.index = this, last_listed.ball = best.ball;
   return best;
+}
+
+void FrontierIndex::values(const float* x, const float* y, const float* z, float* out,
+                           std::size_t n) const {
+  std::vector<Ball>& batch = last_listed.batch;
+  if (last_listed.index != this) batch.clear();
+  const std::size_t hinted = std::min(n, batch.size());
+  batch.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const DistanceResult d = distance({x[i], y[i], z[i]}, i < hinted ? &batch[i] : nullptr);
+    out[i] = static_cast<float>(d.value);
+    batch[i] = d.ball;
+  }
 }
 
 }  // namespace asperity

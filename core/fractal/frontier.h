@@ -26,11 +26,15 @@ class FrontierIndex {
   // min over the frontier of ‖x − c‖ − r, with the ball that attains it; `warm`, a frontier
   // ball, bounds the minimum from the start. `visited`: the boxes opened.
   DistanceResult distance(Vec3 x, const Ball* warm = nullptr) const;
+  // A batch's distances, rounded to float: each point warm-started also from the ball of
+  // the point at its index in this thread's last batch (a packet's rays keep their order).
+  void values(const float* x, const float* y, const float* z, float* out, std::size_t n) const;
 
   std::size_t size() const { return balls_; }
 
  private:
-  static constexpr std::size_t kBucket = 8;  // balls under one box of the lowest level
+  static constexpr std::size_t kBucket =
+      16;  // balls under one box of the lowest level (8 and 32 measured slower)
   struct Node {
     Vec3 lo, hi;        // the box of its balls' centres (empty: lo > hi)
     double max_radius;  // of its balls

@@ -478,8 +478,8 @@ inline double least(const Lanes& v) {
 inline void take_nearer(Group& g, Vec3 c, double radius) {
   const Lanes dx = g.x - c.x, dy = g.y - c.y, dz = g.z - c.z;
   const Lanes d2 = dx * dx + dy * dy + dz * dz;
-  Lanes v;
-  for (std::size_t k = 0; k < kGroup; ++k) v[k] = std::sqrt(d2[k]);
+  Lanes v = d2;
+  for (std::size_t k = 0; k < kGroup; ++k) v[k] = std::sqrt(v[k]);
   v -= radius;
   const LaneMask nearer = v < g.best;
   g.best = nearer ? v : g.best;

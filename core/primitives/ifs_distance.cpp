@@ -31,11 +31,7 @@ class IfsDistance final : public Primitive {
   // A batch searches its points in groups (ifs_distances): the same values, fewer cells.
   void values(const float* x, const float* y, const float* z, float* out,
               std::size_t n) const override {
-    if (const FrontierIndex* listed = frontier()) {
-      for (std::size_t i = 0; i < n; ++i)
-        out[i] = static_cast<float>(listed->distance({x[i], y[i], z[i]}).value);
-      return;
-    }
+    if (const FrontierIndex* listed = frontier()) return listed->values(x, y, z, out, n);
     for (std::size_t first = 0; first < n; first += kChunk) {
       const std::size_t count = std::min(kChunk, n - first);
       double px[kChunk], py[kChunk], pz[kChunk], v[kChunk];
