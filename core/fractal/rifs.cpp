@@ -336,6 +336,39 @@ void for_each_child(const Rifs& s, const HierarchyCell& c, Visit visit) {
   for (int i : s.predecessors(c.last)) visit(child_cell(s, c, i));
 }
 
+// Pushes a cell's surviving children so that the nearest (least `key`) is popped first: an
+// insertion sort, cheaper than std::sort on the few that survive.
+template <auto Key, class P>
+inline void push_nearest_last(std::vector<P>& stack, const std::vector<P>& children) {
+  const std::size_t base = stack.size();
+  for (const P& c : children) {
+    stack.push_back(c);
+    std::size_t k = stack.size() - 1;
+    for (; k > base && stack[k - 1].*Key < c.*Key; --k) stack[k] = stack[k - 1];
+    stack[k] = c;
+  }
+}
+
+[[noreturn, gnu::cold, gnu::noinline]] void too_many_cells() {
+  throw FractalCostError(
+      "ifs_distance: more than " + std::to_string(fractal_cost_limits().distance_cells) +
+      " cells for one evaluation (raise epsilon, lower max_depth, or raise --fractal-cells)");
+}
+
+// Counts a cell a search opens against the cost limit.
+inline void count_cell(long& visited, long limit) {
+  if (++visited > limit) too_many_cells();
+}
+
+// The cell a pending entry names (map ≥ 0: the parent's child by that map, its map composed
+// now, on entry; −1: the parent itself), as an index in `formed`.
+inline std::uint32_t enter_cell(std::vector<HierarchyCell>& formed, const Rifs& s,
+                                std::uint32_t parent, int map, double radius, int level) {
+  if (map < 0) return parent;
+  formed.push_back({compose(formed[parent].w, s.map(std::size_t(map))), radius, map, level});
+  return std::uint32_t(formed.size() - 1);
+}
+
 }  // namespace
 
 HierarchyCell child_cell(const Rifs& s, const HierarchyCell& c, int i) {
@@ -368,17 +401,6 @@ DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth
 
   const double tolerance = 1e-10 * s.rounding_scale();  // ≫ an estimate's rounding
   const auto nearer = [&](double lower) { return lower - tolerance < best.value; };
-  // Pushes the pending cells in `children` so that the nearest is entered first.
-  // A cell has few children that survive (insertion sort beats std::sort on them).
-  const auto push_nearest_last = [&] {
-    const std::size_t base = stack.size();
-    for (const Pending& c : children) {
-      stack.push_back(c);
-      std::size_t k = stack.size() - 1;
-      for (; k > base && stack[k - 1].lower < c.lower; --k) stack[k] = stack[k - 1];
-      stack[k] = c;
-    }
-  };
   children.clear();
   if (seeds) {
     // Nearest to the box first: once a seed's bound over the whole box is no nearer than
@@ -396,7 +418,7 @@ DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth
                           std::uint32_t(formed.size() - 1), -1, c.radius, c.level});
     }
   }
-  push_nearest_last();
+  push_nearest_last<&Pending::lower>(stack, children);
 
   const double leaf_radius = 0.5 * epsilon;
   const long limit = fractal_cost_limits().distance_cells;
@@ -404,10 +426,8 @@ DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth
     const Pending p = stack.back();
     stack.pop_back();
     if (!nearer(p.lower)) continue;
-    if (++best.visited > limit)
-      throw FractalCostError(
-          "ifs_distance: more than " + std::to_string(limit) +
-          " cells for one evaluation (raise epsilon, lower max_depth, or raise --fractal-cells)");
+    count_cell(best.visited, limit);
+    // enter_cell written out: through the call this hot loop measured ~7 % slower (GCC 12).
     std::uint32_t index = p.parent;
     if (p.map >= 0) {
       formed.push_back({compose(formed[p.parent].w, s.map(p.map)), p.radius, p.map, p.level});
@@ -432,7 +452,7 @@ DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth
       children.push_back(
           {std::sqrt(distances2[k]) - radius, index, kids.map[k], radius, c.level + 1});
     }
-    push_nearest_last();
+    push_nearest_last<&Pending::lower>(stack, children);
   }
   if (std::isfinite(best.value)) last = {s.id(), epsilon, max_depth, best.ball};
   return best;
@@ -512,15 +532,6 @@ long search_group(const Rifs& s, Group& g, double epsilon, int max_depth,
   const double leaf_radius = 0.5 * epsilon;
   const long limit = fractal_cost_limits().distance_cells * long(kGroup);
   long visited = 0;
-  const auto push_nearest_last = [&] {
-    const std::size_t base = stack.size();
-    for (const GroupPending& c : children) {
-      stack.push_back(c);
-      std::size_t k = stack.size() - 1;
-      for (; k > base && stack[k - 1].order < c.order; --k) stack[k] = stack[k - 1];
-      stack[k] = c;
-    }
-  };
   const auto start_from = [&](const HierarchyCell& c) {
     formed.push_back(c);
     children.push_back(
@@ -539,20 +550,13 @@ long search_group(const Rifs& s, Group& g, double epsilon, int max_depth,
     may_hold_nearer(g, c.centre, c.radius, tolerance, d2);
     c.order = std::sqrt(least(d2)) - c.radius;
   }
-  push_nearest_last();
+  push_nearest_last<&GroupPending::order>(stack, children);
   while (!stack.empty()) {
     const GroupPending p = stack.back();
     stack.pop_back();
     if (!may_hold_nearer(g, p.centre, p.radius, tolerance, d2)) continue;
-    if (++visited > limit)
-      throw FractalCostError(
-          "ifs_distance: more than " + std::to_string(fractal_cost_limits().distance_cells) +
-          " cells for one evaluation (raise epsilon, lower max_depth, or raise --fractal-cells)");
-    std::uint32_t index = p.parent;
-    if (p.map >= 0) {
-      formed.push_back({compose(formed[p.parent].w, s.map(p.map)), p.radius, p.map, p.level});
-      index = std::uint32_t(formed.size() - 1);
-    }
+    count_cell(visited, limit);
+    const std::uint32_t index = enter_cell(formed, s, p.parent, p.map, p.radius, p.level);
     const HierarchyCell& c = formed[index];
     if (c.radius <= leaf_radius || c.level >= max_depth) {
       take_nearer(g, c.w.apply(B.center), c.radius);
@@ -570,7 +574,7 @@ long search_group(const Rifs& s, Group& g, double epsilon, int max_depth,
       children.push_back(
           {centre, radius, std::sqrt(least(d2)) - radius, index, kids.map[k], c.level + 1});
     }
-    push_nearest_last();
+    push_nearest_last<&GroupPending::order>(stack, children);
   }
   return visited;
 }
