@@ -1,5 +1,6 @@
 // The geometric-distance primitive of a linear fractal (core/fractal/rifs.h: ifs_distance):
 // min over the ε-frontier of the ball hierarchy of ‖x − c‖ − r, 1-Lipschitz.
+#include <algorithm>
 #include <cmath>
 #include <mutex>
 
@@ -91,8 +92,12 @@ class IfsDistance final : public Primitive {
   // maps' images overlap (that is where listing pays).
   const FrontierIndex* frontier() const {
     std::call_once(listed_->once, [&] {
+      // Listing opens every frontier cell once: at most eight evaluations' worth of the
+      // cost limit (2²¹ balls by default; a fuzzer's lowered limit keeps its inputs cheap).
+      const auto limit = std::size_t(fractal_cost_limits().distance_cells) * 8;
       if (images_overlap(system_))
-        listed_->index = FrontierIndex::build(system_, epsilon_, max_depth_, kMaxListedFrontier);
+        listed_->index = FrontierIndex::build(system_, epsilon_, max_depth_,
+                                              std::min(kMaxListedFrontier, limit));
     });
     return listed_->index.get();
   }
