@@ -102,8 +102,9 @@ grep -qx "asperity [0-9]*\.[0-9]*\.[0-9]*" "$work/stdout" || { echo "FAIL versio
 
 # Progress: on a terminal a line rewritten with \r; in a log plain lines, at most one every
 # 10 s (a 200x240 fractal render once wrote ~400 \r updates into a log). The render takes
-# about 4 s on one thread here, so the terminal shows a few updates.
-slow=(--threads 1 render "$source_dir/scenes/figure4-leaf-stem.toml" --size 100 100)
+# about 2 s on one thread here (2026-12-21; at 100² it took 4 s before the leaf's frontier was
+# listed, 0.2 s after), so the terminal shows an update or two.
+slow=(--threads 1 render "$source_dir/scenes/figure4-leaf-stem.toml" --size 400 400)
 started=$(date +%s)
 "$asperity" "${slow[@]}" -o "$work/slow.exr" 2>"$work/log"
 elapsed=$(($(date +%s) - started))
