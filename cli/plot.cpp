@@ -21,33 +21,28 @@ struct PlotArgs {
 };
 
 int plot(const PlotArgs& a) {
-  const std::string& path = a.scene;
-  const std::vector<std::string>& field_names = a.fields;
-  const std::vector<int>& size = a.size;
-  const std::vector<double>&rays = a.rays, &region = a.region;
-  std::string out = a.out;
-  const Scene scene = load_cli_scene(path);
+  const Scene scene = load_cli_scene(a.scene);
   PlotSettings settings;
   if (scene.plot)
     settings = *scene.plot;
   else
     settings.fields = {scene.render.field};
-  if (!field_names.empty()) settings.fields = field_names;
-  check_size(size);
-  if (!size.empty()) settings.width = size[0], settings.height = size[1];
-  if (!region.empty()) {
-    if (!(region[0] < region[2] && region[1] < region[3]))
+  if (!a.fields.empty()) settings.fields = a.fields;
+  check_size(a.size);
+  if (!a.size.empty()) settings.width = a.size[0], settings.height = a.size[1];
+  if (const std::vector<double>& r = a.region; !r.empty()) {
+    if (!(r[0] < r[2] && r[1] < r[3]))
       throw UsageError("--region takes X0 Y0 X1 Y1 with X0 < X1 and Y0 < Y1");
-    settings.min[0] = region[0], settings.min[1] = region[1], settings.max[0] = region[2],
-    settings.max[1] = region[3];
+    settings.min[0] = r[0], settings.min[1] = r[1], settings.max[0] = r[2], settings.max[1] = r[3];
   }
   settings.sign = a.sign;
-  if (a.sign && !rays.empty()) throw UsageError("--ray draws on the contour plot, not on --sign");
-  for (std::size_t i = 0; i + 3 < rays.size(); i += 4)
-    settings.rays.push_back({rays[i], rays[i + 1], rays[i + 2], rays[i + 3]});
+  if (a.sign && !a.rays.empty()) throw UsageError("--ray draws on the contour plot, not on --sign");
+  for (std::size_t i = 0; i + 3 < a.rays.size(); i += 4)
+    settings.rays.push_back({a.rays[i], a.rays[i + 1], a.rays[i + 2], a.rays[i + 3]});
   std::vector<Field> fields;
   for (const std::string& n : settings.fields) fields.push_back(named_field(scene, n));
-  if (out.empty()) out = std::filesystem::path(path).stem().string() + ".png";
+  const std::string out =
+      a.out.empty() ? std::filesystem::path(a.scene).stem().string() + ".png" : a.out;
   write_image(plot_fields(fields, settings, scene.bounds), out);
   std::fprintf(stderr, "plot: %s (%zu panel%s, %dx%d each)\n", out.c_str(), fields.size(),
                fields.size() == 1 ? "" : "s", settings.width, settings.height);

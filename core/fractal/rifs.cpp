@@ -288,10 +288,6 @@ struct LastBall {
   Ball ball;
 };
 
-// The search's per-thread scratch, in one small thread-local object. In the static TLS block
-// (initial-exec): a shared library's default model pays a __tls_get_addr call on every
-// access, measured at ~8 % of a fractal render; the object is small enough for the surplus
-// glibc keeps for libraries loaded later (the Python module).
 struct Pending {
   double lower;
   std::uint32_t parent;  // index in `formed` of the parent (its map is formed)
@@ -308,6 +304,10 @@ struct BatchClock {
   double seconds_per_point[2] = {0, 0};  // [grouped, single]; 0: not yet tried
   unsigned calls = 0;
 };
+// The search's per-thread scratch, in one small thread-local object. In the static TLS block
+// (initial-exec): a shared library's default model pays a __tls_get_addr call on every
+// access, measured at ~8 % of a fractal render; the object is small enough for the surplus
+// glibc keeps for libraries loaded later (the Python module).
 struct SearchScratch {
   std::vector<HierarchyCell> formed;
   std::vector<Pending> stack, children;
@@ -578,10 +578,6 @@ long search_group(const Rifs& s, Group& g, double epsilon, int max_depth,
   }
   return visited;
 }
-
-}  // namespace
-
-namespace {
 
 long search_grouped(const Rifs& s, const double* x, const double* y, const double* z, std::size_t n,
                     double epsilon, int max_depth, const DistanceSeeds* seeds, double* values,
