@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <numeric>
 #include <random>
@@ -121,6 +122,10 @@ Rifs::Rifs(std::string name, int dimension, std::vector<AffineMap> maps,
       k.cx.push_back(image_centers_[i].x), k.cy.push_back(image_centers_[i].y);
       k.cz.push_back(image_centers_[i].z), k.contraction.push_back(contraction_[i]);
     }
+  for (Children& k : children_) {
+    const std::size_t padded = (k.map.size() + kChildLanes - 1) / kChildLanes * kChildLanes;
+    for (auto* v : {&k.cx, &k.cy, &k.cz, &k.contraction}) v->resize(padded, 0.0);
+  }
   static std::atomic<std::uint64_t> next_id{1};
   id_ = next_id++;
 
@@ -263,18 +268,55 @@ EscapeResult escape_time(const Rifs& s, Vec3 x, int depth, bool continuous,
 
 namespace {
 
-// Squared distances from x to W(w_i(c)) for every child i of a cell whose map is W, in
-// one loop the compiler vectorizes.
+// GCC's vector extension: element-wise arithmetic on all lanes at once, in AVX-512, AVX2 or
+// SSE registers as the clone's target allows (each lane rounds as the scalar code does).
+constexpr std::size_t kLanes = 8;
+using Lanes = double __attribute__((vector_size(kLanes * sizeof(double))));
+using LaneMask = long __attribute__((vector_size(kLanes * sizeof(long))));
+using Bits = std::uint64_t __attribute__((vector_size(kLanes * sizeof(std::uint64_t))));
+
+inline void load_lanes(Lanes& v, const double* p) { std::memcpy(&v, p, sizeof v); }
+
+// Which of a cell's children first, first + 1, … (at most 64) may hold a frontier ball
+// nearer than the best: the search's test ‖x − W(w_i(c))‖ − r·s_i < best + tolerance, on
+// squares, `bound` = best + tolerance; bit i set for child first + i, whose squared
+// distance goes to d2[i]. In SIMD lanes, each rounding as the scalar expression's would,
+// and without a branch per child (most are rejected, unpredictably).
 ASPERITY_MULTIVERSION
-void child_distances2(const AffineMap& W, Vec3 x, const Rifs::Children& k, double* d2) {
+std::uint64_t nearer_children(const AffineMap& W, Vec3 x, const Rifs::Children& kids,
+                              std::size_t first, double radius, double bound, double* d2) {
   const auto& m = W.m.m;
-  const std::size_t n = k.map.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    const double dx = x.x - (m[0] * k.cx[i] + m[1] * k.cy[i] + m[2] * k.cz[i] + W.t.x);
-    const double dy = x.y - (m[3] * k.cx[i] + m[4] * k.cy[i] + m[5] * k.cz[i] + W.t.y);
-    const double dz = x.z - (m[6] * k.cx[i] + m[7] * k.cy[i] + m[8] * k.cz[i] + W.t.z);
-    d2[i] = dx * dx + dy * dy + dz * dz;
+  const std::size_t n = std::min<std::size_t>(64, kids.map.size() - first);
+  std::uint64_t mask = 0;
+  static_assert(kLanes == Rifs::kChildLanes);
+  for (std::size_t i = 0; i < n; i += kLanes) {
+    const std::size_t at = first + i;  // whole registers: the arrays are padded
+    Lanes cx, cy, cz, contraction;
+    load_lanes(cx, &kids.cx[at]), load_lanes(cy, &kids.cy[at]), load_lanes(cz, &kids.cz[at]);
+    load_lanes(contraction, &kids.contraction[at]);
+    const Lanes dx = x.x - (m[0] * cx + m[1] * cy + m[2] * cz + W.t.x);
+    const Lanes dy = x.y - (m[3] * cx + m[4] * cy + m[5] * cz + W.t.y);
+    const Lanes dz = x.z - (m[6] * cx + m[7] * cy + m[8] * cz + W.t.z);
+    const Lanes d = dx * dx + dy * dy + dz * dz;
+    const Lanes reach = bound + radius * contraction;
+    const Lanes limit = reach * reach * (1 + 1e-12);
+    std::memcpy(d2 + i, &d, sizeof d);
+    // reach > 0 and d ≤ limit, on the doubles' bits (GCC 12 splits a vector comparison of
+    // doubles into lanes): for doubles ≥ +0, as d and limit are, the order is their bits'
+    // order as integers; reach fails where it or reach − 1 has the sign bit (≤ 0). NaNs,
+    // only at a NaN point, may pass or not: a NaN bound is no nearer, so such a child is
+    // never entered.
+    Bits reach_bits, d_bits, limit_bits;
+    std::memcpy(&reach_bits, &reach, sizeof reach), std::memcpy(&d_bits, &d, sizeof d);
+    std::memcpy(&limit_bits, &limit, sizeof limit);
+    const Bits pass = 1 ^ ((reach_bits | (reach_bits - 1) | (limit_bits - d_bits)) >> 63);
+    std::uint64_t sum = 0;
+    for (std::size_t k = 0; k < kLanes; ++k) sum |= pass[k] << k;
+    mask |= sum << i;
   }
+  // Padding lanes are no children.
+  if (n < 64) mask &= (std::uint64_t(1) << n) - 1;
+  return mask;
 }
 
 // A warm start for the distance search: any frontier ball's distance is an upper bound of
@@ -311,7 +353,6 @@ struct BatchClock {
 struct SearchScratch {
   std::vector<HierarchyCell> formed;
   std::vector<Pending> stack, children;
-  std::vector<double> distances2;
   LastBall last;
   std::array<BatchClock, 4> clocks;
 };
@@ -391,7 +432,7 @@ DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth
   // (references, not a structured binding: clang 14 cannot capture those in lambdas)
   std::vector<HierarchyCell>& formed = scratch.formed;
   std::vector<Pending>&stack = scratch.stack, &children = scratch.children;
-  std::vector<double>& distances2 = scratch.distances2;
+  double distances2[64 + kLanes];  // nearer_children writes whole registers
   LastBall& last = scratch.last;
   formed.clear(), stack.clear();
   const Ball& B = s.bound();
@@ -402,21 +443,21 @@ DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth
   const double tolerance = 1e-10 * s.rounding_scale();  // ≫ an estimate's rounding
   const auto nearer = [&](double lower) { return lower - tolerance < best.value; };
   children.clear();
+  // A start cell no nearer than the warm start's ball would be skipped when popped: it is
+  // left out now, its cell not copied.
+  const auto start_from = [&](const HierarchyCell& c) {
+    const double lower = length(x - c.w.apply(B.center)) - c.radius;
+    if (!nearer(lower)) return;
+    formed.push_back(c);
+    children.push_back({lower, std::uint32_t(formed.size() - 1), -1, c.radius, c.level});
+  };
   if (seeds) {
     // Nearest to the box first: once a seed's bound over the whole box is no nearer than
     // the best, neither is any later one's.
-    for (std::size_t k = 0; k < seeds->cells.size() && nearer(seeds->box_lower[k]); ++k) {
-      const HierarchyCell& c = seeds->cells[k];
-      formed.push_back(c);
-      children.push_back({length(x - c.w.apply(B.center)) - c.radius,
-                          std::uint32_t(formed.size() - 1), -1, c.radius, c.level});
-    }
+    for (std::size_t k = 0; k < seeds->cells.size() && nearer(seeds->box_lower[k]); ++k)
+      start_from(seeds->cells[k]);
   } else {
-    for (const HierarchyCell& c : s.root_cells()) {
-      formed.push_back(c);
-      children.push_back({length(x - c.w.apply(B.center)) - c.radius,
-                          std::uint32_t(formed.size() - 1), -1, c.radius, c.level});
-    }
+    for (const HierarchyCell& c : s.root_cells()) start_from(c);
   }
   push_nearest_last<&Pending::lower>(stack, children);
 
@@ -442,15 +483,17 @@ DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth
     }
     children.clear();
     const Rifs::Children& kids = s.children(c.last);
-    distances2.resize(kids.map.size());
-    child_distances2(c.w, x, kids, distances2.data());
-    for (std::size_t k = 0; k < kids.map.size(); ++k) {
-      // Most children are rejected: compare squares first, take the root for the rest.
-      const double radius = c.radius * kids.contraction[k];
-      const double reach = best.value + tolerance + radius;
-      if (!(reach > 0) || distances2[k] > reach * reach * (1 + 1e-12)) continue;
-      children.push_back(
-          {std::sqrt(distances2[k]) - radius, index, kids.map[k], radius, c.level + 1});
+    const double bound = best.value + tolerance;
+    for (std::size_t first = 0; first < kids.map.size(); first += 64) {
+      // Most children are rejected on squares; the root is taken for the rest.
+      for (std::uint64_t near = nearer_children(c.w, x, kids, first, c.radius, bound, distances2);
+           near != 0; near &= near - 1) {
+        const int i = __builtin_ctzll(near);
+        const std::size_t k = first + std::size_t(i);
+        const double radius = c.radius * kids.contraction[k];
+        children.push_back(
+            {std::sqrt(distances2[i]) - radius, index, kids.map[k], radius, c.level + 1});
+      }
     }
     push_nearest_last<&Pending::lower>(stack, children);
   }
@@ -463,11 +506,7 @@ namespace {
 // A group of points searched together (ifs_distances): their coordinates, best values and
 // balls side by side, padded to kGroup lanes (copies of a real point) so that every loop
 // over them has a fixed length the compiler vectorizes.
-constexpr std::size_t kGroup = 8;
-// GCC's vector extension: element-wise arithmetic on all lanes at once, in AVX-512, AVX2 or
-// SSE registers as the clone's target allows (each lane rounds as the scalar code does).
-using Lanes = double __attribute__((vector_size(kGroup * sizeof(double))));
-using LaneMask = long __attribute__((vector_size(kGroup * sizeof(long))));
+constexpr std::size_t kGroup = kLanes;
 struct Group {
   Lanes x, y, z;
   Lanes best;

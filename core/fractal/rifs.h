@@ -67,7 +67,10 @@ class Rifs {
   const std::vector<int>& predecessors(std::size_t j) const { return in_[j]; }  // i with ⟨i,j⟩
   Vec3 image_center(std::size_t j) const { return image_centers_[j]; }          // w_j(centre of B)
   // The maps i that may follow vertex j innermost (its predecessors), with w_i(c) and s_i
-  // as arrays, for searches that test all of a cell's children at once.
+  // as arrays, for searches that test all of a cell's children at once. The arrays are
+  // padded with zeros to a multiple of kChildLanes entries, so that SIMD code loads whole
+  // registers; map.size() is the count.
+  static constexpr std::size_t kChildLanes = 8;
   struct Children {
     std::vector<int> map;
     std::vector<double> cx, cy, cz, contraction;
