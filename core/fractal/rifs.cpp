@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <mutex>
 #include <numeric>
 #include <random>
 #include <sstream>
@@ -128,6 +129,7 @@ Rifs::Rifs(std::string name, int dimension, std::vector<AffineMap> maps,
   }
   static std::atomic<std::uint64_t> next_id{1};
   id_ = next_id++;
+  cell_cache_ = std::make_shared<CellCacheHolder>();
 
   // A point of each A_j: walk the digraph forwards (j then a successor k of j, applying
   // w_k) long enough that the walk forgets its start, ending at j.
@@ -264,6 +266,82 @@ EscapeResult escape_time(const Rifs& s, Vec3 x, int depth, bool continuous,
   return {value, discrete, search.best_path, search.best_exit};
 }
 
+// ---- the cached top of the hierarchy --------------------------------------------------------
+
+// The cells of levels 1..L breadth first (the root cells first, in map order), L the
+// deepest level whose children's runs keep the whole within kCachedChildren entries. Each
+// cell has a run of its children, in Children order and padded to whole registers, from
+// begin[cell]: the centre the search estimates for child i, W(w_i(c)) by the very
+// expression of nearer_children, and the child's own place + 1 (0: below the cache). The
+// cells are child_cell()'s, so a cached cell has the bits the search would form.
+struct Rifs::CellCache {
+  std::vector<HierarchyCell> cells;
+  std::vector<std::uint32_t> begin;
+  std::vector<double> cx, cy, cz;
+  std::vector<std::uint32_t> child;
+};
+struct Rifs::CellCacheHolder {
+  std::once_flag once;
+  std::unique_ptr<CellCache> cache;
+};
+
+namespace {
+
+// ~5 MB at most (three centres and a place per entry, a cell per child); the tetrahedron
+// keeps 7 levels, the sponge 2.
+constexpr std::size_t kCachedChildren = std::size_t(1) << 17;
+constexpr int kMaxCachedLevels = 24;
+
+std::size_t padded_children(const Rifs& s, const HierarchyCell& c) {
+  const std::size_t n = s.children(std::size_t(c.last)).map.size();
+  return (n + Rifs::kChildLanes - 1) / Rifs::kChildLanes * Rifs::kChildLanes;
+}
+
+std::unique_ptr<Rifs::CellCache> build_cell_cache(const Rifs& s) {
+  auto cache = std::make_unique<Rifs::CellCache>();
+  std::vector<HierarchyCell>& cells = cache->cells;
+  cells = s.root_cells();
+  std::size_t level_begin = 0;
+  for (int level = 1;; ++level) {
+    // The runs of this level's cells, if they fit; else the level is dropped.
+    std::size_t entries = cache->cx.size();
+    for (std::size_t q = level_begin; q < cells.size(); ++q)
+      entries += padded_children(s, cells[q]);
+    if (entries > kCachedChildren || level > kMaxCachedLevels) {
+      cells.resize(level_begin);
+      break;
+    }
+    const std::size_t level_end = cells.size();
+    for (std::size_t q = level_begin; q < level_end; ++q) {
+      const HierarchyCell c = cells[q];
+      const Rifs::Children& kids = s.children(std::size_t(c.last));
+      const auto& m = c.w.m.m;
+      cache->begin.push_back(std::uint32_t(cache->cx.size()));
+      for (std::size_t k = 0; k < padded_children(s, c); ++k) {
+        cache->cx.push_back(m[0] * kids.cx[k] + m[1] * kids.cy[k] + m[2] * kids.cz[k] + c.w.t.x);
+        cache->cy.push_back(m[3] * kids.cx[k] + m[4] * kids.cy[k] + m[5] * kids.cz[k] + c.w.t.y);
+        cache->cz.push_back(m[6] * kids.cx[k] + m[7] * kids.cy[k] + m[8] * kids.cz[k] + c.w.t.z);
+        const bool real = k < kids.map.size();
+        cache->child.push_back(real ? std::uint32_t(cells.size() + 1) : 0);
+        if (real) cells.push_back(child_cell(s, c, kids.map[k]));
+      }
+    }
+    level_begin = level_end;
+  }
+  // Children of the last level kept are formed by the search, not read from here.
+  for (std::uint32_t& place : cache->child)
+    if (place > cells.size()) place = 0;
+  cache->begin.resize(cells.size());
+  return cache;
+}
+
+}  // namespace
+
+const Rifs::CellCache& Rifs::cell_cache() const {
+  std::call_once(cell_cache_->once, [this] { cell_cache_->cache = build_cell_cache(*this); });
+  return *cell_cache_->cache;
+}
+
 // ---- geometric distance -------------------------------------------------------------------
 
 namespace {
@@ -277,42 +355,56 @@ using Bits = std::uint64_t __attribute__((vector_size(kLanes * sizeof(std::uint6
 
 inline void load_lanes(Lanes& v, const double* p) { std::memcpy(&v, p, sizeof v); }
 
+// The children's lanes that pass the search's test ‖x − centre‖ − r·s_i < best + tolerance
+// on squares (d: the squared distances, reach = bound + r·s_i), as bits. On the doubles'
+// bits, since GCC 12 splits a vector comparison of doubles into lanes: for doubles ≥ +0, as
+// d and the limit are, the order is their bits' order as integers; reach fails where it or
+// reach − 1 has the sign bit (≤ 0). NaNs, only at a NaN point, may pass or not: a NaN bound
+// is no nearer, so such a child is never entered.
+inline std::uint64_t passing_lanes(const Lanes& d, const Lanes& reach) {
+  const Lanes limit = reach * reach * (1 + 1e-12);
+  Bits reach_bits, d_bits, limit_bits;
+  std::memcpy(&reach_bits, &reach, sizeof reach), std::memcpy(&d_bits, &d, sizeof d);
+  std::memcpy(&limit_bits, &limit, sizeof limit);
+  const Bits pass = 1 ^ ((reach_bits | (reach_bits - 1) | (limit_bits - d_bits)) >> 63);
+  std::uint64_t bits = 0;
+  for (std::size_t k = 0; k < kLanes; ++k) bits |= pass[k] << k;
+  return bits;
+}
+
 // Which of a cell's children first, first + 1, … (at most 64) may hold a frontier ball
-// nearer than the best: the search's test ‖x − W(w_i(c))‖ − r·s_i < best + tolerance, on
-// squares, `bound` = best + tolerance; bit i set for child first + i, whose squared
-// distance goes to d2[i]. In SIMD lanes, each rounding as the scalar expression's would,
-// and without a branch per child (most are rejected, unpredictably).
+// nearer than the best, `bound` = best + tolerance: bit i set for child first + i, whose
+// squared distance goes to d2[i]. Child i's centre is W(w_i(c)), from the cell's map W, or
+// read from `centres` (a cached cell's: cx, cy, cz runs computed by the same expression).
+// In SIMD lanes, each rounding as the scalar expression's would, and without a branch per
+// child (most are rejected, unpredictably); the arrays are padded to whole registers.
 ASPERITY_MULTIVERSION
-std::uint64_t nearer_children(const AffineMap& W, Vec3 x, const Rifs::Children& kids,
-                              std::size_t first, double radius, double bound, double* d2) {
+std::uint64_t nearer_children(const AffineMap& W, const double* const* centres, Vec3 x,
+                              const Rifs::Children& kids, std::size_t first, double radius,
+                              double bound, double* d2) {
+  static_assert(kLanes == Rifs::kChildLanes);
   const auto& m = W.m.m;
   const std::size_t n = std::min<std::size_t>(64, kids.map.size() - first);
   std::uint64_t mask = 0;
-  static_assert(kLanes == Rifs::kChildLanes);
   for (std::size_t i = 0; i < n; i += kLanes) {
-    const std::size_t at = first + i;  // whole registers: the arrays are padded
-    Lanes cx, cy, cz, contraction;
-    load_lanes(cx, &kids.cx[at]), load_lanes(cy, &kids.cy[at]), load_lanes(cz, &kids.cz[at]);
-    load_lanes(contraction, &kids.contraction[at]);
-    const Lanes dx = x.x - (m[0] * cx + m[1] * cy + m[2] * cz + W.t.x);
-    const Lanes dy = x.y - (m[3] * cx + m[4] * cy + m[5] * cz + W.t.y);
-    const Lanes dz = x.z - (m[6] * cx + m[7] * cy + m[8] * cz + W.t.z);
+    const std::size_t at = first + i;
+    Lanes dx, dy, dz;
+    if (centres) {
+      load_lanes(dx, centres[0] + at), load_lanes(dy, centres[1] + at);
+      load_lanes(dz, centres[2] + at);
+      dx = x.x - dx, dy = x.y - dy, dz = x.z - dz;
+    } else {
+      Lanes cx, cy, cz;
+      load_lanes(cx, &kids.cx[at]), load_lanes(cy, &kids.cy[at]), load_lanes(cz, &kids.cz[at]);
+      dx = x.x - (m[0] * cx + m[1] * cy + m[2] * cz + W.t.x);
+      dy = x.y - (m[3] * cx + m[4] * cy + m[5] * cz + W.t.y);
+      dz = x.z - (m[6] * cx + m[7] * cy + m[8] * cz + W.t.z);
+    }
     const Lanes d = dx * dx + dy * dy + dz * dz;
-    const Lanes reach = bound + radius * contraction;
-    const Lanes limit = reach * reach * (1 + 1e-12);
+    Lanes contraction;
+    load_lanes(contraction, &kids.contraction[at]);
     std::memcpy(d2 + i, &d, sizeof d);
-    // reach > 0 and d ≤ limit, on the doubles' bits (GCC 12 splits a vector comparison of
-    // doubles into lanes): for doubles ≥ +0, as d and limit are, the order is their bits'
-    // order as integers; reach fails where it or reach − 1 has the sign bit (≤ 0). NaNs,
-    // only at a NaN point, may pass or not: a NaN bound is no nearer, so such a child is
-    // never entered.
-    Bits reach_bits, d_bits, limit_bits;
-    std::memcpy(&reach_bits, &reach, sizeof reach), std::memcpy(&d_bits, &d, sizeof d);
-    std::memcpy(&limit_bits, &limit, sizeof limit);
-    const Bits pass = 1 ^ ((reach_bits | (reach_bits - 1) | (limit_bits - d_bits)) >> 63);
-    std::uint64_t sum = 0;
-    for (std::size_t k = 0; k < kLanes; ++k) sum |= pass[k] << k;
-    mask |= sum << i;
+    mask |= passing_lanes(d, bound + radius * contraction) << i;
   }
   // Padding lanes are no children.
   if (n < 64) mask &= (std::uint64_t(1) << n) - 1;
@@ -330,11 +422,14 @@ struct LastBall {
   Ball ball;
 };
 
+// A cell of the search by reference: a place in `formed` or, with kInCache, in the cell
+// cache.
+constexpr std::uint32_t kInCache = 1u << 31;
 struct Pending {
-  double lower;
-  std::uint32_t parent;  // index in `formed` of the parent (its map is formed)
-  int map;               // w_map applied innermost; −1: the parent itself (a seed)
-  double radius;
+  double lower, radius;
+  std::uint32_t parent;  // the parent cell (its map is formed)
+  std::uint32_t cached;  // the cell's own place in the cache + 1; 0: formed on entry
+  int map;               // w_map applied innermost; −1: the parent itself (a start cell)
   int level;
 };
 // Which way this thread answers a system's batches (ifs_distances), in groups or point by
@@ -401,12 +496,23 @@ inline void count_cell(long& visited, long limit) {
   if (++visited > limit) too_many_cells();
 }
 
-// The cell a pending entry names (map ≥ 0: the parent's child by that map, its map composed
-// now, on entry; −1: the parent itself), as an index in `formed`.
-inline std::uint32_t enter_cell(std::vector<HierarchyCell>& formed, const Rifs& s,
-                                std::uint32_t parent, int map, double radius, int level) {
+// The cell a search's reference names: kInCache | a place in the cell cache, or a place in
+// `formed`.
+inline const HierarchyCell& cell_at(const std::vector<HierarchyCell>& formed,
+                                    const Rifs::CellCache& cache, std::uint32_t ref) {
+  return ref & kInCache ? cache.cells[ref & ~kInCache] : formed[ref];
+}
+
+// The reference of the cell a pending entry names: cached (`cached`: its place + 1), a start
+// cell already formed (map < 0: the parent itself), or the parent's child by that map, its
+// map composed now, on entry.
+inline std::uint32_t enter_cell(std::vector<HierarchyCell>& formed, const Rifs::CellCache& cache,
+                                const Rifs& s, std::uint32_t parent, std::uint32_t cached, int map,
+                                double radius, int level) {
+  if (cached != 0) return kInCache | (cached - 1);
   if (map < 0) return parent;
-  formed.push_back({compose(formed[parent].w, s.map(std::size_t(map))), radius, map, level});
+  formed.push_back(
+      {compose(cell_at(formed, cache, parent).w, s.map(std::size_t(map))), radius, map, level});
   return std::uint32_t(formed.size() - 1);
 }
 
@@ -442,39 +548,48 @@ DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth
 
   const double tolerance = 1e-10 * s.rounding_scale();  // ≫ an estimate's rounding
   const auto nearer = [&](double lower) { return lower - tolerance < best.value; };
+  const Rifs::CellCache& cache = s.cell_cache();
   children.clear();
   // A start cell no nearer than the warm start's ball would be skipped when popped: it is
   // left out now, its cell not copied.
-  const auto start_from = [&](const HierarchyCell& c) {
+  const auto start_from = [&](const HierarchyCell& c, std::uint32_t cached) {
     const double lower = length(x - c.w.apply(B.center)) - c.radius;
     if (!nearer(lower)) return;
+    if (cached != 0) return children.push_back({lower, c.radius, 0, cached, -1, c.level});
     formed.push_back(c);
-    children.push_back({lower, std::uint32_t(formed.size() - 1), -1, c.radius, c.level});
+    children.push_back({lower, c.radius, std::uint32_t(formed.size() - 1), 0, -1, c.level});
   };
   if (seeds) {
     // Nearest to the box first: once a seed's bound over the whole box is no nearer than
     // the best, neither is any later one's.
     for (std::size_t k = 0; k < seeds->cells.size() && nearer(seeds->box_lower[k]); ++k)
-      start_from(seeds->cells[k]);
+      start_from(seeds->cells[k], seeds->cached[k]);
   } else {
-    for (const HierarchyCell& c : s.root_cells()) start_from(c);
+    for (std::size_t j = 0; j < s.size(); ++j)
+      start_from(s.root_cells()[j], cache.cells.empty() ? 0 : std::uint32_t(j + 1));
   }
   push_nearest_last<&Pending::lower>(stack, children);
 
   const double leaf_radius = 0.5 * epsilon;
   const long limit = fractal_cost_limits().distance_cells;
+  const auto cell = [&](std::uint32_t ref) -> const HierarchyCell& {
+    return ref & kInCache ? cache.cells[ref & ~kInCache] : formed[ref];
+  };
   while (!stack.empty()) {
     const Pending p = stack.back();
     stack.pop_back();
     if (!nearer(p.lower)) continue;
     count_cell(best.visited, limit);
-    // enter_cell written out: through the call this hot loop measured ~7 % slower (GCC 12).
-    std::uint32_t index = p.parent;
-    if (p.map >= 0) {
-      formed.push_back({compose(formed[p.parent].w, s.map(p.map)), p.radius, p.map, p.level});
-      index = std::uint32_t(formed.size() - 1);
+    // Entering the cell: cached, a start cell already formed, or its map composed now
+    // (enter_cell written out: through the call this hot loop measured ~7 % slower, GCC 12).
+    std::uint32_t ref = p.parent;
+    if (p.cached != 0) {
+      ref = kInCache | (p.cached - 1);
+    } else if (p.map >= 0) {
+      formed.push_back({compose(cell(p.parent).w, s.map(p.map)), p.radius, p.map, p.level});
+      ref = std::uint32_t(formed.size() - 1);
     }
-    const HierarchyCell& c = formed[index];
+    const HierarchyCell& c = cell(ref);
     if (c.radius <= leaf_radius || c.level >= max_depth) {
       const Vec3 centre = c.w.apply(B.center);
       const double d = length(x - centre) - c.radius;
@@ -484,15 +599,24 @@ DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth
     children.clear();
     const Rifs::Children& kids = s.children(c.last);
     const double bound = best.value + tolerance;
+    // A cached cell's children: their centres read, their own places in the cache.
+    const std::uint32_t* child_places = nullptr;
+    const double* centres[3];
+    if (p.cached != 0) {
+      const std::uint32_t at = cache.begin[p.cached - 1];
+      centres[0] = &cache.cx[at], centres[1] = &cache.cy[at], centres[2] = &cache.cz[at];
+      child_places = &cache.child[at];
+    }
     for (std::size_t first = 0; first < kids.map.size(); first += 64) {
       // Most children are rejected on squares; the root is taken for the rest.
-      for (std::uint64_t near = nearer_children(c.w, x, kids, first, c.radius, bound, distances2);
+      for (std::uint64_t near = nearer_children(c.w, child_places ? centres : nullptr, x, kids,
+                                                first, c.radius, bound, distances2);
            near != 0; near &= near - 1) {
         const int i = __builtin_ctzll(near);
         const std::size_t k = first + std::size_t(i);
         const double radius = c.radius * kids.contraction[k];
-        children.push_back(
-            {std::sqrt(distances2[i]) - radius, index, kids.map[k], radius, c.level + 1});
+        children.push_back({std::sqrt(distances2[i]) - radius, radius, ref,
+                            child_places ? child_places[k] : 0, kids.map[k], c.level + 1});
       }
     }
     push_nearest_last<&Pending::lower>(stack, children);
@@ -549,7 +673,7 @@ inline void take_nearer(Group& g, Vec3 c, double radius) {
 struct GroupPending {
   Vec3 centre;  // the cell's centre as its parent estimated it (its bound's centre)
   double radius, order;
-  std::uint32_t parent;
+  std::uint32_t parent, cached;  // as Pending's
   int map, level;
 };
 struct GroupScratch {
@@ -571,18 +695,22 @@ long search_group(const Rifs& s, Group& g, double epsilon, int max_depth,
   const double leaf_radius = 0.5 * epsilon;
   const long limit = fractal_cost_limits().distance_cells * long(kGroup);
   long visited = 0;
-  const auto start_from = [&](const HierarchyCell& c) {
+  const Rifs::CellCache& cache = s.cell_cache();
+  const auto start_from = [&](const HierarchyCell& c, std::uint32_t cached) {
+    if (cached != 0)
+      return children.push_back({c.w.apply(B.center), c.radius, 0, 0, cached, -1, c.level});
     formed.push_back(c);
     children.push_back(
-        {c.w.apply(B.center), c.radius, 0, std::uint32_t(formed.size() - 1), -1, c.level});
+        {c.w.apply(B.center), c.radius, 0, std::uint32_t(formed.size() - 1), 0, -1, c.level});
   };
   if (seeds) {
     double worst = g.best[0];
     for (std::size_t k = 1; k < kGroup; ++k) worst = std::max(worst, g.best[k]);
     for (std::size_t k = 0; k < seeds->cells.size() && seeds->box_lower[k] - tolerance < worst; ++k)
-      start_from(seeds->cells[k]);
+      start_from(seeds->cells[k], seeds->cached[k]);
   } else {
-    for (const HierarchyCell& c : s.root_cells()) start_from(c);
+    for (std::size_t j = 0; j < s.size(); ++j)
+      start_from(s.root_cells()[j], cache.cells.empty() ? 0 : std::uint32_t(j + 1));
   }
   Lanes d2;
   for (GroupPending& c : children) {
@@ -595,8 +723,9 @@ long search_group(const Rifs& s, Group& g, double epsilon, int max_depth,
     stack.pop_back();
     if (!may_hold_nearer(g, p.centre, p.radius, tolerance, d2)) continue;
     count_cell(visited, limit);
-    const std::uint32_t index = enter_cell(formed, s, p.parent, p.map, p.radius, p.level);
-    const HierarchyCell& c = formed[index];
+    const std::uint32_t ref =
+        enter_cell(formed, cache, s, p.parent, p.cached, p.map, p.radius, p.level);
+    const HierarchyCell& c = cell_at(formed, cache, ref);
     if (c.radius <= leaf_radius || c.level >= max_depth) {
       take_nearer(g, c.w.apply(B.center), c.radius);
       continue;
@@ -604,14 +733,18 @@ long search_group(const Rifs& s, Group& g, double epsilon, int max_depth,
     children.clear();
     const Rifs::Children& kids = s.children(c.last);
     const auto& m = c.w.m.m;
+    const std::uint32_t at = p.cached != 0 ? cache.begin[p.cached - 1] : 0;
     for (std::size_t k = 0; k < kids.map.size(); ++k) {
-      const Vec3 centre{m[0] * kids.cx[k] + m[1] * kids.cy[k] + m[2] * kids.cz[k] + c.w.t.x,
-                        m[3] * kids.cx[k] + m[4] * kids.cy[k] + m[5] * kids.cz[k] + c.w.t.y,
-                        m[6] * kids.cx[k] + m[7] * kids.cy[k] + m[8] * kids.cz[k] + c.w.t.z};
+      // nearer_children's centre: read from the cache, or formed by the same expression.
+      const Vec3 centre =
+          p.cached != 0 ? Vec3{cache.cx[at + k], cache.cy[at + k], cache.cz[at + k]}
+                        : Vec3{m[0] * kids.cx[k] + m[1] * kids.cy[k] + m[2] * kids.cz[k] + c.w.t.x,
+                               m[3] * kids.cx[k] + m[4] * kids.cy[k] + m[5] * kids.cz[k] + c.w.t.y,
+                               m[6] * kids.cx[k] + m[7] * kids.cy[k] + m[8] * kids.cz[k] + c.w.t.z};
       const double radius = c.radius * kids.contraction[k];
       if (!may_hold_nearer(g, centre, radius, tolerance, d2)) continue;
-      children.push_back(
-          {centre, radius, std::sqrt(least(d2)) - radius, index, kids.map[k], c.level + 1});
+      children.push_back({centre, radius, std::sqrt(least(d2)) - radius, ref,
+                          p.cached != 0 ? cache.child[at + k] : 0, kids.map[k], c.level + 1});
     }
     push_nearest_last<&GroupPending::order>(stack, children);
   }
@@ -756,13 +889,21 @@ std::shared_ptr<const DistanceSeeds> distance_seeds(const Rifs& s, const Box& bo
   struct Seed {
     HierarchyCell cell;
     double box_lower;
+    std::uint32_t cached;  // place in the cell cache + 1; 0: none
   };
-  const auto can_win = [&](const HierarchyCell& c, std::vector<Seed>& into) {
+  const Rifs::CellCache& cache = s.cell_cache();
+  const auto can_win = [&](const HierarchyCell& c, std::uint32_t cached, std::vector<Seed>& into) {
     const double box_lower = length(centre - c.w.apply(B.center)) - c.radius - h;
-    if (box_lower <= reach + margin) into.push_back({c, box_lower - margin});
+    if (box_lower <= reach + margin) into.push_back({c, box_lower - margin, cached});
   };
   std::vector<Seed> seeds, children;
-  for (const HierarchyCell& c : within ? within->cells : s.root_cells()) can_win(c, seeds);
+  if (within) {
+    for (std::size_t k = 0; k < within->cells.size(); ++k)
+      can_win(within->cells[k], within->cached[k], seeds);
+  } else {
+    for (std::size_t j = 0; j < s.size(); ++j)
+      can_win(s.root_cells()[j], cache.cells.empty() ? 0 : std::uint32_t(j + 1), seeds);
+  }
   // Split the largest cell while the seeds stay at most kMaxDistanceSeeds: every search from
   // them starts that much deeper, and pays one bound per seed.
   const long limit = fractal_cost_limits().distance_cells;
@@ -776,7 +917,13 @@ std::shared_ptr<const DistanceSeeds> distance_seeds(const Rifs& s, const Box& bo
     }
     if (largest == seeds.size()) break;  // all leaves
     children.clear();
-    for_each_child(s, seeds[largest].cell, [&](const HierarchyCell& c) { can_win(c, children); });
+    const Seed& parent = seeds[largest];
+    const std::vector<int>& maps = s.children(std::size_t(parent.cell.last)).map;
+    for (std::size_t k = 0; k < maps.size(); ++k) {
+      const std::uint32_t cached =
+          parent.cached != 0 ? cache.child[cache.begin[parent.cached - 1] + k] : 0;
+      can_win(child_cell(s, parent.cell, maps[k]), cached, children);
+    }
     if (seeds.size() - 1 + children.size() > kMaxDistanceSeeds) break;
     seeds[largest] = seeds.back();
     seeds.pop_back();
@@ -790,6 +937,7 @@ std::shared_ptr<const DistanceSeeds> distance_seeds(const Rifs& s, const Box& bo
   for (const Seed& seed : seeds) {
     out->cells.push_back(seed.cell);
     out->box_lower.push_back(seed.box_lower);
+    out->cached.push_back(seed.cached);
   }
   return out;
 }

@@ -81,6 +81,11 @@ class Rifs {
   double rounding_scale() const { return rounding_scale_; }
   // The level-1 cells: the images of B under each map.
   const std::vector<HierarchyCell>& root_cells() const { return root_cells_; }
+  // The top levels of the hierarchy formed once, each cell with its children's centres
+  // (rifs.cpp: CellCache), so that the distance search neither composes maps nor computes
+  // centres there. Built on first use, shared by copies.
+  struct CellCache;
+  const CellCache& cell_cache() const;
   // Distinct for every system this process builds (unlike its address, never reused).
   std::uint64_t id() const { return id_; }
   bool complete() const { return complete_; }
@@ -110,6 +115,8 @@ class Rifs {
   double rounding_scale_ = 1;
   std::vector<HierarchyCell> root_cells_;
   std::uint64_t id_;
+  struct CellCacheHolder;
+  std::shared_ptr<CellCacheHolder> cell_cache_;
 };
 
 // ---- the fields of §2.2–2.3 ---------------------------------------------------------------
@@ -170,10 +177,11 @@ class FractalCostError : public std::runtime_error {
 // balls may still hold the nearest frontier ball of some point there (region pruning,
 // eval/prune.h). A search from them returns what the search from the root returns.
 struct DistanceSeeds {
-  std::vector<HierarchyCell> cells;  // in order of box_lower
-  std::vector<double> box_lower;     // a lower bound of each cell's distance over the box
-  Ball ball;                         // the frontier ball nearest the box's centre (a warm start)
-  bool warm = false;                 // whether `ball` is one
+  std::vector<HierarchyCell> cells;   // in order of box_lower
+  std::vector<double> box_lower;      // a lower bound of each cell's distance over the box
+  std::vector<std::uint32_t> cached;  // each cell's place in Rifs::cell_cache() + 1; 0: none
+  Ball ball;                          // the frontier ball nearest the box's centre (a warm start)
+  bool warm = false;                  // whether `ball` is one
 };
 // How many seeds a box keeps at most: the search from them pays one bound for each.
 inline constexpr std::size_t kMaxDistanceSeeds = 16;

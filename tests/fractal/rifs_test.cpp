@@ -159,8 +159,11 @@ TEST(Rifs, BatchDistancesAreEachPointsOwnBitForBit) {
 
 // The listed frontier (fractal/frontier.h) gives the search's value and ball, bit for bit,
 // near the attractor and far from it, on the overlapping leaf (which renders with it), the
-// gasket and a digraph (which do not, but could); and it is listed only where the maps'
-// images overlap, and refused past its size.
+// gasket, a digraph, the tetrahedron and the sponge (which do not, but could); and it is
+// listed only where the maps' images overlap, and refused past its size. The listing forms
+// its balls by child_cell() alone, so it also checks the search's cached top levels
+// (Rifs::cell_cache): the tetrahedron's ε = 0.012 frontier is 9 levels deep, 2 below the
+// cache, the sponge's ε = 0.1 one 4 levels, 2 below.
 TEST(Rifs, ListedFrontierIsTheSearchBitForBit) {
   const auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v); };
   struct Case {
@@ -170,7 +173,9 @@ TEST(Rifs, ListedFrontierIsTheSearchBitForBit) {
   test::Random rng(41);
   for (const Case& c :
        {Case{"figure4-leaf-stem", "leaf", 0.008}, Case{"figure2-gasket", "gasket", 0.01},
-        Case{"rifs-two-components", "pair", 0.01}}) {
+        Case{"rifs-two-components", "pair", 0.01},
+        Case{"sierpinski-tetrahedron", "tetrahedron", 0.012},
+        Case{"menger-sponge", "sponge", 0.1}}) {
     const auto system = system_of(c.scene, c.system);
     const auto listed = FrontierIndex::build(*system, c.epsilon, 40, kMaxListedFrontier);
     ASSERT_TRUE(listed) << c.system;
