@@ -2,6 +2,8 @@
 
 #include <cstdint>
 
+#include "asperity/noise/cellular.h"
+
 // The kernel's helpers pass vectors by value but are always inlined: no ABI is crossed.
 #pragma GCC diagnostic ignored "-Wpsabi"
 
@@ -16,6 +18,11 @@ __attribute__((noinline)) float scalar_noise(float x, float y, float z, LatticeS
 __attribute__((noinline)) Dual scalar_noise(const Dual& x, const Dual& y, const Dual& z,
                                             LatticeShift shift) {
   return gradient_noise(x, y, z, shift);
+}
+__attribute__((noinline)) float scalar_cellular(float x, float y, float z, LatticeShift shift,
+                                                bool gap) {
+  const CellularDistances d = cellular_distances({x, y, z}, shift);
+  return static_cast<float>(gap ? d.f2 - d.f1 : d.f1);
 }
 
 // Vector types hold the lanes (GCC/Clang vector extensions); each copy of the kernel is
@@ -50,14 +57,16 @@ namespace v4 {
 #endif
 
 std::vector<detail::NoiseKernel> supported_kernels() {
-  std::vector<detail::NoiseKernel> k{
-      {"baseline (SSE2, 4 lanes)", baseline::noise_batch, baseline::noise_dual_batch}};
+  std::vector<detail::NoiseKernel> k{{"baseline (SSE2, 4 lanes)", baseline::noise_batch,
+                                      baseline::noise_dual_batch, baseline::cellular_batch}};
 #ifdef ASPERITY_NOISE_CLONES
   __builtin_cpu_init();
   if (__builtin_cpu_supports("x86-64-v3"))
-    k.push_back({"x86-64-v3 (AVX2, 8 lanes)", v3::noise_batch, v3::noise_dual_batch});
+    k.push_back(
+        {"x86-64-v3 (AVX2, 8 lanes)", v3::noise_batch, v3::noise_dual_batch, v3::cellular_batch});
   if (__builtin_cpu_supports("x86-64-v4"))
-    k.push_back({"x86-64-v4 (AVX-512, 16 lanes)", v4::noise_batch, v4::noise_dual_batch});
+    k.push_back({"x86-64-v4 (AVX-512, 16 lanes)", v4::noise_batch, v4::noise_dual_batch,
+                 v4::cellular_batch});
 #endif
   return k;
 }
@@ -77,6 +86,11 @@ void gradient_noise_batch(const float* x, const float* y, const float* z, float*
 void gradient_noise_batch(const Dual* x, const Dual* y, const Dual* z, Dual* out, std::size_t n,
                           LatticeShift shift) {
   best_kernel().run_dual(x, y, z, out, n, shift);
+}
+
+void cellular_batch(const float* x, const float* y, const float* z, float* out, std::size_t n,
+                    LatticeShift shift, bool gap) {
+  best_kernel().run_cellular(x, y, z, out, n, shift, gap);
 }
 
 namespace detail {

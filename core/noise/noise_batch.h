@@ -20,6 +20,13 @@ void gradient_noise_batch(const float* x, const float* y, const float* z, float*
 void gradient_noise_batch(const Dual* x, const Dual* y, const Dual* z, Dual* out, std::size_t n,
                           LatticeShift shift);
 
+// Cellular noise (cellular.h) at points given in float, computed in double as the scalar
+// search computes it and rounded once: out[i] = float(f1), or float(f2 − f1) with `gap`, of
+// cellular_nearest({x[i], y[i], z[i]}, shift) (as cellular_distances), bit for bit. `out` may alias
+// an input.
+void cellular_batch(const float* x, const float* y, const float* z, float* out, std::size_t n,
+                    LatticeShift shift, bool gap);
+
 namespace detail {
 // The kernels this CPU can run, the baseline first and the chosen one last (for tests and
 // benchmarks).
@@ -29,6 +36,8 @@ struct NoiseKernel {
               LatticeShift shift);
   void (*run_dual)(const Dual* x, const Dual* y, const Dual* z, Dual* out, std::size_t n,
                    LatticeShift shift);
+  void (*run_cellular)(const float* x, const float* y, const float* z, float* out, std::size_t n,
+                       LatticeShift shift, bool gap);
 };
 std::vector<NoiseKernel> noise_kernels();
 const char* noise_kernel_name();

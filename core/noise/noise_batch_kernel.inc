@@ -225,3 +225,64 @@ void noise_dual_batch(const Dual* x, const Dual* y, const Dual* z, Dual* out, st
     }
   }
 }
+
+// ---- cellular noise: cellular_distances (cellular.h) in double lanes ---------------------------
+// Its integers and doubles lane by lane, in its order, squares and all.
+
+ASPERITY_INLINE D cellular_offset(J h) {
+  return __builtin_convertvector(h, D) * kCellularScale + kCellularMargin;
+}
+
+ASPERITY_INLINE void cellular_lanes(D x, D y, D z, LatticeShift s, D& f1, D& f2) {
+  J ix, iy, iz;
+  const D fx = floor_small(x, ix), fy = floor_small(y, iy), fz = floor_small(z, iz);
+  // The block's lattice coordinates, reduced and shifted as the scalar hash takes them.
+  J hx[3], hy[3], hz[3];
+  for (int a = 0; a < 3; ++a) {
+    hx[a] = wrap(mod289(ix + (a - 1)) + s.x);
+    hy[a] = wrap(mod289(iy + (a - 1)) + s.y);
+    hz[a] = wrap(mod289(iz + (a - 1)) + s.z);
+  }
+  D near1 = D{} + kCellularStart * kCellularStart, near2 = near1;
+  for (int a = 0; a < 3; ++a) {
+    const D cx = fx + double(a - 1);
+    const J px = permute(hx[a]);
+    for (int b = 0; b < 3; ++b) {
+      const D cy = fy + double(b - 1);
+      const J pxy = permute(px + hy[b]);
+      for (int c = 0; c < 3; ++c) {
+        const D cz = fz + double(c - 1);
+        const J h = permute(pxy + hz[c]);
+        const D dx = x - (cx + cellular_offset(h));
+        const D dy = y - (cy + cellular_offset(permute(h + 1)));
+        const D dz = z - (cz + cellular_offset(permute(h + 2)));
+        const D d = (dx * dx + dy * dy) + dz * dz;
+        // f2 = min(f2, max(f1, d)), f1 = min(f1, d), on squares
+        const D high = pick(near1 > d, near1, d);
+        near2 = pick(near2 < high, near2, high);
+        near1 = pick(near1 < d, near1, d);
+      }
+    }
+  }
+  for (std::size_t i = 0; i < kDualLanes; ++i)
+    f1[i] = __builtin_sqrt(near1[i]), f2[i] = __builtin_sqrt(near2[i]);
+}
+
+void cellular_batch(const float* x, const float* y, const float* z, float* out, std::size_t n,
+                    LatticeShift shift, bool gap) {
+  for (std::size_t start = 0; start < n; start += kDualLanes) {
+    const std::size_t m = n - start < kDualLanes ? n - start : kDualLanes;
+    D vx{}, vy{}, vz{};  // a short last group is padded with zeros
+    for (std::size_t i = 0; i < m; ++i)
+      vx[i] = x[start + i], vy[i] = y[start + i], vz[i] = z[start + i];
+    if (all_small(vx, vy, vz)) {
+      D f1{}, f2{};
+      cellular_lanes(vx, vy, vz, shift, f1, f2);
+      const D r = gap ? f2 - f1 : f1;
+      for (std::size_t i = 0; i < m; ++i) out[start + i] = static_cast<float>(r[i]);
+    } else {  // huge, infinite or NaN coordinates somewhere: the scalar definition
+      for (std::size_t i = 0; i < m; ++i)
+        out[start + i] = scalar_cellular(vx[i], vy[i], vz[i], shift, gap);
+    }
+  }
+}

@@ -1,48 +1,21 @@
-// Cellular (Worley) noise: F1, the distance to the nearest of a set of feature points, one
-// in each unit lattice cell, or F2 − F1, the gap to the second nearest (Worley 1996). F1 is
-// the look of stones and scales; F2 − F1 is 0 on the cells' borders, which makes cobbles and
-// mortar.
-//
-// The feature point of cell c (integers) is c + o(c), o's components from the lattice hash
-// of core/noise/noise.h, h = P(P(P(X) + Y) + Z) with X = (c_x mod 289 + seed shift) mod 289,
-// and P(h + 1), P(h + 2), mapped onto [m, 1 − m] by (h·s) + m, s = (1 − 2m)/288. Only the 27
-// cells around the point's own are searched, which is exact when m ≥ 2 − √3 ≈ 0.268:
-//   - any feature point outside the 3×3×3 block is at least 1 + m + δ away, δ the point's
-//     distance to the nearest face of its cell along the axis it lies outside on;
-//   - the own cell's point is within √3·(1 − m) (each component within 1 − m), which is
-//     ≤ 1 + m for m ≥ 2 − √3;
-//   - the neighbour across the face nearest to the point (at δ_min) is within
-//     √((1 − m + δ_min)² + 2(1 − m)²) ≤ 1 + m + δ_min, again for m ≥ 2 − √3.
-// So the two nearest points are always among the 27, F1 and F2 are the true ones of the
-// point set, and both are continuous and 1-Lipschitz (a k-th smallest of 1-Lipschitz
-// distances); F2 − F1 is then at most 2-Lipschitz. m = 0.27.
-//
-// The search runs in a fixed order (x outermost, offsets −1, 0, 1) with f2 = min(f2,
-// max(f1, d)), f1 = min(f1, d) from f1 = f2 = 100, which the POV-Ray twin
-// (exporters/povray/pov_primitives.cpp) repeats operation for operation.
+// The cellular (Worley) noise primitive (noise/cellular.h): F1, the look of stones and
+// scales, or F2 − F1, which is 0 on the cells' borders and makes cobbles and mortar. F1 is
+// 1-Lipschitz, F2 − F1 at most 2-Lipschitz (noise/cellular.h says why).
 #include <algorithm>
 #include <cmath>
 
 #include "asperity/field/primitive.h"
 #include "asperity/field/semantics.h"
-#include "asperity/noise/noise.h"
+#include "asperity/noise/cellular.h"
+#include "asperity/noise/noise_batch.h"
 
 namespace asperity {
 
 namespace {
 
-using noise_detail::floor_exact;
-using noise_detail::mod289;
-using noise_detail::permute;
-
 class Cellular final : public Primitive {
  public:
   enum class Kind { F1, F2MinusF1 };
-
-  // The jitter margin m (see above) and the hash's scale s = (1 − 2m)/288.
-  static constexpr double kMargin = 0.27;
-  static constexpr double kScale = (1 - 2 * kMargin) / 288;
-  static constexpr double kStart = 100;  // f1 and f2 before the first cell: above any distance
 
   Cellular(LatticeShift shift, Kind kind)
       : shift_(shift),
@@ -50,21 +23,27 @@ class Cellular final : public Primitive {
         arguments_{{"shift", Vec3{double(shift.x), double(shift.y), double(shift.z)}},
                    {"kind", std::string(kind == Kind::F1 ? "f1" : "f2-f1")},
                    // for the exporters' twins
-                   {"margin", kMargin},
-                   {"scale", kScale},
-                   {"start", kStart}} {}
+                   {"margin", kCellularMargin},
+                   {"scale", kCellularScale},
+                   {"start", kCellularStart}} {}
 
   std::string_view name() const override { return "cellular"; }
   const PrimitiveArguments& arguments() const override { return arguments_; }
 
   double value(Vec3 p) const override {
-    const Nearest n = nearest(p);
-    return kind_ == Kind::F1 ? n.f1 : n.f2 - n.f1;
+    const CellularDistances d = cellular_distances(p, shift_);
+    return kind_ == Kind::F1 ? d.f1 : d.f2 - d.f1;
+  }
+
+  // cellular_distances in SIMD lanes (noise_batch.h), the same values.
+  void values(const float* x, const float* y, const float* z, float* out,
+              std::size_t n) const override {
+    cellular_batch(x, y, z, out, n, shift_, kind_ == Kind::F2MinusF1);
   }
 
   // The search on values; the distances to the two winning points again on duals.
   Dual gradient(const Dual& x, const Dual& y, const Dual& z) const override {
-    const Nearest n = nearest({x.v, y.v, z.v});
+    const CellularNearest n = nearest({x.v, y.v, z.v});
     if (n.first < 0 || n.second < 0)
       return Dual(kind_ == Kind::F1 ? n.f1 : n.f2 - n.f1);  // NaN coordinates
     const auto distance = [&](Vec3 q) { return semantics::length(x - q.x, y - q.y, z - q.z); };
@@ -80,10 +59,9 @@ class Cellular final : public Primitive {
     const Interval x{box.lo.x, box.hi.x}, y{box.lo.y, box.hi.y}, z{box.lo.z, box.hi.z};
     const double half_diagonal =
         0.5 * std::sqrt(x.width() * x.width() + y.width() * y.width() + z.width() * z.width());
-    const double top =
-        kind_ == Kind::F1
-            ? std::sqrt(3.0) * (1 - kMargin)
-            : std::sqrt((1.5 - kMargin) * (1.5 - kMargin) + 2 * (1 - kMargin) * (1 - kMargin));
+    const double m = kCellularMargin;
+    const double top = kind_ == Kind::F1 ? std::sqrt(3.0) * (1 - m)
+                                         : std::sqrt((1.5 - m) * (1.5 - m) + 2 * (1 - m) * (1 - m));
     if (!std::isfinite(half_diagonal)) return {0, top};
     const double c = value({x.mid(), y.mid(), z.mid()});
     // The computed value strays from the exact one by the rounding of x − (c + o), a few
@@ -98,45 +76,12 @@ class Cellular final : public Primitive {
   double lipschitz(const Box&) const override { return kind_ == Kind::F1 ? 1 : 2; }
 
  private:
-  struct Nearest {
-    double f1 = kStart, f2 = kStart;
-    int first = -1, second = -1;  // which of points[] attain them
-    Vec3 points[27];
-  };
-
-  // The 27 candidates in the order the twin visits them, with the running (f1, f2).
-  Nearest nearest(Vec3 p) const {
-    Nearest n;
-    const double ix = floor_exact(p.x), iy = floor_exact(p.y), iz = floor_exact(p.z);
-    int k = 0;
-    for (int a = -1; a <= 1; ++a)
-      for (int b = -1; b <= 1; ++b)
-        for (int c = -1; c <= 1; ++c, ++k) {
-          const double cx = ix + double(a), cy = iy + double(b), cz = iz + double(c);
-          const int h = permute(
-              permute(permute((mod289(cx) + shift_.x) % 289) + (mod289(cy) + shift_.y) % 289) +
-              (mod289(cz) + shift_.z) % 289);
-          const Vec3 q{cx + offset(h), cy + offset(permute(h + 1)), cz + offset(permute(h + 2))};
-          n.points[k] = q;
-          const double d = semantics::length(p.x - q.x, p.y - q.y, p.z - q.z);
-          // f2 = min(f2, max(f1, d)), f1 = min(f1, d), tracking which point each is.
-          const double high = semantics::max(n.f1, d);
-          const int high_from = n.f1 > d ? n.first : k;
-          if (!(n.f2 < high)) n.f2 = high, n.second = high_from;
-          if (!(n.f1 < d)) n.f1 = d, n.first = k;
-        }
-    return n;
-  }
-
-  static double offset(int h) { return double(h) * kScale + kMargin; }
+  CellularNearest nearest(Vec3 p) const { return cellular_nearest(p, shift_); }
 
   LatticeShift shift_;
   Kind kind_;
   PrimitiveArguments arguments_;
 };
-
-static_assert(Cellular::kMargin >= 0.2679491924311228,
-              "the 27-cell search is exact only for m >= 2 - sqrt(3)");
 
 [[maybe_unused]] const bool registered = register_scene_function(
     {"cellular",

@@ -73,7 +73,7 @@ std::string gradient_noise(const Primitive& p, PovFunctionWriter& w) {
          pov_number(shift.z) + ")";
 }
 
-// ---- cellular noise (core/primitives/cellular.cpp) ------------------------------------------
+// ---- cellular noise (core/noise/cellular.h) -------------------------------------------------
 
 // The 27-cell search as a chain of functions (POV-Ray functions have no variables but their
 // arguments): step n visits cell n of the block, (a, b, c) = offsets in x-major order, and

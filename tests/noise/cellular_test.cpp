@@ -1,13 +1,17 @@
-// Cellular (Worley) noise, the primitive of core/primitives/cellular.cpp: its derived
-// Lipschitz bounds hold and are tight, it is continuous across the lattice's faces (which
-// holds only if the 27-cell search finds the true nearest two points), its gradient and
-// intervals agree with its values, and the scene language checks its arguments.
+// Cellular (Worley) noise, the primitive of core/primitives/cellular.cpp: its searches and
+// batch kernels agree bit for bit, its derived Lipschitz bounds hold and are tight, it is
+// continuous across the lattice's faces (which holds only if the 27-cell search finds the true
+// nearest two points), its gradient and intervals agree with its values, and the scene language
+// checks its arguments.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 
 #include "asperity/eval/evaluator.h"
 #include "asperity/eval/lipschitz.h"
+#include "asperity/noise/cellular.h"
+#include "asperity/noise/noise_batch.h"
 #include "asperity/scene/scene.h"
 #include "support.h"
 
@@ -48,7 +52,7 @@ TEST(CellularNoise, SampledGradientsStayWithinTheBoundAndReach1Point2xOfIt) {
 // point outside its 27 cells would jump there: with a jitter margin of 0 instead of 0.27
 // (feature points anywhere in their cell, which 27 cells cannot serve exactly), 4 (F1) and
 // 170 (F2 − F1) of these pairs jump (tried 2026-12-17), so the check can fail. (At 0.1 none
-// did; the proof in cellular.cpp needs 0.268.)
+// did; the proof in noise/cellular.h needs 0.268.)
 TEST(CellularNoise, ContinuousAcrossTheLatticeFaces) {
   for (const Kind& k : kKinds) {
     PointEvaluator ev(compile(field_of(k.expression)));
@@ -89,6 +93,50 @@ TEST(CellularNoise, GradientMatchesFiniteDifferencesAndValuesExactly) {
     }
     EXPECT_GT(compared, 1800) << "most points lie away from the kinks";
   }
+}
+
+// The values-only search (squares, two roots) and the SIMD batch kernels of every
+// instruction set this CPU has give the full search's f1 and f2 bit for bit (the batch
+// rounded once to float, as the default batch path rounds value()): random points over two
+// periods of the hash, lattice points and faces, signed zeros, values just below integers,
+// huge, infinite and NaN coordinates (a group holding one falls back to the scalar code), a
+// length that leaves a short last group.
+TEST(CellularNoise, DistancesAndSimdBatchAreTheFullSearchBitForBit) {
+  const auto same = [](double a, double b) {
+    return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b));
+  };
+  test::Random rng(17);
+  std::vector<float> x, y, z;
+  const float special[] = {0.f,    -0.f,        1.f,          -1.f,      288.f,     289.f,
+                           -289.f, 0.99999994f, -0.99999994f, 8388607.f, 8388608.f, -8388609.f,
+                           3e9f,   INFINITY,    -INFINITY,    NAN,       1e-30f,    0.5f};
+  for (int i = 0; i < 20011; ++i) {
+    const Vec3 p = rng.in_box({{-300, -300, -300}, {300, 300, 300}});
+    x.push_back(float(p.x)), y.push_back(float(p.y)), z.push_back(float(p.z));
+    if (i % 97 == 0) x.back() = special[(i / 97) % std::size(special)];
+    if (i % 89 == 0) y.back() = std::floor(y.back());
+  }
+  const LatticeShift shift{53, 97, 29};
+  int differ = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const CellularNearest n = cellular_nearest({x[i], y[i], z[i]}, shift);
+    const CellularDistances d = cellular_distances({x[i], y[i], z[i]}, shift);
+    if (!same(d.f1, n.f1) || !same(d.f2, n.f2))
+      if (++differ <= 5) ADD_FAILURE() << "distances at " << x[i] << ", " << y[i] << ", " << z[i];
+  }
+  for (const detail::NoiseKernel& kernel : detail::noise_kernels())
+    for (const bool gap : {false, true}) {
+      std::vector<float> got(x.size());
+      kernel.run_cellular(x.data(), y.data(), z.data(), got.data(), x.size(), shift, gap);
+      for (std::size_t i = 0; i < x.size(); ++i) {
+        const CellularNearest n = cellular_nearest({x[i], y[i], z[i]}, shift);
+        const float want = static_cast<float>(gap ? n.f2 - n.f1 : n.f1);
+        if (!same(got[i], want) && ++differ <= 5)
+          ADD_FAILURE() << kernel.name << (gap ? " f2-f1" : " f1") << " at (" << x[i] << ", "
+                        << y[i] << ", " << z[i] << "): " << got[i] << ", scalar " << want;
+      }
+    }
+  EXPECT_EQ(differ, 0);
 }
 
 TEST(CellularNoise, IntervalsHoldEveryValueInTheirBox) {
