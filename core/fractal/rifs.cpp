@@ -268,9 +268,9 @@ EscapeResult escape_time(const Rifs& s, Vec3 x, int depth, bool continuous,
 
 // ---- the cached top of the hierarchy --------------------------------------------------------
 
-// The cells of levels 1..L breadth first (the root cells first, in map order), L the
-// deepest level whose children's runs keep the whole within kCachedChildren entries. Each
-// cell has a run of its children, in Children order and padded to whole registers, from
+// The cells of levels 1..L breadth first (the root cells first, in map order), L as
+// cell_cache() chooses (the levels above the frontier, within kCacheBytes). Each
+// cell has a run of its children, in Children order (padded: run_length), from
 // begin[cell]: the centre the search estimates for child i, W(w_i(c)) by the very
 // expression of nearer_children, and the child's own place + 1 (0: below the cache). The
 // cells are child_cell()'s, so a cached cell has the bits the search would form.
@@ -280,66 +280,123 @@ struct Rifs::CellCache {
   std::vector<double> cx, cy, cz;
   std::vector<std::uint32_t> child;
 };
+constexpr int kMaxCachedLevels = 24;
+
 struct Rifs::CellCacheHolder {
   std::once_flag once;
-  std::unique_ptr<CellCache> cache;
+  int fitting = 0;     // how many levels the size limit allows
+  double largest = 0;  // the largest contraction
+  struct Slot {
+    std::once_flag once;
+    std::unique_ptr<CellCache> cache;
+  };
+  std::array<Slot, kMaxCachedLevels + 1> slots;  // by their number of levels
 };
 
 namespace {
 
-// ~5 MB at most (three centres and a place per entry, a cell per child); the tetrahedron
-// keeps 7 levels, the sponge 2.
-constexpr std::size_t kCachedChildren = std::size_t(1) << 17;
-constexpr int kMaxCachedLevels = 24;
+// The cache's size limit: cells (HierarchyCell) and entries (three centres and a place). The
+// tetrahedron keeps 8 levels (~20 MB, its 512² render 2.19 s with 6 levels, 1.84 s with 8),
+// the sponge 3 (~6 MB); only the levels a search can use are built.
+constexpr double kCacheBytes = 32.0 * (1 << 20);
+constexpr double kCellBytes = sizeof(HierarchyCell), kEntryBytes = 3 * sizeof(double) + 4;
 
-std::size_t padded_children(const Rifs& s, const HierarchyCell& c) {
-  const std::size_t n = s.children(std::size_t(c.last)).map.size();
-  return (n + Rifs::kChildLanes - 1) / Rifs::kChildLanes * Rifs::kChildLanes;
+// A cell's run length: its children, padded to a multiple of 4 (the tetrahedron's four
+// children take 4 entries, not 8); the arrays end with kChildLanes zeros, so that a whole
+// register loaded at a run's start stays within them (the lanes past the run are masked).
+std::size_t run_length(const Rifs& s, int last) {
+  const std::size_t n = s.children(std::size_t(last)).map.size();
+  return (n + 3) / 4 * 4;
 }
 
-std::unique_ptr<Rifs::CellCache> build_cell_cache(const Rifs& s) {
+// The size of the first `levels` levels' cache, counted per vertex (the cells of a level
+// whose last map is j) without forming a cell.
+struct CacheSize {
+  double cells = 0, entries = 0;
+};
+CacheSize cache_size(const Rifs& s, int levels) {
+  std::vector<double> count(s.size(), 1.0), next(s.size());  // level 1: one cell per map
+  CacheSize size;
+  for (int level = 1; level <= levels; ++level) {
+    for (std::size_t j = 0; j < s.size(); ++j) {
+      size.cells += count[j];
+      size.entries += count[j] * double(run_length(s, int(j)));
+    }
+    std::fill(next.begin(), next.end(), 0.0);
+    for (std::size_t j = 0; j < s.size(); ++j)
+      for (int i : s.children(j).map) next[std::size_t(i)] += count[j];
+    count.swap(next);
+  }
+  return size;
+}
+
+// How many levels keep the cache within kCacheBytes.
+int fitting_levels(const Rifs& s) {
+  const auto bytes = [&](int levels) {
+    const CacheSize size = cache_size(s, levels);
+    return size.cells * kCellBytes + size.entries * kEntryBytes;
+  };
+  int levels = 0;
+  while (levels < kMaxCachedLevels && bytes(levels + 1) <= kCacheBytes) ++levels;
+  return levels;
+}
+
+// The cache of the first `levels` levels (≥ 1).
+std::unique_ptr<Rifs::CellCache> build_cell_cache(const Rifs& s, int levels) {
   auto cache = std::make_unique<Rifs::CellCache>();
+  const CacheSize size = cache_size(s, levels);  // reserved: no copies as they grow
   std::vector<HierarchyCell>& cells = cache->cells;
+  cells.reserve(std::size_t(size.cells)), cache->begin.reserve(std::size_t(size.cells));
+  const std::size_t entries = std::size_t(size.entries) + Rifs::kChildLanes;
+  for (auto* v : {&cache->cx, &cache->cy, &cache->cz}) v->reserve(entries);
+  cache->child.reserve(entries);
   cells = s.root_cells();
   std::size_t level_begin = 0;
-  for (int level = 1;; ++level) {
-    // The runs of this level's cells, if they fit; else the level is dropped.
-    std::size_t entries = cache->cx.size();
-    for (std::size_t q = level_begin; q < cells.size(); ++q)
-      entries += padded_children(s, cells[q]);
-    if (entries > kCachedChildren || level > kMaxCachedLevels) {
-      cells.resize(level_begin);
-      break;
-    }
+  for (int level = 1; level <= levels; ++level) {
     const std::size_t level_end = cells.size();
+    const bool deeper = level < levels;  // the last level's children the search forms
     for (std::size_t q = level_begin; q < level_end; ++q) {
       const HierarchyCell c = cells[q];
       const Rifs::Children& kids = s.children(std::size_t(c.last));
       const auto& m = c.w.m.m;
       cache->begin.push_back(std::uint32_t(cache->cx.size()));
-      for (std::size_t k = 0; k < padded_children(s, c); ++k) {
+      for (std::size_t k = 0; k < run_length(s, c.last); ++k) {
         cache->cx.push_back(m[0] * kids.cx[k] + m[1] * kids.cy[k] + m[2] * kids.cz[k] + c.w.t.x);
         cache->cy.push_back(m[3] * kids.cx[k] + m[4] * kids.cy[k] + m[5] * kids.cz[k] + c.w.t.y);
         cache->cz.push_back(m[6] * kids.cx[k] + m[7] * kids.cy[k] + m[8] * kids.cz[k] + c.w.t.z);
-        const bool real = k < kids.map.size();
-        cache->child.push_back(real ? std::uint32_t(cells.size() + 1) : 0);
-        if (real) cells.push_back(child_cell(s, c, kids.map[k]));
+        const bool kept = deeper && k < kids.map.size();
+        cache->child.push_back(kept ? std::uint32_t(cells.size() + 1) : 0);
+        if (kept) cells.push_back(child_cell(s, c, kids.map[k]));
       }
     }
     level_begin = level_end;
   }
-  // Children of the last level kept are formed by the search, not read from here.
-  for (std::uint32_t& place : cache->child)
-    if (place > cells.size()) place = 0;
-  cache->begin.resize(cells.size());
+  for (auto* v : {&cache->cx, &cache->cy, &cache->cz})
+    v->resize(v->size() + Rifs::kChildLanes, 0.0);
+  cache->child.resize(cache->child.size() + Rifs::kChildLanes, 0);
   return cache;
 }
 
 }  // namespace
 
-const Rifs::CellCache& Rifs::cell_cache() const {
-  std::call_once(cell_cache_->once, [this] { cell_cache_->cache = build_cell_cache(*this); });
-  return *cell_cache_->cache;
+const Rifs::CellCache& Rifs::cell_cache(double epsilon, int max_depth) const {
+  CellCacheHolder& h = *cell_cache_;
+  std::call_once(h.once, [&] {
+    h.fitting = fitting_levels(*this);
+    h.largest = *std::max_element(contraction_.begin(), contraction_.end());
+  });
+  // The frontier's deepest level: every ball of the next is within ε/2 (radii shrink at
+  // least by the largest contraction a level), or max_depth. Cells above it can be opened.
+  int deepest = 1;
+  for (double r = bound_.radius * h.largest; deepest < max_depth && r > 0.5 * epsilon;
+       r *= h.largest)
+    ++deepest;
+  const int levels = std::clamp(std::min(deepest - 1, h.fitting), 0, kMaxCachedLevels);
+  CellCacheHolder::Slot& slot = h.slots[std::size_t(levels)];
+  std::call_once(slot.once, [&] {
+    slot.cache = levels > 0 ? build_cell_cache(*this, levels) : std::make_unique<CellCache>();
+  });
+  return *slot.cache;
 }
 
 // ---- geometric distance -------------------------------------------------------------------
@@ -548,7 +605,7 @@ DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth
 
   const double tolerance = 1e-10 * s.rounding_scale();  // ≫ an estimate's rounding
   const auto nearer = [&](double lower) { return lower - tolerance < best.value; };
-  const Rifs::CellCache& cache = s.cell_cache();
+  const Rifs::CellCache& cache = s.cell_cache(epsilon, max_depth);
   children.clear();
   // A start cell no nearer than the warm start's ball would be skipped when popped: it is
   // left out now, its cell not copied.
@@ -695,7 +752,7 @@ long search_group(const Rifs& s, Group& g, double epsilon, int max_depth,
   const double leaf_radius = 0.5 * epsilon;
   const long limit = fractal_cost_limits().distance_cells * long(kGroup);
   long visited = 0;
-  const Rifs::CellCache& cache = s.cell_cache();
+  const Rifs::CellCache& cache = s.cell_cache(epsilon, max_depth);
   const auto start_from = [&](const HierarchyCell& c, std::uint32_t cached) {
     if (cached != 0)
       return children.push_back({c.w.apply(B.center), c.radius, 0, 0, cached, -1, c.level});
@@ -891,7 +948,7 @@ std::shared_ptr<const DistanceSeeds> distance_seeds(const Rifs& s, const Box& bo
     double box_lower;
     std::uint32_t cached;  // place in the cell cache + 1; 0: none
   };
-  const Rifs::CellCache& cache = s.cell_cache();
+  const Rifs::CellCache& cache = s.cell_cache(epsilon, max_depth);
   const auto can_win = [&](const HierarchyCell& c, std::uint32_t cached, std::vector<Seed>& into) {
     const double box_lower = length(centre - c.w.apply(B.center)) - c.radius - h;
     if (box_lower <= reach + margin) into.push_back({c, box_lower - margin, cached});

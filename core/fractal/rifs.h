@@ -83,9 +83,10 @@ class Rifs {
   const std::vector<HierarchyCell>& root_cells() const { return root_cells_; }
   // The top levels of the hierarchy formed once, each cell with its children's centres
   // (rifs.cpp: CellCache), so that the distance search neither composes maps nor computes
-  // centres there. Built on first use, shared by copies.
+  // centres there: the levels above the ε-frontier's deepest (at most max_depth), as many
+  // as a size limit allows. Built on first use, shared by copies.
   struct CellCache;
-  const CellCache& cell_cache() const;
+  const CellCache& cell_cache(double epsilon, int max_depth) const;
   // Distinct for every system this process builds (unlike its address, never reused).
   std::uint64_t id() const { return id_; }
   bool complete() const { return complete_; }
@@ -179,7 +180,7 @@ class FractalCostError : public std::runtime_error {
 struct DistanceSeeds {
   std::vector<HierarchyCell> cells;   // in order of box_lower
   std::vector<double> box_lower;      // a lower bound of each cell's distance over the box
-  std::vector<std::uint32_t> cached;  // each cell's place in Rifs::cell_cache() + 1; 0: none
+  std::vector<std::uint32_t> cached;  // each cell's place in Rifs::cell_cache + 1; 0: none
   Ball ball;                          // the frontier ball nearest the box's centre (a warm start)
   bool warm = false;                  // whether `ball` is one
 };

@@ -57,9 +57,9 @@ inline CellularNearest cellular_nearest(Vec3 p, LatticeShift shift) {
     for (int b = -1; b <= 1; ++b)
       for (int c = -1; c <= 1; ++c, ++k) {
         const double cx = ix + double(a), cy = iy + double(b), cz = iz + double(c);
-        const int h = permute(
-            permute(permute((mod289(cx) + shift.x) % 289) + (mod289(cy) + shift.y) % 289) +
-            (mod289(cz) + shift.z) % 289);
+        const int h =
+            permute(permute(permute((mod289(cx) + shift.x) % 289) + (mod289(cy) + shift.y) % 289) +
+                    (mod289(cz) + shift.z) % 289);
         const Vec3 q{cx + cellular_offset(h), cy + cellular_offset(permute(h + 1)),
                      cz + cellular_offset(permute(h + 2))};
         n.points[k] = q;

@@ -162,8 +162,8 @@ TEST(Rifs, BatchDistancesAreEachPointsOwnBitForBit) {
 // gasket, a digraph, the tetrahedron and the sponge (which do not, but could); and it is
 // listed only where the maps' images overlap, and refused past its size. The listing forms
 // its balls by child_cell() alone, so it also checks the search's cached top levels
-// (Rifs::cell_cache): the tetrahedron's ε = 0.012 frontier is 9 levels deep, 2 below the
-// cache, the sponge's ε = 0.1 one 4 levels, 2 below.
+// (Rifs::cell_cache, the levels above the frontier): the tetrahedron's ε = 0.012 frontier
+// is 9 levels deep, the sponge's ε = 0.1 one 4.
 TEST(Rifs, ListedFrontierIsTheSearchBitForBit) {
   const auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v); };
   struct Case {
