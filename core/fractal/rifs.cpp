@@ -529,17 +529,17 @@ void for_each_child(const Rifs& s, const HierarchyCell& c, Visit visit) {
   for (int i : s.predecessors(c.last)) visit(child_cell(s, c, i));
 }
 
-// Pushes a cell's surviving children so that the nearest (least `key`) is popped first: an
-// insertion sort, cheaper than std::sort on the few that survive.
+// Pushes a cell's surviving children with the nearest (least `key`) popped first, the rest
+// in their order: the first descent is the greedy one, whose leaf usually prunes the rest.
 template <auto Key, class P>
 inline void push_nearest_last(std::vector<P>& stack, const std::vector<P>& children) {
-  const std::size_t base = stack.size();
-  for (const P& c : children) {
-    stack.push_back(c);
-    std::size_t k = stack.size() - 1;
-    for (; k > base && stack[k - 1].*Key < c.*Key; --k) stack[k] = stack[k - 1];
-    stack[k] = c;
-  }
+  if (children.empty()) return;
+  std::size_t nearest = 0;
+  for (std::size_t k = 1; k < children.size(); ++k)
+    if (children[k].*Key < children[nearest].*Key) nearest = k;
+  for (std::size_t k = 0; k < children.size(); ++k)
+    if (k != nearest) stack.push_back(children[k]);
+  stack.push_back(children[nearest]);
 }
 
 [[noreturn, gnu::cold, gnu::noinline]] void too_many_cells() {
@@ -637,6 +637,16 @@ DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth
     stack.pop_back();
     if (!nearer(p.lower)) continue;
     count_cell(best.visited, limit);
+    if (p.radius <= leaf_radius || p.level >= max_depth) {
+      // A frontier ball: its centre by its cell's map, which is composed here and not kept
+      // unless the cell is cached or a start cell.
+      const Vec3 centre = p.cached != 0 ? cache.cells[p.cached - 1].w.apply(B.center)
+                          : p.map < 0   ? formed[p.parent].w.apply(B.center)
+                                        : compose(cell(p.parent).w, s.map(p.map)).apply(B.center);
+      const double d = length(x - centre) - p.radius;
+      if (d < best.value) best.value = d, best.ball = {centre, p.radius};
+      continue;
+    }
     // Entering the cell: cached, a start cell already formed, or its map composed now
     // (enter_cell written out: through the call this hot loop measured ~7 % slower, GCC 12).
     std::uint32_t ref = p.parent;
@@ -647,12 +657,6 @@ DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth
       ref = std::uint32_t(formed.size() - 1);
     }
     const HierarchyCell& c = cell(ref);
-    if (c.radius <= leaf_radius || c.level >= max_depth) {
-      const Vec3 centre = c.w.apply(B.center);
-      const double d = length(x - centre) - c.radius;
-      if (d < best.value) best.value = d, best.ball = {centre, c.radius};
-      continue;
-    }
     children.clear();
     const Rifs::Children& kids = s.children(c.last);
     const double bound = best.value + tolerance;
@@ -780,13 +784,17 @@ long search_group(const Rifs& s, Group& g, double epsilon, int max_depth,
     stack.pop_back();
     if (!may_hold_nearer(g, p.centre, p.radius, tolerance, d2)) continue;
     count_cell(visited, limit);
+    if (p.radius <= leaf_radius || p.level >= max_depth) {  // as the point search does
+      const Vec3 centre =
+          p.cached != 0 ? cache.cells[p.cached - 1].w.apply(B.center)
+          : p.map < 0   ? formed[p.parent].w.apply(B.center)
+                        : compose(cell_at(formed, cache, p.parent).w, s.map(p.map)).apply(B.center);
+      take_nearer(g, centre, p.radius);
+      continue;
+    }
     const std::uint32_t ref =
         enter_cell(formed, cache, s, p.parent, p.cached, p.map, p.radius, p.level);
     const HierarchyCell& c = cell_at(formed, cache, ref);
-    if (c.radius <= leaf_radius || c.level >= max_depth) {
-      take_nearer(g, c.w.apply(B.center), c.radius);
-      continue;
-    }
     children.clear();
     const Rifs::Children& kids = s.children(c.last);
     const auto& m = c.w.m.m;
