@@ -418,7 +418,7 @@ inline void load_lanes(Lanes& v, const double* p) { std::memcpy(&v, p, sizeof v)
 // d and the limit are, the order is their bits' order as integers; reach fails where it or
 // reach − 1 has the sign bit (≤ 0). NaNs, only at a NaN point, may pass or not: a NaN bound
 // is no nearer, so such a child is never entered.
-inline std::uint64_t passing_lanes(const Lanes& d, const Lanes& reach) {
+[[gnu::always_inline]] inline std::uint64_t passing_lanes(const Lanes& d, const Lanes& reach) {
   const Lanes limit = reach * reach * (1 + 1e-12);
   Bits reach_bits, d_bits, limit_bits;
   std::memcpy(&reach_bits, &reach, sizeof reach), std::memcpy(&d_bits, &d, sizeof d);
@@ -700,15 +700,12 @@ struct Group {
 
 // Whether some point of the group may have a frontier ball under the cell whose ball is
 // (c, radius), nearer than its best: the scalar search's test ‖x − c‖ − r < best + tolerance
-// on squares, for every point at once; `d2` gets the squared distances.
+// on squares, for every point at once (passing_lanes: a group's coordinates are finite, so
+// no lane's squares or reach are NaN); `d2` gets the squared distances.
 inline bool may_hold_nearer(const Group& g, Vec3 c, double radius, double tolerance, Lanes& d2) {
   const Lanes dx = g.x - c.x, dy = g.y - c.y, dz = g.z - c.z;
   d2 = dx * dx + dy * dy + dz * dz;
-  const Lanes reach = g.best + tolerance + radius;
-  const LaneMask pass = (reach > 0) & (d2 <= reach * reach * (1 + 1e-12));
-  long any = 0;
-  for (std::size_t k = 0; k < kGroup; ++k) any |= pass[k];
-  return any != 0;
+  return passing_lanes(d2, g.best + tolerance + radius) != 0;
 }
 
 inline double least(const Lanes& v) {
@@ -824,6 +821,20 @@ long search_grouped(const Rifs& s, const double* x, const double* y, const doubl
   Group g;
   for (std::size_t first = 0; first < n; first += kGroup) {
     const std::size_t count = std::min(kGroup, n - first);
+    // A group holding a NaN or infinite coordinate goes point by point: may_hold_nearer
+    // assumes no NaN, and an infinite point would pass every cell (its reach and squared
+    // distances both ∞) where the point search enters none.
+    bool finite = true;
+    for (std::size_t i = first; i < first + count; ++i)
+      finite = finite && std::isfinite(x[i]) && std::isfinite(y[i]) && std::isfinite(z[i]);
+    if (!finite) {
+      for (std::size_t i = first; i < first + count; ++i) {
+        const DistanceResult d = ifs_distance(s, {x[i], y[i], z[i]}, epsilon, max_depth, seeds);
+        values[i] = d.value, visited += d.visited;
+        if (balls) balls[i] = d.ball;
+      }
+      continue;
+    }
     for (std::size_t k = 0; k < kGroup; ++k) {
       const std::size_t i = first + std::min(k, count - 1);  // pad with the last point
       g.x[k] = x[i], g.y[k] = y[i], g.z[k] = z[i];
@@ -866,7 +877,7 @@ BatchClock& batch_clock(SearchScratch& scratch, std::uint64_t system) {
 
 long ifs_distances(const Rifs& s, const double* x, const double* y, const double* z, std::size_t n,
                    double epsilon, int max_depth, const DistanceSeeds* seeds, double* values,
-                   Ball* balls) {
+                   Ball* balls, BatchWay forced) {
   if (n == 0) return 0;
   SearchScratch& scratch = search_scratch();
   BatchClock& clock = batch_clock(scratch, s.id());
@@ -874,6 +885,7 @@ long ifs_distances(const Rifs& s, const double* x, const double* y, const double
   const double* cost = clock.seconds_per_point;
   int way = cost[0] == 0 ? 0 : cost[1] == 0 ? 1 : cost[0] <= cost[1] ? 0 : 1;
   if (++clock.calls % 128 == 0) way = 1 - way;
+  if (forced != BatchWay::Cheaper) way = forced == BatchWay::Grouped ? 0 : 1;
   const auto start = std::chrono::steady_clock::now();
   long visited = 0;
   if (way == 0) {

@@ -196,14 +196,18 @@ struct DistanceResult {
 // `seeds` (from distance_seeds over a box holding x) replaces the root as the search's start.
 DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth = 40,
                             const DistanceSeeds* seeds = nullptr);
-// The distances of n points at once, each the very value (and ball) ifs_distance returns
-// for it: one depth-first search per group of 16 points over the union of the cells any of
-// them must open, each cell's bound tested for the whole group in one vectorized loop.
-// Points near one another (a packet's rays, a block of voxels) share most of their cells.
-// Returns the cells examined; throws FractalCostError as ifs_distance does.
+// The distances of n points at once, each the very value (and ball, where the value is
+// finite) ifs_distance returns for it, by one of two ways: groups of 8 points searched
+// together over the union of the cells any of them must open, each cell's bound tested for
+// the whole group in SIMD lanes (points near one another, a packet's rays or a block of
+// voxels, share most of their cells), or point by point. `way` Cheaper: whichever has cost
+// this thread less lately on this system (timed, the other tried now and then); the others
+// force one, for tests. Returns the cells examined; throws FractalCostError as ifs_distance
+// does.
+enum class BatchWay { Cheaper, Grouped, PointByPoint };
 long ifs_distances(const Rifs& s, const double* x, const double* y, const double* z, std::size_t n,
                    double epsilon, int max_depth, const DistanceSeeds* seeds, double* values,
-                   Ball* balls = nullptr);
+                   Ball* balls = nullptr, BatchWay way = BatchWay::Cheaper);
 // The seeds for a box, from those of an enclosing box (`within`) or the root; nullptr for
 // an unbounded box.
 std::shared_ptr<const DistanceSeeds> distance_seeds(const Rifs& s, const Box& box, double epsilon,

@@ -6,6 +6,7 @@
 
 #include <bit>
 #include <cmath>
+#include <limits>
 
 #include "asperity/eval/evaluator.h"
 #include "asperity/fractal/fields.h"
@@ -143,12 +144,20 @@ TEST(Rifs, BatchDistancesAreEachPointsOwnBitForBit) {
         const Vec3 p = rng.in_box(box);
         x[i] = p.x, y[i] = p.y, z[i] = p.z;
       }
+      // A NaN or infinite coordinate now and then: its group goes point by point.
+      if (trial % 8 == 5) x[n / 2] = std::numeric_limits<double>::quiet_NaN();
+      if (trial % 8 == 7) z[0] = -std::numeric_limits<double>::infinity();
+      // Both ways, and the timed choice between them.
+      const BatchWay way = std::vector{BatchWay::Grouped, BatchWay::PointByPoint,
+                                       BatchWay::Cheaper}[std::size_t(trial) % 3];
       ifs_distances(s, x.data(), y.data(), z.data(), n, eps, 40, seeds.get(), v.data(),
-                    balls.data());
+                    balls.data(), way);
       for (std::size_t i = 0; i < n; ++i, ++points) {
         const DistanceResult d = ifs_distance(s, {x[i], y[i], z[i]}, eps, 40, seeds.get());
+        if (std::isnan(d.value) && std::isnan(v[i])) continue;
         ASSERT_EQ(bits(v[i]), bits(d.value)) << s.name() << " trial " << trial << " point " << i
                                              << ": " << v[i] << " vs " << d.value;
+        if (!std::isfinite(d.value)) continue;  // no ball is nearer: the warm start's is kept
         ASSERT_EQ(bits(balls[i].radius), bits(d.ball.radius)) << s.name() << " " << trial;
         ASSERT_EQ(bits(balls[i].center.x), bits(d.ball.center.x)) << s.name() << " " << trial;
       }
