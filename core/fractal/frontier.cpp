@@ -5,14 +5,39 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <utility>
+
+#include "asperity/fractal/lanes.h"
+#include "asperity/util/multiversion.h"
 
 namespace asperity {
 
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Which of a bucket's n balls (n a multiple of the lanes) may be nearer than the best,
+// `bound` = best + tolerance: bit k for ball k, its squared distance to d2[k]. The scalar
+// test in SIMD lanes (lanes.h), the distances by the search's expression; a NaN passes
+// harmlessly (its distance is no nearer) and an empty slot, at infinity, never.
+ASPERITY_MULTIVERSION
+unsigned bucket_candidates(const double* cx, const double* cy, const double* cz, const double* r,
+                           std::size_t n, Vec3 x, double bound, double* d2) {
+  using lanes::Lanes;
+  unsigned mask = 0;
+  for (std::size_t i = 0; i < n; i += lanes::kLanes) {
+    Lanes px, py, pz, radius;
+    lanes::load_lanes(px, cx + i), lanes::load_lanes(py, cy + i), lanes::load_lanes(pz, cz + i);
+    lanes::load_lanes(radius, r + i);
+    const Lanes dx = x.x - px, dy = x.y - py, dz = x.z - pz;
+    const Lanes d = dx * dx + dy * dy + dz * dz;
+    std::memcpy(d2 + i, &d, sizeof d);
+    mask |= unsigned(lanes::passing_lanes(d, bound + radius)) << i;
+  }
+  return mask;
+}
 
 // 21 bits of each coordinate interleaved: balls near one another in space are near in
 // this order, so the buckets and boxes over runs of it are small.
@@ -159,13 +184,16 @@ DistanceResult FrontierIndex::distance(Vec3 x, const Ball* warm) const {
     if (!may_hold_nearer(p.distance2, nodes_[p.node].max_radius)) continue;
     ++best.visited;
     if (p.node >= first_bucket_) {
+      static_assert(kBucket % lanes::kLanes == 0 && kBucket <= 32);
       const std::size_t first = (p.node - first_bucket_) * kBucket;
-      for (std::size_t k = first; k < first + kBucket; ++k) {
-        const double dx = x.x - cx_[k], dy = x.y - cy_[k], dz = x.z - cz_[k];
-        const double d2 = dx * dx + dy * dy + dz * dz;
-        if (!may_hold_nearer(d2, r_[k])) continue;
+      double d2[kBucket];
+      for (unsigned near = bucket_candidates(&cx_[first], &cy_[first], &cz_[first], &r_[first],
+                                             kBucket, x, best.value + tolerance_, d2);
+           near != 0; near &= near - 1) {
+        const int i = __builtin_ctz(near);
+        const std::size_t k = first + std::size_t(i);
         // The search's very expression for a frontier ball's distance, length(x − c) − r.
-        const double d = std::sqrt(d2) - r_[k];
+        const double d = std::sqrt(d2[i]) - r_[k];
         if (d < best.value) best.value = d, best.ball = {{cx_[k], cy_[k], cz_[k]}, r_[k]};
       }
       continue;

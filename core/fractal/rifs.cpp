@@ -14,6 +14,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "asperity/fractal/lanes.h"
 #include "asperity/util/multiversion.h"
 
 namespace asperity {
@@ -403,31 +404,11 @@ const Rifs::CellCache& Rifs::cell_cache(double epsilon, int max_depth) const {
 
 namespace {
 
-// GCC's vector extension: element-wise arithmetic on all lanes at once, in AVX-512, AVX2 or
-// SSE registers as the clone's target allows (each lane rounds as the scalar code does).
-constexpr std::size_t kLanes = 8;
-using Lanes = double __attribute__((vector_size(kLanes * sizeof(double))));
-using LaneMask = long __attribute__((vector_size(kLanes * sizeof(long))));
-using Bits = std::uint64_t __attribute__((vector_size(kLanes * sizeof(std::uint64_t))));
-
-inline void load_lanes(Lanes& v, const double* p) { std::memcpy(&v, p, sizeof v); }
-
-// The children's lanes that pass the search's test ‖x − centre‖ − r·s_i < best + tolerance
-// on squares (d: the squared distances, reach = bound + r·s_i), as bits. On the doubles'
-// bits, since GCC 12 splits a vector comparison of doubles into lanes: for doubles ≥ +0, as
-// d and the limit are, the order is their bits' order as integers; reach fails where it or
-// reach − 1 has the sign bit (≤ 0). NaNs, only at a NaN point, may pass or not: a NaN bound
-// is no nearer, so such a child is never entered.
-[[gnu::always_inline]] inline std::uint64_t passing_lanes(const Lanes& d, const Lanes& reach) {
-  const Lanes limit = reach * reach * (1 + 1e-12);
-  Bits reach_bits, d_bits, limit_bits;
-  std::memcpy(&reach_bits, &reach, sizeof reach), std::memcpy(&d_bits, &d, sizeof d);
-  std::memcpy(&limit_bits, &limit, sizeof limit);
-  const Bits pass = 1 ^ ((reach_bits | (reach_bits - 1) | (limit_bits - d_bits)) >> 63);
-  std::uint64_t bits = 0;
-  for (std::size_t k = 0; k < kLanes; ++k) bits |= pass[k] << k;
-  return bits;
-}
+using lanes::kLanes;
+using lanes::LaneMask;
+using lanes::Lanes;
+using lanes::load_lanes;
+using lanes::passing_lanes;
 
 // Which of a cell's children first, first + 1, … (at most 64) may hold a frontier ball
 // nearer than the best, `bound` = best + tolerance: bit i set for child first + i, whose
