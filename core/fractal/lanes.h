@@ -25,15 +25,31 @@ inline void load_lanes(Lanes& v, const double* p) { std::memcpy(&v, p, sizeof v)
 // order as integers; reach fails where it or reach − 1 has the sign bit (≤ 0). NaNs (only
 // at a NaN point, or a NaN bound) may pass or not: callers either keep them out or let
 // them pass harmlessly (a NaN bound is no nearer).
-[[gnu::always_inline]] inline std::uint64_t passing_lanes(const Lanes& d, const Lanes& reach) {
+[[gnu::always_inline]] inline void failing(const Lanes& d, const Lanes& reach, Bits& fail) {
   const Lanes limit = reach * reach * (1 + 1e-12);
   Bits reach_bits, d_bits, limit_bits;
   std::memcpy(&reach_bits, &reach, sizeof reach), std::memcpy(&d_bits, &d, sizeof d);
   std::memcpy(&limit_bits, &limit, sizeof limit);
-  const Bits pass = 1 ^ ((reach_bits | (reach_bits - 1) | (limit_bits - d_bits)) >> 63);
+  fail = reach_bits | (reach_bits - 1) | (limit_bits - d_bits);  // sign bit: fails
+}
+[[gnu::always_inline]] inline std::uint64_t passing_lanes(const Lanes& d, const Lanes& reach) {
+  Bits fail;
+  failing(d, reach, fail);
+  const Bits pass = 1 ^ (fail >> 63);
   std::uint64_t bits = 0;
   for (std::size_t k = 0; k < kLanes; ++k) bits |= pass[k] << k;
   return bits;
+}
+// Whether any lane passes: the lanes' AND in three halvings keeps the sign bit only if every
+// lane fails (shuffles stay in registers, where reading lanes one by one does not).
+[[gnu::always_inline]] inline bool any_passing(const Lanes& d, const Lanes& reach) {
+  static_assert(kLanes == 8);
+  Bits v;
+  failing(d, reach, v);
+  v &= __builtin_shuffle(v, Bits{4, 5, 6, 7, 0, 1, 2, 3});
+  v &= __builtin_shuffle(v, Bits{2, 3, 0, 1, 6, 7, 4, 5});
+  v &= __builtin_shuffle(v, Bits{1, 0, 3, 2, 5, 4, 7, 6});
+  return (v[0] >> 63) == 0;
 }
 
 }  // namespace asperity::lanes

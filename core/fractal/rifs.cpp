@@ -686,7 +686,7 @@ struct Group {
 inline bool may_hold_nearer(const Group& g, Vec3 c, double radius, double tolerance, Lanes& d2) {
   const Lanes dx = g.x - c.x, dy = g.y - c.y, dz = g.z - c.z;
   d2 = dx * dx + dy * dy + dz * dz;
-  return passing_lanes(d2, g.best + tolerance + radius) != 0;
+  return lanes::any_passing(d2, g.best + tolerance + radius);
 }
 
 inline double least(const Lanes& v) {
