@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cctype>
+#include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <random>
 #include <string>
@@ -86,6 +88,28 @@ class Random {
  private:
   std::mt19937_64 rng_;
 };
+
+// Points in float for the lattice-hash batch kernels (noise/noise_batch.h): 20 011 of them
+// (a short last group), random over two periods of the hash, and now and then a case that
+// takes another path: lattice points, signed zeros, values just below integers, huge,
+// infinite and NaN coordinates (a group holding one falls back to the scalar code).
+struct FloatPoints {
+  std::vector<float> x, y, z;
+};
+inline FloatPoints lattice_hash_points(std::uint64_t seed) {
+  Random rng(seed);
+  FloatPoints p;
+  const float special[] = {0.f,    -0.f,        1.f,          -1.f,      288.f,     289.f,
+                           -289.f, 0.99999994f, -0.99999994f, 8388607.f, 8388608.f, -8388609.f,
+                           3e9f,   INFINITY,    -INFINITY,    NAN,       1e-30f,    0.5f};
+  for (int i = 0; i < 20011; ++i) {
+    const Vec3 q = rng.in_box({{-300, -300, -300}, {300, 300, 300}});
+    p.x.push_back(float(q.x)), p.y.push_back(float(q.y)), p.z.push_back(float(q.z));
+    if (i % 97 == 0) p.x.back() = special[(i / 97) % std::size(special)];
+    if (i % 89 == 0) p.y.back() = std::floor(p.y.back());
+  }
+  return p;
+}
 
 // Sixth-order central difference of the exact evaluator.
 inline Vec3 finite_difference_gradient(PointEvaluator& ev, Vec3 p, double h = 1e-3) {

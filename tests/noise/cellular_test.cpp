@@ -97,25 +97,13 @@ TEST(CellularNoise, GradientMatchesFiniteDifferencesAndValuesExactly) {
 
 // The values-only search (squares, two roots) and the SIMD batch kernels of every
 // instruction set this CPU has give the full search's f1 and f2 bit for bit (the batch
-// rounded once to float, as the default batch path rounds value()): random points over two
-// periods of the hash, lattice points and faces, signed zeros, values just below integers,
-// huge, infinite and NaN coordinates (a group holding one falls back to the scalar code), a
-// length that leaves a short last group.
+// rounded once to float, as the default batch path rounds value()), at the noise kernels'
+// test points (test::lattice_hash_points).
 TEST(CellularNoise, DistancesAndSimdBatchAreTheFullSearchBitForBit) {
   const auto same = [](double a, double b) {
     return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b));
   };
-  test::Random rng(17);
-  std::vector<float> x, y, z;
-  const float special[] = {0.f,    -0.f,        1.f,          -1.f,      288.f,     289.f,
-                           -289.f, 0.99999994f, -0.99999994f, 8388607.f, 8388608.f, -8388609.f,
-                           3e9f,   INFINITY,    -INFINITY,    NAN,       1e-30f,    0.5f};
-  for (int i = 0; i < 20011; ++i) {
-    const Vec3 p = rng.in_box({{-300, -300, -300}, {300, 300, 300}});
-    x.push_back(float(p.x)), y.push_back(float(p.y)), z.push_back(float(p.z));
-    if (i % 97 == 0) x.back() = special[(i / 97) % std::size(special)];
-    if (i % 89 == 0) y.back() = std::floor(y.back());
-  }
+  const auto [x, y, z] = test::lattice_hash_points(17);
   const LatticeShift shift{53, 97, 29};
   int differ = 0;
   for (std::size_t i = 0; i < x.size(); ++i) {

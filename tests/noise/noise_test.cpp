@@ -113,21 +113,9 @@ TEST(Noise, FloatAndDoubleAgreeToFloatPrecision) {
 TEST(Noise, SimdBatchIsTheScalarFloatNoiseBitForBit) {
   // The batch evaluator's noise runs many lanes at once on the CPU's widest instruction set
   // (chosen at run time) and must give the bits of gradient_noise<float>, lane by lane:
-  // every kernel this CPU can run (the baseline, and AVX2 and AVX-512 where present). The points
-  // mix random ones over two periods with the cases that take other paths: lattice points, signed
-  // zeros, values just below integers, huge, infinite and NaN coordinates (a group holding one
-  // falls back to the scalar code), and a length that leaves a short last group.
-  Random rng(21);
-  std::vector<float> x, y, z;
-  const float special[] = {0.f,    -0.f,        1.f,          -1.f,      288.f,     289.f,
-                           -289.f, 0.99999994f, -0.99999994f, 8388607.f, 8388608.f, -8388609.f,
-                           3e9f,   INFINITY,    -INFINITY,    NAN,       1e-30f};
-  for (int i = 0; i < 20011; ++i) {
-    const Vec3 p = rng.in_box({{-300, -300, -300}, {300, 300, 300}});
-    x.push_back(float(p.x)), y.push_back(float(p.y)), z.push_back(float(p.z));
-    if (i % 97 == 0) x.back() = special[(i / 97) % std::size(special)];
-    if (i % 89 == 0) y.back() = std::floor(y.back());
-  }
+  // every kernel this CPU can run (the baseline, and AVX2 and AVX-512 where present), at
+  // test::lattice_hash_points (random, and the cases that take other paths).
+  const auto [x, y, z] = test::lattice_hash_points(21);
   const LatticeShift shift{37, 71, 13};
   const auto kernels = detail::noise_kernels();
   ASSERT_FALSE(kernels.empty());
