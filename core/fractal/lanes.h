@@ -46,9 +46,10 @@ inline void load_lanes(Lanes& v, const double* p) { std::memcpy(&v, p, sizeof v)
   static_assert(kLanes == 8);
   Bits v;
   failing(d, reach, v);
-  v &= __builtin_shuffle(v, Bits{4, 5, 6, 7, 0, 1, 2, 3});
-  v &= __builtin_shuffle(v, Bits{2, 3, 0, 1, 6, 7, 4, 5});
-  v &= __builtin_shuffle(v, Bits{1, 0, 3, 2, 5, 4, 7, 6});
+  // (__builtin_shufflevector: GCC 12's and Clang's; the fuzz build is Clang's)
+  v &= __builtin_shufflevector(v, v, 4, 5, 6, 7, 0, 1, 2, 3);
+  v &= __builtin_shufflevector(v, v, 2, 3, 0, 1, 6, 7, 4, 5);
+  v &= __builtin_shufflevector(v, v, 1, 0, 3, 2, 5, 4, 7, 6);
   return (v[0] >> 63) == 0;
 }
 
