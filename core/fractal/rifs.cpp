@@ -274,7 +274,9 @@ EscapeResult escape_time(const Rifs& s, Vec3 x, int depth, bool continuous,
 // cell has a run of its children, in Children order (padded: run_length), from
 // begin[cell]: the centre the search estimates for child i, W(w_i(c)) by the very
 // expression of nearer_children, and the child's own place + 1 (0: below the cache). The
-// cells are child_cell()'s, so a cached cell has the bits the search would form.
+// cells are child_cell()'s, so a cached cell has the bits the search would form. A cell's
+// place is the same in every cache of a system (breadth first), so seeds made with a smaller
+// cache start a search with a larger one alike (places past a cache's end are not used).
 struct Rifs::CellCache {
   std::vector<HierarchyCell> cells;
   std::vector<std::uint32_t> begin;
@@ -285,8 +287,10 @@ constexpr int kMaxCachedLevels = 24;
 
 struct Rifs::CellCacheHolder {
   std::once_flag once;
-  int fitting = 0;     // how many levels the size limit allows
-  double largest = 0;  // the largest contraction
+  int fitting = 0;                // how many levels the size limit allows
+  int fitting_first = 0;          // and the first searches' smaller limit
+  double largest = 0;             // the largest contraction
+  std::atomic<long> searches{0};  // counted up to kFirstSearches
   struct Slot {
     std::once_flag once;
     std::unique_ptr<CellCache> cache;
@@ -298,8 +302,14 @@ namespace {
 
 // The cache's size limit: cells (HierarchyCell) and entries (three centres and a place). The
 // tetrahedron keeps 8 levels (~20 MB, its 512² render 2.19 s with 6 levels, 1.84 s with 8),
-// the sponge 3 (~6 MB); only the levels a search can use are built.
+// the sponge 3 (~6 MB); only the levels a search can use are built. The first searches of a
+// system use a cache of at most kFirstCacheBytes (the tetrahedron's 5 levels, the sponge's
+// 2, built in well under a millisecond): a process that loads a fractal scene and searches
+// a little (bounds, a test, a small render) does not pay for the large one (45 ms and
+// 20 MB for the tetrahedron; under AddressSanitizer over a second, in every test process).
 constexpr double kCacheBytes = 32.0 * (1 << 20);
+constexpr double kFirstCacheBytes = 512.0 * (1 << 10);
+constexpr long kFirstSearches = 10000;
 constexpr double kCellBytes = sizeof(HierarchyCell), kEntryBytes = 3 * sizeof(double) + 4;
 
 // A cell's run length: its children, padded to a multiple of 4 (the tetrahedron's four
@@ -331,14 +341,14 @@ CacheSize cache_size(const Rifs& s, int levels) {
   return size;
 }
 
-// How many levels keep the cache within kCacheBytes.
-int fitting_levels(const Rifs& s) {
+// How many levels keep the cache within `limit` bytes.
+int fitting_levels(const Rifs& s, double limit) {
   const auto bytes = [&](int levels) {
     const CacheSize size = cache_size(s, levels);
     return size.cells * kCellBytes + size.entries * kEntryBytes;
   };
   int levels = 0;
-  while (levels < kMaxCachedLevels && bytes(levels + 1) <= kCacheBytes) ++levels;
+  while (levels < kMaxCachedLevels && bytes(levels + 1) <= limit) ++levels;
   return levels;
 }
 
@@ -383,16 +393,21 @@ std::unique_ptr<Rifs::CellCache> build_cell_cache(const Rifs& s, int levels) {
 const Rifs::CellCache& Rifs::cell_cache(double epsilon, int max_depth) const {
   CellCacheHolder& h = *cell_cache_;
   std::call_once(h.once, [&] {
-    h.fitting = fitting_levels(*this);
+    h.fitting = fitting_levels(*this, kCacheBytes);
+    h.fitting_first = fitting_levels(*this, kFirstCacheBytes);
     h.largest = *std::max_element(contraction_.begin(), contraction_.end());
   });
+  // Counted (relaxed: only a heuristic) while below the limit, then only read.
+  const bool first = h.searches.load(std::memory_order_relaxed) < kFirstSearches &&
+                     h.searches.fetch_add(1, std::memory_order_relaxed) < kFirstSearches;
   // The frontier's deepest level: every ball of the next is within ε/2 (radii shrink at
   // least by the largest contraction a level), or max_depth. Cells above it can be opened.
   int deepest = 1;
   for (double r = bound_.radius * h.largest; deepest < max_depth && r > 0.5 * epsilon;
        r *= h.largest)
     ++deepest;
-  const int levels = std::clamp(std::min(deepest - 1, h.fitting), 0, kMaxCachedLevels);
+  const int levels =
+      std::clamp(std::min(deepest - 1, first ? h.fitting_first : h.fitting), 0, kMaxCachedLevels);
   CellCacheHolder::Slot& slot = h.slots[std::size_t(levels)];
   std::call_once(slot.once, [&] {
     slot.cache = levels > 0 ? build_cell_cache(*this, levels) : std::make_unique<CellCache>();
@@ -591,6 +606,7 @@ DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth
   // A start cell no nearer than the warm start's ball would be skipped when popped: it is
   // left out now, its cell not copied.
   const auto start_from = [&](const HierarchyCell& c, std::uint32_t cached) {
+    if (cached > cache.cells.size()) cached = 0;  // a seed from a larger cache: formed
     const double lower = length(x - c.w.apply(B.center)) - c.radius;
     if (!nearer(lower)) return;
     if (cached != 0) return children.push_back({lower, c.radius, 0, cached, -1, c.level});
@@ -736,6 +752,7 @@ long search_group(const Rifs& s, Group& g, double epsilon, int max_depth,
   long visited = 0;
   const Rifs::CellCache& cache = s.cell_cache(epsilon, max_depth);
   const auto start_from = [&](const HierarchyCell& c, std::uint32_t cached) {
+    if (cached > cache.cells.size()) cached = 0;  // a seed from a larger cache: formed
     if (cached != 0)
       return children.push_back({c.w.apply(B.center), c.radius, 0, 0, cached, -1, c.level});
     formed.push_back(c);
@@ -952,6 +969,7 @@ std::shared_ptr<const DistanceSeeds> distance_seeds(const Rifs& s, const Box& bo
   const Rifs::CellCache& cache = s.cell_cache(epsilon, max_depth);
   const auto can_win = [&](const HierarchyCell& c, std::uint32_t cached, std::vector<Seed>& into) {
     const double box_lower = length(centre - c.w.apply(B.center)) - c.radius - h;
+    if (cached > cache.cells.size()) cached = 0;  // `within` from a larger cache
     if (box_lower <= reach + margin) into.push_back({c, box_lower - margin, cached});
   };
   std::vector<Seed> seeds, children;
