@@ -312,6 +312,15 @@ constexpr double kFirstCacheBytes = 512.0 * (1 << 10);
 constexpr long kFirstSearches = 10000;
 constexpr double kCellBytes = sizeof(HierarchyCell), kEntryBytes = 3 * sizeof(double) + 4;
 
+// The centre the searches estimate for child k of a cell whose map is W: W(w_i(c)), in the
+// one order of operations nearer_children's lanes also use (the same bits).
+inline Vec3 estimated_child_centre(const AffineMap& W, const Rifs::Children& kids, std::size_t k) {
+  const auto& m = W.m.m;
+  return {m[0] * kids.cx[k] + m[1] * kids.cy[k] + m[2] * kids.cz[k] + W.t.x,
+          m[3] * kids.cx[k] + m[4] * kids.cy[k] + m[5] * kids.cz[k] + W.t.y,
+          m[6] * kids.cx[k] + m[7] * kids.cy[k] + m[8] * kids.cz[k] + W.t.z};
+}
+
 // A cell's run length: its children, padded to a multiple of 4 (the tetrahedron's four
 // children take 4 entries, not 8); the arrays end with kChildLanes zeros, so that a whole
 // register loaded at a run's start stays within them (the lanes past the run are masked).
@@ -369,12 +378,10 @@ std::unique_ptr<Rifs::CellCache> build_cell_cache(const Rifs& s, int levels) {
     for (std::size_t q = level_begin; q < level_end; ++q) {
       const HierarchyCell c = cells[q];
       const Rifs::Children& kids = s.children(std::size_t(c.last));
-      const auto& m = c.w.m.m;
       cache->begin.push_back(std::uint32_t(cache->cx.size()));
       for (std::size_t k = 0; k < run_length(s, c.last); ++k) {
-        cache->cx.push_back(m[0] * kids.cx[k] + m[1] * kids.cy[k] + m[2] * kids.cz[k] + c.w.t.x);
-        cache->cy.push_back(m[3] * kids.cx[k] + m[4] * kids.cy[k] + m[5] * kids.cz[k] + c.w.t.y);
-        cache->cz.push_back(m[6] * kids.cx[k] + m[7] * kids.cy[k] + m[8] * kids.cz[k] + c.w.t.z);
+        const Vec3 centre = estimated_child_centre(c.w, kids, k);
+        cache->cx.push_back(centre.x), cache->cy.push_back(centre.y), cache->cz.push_back(centre.z);
         const bool kept = deeper && k < kids.map.size();
         cache->child.push_back(kept ? std::uint32_t(cells.size() + 1) : 0);
         if (kept) cells.push_back(child_cell(s, c, kids.map[k]));
@@ -569,6 +576,17 @@ inline std::uint32_t enter_cell(std::vector<HierarchyCell>& formed, const Rifs::
   return std::uint32_t(formed.size() - 1);
 }
 
+// A pending frontier ball's centre by its cell's map: cached, a start cell's, or composed
+// here and not kept.
+template <class P>
+inline Vec3 frontier_centre(const std::vector<HierarchyCell>& formed, const Rifs::CellCache& cache,
+                            const Rifs& s, const P& p) {
+  const Vec3 c = s.bound().center;
+  if (p.cached != 0) return cache.cells[p.cached - 1].w.apply(c);
+  if (p.map < 0) return formed[p.parent].w.apply(c);
+  return compose(cell_at(formed, cache, p.parent).w, s.map(std::size_t(p.map))).apply(c);
+}
+
 }  // namespace
 
 HierarchyCell child_cell(const Rifs& s, const HierarchyCell& c, int i) {
@@ -626,20 +644,13 @@ DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth
 
   const double leaf_radius = 0.5 * epsilon;
   const long limit = fractal_cost_limits().distance_cells;
-  const auto cell = [&](std::uint32_t ref) -> const HierarchyCell& {
-    return ref & kInCache ? cache.cells[ref & ~kInCache] : formed[ref];
-  };
   while (!stack.empty()) {
     const Pending p = stack.back();
     stack.pop_back();
     if (!nearer(p.lower)) continue;
     count_cell(best.visited, limit);
     if (p.radius <= leaf_radius || p.level >= max_depth) {
-      // A frontier ball: its centre by its cell's map, which is composed here and not kept
-      // unless the cell is cached or a start cell.
-      const Vec3 centre = p.cached != 0 ? cache.cells[p.cached - 1].w.apply(B.center)
-                          : p.map < 0   ? formed[p.parent].w.apply(B.center)
-                                        : compose(cell(p.parent).w, s.map(p.map)).apply(B.center);
+      const Vec3 centre = frontier_centre(formed, cache, s, p);  // a frontier ball
       const double d = length(x - centre) - p.radius;
       if (d < best.value) best.value = d, best.ball = {centre, p.radius};
       continue;
@@ -650,10 +661,11 @@ DistanceResult ifs_distance(const Rifs& s, Vec3 x, double epsilon, int max_depth
     if (p.cached != 0) {
       ref = kInCache | (p.cached - 1);
     } else if (p.map >= 0) {
-      formed.push_back({compose(cell(p.parent).w, s.map(p.map)), p.radius, p.map, p.level});
+      formed.push_back(
+          {compose(cell_at(formed, cache, p.parent).w, s.map(p.map)), p.radius, p.map, p.level});
       ref = std::uint32_t(formed.size() - 1);
     }
-    const HierarchyCell& c = cell(ref);
+    const HierarchyCell& c = cell_at(formed, cache, ref);
     children.clear();
     const Rifs::Children& kids = s.children(c.last);
     const double bound = best.value + tolerance;
@@ -780,10 +792,7 @@ long search_group(const Rifs& s, Group& g, double epsilon, int max_depth,
     if (!may_hold_nearer(g, p.centre, p.radius, tolerance, d2)) continue;
     count_cell(visited, limit);
     if (p.radius <= leaf_radius || p.level >= max_depth) {  // as the point search does
-      const Vec3 centre =
-          p.cached != 0 ? cache.cells[p.cached - 1].w.apply(B.center)
-          : p.map < 0   ? formed[p.parent].w.apply(B.center)
-                        : compose(cell_at(formed, cache, p.parent).w, s.map(p.map)).apply(B.center);
+      const Vec3 centre = frontier_centre(formed, cache, s, p);
       take_nearer(g, centre, p.radius);
       continue;
     }
@@ -792,15 +801,11 @@ long search_group(const Rifs& s, Group& g, double epsilon, int max_depth,
     const HierarchyCell& c = cell_at(formed, cache, ref);
     children.clear();
     const Rifs::Children& kids = s.children(c.last);
-    const auto& m = c.w.m.m;
     const std::uint32_t at = p.cached != 0 ? cache.begin[p.cached - 1] : 0;
     for (std::size_t k = 0; k < kids.map.size(); ++k) {
       // nearer_children's centre: read from the cache, or formed by the same expression.
-      const Vec3 centre =
-          p.cached != 0 ? Vec3{cache.cx[at + k], cache.cy[at + k], cache.cz[at + k]}
-                        : Vec3{m[0] * kids.cx[k] + m[1] * kids.cy[k] + m[2] * kids.cz[k] + c.w.t.x,
-                               m[3] * kids.cx[k] + m[4] * kids.cy[k] + m[5] * kids.cz[k] + c.w.t.y,
-                               m[6] * kids.cx[k] + m[7] * kids.cy[k] + m[8] * kids.cz[k] + c.w.t.z};
+      const Vec3 centre = p.cached != 0 ? Vec3{cache.cx[at + k], cache.cy[at + k], cache.cz[at + k]}
+                                        : estimated_child_centre(c.w, kids, k);
       const double radius = c.radius * kids.contraction[k];
       if (!may_hold_nearer(g, centre, radius, tolerance, d2)) continue;
       children.push_back({centre, radius, std::sqrt(least(d2)) - radius, ref,
