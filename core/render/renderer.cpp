@@ -82,6 +82,8 @@ RenderResult render(const Field& surface, const View& view, const RenderOptions&
   const bool prune_tiles =
       o.prune_tiles && (o.tracer.kind == TracerKind::Sphere ||
                         o.tracer.kind == TracerKind::Segment || o.tracer.kind == TracerKind::March);
+  // The march tracer traces a tile's primary rays together, culled by intervals (TileMarcher).
+  const bool march_tiles = prune_tiles && o.tracer.kind == TracerKind::March;
   // How far past a span's end a tracer may evaluate: its longest probe (tracer.cpp,
   // probe_length: 128 tolerances) or march step, twice over.
   const double reach = 2 * (256 * o.tracer.hit_tolerance + o.tracer.march_step);
@@ -110,12 +112,16 @@ RenderResult render(const Field& surface, const View& view, const RenderOptions&
     std::vector<double> free_to;
     std::vector<int> evaluations;
     Pruner pruner;
+    std::unique_ptr<TileMarcher> marcher;  // the march tracer's, with region pruning
+    std::vector<TraceResult> marched;
   };
   tbb::enumerable_thread_specific<TileRays> tile_rays([&] {
     TileRays t;
     if (packets)
       t.packet =
           std::make_unique<PacketSphereTracer>(tape, float_error, tracer_settings, view.bounds);
+    if (march_tiles)
+      t.marcher = std::make_unique<TileMarcher>(view.bounds, tracer_settings.march_step);
     return t;
   });
   struct Counts {
@@ -168,6 +174,11 @@ RenderResult render(const Field& surface, const View& view, const RenderOptions&
       }
       if (packet)
         packet->march(tr.rays.data(), tr.rays.size(), tr.free_to.data(), tr.evaluations.data());
+      if (tr.marcher) {
+        tr.marched.resize(tr.rays.size());
+        tr.marcher->trace(primary == &tracer ? ssa : local.ssa, *primary, tr.rays.data(),
+                          tr.rays.size(), x1 - x0, n * n, tr.marched.data());
+      }
       std::size_t next_ray = 0;
       for (int j = y0; j < y1; ++j)
         for (int i = x0; i < x1; ++i) {
@@ -179,7 +190,8 @@ RenderResult render(const Field& surface, const View& view, const RenderOptions&
             for (int sx = 0; sx < n; ++sx) {
               const std::size_t k = next_ray++;
               const Ray& ray = tr.rays[k];
-              const TraceResult hit = primary->trace_from(ray, tr.free_to[k]);
+              const TraceResult hit =
+                  tr.marcher ? tr.marched[k] : primary->trace_from(ray, tr.free_to[k]);
               ++c.rays;
               evals += hit.evaluations + tr.evaluations[k];
               if (hit.status == HitStatus::StepCap) {

@@ -1,6 +1,9 @@
 #include "asperity/render/tracer.h"
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <optional>
 #include <stdexcept>
 
@@ -222,18 +225,46 @@ class MarchTracer final : public TracerBase {
     evals_ = 0;
     const Span span = clip(r, bounds_);
     if (span.empty()) return finish({});
-    const double h = s_.march_step;
-    const long total = long(std::ceil((span.exit - span.enter) / h));
     if (f(r, span.enter) < 0) return finish(hit_with_gradient_normal(r, span.enter));
-    for (long first = 1; first <= total; first += kChunk) {
+    return march(r, span, 1, long(std::ceil((span.exit - span.enter) / s_.march_step)), true);
+  }
+  TraceResult trace_segment(const Ray& r, double from, double to) override {
+    evals_ = 0;
+    const Span span = clip(r, bounds_);
+    if (span.empty() || from > span.exit || to < span.enter) return finish({});
+    if (from <= span.enter && f(r, span.enter) < 0)
+      return finish(hit_with_gradient_normal(r, span.enter));
+    // The samples k with from < t_k ≤ to.
+    const double h = s_.march_step;
+    long first = std::max(1L, long((from - span.enter) / h));
+    while (span.enter + double(first) * h <= from) ++first;
+    while (first > 1 && span.enter + double(first - 1) * h > from) --first;
+    const long total = long(std::ceil((span.exit - span.enter) / h));
+    long last = total;  // t_total is the exit
+    if (to < span.exit) {
+      last = std::max(first - 1, long((to - span.enter) / h) - 1);
+      while (span.enter + double(last + 1) * h <= to) ++last;
+      last = std::min(last, total);
+    }
+    return march(r, span, first, last, false);
+  }
+
+ private:
+  // Samples t_k = min(entry + k·h, exit) for k = first_sample … total, in chunks of kChunk,
+  // each culled by its interval first (but the first chunk unless cull_first).
+  TraceResult march(const Ray& r, const Span span, long first_sample, long total, bool cull_first) {
+    const double h = s_.march_step;
+    for (long first = first_sample; first <= total; first += kChunk) {
       const long count = std::min<long>(kChunk, total - first + 1);
       const double ta = span.enter + (first - 1) * h,
                    tb = std::min(span.enter + (first + count - 1) * h, span.exit);
       // Interval culling: if f > 0 over the chunk's box, none of its samples can be a hit.
-      const Vec3 a = r.at(ta), b = r.at(tb);
-      const Box box = Box::spanning(a, b);
-      ++evals_;
-      if (ev_.interval(box).lo > 0) continue;
+      if (first != first_sample || cull_first) {
+        const Vec3 a = r.at(ta), b = r.at(tb);
+        const Box box = Box::spanning(a, b);
+        ++evals_;
+        if (ev_.interval(box).lo > 0) continue;
+      }
       for (long i = 0; i < count; ++i) {
         const double t = std::min(span.enter + (first + i) * h, span.exit);
         xs_[i] = float(r.origin.x + r.dir.x * t), ys_[i] = float(r.origin.y + r.dir.y * t),
@@ -256,7 +287,6 @@ class MarchTracer final : public TracerBase {
     return finish({});
   }
 
- private:
   static constexpr long kChunk = 256;
   BatchEvaluator batch_;
   float xs_[kChunk], ys_[kChunk], zs_[kChunk], out_[kChunk];
@@ -406,6 +436,108 @@ void PacketSphereTracer::march(const Ray* rays, std::size_t n, double* free_to, 
     active_.resize(kept);
   }
   for (std::uint32_t i : active_) free_to[i] = t_[i];  // out of steps: the exact tracer decides
+}
+
+namespace {
+
+// The index of a pixel (x, y) along the Z-order curve (bits interleaved).
+std::uint32_t z_order(std::uint32_t x, std::uint32_t y) {
+  std::uint32_t z = 0;
+  for (int b = 0; b < 16; ++b) z |= ((x >> b) & 1u) << (2 * b) | ((y >> b) & 1u) << (2 * b + 1);
+  return z;
+}
+
+}  // namespace
+
+TraceResult Tracer::trace_segment(const Ray&, double, double) {
+  throw std::logic_error("trace_segment: only the march tracer samples segments");
+}
+
+void TileMarcher::trace(const Tape& ssa, Tracer& march, const Ray* rays, std::size_t n, int columns,
+                        int per_pixel, TraceResult* results) {
+  march_ = &march;
+  order_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) order_[k] = std::uint32_t(k);
+  const auto key = [&](std::uint32_t k) {
+    const std::uint32_t pixel = k / std::uint32_t(per_pixel);
+    return std::pair(z_order(pixel % std::uint32_t(columns), pixel / std::uint32_t(columns)), k);
+  };
+  std::sort(order_.begin(), order_.end(),
+            [&](std::uint32_t a, std::uint32_t b) { return key(a) < key(b); });
+  rays_.resize(n), enter_.resize(n), exit_.resize(n);
+  done_.assign(n, 0), results_.assign(n, TraceResult{});
+  double ta = INFINITY, tb = -INFINITY;
+  for (std::size_t q = 0; q < n; ++q) {
+    const Ray& r = rays[order_[q]];
+    const Span span = clip(r, bounds_);
+    rays_[q] = r, enter_[q] = span.enter, exit_[q] = span.exit;
+    if (span.empty()) done_[q] = 1;  // a miss without an evaluation
+    if (!span.empty()) ta = std::min(ta, span.enter), tb = std::max(tb, span.exit);
+  }
+  // A budget of interval evaluations: where the intervals decide nothing (a field they
+  // cannot bound) the tile is marched as before rather than split down to every segment.
+  budget_ = 8 * long(n) + 64;
+  if (ta <= tb) visit(ssa, 0, n, ta, tb);
+  for (std::size_t q = 0; q < n; ++q) results[order_[q]] = results_[q];
+}
+
+// The march's samples of ray q in (from, to]; a hit ends the ray.
+void TileMarcher::sample(std::size_t q, double from, double to) {
+  const int spent = results_[q].evaluations;
+  const TraceResult r = march_->trace_segment(rays_[q], from, to);
+  results_[q].evaluations = spent + r.evaluations;
+  if (r.status != HitStatus::Miss) {
+    const int total = results_[q].evaluations;
+    results_[q] = r, results_[q].evaluations = total, done_[q] = 1;
+  }
+}
+
+// The rays a..b over [ta, tb]: those not yet done and inside the bounds somewhere in it;
+// their segments' end points bound the box (each coordinate of o + t·d is monotone in t, in
+// floating point too, so every sample the march takes in between lies within it). Earlier
+// segments of each ray were proved or sampled before (front to back), so what is proved
+// here leaves no sample out.
+void TileMarcher::visit(const Tape& ssa, std::size_t a, std::size_t b, double ta, double tb) {
+  Box box{{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
+  Box far = box;  // the segments' far ends: the rays' spread across
+  std::size_t live = 0, first_live = b;
+  const auto extend = [](Box& x, Vec3 p) {
+    for (int k = 0; k < 3; ++k)
+      x.lo[k] = std::min(x.lo[k], p[k]), x.hi[k] = std::max(x.hi[k], p[k]);
+  };
+  const auto segment = [&](std::size_t q, double& from, double& to) {
+    from = std::max(ta, enter_[q]), to = std::min(tb, exit_[q]);
+    return !done_[q] && from <= to;
+  };
+  for (std::size_t q = a; q < b; ++q) {
+    double from, to;
+    if (!segment(q, from, to)) continue;
+    if (live++ == 0) first_live = q;
+    const Vec3 end = rays_[q].at(to);
+    extend(box, rays_[q].at(from)), extend(box, end), extend(far, end);
+  }
+  if (live == 0) return;
+  const double length = tb - ta;
+  const bool short_segment = length <= kMinSteps * step_;
+  if (budget_ <= 0 || (live == 1 && short_segment)) {  // the march's samples decide
+    for (std::size_t q = a; q < b; ++q) {
+      double from, to;
+      if (segment(q, from, to)) sample(q, ta, to);
+    }
+    return;
+  }
+  --budget_, ++results_[first_live].evaluations;
+  Interval range;
+  const Tape pruned = pruner_.prune(ssa, box, &range);
+  if (range.lo > 0) return;  // no sample in the box can be a hit
+  const double across = asperity::length(far.size());
+  if (live > 1 && (across > length || short_segment)) {
+    const std::size_t m = (a + b) / 2;
+    visit(pruned, a, m, ta, tb), visit(pruned, m, b, ta, tb);
+  } else {
+    const double tm = 0.5 * (ta + tb);
+    visit(pruned, a, b, ta, tm), visit(pruned, a, b, tm, tb);
+  }
 }
 
 std::unique_ptr<Tracer> make_tracer(const Tape& tape, const TracerSettings& s, const Box& bounds) {

@@ -18,7 +18,9 @@
 //           a sign change), which, like march, can step over a feature thinner than a probe.
 //   march   fixed-step ray marching with root refinement (Perlin & Hoffert's baseline).
 //           Chunks of steps that interval arithmetic proves free of the surface are skipped,
-//           which changes no result, only the cost.
+//           which changes no result, only the cost; with region pruning a tile's rays are
+//           culled together first (TileMarcher below), likewise. The default for a field
+//           without a finite global bound.
 //   hierarchy  for a surface that is a linear fractal's distance field: the first hit with
 //           the attractor by depth-first search of its ball hierarchy in order of entry
 //           distance, stopping at a ball no larger than the pixel footprint there (Hart &
@@ -47,6 +49,7 @@
 #include <vector>
 
 #include "asperity/eval/evaluator.h"
+#include "asperity/eval/prune.h"
 #include "asperity/render/camera.h"
 
 namespace asperity {
@@ -108,6 +111,10 @@ class Tracer {
   // A shadow ray (POV-Ray's cache treats those apart; only the pov tracer keeps state
   // between rays).
   virtual TraceResult trace_shadow(const Ray& ray) { return trace(ray); }
+  // The march tracer only (TileMarcher): its samples in (from, to], and at the entry when
+  // from ≤ entry, for a caller that proved f > 0 at every other sample before `to`: the hit
+  // among them (status Hit), or none (Miss). Throws std::logic_error for other tracers.
+  virtual TraceResult trace_segment(const Ray& ray, double from, double to);
 };
 
 // The square blocks in which POV-Ray renders (its default Render_Block_Size), in whose order
@@ -144,6 +151,45 @@ class PacketSphereTracer {
   std::vector<std::uint32_t> active_;
   std::vector<double> t_, exit_;
   std::vector<float> x_, y_, z_, f_;
+};
+
+// The march tracer over a whole tile's rays at once, with interval culling shared among
+// them (the way Fidget's and libfive's renderers cull whole images): a box that encloses
+// the segments [ta, tb] of many rays is proved free of the surface by the interval
+// evaluator on a tape pruned to that box (eval/prune.h); what is not proved is split, front
+// to back, across the rays or along them, each part pruned again from its parent's shorter
+// tape, down to one ray's segment of at most kMinSteps march steps, whose samples the march
+// tracer then takes (Tracer::trace_segment). A ray is done at its first hit. The samples
+// taken are those of the march from the entry that no interval proved positive, so every
+// result is the march's own: the same hits, depths and normals, at less cost.
+class TileMarcher {
+ public:
+  // Segments of at most this many march steps are sampled (a sample on these tapes costs a
+  // small fraction of an interval evaluation, and the march proves nothing finer).
+  static constexpr int kMinSteps = 32;
+  TileMarcher(const Box& bounds, double march_step) : bounds_(bounds), step_(march_step) {}
+  // rays[0..n) in the renderer's order: `columns` pixels a row, `per_pixel` rays each;
+  // `march` a march tracer on the same field (its tape: `ssa`'s, or a prune of it over the
+  // tile). results[i]: ray i's, its evaluations counting every interval one (each on one
+  // ray of its box).
+  void trace(const Tape& ssa, Tracer& march, const Ray* rays, std::size_t n, int columns,
+             int per_pixel, TraceResult* results);
+
+ private:
+  void visit(const Tape& ssa, std::size_t a, std::size_t b, double ta, double tb);
+  void sample(std::size_t q, double from, double to);
+
+  Box bounds_;
+  double step_;
+  Pruner pruner_;
+  Tracer* march_ = nullptr;
+  long budget_ = 0;  // interval evaluations left for the tile
+  // Per ray, in Z order over the tile's pixels (a range of it is a compact patch of rays):
+  std::vector<std::uint32_t> order_;
+  std::vector<Ray> rays_;
+  std::vector<double> enter_, exit_;
+  std::vector<char> done_;
+  std::vector<TraceResult> results_;
 };
 
 // A tracer owns evaluators with scratch space: make one per thread.

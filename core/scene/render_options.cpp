@@ -3,6 +3,7 @@
 #include "asperity/scene/scene.h"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace asperity {
@@ -10,8 +11,12 @@ namespace asperity {
 RenderOptions render_options(const Scene& scene, const Field& surface) {
   RenderOptions o;
   o.width = scene.render.width, o.height = scene.render.height, o.spp = scene.render.spp;
-  o.tracer.kind = scene.render.tracer;
   o.tracer.lipschitz = lipschitz_bound(surface, scene.bounds);
+  // Sphere tracing needs a finite global bound: without one, and without a tracer named, the
+  // surface is marched (tile by tile, culled by intervals: render/tracer.h, TileMarcher).
+  o.tracer.kind = scene.render.tracer_given || std::isfinite(o.tracer.lipschitz)
+                      ? scene.render.tracer
+                      : TracerKind::March;
   o.tracer.hit_tolerance = scene.render.hit_tolerance;
   o.tracer.max_steps = scene.render.max_steps;
   o.tracer.relaxation = scene.render.relaxation;

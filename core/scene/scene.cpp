@@ -666,6 +666,7 @@ class Loader {
     std::vector<std::string> tracers;
     for (TracerKind k : kTracerKinds) tracers.push_back(tracer_name(k));
     r.tracer = parse_tracer_kind(get_choice(t, "tracer", tracer_name(r.tracer), tracers));
+    r.tracer_given = t.contains("tracer");
     r.hit_tolerance = get_positive(t, "hit_tolerance", r.hit_tolerance);
     r.max_steps = get_int(t, "max_steps", r.max_steps, 1, 1 << 20);
     r.relaxation = get_number(t, "relaxation", r.relaxation);

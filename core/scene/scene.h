@@ -38,6 +38,7 @@ struct RenderSettings {
   int width = 256, height = 256;
   TracerKind tracer =
       TracerKind::Sphere;       // resolved here once: sphere | segment | march | pov | hierarchy
+  bool tracer_given = false;    // [render] tracer was set (else render_options may march)
   double hit_tolerance = 1e-5;  // sphere: f/λ below this is the surface
   int max_steps = 2048;         // sphere: steps per ray before it counts as step-capped
   double relaxation = 1;        // sphere: over-relaxation ω in [1, 2)

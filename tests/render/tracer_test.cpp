@@ -495,6 +495,56 @@ TEST(Render, TilePruningKeepsTheImageBitForBit) {
     }
 }
 
+// The march tracer over a tile's rays at once (TileMarcher: interval culling shared among
+// them, samples only where it proves nothing) takes the samples the march of each ray from
+// its entry takes but for those proved positive: the very image, at a fraction of the cost.
+// On a field without a global bound (infinite on the plane x = 1.3, whose boxes the
+// intervals cannot bound) and on a row of CSG models.
+TEST(Render, TileMarchIsEachRaysMarchBitForBit) {
+  const Field x = Field::x();
+  std::vector<Scene> scenes{
+      scene_with(sphere(1.0) / square(x - 1.3), Camera{}, {{-1.5, -1.5, -1.5}, {1.5, 1.5, 1.5}})};
+  const Field model = read_vm_file(test::source_path("tests/data/models/ball-and-box.vm"));
+  Field row = model;
+  for (int i = 1; i < 8; ++i)
+    row = min(row, remap(model, Field::x() - 1.2 * i, Field::y(), Field::z() + 0.3 * i));
+  Camera side;
+  side.eye = {4.2, 1.5, 9}, side.look_at = {4.2, 0, 1};
+  scenes.push_back(scene_with(row, side, {{-1.2, -1, -2.6}, {9.8, 1, 1}}));
+  for (const Scene& s : scenes) {
+    RenderOptions o = render_options(s, *s.surface);
+    o.width = o.height = 48;
+    o.tracer.kind = TracerKind::March;
+    o.tracer.march_step = 0.004;
+    const RenderResult tiles = render(*s.surface, s.view(), o);
+    o.prune_tiles = false;  // each ray marched on its own, on the whole field
+    const RenderResult rays = render(*s.surface, s.view(), o);
+    ASSERT_GT(rays.stats.hits, 100);
+    for (int j = 0; j < o.height; ++j)
+      for (int i = 0; i < o.width; ++i)
+        for (int c : {R, G, B, A, NX, NY, NZ, Z, STATUS})
+          ASSERT_EQ(tiles.image.at(i, j)[c], rays.image.at(i, j)[c]) << "pixel " << i << ", " << j;
+    // What the tiles are for: measured 0.14 (the sphere) and 0.16 (the row) of the per-ray
+    // march's evaluations (2026-12-22); a march that culled nothing would take about all.
+    EXPECT_LT(tiles.stats.evaluations, rays.stats.evaluations / 2);
+  }
+}
+
+// Sphere tracing needs a finite global bound: a scene that names no tracer marches a field
+// without one (the bear head of Fidget's models renders as it is), and one that names a
+// tracer keeps it (the renderer then says why it cannot).
+TEST(RenderOptions, MarchesAFieldWithoutAGlobalBoundUnlessTheSceneNamesATracer) {
+  const std::string unbounded =
+      "[fields]\nsurface = \"(length(x, y, z) - 1) / (x - 1.3)^2\"\n"
+      "[bounds]\nmin = [-1.5, -1.5, -1.5]\nmax = [1.5, 1.5, 1.5]\n";
+  const Scene plain = parse_scene(unbounded, "unbounded.toml");
+  EXPECT_EQ(render_options(plain, *plain.surface).tracer.kind, TracerKind::March);
+  const Scene named = parse_scene(unbounded + "[render]\ntracer = \"sphere\"\n", "named.toml");
+  EXPECT_EQ(render_options(named, *named.surface).tracer.kind, TracerKind::Sphere);
+  const Scene bounded = parse_scene("[fields]\nsurface = \"length(x, y, z) - 1\"\n", "ball.toml");
+  EXPECT_EQ(render_options(bounded, *bounded.surface).tracer.kind, TracerKind::Sphere);
+}
+
 TEST(PovTracer, AgreesWithSphereTracingOnASphereWithinItsAccuracy) {
   const RenderResult a = render_unit_sphere(64);
   const RenderResult b =
