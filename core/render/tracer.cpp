@@ -519,7 +519,7 @@ void TileMarcher::visit(const Tape& ssa, std::size_t a, std::size_t b, double ta
   if (live == 0) return;
   const double length = tb - ta;
   const bool short_segment = length <= kMinSteps * step_;
-  if (budget_ <= 0 || (live == 1 && short_segment)) {  // the march's samples decide
+  if (budget_ <= 0 || (live <= kMinRays && short_segment)) {  // the march's samples decide
     for (std::size_t q = a; q < b; ++q) {
       double from, to;
       if (segment(q, from, to)) sample(q, ta, to);

@@ -158,15 +158,16 @@ class PacketSphereTracer {
 // the segments [ta, tb] of many rays is proved free of the surface by the interval
 // evaluator on a tape pruned to that box (eval/prune.h); what is not proved is split, front
 // to back, across the rays or along them, each part pruned again from its parent's shorter
-// tape, down to one ray's segment of at most kMinSteps march steps, whose samples the march
-// tracer then takes (Tracer::trace_segment). A ray is done at its first hit. The samples
+// tape, down to a few rays' segments of a few march steps, whose samples the march tracer
+// then takes (Tracer::trace_segment). A ray is done at its first hit. The samples
 // taken are those of the march from the entry that no interval proved positive, so every
 // result is the march's own: the same hits, depths and normals, at less cost.
 class TileMarcher {
  public:
-  // Segments of at most this many march steps are sampled (a sample on these tapes costs a
-  // small fraction of an interval evaluation, and the march proves nothing finer).
-  static constexpr int kMinSteps = 32;
+  // Segments of at most kMinSteps march steps, for at most kMinRays rays, are sampled: a
+  // sample on these tapes costs a small fraction of an interval evaluation (on Fidget's
+  // bear head at 512², 32 and 8 measured best of 16–128 and 1–32: 4.4 s with one ray).
+  static constexpr int kMinSteps = 32, kMinRays = 8;
   TileMarcher(const Box& bounds, double march_step) : bounds_(bounds), step_(march_step) {}
   // rays[0..n) in the renderer's order: `columns` pixels a row, `per_pixel` rays each;
   // `march` a march tracer on the same field (its tape: `ssa`'s, or a prune of it over the

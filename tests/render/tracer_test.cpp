@@ -524,7 +524,7 @@ TEST(Render, TileMarchIsEachRaysMarchBitForBit) {
       for (int i = 0; i < o.width; ++i)
         for (int c : {R, G, B, A, NX, NY, NZ, Z, STATUS})
           ASSERT_EQ(tiles.image.at(i, j)[c], rays.image.at(i, j)[c]) << "pixel " << i << ", " << j;
-    // What the tiles are for: measured 0.14 (the sphere) and 0.16 (the row) of the per-ray
+    // What the tiles are for: measured 0.27 (the sphere) and 0.21 (the row) of the per-ray
     // march's evaluations (2026-12-22); a march that culled nothing would take about all.
     EXPECT_LT(tiles.stats.evaluations, rays.stats.evaluations / 2);
   }
