@@ -23,9 +23,10 @@
 # With -m: MODELS is a folder holding prospero.vm and bear.vm (mkeeter/fidget's models/, not
 # bundled), each read through import_vm: its load (asperity info, which also bounds it), a
 # 1024² plot of Prospero's z = 0 slice and its sign image (whole processes, and in process
-# from eval_bench), and the bear head at N² with the segment tracer (its
-# field divides by a plane through the bounds, 0.1/x: no global Lipschitz bound, so it is
-# traced on local bounds) and the march tracer, each with region pruning and without.
+# from eval_bench), and the bear head (its field divides by a plane through the bounds,
+# 0.1/x: no global Lipschitz bound) at N² with its default tracer, the march (tile-culled with
+# region pruning, per ray without), and at up to 128² with the segment tracer (local bounds),
+# each with region pruning and without.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 asp=${ASPERITY:-$root/build/cli/asperity}  # ASPERITY: another build's binary
@@ -124,12 +125,16 @@ for r in json.load(open(sys.argv[1]))["benchmarks"]:
         done
       fi
     else
-      for t in segment march; do
-        for pruning in "" --no-pruning; do
-          median3 "$m-$t$pruning" "$asp" render "$work/$m.toml" --size $size $size --tracer $t $pruning -q -o "$work/$m-$t.exr"
-          row "$m.vm" "${size}² render, $t tracer${pruning:+, $pruning} (median of 3)" "$wall" "$cpu" \
-            "$(grep -o '[0-9.]* evaluations/pixel' "$work/$m-$t$pruning.log" | cut -d' ' -f1)" "-" "$render_s"
-        done
+      # The default tracer (march: no global bound) at N², then the segment tracer at no more
+      # than 128² (it takes ~10 s there).
+      small=$((size < 128 ? size : 128))
+      for run in "march $size" "march $size --no-pruning" "segment $small" "segment $small --no-pruning"; do
+        set -- $run
+        t=$1 n=$2 pruning=${3:-} label=$1
+        [ "$t" = march ] && label="march (the default)"
+        median3 "$m-$t$pruning" "$asp" render "$work/$m.toml" --size $n $n --tracer $t $pruning -q -o "$work/$m-$t.exr"
+        row "$m.vm" "${n}² render, $label tracer${pruning:+, $pruning} (median of 3)" "$wall" "$cpu" \
+          "$(grep -o '[0-9.]* evaluations/pixel' "$work/$m-$t$pruning.log" | cut -d' ' -f1)" "-" "$render_s"
       done
     fi
   done

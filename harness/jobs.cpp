@@ -276,7 +276,11 @@ std::vector<Job> plan_jobs(const Scene& scene, const std::string& scene_id,
           } else {
             // One sample per pixel at its centre, like the other two, so coverage is 0 or 1.
             j.argv.insert(j.argv.end(), {"--aov", mode_name(m), "--spp", "1"});
-            j.method = std::string(tracer_name(scene.render.tracer)) + " tracer";
+            // The tracer the render takes (a field without a global bound is marched).
+            const TracerKind kind = scene.surface
+                                        ? render_options(scene, *scene.surface).tracer.kind
+                                        : scene.render.tracer;
+            j.method = std::string(tracer_name(kind)) + " tracer";
           }
           break;
         case Renderer::Povray:
