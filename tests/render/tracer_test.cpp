@@ -466,18 +466,24 @@ TEST(SegmentTracer, TracesAFieldWithoutAGlobalBoundOnItsLocalBounds) {
   EXPECT_EQ(traced.stats.step_cap_pixels, 0);
 }
 
-// Tiles traced on their pruned tapes draw the very image the whole field does (the values
-// along their rays are the same bits), on a fractal, a blend scene and a row of CSG models.
-TEST(Render, TilePruningKeepsTheImageBitForBit) {
-  std::vector<Scene> scenes{load_scene(test::source_path("scenes/menger-sponge.toml")),
-                            load_scene(test::source_path("scenes/figure6-fir-branch.toml"))};
+// A row of eight CSG models (a .vm file's ball and box), seen from the side: a min over
+// many terms that region pruning cuts per tile.
+Scene csg_row_scene() {
   const Field model = read_vm_file(test::source_path("tests/data/models/ball-and-box.vm"));
   Field row = model;
   for (int i = 1; i < 8; ++i)
     row = min(row, remap(model, Field::x() - 1.2 * i, Field::y(), Field::z() + 0.3 * i));
   Camera side;
   side.eye = {4.2, 1.5, 9}, side.look_at = {4.2, 0, 1};
-  scenes.push_back(scene_with(row, side, {{-1.2, -1, -2.6}, {9.8, 1, 1}}));
+  return scene_with(row, side, {{-1.2, -1, -2.6}, {9.8, 1, 1}});
+}
+
+// Tiles traced on their pruned tapes draw the very image the whole field does (the values
+// along their rays are the same bits), on a fractal, a blend scene and a row of CSG models.
+TEST(Render, TilePruningKeepsTheImageBitForBit) {
+  std::vector<Scene> scenes{load_scene(test::source_path("scenes/menger-sponge.toml")),
+                            load_scene(test::source_path("scenes/figure6-fir-branch.toml"))};
+  scenes.push_back(csg_row_scene());
   for (const Scene& s : scenes)
     for (const TracerKind kind : {TracerKind::Sphere, TracerKind::Segment}) {
       RenderOptions o = render_options(s, *s.surface);
@@ -504,13 +510,7 @@ TEST(Render, TileMarchIsEachRaysMarchBitForBit) {
   const Field x = Field::x();
   std::vector<Scene> scenes{
       scene_with(sphere(1.0) / square(x - 1.3), Camera{}, {{-1.5, -1.5, -1.5}, {1.5, 1.5, 1.5}})};
-  const Field model = read_vm_file(test::source_path("tests/data/models/ball-and-box.vm"));
-  Field row = model;
-  for (int i = 1; i < 8; ++i)
-    row = min(row, remap(model, Field::x() - 1.2 * i, Field::y(), Field::z() + 0.3 * i));
-  Camera side;
-  side.eye = {4.2, 1.5, 9}, side.look_at = {4.2, 0, 1};
-  scenes.push_back(scene_with(row, side, {{-1.2, -1, -2.6}, {9.8, 1, 1}}));
+  scenes.push_back(csg_row_scene());
   for (const Scene& s : scenes) {
     RenderOptions o = render_options(s, *s.surface);
     o.width = o.height = 48;
