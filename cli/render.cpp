@@ -155,7 +155,9 @@ std::vector<Command> add_render(CLI::App& app) {
   cmd->add_option(
       "--tracer", a->tracer,
       "sphere (Lipschitz sphere tracing), segment (with local bounds), march (fixed step), "
-      "pov (POV-Ray's root finder), hierarchy (ball hierarchy of an ifs_distance surface)");
+      "pov (POV-Ray's root finder), hierarchy (ball hierarchy of an ifs_distance surface); "
+      "default: the scene's [render] tracer, else sphere, or march for a field without a "
+      "finite Lipschitz bound");
   cmd->add_option("--aov", a->aov,
                   "what R G B show: shaded (default), normal, depth, evals, status");
   cmd->add_option("--spp", a->spp, "samples per pixel, a square number (antialiasing)");
@@ -165,8 +167,9 @@ std::vector<Command> add_render(CLI::App& app) {
                 "float evaluator, then each is finished in double)");
   cmd->add_flag("--no-pruning", a->no_pruning,
                 "trace every tile on the whole field (by default each tile's rays read a copy "
-                "pruned to what can matter where they cross the bounds: the same values, "
-                "faster on big CSG models and fractals)");
+                "pruned to what can matter where they cross the bounds, and the march tracer "
+                "culls a tile's rays together by intervals: the same values, faster on big "
+                "CSG models and fractals)");
   cmd->add_flag("--volume", a->volume,
                 "render the scene's medium ([volume]; without one, a soft shell of the "
                 "surface): R G B its light, A = 1 - transmittance, Z the "
