@@ -1,9 +1,7 @@
 #include "asperity/render/tracer.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <cstdio>
 #include <optional>
 #include <stdexcept>
 
@@ -234,22 +232,22 @@ class MarchTracer final : public TracerBase {
     if (span.empty() || from > span.exit || to < span.enter) return finish({});
     if (from <= span.enter && f(r, span.enter) < 0)
       return finish(hit_with_gradient_normal(r, span.enter));
-    // The samples k with from < t_k ≤ to.
-    const double h = s_.march_step;
-    long first = std::max(1L, long((from - span.enter) / h));
-    while (span.enter + double(first) * h <= from) ++first;
-    while (first > 1 && span.enter + double(first - 1) * h > from) --first;
-    const long total = long(std::ceil((span.exit - span.enter) / h));
-    long last = total;  // t_total is the exit
-    if (to < span.exit) {
-      last = std::max(first - 1, long((to - span.enter) / h) - 1);
-      while (span.enter + double(last + 1) * h <= to) ++last;
-      last = std::min(last, total);
-    }
-    return march(r, span, first, last, false);
+    // The samples k with from < t_k ≤ to (t_total is the exit).
+    const long total = long(std::ceil((span.exit - span.enter) / s_.march_step));
+    const long last = to < span.exit ? std::min(first_sample_after(span, to) - 1, total) : total;
+    return march(r, span, first_sample_after(span, from), last, false);
   }
 
  private:
+  // The least k ≥ 1 whose sample entry + k·h lies past t (the expression march() uses).
+  long first_sample_after(const Span& span, double t) const {
+    const double h = s_.march_step;
+    long k = std::max(1L, long((t - span.enter) / h));
+    while (span.enter + double(k) * h <= t) ++k;
+    while (k > 1 && span.enter + double(k - 1) * h > t) --k;
+    return k;
+  }
+
   // Samples t_k = min(entry + k·h, exit) for k = first_sample … total, in chunks of kChunk,
   // each culled by its interval first (but the first chunk unless cull_first).
   TraceResult march(const Ray& r, const Span span, long first_sample, long total, bool cull_first) {
@@ -456,40 +454,41 @@ TraceResult Tracer::trace_segment(const Ray&, double, double) {
 void TileMarcher::trace(const Tape& ssa, Tracer& march, const Ray* rays, std::size_t n, int columns,
                         int per_pixel, TraceResult* results) {
   march_ = &march;
+  // Each ray's place on the curve in the high half, its index in the low one.
   order_.resize(n);
-  for (std::size_t k = 0; k < n; ++k) order_[k] = std::uint32_t(k);
-  const auto key = [&](std::uint32_t k) {
-    const std::uint32_t pixel = k / std::uint32_t(per_pixel);
-    return std::pair(z_order(pixel % std::uint32_t(columns), pixel / std::uint32_t(columns)), k);
-  };
-  std::sort(order_.begin(), order_.end(),
-            [&](std::uint32_t a, std::uint32_t b) { return key(a) < key(b); });
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t pixel = std::uint32_t(k) / std::uint32_t(per_pixel);
+    order_[k] =
+        std::uint64_t(z_order(pixel % std::uint32_t(columns), pixel / std::uint32_t(columns)))
+            << 32 |
+        k;
+  }
+  std::sort(order_.begin(), order_.end());
   rays_.resize(n), enter_.resize(n), exit_.resize(n);
   done_.assign(n, 0), results_.assign(n, TraceResult{});
   double ta = INFINITY, tb = -INFINITY;
   for (std::size_t q = 0; q < n; ++q) {
-    const Ray& r = rays[order_[q]];
+    const Ray& r = rays[std::uint32_t(order_[q])];
     const Span span = clip(r, bounds_);
     rays_[q] = r, enter_[q] = span.enter, exit_[q] = span.exit;
-    if (span.empty()) done_[q] = 1;  // a miss without an evaluation
-    if (!span.empty()) ta = std::min(ta, span.enter), tb = std::max(tb, span.exit);
+    if (span.empty())
+      done_[q] = 1;  // a miss without an evaluation
+    else
+      ta = std::min(ta, span.enter), tb = std::max(tb, span.exit);
   }
   // A budget of interval evaluations: where the intervals decide nothing (a field they
   // cannot bound) the tile is marched as before rather than split down to every segment.
   budget_ = 8 * long(n) + 64;
   if (ta <= tb) visit(ssa, 0, n, ta, tb);
-  for (std::size_t q = 0; q < n; ++q) results[order_[q]] = results_[q];
+  for (std::size_t q = 0; q < n; ++q) results[std::uint32_t(order_[q])] = results_[q];
 }
 
 // The march's samples of ray q in (from, to]; a hit ends the ray.
 void TileMarcher::sample(std::size_t q, double from, double to) {
-  const int spent = results_[q].evaluations;
   const TraceResult r = march_->trace_segment(rays_[q], from, to);
-  results_[q].evaluations = spent + r.evaluations;
-  if (r.status != HitStatus::Miss) {
-    const int total = results_[q].evaluations;
-    results_[q] = r, results_[q].evaluations = total, done_[q] = 1;
-  }
+  const int spent = results_[q].evaluations + r.evaluations;
+  if (r.status != HitStatus::Miss) results_[q] = r, done_[q] = 1;
+  results_[q].evaluations = spent;
 }
 
 // The rays a..b over [ta, tb]: those not yet done and inside the bounds somewhere in it;

@@ -186,7 +186,7 @@ class TileMarcher {
   Tracer* march_ = nullptr;
   long budget_ = 0;  // interval evaluations left for the tile
   // Per ray, in Z order over the tile's pixels (a range of it is a compact patch of rays):
-  std::vector<std::uint32_t> order_;
+  std::vector<std::uint64_t> order_;  // Z-order place << 32 | the ray's index
   std::vector<Ray> rays_;
   std::vector<double> enter_, exit_;
   std::vector<char> done_;
